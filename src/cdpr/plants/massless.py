@@ -1,0 +1,65 @@
+"""Massless, inelastic cables: straight strings that apply the commanded forces to the EE."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..kernels.massless import massless_advance
+from ..robot import GRAVITY, Robot
+from .base import IntegrationInfo, PlantOutputs
+
+
+def rhs_reference(state: np.ndarray, tensions: np.ndarray, robot: Robot, gravity: float):
+    """Readable right-hand side: M p̈ = (W T)₁₂ − M g e_z, J θ̈ = (W T)₃ [SI]."""
+    pose, rate = state[:3], state[3:]
+    wrench = robot.structure_matrix(pose) @ tensions
+    acc = np.array(
+        [wrench[0] / robot.mass, wrench[1] / robot.mass - gravity, wrench[2] / robot.inertia]
+    )
+    return np.concatenate([rate, acc])
+
+
+class MasslessPlant:
+    """Rigid end-effector on massless cables, integrated with RK4 (``substeps`` per tick)."""
+
+    name = "massless"
+
+    def __init__(
+        self, robot: Robot, sample_time: float, substeps: int = 1, gravity: float = GRAVITY
+    ) -> None:
+        if substeps < 1:
+            raise ValueError(f"substeps must be ≥ 1, got {substeps}")
+        self.robot = robot
+        self.gravity = gravity
+        self.sample_time = sample_time
+        self.integration = IntegrationInfo("rk4", substeps, sample_time / substeps)
+
+    def initial_state(self, pose: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.asarray(pose, dtype=float), np.zeros(3)])
+
+    def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
+        r = self.robot
+        return massless_advance(
+            state,
+            np.asarray(tensions, dtype=float),
+            self.integration.step,
+            self.integration.substeps,
+            r.anchors,
+            r.attachments,
+            r.mass,
+            r.inertia,
+            self.gravity,
+        )
+
+    def pose_velocity(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return state[:3].copy(), state[3:6].copy()
+
+    def outputs(self, state: np.ndarray, tensions: np.ndarray) -> PlantOutputs:
+        t = np.asarray(tensions, dtype=float)
+        return PlantOutputs(t.copy(), t.copy(), np.zeros(t.shape, dtype=bool))
+
+    def cable_shapes(self, state: np.ndarray, points: int) -> np.ndarray:
+        ends = state[:2] + self.robot.attachment_vectors(state[:3])
+        frac = np.linspace(0.0, 1.0, points)[None, :, None]
+        anchors = self.robot.anchors[:, None, :]
+        return anchors + frac * (ends[:, None, :] - anchors)

@@ -1,0 +1,291 @@
+"""Simulation results: arrays, metadata, summary metrics, NetCDF and CSV files.
+
+Array convention (everywhere in the package): time along axis 0. Poses are (y, z, θ)
+[m, m, rad]; cable arrays are (time, cable); cable shapes are (shape time, cable, point, 2).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FORMAT_VERSION = 1
+"""Version of the result file layout; loading refuses files of another version."""
+
+AXES = ("y", "z", "theta")
+
+
+class ResultFileError(ValueError):
+    """A results file that is not a complete cdpr result of a supported format."""
+
+
+@dataclass
+class Result:
+    """One simulation run.
+
+    t [s]; pose, velocity, reference [m, m, rad] (and rates); tensions_commanded, tensions_end,
+    tensions_min [N] per cable; feasible: force distribution feasible at the tick; slack: some
+    part of the cable carries no tension. shapes [m]: sampled cable shapes at ``shape_time``.
+    metadata: scenario (TOML), plant, versions, integration details, status and message.
+    """
+
+    t: np.ndarray
+    pose: np.ndarray
+    velocity: np.ndarray
+    reference: np.ndarray
+    tensions_commanded: np.ndarray
+    tensions_end: np.ndarray
+    tensions_min: np.ndarray
+    feasible: np.ndarray
+    slack: np.ndarray
+    shape_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    shapes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0, 2)))
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    # -- metrics --------------------------------------------------------------------------
+    @property
+    def tracking_error(self) -> np.ndarray:
+        """Position error norm |p* − p| [m]."""
+        return np.linalg.norm(self.reference[:, :2] - self.pose[:, :2], axis=1)
+
+    @property
+    def orientation_error(self) -> np.ndarray:
+        """Orientation error θ* − θ [rad]."""
+        return self.reference[:, 2] - self.pose[:, 2]
+
+    @property
+    def max_tracking_error(self) -> float:
+        """Largest position error over the run [m]."""
+        return float(self.tracking_error.max()) if len(self.t) else float("nan")
+
+    @property
+    def rms_tracking_error(self) -> float:
+        """Root-mean-square position error over the run [m]."""
+        return float(np.sqrt(np.mean(self.tracking_error**2))) if len(self.t) else float("nan")
+
+    @property
+    def infeasible_ticks(self) -> int:
+        """Recorded ticks where the force distribution was infeasible [-]."""
+        return int(np.count_nonzero(~self.feasible))
+
+    @property
+    def slack_events(self) -> int:
+        """Transitions of a cable from taut to (partly) slack [-]."""
+        if len(self.t) < 2:
+            return int(self.slack.any()) if len(self.t) else 0
+        onsets = self.slack[1:] & ~self.slack[:-1]
+        return int(onsets.sum() + self.slack[0].sum())
+
+    @property
+    def status(self) -> str:
+        return self.metadata.get("status", "ok")
+
+    @property
+    def plant(self) -> str:
+        return self.metadata.get("plant", "?")
+
+    def summary(self) -> dict[str, float | int | str]:
+        """Headline figures of the run (SI units)."""
+        return {
+            "plant": self.plant,
+            "status": self.status,
+            "duration": float(self.t[-1]) if len(self.t) else 0.0,
+            "max_tracking_error": self.max_tracking_error,
+            "rms_tracking_error": self.rms_tracking_error,
+            "max_orientation_error": float(np.abs(self.orientation_error).max())
+            if len(self.t)
+            else float("nan"),
+            "tension_end_min": float(self.tensions_end.min()) if self.tensions_end.size else 0.0,
+            "tension_end_max": float(self.tensions_end.max()) if self.tensions_end.size else 0.0,
+            "tension_along_min": float(self.tensions_min.min()) if self.tensions_min.size else 0.0,
+            "tension_commanded_min": float(self.tensions_commanded.min())
+            if self.tensions_commanded.size
+            else 0.0,
+            "tension_commanded_max": float(self.tensions_commanded.max())
+            if self.tensions_commanded.size
+            else 0.0,
+            "infeasible_ticks": self.infeasible_ticks,
+            "slack_events": self.slack_events,
+        }
+
+    def plot(self, out_dir: str | Path, **kwargs: Any) -> list[Path]:
+        """Write the standard figures into ``out_dir``; see ``cdpr.plots.plot_result``."""
+        from .plots import plot_result
+
+        return plot_result(self, out_dir, **kwargs)
+
+    # -- xarray and files ------------------------------------------------------------------
+    def to_xarray(self):
+        import xarray as xr
+
+        n = self.tensions_commanded.shape[1]
+        cable = np.arange(1, n + 1)
+        ds = xr.Dataset(
+            {
+                "pose": (("time", "axis"), self.pose),
+                "velocity": (("time", "axis"), self.velocity),
+                "reference": (("time", "axis"), self.reference),
+                "tracking_error": (("time",), self.tracking_error),
+                "tensions_commanded": (("time", "cable"), self.tensions_commanded),
+                "tensions_end": (("time", "cable"), self.tensions_end),
+                "tensions_min": (("time", "cable"), self.tensions_min),
+                "feasible": (("time",), self.feasible.astype(np.int8)),
+                "slack": (("time", "cable"), self.slack.astype(np.int8)),
+                "shapes": (("shape_time", "cable", "point", "coord"), self.shapes),
+            },
+            coords={
+                "time": self.t,
+                "axis": list(AXES),
+                "cable": cable,
+                "shape_time": self.shape_time,
+                "coord": ["y", "z"],
+            },
+        )
+        ds.attrs["format_version"] = FORMAT_VERSION
+        ds.attrs["metadata"] = json.dumps(self.metadata, default=_jsonable)
+        ds["pose"].attrs["units"] = "m, m, rad"
+        ds["tensions_commanded"].attrs["units"] = "N"
+        ds["tensions_end"].attrs["units"] = "N"
+        ds["tensions_min"].attrs["units"] = "N"
+        ds["time"].attrs["units"] = "s"
+        return ds
+
+    def to_netcdf(self, path: str | Path) -> Path:
+        """Write the result as NetCDF-4 (h5netcdf), atomically."""
+        ds = self.to_xarray()
+        return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the time series as CSV (first line: '# ' + metadata JSON), atomically."""
+        n = self.tensions_commanded.shape[1]
+        header = [
+            "t",
+            "y",
+            "z",
+            "theta",
+            "y_ref",
+            "z_ref",
+            "theta_ref",
+            "tracking_error",
+            "feasible",
+        ]
+        header += [f"T_cmd_{i + 1}" for i in range(n)] + [f"T_end_{i + 1}" for i in range(n)]
+        header += [f"T_min_{i + 1}" for i in range(n)] + [f"slack_{i + 1}" for i in range(n)]
+        buf = io.StringIO()
+        buf.write("# " + json.dumps(self.metadata, default=_jsonable) + "\n")
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(header)
+        columns = np.column_stack(
+            [
+                self.t,
+                self.pose,
+                self.reference,
+                self.tracking_error,
+                self.feasible,
+                self.tensions_commanded,
+                self.tensions_end,
+                self.tensions_min,
+                self.slack,
+            ]
+        )
+        for row in columns:
+            writer.writerow([repr(float(x)) for x in row])
+        text = buf.getvalue()
+        return atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+
+    @classmethod
+    def load(cls, path: str | Path) -> Result:
+        """Read a result written by ``to_netcdf`` (``.nc``) or ``to_csv`` (``.csv``)."""
+        path = Path(path)
+        if not path.is_file():
+            raise ResultFileError(f"{path}: no such result file")
+        if path.suffix == ".csv":
+            return _load_csv(path)
+        return _load_netcdf(path)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return str(value)
+
+
+def _load_netcdf(path: Path) -> Result:
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            ds = ds.load()
+    except Exception as exc:  # noqa: BLE001 - any reader failure means an unusable file
+        raise ResultFileError(f"{path}: not a readable NetCDF result ({exc})") from None
+    version = ds.attrs.get("format_version")
+    if version != FORMAT_VERSION:
+        raise ResultFileError(
+            f"{path}: result format version {version!r}, this cdpr reads version {FORMAT_VERSION}"
+        )
+    return Result(
+        t=ds["time"].values,
+        pose=ds["pose"].values,
+        velocity=ds["velocity"].values,
+        reference=ds["reference"].values,
+        tensions_commanded=ds["tensions_commanded"].values,
+        tensions_end=ds["tensions_end"].values,
+        tensions_min=ds["tensions_min"].values,
+        feasible=ds["feasible"].values.astype(bool),
+        slack=ds["slack"].values.astype(bool),
+        shape_time=ds["shape_time"].values,
+        shapes=ds["shapes"].values,
+        metadata=json.loads(ds.attrs["metadata"]),
+    )
+
+
+def _load_csv(path: Path) -> Result:
+    lines = path.read_text().splitlines()
+    if not lines or not lines[0].startswith("# "):
+        raise ResultFileError(f"{path}: not a cdpr CSV result (missing metadata line)")
+    metadata = json.loads(lines[0][2:])
+    rows = list(csv.reader(lines[1:]))
+    header, data = rows[0], np.array(rows[1:], dtype=float).reshape(-1, len(rows[0]))
+    col = {name: k for k, name in enumerate(header)}
+    n = sum(name.startswith("T_cmd_") for name in header)
+
+    def block(prefix: str) -> np.ndarray:
+        return data[:, [col[f"{prefix}{i + 1}"] for i in range(n)]]
+
+    return Result(
+        t=data[:, col["t"]],
+        pose=data[:, [col["y"], col["z"], col["theta"]]],
+        velocity=np.full((len(data), 3), np.nan),
+        reference=data[:, [col["y_ref"], col["z_ref"], col["theta_ref"]]],
+        tensions_commanded=block("T_cmd_"),
+        tensions_end=block("T_end_"),
+        tensions_min=block("T_min_"),
+        feasible=data[:, col["feasible"]].astype(bool),
+        slack=block("slack_").astype(bool),
+        metadata=metadata,
+    )
+
+
+def atomic_write(path: str | Path, write) -> Path:
+    """Call ``write(tmp_path)`` on a temporary file next to ``path``, then rename it into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path

@@ -1,0 +1,111 @@
+"""Planar robot geometry: anchors, attachment points, structure matrix.
+
+Conventions: the plane is (y, z) with z up; the pose is ``(y, z, θ)`` with θ the rotation
+about x [rad]; the 2D cross product is ``a × b = a_y b_z − a_z b_y``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+GRAVITY = 9.81
+"""Standard gravity used throughout the package [m/s²]."""
+
+
+def rotation(theta: float) -> np.ndarray:
+    """Rotation matrix R(θ) of the plane [-]."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """2D cross product ``a_y b_z − a_z b_y`` along the last axis."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def perp(a: np.ndarray) -> np.ndarray:
+    """Rotation by +90°: ``E a = (−a_z, a_y)`` along the last axis."""
+    return np.stack([-a[..., 1], a[..., 0]], axis=-1)
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A planar 3-DOF cable robot with n ≥ 3 cables.
+
+    anchors [m]: (n, 2) cable exits on the frame, fixed frame.
+    attachments [m]: (n, 2) cable attachment points in the end-effector frame.
+    mass [kg], inertia [kg·m²]: end-effector mass and inertia about its centre of mass.
+    """
+
+    anchors: np.ndarray
+    attachments: np.ndarray
+    mass: float
+    inertia: float
+
+    def __post_init__(self) -> None:
+        anchors = np.array(self.anchors, dtype=float)
+        attachments = np.array(self.attachments, dtype=float)
+        if anchors.ndim != 2 or anchors.shape[1] != 2:
+            raise ValueError(f"anchors must have shape (n, 2), got {anchors.shape}")
+        if attachments.shape != anchors.shape:
+            raise ValueError(
+                f"attachments must have the shape of anchors {anchors.shape}, "
+                f"got {attachments.shape}"
+            )
+        if anchors.shape[0] < 3:
+            raise ValueError(f"a planar robot needs at least 3 cables, got {anchors.shape[0]}")
+        if not (self.mass > 0 and self.inertia > 0):
+            raise ValueError(f"mass and inertia must be > 0, got {self.mass}, {self.inertia}")
+        anchors.setflags(write=False)
+        attachments.setflags(write=False)
+        object.__setattr__(self, "anchors", anchors)
+        object.__setattr__(self, "attachments", attachments)
+
+    @property
+    def n_cables(self) -> int:
+        return self.anchors.shape[0]
+
+    def attachment_vectors(self, pose: np.ndarray) -> np.ndarray:
+        """Attachment points relative to the EE centre in the fixed frame, r_i = R(θ) r_i⁰ [m]."""
+        return self.attachments @ rotation(pose[2]).T
+
+    def cable_vectors(self, pose: np.ndarray) -> np.ndarray:
+        """Vectors from each attachment point to its anchor, x_i − p − r_i [m], shape (n, 2)."""
+        return self.anchors - pose[:2] - self.attachment_vectors(pose)
+
+    def chord_lengths(self, pose: np.ndarray) -> np.ndarray:
+        """Straight-line distances l_i from attachment to anchor [m]."""
+        return np.linalg.norm(self.cable_vectors(pose), axis=1)
+
+    def unit_vectors(self, pose: np.ndarray) -> np.ndarray:
+        """Unit vectors u_i from attachment to anchor [-], shape (n, 2)."""
+        v = self.cable_vectors(pose)
+        return v / np.linalg.norm(v, axis=1)[:, None]
+
+    def structure_matrix(self, pose: np.ndarray) -> np.ndarray:
+        """Structure matrix W (3, n): column i is [u_i; r_i × u_i]; cable forces T give W T."""
+        u = self.unit_vectors(pose)
+        r = self.attachment_vectors(pose)
+        return np.vstack([u.T, cross2(r, u)])
+
+    def mirrored(self) -> Robot:
+        """The robot mirrored about the vertical axis y = 0 (y → −y, θ → −θ)."""
+        flip = np.array([-1.0, 1.0])
+        return Robot(self.anchors * flip, self.attachments * flip, self.mass, self.inertia)
+
+    def permuted(self, order: np.ndarray) -> Robot:
+        """The same robot with its cables renumbered: new cable k is old cable ``order[k]``."""
+        order = np.asarray(order)
+        return Robot(self.anchors[order], self.attachments[order], self.mass, self.inertia)
+
+
+def polygon_contains(vertices: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Whether each point lies strictly inside the convex hull of ``vertices`` [bool]."""
+    from scipy.spatial import ConvexHull
+
+    hull = ConvexHull(vertices)
+    # hull.equations: rows (a, b, c) with a·y + b·z + c ≤ 0 inside
+    values = points @ hull.equations[:, :2].T + hull.equations[:, 2]
+    return np.all(values < 0.0, axis=-1)

@@ -1,0 +1,193 @@
+"""Jerk-limited motion laws and paths; a trajectory maps time to pose references.
+
+The double-S law (seven segments: jerk +j, 0, −j, 0, −j, 0, +j) moves a distance h from rest
+to rest with |ṡ| ≤ v, |s̈| ≤ a, |s⃛| ≤ j, covering the cases where v or a are not reached
+(Biagiotti & Melchiorri, *Trajectory Planning for Automatic Machines and Robots*, §3.4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class DoubleS:
+    """Rest-to-rest double-S law on a distance.
+
+    distance [m] ≥ 0; v_max [m/s], a_max [m/s²], j_max [m/s³] > 0.
+    Call with t [s] (scalar or array) to get (s [m], ṡ [m/s], s̈ [m/s²]).
+    """
+
+    distance: float
+    v_max: float
+    a_max: float
+    j_max: float
+    breaks: np.ndarray = field(init=False, repr=False)
+    segment_start: np.ndarray = field(init=False, repr=False)
+    jerks: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not self.distance >= 0:
+            raise ValueError(f"distance must be ≥ 0, got {self.distance}")
+        for name in ("v_max", "a_max", "j_max"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        jerk_time, accel_time, cruise_time = _phase_durations(
+            self.distance, self.v_max, self.a_max, self.j_max
+        )
+        durations = [
+            jerk_time,
+            accel_time - 2 * jerk_time,
+            jerk_time,
+            cruise_time,
+            jerk_time,
+            accel_time - 2 * jerk_time,
+            jerk_time,
+        ]
+        jerks = self.j_max * np.array([1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0])
+        breaks = np.concatenate([[0.0], np.cumsum(durations)])
+        start = np.zeros((7, 3))  # (s, ṡ, s̈) at the start of each segment
+        for k in range(6):
+            start[k + 1] = _advance(start[k], jerks[k], durations[k])
+        object.__setattr__(self, "breaks", breaks)
+        object.__setattr__(self, "segment_start", start)
+        object.__setattr__(self, "jerks", jerks)
+
+    @property
+    def duration(self) -> float:
+        """Total time of the motion [s]."""
+        return float(self.breaks[-1])
+
+    @property
+    def peak_velocity(self) -> float:
+        """Largest ṡ reached [m/s]."""
+        return float(self.segment_start[3, 1])
+
+    @property
+    def peak_acceleration(self) -> float:
+        """Largest s̈ reached [m/s²]."""
+        return float(self.segment_start[1, 2])
+
+    def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
+        k = np.clip(np.searchsorted(self.breaks, t, side="right") - 1, 0, 6)
+        s, v, a = _advance(self.segment_start[k].T, self.jerks[k], t - self.breaks[k])
+        done = t >= self.duration
+        s = np.where(done, self.distance, s)
+        v = np.where(done, 0.0, v)
+        a = np.where(done, 0.0, a)
+        return s, v, a
+
+
+def _advance(state: np.ndarray, jerk: float | np.ndarray, dt: float | np.ndarray) -> np.ndarray:
+    """Exact (s, ṡ, s̈) after dt under constant jerk."""
+    s, v, a = state
+    return np.array(
+        [
+            s + v * dt + a * dt**2 / 2 + jerk * dt**3 / 6,
+            v + a * dt + jerk * dt**2 / 2,
+            a + jerk * dt,
+        ]
+    )
+
+
+def _phase_durations(h: float, v: float, a: float, j: float) -> tuple[float, float, float]:
+    """(T_j, T_a, T_v): jerk, acceleration and cruise phase durations [s] for rest to rest."""
+    if h == 0.0:
+        return 0.0, 0.0, 0.0
+    if v * j >= a * a:
+        jerk_time, accel_time = a / j, a / j + v / a
+    else:
+        jerk_time = np.sqrt(v / j)
+        accel_time = 2 * jerk_time
+    cruise_time = h / v - accel_time
+    if cruise_time >= 0:
+        return jerk_time, accel_time, cruise_time
+    # v_max not reached: try with a_max reached
+    jerk_time = a / j
+    accel_time = (a * a / j + np.sqrt(a**4 / j**2 + 4 * a * h)) / (2 * a)
+    if accel_time >= 2 * jerk_time:
+        return jerk_time, accel_time, 0.0
+    # neither v_max nor a_max reached
+    jerk_time = (h / (2 * j)) ** (1.0 / 3.0)
+    return jerk_time, 2 * jerk_time, 0.0
+
+
+@dataclass(frozen=True)
+class CirclePath:
+    """Circle of centre [m] and radius [m], starting at angle start_angle [rad].
+
+    direction: +1 counter-clockwise, −1 clockwise. revolutions: turns to travel [-].
+    """
+
+    center: tuple[float, float]
+    radius: float
+    start_angle: float = 0.0
+    direction: int = 1
+    revolutions: float = 1.0
+
+    @property
+    def length(self) -> float:
+        """Arc length travelled [m]."""
+        return 2 * np.pi * self.radius * self.revolutions
+
+    def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., 2)."""
+        phi = self.start_angle + self.direction * s / self.radius
+        radial = np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+        tangent = self.direction * np.stack([-np.sin(phi), np.cos(phi)], axis=-1)
+        position = np.asarray(self.center) + self.radius * radial
+        velocity = v[..., None] * tangent
+        acceleration = a[..., None] * tangent - (v**2 / self.radius)[..., None] * radial
+        return position, velocity, acceleration
+
+
+@dataclass(frozen=True)
+class LinePath:
+    """Straight segment from start [m] to end [m]."""
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+
+    @property
+    def length(self) -> float:
+        return float(np.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1]))
+
+    def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
+        start = np.asarray(self.start, dtype=float)
+        delta = np.asarray(self.end, dtype=float) - start
+        tangent = delta / self.length if self.length > 0 else np.zeros(2)
+        return (
+            start + s[..., None] * tangent,
+            v[..., None] * tangent,
+            a[..., None] * tangent,
+        )
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A path travelled with a double-S law, constant orientation [rad], then a hold [s]."""
+
+    path: CirclePath | LinePath
+    law: DoubleS
+    orientation: float = 0.0
+    hold: float = 0.0
+
+    @property
+    def duration(self) -> float:
+        """Motion plus hold [s]."""
+        return self.law.duration + self.hold
+
+    def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Pose, pose rate and pose acceleration references at t [s], shape (..., 3)."""
+        s, v, a = self.law(t)
+        position, velocity, acceleration = self.path.evaluate(s, v, a)
+        theta = np.full(np.shape(s), self.orientation)
+        zero = np.zeros(np.shape(s))
+        return (
+            np.concatenate([position, theta[..., None]], axis=-1),
+            np.concatenate([velocity, zero[..., None]], axis=-1),
+            np.concatenate([acceleration, zero[..., None]], axis=-1),
+        )
