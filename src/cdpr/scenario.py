@@ -34,11 +34,18 @@ DEFAULT_NATURAL_FREQUENCY = 10.0
 """Controller bandwidth used when a scenario gives no gains [rad/s]."""
 
 
+MISSING = object()
+"""Marks an error without a value to show (a missing field, a count, a file)."""
+
+
 class ScenarioError(ValueError):
     """A scenario that cannot be used: names the field, the value and what is allowed."""
 
     def __init__(self, field: str, value: Any, allowed: str) -> None:
         self.field, self.value, self.allowed = field, value, allowed
+        if value is MISSING:
+            super().__init__(f"{field}: {allowed}")
+            return
         shown = repr(value) if not isinstance(value, dict) else "{…}"
         if len(shown) > 60:
             shown = shown[:57] + "..."
@@ -69,10 +76,10 @@ class RobotSection(_Section):
     def _geometry(self) -> RobotSection:
         n = len(self.anchors)
         if not 3 <= n <= MAX_CABLES:
-            raise FieldProblem("anchors", f"{n} cables", f"need 3 to {MAX_CABLES} cables")
+            raise FieldProblem("anchors", MISSING, f"{n} given; need 3 to {MAX_CABLES} cables")
         if len(self.attachments) != n:
             raise FieldProblem(
-                "attachments", f"{len(self.attachments)} points", f"need one per anchor ({n})"
+                "attachments", MISSING, f"{len(self.attachments)} given; need one per anchor ({n})"
             )
         a = np.array(self.anchors)
         span = max(np.ptp(a, axis=0).max(), 1e-300)
@@ -238,7 +245,12 @@ class Scenario(_Section):
         inside = polygon_contains(robot.anchors, corners)
         if not inside.all():
             bad = corners[np.argmin(inside)]
-            field = "radius" if self.trajectory.path == "circle" else "end"
+            if self.trajectory.path == "circle":
+                centre_in = polygon_contains(robot.anchors, np.array([self.trajectory.center]))[0]
+                field = "radius" if centre_in else "center"
+            else:
+                start_in = polygon_contains(robot.anchors, corners[: robot.n_cables]).all()
+                field = "end" if start_in else "start"
             raise FieldProblem(
                 f"trajectory.{field}",
                 getattr(self.trajectory, field),
@@ -297,7 +309,7 @@ class Scenario(_Section):
         return tomlwrite.dumps(self.to_dict())
 
     def override(self, changes: dict[str, Any]) -> Scenario:
-        """A new scenario with dotted keys replaced, e.g. ``{"controller.natural_frequency": 5}``."""
+        """A new scenario with dotted keys replaced, e.g. ``{"controller.sample_time": 5e-4}``."""
         data = self.model_dump(exclude_none=True, exclude_unset=False)
         for key, value in changes.items():
             _set_dotted(data, key, value)
@@ -350,6 +362,7 @@ def _scenario_error(exc: ValidationError) -> ScenarioError:
     if isinstance(problem, FieldProblem):
         field = problem.field if location == "scenario" else f"{location}.{problem.field}"
         return ScenarioError(field, problem.value, problem.allowed)
+    value = MISSING if errors[0]["type"] == "missing" else errors[0].get("input")
     messages: list[str] = []
     for err in errors:
         if _format_location(err["loc"]) != location:
@@ -358,13 +371,15 @@ def _scenario_error(exc: ValidationError) -> ScenarioError:
             message = "unknown key; compare with `cdpr show paper-case1`"
         elif err["type"] == "missing":
             message = "required field is missing"
+        elif err["type"] in ("model_type", "dict_type"):
+            message = "must be a table (a [section] in TOML)"
         else:
             message = err["msg"]
         if messages:
             message = message.removeprefix("Input should be ")
         if message not in messages:
             messages.append(message)
-    return ScenarioError(location, errors[0].get("input"), " or ".join(messages))
+    return ScenarioError(location, value, " or ".join(messages))
 
 
 def from_dict(data: dict[str, Any]) -> Scenario:
@@ -384,7 +399,7 @@ def from_toml(text: str, source: str = "scenario") -> Scenario:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(source, "malformed TOML", str(exc)) from None
+        raise ScenarioError(source, MISSING, f"malformed TOML: {exc}") from None
     return from_dict(data)
 
 

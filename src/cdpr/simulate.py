@@ -104,7 +104,7 @@ def simulate(
     robot = scenario.make_robot()
     trajectory = scenario.make_trajectory()
     ts = scenario.controller.sample_time
-    ticks = max(1, int(round(scenario.duration / ts)))
+    ticks = max(1, int(np.ceil(scenario.duration / ts - 1e-9)))
     every = scenario.simulation.record_every
     shape_every = scenario.massive.shape_every
     points = scenario.massive.shape_points
@@ -135,7 +135,7 @@ def simulate(
     elif not callable(open_loop):
         raise ValueError(f"open_loop = {open_loop!r}: must be None, 'lengths' or a callable")
 
-    recorder = _Recorder(-(-ticks // every), robot.n_cables, -(-ticks // shape_every), points)
+    recorder = _Recorder(ticks // every + 1, robot.n_cables, ticks // shape_every + 1, points)
     metadata: dict[str, Any] = {
         "scenario_name": scenario.name,
         "scenario": scenario.to_toml(),
@@ -149,7 +149,7 @@ def simulate(
     began = _time.perf_counter()
     t = 0.0
     try:
-        for k in range(ticks):
+        for k in range(ticks + 1):  # the last pass records the final state only
             t = k * ts
             pose, velocity = model.pose_velocity(state)
             if controller is not None:
@@ -164,12 +164,14 @@ def simulate(
                     if isinstance(open_loop, str)
                     else np.asarray(open_loop(t), dtype=float)
                 )
-            if k % every == 0:
+            if k % every == 0 or k == ticks:
                 recorder.add(
                     t, pose, velocity, reference, forces, feasible, model.outputs(state, forces)
                 )
             if k % shape_every == 0:
                 recorder.add_shape(t, model.cable_shapes(state, points))
+            if k == ticks:
+                break
             state = (
                 model.advance_lengths(state, lengths)
                 if isinstance(open_loop, str)

@@ -1,0 +1,227 @@
+"""The ``cdpr`` command.
+
+Exit status: 0 success, 2 bad input (scenario, flag, file), 3 simulation failure (partial
+results are saved), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.table import Table
+
+from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 130
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Planar cable-driven parallel robots with massive, elastic cables.",
+    pretty_exceptions_enable=False,
+)
+out = Console()
+err = Console(stderr=True)
+
+
+class BadInput(Exception):
+    """An input problem reported as one line with exit status 2."""
+
+
+def fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
+    err.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    return typer.Exit(code)
+
+
+def resolve(name: str, assignments: list[str], duration: float | None = None) -> Scenario:
+    """The scenario ``name`` (built-in or file) with ``--set`` and ``--duration`` applied."""
+    scenario = load(name)
+    changes = dict(parse_assignment(a) for a in assignments)
+    if duration is not None:
+        changes["simulation.duration"] = duration
+    return scenario.override(changes) if changes else scenario
+
+
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option("--set", "-s", help="Override a scenario value: section.key=value (repeatable)."),
+]
+ScenarioArgument = Annotated[
+    str, typer.Argument(help="Built-in scenario name or path to a TOML scenario file.")
+]
+
+
+class ProgressBar:
+    """A rich progress bar that appears only once a run has taken longer than a second."""
+
+    def __init__(self, description: str) -> None:
+        self.description = description
+        self.began = time.perf_counter()
+        self.progress = None
+        self.task = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.progress is None:
+            if time.perf_counter() - self.began < 1.0:
+                return
+            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.progress = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                TextColumn("{task.percentage:>3.0f}%"),
+                TimeRemainingColumn(),
+                console=err,
+                transient=True,
+            )
+            self.progress.start()
+            self.task = self.progress.add_task(self.description, total=total)
+        self.progress.update(self.task, completed=done)
+
+    def close(self) -> None:
+        if self.progress is not None:
+            self.progress.stop()
+
+
+def summary_table(results: dict, title: str) -> Table:
+    table = Table(title=title, title_justify="left")
+    table.add_column("figure")
+    for name in results:
+        table.add_column(name, justify="right")
+    rows = [
+        ("max tracking error [mm]", lambda r: f"{1e3 * r.max_tracking_error:.3f}"),
+        ("RMS tracking error [mm]", lambda r: f"{1e3 * r.rms_tracking_error:.3f}"),
+        (
+            "commanded tension [N]",
+            lambda r: f"{r.tensions_commanded.min():.0f} … {r.tensions_commanded.max():.0f}",
+        ),
+        ("end tension [N]", lambda r: f"{r.tensions_end.min():.0f} … {r.tensions_end.max():.0f}"),
+        ("infeasible ticks", lambda r: str(r.infeasible_ticks)),
+        ("slack events", lambda r: str(r.slack_events)),
+        ("plant substeps per tick", lambda r: str(r.metadata["integration"]["substeps"])),
+        ("wall time [s]", lambda r: f"{r.metadata.get('wall_time', float('nan')):.2f}"),
+    ]
+    for label, cell in rows:
+        table.add_row(escape(label), *(cell(r) for r in results.values()))
+    return table
+
+
+@app.command()
+def run(
+    scenario: ScenarioArgument = "paper-case1",
+    plant: Annotated[str, typer.Option(help="massless, massive, or both.")] = "massless",
+    set_: SetOption = None,
+    out_dir: Annotated[Path | None, typer.Option("--out", help="Output directory.")] = None,
+    duration: Annotated[
+        float | None, typer.Option(help="Simulated time [s] (sets simulation.duration).")
+    ] = None,
+    figures: Annotated[bool, typer.Option(help="Write figures.")] = True,
+    exaggeration: Annotated[
+        float, typer.Option(help="Sag exaggeration in cable-shape figures.")
+    ] = 1.0,
+) -> None:
+    """Simulate a scenario: write the result (NetCDF, CSV), figures, and print a summary."""
+    from .plants import plant_names
+    from .simulate import SimulationError, simulate
+
+    try:
+        resolved = resolve(scenario, set_ or [], duration)
+        plants = plant_names() if plant == "both" else [plant]
+        if plant != "both" and plant not in plant_names():
+            raise BadInput(f"--plant = {plant!r}: choose one of {', '.join(plant_names())}, both")
+        if plant == "both" and len(plants) < 2:
+            raise BadInput("--plant both needs the massless and massive plants")
+        if exaggeration <= 0:
+            raise BadInput(f"--exaggeration = {exaggeration}: must be > 0")
+    except (ScenarioError, BadInput) as exc:
+        raise fail(str(exc)) from None
+
+    target = out_dir or Path("cdpr-out") / resolved.name
+    results = {}
+    for name in plants:
+        bar = ProgressBar(f"{resolved.name} · {name}")
+        try:
+            results[name] = simulate(resolved, name, progress=bar)
+        except SimulationError as exc:
+            bar.close()
+            partial = exc.result
+            partial.to_netcdf(target / f"{name}.nc")
+            partial.to_csv(target / f"{name}.csv")
+            raise fail(
+                f"{exc} (partial result up to t = {partial.t[-1] if len(partial.t) else 0:.4f} s "
+                f"saved in {target / f'{name}.nc'})",
+                EXIT_SIMULATION_FAILED,
+            ) from None
+        except ValueError as exc:  # an option the chosen plant cannot honour
+            bar.close()
+            raise fail(str(exc)) from None
+        bar.close()
+        results[name].to_netcdf(target / f"{name}.nc")
+        results[name].to_csv(target / f"{name}.csv")
+
+    files = []
+    if figures:
+        from .plots import plot_cable_shapes, plot_comparison, plot_result
+
+        if len(results) > 1:
+            files += plot_comparison(results, target)
+        else:
+            (only,) = results.values()
+            files += plot_result(only, target)
+        if exaggeration != 1 and "massive" in results:
+            files += plot_cable_shapes(
+                results["massive"], target, prefix="massive-exaggerated-", exaggeration=exaggeration
+            )
+    out.print(summary_table(results, f"{resolved.name} ({resolved.duration:.3f} s simulated)"))
+    out.print(f"results and figures in {target}/", highlight=False)
+
+
+@app.command()
+def scenarios() -> None:
+    """List the built-in scenarios."""
+    table = Table(title="built-in scenarios", title_justify="left")
+    table.add_column("name")
+    table.add_column("description")
+    for name in builtin_names():
+        table.add_row(name, load(name).description)
+    out.print(table)
+
+
+@app.command()
+def validate(
+    file: Annotated[str, typer.Argument(help="Scenario file (or built-in name).")],
+) -> None:
+    """Check a scenario file; print 'ok' or the first problem (exit status 2)."""
+    try:
+        scenario = load(file)
+    except ScenarioError as exc:
+        raise fail(str(exc)) from None
+    out.print(
+        f"ok: {scenario.name} ({scenario.robot and len(scenario.robot.anchors)} cables, "
+        f"{scenario.duration:.3f} s)",
+        highlight=False,
+    )
+
+
+@app.command()
+def show(scenario: ScenarioArgument, set_: SetOption = None) -> None:
+    """Print the resolved scenario (defaults filled in, overrides applied) as TOML."""
+    try:
+        resolved = resolve(scenario, set_ or [])
+    except ScenarioError as exc:
+        raise fail(str(exc)) from None
+    sys.stdout.write(resolved.to_toml())
+
+
+def main() -> None:
+    try:
+        app()
+    except KeyboardInterrupt:
+        err.print("interrupted")
+        sys.exit(EXIT_INTERRUPTED)

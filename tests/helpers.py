@@ -1,0 +1,32 @@
+"""Scenario transformations shared by the tests."""
+
+import numpy as np
+
+import cdpr
+
+
+def mirrored(scenario: cdpr.Scenario, axis_y: float) -> cdpr.Scenario:
+    """The scenario mirrored about the vertical line y = axis_y (cable order kept)."""
+    tr = scenario.trajectory
+    anchors = [[2 * axis_y - y, z] for y, z in scenario.robot.anchors]
+    attachments = [[-y, z] for y, z in scenario.robot.attachments]
+    return scenario.override(
+        {
+            "robot.anchors": anchors,
+            "robot.attachments": attachments,
+            "trajectory.center": [2 * axis_y - tr.center[0], tr.center[1]],
+            "trajectory.start_angle": np.pi - tr.start_angle,
+            "trajectory.direction": "cw" if tr.direction == "ccw" else "ccw",
+            "trajectory.orientation": -tr.orientation,
+        }
+    )
+
+
+def permuted(scenario: cdpr.Scenario, order) -> cdpr.Scenario:
+    """The scenario with cables renumbered: new cable k is old cable order[k]."""
+    return scenario.override(
+        {
+            "robot.anchors": [scenario.robot.anchors[i] for i in order],
+            "robot.attachments": [scenario.robot.attachments[i] for i in order],
+        }
+    )

@@ -1,0 +1,88 @@
+"""Scenarios: built-ins as in the paper, overrides, TOML round trip, the bad-input corpus."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cdpr
+from cdpr.scenario import ScenarioError, from_toml, parse_assignment
+
+BAD = sorted((Path(__file__).parent / "data" / "bad").glob("*.toml"))
+
+
+def expected_fragment(path: Path) -> str:
+    first = path.read_text().splitlines()[0]
+    assert first.startswith("# expect: "), path
+    return first.removeprefix("# expect: ")
+
+
+def test_corpus_is_large_enough():
+    assert len(BAD) >= 30
+
+
+@pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
+def test_bad_scenario_gives_one_line_error_naming_the_field(path):
+    with pytest.raises(ScenarioError) as info:
+        cdpr.load(path)
+    message = str(info.value)
+    assert expected_fragment(path) in message
+    assert "\n" not in message
+
+
+def test_builtin_case1_is_the_papers():
+    s = cdpr.load("paper-case1")
+    assert s.robot.anchors == [[0, 0], [40, 0], [40, 10], [0, 10]]
+    assert s.robot.mass == 20.0 and s.robot.inertia == 0.833
+    assert (s.cables.EA, s.cables.rhoA, s.cables.f_min, s.cables.f_max) == (
+        150360.0,
+        4.19e-2,
+        500.0,
+        4000.0,
+    )
+    assert (s.trajectory.v_max, s.trajectory.a_max, s.trajectory.j_max) == (12.0, 27.0, 122.0)
+    assert s.trajectory.radius == 2.5 and s.trajectory.center == [20.0, 5.0]
+    assert s.make_trajectory().law.duration == pytest.approx(1.9748, abs=5e-5)
+
+
+def test_builtin_case2_is_case1_scaled_by_a_quarter():
+    one, two = cdpr.load("paper-case1"), cdpr.load("paper-case2")
+    np.testing.assert_allclose(np.array(two.robot.anchors), np.array(one.robot.anchors) / 4)
+    np.testing.assert_allclose(np.array(two.robot.attachments), np.array(one.robot.attachments) / 4)
+    assert two.trajectory.radius == one.trajectory.radius / 4
+    assert (two.trajectory.v_max, two.trajectory.a_max, two.trajectory.j_max) == (3.0, 6.9, 30.6)
+    assert two.robot.mass == one.robot.mass and two.robot.inertia == one.robot.inertia
+
+
+def test_toml_round_trip_and_immutability():
+    s = cdpr.load("paper-case1")
+    assert from_toml(s.to_toml()) == s
+    with pytest.raises(Exception, match="frozen"):
+        s.robot.mass = 3.0
+
+
+def test_override_is_validated_like_the_file():
+    s = cdpr.load("paper-case1")
+    changed = s.override({"controller.natural_frequency": 5.0})
+    assert changed.controller.natural_frequency == 5.0
+    assert s.controller.natural_frequency != 5.0
+    assert changed.controller_settings().gains.kp == (25.0, 25.0, 25.0)
+    with pytest.raises(ScenarioError, match="controller.natural_frequency = -1"):
+        s.override({"controller.natural_frequency": -1})
+    with pytest.raises(ScenarioError, match="controller.bogus"):
+        s.override({"controller.bogus": 1})
+    with pytest.raises(ScenarioError, match="unknown section 'nothere'"):
+        s.override({"nothere.x": 1})
+    explicit = s.override(
+        {"controller.kp": [1, 2, 3], "controller.kd": [1, 1, 1], "controller.ki": [0, 0, 0]}
+    )
+    assert explicit.controller_settings().gains.kp == (1, 2, 3)
+
+
+def test_command_line_assignments_parse_as_toml():
+    assert parse_assignment("controller.natural_frequency=5") == ("controller.natural_frequency", 5)
+    assert parse_assignment("trajectory.direction=cw") == ("trajectory.direction", "cw")
+    assert parse_assignment("trajectory.center=[1, 2]") == ("trajectory.center", [1, 2])
+    assert parse_assignment("controller.feedforward=false") == ("controller.feedforward", False)
+    with pytest.raises(ScenarioError, match="key=value"):
+        parse_assignment("nonsense")
