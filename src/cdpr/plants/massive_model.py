@@ -1,0 +1,110 @@
+"""Parameters and state layout of the massive-cable plant (shared by kernel and reference).
+
+State y = (p_y, p_z, θ, ṗ_y, ṗ_z, θ̇, q, q̇) with q the modal coordinates q_{i,k} of every
+cable, stored as (n, m, 2) arrays flattened in C order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from ..cable import CableProperties
+from ..robot import GRAVITY, Robot
+from .galerkin import GalerkinBasis
+
+
+class CableInput(IntEnum):
+    """What the per-cable input u_i means."""
+
+    TENSION_PAPER = 0  # force T [N]; L = l (1 − T/EA)  (paper's first-order law)
+    TENSION_EXACT = 1  # force T [N]; L = l / (1 + T/EA) (straight elastic cable)
+    LENGTH = 2  # unstretched length L [m], held
+
+
+@dataclass(frozen=True)
+class MassiveModel:
+    """Robot, cables and discretisation of the massive-cable plant.
+
+    consistent: EE coupled through the Galerkin equation of the q₀ trial function (Ritz);
+    otherwise through the end force n_i(1) of the truncated series (the paper's form).
+    tension_only: N = EA max(ν − 1, 0), else bilateral N = EA (ν − 1).
+    """
+
+    robot: Robot
+    cable: CableProperties
+    basis: GalerkinBasis
+    gravity: float = GRAVITY
+    tension_only: bool = True
+    consistent: bool = True
+
+    @property
+    def n(self) -> int:
+        return self.robot.n_cables
+
+    @property
+    def m(self) -> int:
+        return self.basis.modes
+
+    @property
+    def state_size(self) -> int:
+        return 6 + 4 * self.n * self.m
+
+    def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Views (pose, pose rate, q, q̇) of a state; q and q̇ have shape (n, m, 2)."""
+        k = 2 * self.n * self.m
+        shape = (self.n, self.m, 2)
+        return y[:3], y[3:6], y[6 : 6 + k].reshape(shape), y[6 + k :].reshape(shape)
+
+    def join(self, pose, rate, q, qdot) -> np.ndarray:
+        return np.concatenate([pose, rate, np.ravel(q), np.ravel(qdot)]).astype(float)
+
+    def chords(self, pose: np.ndarray) -> np.ndarray:
+        """q_{i,0} = p + r_i − x_i for every cable [m], shape (n, 2)."""
+        return pose[:2] + self.robot.attachment_vectors(pose) - self.robot.anchors
+
+    def lengths(self, pose: np.ndarray, u: np.ndarray, kind: CableInput) -> np.ndarray:
+        """Unstretched lengths L_i [m] for the input u under its law:
+        paper L = l (1 − T/EA), exact L = l / (1 + T/EA), or L = u held."""
+        if kind is CableInput.LENGTH:
+            return np.asarray(u, dtype=float)
+        chord = np.linalg.norm(self.chords(pose), axis=1)
+        strain = np.asarray(u, dtype=float) / self.cable.EA
+        if kind is CableInput.TENSION_PAPER:
+            return chord * (1 - strain)
+        return chord / (1 + strain)
+
+    def excess(self, pose: np.ndarray, u: np.ndarray, kind: CableInput) -> np.ndarray:
+        """Chord minus unstretched length, l_i − L_i [m], formed without cancellation."""
+        chord = np.linalg.norm(self.chords(pose), axis=1)
+        u = np.asarray(u, dtype=float)
+        if kind is CableInput.LENGTH:
+            return chord - u
+        if kind is CableInput.TENSION_PAPER:
+            return chord * u / self.cable.EA
+        return self.lengths(pose, u, kind) * u / self.cable.EA
+
+    def kernel_args(self) -> tuple:
+        """Arguments of the compiled kernels after (y, u, kind), in their order."""
+        r, c, b = self.robot, self.cable, self.basis
+        return (
+            r.anchors,
+            r.attachments,
+            r.mass,
+            r.inertia,
+            self.gravity,
+            c.EA,
+            c.rhoA,
+            c.damping,
+            b.weights,
+            b.cos_table,
+            b.k_pi,
+            b.b,
+            b.g,
+            b.end_sign,
+            b.end_mass_fraction,
+            self.tension_only,
+            self.consistent,
+        )
