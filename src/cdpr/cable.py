@@ -67,8 +67,9 @@ class Catenary:
         w, ea, length = self.weight, self.EA, self.unstretched_length
         v = fz - w * (length - s)
         v0 = fz - w * length
-        if fx == 0.0:  # vertical, taut
-            return np.stack([np.zeros_like(s), v0 * s / ea + w * s**2 / (2 * ea) + s], axis=-1)
+        if fx == 0.0:  # vertical, taut: the tangent points along sign(V)
+            z = v0 * s / ea + w * s**2 / (2 * ea) + np.sign(fz) * s
+            return np.stack([np.zeros_like(s), z], axis=-1)
         x = fx * s / ea + (fx / w) * (np.arcsinh(v / abs(fx)) - np.arcsinh(v0 / abs(fx)))
         z = v0 * s / ea + w * s**2 / (2 * ea) + (np.hypot(fx, v) - np.hypot(fx, v0)) / w
         return np.stack([x, z], axis=-1)
@@ -111,10 +112,11 @@ def catenary(
     length, w = float(unstretched_length), rhoA * gravity
     if length <= 0 or EA <= 0 or w <= 0:
         raise ValueError("catenary needs unstretched_length > 0, EA > 0 and rhoA·g > 0")
-    if xb == 0.0:
-        fz = (zb - length + w * length**2 / (2 * EA)) * EA / length
-        if fz < w * length:
-            raise ValueError("a vertical catenary must be taut (end force ≥ its weight)")
+    if xb == 0.0:  # vertical: taut along its whole length, pulled up (B above A) or down
+        up = zb > 0
+        fz = (zb + (-length if up else length) + w * length**2 / (2 * EA)) * EA / length
+        if (up and fz < w * length) or (not up and fz > 0):
+            raise ValueError("a vertical catenary must be taut along its whole length")
         return Catenary((xb, zb), length, (0.0, fz), EA, w)
     mirror = -1.0 if xb < 0 else 1.0
     target = np.array([abs(xb), zb])

@@ -196,13 +196,15 @@ class SimulationSection(_Section):
 
 class MassiveSection(_Section):
     """Options of the massive-cable plant: modes per cable, quadrature points, tension-only law,
-    length law ("paper" or "exact"), end force ("consistent" or "paper"), cable-shape sampling."""
+    length law ("paper" or "exact"), end force ("consistent" or "paper"), the strain at which
+    the plant stops [-], cable-shape sampling (points per cable, every so many ticks)."""
 
     modes: Annotated[int, Field(ge=1, le=MAX_MODES)] = 8
     quadrature_points: Annotated[int, Field(ge=2)] | None = None
     tension_only: bool = True
     length_law: Literal["paper", "exact"] = "paper"
     end_force: Literal["consistent", "paper"] = "consistent"
+    strain_limit: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.1
     shape_points: Annotated[int, Field(ge=2, le=1000)] = 21
     shape_every: Annotated[int, Field(ge=1)] = 20
 

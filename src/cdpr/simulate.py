@@ -146,6 +146,9 @@ def simulate(
         "sample_time": ts,
         "versions": versions(),
     }
+    span = np.ptp(robot.anchors, axis=0)
+    box_low = robot.anchors.min(axis=0) - 0.5 * span
+    box_high = robot.anchors.max(axis=0) + 0.5 * span
     began = _time.perf_counter()
     t = 0.0
     try:
@@ -165,9 +168,12 @@ def simulate(
                     else np.asarray(open_loop(t), dtype=float)
                 )
             if k % every == 0 or k == ticks:
-                recorder.add(
-                    t, pose, velocity, reference, forces, feasible, model.outputs(state, forces)
+                outputs = (
+                    model.outputs_lengths(state, lengths)
+                    if isinstance(open_loop, str)
+                    else model.outputs(state, forces)
                 )
+                recorder.add(t, pose, velocity, reference, forces, feasible, outputs)
             if k % shape_every == 0:
                 recorder.add_shape(t, model.cable_shapes(state, points))
             if k == ticks:
@@ -179,6 +185,11 @@ def simulate(
             )
             if not np.all(np.isfinite(state[:6])):
                 raise PlantError("the end-effector state is not finite")
+            if np.any(state[:2] < box_low) or np.any(state[:2] > box_high):
+                raise PlantError(
+                    f"the end-effector left the frame (runaway): at ({state[0]:.4g}, "
+                    f"{state[1]:.4g}) m"
+                )
             if progress is not None and (k % 100 == 0 or k == ticks - 1):
                 progress(k + 1, ticks)
     except (InfeasibleWrenchError, PlantError) as exc:

@@ -12,6 +12,7 @@ OK = 0
 NON_POSITIVE_LENGTH = 1  # the length law gave L ≤ 0 (tension ≥ EA)
 DEGENERATE_CABLE = 2  # |p'| = 0 somewhere: the cable folded onto a point
 NOT_FINITE = 3  # a state entry became NaN or infinite
+STRAIN_LIMIT = 4  # the strain somewhere along a cable exceeds the configured limit
 
 
 @njit(cache=True)
@@ -42,6 +43,7 @@ def massive_rhs(
     end_mass_fraction,
     tension_only,
     consistent,
+    strain_limit,
     out,
     forces,
     min_tension,
@@ -111,7 +113,11 @@ def massive_rhs(
             if stretch == 0.0:
                 info[0] = i
                 return DEGENERATE_CABLE
-            tension = EA * (_growth(q0y, q0z, dy, dz, stretch, chord) + excess) / length
+            strain = (_growth(q0y, q0z, dy, dz, stretch, chord) + excess) / length
+            if strain > strain_limit:
+                info[0] = i
+                return STRAIN_LIMIT
+            tension = EA * strain
             if tension < 0.0:
                 loose = True
                 if tension_only:
@@ -235,6 +241,7 @@ def massive_advance(
     end_mass_fraction,
     tension_only,
     consistent,
+    strain_limit,
     info,
 ):
     """Classical RK4 over ``steps`` steps of h [s] with the input u held. Returns (y, status);
@@ -287,6 +294,7 @@ def massive_advance(
                 end_mass_fraction,
                 tension_only,
                 consistent,
+                strain_limit,
                 dest,
                 forces,
                 lowest,

@@ -45,6 +45,36 @@ def _massless(scenario) -> MasslessPlant:
     )
 
 
+def _massive(scenario):
+    import numpy as np
+
+    from ..cable import CableProperties
+    from .massive import MassivePlant
+
+    robot = scenario.make_robot()
+    trajectory = scenario.make_trajectory()
+    poses = trajectory(np.linspace(0.0, trajectory.law.duration, 400))[0]
+    path_chords = np.min([robot.chord_lengths(p) for p in poses], axis=0)
+    c, opts, sim = scenario.cables, scenario.massive, scenario.simulation
+    return MassivePlant(
+        robot,
+        CableProperties(c.EA, c.rhoA, c.damping),
+        scenario.controller.sample_time,
+        modes=opts.modes,
+        quadrature=opts.quadrature,
+        tension_only=opts.tension_only,
+        length_law=opts.length_law,
+        end_force=opts.end_force,
+        f_min=c.f_min,
+        f_max=c.f_max,
+        substeps=None if sim.substeps == "auto" else sim.substeps,
+        path_chords=path_chords,
+        strain_limit=opts.strain_limit,
+        gravity=sim.gravity,
+    )
+
+
 register("massless", _massless)
+register("massive", _massive)
 
 __all__ = ["IntegrationInfo", "Plant", "PlantOutputs", "make_plant", "plant_names", "register"]

@@ -31,6 +31,7 @@ class MassiveModel:
     consistent: EE coupled through the Galerkin equation of the q₀ trial function (Ritz);
     otherwise through the end force n_i(1) of the truncated series (the paper's form).
     tension_only: N = EA max(ν − 1, 0), else bilateral N = EA (ν − 1).
+    strain_limit: largest strain ν − 1 the plant accepts before it stops [-].
     """
 
     robot: Robot
@@ -39,6 +40,7 @@ class MassiveModel:
     gravity: float = GRAVITY
     tension_only: bool = True
     consistent: bool = True
+    strain_limit: float = 0.1
 
     @property
     def n(self) -> int:
@@ -107,4 +109,5 @@ class MassiveModel:
             b.end_mass_fraction,
             self.tension_only,
             self.consistent,
+            self.strain_limit,
         )

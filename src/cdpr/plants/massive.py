@@ -1,0 +1,231 @@
+"""Cables with mass and axial elasticity: the Galerkin plant coupled to the end-effector.
+
+Per tick the controller's forces T set the unstretched lengths through the length law,
+evaluated at every integrator stage from the current chord (the controller holds T, not L).
+The plant integrates with classical RK4 and picks its substeps from the highest frequency
+of the linearised plant at the start equilibrium, scaled to the shortest chord the reference
+path reaches.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..cable import CableProperties
+from ..integrate import RK4_STABILITY_LIMIT
+from ..kernels import massive as kernel
+from ..robot import GRAVITY, Robot
+from .base import IntegrationInfo, PlantError, PlantOutputs
+from .equilibrium import Equilibrium, static_equilibrium
+from .galerkin import GalerkinBasis
+from .massive_model import CableInput, MassiveModel
+
+DEFAULT_OMEGA_STEP = 2.0
+"""Target |ω_max h| for the automatic plant step (RK4 is stable up to 2√2 ≈ 2.83) [-]."""
+
+_STATUS = {
+    kernel.NON_POSITIVE_LENGTH: "the length law gave an unstretched length ≤ 0 (tension ≥ EA)",
+    kernel.DEGENERATE_CABLE: "the cable folded onto a point (|∂p/∂σ| = 0)",
+    kernel.NOT_FINITE: "the state became non-finite (the integration diverged)",
+    kernel.STRAIN_LIMIT: "the strain exceeds the strain limit (runaway or an overloaded cable)",
+}
+
+
+class MassivePlant:
+    """The massive elastic cable plant (see module docstring).
+
+    substeps: plant steps per controller tick, or None to choose them from the spectrum.
+    path_chords [m]: shortest chord of each cable along the reference path (for the step).
+    """
+
+    name = "massive"
+
+    def __init__(
+        self,
+        robot: Robot,
+        cable: CableProperties,
+        sample_time: float,
+        *,
+        modes: int = 8,
+        quadrature: int | None = None,
+        tension_only: bool = True,
+        length_law: str = "paper",
+        end_force: str = "consistent",
+        f_min: float = 0.0,
+        f_max: float = np.inf,
+        substeps: int | None = None,
+        omega_step: float = DEFAULT_OMEGA_STEP,
+        strain_limit: float = 0.1,
+        path_chords: np.ndarray | None = None,
+        gravity: float = GRAVITY,
+    ) -> None:
+        if length_law not in ("paper", "exact"):
+            raise ValueError(f"length_law = {length_law!r}: choose 'paper' or 'exact'")
+        if end_force not in ("paper", "consistent"):
+            raise ValueError(f"end_force = {end_force!r}: choose 'paper' or 'consistent'")
+        if not 0 < omega_step < RK4_STABILITY_LIMIT:
+            raise ValueError(
+                f"omega_step = {omega_step}: must be in (0, {RK4_STABILITY_LIMIT:.3f}) for RK4"
+            )
+        self.model = MassiveModel(
+            robot,
+            cable,
+            GalerkinBasis.build(modes, quadrature),
+            gravity,
+            tension_only,
+            end_force == "consistent",
+            strain_limit,
+        )
+        self.kind = CableInput.TENSION_PAPER if length_law == "paper" else CableInput.TENSION_EXACT
+        self.sample_time = sample_time
+        self.f_min, self.f_max = f_min, f_max
+        self._substeps = substeps
+        self.omega_step = omega_step
+        self.path_chords = path_chords
+        self._args = self.model.kernel_args()
+        self._info = np.zeros(2, dtype=np.int64)
+        self.equilibrium: Equilibrium | None = None
+        self.integration = IntegrationInfo("rk4", substeps or 0, 0.0)
+
+    # -- set-up ---------------------------------------------------------------------------
+    def initial_state(self, pose: np.ndarray) -> np.ndarray:
+        """The static equilibrium at ``pose``; also fixes the plant step."""
+        self.equilibrium = static_equilibrium(self.model, pose, self.f_min, self.f_max)
+        omega = self.highest_frequency(self.equilibrium)
+        shortest = float(self.equilibrium.unstretched_lengths.min())
+        reach = shortest if self.path_chords is None else float(np.min(self.path_chords))
+        omega_path = omega * max(1.0, shortest / reach)
+        if self._substeps is None:
+            substeps = max(1, int(np.ceil(self.sample_time * omega_path / self.omega_step)))
+        else:
+            substeps = self._substeps
+        self.integration = IntegrationInfo(
+            "rk4",
+            substeps,
+            self.sample_time / substeps,
+            {
+                "omega_max": omega,
+                "omega_max_on_path": omega_path,
+                "omega_step": omega_path * self.sample_time / substeps,
+                "equilibrium_residual": self.equilibrium.residual,
+                "modes": self.model.m,
+                "quadrature_points": self.model.basis.quadrature,
+                "end_force": "consistent" if self.model.consistent else "paper",
+                "length_law": "paper" if self.kind is CableInput.TENSION_PAPER else "exact",
+                "tension_only": str(self.model.tension_only),
+            },
+        )
+        return self.equilibrium.state.copy()
+
+    @property
+    def initial_lengths(self) -> np.ndarray:
+        """Unstretched lengths of the start equilibrium [m]."""
+        if self.equilibrium is None:
+            raise RuntimeError("call initial_state first")
+        return self.equilibrium.unstretched_lengths
+
+    def jacobian(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+        """∂ẏ/∂y with the unstretched lengths held, by central differences [SI]."""
+        size = state.size
+        jac = np.empty((size, size))
+        scale = np.maximum(np.abs(state), 1e-3) * 1e-7
+        for j in range(size):
+            up, down = state.copy(), state.copy()
+            up[j] += scale[j]
+            down[j] -= scale[j]
+            jac[:, j] = (
+                self.rhs(up, lengths, CableInput.LENGTH)
+                - self.rhs(down, lengths, CableInput.LENGTH)
+            ) / (2 * scale[j])
+        return jac
+
+    def highest_frequency(self, eq: Equilibrium) -> float:
+        """Largest |λ| of the linearised plant at an equilibrium [rad/s]."""
+        return float(
+            np.abs(np.linalg.eigvals(self.jacobian(eq.state, eq.unstretched_lengths))).max()
+        )
+
+    # -- evaluation -----------------------------------------------------------------------
+    def _evaluate(self, state, u, kind):
+        n, m = self.model.n, self.model.m
+        out = np.empty_like(state)
+        forces, lowest = np.empty((n, 2)), np.empty(n)
+        slack, work = np.empty(n, dtype=np.bool_), np.empty((n, m + 2, 2))
+        status = kernel.massive_rhs(
+            state,
+            np.asarray(u, dtype=float),
+            int(kind),
+            *self._args,
+            out,
+            forces,
+            lowest,
+            slack,
+            work,
+            self._info,
+        )
+        if status != kernel.OK:
+            raise PlantError(f"cable {self._info[0] + 1}: {_STATUS[status]}")
+        return out, forces, lowest, slack
+
+    def rhs(self, state: np.ndarray, u: np.ndarray, kind: CableInput | None = None):
+        """ẏ for input u (tensions under the length law by default) [SI]."""
+        return self._evaluate(state, u, self.kind if kind is None else kind)[0]
+
+    def _advance(self, state, u, kind):
+        info = self.integration
+        new, status = kernel.massive_advance(
+            state,
+            np.asarray(u, dtype=float),
+            int(kind),
+            info.step,
+            info.substeps,
+            *self._args,
+            self._info,
+        )
+        if status != kernel.OK:
+            where = f"cable {self._info[0] + 1}: " if self._info[0] >= 0 else ""
+            raise PlantError(
+                f"{where}{_STATUS[status]} in substep {self._info[1] + 1} of {info.substeps} "
+                f"(plant step {info.step:.3g} s, |ω_max h| = {info.notes.get('omega_step', 0):.2f})"
+            )
+        return new
+
+    def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
+        return self._advance(state, tensions, self.kind)
+
+    def advance_lengths(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+        """One tick with the unstretched lengths [m] held (direct dynamics, no controller)."""
+        return self._advance(state, lengths, CableInput.LENGTH)
+
+    def pose_velocity(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return state[:3].copy(), state[3:6].copy()
+
+    def _outputs(self, state, u, kind) -> PlantOutputs:
+        _, forces, lowest, slack = self._evaluate(state, u, kind)
+        return PlantOutputs(np.linalg.norm(forces, axis=1), lowest.copy(), slack.copy())
+
+    def outputs(self, state: np.ndarray, tensions: np.ndarray) -> PlantOutputs:
+        return self._outputs(state, tensions, self.kind)
+
+    def outputs_lengths(self, state: np.ndarray, lengths: np.ndarray) -> PlantOutputs:
+        return self._outputs(state, lengths, CableInput.LENGTH)
+
+    def tensions_for_lengths(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+        """Tension a straight cable of length L would carry at the current chord [N]."""
+        chord = np.linalg.norm(self.model.chords(state[:3]), axis=1)
+        return self.model.cable.EA * (chord / lengths - 1)
+
+    def cable_shapes(self, state: np.ndarray, points: int) -> np.ndarray:
+        pose, _, q, _ = self.model.split(state)
+        q0 = self.model.chords(pose)
+        sigma = np.linspace(0.0, 1.0, points)
+        anchors = self.model.robot.anchors
+        return np.array(
+            [anchors[i] + self.model.basis.shape(q0[i], q[i], sigma) for i in range(self.model.n)]
+        )
+
+    def energy(self, state: np.ndarray, lengths: np.ndarray) -> dict[str, float]:
+        """Kinetic, elastic and gravitational energy with held lengths [J]."""
+        from .massive_reference import energy
+
+        return energy(self.model, state, lengths)

@@ -1,0 +1,32 @@
+"""Builders for massive-plant tests."""
+
+import numpy as np
+
+import cdpr
+from cdpr.cable import CableProperties
+from cdpr.plants.galerkin import GalerkinBasis
+from cdpr.plants.massive_model import MassiveModel
+
+PAPER_CABLE = CableProperties(150360.0, 4.19e-2, 0.0)
+
+
+def model_for(
+    robot=None, modes=8, consistent=True, tension_only=True, damping=0.0, quadrature=None
+):
+    robot = robot or cdpr.load("paper-case1").make_robot()
+    cable = CableProperties(PAPER_CABLE.EA, PAPER_CABLE.rhoA, damping)
+    return MassiveModel(
+        robot, cable, GalerkinBasis.build(modes, quadrature), 9.81, tension_only, consistent
+    )
+
+
+def random_state(model, rng, spread=0.01):
+    n, m = model.n, model.m
+    return np.concatenate(
+        [
+            [rng.uniform(18, 24), rng.uniform(3, 7), rng.uniform(-0.2, 0.2)],
+            rng.normal(size=3),
+            rng.normal(size=2 * n * m) * spread,
+            rng.normal(size=2 * n * m) * 0.1,
+        ]
+    )

@@ -1,0 +1,250 @@
+"""Dynamics of the massive plant: modal frequencies, energy, limits, symmetry, convergence."""
+
+import numpy as np
+import pytest
+from helpers import mirrored, permuted
+from massive_helpers import model_for
+from scipy.optimize import brentq
+
+import cdpr
+from cdpr.integrate import rk4
+from cdpr.plants.equilibrium import cable_for_tension
+from cdpr.plants.massive_model import CableInput
+from cdpr.plants.massive_reference import rhs_reference
+
+EA, RHOA, G = 150360.0, 4.19e-2, 9.81
+
+
+def irvine_symmetric_roots(lambda2, count):
+    """Roots β of tan(β/2) = β/2 − (4/λ²)(β/2)³ (in-plane symmetric modes of a sagging cable)."""
+    f = lambda b: np.tan(b / 2) - b / 2 + 4 / lambda2 * (b / 2) ** 3  # noqa: E731
+    return [
+        brentq(f, (2 * k + 1) * np.pi * (1 + 1e-12), (2 * k + 3) * np.pi * (1 - 1e-12))
+        for k in range(count)
+    ]
+
+
+def test_small_oscillations_have_the_frequencies_of_a_taut_cable():
+    """Cable of 20 m at 500 N, ends fixed, m = 16: axial kπ√(EA/ρA)/L; transverse kπ c/l with
+    c = √(H l / (ρA L)), the symmetric ones shifted by sag (Irvine–Caughey)."""
+    span, tension, m = np.array([20.0, 0.0]), 500.0, 16
+    model = model_for(modes=m)
+    length, q, st = cable_for_tension(model, span, tension)
+    omega2, vectors = np.linalg.eig(-2 * st.jacobian)  # q̈ = 2 A(q) with ends fixed
+    omega = np.sqrt(omega2.real)
+    shapes = vectors.real.reshape(m, 2, -1)
+    axial = (shapes[:, 0] ** 2).sum(axis=0) / (shapes**2).sum(axis=(0, 1)) > 0.5
+    measured_axial = np.sort(omega[axial])[:3]
+    measured_transverse = np.sort(omega[~axial])[:3]
+
+    h, l = st.end_force[0], span[0]
+    expected_axial = np.arange(1, 4) * np.pi * np.sqrt(EA / RHOA) / length
+    c = np.sqrt(h * l / (RHOA * length))
+    lambda2 = (RHOA * G * length / h) ** 2 * EA / h
+    b1, b3 = irvine_symmetric_roots(lambda2, 2)
+    expected_transverse = np.array([b1, 2 * np.pi, b3]) * c / l
+    np.testing.assert_allclose(measured_axial, expected_axial, rtol=0.01)
+    np.testing.assert_allclose(measured_transverse, expected_transverse, rtol=0.01)
+    # the figures are far better than 1 %: record how much
+    assert np.abs(measured_axial / expected_axial - 1).max() < 1e-4
+    assert np.abs(measured_transverse / expected_transverse - 1).max() < 1e-4
+    # and the sag shift of the first mode (+0.3 %) is resolved
+    assert measured_transverse[0] > 1.002 * np.pi * c / l
+
+
+def free_vibration_energy(end_force, modes, substeps="auto"):
+    s = cdpr.load("paper-case1").override(
+        {
+            "simulation.duration": 1.0,
+            "massive.end_force": end_force,
+            "massive.modes": modes,
+            "simulation.substeps": substeps,
+        }
+    )
+    plant = cdpr.make_plant(s, "massive")
+    y = plant.initial_state(np.array([22.5, 5.0, 0.0]))
+    y[0] += 0.05
+    lengths = plant.initial_lengths
+    energies = [sum(plant.energy(y, lengths).values())]
+    for _ in range(1000):
+        y = plant.advance_lengths(y, lengths)
+        energies.append(sum(plant.energy(y, lengths).values()))
+    energies = np.array(energies)
+    return np.abs(energies - energies[0]).max() / abs(energies[0])
+
+
+def test_energy_is_conserved_with_the_consistent_end_force():
+    assert free_vibration_energy("consistent", 8) < 1e-6
+
+
+def test_energy_error_of_the_paper_end_force_falls_with_modes():
+    errors = [free_vibration_energy("paper", m) for m in (2, 4, 8)]
+    assert errors[0] > errors[1] > errors[2]
+    assert 5e-5 < errors[1] < 2e-4  # about 1e-4 at m = 4, as measured outside the project
+    # it is a property of the formulation, not of the time step
+    assert free_vibration_energy("paper", 4, substeps=8) == pytest.approx(errors[1], rel=0.05)
+
+
+def test_reduced_cable_mass_recovers_the_massless_plant():
+    s = cdpr.load("paper-case1")
+    massless = cdpr.simulate(s, "massless")
+    light = cdpr.simulate(
+        s.override({"cables.rhoA": 4.19e-5, "massive.modes": 2, "massive.length_law": "exact"}),
+        "massive",
+    )
+    assert np.abs(light.pose[:, :2] - massless.pose[:, :2]).max() < 0.5e-3
+
+
+@pytest.fixture(scope="module")
+def case1_massive():
+    return cdpr.simulate(cdpr.load("paper-case1"), "massive")
+
+
+def test_mirrored_robot_gives_mirrored_massive_results(case1_massive):
+    r = case1_massive
+    m = cdpr.simulate(mirrored(cdpr.load("paper-case1"), 20.0), "massive")
+    np.testing.assert_allclose(m.pose[:, 0], 40.0 - r.pose[:, 0], atol=1e-8)
+    np.testing.assert_allclose(m.pose[:, 1:], r.pose[:, 1:] * [1, -1], atol=1e-8)
+    np.testing.assert_allclose(m.tensions_end, r.tensions_end, atol=1e-5)
+
+
+def test_permuted_cables_give_permuted_massive_outputs(case1_massive):
+    order = [3, 1, 0, 2]
+    p = cdpr.simulate(permuted(cdpr.load("paper-case1"), order), "massive")
+    np.testing.assert_allclose(p.pose, case1_massive.pose, atol=1e-8)
+    np.testing.assert_allclose(p.tensions_end, case1_massive.tensions_end[:, order], atol=1e-5)
+    np.testing.assert_allclose(p.shapes, case1_massive.shapes[:, order], atol=1e-8)
+
+
+def test_length_law_follows_the_chord_at_every_stage():
+    """One tick of the plant equals RK4 on the reference RHS with the tension input (L from the
+    current chord at each stage), and differs from holding L at its value at the tick start."""
+    s = cdpr.load("paper-case1").override({"simulation.substeps": 2})
+    plant = cdpr.make_plant(s, "massive")
+    y = plant.initial_state(np.array([22.5, 5.0, 0.0]))
+    y[3:5] = [0.0, 12.0]  # moving at the paper's top speed
+    tensions = np.array([1500.0, 1200.0, 2600.0, 2400.0])
+    tick = plant.advance(y, tensions)
+    reference = rk4(
+        lambda t, x: rhs_reference(plant.model, x, tensions, CableInput.TENSION_PAPER),
+        y,
+        0.0,
+        5e-4,
+        2,
+    )
+    np.testing.assert_allclose(tick, reference, rtol=1e-11, atol=1e-11)
+    held = plant.advance_lengths(y, plant.model.lengths(y[:3], tensions, plant.kind))
+    assert np.abs(held[3:5] - tick[3:5]).max() > 100 * np.abs(tick[3:5] - reference[3:5]).max()
+
+
+def test_holding_lengths_over_a_tick_is_a_different_plant(case1_massive):
+    """Guard against evaluating the length law once per tick: that plant's case-1 error is
+    several times larger (measured: 3.8× at the default gains)."""
+
+    class HeldLengths:
+        name = "massive-held-lengths"
+
+        def __init__(self, plant):
+            self.plant = plant
+            self.integration = plant.integration
+
+        def initial_state(self, pose):
+            state = self.plant.initial_state(pose)
+            self.integration = self.plant.integration
+            return state
+
+        def _lengths(self, y, tensions):
+            return self.plant.model.lengths(y[:3], tensions, self.plant.kind)
+
+        def advance(self, y, tensions):
+            return self.plant.advance_lengths(y, self._lengths(y, tensions))
+
+        def outputs(self, y, tensions):
+            return self.plant.outputs_lengths(y, self._lengths(y, tensions))
+
+        def pose_velocity(self, y):
+            return self.plant.pose_velocity(y)
+
+        def cable_shapes(self, y, points):
+            return self.plant.cable_shapes(y, points)
+
+    s = cdpr.load("paper-case1")
+    held = cdpr.simulate(s, HeldLengths(cdpr.make_plant(s, "massive")))
+    assert held.max_tracking_error > 2.5 * case1_massive.max_tracking_error
+
+
+def test_closed_loop_converges_in_modes():
+    """Consistent end force: settled at m = 2 already. Paper end force: approaches the same
+    value like 1/m (the gap halves when m doubles)."""
+    s = cdpr.load("paper-case1")
+    consistent = {
+        m: cdpr.simulate(s.override({"massive.modes": m}), "massive").max_tracking_error
+        for m in (2, 8, 32)
+    }
+    limit = consistent[32]
+    assert abs(consistent[2] - limit) < 1e-3 * limit
+    assert abs(consistent[8] - limit) < 1e-4 * limit
+    paper = {
+        m: cdpr.simulate(
+            s.override({"massive.modes": m, "massive.end_force": "paper"}), "massive"
+        ).max_tracking_error
+        for m in (4, 8, 16)
+    }
+    gaps = np.array([limit - paper[m] for m in (4, 8, 16)])
+    assert np.all(gaps > 0)
+    np.testing.assert_allclose(gaps[:-1] / gaps[1:], 2.0, rtol=0.15)
+    assert 0.05 < gaps[1] / limit < 0.15  # about 10 % low at m = 8
+
+
+def test_plant_step_convergence_is_fourth_order():
+    s = cdpr.load("paper-case1").override({"simulation.duration": 0.5})
+    fine = cdpr.simulate(s.override({"simulation.substeps": 128}), "massive")
+    steps = [8, 16, 32]
+    errors = [
+        np.abs(
+            cdpr.simulate(s.override({"simulation.substeps": k}), "massive").tensions_end
+            - fine.tensions_end
+        ).max()
+        for k in steps
+    ]
+    slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert slope == pytest.approx(-4.0, abs=0.4)
+
+
+def test_automatic_step_is_converged_on_what_users_read():
+    """At the plant's own step, EE path and end tensions agree with 8× smaller steps."""
+    for case in ("paper-case1", "paper-case2"):
+        s = cdpr.load(case).override({"simulation.duration": 1.0})
+        auto = cdpr.simulate(s, "massive")
+        fine = cdpr.simulate(
+            s.override({"simulation.substeps": 8 * auto.metadata["integration"]["substeps"]}),
+            "massive",
+        )
+        assert np.abs(auto.pose[:, :2] - fine.pose[:, :2]).max() < 1e-6
+        assert np.abs(auto.tensions_end - fine.tensions_end).max() < 0.1  # N, of ~3000 N
+
+
+def test_prescribed_tensions_open_loop():
+    s = cdpr.load("paper-case1").override({"simulation.duration": 0.3})
+    pose = np.array([22.5, 5.0, 0.0])
+    robot = s.make_robot()
+    static = cdpr.improved_closed_form(
+        robot.structure_matrix(pose), np.array([0.0, robot.mass * 9.81, 0.0]), 500.0, 4000.0
+    )
+
+    def tensions(t):
+        return static.forces * (1 + 0.1 * np.sin(20 * t))
+
+    # massless: the static distribution holds the EE exactly at rest
+    still = cdpr.simulate(s, "massless", open_loop=lambda t: static.forces)
+    assert still.max_tracking_error < 1e-12
+    # massive: the same as stepping the plant by hand with those forces
+    r = cdpr.simulate(s, "massive", open_loop=tensions)
+    assert r.metadata["open_loop"].startswith("prescribed")
+    plant = cdpr.make_plant(s, "massive")
+    y = plant.initial_state(pose)
+    for k in range(len(r.t) - 1):
+        np.testing.assert_array_equal(r.tensions_commanded[k], tensions(k * 1e-3))
+        y = plant.advance(y, tensions(k * 1e-3))
+    np.testing.assert_array_equal(r.pose[-1], y[:3])
+    assert r.max_tracking_error > 1e-3  # the ±10 % force modulation moves the EE

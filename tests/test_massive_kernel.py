@@ -1,0 +1,95 @@
+"""The compiled massive-plant kernel against its readable NumPy reference."""
+
+import numpy as np
+import pytest
+from massive_helpers import model_for, random_state
+
+from cdpr.integrate import rk4
+from cdpr.kernels.massive import massive_advance, massive_rhs
+from cdpr.plants.equilibrium import cable_statics
+from cdpr.plants.massive_model import CableInput
+from cdpr.plants.massive_reference import accelerations, rhs_reference
+
+
+def kernel(model, y, u, kind):
+    n, m = model.n, model.m
+    out, forces = np.empty_like(y), np.empty((n, 2))
+    lowest, slack = np.empty(n), np.empty(n, dtype=bool)
+    status = massive_rhs(
+        y,
+        u,
+        int(kind),
+        *model.kernel_args(),
+        out,
+        forces,
+        lowest,
+        slack,
+        np.empty((n, m + 2, 2)),
+        np.zeros(2, dtype=np.int64),
+    )
+    assert status == 0
+    return out, forces, lowest, slack
+
+
+@pytest.mark.parametrize("consistent", [True, False])
+@pytest.mark.parametrize("tension_only", [True, False])
+@pytest.mark.parametrize("kind", list(CableInput))
+def test_kernel_agrees_with_reference_to_1e12(consistent, tension_only, kind):
+    model = model_for(modes=6, consistent=consistent, tension_only=tension_only, damping=0.4)
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        y = random_state(model, rng, spread=rng.choice([1e-4, 1e-2]))
+        tensions = rng.uniform(500, 4000, size=model.n)
+        u = (
+            tensions
+            if kind is not CableInput.LENGTH
+            else model.lengths(y[:3], tensions, CableInput.TENSION_EXACT)
+        )
+        ref, ref_forces = accelerations(model, y, u, kind)
+        out, forces, lowest, slack = kernel(model, y, u, kind)
+        assert np.abs(out - ref).max() <= 1e-12 * np.abs(ref).max()
+        assert np.abs(forces - ref_forces).max() <= 1e-12 * np.abs(ref_forces).max()
+
+
+def test_kernel_reports_minimum_tension_and_slack():
+    model = model_for(modes=4, tension_only=False)
+    rng = np.random.default_rng(5)
+    y = random_state(model, rng, spread=0.05)
+    u = rng.uniform(500, 4000, size=model.n)
+    _, _, lowest, slack = kernel(model, y, u, CableInput.TENSION_PAPER)
+    from cdpr.plants.massive_reference import cable_forces
+
+    tension = cable_forces(model, y, u, CableInput.TENSION_PAPER).tension
+    np.testing.assert_allclose(lowest, tension.min(axis=1), rtol=1e-12, atol=1e-9)
+    np.testing.assert_array_equal(slack, tension.min(axis=1) < 0)
+
+
+def test_compiled_tick_matches_reference_rk4():
+    model = model_for(modes=4, damping=0.2)
+    rng = np.random.default_rng(8)
+    y = random_state(model, rng, spread=1e-3)
+    u = np.array([900.0, 1500.0, 2500.0, 1100.0])
+    h, steps = 2.5e-4, 4
+    new, status = massive_advance(
+        y, u, 0, h, steps, *model.kernel_args(), np.zeros(2, dtype=np.int64)
+    )
+    assert status == 0
+    slow = rk4(lambda t, s: rhs_reference(model, s, u, CableInput.TENSION_PAPER), y, 0.0, h, steps)
+    np.testing.assert_allclose(new, slow, rtol=1e-12, atol=1e-12 * np.abs(slow).max())
+
+
+def test_static_jacobian_matches_finite_differences():
+    model = model_for(modes=5)
+    q0 = np.array([17.3, 4.6])
+    rng = np.random.default_rng(2)
+    q = rng.normal(size=(5, 2)) * 1e-3
+    length = 17.7
+    st = cable_statics(model, q0, q, length)
+    fd = np.empty_like(st.jacobian)
+    for j in range(q.size):
+        step = np.zeros(q.size)
+        step[j] = 1e-7
+        up = cable_statics(model, q0, q + step.reshape(q.shape), length).residual.ravel()
+        down = cable_statics(model, q0, q - step.reshape(q.shape), length).residual.ravel()
+        fd[:, j] = (up - down) / 2e-7
+    np.testing.assert_allclose(st.jacobian, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
