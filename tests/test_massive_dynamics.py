@@ -37,19 +37,19 @@ def test_small_oscillations_have_the_frequencies_of_a_taut_cable():
     measured_axial = np.sort(omega[axial])[:3]
     measured_transverse = np.sort(omega[~axial])[:3]
 
-    h, l = st.end_force[0], span[0]
+    h, chord = st.end_force[0], span[0]
     expected_axial = np.arange(1, 4) * np.pi * np.sqrt(EA / RHOA) / length
-    c = np.sqrt(h * l / (RHOA * length))
+    c = np.sqrt(h * chord / (RHOA * length))
     lambda2 = (RHOA * G * length / h) ** 2 * EA / h
     b1, b3 = irvine_symmetric_roots(lambda2, 2)
-    expected_transverse = np.array([b1, 2 * np.pi, b3]) * c / l
+    expected_transverse = np.array([b1, 2 * np.pi, b3]) * c / chord
     np.testing.assert_allclose(measured_axial, expected_axial, rtol=0.01)
     np.testing.assert_allclose(measured_transverse, expected_transverse, rtol=0.01)
     # the figures are far better than 1 %: record how much
     assert np.abs(measured_axial / expected_axial - 1).max() < 1e-4
     assert np.abs(measured_transverse / expected_transverse - 1).max() < 1e-4
     # and the sag shift of the first mode (+0.3 %) is resolved
-    assert measured_transverse[0] > 1.002 * np.pi * c / l
+    assert measured_transverse[0] > 1.002 * np.pi * c / chord
 
 
 def free_vibration_energy(end_force, modes, substeps="auto"):

@@ -50,7 +50,7 @@ class GalerkinBasis:
 
     @property
     def end_mass_fraction(self) -> float:
-        """1/3 − 2 Σ b_k²: the share of the cable mass ρA L felt at the EE end [-] (→ 0 as m → ∞)."""
+        """1/3 − 2 Σ b_k²: share of the cable mass ρA L felt at the EE end [-] (→ 0 as m → ∞)."""
         return 1.0 / 3.0 - 2.0 * float(np.sum(self.b**2))
 
     def sines(self, sigma: np.ndarray) -> np.ndarray:
