@@ -63,6 +63,46 @@ def test_run_writes_result_and_figures(tmp_path):
     assert "max tracking error" in done.stdout
 
 
+def test_run_both_plants_writes_comparison_figures(tmp_path):
+    done = cdpr(
+        "run", "--plant", "both", "--out", "o", "--exaggeration", "10", *SHORT_RUN, cwd=tmp_path
+    )
+    assert done.returncode == 0, done.stderr
+    names = {p.name for p in (tmp_path / "o").iterdir()}
+    assert {
+        "massless.nc",
+        "massive.nc",
+        "comparison-path.png",
+        "comparison-error.png",
+        "comparison-tensions.png",
+        "comparison-shapes.png",
+        "massive-exaggerated-shapes.png",
+    } <= names
+    assert "massive" in done.stdout and "massless" in done.stdout
+
+
+def test_diverging_run_exits_3_and_keeps_a_loadable_partial_result(tmp_path):
+    done = cdpr(
+        "run",
+        "paper-case2",
+        "--plant",
+        "massive",
+        "--set",
+        "massive.modes=16",
+        "--set",
+        "simulation.substeps=1",
+        "--out",
+        "o",
+        cwd=tmp_path,
+    )
+    assert done.returncode == 3
+    assert "t = " in done.stderr and "cable" in done.stderr and "Traceback" not in done.stderr
+    import cdpr as package
+
+    partial = package.Result.load(tmp_path / "o" / "massive.nc")
+    assert partial.status == "failed" and len(partial.t) > 0
+
+
 @pytest.mark.parametrize(
     "args, fragment",
     [

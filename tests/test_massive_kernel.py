@@ -19,7 +19,7 @@ def kernel(model, y, u, kind):
         y,
         u,
         int(kind),
-        *model.kernel_args(),
+        model.kernel_args(),
         out,
         forces,
         lowest,
@@ -71,7 +71,7 @@ def test_compiled_tick_matches_reference_rk4():
     u = np.array([900.0, 1500.0, 2500.0, 1100.0])
     h, steps = 2.5e-4, 4
     new, status = massive_advance(
-        y, u, 0, h, steps, *model.kernel_args(), np.zeros(2, dtype=np.int64)
+        y, u, 0, h, steps, model.kernel_args(), np.zeros(2, dtype=np.int64)
     )
     assert status == 0
     slow = rk4(lambda t, s: rhs_reference(model, s, u, CableInput.TENSION_PAPER), y, 0.0, h, steps)

@@ -132,7 +132,7 @@ def run(
 
     try:
         resolved = resolve(scenario, set_ or [], duration)
-        plants = plant_names() if plant == "both" else [plant]
+        plants = ["massless", "massive"] if plant == "both" else [plant]
         if plant != "both" and plant not in plant_names():
             raise BadInput(f"--plant = {plant!r}: choose one of {', '.join(plant_names())}, both")
         if plant == "both" and len(plants) < 2:

@@ -57,7 +57,8 @@ def scenario_of(result: Result) -> Scenario:
 
 def _label(name: str, result: Result) -> dict:
     style = PLANT_STYLE.get(result.plant, {"color": None, "label": result.plant})
-    return {"color": style["color"], "label": name or style["label"]}
+    label = style["label"] if name in ("", result.plant) else name
+    return {"color": style["color"], "label": label}
 
 
 def plot_paths(results: Mapping[str, Result], ax) -> None:

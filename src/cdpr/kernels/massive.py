@@ -22,38 +22,32 @@ def _growth(q0y, q0z, dy, dz, stretch, chord):
 
 
 @njit(cache=True)
-def massive_rhs(
-    y,
-    u,
-    kind,
-    anchors,
-    attachments,
-    mass,
-    inertia,
-    gravity,
-    EA,
-    rhoA,
-    damping,
-    weights,
-    cos_table,
-    k_pi,
-    b,
-    g,
-    end_sign,
-    end_mass_fraction,
-    tension_only,
-    consistent,
-    strain_limit,
-    out,
-    forces,
-    min_tension,
-    slack,
-    work,
-    info,
-):
-    """Write ẏ into out; forces (n, 2) receives F_i (the EE feels −F_i), min_tension (n,) the
+def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info):
+    """Write ẏ into out for the parameters ``MassiveModel.kernel_args()``.
+
+    forces (n, 2) receives F_i (the EE feels −F_i), min_tension (n,) the
     smallest N at the quadrature points, slack (n,) whether some point has ν < 1.
     work: (n, m + 2, 2) scratch. Returns a status code; info[0] receives the cable index."""
+    (
+        anchors,
+        attachments,
+        mass,
+        inertia,
+        gravity,
+        EA,
+        rhoA,
+        damping,
+        weights,
+        cos_table,
+        k_pi,
+        b,
+        g,
+        end_sign,
+        end_mass_fraction,
+        tension_only,
+        consistent,
+        strain_limit,
+    ) = params
     n = anchors.shape[0]
     m = k_pi.shape[0]
     nq = weights.shape[0]
@@ -218,36 +212,11 @@ def massive_rhs(
 
 
 @njit(cache=True)
-def massive_advance(
-    y,
-    u,
-    kind,
-    h,
-    steps,
-    anchors,
-    attachments,
-    mass,
-    inertia,
-    gravity,
-    EA,
-    rhoA,
-    damping,
-    weights,
-    cos_table,
-    k_pi,
-    b,
-    g,
-    end_sign,
-    end_mass_fraction,
-    tension_only,
-    consistent,
-    strain_limit,
-    info,
-):
+def massive_advance(y, u, kind, h, steps, params, info):
     """Classical RK4 over ``steps`` steps of h [s] with the input u held. Returns (y, status);
     info[0] is the cable and info[1] the step at which a non-OK status occurred."""
-    n = anchors.shape[0]
-    m = k_pi.shape[0]
+    n = params[0].shape[0]
+    m = params[10].shape[0]
     y = y.copy()
     k1 = np.empty_like(y)
     k2 = np.empty_like(y)
@@ -273,35 +242,7 @@ def massive_advance(
             else:
                 tmp[:] = y + h * k3
                 dest = k4
-            status = massive_rhs(
-                tmp,
-                u,
-                kind,
-                anchors,
-                attachments,
-                mass,
-                inertia,
-                gravity,
-                EA,
-                rhoA,
-                damping,
-                weights,
-                cos_table,
-                k_pi,
-                b,
-                g,
-                end_sign,
-                end_mass_fraction,
-                tension_only,
-                consistent,
-                strain_limit,
-                dest,
-                forces,
-                lowest,
-                slack,
-                work,
-                info,
-            )
+            status = massive_rhs(tmp, u, kind, params, dest, forces, lowest, slack, work, info)
             if status != OK:
                 return y, status
         y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)

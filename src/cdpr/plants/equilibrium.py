@@ -185,7 +185,7 @@ def static_equilibrium(
         state,
         lengths,
         2,
-        *model.kernel_args(),
+        model.kernel_args(),
         out,
         forces,
         lowest,

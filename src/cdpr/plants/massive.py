@@ -84,15 +84,19 @@ class MassivePlant:
         self.path_chords = path_chords
         self._args = self.model.kernel_args()
         self._info = np.zeros(2, dtype=np.int64)
-        self.equilibrium: Equilibrium | None = None
+        self.start: Equilibrium | None = None
         self.integration = IntegrationInfo("rk4", substeps or 0, 0.0)
 
     # -- set-up ---------------------------------------------------------------------------
+    def equilibrium(self, pose: np.ndarray, shape_points: int = 21) -> Equilibrium:
+        """Static equilibrium at ``pose`` [m, m, rad], tensions nearest the static ICF forces."""
+        return static_equilibrium(self.model, pose, self.f_min, self.f_max, shape_points)
+
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
         """The static equilibrium at ``pose``; also fixes the plant step."""
-        self.equilibrium = static_equilibrium(self.model, pose, self.f_min, self.f_max)
-        omega = self.highest_frequency(self.equilibrium)
-        shortest = float(self.equilibrium.unstretched_lengths.min())
+        self.start = self.equilibrium(pose)
+        omega = self.highest_frequency(self.start)
+        shortest = float(self.start.unstretched_lengths.min())
         reach = shortest if self.path_chords is None else float(np.min(self.path_chords))
         omega_path = omega * max(1.0, shortest / reach)
         if self._substeps is None:
@@ -107,7 +111,7 @@ class MassivePlant:
                 "omega_max": omega,
                 "omega_max_on_path": omega_path,
                 "omega_step": omega_path * self.sample_time / substeps,
-                "equilibrium_residual": self.equilibrium.residual,
+                "equilibrium_residual": self.start.residual,
                 "modes": self.model.m,
                 "quadrature_points": self.model.basis.quadrature,
                 "end_force": "consistent" if self.model.consistent else "paper",
@@ -115,14 +119,14 @@ class MassivePlant:
                 "tension_only": str(self.model.tension_only),
             },
         )
-        return self.equilibrium.state.copy()
+        return self.start.state.copy()
 
     @property
     def initial_lengths(self) -> np.ndarray:
         """Unstretched lengths of the start equilibrium [m]."""
-        if self.equilibrium is None:
+        if self.start is None:
             raise RuntimeError("call initial_state first")
-        return self.equilibrium.unstretched_lengths
+        return self.start.unstretched_lengths
 
     def jacobian(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """∂ẏ/∂y with the unstretched lengths held, by central differences [SI]."""
@@ -155,7 +159,7 @@ class MassivePlant:
             state,
             np.asarray(u, dtype=float),
             int(kind),
-            *self._args,
+            self._args,
             out,
             forces,
             lowest,
@@ -179,7 +183,7 @@ class MassivePlant:
             int(kind),
             info.step,
             info.substeps,
-            *self._args,
+            self._args,
             self._info,
         )
         if status != kernel.OK:

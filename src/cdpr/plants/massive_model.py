@@ -89,7 +89,7 @@ class MassiveModel:
         return self.lengths(pose, u, kind) * u / self.cable.EA
 
     def kernel_args(self) -> tuple:
-        """Arguments of the compiled kernels after (y, u, kind), in their order."""
+        """The parameter tuple of the compiled kernels (unpacked at the top of massive_rhs)."""
         r, c, b = self.robot, self.cable, self.basis
         return (
             r.anchors,
