@@ -5,7 +5,7 @@ import pytest
 from massive_helpers import model_for, random_state
 
 from cdpr.integrate import rk4
-from cdpr.kernels.massive import massive_advance, massive_rhs
+from cdpr.kernels.massive import make_work, massive_advance, massive_rhs
 from cdpr.plants.equilibrium import cable_statics
 from cdpr.plants.massive_model import CableInput
 from cdpr.plants.massive_reference import accelerations, rhs_reference
@@ -24,7 +24,7 @@ def kernel(model, y, u, kind):
         forces,
         lowest,
         slack,
-        np.empty((n, m + 2, 2)),
+        make_work(n, m, model.basis.quadrature),
         np.zeros(2, dtype=np.int64),
     )
     assert status == 0

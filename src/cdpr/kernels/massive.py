@@ -1,8 +1,16 @@
 """Compiled right-hand side and tick integrator of the massive-cable plant.
 
 Same equations as ``cdpr.plants.massive_reference`` (the readable reference; tests check that
-both agree to 1e-12), written as explicit loops. Kernels report problems through a status code
-and the index of the cable concerned; ``cdpr.plants.massive`` turns them into exceptions.
+both agree to 1e-12), written as explicit loops whose innermost index runs over contiguous
+quadrature points so that LLVM vectorises them. ``fastmath`` allows reassociation and
+contraction only (NaN and infinity keep their meaning, so the finiteness checks hold).
+Kernels report problems through a status code and the index of the cable concerned;
+``cdpr.plants.massive`` turns them into exceptions.
+
+Parameter tuple (``MassiveModel.kernel_args``): anchors (n, 2), attachments (n, 2), mass,
+inertia, gravity, EA, rhoA, damping, weights (Q,), kπ·cos(kπσ_q) (m, Q), w_q·cos(kπσ_q) (m, Q),
+kπ (m,), kπ·(−1)^k (m,), b (m,), g (m,), end-mass fraction, tension_only, consistent,
+strain_limit.
 """
 
 import numpy as np
@@ -14,20 +22,22 @@ DEGENERATE_CABLE = 2  # |p'| = 0 somewhere: the cable folded onto a point
 NOT_FINITE = 3  # a state entry became NaN or infinite
 STRAIN_LIMIT = 4  # the strain somewhere along a cable exceeds the configured limit
 
-
-@njit(cache=True)
-def _growth(q0y, q0z, dy, dz, stretch, chord):
-    """|q₀ + d| − |q₀| without cancellation: (2 q₀·d + |d|²) / (|q₀ + d| + |q₀|) [m]."""
-    return (2.0 * (q0y * dy + q0z * dz) + dy * dy + dz * dz) / (stretch + chord)
+FAST = {"reassoc", "contract", "nsz", "arcp"}
 
 
 @njit(cache=True)
+def make_work(n, m, nq):
+    """Scratch arrays of massive_rhs: A_k (n, m, 2), line data (6, Q), end data (n, 5)."""
+    return np.empty((n, m, 2)), np.empty((6, nq)), np.empty((n, 5))
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info):
     """Write ẏ into out for the parameters ``MassiveModel.kernel_args()``.
 
-    forces (n, 2) receives F_i (the EE feels −F_i), min_tension (n,) the
-    smallest N at the quadrature points, slack (n,) whether some point has ν < 1.
-    work: (n, m + 2, 2) scratch. Returns a status code; info[0] receives the cable index."""
+    forces (n, 2) receives F_i (the EE feels −F_i), min_tension (n,) the smallest N at the
+    quadrature points, slack (n,) whether some point has ν < 1; work from ``make_work``.
+    Returns a status code; info[0] receives the cable index."""
     (
         anchors,
         attachments,
@@ -38,22 +48,25 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
         rhoA,
         damping,
         weights,
-        cos_table,
+        kpi_cos,
+        w_cos,
         k_pi,
+        kpi_end,
         b,
         g,
-        end_sign,
         end_mass_fraction,
         tension_only,
         consistent,
         strain_limit,
     ) = params
+    modal, line, ends = work
     n = anchors.shape[0]
     m = k_pi.shape[0]
     nq = weights.shape[0]
     ks = 2 * n * m
     c, s = np.cos(y[2]), np.sin(y[2])
     vy, vz, w = y[3], y[4], y[5]
+    dy, dz, ny, nz, strains, stretches = line[0], line[1], line[2], line[3], line[4], line[5]
 
     m_total = mass
     c_y = 0.0
@@ -86,60 +99,65 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
             info[0] = i
             return NON_POSITIVE_LENGTH
 
-        # axial force at the quadrature points and its projections
+        # d(σ_q) = Σ_k kπ cos(kπσ_q) q_k
+        for qd in range(nq):
+            dy[qd] = 0.0
+            dz[qd] = 0.0
         for k in range(m):
-            work[i, k, 0] = 0.0
-            work[i, k, 1] = 0.0
+            qy = y[base + 2 * k]
+            qz = y[base + 2 * k + 1]
+            for qd in range(nq):
+                dy[qd] += kpi_cos[k, qd] * qy
+                dz[qd] += kpi_cos[k, qd] * qz
+        # tension at the quadrature points: strain = (|q₀ + d| − |q₀| + (|q₀| − L)) / L
+        for qd in range(nq):  # vectorised: no reductions here
+            py = q0y + dy[qd]
+            pz = q0z + dz[qd]
+            stretches[qd] = np.sqrt(py * py + pz * pz)
+            growth = (2.0 * (q0y * dy[qd] + q0z * dz[qd]) + dy[qd] * dy[qd] + dz[qd] * dz[qd]) / (
+                stretches[qd] + chord
+            )
+            strains[qd] = (growth + excess) / length
+        lowest = strains[0]
+        highest = strains[0]
+        for qd in range(1, nq):
+            lowest = min(lowest, strains[qd])
+            highest = max(highest, strains[qd])
+        if not highest <= strain_limit:  # also catches NaN
+            info[0] = i
+            return STRAIN_LIMIT if highest == highest else DEGENERATE_CABLE
+        floor = 0.0 if tension_only else -np.inf
+        for qd in range(nq):  # vectorised
+            scale = EA * max(strains[qd], floor) / stretches[qd]
+            ny[qd] = scale * (q0y + dy[qd])
+            nz[qd] = scale * (q0z + dz[qd])
+        min_tension[i] = max(EA * lowest, floor)
+        slack[i] = lowest < 0.0
         int_y = 0.0
         int_z = 0.0
-        lowest = np.inf
-        loose = False
         for qd in range(nq):
-            dy = 0.0
-            dz = 0.0
-            for k in range(m):
-                f = k_pi[k] * cos_table[k, qd]
-                dy += f * y[base + 2 * k]
-                dz += f * y[base + 2 * k + 1]
-            py = q0y + dy
-            pz = q0z + dz
-            stretch = np.sqrt(py * py + pz * pz)
-            if stretch == 0.0:
-                info[0] = i
-                return DEGENERATE_CABLE
-            strain = (_growth(q0y, q0z, dy, dz, stretch, chord) + excess) / length
-            if strain > strain_limit:
-                info[0] = i
-                return STRAIN_LIMIT
-            tension = EA * strain
-            if tension < 0.0:
-                loose = True
-                if tension_only:
-                    tension = 0.0
-            lowest = min(lowest, tension)
-            scale = weights[qd] * tension / stretch
-            int_y += scale * py
-            int_z += scale * pz
-            for k in range(m):
-                work[i, k, 0] += scale * py * cos_table[k, qd]
-                work[i, k, 1] += scale * pz * cos_table[k, qd]
-        min_tension[i] = lowest
-        slack[i] = loose
+            int_y += weights[qd] * ny[qd]
+            int_z += weights[qd] * nz[qd]
 
-        # A_k (stored in work[i, k]) and the force G_i on the cable end
+        # A_k and the force G_i on the cable end
         rho_l = rhoA * length
         sum_ay = 0.0
         sum_az = 0.0
         sum_vy = 0.0
         sum_vz = 0.0
         for k in range(m):
+            proj_y = 0.0
+            proj_z = 0.0
+            for qd in range(nq):
+                proj_y += w_cos[k, qd] * ny[qd]
+                proj_z += w_cos[k, qd] * nz[qd]
             qdy = y[ks + base + 2 * k]
             qdz = y[ks + base + 2 * k + 1]
             f = k_pi[k] / rho_l
-            ay = -f * work[i, k, 0] - (damping / rhoA) * (b[k] * q0dy + 0.5 * qdy)
-            az = -f * work[i, k, 1] - gravity * g[k] - (damping / rhoA) * (b[k] * q0dz + 0.5 * qdz)
-            work[i, k, 0] = ay
-            work[i, k, 1] = az
+            ay = -f * proj_y - (damping / rhoA) * (b[k] * q0dy + 0.5 * qdy)
+            az = -f * proj_z - gravity * g[k] - (damping / rhoA) * (b[k] * q0dz + 0.5 * qdz)
+            modal[i, k, 0] = ay
+            modal[i, k, 1] = az
             sum_ay += b[k] * ay
             sum_az += b[k] * az
             sum_vy += b[k] * qdy
@@ -155,25 +173,25 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
             )
         else:
             mu = 0.0
-            dy = 0.0
-            dz = 0.0
+            ey = 0.0
+            ez = 0.0
             for k in range(m):
-                f = k_pi[k] * end_sign[k]
-                dy += f * y[base + 2 * k]
-                dz += f * y[base + 2 * k + 1]
-            py = q0y + dy
-            pz = q0z + dz
+                ey += kpi_end[k] * y[base + 2 * k]
+                ez += kpi_end[k] * y[base + 2 * k + 1]
+            py = q0y + ey
+            pz = q0z + ez
             stretch = np.sqrt(py * py + pz * pz)
-            tension = EA * (_growth(q0y, q0z, dy, dz, stretch, chord) + excess) / length
-            if tension_only and tension < 0.0:
-                tension = 0.0
+            growth = (2.0 * (q0y * ey + q0z * ez) + ey * ey + ez * ez) / (stretch + chord)
+            tension = EA * (growth + excess) / length
+            if tension_only:
+                tension = max(tension, 0.0)
             gy = tension * py / stretch
             gz = tension * pz / stretch
-        work[i, m, 0] = gy
-        work[i, m, 1] = gz
-        work[i, m + 1, 0] = ry
-        work[i, m + 1, 1] = rz
-        forces[i, 0] = mu  # kept until the EE accelerations are known
+        ends[i, 0] = gy
+        ends[i, 1] = gz
+        ends[i, 2] = ry
+        ends[i, 3] = rz
+        ends[i, 4] = mu
         m_total += mu
         c_y -= mu * rz
         c_z += mu * ry
@@ -197,57 +215,62 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
     for j in range(ks):
         out[6 + j] = y[6 + ks + j]
     for i in range(n):
-        ry = work[i, m + 1, 0]
-        rz = work[i, m + 1, 1]
+        ry = ends[i, 2]
+        rz = ends[i, 3]
+        mu = ends[i, 4]
         q0ddy = ay_ee - alpha * rz - w * w * ry
         q0ddz = az_ee + alpha * ry - w * w * rz
         base = 6 + ks + 2 * m * i
         for k in range(m):
-            out[base + 2 * k] = 2.0 * (work[i, k, 0] - b[k] * q0ddy)
-            out[base + 2 * k + 1] = 2.0 * (work[i, k, 1] - b[k] * q0ddz)
-        mu = forces[i, 0]
-        forces[i, 0] = mu * q0ddy + work[i, m, 0]
-        forces[i, 1] = mu * q0ddz + work[i, m, 1]
+            out[base + 2 * k] = 2.0 * (modal[i, k, 0] - b[k] * q0ddy)
+            out[base + 2 * k + 1] = 2.0 * (modal[i, k, 1] - b[k] * q0ddz)
+        forces[i, 0] = mu * q0ddy + ends[i, 0]
+        forces[i, 1] = mu * q0ddz + ends[i, 1]
     return OK
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def massive_advance(y, u, kind, h, steps, params, info):
     """Classical RK4 over ``steps`` steps of h [s] with the input u held. Returns (y, status);
     info[0] is the cable and info[1] the step at which a non-OK status occurred."""
     n = params[0].shape[0]
-    m = params[10].shape[0]
+    m = params[11].shape[0]
+    size = y.shape[0]
     y = y.copy()
-    k1 = np.empty_like(y)
-    k2 = np.empty_like(y)
-    k3 = np.empty_like(y)
-    k4 = np.empty_like(y)
-    tmp = np.empty_like(y)
+    k1 = np.empty(size)
+    k2 = np.empty(size)
+    k3 = np.empty(size)
+    k4 = np.empty(size)
+    tmp = np.empty(size)
     forces = np.empty((n, 2))
     lowest = np.empty(n)
     slack = np.empty(n, dtype=np.bool_)
-    work = np.empty((n, m + 2, 2))
+    work = make_work(n, m, params[8].shape[0])
     for step in range(steps):
         info[1] = step
-        for stage in range(4):
-            if stage == 0:
-                tmp[:] = y
-                dest = k1
-            elif stage == 1:
-                tmp[:] = y + 0.5 * h * k1
-                dest = k2
-            elif stage == 2:
-                tmp[:] = y + 0.5 * h * k2
-                dest = k3
-            else:
-                tmp[:] = y + h * k3
-                dest = k4
-            status = massive_rhs(tmp, u, kind, params, dest, forces, lowest, slack, work, info)
-            if status != OK:
-                return y, status
-        y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        for j in range(y.shape[0]):
-            if not np.isfinite(y[j]):
-                info[0] = -1
-                return y, NOT_FINITE
+        status = massive_rhs(y, u, kind, params, k1, forces, lowest, slack, work, info)
+        if status != OK:
+            return y, status
+        for j in range(size):
+            tmp[j] = y[j] + 0.5 * h * k1[j]
+        status = massive_rhs(tmp, u, kind, params, k2, forces, lowest, slack, work, info)
+        if status != OK:
+            return y, status
+        for j in range(size):
+            tmp[j] = y[j] + 0.5 * h * k2[j]
+        status = massive_rhs(tmp, u, kind, params, k3, forces, lowest, slack, work, info)
+        if status != OK:
+            return y, status
+        for j in range(size):
+            tmp[j] = y[j] + h * k3[j]
+        status = massive_rhs(tmp, u, kind, params, k4, forces, lowest, slack, work, info)
+        if status != OK:
+            return y, status
+        finite = True
+        for j in range(size):
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+            finite &= np.isfinite(y[j])
+        if not finite:
+            info[0] = -1
+            return y, NOT_FINITE
     return y, OK

@@ -139,7 +139,7 @@ def static_equilibrium(
     model: MassiveModel, pose: np.ndarray, f_min: float, f_max: float, shape_points: int = 21
 ) -> Equilibrium:
     """Equilibrium at ``pose`` [m, m, rad] with end tensions nearest the static ICF forces."""
-    from ..kernels.massive import massive_rhs
+    from ..kernels.massive import make_work, massive_rhs
 
     robot = model.robot
     pose = np.asarray(pose, dtype=float)
@@ -180,7 +180,8 @@ def static_equilibrium(
     state = model.join(pose, np.zeros(3), modes, np.zeros_like(modes))
     out = np.empty_like(state)
     forces, lowest = np.empty((model.n, 2)), np.empty(model.n)
-    slack, work = np.empty(model.n, dtype=bool), np.empty((model.n, model.m + 2, 2))
+    slack = np.empty(model.n, dtype=bool)
+    work = make_work(model.n, model.m, model.basis.quadrature)
     massive_rhs(
         state,
         lengths,

@@ -154,7 +154,10 @@ class MassivePlant:
         n, m = self.model.n, self.model.m
         out = np.empty_like(state)
         forces, lowest = np.empty((n, 2)), np.empty(n)
-        slack, work = np.empty(n, dtype=np.bool_), np.empty((n, m + 2, 2))
+        slack, work = (
+            np.empty(n, dtype=np.bool_),
+            kernel.make_work(n, m, self.model.basis.quadrature),
+        )
         status = kernel.massive_rhs(
             state,
             np.asarray(u, dtype=float),

@@ -89,25 +89,26 @@ class MassiveModel:
         return self.lengths(pose, u, kind) * u / self.cable.EA
 
     def kernel_args(self) -> tuple:
-        """The parameter tuple of the compiled kernels (unpacked at the top of massive_rhs)."""
+        """The parameter tuple of the compiled kernels (layout in ``cdpr.kernels.massive``)."""
         r, c, b = self.robot, self.cable, self.basis
         return (
             r.anchors,
             r.attachments,
-            r.mass,
-            r.inertia,
-            self.gravity,
-            c.EA,
-            c.rhoA,
-            c.damping,
+            float(r.mass),
+            float(r.inertia),
+            float(self.gravity),
+            float(c.EA),
+            float(c.rhoA),
+            float(c.damping),
             b.weights,
-            b.cos_table,
+            np.ascontiguousarray(b.k_pi[:, None] * b.cos_table),
+            np.ascontiguousarray(b.weights[None, :] * b.cos_table),
             b.k_pi,
+            b.k_pi * b.end_sign,
             b.b,
             b.g,
-            b.end_sign,
-            b.end_mass_fraction,
-            self.tension_only,
-            self.consistent,
-            self.strain_limit,
+            float(b.end_mass_fraction),
+            bool(self.tension_only),
+            bool(self.consistent),
+            float(self.strain_limit),
         )
