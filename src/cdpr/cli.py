@@ -183,6 +183,42 @@ def run(
 
 
 @app.command()
+def reproduce(
+    out_dir: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path(
+        "cdpr-out/reproduce"
+    ),
+    fast: Annotated[bool, typer.Option(help="Fewer modes, shorter hold, coarse scans.")] = False,
+    workers: Annotated[
+        int | None, typer.Option(help="Worker processes (default: all cores).", min=1)
+    ] = None,
+) -> None:
+    """Reproduce the paper: both case studies, both plants, sensitivity, figures and a report."""
+    from .paper_figures import all_figures
+    from .report import findings, write_report
+    from .reproduce import Settings, plan
+    from .reproduce import reproduce as run_all
+
+    settings = Settings.fast() if fast else Settings()
+    began = time.perf_counter()
+    bar = ProgressBar(f"reproduce ({len(plan(settings))} runs)")
+    try:
+        rep = run_all(settings, workers, progress=bar)
+    finally:
+        bar.close()
+    files = all_figures(rep, out_dir)
+    files += write_report(rep, out_dir, files)
+    table = Table(title=f"reproduction ({settings.label} settings)", title_justify="left")
+    for column in ("the paper", "verdict"):
+        table.add_column(column)
+    for f in findings(rep):
+        table.add_row(escape(f.paper), f.verdict)
+    out.print(table)
+    out.print(
+        f"report: {out_dir / 'report.html'} ({time.perf_counter() - began:.0f} s)", highlight=False
+    )
+
+
+@app.command()
 def scenarios() -> None:
     """List the built-in scenarios."""
     table = Table(title="built-in scenarios", title_justify="left")

@@ -1,0 +1,273 @@
+"""Figures of the paper reproduction: paths, tracking error, tensions, shapes, sensitivity.
+
+Each figure is one file per format (PNG and SVG by default), written atomically.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .plots import PLANT_STYLE, _pyplot, exaggerate, save, scenario_of
+from .reproduce import CASES, PLANTS, SPEC_ERROR, Reproduction
+
+FORMATS = ("png", "svg")
+CASE_TITLE = {"paper-case1": "case 1 (40 × 10 m)", "paper-case2": "case 2 (10 × 2.5 m)"}
+
+
+def _style(plant: str) -> dict:
+    return {"color": PLANT_STYLE[plant]["color"], "label": PLANT_STYLE[plant]["label"]}
+
+
+def figure_paths(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Fig. 2 equivalent: desired, massless and massive paths of both cases."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.8))
+    for ax, case in zip(axes, CASES, strict=True):
+        ref = rep.named(case, "massless").result.reference
+        ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1.0, label="desired")
+        for plant in PLANTS:
+            pose = rep.named(case, plant).result.pose
+            ax.plot(pose[:, 0], pose[:, 1], lw=1.1, **_style(plant))
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(CASE_TITLE[case])
+        ax.set_xlabel("y [m]")
+    axes[0].set_ylabel("z [m]")
+    axes[0].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    return save(fig, out / "fig2-paths", formats)
+
+
+def figure_errors(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Fig. 3 equivalent: tracking error versus time, both cases."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    for ax, case in zip(axes, CASES, strict=True):
+        for plant in PLANTS:
+            r = rep.named(case, plant).result
+            ax.plot(r.t, 1e3 * r.tracking_error, lw=1.1, **_style(plant))
+        ax.axhline(1e3 * SPEC_ERROR, color="k", lw=0.7, ls=":", label="10 mm")
+        ax.set_yscale("log")
+        ax.set_title(CASE_TITLE[case])
+        ax.set_xlabel("t [s]")
+    axes[0].set_ylabel("tracking error |p* − p| [mm]")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    return save(fig, out / "fig3-tracking-error", formats)
+
+
+def figure_tensions(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Fig. 4 equivalent: commanded and actual end tensions, with the limits."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 2, figsize=(9, 5.6), sharex="col")
+    for col, case in enumerate(CASES):
+        for row, plant in enumerate(PLANTS):
+            ax = axes[row, col]
+            r = rep.named(case, plant).result
+            limits = scenario_of(r).cables
+            colors = plt.get_cmap("tab10")(np.arange(r.tensions_commanded.shape[1]))
+            for i, color in enumerate(colors):
+                ax.plot(
+                    r.t, r.tensions_commanded[:, i], color=color, lw=1.0, label=f"cable {i + 1}"
+                )
+                if plant == "massive":
+                    ax.plot(r.t, r.tensions_end[:, i], color=color, lw=0.7, ls=":")
+            for limit in (limits.f_min, limits.f_max):
+                ax.axhline(limit, color="k", lw=0.7, ls="--")
+            ax.set_title(f"{CASE_TITLE[case]}, {PLANT_STYLE[plant]['label']}", fontsize=8)
+            if col == 0:
+                ax.set_ylabel("tension [N]")
+            if row == 1:
+                ax.set_xlabel("t [s]")
+    axes[0, 0].legend(fontsize=6, ncol=2, loc="upper right")
+    axes[1, 0].text(
+        0.01,
+        0.02,
+        "solid: commanded; dotted: actual at the EE",
+        fontsize=6,
+        transform=axes[1, 0].transAxes,
+    )
+    fig.tight_layout()
+    return save(fig, out / "fig4-tensions", formats)
+
+
+def figure_shapes(
+    rep: Reproduction,
+    out: Path,
+    formats: Sequence[str] = FORMATS,
+    instants: int = 4,
+    exaggeration: float = 50.0,
+) -> list[Path]:
+    """Cable shapes of the massive plant at a few instants, sag exaggerated."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, instants, figsize=(2.6 * instants, 4.6), squeeze=False)
+    for row, case in enumerate(CASES):
+        r = rep.named(case, "massive").result
+        anchors = np.array(scenario_of(r).robot.anchors)
+        picks = np.unique(np.linspace(0, len(r.shape_time) - 1, instants).round().astype(int))
+        for ax, k in zip(axes[row], picks, strict=False):
+            for i, shape in enumerate(exaggerate(r.shapes[k], exaggeration)):
+                ax.plot(shape[:, 0], shape[:, 1], lw=0.9, label=f"cable {i + 1}")
+            ax.plot(anchors[:, 0], anchors[:, 1], "ks", ms=2.5)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_title(
+                f"{CASE_TITLE[case].split(' (')[0]}, t = {r.shape_time[k]:.2f} s", fontsize=7
+            )
+            ax.tick_params(labelsize=6)
+    fig.suptitle(f"massive cables, deviation from the chord ×{exaggeration:g}", fontsize=9)
+    fig.tight_layout()
+    return save(fig, out / "fig5-cable-shapes", formats)
+
+
+def figure_sensitivity(
+    rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS
+) -> list[Path]:
+    """Maximum tracking error versus bandwidth, cable damping and modes."""
+    plt = _pyplot()
+    s = rep.settings
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4))
+    markers = {"paper-case1": "o", "paper-case2": "s"}
+    ax = axes[0]
+    for case in CASES:
+        for plant in PLANTS:
+            style = _style(plant)
+            ff = [
+                rep.summary("bandwidth", case, plant, **{"controller.natural_frequency": w})[
+                    "max_tracking_error"
+                ]
+                for w in s.bandwidths
+            ]
+            pid = [
+                rep.summary(
+                    "pid",
+                    case,
+                    plant,
+                    **{"controller.natural_frequency": w, "controller.feedforward": False},
+                )["max_tracking_error"]
+                for w in s.pid_bandwidths
+            ]
+            label = f"{case[-5:]}, {plant}"
+            ax.plot(
+                s.bandwidths,
+                1e3 * np.array(ff),
+                marker=markers[case],
+                ms=3,
+                lw=1,
+                color=style["color"],
+                label=label + ", feed-forward",
+            )
+            ax.plot(
+                s.pid_bandwidths,
+                1e3 * np.array(pid),
+                marker=markers[case],
+                ms=3,
+                lw=1,
+                ls="--",
+                color=style["color"],
+                mfc="none",
+            )
+    ax.axhline(1e3 * SPEC_ERROR, color="k", lw=0.7, ls=":")
+    ax.axvline(s.natural_frequency, color="0.5", lw=0.7)
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="controller bandwidth ωn [rad/s]",
+        ylabel="max tracking error [mm]",
+        title="bandwidth (dashed: no feed-forward)",
+    )
+    ax.legend(fontsize=5.5)
+    for ax, group, values, key, xlabel in (
+        (axes[1], "damping", s.dampings, "cables.damping", "cable damping c [N·s/m²]"),
+        (axes[2], "modes", s.mode_counts, "massive.modes", "modes m"),
+    ):
+        for case in CASES:
+            errors = [
+                rep.summary(group, case, "massive", **{key: v})["max_tracking_error"]
+                for v in values
+            ]
+            ax.plot(
+                values,
+                1e3 * np.array(errors),
+                marker=markers[case],
+                ms=3,
+                color=PLANT_STYLE["massive"]["color"],
+                label=f"{case[-5:]}, massive",
+            )
+            base = rep.named(case, "massless").summary["max_tracking_error"]
+            ax.axhline(
+                1e3 * base,
+                color=PLANT_STYLE["massless"]["color"],
+                lw=0.8,
+                ls="-" if case == CASES[0] else "-.",
+                label=f"{case[-5:]}, massless",
+            )
+        ax.set(yscale="log", xlabel=xlabel, title=f"at ωn = {s.natural_frequency:g} rad/s")
+        ax.legend(fontsize=6)
+    axes[1].set_xscale("symlog", linthresh=0.01)
+    fig.tight_layout()
+    return save(fig, out / "fig6-sensitivity", formats)
+
+
+def animation(
+    rep: Reproduction,
+    out: Path,
+    case: str = "paper-case1",
+    fps: int = 20,
+    exaggeration: float = 50.0,
+    size: float = 6.0,
+) -> Path:
+    """GIF of the robot with its sagging cables (deviation from the chord exaggerated)."""
+    plt = _pyplot()
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    from .results import atomic_write
+
+    r = rep.named(case, "massive").result
+    scenario = scenario_of(r)
+    anchors = np.array(scenario.robot.anchors)
+    ee = np.array(scenario.robot.attachments)
+    step = max(1, int(round(1.0 / fps / (r.shape_time[1] - r.shape_time[0]))))
+    frames = np.arange(0, len(r.shape_time), step)
+    fig, ax = plt.subplots(figsize=(size, size * 0.45))
+    ax.plot(*np.vstack([anchors, anchors[:1]]).T, color="0.6", lw=0.8)
+    ax.plot(r.reference[:, 0], r.reference[:, 1], "k--", lw=0.6)
+    lines = [ax.plot([], [], lw=1.0)[0] for _ in anchors]
+    (trace,) = ax.plot([], [], color="tab:red", lw=0.8)
+    body = ax.fill([], [], color="0.25")[0]
+    stamp = ax.text(0.01, 0.93, "", transform=ax.transAxes, fontsize=7)
+    ax.set_aspect("equal")
+    ax.set_xlim(anchors[:, 0].min() - 1, anchors[:, 0].max() + 1)
+    ax.set_ylim(anchors[:, 1].min() - 1, anchors[:, 1].max() + 1)
+    ax.set_title(f"{CASE_TITLE[case]}: massive cables (sag ×{exaggeration:g})", fontsize=8)
+    times = r.t
+
+    def draw(k):
+        t = r.shape_time[k]
+        shapes = exaggerate(r.shapes[k], exaggeration)
+        for line, shape in zip(lines, shapes, strict=True):
+            line.set_data(shape[:, 0], shape[:, 1])
+        upto = times <= t
+        trace.set_data(r.pose[upto, 0], r.pose[upto, 1])
+        index = min(np.searchsorted(times, t), len(times) - 1)
+        pose = r.pose[index]
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        corners = pose[:2] + ee @ np.array([[c, s], [-s, c]])
+        body.set_xy(corners)
+        stamp.set_text(f"t = {t:.2f} s")
+        return [*lines, trace, body, stamp]
+
+    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
+    target = out / f"animation-{case}.gif"
+    atomic_write(target, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80))
+    plt.close(fig)
+    return target
+
+
+def all_figures(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
+    files = []
+    for make in (figure_paths, figure_errors, figure_tensions, figure_shapes, figure_sensitivity):
+        files += make(rep, out, formats)
+    files.append(animation(rep, out))
+    return files

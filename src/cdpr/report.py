@@ -1,0 +1,460 @@
+"""The reproduction report: findings with verdicts, tables, figures; Markdown and HTML.
+
+The document is a list of blocks rendered twice: ``report.md`` (figures linked) and a
+self-contained ``report.html`` (figures embedded). ``results.json`` holds every number.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from .provenance import versions
+from .reproduce import CASES, PLANTS, SPEC_ERROR, Reproduction
+from .results import atomic_write
+
+CASE_NAME = {"paper-case1": "case 1", "paper-case2": "case 2"}
+
+
+@dataclass(frozen=True)
+class Finding:
+    """A statement of the paper, what we measured, and the verdict."""
+
+    paper: str
+    ours: str
+    verdict: str  # "agrees", "partly", "differs"
+
+
+def _mm(x: float) -> str:
+    return f"{1e3 * x:.1f} mm"
+
+
+def ratio(rep: Reproduction, case: str) -> float:
+    """Massive over massless maximum tracking error at the named setting [-]."""
+    return (
+        rep.named(case, "massive").summary["max_tracking_error"]
+        / rep.named(case, "massless").summary["max_tracking_error"]
+    )
+
+
+def pid_rule_bandwidth(rep: Reproduction) -> float | None:
+    """Lowest scanned bandwidth without feed-forward meeting the 10 mm spec in both cases."""
+    for wn in rep.settings.pid_bandwidths:
+        if all(
+            rep.summary(
+                "pid",
+                case,
+                "massless",
+                **{"controller.natural_frequency": wn, "controller.feedforward": False},
+            )["max_tracking_error"]
+            < SPEC_ERROR
+            for case in CASES
+        ):
+            return wn
+    return None
+
+
+def findings(rep: Reproduction) -> list[Finding]:
+    s = rep.settings
+    out = []
+    e = {(c, p): rep.named(c, p).summary for c in CASES for p in PLANTS}
+    msc = [e[c, "massless"]["max_tracking_error"] for c in CASES]
+    out.append(
+        Finding(
+            "With massless cables the maximum tracking error stays below 10 mm (gains tuned for it).",
+            f"massless: {_mm(msc[0])} (case 1), {_mm(msc[1])} (case 2) at ωn = "
+            f"{s.natural_frequency:g} rad/s with feed-forward.",
+            "agrees" if max(msc) < SPEC_ERROR else "differs",
+        )
+    )
+    mc1 = e["paper-case1", "massive"]["max_tracking_error"]
+    out.append(
+        Finding(
+            "Case 1 with massive cables and the same controller: the maximum error grows from less "
+            "than 1 cm to more than 20 cm.",
+            f"massive: {_mm(mc1)}, {ratio(rep, 'paper-case1'):.0f}× the massless error.",
+            "agrees"
+            if mc1 > 0.2 and msc[0] < 0.01
+            else ("partly" if ratio(rep, "paper-case1") >= 10 else "differs"),
+        )
+    )
+    c1 = e["paper-case1", "massive"]
+    f_min = 500.0
+    at_min = c1["tension_commanded_min"] <= f_min + 1e-6
+    out.append(
+        Finding(
+            "Case 1: the cable forces change considerably, oscillate and reach the lower limit.",
+            f"commanded tensions {c1['tension_commanded_min']:.0f}–{c1['tension_commanded_max']:.0f} N"
+            f" (massless {e['paper-case1', 'massless']['tension_commanded_min']:.0f}–"
+            f"{e['paper-case1', 'massless']['tension_commanded_max']:.0f} N); at a limit for "
+            f"{c1['time_at_limits']:.2f} s; actual end tensions "
+            f"{c1['tension_end_min']:.0f}–{c1['tension_end_max']:.0f} N.",
+            "agrees" if at_min and c1["time_at_limits"] > 0 else "differs",
+        )
+    )
+    r1, r2 = ratio(rep, "paper-case1"), ratio(rep, "paper-case2")
+    out.append(
+        Finding(
+            "Case 2 (the robot scaled by 1/4) is much closer to the massless behaviour.",
+            f"massive/massless error ratio {r2:.1f} in case 2 against {r1:.1f} in case 1; massive "
+            f"error {_mm(e['paper-case2', 'massive']['max_tracking_error'])}.",
+            "agrees" if r2 < 0.5 * r1 else "differs",
+        )
+    )
+    wn = pid_rule_bandwidth(rep)
+    if wn is not None:
+        a = rep.summary(
+            "pid",
+            "paper-case1",
+            "massless",
+            **{"controller.natural_frequency": wn, "controller.feedforward": False},
+        )
+        b = rep.summary(
+            "pid",
+            "paper-case1",
+            "massive",
+            **{"controller.natural_frequency": wn, "controller.feedforward": False},
+        )
+        change = b["max_tracking_error"] / a["max_tracking_error"] - 1
+        out.append(
+            Finding(
+                "(Implicit) The deterioration is a property of massive cables under a controller "
+                "designed for massless ones.",
+                f"it depends on the controller: a PID without feed-forward tuned by the paper's rule "
+                f"(ωn = {wn:g} rad/s) gives {_mm(a['max_tracking_error'])} massless and "
+                f"{_mm(b['max_tracking_error'])} massive in case 1 ({100 * change:+.0f} %).",
+                "partly",
+            )
+        )
+    return out
+
+
+# -- document model -------------------------------------------------------------------------
+Block = tuple
+
+
+def _table_block(header: list[str], rows: list[list[Any]]) -> Block:
+    return ("table", header, [[str(c) for c in row] for row in rows])
+
+
+def _setup(rep: Reproduction) -> Block:
+    rows = []
+    for case in CASES:
+        sc = rep.named(case, "massless").run.scenario()
+        r, c, t, k = sc.robot, sc.cables, sc.trajectory, sc.controller
+        frame = [max(a[0] for a in r.anchors), max(a[1] for a in r.anchors)]
+        rows.append(
+            [
+                CASE_NAME[case],
+                f"{frame[0]:g} × {frame[1]:g}",
+                f"{r.mass:g} / {r.inertia:g}",
+                f"{c.EA:g} / {c.rhoA:g}",
+                f"[{c.f_min:g}, {c.f_max:g}]",
+                f"{t.radius:g}",
+                f"{t.v_max:g} / {t.a_max:g} / {t.j_max:g}",
+                f"{sc.make_trajectory().law.duration:.4f} + {t.hold:g}",
+                f"{k.natural_frequency:g}, ζ = {k.damping_ratio:g}, κ = {k.integral_factor:g}",
+                str(sc.massive.modes),
+            ]
+        )
+    return _table_block(
+        [
+            "case",
+            "frame [m]",
+            "M [kg] / J [kg·m²]",
+            "EA [N] / ρA [kg/m]",
+            "limits [N]",
+            "radius [m]",
+            "v / a / j",
+            "motion + hold [s]",
+            "ωn [rad/s]",
+            "modes",
+        ],
+        rows,
+    )
+
+
+def _results(rep: Reproduction) -> Block:
+    rows = []
+    for case in CASES:
+        for plant in PLANTS:
+            s = rep.named(case, plant).summary
+            rows.append(
+                [
+                    CASE_NAME[case],
+                    plant,
+                    f"{1e3 * s['max_tracking_error']:.2f}",
+                    f"{1e3 * s['rms_tracking_error']:.2f}",
+                    f"{s['tension_commanded_min']:.0f}–{s['tension_commanded_max']:.0f}",
+                    f"{s['tension_end_min']:.0f}–{s['tension_end_max']:.0f}",
+                    f"{s['tension_along_min']:.0f}",
+                    f"{s['time_at_limits']:.3f}",
+                    str(s["slack_events"]),
+                    str(s["infeasible_ticks"]),
+                ]
+            )
+    return _table_block(
+        [
+            "case",
+            "plant",
+            "max error [mm]",
+            "RMS error [mm]",
+            "commanded T [N]",
+            "end T [N]",
+            "min T along [N]",
+            "time at limits [s]",
+            "slack events",
+            "infeasible ticks",
+        ],
+        rows,
+    )
+
+
+def _scan(rep: Reproduction, group: str, values, key: str, plants=PLANTS, extra=None) -> Block:
+    extra = extra or {}
+    header = [key] + [f"{CASE_NAME[c]} {p}" for c in CASES for p in plants]
+    rows = []
+    for v in values:
+        cells = [f"{v:g}"]
+        for c in CASES:
+            for p in plants:
+                err = rep.summary(group, c, p, **({key: v} | extra))["max_tracking_error"]
+                cells.append(f"{1e3 * err:.2f}")
+        rows.append(cells)
+    return _table_block(header, rows)
+
+
+def _choices(rep: Reproduction) -> Block:
+    rows = []
+    variants = [
+        ("default (paper law, tension-only, consistent end force)", None),
+        ("exact length law L = l/(1 + T/EA)", ("massive.length_law", "exact")),
+        ("bilateral cables (may push)", ("massive.tension_only", False)),
+        ("paper's end force n(1)", ("massive.end_force", "paper")),
+    ]
+    for label, change in variants:
+        cells = [label]
+        for case in CASES:
+            s = (
+                rep.named(case, "massive").summary
+                if change is None
+                else rep.summary("choice", case, "massive", **{change[0]: change[1]})
+            )
+            cells += [f"{1e3 * s['max_tracking_error']:.2f}", str(s["slack_events"])]
+        rows.append(cells)
+    return _table_block(
+        [
+            "massive plant",
+            "case 1 max error [mm]",
+            "case 1 slack events",
+            "case 2 max error [mm]",
+            "case 2 slack events",
+        ],
+        rows,
+    )
+
+
+def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
+    s = rep.settings
+    wn_pid = pid_rule_bandwidth(rep)
+    found = findings(rep)
+    blocks: list[Block] = [
+        ("h1", "Reproduction: cable mass and the control of planar CDPRs"),
+        (
+            "p",
+            "Rubio Gómez, Arena, Ottaviano & Gattulli, *Direct dynamics of 2D cable-driven "
+            "parallel robots including cables mass effect and its influence in the control "
+            "performance*. Every number below comes from a `cdpr.simulate` run "
+            f"(settings: {s.label}; all values also in `results.json`).",
+        ),
+        ("h2", "Findings"),
+        _table_block(
+            ["the paper", "ours", "verdict"], [[f.paper, f.ours, f.verdict] for f in found]
+        ),
+        ("h2", "Setup"),
+        _setup(rep),
+        (
+            "p",
+            "Frame and end-effector geometry, anchor-to-corner assignment, circle centre and "
+            "start point, and the 1 s hold are our assumptions where the paper is silent "
+            "(see docs/model.md). Massive plant: Galerkin sine modes, consistent end force, "
+            "paper length law L = l(1 − T/EA), tension-only, c = 0.",
+        ),
+        ("h2", "Gains: the rule"),
+        (
+            "p",
+            "The paper tuned its PID 'by trial and error so that the position error committed "
+            "with the massless cable model is less than 10 mm'. Our controller (Kp = ωn², "
+            "Kd = 2ζωn, Ki = κωn³, ζ = 1, κ = 0.1) has acceleration feed-forward, as the "
+            "paper's Fig. 1 computes the cable forces from the massless model. With "
+            "feed-forward, every scanned bandwidth meets the 10 mm rule (table below), so the "
+            "rule does not fix the gains. We name the reproduction setting "
+            f"ωn = {s.natural_frequency:g} rad/s: the largest scanned bandwidth at which the "
+            "paper's case-1 finding (more than 20 cm) appears, and we report the whole scan. "
+            "Applied literally to a PID without feed-forward, the rule picks "
+            f"ωn = {wn_pid if wn_pid is not None else 'none on the scan'} rad/s (the lowest "
+            "scanned bandwidth meeting 10 mm in both cases).",
+        ),
+        ("h3", "Maximum tracking error [mm] versus ωn, with feed-forward"),
+        _scan(rep, "bandwidth", s.bandwidths, "controller.natural_frequency"),
+        ("h3", "Maximum tracking error [mm] versus ωn, PID without feed-forward"),
+        _scan(
+            rep,
+            "pid",
+            s.pid_bandwidths,
+            "controller.natural_frequency",
+            extra={"controller.feedforward": False},
+        ),
+        ("h2", f"Results at ωn = {s.natural_frequency:g} rad/s"),
+        _results(rep),
+        ("figure", figures["fig2-paths"], "Fig. 2 equivalent: desired and actual paths."),
+        ("figure", figures["fig3-tracking-error"], "Fig. 3 equivalent: tracking error."),
+        (
+            "figure",
+            figures["fig4-tensions"],
+            "Fig. 4 equivalent: commanded (solid) and actual end (dotted) tensions; limits dashed.",
+        ),
+        ("figure", figures["fig5-cable-shapes"], "Cable shapes of the massive plant."),
+        ("h2", "Sensitivity"),
+        (
+            "figure",
+            figures["fig6-sensitivity"],
+            "Maximum tracking error versus controller bandwidth, cable damping and modes.",
+        ),
+        ("h3", f"Cable damping c [N·s/m²], massive plant, ωn = {s.natural_frequency:g}"),
+        _scan(rep, "damping", s.dampings, "cables.damping", plants=("massive",)),
+        ("h3", f"Modes m, massive plant, ωn = {s.natural_frequency:g}"),
+        _scan(rep, "modes", s.mode_counts, "massive.modes", plants=("massive",)),
+        ("h2", "Model choices and their effect"),
+        _choices(rep),
+        (
+            "p",
+            "The paper's first-order length law adds about T²/EA to the end tension (about "
+            "100 N at 4000 N); with the exact law the massive error changes markedly, so part "
+            "of what the paper attributes to cable mass is this law. The paper's end force "
+            "converges like 1/m and lies below the converged value (docs/model.md).",
+        ),
+        ("h2", "How to rerun"),
+        (
+            "code",
+            "cdpr reproduce                 # this report, default settings\n"
+            "cdpr reproduce --fast          # fewer modes, shorter hold, coarse scans\n"
+            "cdpr run paper-case1 --plant both --set controller.natural_frequency="
+            f"{s.natural_frequency:g}",
+        ),
+        ("p", "Versions: " + ", ".join(f"{k} {v}" for k, v in versions().items()) + "."),
+    ]
+    return blocks
+
+
+# -- rendering --------------------------------------------------------------------------------
+def _md_inline(text: str) -> str:
+    return text.replace("|", "\\|")
+
+
+def to_markdown(blocks: list[Block], root: Path) -> str:
+    out = []
+    for block in blocks:
+        kind = block[0]
+        if kind in ("h1", "h2", "h3"):
+            out.append("#" * int(kind[1]) + " " + block[1])
+        elif kind == "p":
+            out.append(block[1])
+        elif kind == "code":
+            out.append("```sh\n" + block[1] + "\n```")
+        elif kind == "table":
+            header, rows = block[1], block[2]
+            lines = [
+                "| " + " | ".join(_md_inline(h) for h in header) + " |",
+                "|" + "---|" * len(header),
+            ]
+            lines += ["| " + " | ".join(_md_inline(c) for c in row) + " |" for row in rows]
+            out.append("\n".join(lines))
+        elif kind == "figure":
+            out.append(f"![{block[2]}]({block[1].relative_to(root).as_posix()})\n\n*{block[2]}*")
+    return "\n\n".join(out) + "\n"
+
+
+def _html_inline(text: str) -> str:
+    text = html.escape(text)
+    text = re.sub(r"`([^`]+)`", r"<code>\1</code>", text)
+    return re.sub(r"\*([^*]+)\*", r"<em>\1</em>", text)
+
+
+STYLE = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;
+line-height:1.45;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:.85em}
+td,th{border:1px solid #ccc;padding:.3em .6em;vertical-align:top}th{background:#f3f3f3}
+img{max-width:100%}figure{margin:1.5em 0}figcaption{font-size:.85em;color:#555}
+pre{background:#f6f6f6;padding:.8em}"""
+
+
+def to_html(blocks: list[Block]) -> str:
+    out = [
+        "<!doctype html><html><head><meta charset='utf-8'><title>cdpr reproduction</title>",
+        f"<style>{STYLE}</style></head><body>",
+    ]
+    for block in blocks:
+        kind = block[0]
+        if kind in ("h1", "h2", "h3"):
+            out.append(f"<{kind}>{_html_inline(block[1])}</{kind}>")
+        elif kind == "p":
+            out.append(f"<p>{_html_inline(block[1])}</p>")
+        elif kind == "code":
+            out.append(f"<pre><code>{html.escape(block[1])}</code></pre>")
+        elif kind == "table":
+            head = "".join(f"<th>{_html_inline(h)}</th>" for h in block[1])
+            body = "".join(
+                "<tr>" + "".join(f"<td>{_html_inline(c)}</td>" for c in row) + "</tr>"
+                for row in block[2]
+            )
+            out.append(f"<table><tr>{head}</tr>{body}</table>")
+        elif kind == "figure":
+            data = base64.b64encode(block[1].read_bytes()).decode()
+            out.append(
+                f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(block[2])}'>"
+                f"<figcaption>{_html_inline(block[2])}</figcaption></figure>"
+            )
+    out.append("</body></html>")
+    return "\n".join(out)
+
+
+def results_json(rep: Reproduction) -> str:
+    runs = []
+    for outcome in rep.outcomes.values():
+        r = outcome.run
+        runs.append(
+            {
+                "group": r.group,
+                "case": r.case,
+                "plant": r.plant,
+                "overrides": dict(r.base) | dict(r.changes),
+                "summary": outcome.summary,
+            }
+        )
+    return json.dumps(
+        {
+            "settings": asdict(rep.settings),
+            "versions": versions(),
+            "findings": [asdict(f) for f in findings(rep)],
+            "runs": runs,
+        },
+        indent=1,
+        default=str,
+    )
+
+
+def write_report(rep: Reproduction, out: Path, figures: list[Path]) -> list[Path]:
+    """report.md, report.html and results.json in ``out``."""
+    pngs = {p.stem: p for p in figures if p.suffix == ".png"}
+    blocks = document(rep, pngs)
+    md, page, data = to_markdown(blocks, out), to_html(blocks), results_json(rep)
+    return [
+        atomic_write(out / "report.md", lambda tmp: Path(tmp).write_text(md)),
+        atomic_write(out / "report.html", lambda tmp: Path(tmp).write_text(page)),
+        atomic_write(out / "results.json", lambda tmp: Path(tmp).write_text(data)),
+    ]
