@@ -43,10 +43,14 @@ def _check(W: np.ndarray, w: np.ndarray, f_min: float, f_max: float) -> tuple[np
     return W, w
 
 
+SINGULAR = 1e-12
+"""W Wᵀ counts as singular when det(W Wᵀ) ≤ SINGULAR · (trace/3)³ (a scale-free test) [-]."""
+
+
 def _nearest(W: np.ndarray, w: np.ndarray, f_mean: float) -> np.ndarray | None:
-    """T = f_m + W⁺ (w − W f_m), or None when W is rank deficient."""
+    """T = f_m + W⁺ (w − W f_m), or None when W is (nearly) rank deficient."""
     gram = W @ W.T
-    if np.linalg.cond(gram) > 1e12:
+    if np.linalg.det(gram) <= SINGULAR * (np.trace(gram) / 3) ** 3:
         return None
     return f_mean + W.T @ np.linalg.solve(gram, w - W.sum(axis=1) * f_mean)
 

@@ -85,6 +85,9 @@ class _Recorder:
         )
 
 
+Engine = str  # "auto", "compiled" or "python"
+
+
 def simulate(
     scenario: Scenario,
     plant: str | Plant = "massless",
@@ -92,6 +95,7 @@ def simulate(
     open_loop: OpenLoop = None,
     initial_offset: tuple[float, float, float] | None = None,
     progress: Progress | None = None,
+    engine: Engine = "auto",
 ) -> Result:
     """Run ``scenario`` against ``plant`` for ``scenario.duration``.
 
@@ -99,8 +103,22 @@ def simulate(
     lengths held at their initial values; massive plant), or a callable t [s] ↦ tensions [N].
     initial_offset [m, m, rad]: displacement of the EE from the start pose at t = 0.
     progress: called as ``progress(done_ticks, total_ticks)`` during the run.
+    engine: "compiled" runs the closed loop of the built-in controller and plants as one
+    compiled loop; "python" runs the readable reference loop (any plant, any open loop);
+    "auto" picks "compiled" when it applies.
     """
+    from . import compiled
+
+    if engine not in ("auto", "compiled", "python"):
+        raise ValueError(f"engine = {engine!r}: choose 'auto', 'compiled' or 'python'")
     model = make_plant(scenario, plant) if isinstance(plant, str) else plant
+    can_compile = open_loop is None and compiled.supports(model)
+    if engine == "compiled" and not can_compile:
+        raise ValueError(
+            "engine = 'compiled' runs the built-in controller with the massless or massive "
+            "plant only; use engine='python' for open-loop runs and user-supplied plants"
+        )
+    use_compiled = can_compile and engine != "python"
     robot = scenario.make_robot()
     trajectory = scenario.make_trajectory()
     ts = scenario.controller.sample_time
@@ -115,31 +133,22 @@ def simulate(
         state = state.copy()
         state[:3] += np.asarray(initial_offset, dtype=float)
 
-    controller = None
-    if open_loop is None:
-        controller = CartesianPID(
-            robot,
-            trajectory,
-            scenario.controller_settings(),
-            scenario.cables.f_min,
-            scenario.cables.f_max,
-            scenario.simulation.gravity,
-        )
-    elif isinstance(open_loop, str):
+    if isinstance(open_loop, str):
         if open_loop != "lengths" or not hasattr(model, "advance_lengths"):
             raise ValueError(
                 f"open_loop = {open_loop!r}: use 'lengths' (plants with unstretched lengths: "
                 "massive) or a callable t ↦ tensions [N]"
             )
-        lengths = model.initial_lengths.copy()
-    elif not callable(open_loop):
+    elif open_loop is not None and not callable(open_loop):
         raise ValueError(f"open_loop = {open_loop!r}: must be None, 'lengths' or a callable")
 
-    recorder = _Recorder(ticks // every + 1, robot.n_cables, ticks // shape_every + 1, points)
+    records = ticks // every + 1 + (ticks % every != 0)  # multiples of every, and the last
+    recorder = _Recorder(records, robot.n_cables, ticks // shape_every + 1, points)
     metadata: dict[str, Any] = {
         "scenario_name": scenario.name,
         "scenario": scenario.to_toml(),
         "plant": model.name,
+        "engine": "compiled" if use_compiled else "python",
         "integration": asdict(model.integration),
         "open_loop": _describe(open_loop),
         "initial_offset": list(initial_offset) if initial_offset is not None else None,
@@ -147,52 +156,44 @@ def simulate(
         "versions": versions(),
     }
     span = np.ptp(robot.anchors, axis=0)
-    box_low = robot.anchors.min(axis=0) - 0.5 * span
-    box_high = robot.anchors.max(axis=0) + 0.5 * span
+    box = np.concatenate(
+        [robot.anchors.min(axis=0) - 0.5 * span, robot.anchors.max(axis=0) + 0.5 * span]
+    )
+    loop = _Loop(
+        model,
+        scenario,
+        trajectory,
+        start,
+        ticks,
+        every,
+        shape_every,
+        points,
+        recorder,
+        box,
+        progress,
+    )
     began = _time.perf_counter()
-    t = 0.0
     try:
-        for k in range(ticks + 1):  # the last pass records the final state only
-            t = k * ts
-            pose, velocity = model.pose_velocity(state)
-            if controller is not None:
-                command = controller.command(t, pose, velocity)
-                forces, feasible = command.forces, command.feasible
-                reference = trajectory(t)[0]
-            else:
-                reference = start
-                feasible = True
-                forces = (
-                    model.tensions_for_lengths(state, lengths)
-                    if isinstance(open_loop, str)
-                    else np.asarray(open_loop(t), dtype=float)
-                )
-            if k % every == 0 or k == ticks:
-                outputs = (
-                    model.outputs_lengths(state, lengths)
-                    if isinstance(open_loop, str)
-                    else model.outputs(state, forces)
-                )
-                recorder.add(t, pose, velocity, reference, forces, feasible, outputs)
-            if k % shape_every == 0:
-                recorder.add_shape(t, model.cable_shapes(state, points))
-            if k == ticks:
-                break
-            state = (
-                model.advance_lengths(state, lengths)
-                if isinstance(open_loop, str)
-                else model.advance(state, forces)
+        if use_compiled:
+            compiled.run_loop(
+                model,
+                state,
+                trajectory,
+                scenario.controller_settings(),
+                scenario.cables.f_min,
+                scenario.cables.f_max,
+                ticks,
+                every,
+                shape_every,
+                np.linspace(0.0, 1.0, points),
+                recorder,
+                box,
+                progress,
             )
-            if not np.all(np.isfinite(state[:6])):
-                raise PlantError("the end-effector state is not finite")
-            if np.any(state[:2] < box_low) or np.any(state[:2] > box_high):
-                raise PlantError(
-                    f"the end-effector left the frame (runaway): at ({state[0]:.4g}, "
-                    f"{state[1]:.4g}) m"
-                )
-            if progress is not None and (k % 100 == 0 or k == ticks - 1):
-                progress(k + 1, ticks)
+        else:
+            loop.run(state, open_loop)
     except (InfeasibleWrenchError, PlantError) as exc:
+        t = getattr(exc, "time", loop.t)
         message = str(exc)
         if isinstance(exc, PlantError):
             message = f"plant {model.name} failed during the tick at t = {t:.4f} s: {message}"
@@ -200,6 +201,88 @@ def simulate(
         raise SimulationError(message, recorder.result(metadata)) from exc
     metadata.update(status="ok", message="", wall_time=_time.perf_counter() - began)
     return recorder.result(metadata)
+
+
+class _Loop:
+    """The readable reference loop: one controller tick per iteration, in Python."""
+
+    def __init__(
+        self,
+        model,
+        scenario,
+        trajectory,
+        start,
+        ticks,
+        every,
+        shape_every,
+        points,
+        recorder,
+        box,
+        progress,
+    ) -> None:
+        self.model, self.scenario, self.trajectory = model, scenario, trajectory
+        self.start, self.ticks, self.every = start, ticks, every
+        self.shape_every, self.points, self.recorder = shape_every, points, recorder
+        self.box, self.progress = box, progress
+        self.t = 0.0
+
+    def run(self, state: np.ndarray, open_loop: OpenLoop) -> np.ndarray:
+        model, scenario, rec = self.model, self.scenario, self.recorder
+        ts = scenario.controller.sample_time
+        controller = None
+        lengths = None
+        if open_loop is None:
+            controller = CartesianPID(
+                scenario.make_robot(),
+                self.trajectory,
+                scenario.controller_settings(),
+                scenario.cables.f_min,
+                scenario.cables.f_max,
+                scenario.simulation.gravity,
+            )
+        elif isinstance(open_loop, str):
+            lengths = model.initial_lengths.copy()
+        for k in range(self.ticks + 1):  # the last pass records the final state only
+            self.t = t = k * ts
+            pose, velocity = model.pose_velocity(state)
+            if controller is not None:
+                command = controller.command(t, pose, velocity)
+                forces, feasible = command.forces, command.feasible
+                reference = self.trajectory(t)[0]
+            else:
+                reference, feasible = self.start, True
+                forces = (
+                    model.tensions_for_lengths(state, lengths)
+                    if lengths is not None
+                    else np.asarray(open_loop(t), dtype=float)
+                )
+            if k % self.every == 0 or k == self.ticks:
+                outputs = (
+                    model.outputs_lengths(state, lengths)
+                    if lengths is not None
+                    else model.outputs(state, forces)
+                )
+                rec.add(t, pose, velocity, reference, forces, feasible, outputs)
+            if k % self.shape_every == 0:
+                rec.add_shape(t, model.cable_shapes(state, self.points))
+            if k == self.ticks:
+                break
+            state = (
+                model.advance_lengths(state, lengths)
+                if lengths is not None
+                else model.advance(state, forces)
+            )
+            if not np.all(np.isfinite(state[:6])):
+                raise PlantError("the end-effector state is not finite")
+            low, high = self.box[:2], self.box[2:]
+            if np.any(state[:2] < low) or np.any(state[:2] > high):
+                raise PlantError(
+                    f"the end-effector left the frame (runaway): at ({state[0]:.4g}, "
+                    f"{state[1]:.4g}) m"
+                )
+            if self.progress is not None and (k % 100 == 0 or k == self.ticks - 1):
+                self.progress(k + 1, self.ticks)
+        return state
 
 
 def _describe(open_loop: OpenLoop) -> str:

@@ -31,7 +31,7 @@ def make_work(n, m, nq):
     return np.empty((n, m, 2)), np.empty((6, nq)), np.empty((n, 5))
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
 def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info):
     """Write ẏ into out for the parameters ``MassiveModel.kernel_args()``.
 
@@ -229,48 +229,72 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
     return OK
 
 
+@njit(cache=True)
+def make_buffers(size, n, m, nq):
+    """Buffers of massive_step: RK4 stages (5, size), end forces, tensions, slack, work; the
+    end forces, minimum tensions and slack of the first stage (the state at the start), and a
+    flag (1,) set once that first stage has been evaluated."""
+    return (
+        np.empty((5, size)),
+        np.empty((n, 2)),
+        np.empty(n),
+        np.empty(n, dtype=np.bool_),
+        make_work(n, m, nq),
+        np.empty((n, 2)),
+        np.empty(n),
+        np.empty(n, dtype=np.bool_),
+        np.zeros(1, dtype=np.bool_),
+    )
+
+
 @njit(cache=True, fastmath=FAST, error_model="numpy")
-def massive_advance(y, u, kind, h, steps, params, info):
-    """Classical RK4 over ``steps`` steps of h [s] with the input u held. Returns (y, status);
-    info[0] is the cable and info[1] the step at which a non-OK status occurred."""
-    n = params[0].shape[0]
-    m = params[11].shape[0]
+def massive_step(y, u, kind, h, steps, params, info, buffers):
+    """Classical RK4 in place over ``steps`` steps of h [s] with the input u held; returns a
+    status (info[0]: cable, info[1]: step of a failure). buffers from ``make_buffers``."""
+    stages, forces, lowest, slack, work, first_forces, first_lowest, first_slack, first = buffers
+    k1, k2, k3, k4, tmp = stages[0], stages[1], stages[2], stages[3], stages[4]
     size = y.shape[0]
-    y = y.copy()
-    k1 = np.empty(size)
-    k2 = np.empty(size)
-    k3 = np.empty(size)
-    k4 = np.empty(size)
-    tmp = np.empty(size)
-    forces = np.empty((n, 2))
-    lowest = np.empty(n)
-    slack = np.empty(n, dtype=np.bool_)
-    work = make_work(n, m, params[8].shape[0])
+    first[0] = False
     for step in range(steps):
         info[1] = step
         status = massive_rhs(y, u, kind, params, k1, forces, lowest, slack, work, info)
         if status != OK:
-            return y, status
+            return status
+        if step == 0:
+            first_forces[:] = forces
+            first_lowest[:] = lowest
+            first_slack[:] = slack
+            first[0] = True
         for j in range(size):
             tmp[j] = y[j] + 0.5 * h * k1[j]
         status = massive_rhs(tmp, u, kind, params, k2, forces, lowest, slack, work, info)
         if status != OK:
-            return y, status
+            return status
         for j in range(size):
             tmp[j] = y[j] + 0.5 * h * k2[j]
         status = massive_rhs(tmp, u, kind, params, k3, forces, lowest, slack, work, info)
         if status != OK:
-            return y, status
+            return status
         for j in range(size):
             tmp[j] = y[j] + h * k3[j]
         status = massive_rhs(tmp, u, kind, params, k4, forces, lowest, slack, work, info)
         if status != OK:
-            return y, status
+            return status
         finite = True
         for j in range(size):
             y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
             finite &= np.isfinite(y[j])
         if not finite:
             info[0] = -1
-            return y, NOT_FINITE
-    return y, OK
+            return NOT_FINITE
+    return OK
+
+
+@njit(cache=True)
+def massive_advance(y, u, kind, h, steps, params, info):
+    """Classical RK4 over ``steps`` steps of h [s] with the input u held. Returns (y, status);
+    info[0] is the cable and info[1] the step at which a non-OK status occurred."""
+    y = y.copy()
+    buffers = make_buffers(y.shape[0], params[0].shape[0], params[11].shape[0], params[8].shape[0])
+    status = massive_step(y, u, kind, h, steps, params, info, buffers)
+    return y, status

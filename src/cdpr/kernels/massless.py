@@ -6,8 +6,10 @@ State y = (y, z, θ, ẏ, ż, θ̇). Reference implementation: ``cdpr.plants.mas
 import numpy as np
 from numba import njit
 
+from .massive import FAST
 
-@njit(cache=True)
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def massless_rhs(y, tensions, anchors, attachments, mass, inertia, gravity, out):
     """Write ẏ into out: M p̈ = Σ T_i u_i − M g e_z, J θ̈ = Σ T_i r_i × u_i."""
     c, s = np.cos(y[2]), np.sin(y[2])
@@ -31,22 +33,30 @@ def massless_rhs(y, tensions, anchors, attachments, mass, inertia, gravity, out)
     out[5] = torque / inertia
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def massless_step(y, tensions, h, steps, anchors, attachments, mass, inertia, gravity, buffers):
+    """Classical RK4 in place over ``steps`` steps of h [s]; buffers (5, 6) from the caller."""
+    k1, k2, k3, k4, tmp = buffers[0], buffers[1], buffers[2], buffers[3], buffers[4]
+    for _ in range(steps):
+        massless_rhs(y, tensions, anchors, attachments, mass, inertia, gravity, k1)
+        for j in range(6):
+            tmp[j] = y[j] + 0.5 * h * k1[j]
+        massless_rhs(tmp, tensions, anchors, attachments, mass, inertia, gravity, k2)
+        for j in range(6):
+            tmp[j] = y[j] + 0.5 * h * k2[j]
+        massless_rhs(tmp, tensions, anchors, attachments, mass, inertia, gravity, k3)
+        for j in range(6):
+            tmp[j] = y[j] + h * k3[j]
+        massless_rhs(tmp, tensions, anchors, attachments, mass, inertia, gravity, k4)
+        for j in range(6):
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def massless_advance(y, tensions, h, steps, anchors, attachments, mass, inertia, gravity):
     """Classical RK4 over ``steps`` steps of h [s] with the tensions held; returns the new state."""
     y = y.copy()
-    k1 = np.empty_like(y)
-    k2 = np.empty_like(y)
-    k3 = np.empty_like(y)
-    k4 = np.empty_like(y)
-    tmp = np.empty_like(y)
-    for _ in range(steps):
-        massless_rhs(y, tensions, anchors, attachments, mass, inertia, gravity, k1)
-        tmp[:] = y + 0.5 * h * k1
-        massless_rhs(tmp, tensions, anchors, attachments, mass, inertia, gravity, k2)
-        tmp[:] = y + 0.5 * h * k2
-        massless_rhs(tmp, tensions, anchors, attachments, mass, inertia, gravity, k3)
-        tmp[:] = y + h * k3
-        massless_rhs(tmp, tensions, anchors, attachments, mass, inertia, gravity, k4)
-        y += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    massless_step(
+        y, tensions, h, steps, anchors, attachments, mass, inertia, gravity, np.empty((5, 6))
+    )
     return y

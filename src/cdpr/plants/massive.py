@@ -20,8 +20,11 @@ from .equilibrium import Equilibrium, static_equilibrium
 from .galerkin import GalerkinBasis
 from .massive_model import CableInput, MassiveModel
 
-DEFAULT_OMEGA_STEP = 2.0
-"""Target |ω_max h| for the automatic plant step (RK4 is stable up to 2√2 ≈ 2.83) [-]."""
+DEFAULT_OMEGA_STEP = 2.75
+"""Target |ω_max h| for the automatic plant step [-]. Classical RK4 is stable up to 2√2 ≈ 2.83;
+ω_max is the plant's own largest eigenvalue scaled to the shortest chord of the path, and a
+run that still diverges stops with an error. At this step the highest modes are damped by the
+integrator, while the EE path and end tensions agree with 8× smaller steps (tests)."""
 
 _STATUS = {
     kernel.NON_POSITIVE_LENGTH: "the length law gave an unstretched length ≤ 0 (tension ≥ EA)",
@@ -171,12 +174,23 @@ class MassivePlant:
             self._info,
         )
         if status != kernel.OK:
-            raise PlantError(f"cable {self._info[0] + 1}: {_STATUS[status]}")
+            raise self.failure(status, int(self._info[0]))
         return out, forces, lowest, slack
 
     def rhs(self, state: np.ndarray, u: np.ndarray, kind: CableInput | None = None):
         """ẏ for input u (tensions under the length law by default) [SI]."""
         return self._evaluate(state, u, self.kind if kind is None else kind)[0]
+
+    def failure(self, status: int, cable: int, substep: int | None = None) -> PlantError:
+        """The error for a kernel status, naming the cable (and the substep, if in one)."""
+        where = f"cable {cable + 1}: " if cable >= 0 else ""
+        if substep is None:
+            return PlantError(f"{where}{_STATUS[status]}")
+        info = self.integration
+        return PlantError(
+            f"{where}{_STATUS[status]} in substep {substep + 1} of {info.substeps} "
+            f"(plant step {info.step:.3g} s, |ω_max h| = {info.notes.get('omega_step', 0):.2f})"
+        )
 
     def _advance(self, state, u, kind):
         info = self.integration
@@ -190,11 +204,7 @@ class MassivePlant:
             self._info,
         )
         if status != kernel.OK:
-            where = f"cable {self._info[0] + 1}: " if self._info[0] >= 0 else ""
-            raise PlantError(
-                f"{where}{_STATUS[status]} in substep {self._info[1] + 1} of {info.substeps} "
-                f"(plant step {info.step:.3g} s, |ω_max h| = {info.notes.get('omega_step', 0):.2f})"
-            )
+            raise self.failure(status, int(self._info[0]), int(self._info[1]))
         return new
 
     def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:

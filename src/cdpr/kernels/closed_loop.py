@@ -1,0 +1,239 @@
+"""The whole closed loop compiled: trajectory, Cartesian PID, ICF and plant, no Python per tick.
+
+Reference: the Python loop of ``cdpr.simulate`` (``engine="python"``); tests check both give
+the same result. The loop runs ticks [first, last) and stops early with a status; the driver
+(``cdpr.compiled``) calls it in chunks for progress reports and explains failures.
+
+Controller tuple: kp (3,), kd (3,), ki (3,), feedforward, integral limit, sample time,
+stop-on-infeasible, f_min, f_max. Memory (4,): the integral of the error (3) and whether the
+previous tick was feasible. Records: t, pose, velocity, reference, commanded, end tensions,
+minimum tensions, feasible, slack, shape time, shapes (as in ``cdpr.simulate._Recorder``).
+"""
+
+import numpy as np
+from numba import njit
+
+from .distribution import improved_closed_form
+from .massive import FAST, OK, make_buffers, massive_rhs, massive_step
+from .massless import massless_step
+from .trajectory import reference
+
+CONTINUE = 0  # the chunk ended; call again
+DONE = 1  # the final tick is recorded
+INFEASIBLE = 2  # infeasible wrench under the "error" policy
+PLANT_FAILED = 3  # plant status info[1] for cable info[2] in substep info[0] (−1: recording)
+NOT_FINITE = 4  # the end-effector state is not finite
+RUNAWAY = 5  # the end-effector left the frame's box
+OVERFLOW = 6  # the record arrays are too small (a driver bug; nothing is written past them)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def _structure(y, anchors, attachments, W):
+    """Structure matrix at the pose y[:3] into W (3, n)."""
+    c, s = np.cos(y[2]), np.sin(y[2])
+    for i in range(anchors.shape[0]):
+        ry = c * attachments[i, 0] - s * attachments[i, 1]
+        rz = s * attachments[i, 0] + c * attachments[i, 1]
+        dy = anchors[i, 0] - y[0] - ry
+        dz = anchors[i, 1] - y[1] - rz
+        length = np.sqrt(dy * dy + dz * dz)
+        W[0, i] = dy / length
+        W[1, i] = dz / length
+        W[2, i] = (ry * dz - rz * dy) / length
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def _store_outputs(buffers, end, low, slack):
+    """End-tension magnitudes, minimum tensions and slack of the first stage into a record."""
+    first_forces, first_lowest, first_slack = buffers[5], buffers[6], buffers[7]
+    for i in range(end.shape[0]):
+        end[i] = np.sqrt(first_forces[i, 0] ** 2 + first_forces[i, 1] ** 2)
+        low[i] = first_lowest[i]
+        slack[i] = first_slack[i]
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def _shapes(y, anchors, attachments, sigma, sines, massless, out):
+    """Cable shapes anchor → EE into out (n, P, 2)."""
+    n = anchors.shape[0]
+    m = sines.shape[1]
+    c, s = np.cos(y[2]), np.sin(y[2])
+    for i in range(n):
+        ry = c * attachments[i, 0] - s * attachments[i, 1]
+        rz = s * attachments[i, 0] + c * attachments[i, 1]
+        q0y = y[0] + ry - anchors[i, 0]
+        q0z = y[1] + rz - anchors[i, 1]
+        for p in range(sigma.shape[0]):
+            py = anchors[i, 0] + sigma[p] * q0y
+            pz = anchors[i, 1] + sigma[p] * q0z
+            if not massless:
+                base = 6 + 2 * m * i
+                for k in range(m):
+                    py += sines[p, k] * y[base + 2 * k]
+                    pz += sines[p, k] * y[base + 2 * k + 1]
+            out[i, p, 0] = py
+            out[i, p, 1] = pz
+
+
+@njit(cache=True, error_model="numpy")
+def run(
+    first,
+    last,
+    ticks,
+    y,
+    memory,
+    traj,
+    ctrl,
+    params,
+    massless,
+    kind,
+    h,
+    substeps,
+    box,
+    every,
+    shape_every,
+    sigma,
+    sines,
+    records,
+    counters,
+    info,
+    failure,
+):
+    """Run ticks first ≤ k < last (k = ticks records the final state). Returns a status.
+
+    y is updated in place; counters (2,) count recorded ticks and shapes; info (4,) (substep,
+    plant status, cable, tick) and failure (6,) (wrench, pose) describe a failure."""
+    kp, kd, ki, feedforward, limit, ts, stop_infeasible, f_min, f_max = ctrl
+    (
+        out_t,
+        out_pose,
+        out_vel,
+        out_ref,
+        out_cmd,
+        out_end,
+        out_low,
+        out_feas,
+        out_slack,
+        shape_t,
+        shapes,
+    ) = records
+    anchors, attachments, mass, inertia, gravity = (
+        params[0],
+        params[1],
+        params[2],
+        params[3],
+        params[4],
+    )
+    n = anchors.shape[0]
+    m = sines.shape[1]
+    ref = np.empty(3)
+    rate = np.empty(3)
+    acc = np.empty(3)
+    wrench = np.empty(3)
+    W = np.empty((3, n))
+    forces = np.empty(n)
+    free = np.empty(n, dtype=np.bool_)
+    icf_scratch = np.empty((6, 3))
+    scratch = np.empty_like(y)
+    plant_info = np.zeros(2, dtype=np.int64)
+    desired = np.empty(3)
+    rk4 = np.empty((5, 6))
+    pending = -1
+    buffers = make_buffers(y.shape[0], n, m, params[8].shape[0])
+    for k in range(first, last):
+        t = k * ts
+        # controller: PID on the pose error, wrench, force distribution
+        reference(t, traj, ref, rate, acc)
+        for a in range(3):
+            error = ref[a] - y[a]
+            if memory[3] > 0.5:
+                memory[a] = min(max(memory[a] + error * ts, -limit), limit)
+            desired[a] = kp[a] * error + kd[a] * (rate[a] - y[3 + a]) + ki[a] * memory[a]
+            if feedforward:
+                desired[a] += acc[a]
+        wrench[0] = mass * desired[0]
+        wrench[1] = mass * (desired[1] + gravity)
+        wrench[2] = inertia * desired[2]
+        _structure(y, anchors, attachments, W)
+        feasible = improved_closed_form(W, wrench, f_min, f_max, forces, free, icf_scratch)
+        memory[3] = 1.0 if feasible else 0.0
+        if not feasible and stop_infeasible:
+            info[3] = k
+            for a in range(3):
+                failure[a] = wrench[a]
+                failure[3 + a] = y[a]
+            return INFEASIBLE
+        # records
+        if k % every == 0 or k == ticks:
+            r = counters[0]
+            if r >= out_t.shape[0]:
+                info[3] = k
+                return OVERFLOW
+            out_t[r] = t
+            for a in range(3):
+                out_pose[r, a] = y[a]
+                out_vel[r, a] = y[3 + a]
+                out_ref[r, a] = ref[a]
+            out_feas[r] = feasible
+            for i in range(n):
+                out_cmd[r, i] = forces[i]
+            if massless:
+                for i in range(n):
+                    out_end[r, i] = forces[i]
+                    out_low[r, i] = forces[i]
+                    out_slack[r, i] = False
+            elif k == ticks:  # no step follows: evaluate the outputs here
+                status = massive_rhs(
+                    y,
+                    forces,
+                    kind,
+                    params,
+                    scratch,
+                    buffers[5],
+                    buffers[6],
+                    buffers[7],
+                    buffers[4],
+                    plant_info,
+                )
+                if status != OK:
+                    info[0], info[1], info[2], info[3] = -1, status, plant_info[0], k
+                    return PLANT_FAILED
+                _store_outputs(buffers, out_end[r], out_low[r], out_slack[r])
+            pending = r  # massive outputs come from the first stage of the step below
+            counters[0] = r + 1
+        if k % shape_every == 0:
+            if counters[1] >= shape_t.shape[0]:
+                info[3] = k
+                return OVERFLOW
+            shape_t[counters[1]] = t
+            _shapes(y, anchors, attachments, sigma, sines, massless, shapes[counters[1]])
+            counters[1] += 1
+        if k == ticks:
+            return DONE
+        # plant over one tick with the forces held
+        if massless:
+            massless_step(y, forces, h, substeps, anchors, attachments, mass, inertia, gravity, rk4)
+        else:
+            status = massive_step(y, forces, kind, h, substeps, params, plant_info, buffers)
+            if status != OK:
+                info[1], info[2], info[3] = status, plant_info[0], k
+                info[0] = plant_info[1]
+                if pending >= 0:
+                    if buffers[8][0]:  # the record's outputs were evaluated: keep the row
+                        _store_outputs(buffers, out_end[pending], out_low[pending],
+                                       out_slack[pending])
+                    else:  # evaluating them failed, as the Python loop's recording would
+                        counters[0] -= 1
+                        info[0] = -1
+                return PLANT_FAILED
+            if pending >= 0:
+                _store_outputs(buffers, out_end[pending], out_low[pending], out_slack[pending])
+        pending = -1
+        for a in range(6):
+            if not np.isfinite(y[a]):
+                info[3] = k
+                return NOT_FINITE
+        if y[0] < box[0] or y[1] < box[1] or y[0] > box[2] or y[1] > box[3]:
+            info[3] = k
+            return RUNAWAY
+    return CONTINUE

@@ -1,0 +1,103 @@
+"""The compiled closed loop against the Python reference loop."""
+
+import numpy as np
+import pytest
+
+import cdpr
+
+ARRAYS = (
+    "t",
+    "pose",
+    "velocity",
+    "reference",
+    "tensions_commanded",
+    "tensions_end",
+    "tensions_min",
+    "feasible",
+    "slack",
+    "shape_time",
+    "shapes",
+)
+
+
+def assert_same(a, b, tol=1e-9):
+    for name in ARRAYS:
+        x, y = np.asarray(getattr(a, name), float), np.asarray(getattr(b, name), float)
+        assert x.shape == y.shape, name
+        if x.size:
+            scale = (
+                1.0
+                if name not in ("tensions_commanded", "tensions_end", "tensions_min")
+                else 4000.0
+            )
+            assert np.abs(x - y).max() <= tol * scale, name
+
+
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+@pytest.mark.parametrize("plant", ["massless", "massive"])
+def test_compiled_loop_equals_python_loop(case, plant):
+    s = cdpr.load(case).override({"simulation.duration": 1.0})
+    python = cdpr.simulate(s, plant, engine="python")
+    fast = cdpr.simulate(s, plant, engine="compiled")
+    assert fast.metadata["engine"] == "compiled" and python.metadata["engine"] == "python"
+    assert_same(python, fast)
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"massive.end_force": "paper", "massive.length_law": "exact", "cables.damping": 0.3},
+        {"simulation.record_every": 7, "massive.shape_every": 13, "massive.shape_points": 5},
+        {"controller.natural_frequency": 3.0, "massive.tension_only": False},
+        {
+            "trajectory.path": "line",
+            "trajectory.center": None,
+            "trajectory.radius": None,
+            "trajectory.start": [18.0, 4.0],
+            "trajectory.end": [23.0, 6.0],
+            "controller.kp": [50.0, 60.0, 70.0],
+            "controller.kd": [10.0, 12.0, 14.0],
+            "controller.ki": [5.0, 6.0, 7.0],
+            "controller.feedforward": False,
+        },
+    ],
+)
+def test_compiled_loop_equals_python_loop_for_options(changes):
+    s = cdpr.load("paper-case1").override({"simulation.duration": 0.6} | changes)
+    assert_same(
+        cdpr.simulate(s, "massive", engine="python"), cdpr.simulate(s, "massive", engine="compiled")
+    )
+
+
+def test_failures_have_the_same_message_and_partial_result():
+    infeasible = cdpr.load("paper-case1").override(
+        {"controller.infeasible": "error", "controller.natural_frequency": 3.0}
+    )
+    diverging = cdpr.load("paper-case2").override({"massive.modes": 16, "simulation.substeps": 1})
+    for scenario, plant in ((infeasible, "massive"), (diverging, "massive")):
+        errors = {}
+        for engine in ("python", "compiled"):
+            with pytest.raises(cdpr.SimulationError) as info:
+                cdpr.simulate(scenario, plant, engine=engine)
+            errors[engine] = info.value
+        assert str(errors["python"]) == str(errors["compiled"])
+        assert_same(errors["python"].result, errors["compiled"].result)
+
+
+def test_compiled_engine_refuses_what_it_cannot_run():
+    s = cdpr.load("paper-case1").override({"simulation.duration": 0.1})
+    with pytest.raises(ValueError, match="engine = 'compiled'"):
+        cdpr.simulate(s, "massive", engine="compiled", open_loop="lengths")
+    with pytest.raises(ValueError, match="engine = 'turbo'"):
+        cdpr.simulate(s, "massless", engine="turbo")
+    # open-loop runs fall back to the Python loop under "auto"
+    r = cdpr.simulate(s, "massive", open_loop="lengths")
+    assert r.metadata["engine"] == "python"
+
+
+def test_progress_is_reported_in_chunks():
+    calls = []
+    s = cdpr.load("paper-case1").override({"simulation.duration": 1.2})
+    cdpr.simulate(s, "massless", progress=lambda done, total: calls.append((done, total)))
+    assert calls[-1] == (1200, 1200) and len(calls) >= 3
+    assert all(b[0] >= a[0] for a, b in zip(calls, calls[1:], strict=False))
