@@ -81,7 +81,10 @@ def test_failures_have_the_same_message_and_partial_result():
                 cdpr.simulate(scenario, plant, engine=engine)
             errors[engine] = info.value
         assert str(errors["python"]) == str(errors["compiled"])
-        assert_same(errors["python"].result, errors["compiled"].result)
+        # these runs saturate tensions at their limits, where ICF's clamping decisions are
+        # discontinuous: round-off differences (NumPy's solve vs the compiled 3×3 adjugate)
+        # grow to ~3e-5 N by the failure, so the partial results agree to 1e-7 here
+        assert_same(errors["python"].result, errors["compiled"].result, tol=1e-7)
 
 
 def test_compiled_engine_refuses_what_it_cannot_run():

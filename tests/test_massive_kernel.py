@@ -93,3 +93,43 @@ def test_static_jacobian_matches_finite_differences():
         down = cable_statics(model, q0, q - step.reshape(q.shape), length).residual.ravel()
         fd[:, j] = (up - down) / 2e-7
     np.testing.assert_allclose(st.jacobian, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
+
+
+@pytest.mark.parametrize("consistent", [True, False])
+@pytest.mark.parametrize("tension_only", [True, False])
+def test_compiled_statics_matches_reference_and_finite_differences(consistent, tension_only):
+    from cdpr.plants.equilibrium import compiled_statics
+
+    model = model_for(modes=5, consistent=consistent, tension_only=tension_only)
+    q0 = np.array([17.3, 4.6])
+    q = np.random.default_rng(4).normal(size=(5, 2)) * 2e-3
+    length = 17.7
+    residual, jacobian, d_length, force, d_force = compiled_statics(model, q0, q, length)
+    ref = cable_statics(model, q0, q, length)
+    np.testing.assert_allclose(
+        residual, ref.residual.ravel(), rtol=1e-11, atol=1e-11 * np.abs(ref.residual).max()
+    )
+    np.testing.assert_allclose(
+        jacobian, ref.jacobian, rtol=1e-11, atol=1e-11 * np.abs(ref.jacobian).max()
+    )
+    np.testing.assert_allclose(force, ref.end_force, rtol=1e-11)
+    # derivatives with respect to L and of the end force by central differences
+    h = 1e-7
+    up, down = cable_statics(model, q0, q, length + h), cable_statics(model, q0, q, length - h)
+    np.testing.assert_allclose(
+        d_length,
+        (up.residual - down.residual).ravel() / (2 * h),
+        rtol=1e-5,
+        atol=1e-6 * np.abs(d_length).max(),
+    )
+    np.testing.assert_allclose(
+        d_force[:, -1], (up.end_force - down.end_force) / (2 * h), rtol=1e-5, atol=1e-6
+    )
+    for j in range(q.size):
+        step = np.zeros(q.size)
+        step[j] = h
+        plus = cable_statics(model, q0, q + step.reshape(q.shape), length).end_force
+        minus = cable_statics(model, q0, q - step.reshape(q.shape), length).end_force
+        np.testing.assert_allclose(
+            d_force[:, j], (plus - minus) / (2 * h), rtol=1e-5, atol=1e-6 * np.abs(d_force).max()
+        )

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -16,6 +15,7 @@ import numpy as np
 
 from .results import Result
 from .scenario import Scenario, load
+from .workers import process_pool
 
 CASES = ("paper-case1", "paper-case2")
 PLANTS = ("massless", "massive")
@@ -205,7 +205,7 @@ def reproduce(
         return out
     # the longest runs first keeps both cores busy until the end
     order = sorted(runs, key=lambda r: (r.plant != "massive", r.case != "paper-case2"))
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with process_pool(workers) as pool:
         for k, outcome in enumerate(pool.map(execute, order, chunksize=1)):
             out.outcomes[outcome.run.key] = outcome
             if progress:

@@ -220,8 +220,9 @@ def run(
                 info[0] = plant_info[1]
                 if pending >= 0:
                     if buffers[8][0]:  # the record's outputs were evaluated: keep the row
-                        _store_outputs(buffers, out_end[pending], out_low[pending],
-                                       out_slack[pending])
+                        _store_outputs(
+                            buffers, out_end[pending], out_low[pending], out_slack[pending]
+                        )
                     else:  # evaluating them failed, as the Python loop's recording would
                         counters[0] -= 1
                         info[0] = -1

@@ -298,3 +298,30 @@ def massive_advance(y, u, kind, h, steps, params, info):
     buffers = make_buffers(y.shape[0], params[0].shape[0], params[11].shape[0], params[8].shape[0])
     status = massive_step(y, u, kind, h, steps, params, info, buffers)
     return y, status
+
+
+@njit(cache=True, error_model="numpy")
+def jacobian(y, u, kind, params, out):
+    """∂ẏ/∂y by central differences with relative steps 1e-7 (|y_j| ≥ 1e-3) into out."""
+    n = params[0].shape[0]
+    m = params[11].shape[0]
+    size = y.shape[0]
+    up = np.empty(size)
+    down = np.empty(size)
+    plus = y.copy()
+    forces = np.empty((n, 2))
+    lowest = np.empty(n)
+    slack = np.empty(n, dtype=np.bool_)
+    work = make_work(n, m, params[8].shape[0])
+    info = np.zeros(2, dtype=np.int64)
+    status = OK
+    for j in range(size):
+        h = max(abs(y[j]), 1e-3) * 1e-7
+        plus[j] = y[j] + h
+        status |= massive_rhs(plus, u, kind, params, up, forces, lowest, slack, work, info)
+        plus[j] = y[j] - h
+        status |= massive_rhs(plus, u, kind, params, down, forces, lowest, slack, work, info)
+        plus[j] = y[j]
+        for i in range(size):
+            out[i, j] = (up[i] - down[i]) / (2.0 * h)
+    return status

@@ -1,11 +1,12 @@
 """Static initialisation of the massive-cable plant (zero velocities and accelerations).
 
-Per cable, for a given unstretched length L and fixed ends, the modal statics A_k(q) = 0 are
-solved by Newton's method with the analytic tangent stiffness. The end tension is set by
-choosing L (secant iteration, starting from Irvine's elastic catenary). The n − 3 free
-tensions are chosen as close as possible to the force distribution of the static wrench:
+Per cable, the modal statics A_k(q) = 0 and the end-tension condition |F| = τ are solved
+together for the modes q and the unstretched length L by Newton's method with the analytic
+derivatives of the compiled statics kernel, from a taut-string start. The n − 3 free tensions
+are chosen as close as possible to the force distribution of the static wrench:
 τ = τ* + W_eff⁺ (w − W_eff τ*), with W_eff built from the actual end-force directions,
-iterated until the directions stop changing.
+iterated until the directions stop changing. (Irvine's catenary is not used here: it is the
+independent reference the tests compare with.)
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..cable import unstretched_length
 from ..distribution import improved_closed_form
 from ..robot import cross2
 from .massive_model import MassiveModel
@@ -87,52 +87,116 @@ def cable_statics(model: MassiveModel, q0: np.ndarray, q: np.ndarray, length: fl
     return CableStatics(residual, jacobian, end)
 
 
-def solve_cable(model: MassiveModel, q0: np.ndarray, length: float, q: np.ndarray):
-    """Newton iteration for the modes of a cable at rest; returns (q, statics)."""
-    q = np.array(q, dtype=float)
-    st = cable_statics(model, q0, q, length)
-    error = np.abs(st.residual).max()
+def compiled_statics(model: MassiveModel, q0: np.ndarray, q: np.ndarray, length: float):
+    """The compiled statics of one cable: (A (2m,), dA/dq, dA/dL, F (2,), dF/d(q, L))."""
+    from ..kernels.statics import cable_statics as kernel
+
+    size = 2 * model.m
+    out = (
+        np.empty(size),
+        np.empty((size, size)),
+        np.empty(size),
+        np.empty(2),
+        np.empty((2, size + 1)),
+    )
+    kernel(
+        np.asarray(q0, dtype=float),
+        np.ascontiguousarray(q, dtype=float),
+        float(length),
+        model.kernel_args(),
+        *out,
+    )
+    return out
+
+
+def _newton(evaluate, x, stop, what):
+    """Newton's method with step halving: evaluate(x) -> (residual, jacobian, error).
+
+    Stops at error ≤ stop, or when near round-off (error ≤ 1e6 stop) a full step no longer
+    halves the error."""
+    residual, jacobian, error = evaluate(x)
     for _ in range(60):
-        if error <= NEWTON_TOLERANCE:
-            return q, st
-        trial = q - np.linalg.solve(st.jacobian, st.residual.ravel()).reshape(q.shape)
-        trial_st = cable_statics(model, q0, trial, length)
-        trial_error = np.abs(trial_st.residual).max()
-        if trial_error > 0.5 * error and error < 1e-6:  # stalled at round-off
-            return (trial, trial_st) if trial_error < error else (q, st)
-        q, st, error = trial, trial_st, trial_error
-    raise EquilibriumError(f"cable statics did not converge (modal residual {error:.3g} m/s²)")
+        if error <= stop:
+            return x
+        step = np.linalg.solve(jacobian, residual)
+        trial = x - step
+        t_residual, t_jacobian, t_error = evaluate(trial)
+        if t_error > 0.5 * error:
+            if error <= 1e6 * stop:  # stalled at round-off
+                return trial if t_error < error else x
+            factor = 0.5
+            while t_error >= error and factor > 1e-3:
+                trial = x - factor * step
+                t_residual, t_jacobian, t_error = evaluate(trial)
+                factor /= 2
+        x, residual, jacobian, error = trial, t_residual, t_jacobian, t_error
+    raise EquilibriumError(f"{what} did not converge (residual {error:.3g})")
+
+
+def _statics_result(model, q0, q, length) -> CableStatics:
+    residual, jacobian, _, force, _ = compiled_statics(model, q0, q, length)
+    return CableStatics(residual.reshape(model.m, 2), jacobian, force)
+
+
+def solve_cable(model: MassiveModel, q0: np.ndarray, length: float, q: np.ndarray):
+    """Modes of a cable at rest with both ends fixed and length L [m]; returns (q, statics)."""
+
+    def evaluate(x):
+        residual, jacobian, _, _, _ = compiled_statics(model, q0, x.reshape(-1, 2), length)
+        return residual, jacobian, np.abs(residual).max()
+
+    x = _newton(evaluate, np.array(q, dtype=float).ravel(), NEWTON_TOLERANCE, "cable statics")
+    q = x.reshape(-1, 2)
+    return q, _statics_result(model, q0, q, length)
+
+
+def taut_string_guess(model: MassiveModel, q0: np.ndarray, tension: float):
+    """Start for the cable statics: a straight elastic cable, L = l/(1 + T/EA), sagging like a
+    taut string under the weight component across the chord, u = w⊥ l² σ(1 − σ)/(2T), whose
+    sine coefficients are 2 w⊥ l² (1 − (−1)^k) / (T (kπ)³). Returns (L [m], q (m, 2) [m])."""
+    chord = float(np.linalg.norm(q0))
+    along = np.asarray(q0, dtype=float) / chord
+    across = np.array([0.0, -1.0]) + along[1] * along  # gravity direction minus its axial part
+    weight = model.cable.rhoA * model.gravity * np.linalg.norm(across)
+    k_pi = model.basis.k_pi
+    amplitude = 2 * weight * chord**2 * (1 - model.basis.end_sign) / (tension * k_pi**3)
+    direction = across / max(np.linalg.norm(across), 1e-300)
+    return chord / (1 + tension / model.cable.EA), np.outer(amplitude, direction)
 
 
 def cable_for_tension(model: MassiveModel, q0: np.ndarray, tension: float, q=None, length=None):
     """Unstretched length and modes of a cable at rest whose end force has magnitude ``tension``.
 
-    Starts from Irvine's elastic catenary (exact for the continuum); secant iteration on L.
+    Newton's method on (q, L) for A_k = 0 and |F| = tension, from ``taut_string_guess``.
     Returns (L, q, statics).
     """
-    basis, cab = model.basis, model.cable
+    cab = model.cable
     if length is None or q is None:
-        try:
-            cat = unstretched_length(q0, tension, cab.EA, cab.rhoA, model.gravity)
-            length = cat.unstretched_length
-            q = basis.project(lambda s: cat.positions(s * length) - np.outer(s, q0))
-        except ValueError:
-            length = float(np.linalg.norm(q0)) / (1 + tension / cab.EA)
-            q = np.zeros((model.m, 2))
-    q, st = solve_cable(model, q0, length, q)
-    f = np.linalg.norm(st.end_force) - tension
-    other = length * (1 + 1e-6)
-    q2, st2 = solve_cable(model, q0, other, q)
-    f2 = np.linalg.norm(st2.end_force) - tension
-    for _ in range(60):
-        if abs(f2) <= 1e-13 * max(tension, 1.0) or f2 == f:
-            return other, q2, st2
-        new = other - f2 * (other - length) / (f2 - f)
-        length, f, q = other, f2, q2
-        other = new
-        q2, st2 = solve_cable(model, q0, other, q)
-        f2 = np.linalg.norm(st2.end_force) - tension
-    raise EquilibriumError(f"no unstretched length gives an end tension of {tension:.6g} N")
+        length, q = taut_string_guess(model, q0, tension)
+    size = 2 * model.m
+    # the tension equation is weighed so that 1 N counts like the modal acceleration of 1 N
+    weight = model.basis.k_pi[0] / (cab.rhoA * length)
+
+    def evaluate(x):
+        residual, jacobian, d_length, force, d_force = compiled_statics(
+            model, q0, x[:size].reshape(-1, 2), x[size]
+        )
+        magnitude = np.linalg.norm(force)
+        direction = force / magnitude
+        full = np.empty((size + 1, size + 1))
+        full[:size, :size], full[:size, size] = jacobian, d_length
+        full[size] = weight * (direction @ d_force)
+        r = np.append(residual, weight * (magnitude - tension))
+        return r, full, np.abs(r).max()
+
+    x = _newton(
+        evaluate,
+        np.append(np.asarray(q, dtype=float).ravel(), length),
+        NEWTON_TOLERANCE,
+        f"the cable at {tension:.6g} N",
+    )
+    q, length = x[:size].reshape(-1, 2), float(x[size])
+    return length, q, _statics_result(model, q0, q, length)
 
 
 def static_equilibrium(

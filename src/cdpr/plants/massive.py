@@ -133,18 +133,17 @@ class MassivePlant:
 
     def jacobian(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """∂ẏ/∂y with the unstretched lengths held, by central differences [SI]."""
-        size = state.size
-        jac = np.empty((size, size))
-        scale = np.maximum(np.abs(state), 1e-3) * 1e-7
-        for j in range(size):
-            up, down = state.copy(), state.copy()
-            up[j] += scale[j]
-            down[j] -= scale[j]
-            jac[:, j] = (
-                self.rhs(up, lengths, CableInput.LENGTH)
-                - self.rhs(down, lengths, CableInput.LENGTH)
-            ) / (2 * scale[j])
-        return jac
+        out = np.empty((state.size, state.size))
+        status = kernel.jacobian(
+            np.asarray(state, dtype=float),
+            np.asarray(lengths, float),
+            int(CableInput.LENGTH),
+            self._args,
+            out,
+        )
+        if status != kernel.OK:
+            raise PlantError("the plant cannot be linearised at this state")
+        return out
 
     def highest_frequency(self, eq: Equilibrium) -> float:
         """Largest |λ| of the linearised plant at an equilibrium [rad/s]."""

@@ -1,0 +1,284 @@
+"""Speed of cdpr: one table of wall times, real-time factors and scaling, measured in one run.
+
+    python benchmarks/run.py                 # print the tables (a few minutes)
+    python benchmarks/run.py --write docs/performance.md
+
+Times are the best of several repetitions (this is a shared machine); the Python-level loop
+(engine="python") is measured in the same run as the baseline of the speed-up column.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+
+import cdpr
+from cdpr.kernels.massive import make_buffers, massive_step
+from cdpr.provenance import versions
+from cdpr.workers import process_pool
+
+CASES = ("paper-case1", "paper-case2")
+REPEATS = 5
+
+
+def best_loop_time(scenario, plant, engine="compiled", repeats=REPEATS):
+    """(best loop wall time [s], result) over ``repeats`` runs."""
+    best, result = np.inf, None
+    for _ in range(repeats):
+        result = cdpr.simulate(scenario, plant, engine=engine)
+        best = min(best, result.metadata["wall_time"])
+    return best, result
+
+
+def converged_error(case: str) -> float:
+    """Maximum tracking error with m = 32 and 4× the automatic substeps (m, h → ∞, 0)."""
+    s = cdpr.load(case).override({"massive.modes": 32})
+    auto = cdpr.make_plant(s, "massive")
+    auto.initial_state(s.make_trajectory()(0.0)[0])
+    fine = s.override({"simulation.substeps": 4 * auto.integration.substeps})
+    return cdpr.simulate(fine, "massive").max_tracking_error
+
+
+def case_table() -> list[list[str]]:
+    rows = []
+    for case in CASES:
+        base = cdpr.load(case)
+        reference = converged_error(case)
+        variants = [("massless", {}, "massless")]
+        for m in (4, 8, 16):
+            for force in ("consistent", "paper"):
+                variants.append(
+                    (
+                        f"massive m = {m}, {force}",
+                        {"massive.modes": m, "massive.end_force": force},
+                        "massive",
+                    )
+                )
+        for label, changes, plant in variants:
+            s = base.override(changes)
+            wall, r = best_loop_time(s, plant)
+            python_wall, _ = best_loop_time(s, plant, engine="python", repeats=1)
+            info = r.metadata["integration"]
+            ticks = len(r.t) - 1
+            per_rhs = wall / (ticks * info["substeps"] * 4) if plant == "massive" else np.nan
+            error = (
+                abs(r.max_tracking_error - reference) / reference if plant == "massive" else np.nan
+            )
+            rows.append(
+                [
+                    case,
+                    label,
+                    f"{1e3 * wall:.1f}",
+                    f"{r.t[-1] / wall:.0f}",
+                    "" if np.isnan(per_rhs) else f"{1e6 * per_rhs:.2f}",
+                    str(info["substeps"]),
+                    f"{python_wall / wall:.0f}×",
+                    f"{1e3 * r.max_tracking_error:.3f}",
+                    "" if np.isnan(error) else f"{100 * error:.2f} %",
+                ]
+            )
+            print(" | ".join(rows[-1]), flush=True)
+    return rows
+
+
+def generic_robot(n: int) -> cdpr.Scenario:
+    """n cables from a 20 × 10 m frame to an EE polygon, a 1 m circle at the centre."""
+    angles = np.linspace(0, 2 * np.pi, n, endpoint=False) + np.pi / n
+    directions = np.column_stack([np.cos(angles), np.sin(angles)])
+    reach = np.minimum(
+        10 / np.maximum(np.abs(directions[:, 0]), 1e-12),
+        5 / np.maximum(np.abs(directions[:, 1]), 1e-12),
+    )
+    anchors = np.array([10.0, 5.0]) + reach[:, None] * directions  # on the frame's edge
+    attachments = 0.25 * np.column_stack([np.cos(angles), np.sin(angles)])
+    return cdpr.load("paper-case1").override(
+        {
+            "robot.anchors": anchors.tolist(),
+            "robot.attachments": attachments.tolist(),
+            "trajectory.center": [10.0, 5.0],
+            "trajectory.radius": 1.0,
+            "simulation.duration": 0.5,
+        }
+    )
+
+
+def rhs_cost(scenario: cdpr.Scenario, modes: int) -> float:
+    """Cost of one right-hand side inside the compiled RK4 step [s] (best of several)."""
+    s = scenario.override({"massive.modes": modes})
+    plant = cdpr.make_plant(s, "massive")
+    y = plant.initial_state(s.make_trajectory()(0.0)[0])
+    u = plant.start.tensions.copy()
+    info = np.zeros(2, dtype=np.int64)
+    n = plant.model.n
+    buffers = make_buffers(y.size, n, modes, plant.model.basis.quadrature)
+    steps = max(200, 40000 // (modes * n))
+    massive_step(y.copy(), u, 0, 1e-7, 2, plant._args, info, buffers)
+    best = np.inf
+    for _ in range(REPEATS):
+        state = y.copy()
+        t0 = time.perf_counter()
+        massive_step(state, u, 0, 1e-7, steps, plant._args, info, buffers)
+        best = min(best, (time.perf_counter() - t0) / (4 * steps))
+    return best
+
+
+def scaling_table() -> tuple[list[list[str]], float]:
+    rows, costs = [], []
+    for n in (4, 6, 8):
+        scenario = generic_robot(n) if n != 4 else cdpr.load("paper-case1")
+        for m in (2, 4, 8, 16, 32):
+            cost = rhs_cost(scenario, m)
+            costs.append((m * n, cost))
+            rows.append([str(n), str(m), f"{1e6 * cost:.2f}", f"{1e9 * cost / (m * n):.1f}"])
+            print(" | ".join(rows[-1]), flush=True)
+    mn, c = np.array(costs).T
+    slope = np.polyfit(np.log(mn), np.log(c), 1)[0]
+    return rows, float(slope)
+
+
+def batch_job(k: int) -> float:
+    s = cdpr.load("paper-case1").override(
+        {"controller.natural_frequency": 3.0 + 0.05 * k, "simulation.duration": 1.0}
+    )
+    return cdpr.simulate(s, "massive").max_tracking_error
+
+
+def spin(count: int) -> float:
+    """A pure compute loop: the machine's own two-process scaling, as a baseline."""
+    total = 0.0
+    for i in range(count):
+        total += i * 0.5
+    return total
+
+
+def throughput(jobs: int = 64) -> tuple[float, float, float, float]:
+    """Runs per second on one and two worker processes, the speed-up, and the speed-up of a
+    pure compute loop on the same machine."""
+    rates, spins = [], []
+    for workers in (1, 2):
+        with process_pool(workers) as pool:
+            list(pool.map(batch_job, range(workers)))  # warm the workers (JIT cache load)
+            t0 = time.perf_counter()
+            list(pool.map(batch_job, range(jobs)))
+            rates.append(jobs / (time.perf_counter() - t0))
+            t0 = time.perf_counter()
+            list(pool.map(spin, [2_000_000] * 8))
+            spins.append(time.perf_counter() - t0)
+    return rates[0], rates[1], rates[1] / rates[0], spins[0] / spins[1]
+
+
+def first_tick_seconds() -> float:
+    """Wall time of a fresh process from start to its first controller tick (JIT cached)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import time; t0 = time.perf_counter(); import cdpr; "
+        "s = cdpr.load('paper-case1').override({'simulation.duration': 0.002}); "
+        "first = []; cdpr.simulate(s, 'massive', progress=lambda d, n: "
+        "first.append(time.perf_counter())); print(first[0] - t0)"
+    )
+    return min(
+        float(
+            subprocess.run(
+                [sys.executable, "-c", code], capture_output=True, text=True, check=True
+            ).stdout
+        )
+        for _ in range(3)
+    )
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f if "model name" in line)
+    except (OSError, StopIteration):
+        pass
+    v = versions()
+    return (
+        f"{cpu}, {os.cpu_count()} cores; Python {v['python']}, numpy {v['numpy']}, "
+        f"numba {v['numba']}"
+    )
+
+
+def markdown(cases, scaling, slope, rates, first) -> str:
+    def table(header, rows):
+        return "\n".join(
+            ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            + ["| " + " | ".join(r) + " |" for r in rows]
+        )
+
+    return (
+        "\n\n".join(
+            [
+                "# Performance",
+                f"Measured by `python benchmarks/run.py` on {machine()}. Wall times: best of "
+                f"{REPEATS} runs of the controller loop (setup such as the start equilibrium not "
+                "included); 3 s of simulated motion per case (1.97 s circle + 1 s hold).",
+                "## Closed loop per case and plant",
+                "Real-time factor = simulated / wall time. The speed-up is over the Python loop "
+                '(`engine="python"`) measured in the same run. The error column compares the '
+                "maximum tracking error with its converged value (m = 32, 4× smaller steps).",
+                table(
+                    [
+                        "case",
+                        "plant",
+                        "wall [ms]",
+                        "real-time factor",
+                        "per RHS [µs]",
+                        "substeps",
+                        "speed-up",
+                        "max error [mm]",
+                        "vs converged",
+                    ],
+                    cases,
+                ),
+                "## Cost of one right-hand side versus modes m and cables n",
+                f"Fitted growth: cost ∝ (m·n)^{slope:.2f}.",
+                table(["cables n", "modes m", "per RHS [µs]", "per mode·cable [ns]"], scaling),
+                "## Throughput and start-up",
+                f"64 closed-loop runs of 1 s (case 1, massive, m = 8): {rates[0]:.1f} runs/s on "
+                f"one process, {rates[1]:.1f} runs/s on two: {rates[2]:.2f}× the throughput. "
+                f"On the same machine a pure compute loop gains {rates[3]:.2f}× from the second "
+                "process, the ceiling of what two processes can give here.",
+                f"A new process reaches its first controller tick {first:.2f} s after start "
+                "(numba kernels loaded from the on-disk cache).",
+            ]
+        )
+        + "\n"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--write", help="also write the tables as Markdown to this file")
+    args = parser.parse_args()
+    print(machine())
+    print(
+        "case | plant | wall [ms] | RTF | per RHS [us] | substeps | speed-up | max error | vs conv"
+    )
+    cases = case_table()
+    print("n | m | per RHS [us] | per mode·cable [ns]")
+    scaling, slope = scaling_table()
+    print(f"cost ~ (m n)^{slope:.2f}")
+    rates = throughput()
+    print(
+        f"throughput: 1 process {rates[0]:.1f}/s, 2 processes {rates[1]:.1f}/s, "
+        f"efficiency {rates[2]:.2f}"
+    )
+    first = first_tick_seconds()
+    print(f"first tick of a new process: {first:.2f} s")
+    if args.write:
+        from cdpr.results import atomic_write
+
+        text = markdown(cases, scaling, slope, rates, first)
+        atomic_write(args.write, lambda tmp: open(tmp, "w").write(text))
+
+
+if __name__ == "__main__":
+    main()
