@@ -40,6 +40,8 @@ def test_readme_command_runs(command, tmp_path):
     args = shlex.split(command)[1:]
     if args[0] == "run" and "--duration" not in args:
         args += SHORT_RUN
+    if args[0] == "reproduce" and "--fast" not in args:
+        args += ["--fast"]
     if args[0] == "validate":
         (tmp_path / "my-robot.toml").write_text(
             (Path(__file__).parents[1] / "src/cdpr/scenarios/paper-case1.toml").read_text()

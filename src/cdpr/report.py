@@ -66,7 +66,8 @@ def findings(rep: Reproduction) -> list[Finding]:
     msc = [e[c, "massless"]["max_tracking_error"] for c in CASES]
     out.append(
         Finding(
-            "With massless cables the maximum tracking error stays below 10 mm (gains tuned for it).",
+            "With massless cables the maximum tracking error stays below 10 mm "
+            "(gains tuned for it).",
             f"massless: {_mm(msc[0])} (case 1), {_mm(msc[1])} (case 2) at ωn = "
             f"{s.natural_frequency:g} rad/s with feed-forward.",
             "agrees" if max(msc) < SPEC_ERROR else "differs",
@@ -89,7 +90,8 @@ def findings(rep: Reproduction) -> list[Finding]:
     out.append(
         Finding(
             "Case 1: the cable forces change considerably, oscillate and reach the lower limit.",
-            f"commanded tensions {c1['tension_commanded_min']:.0f}–{c1['tension_commanded_max']:.0f} N"
+            f"commanded tensions {c1['tension_commanded_min']:.0f}–"
+            f"{c1['tension_commanded_max']:.0f} N"
             f" (massless {e['paper-case1', 'massless']['tension_commanded_min']:.0f}–"
             f"{e['paper-case1', 'massless']['tension_commanded_max']:.0f} N); at a limit for "
             f"{c1['time_at_limits']:.2f} s; actual end tensions "
@@ -125,7 +127,8 @@ def findings(rep: Reproduction) -> list[Finding]:
             Finding(
                 "(Implicit) The deterioration is a property of massive cables under a controller "
                 "designed for massless ones.",
-                f"it depends on the controller: a PID without feed-forward tuned by the paper's rule "
+                "it depends on the controller: a PID without feed-forward tuned by the "
+                f"paper's rule "
                 f"(ωn = {wn:g} rad/s) gives {_mm(a['max_tracking_error'])} massless and "
                 f"{_mm(b['max_tracking_error'])} massive in case 1 ({100 * change:+.0f} %).",
                 "partly",
@@ -215,9 +218,16 @@ def _results(rep: Reproduction) -> Block:
     )
 
 
+LABELS = {
+    "controller.natural_frequency": "ωn [rad/s]",
+    "cables.damping": "c [N·s/m²]",
+    "massive.modes": "modes m",
+}
+
+
 def _scan(rep: Reproduction, group: str, values, key: str, plants=PLANTS, extra=None) -> Block:
     extra = extra or {}
-    header = [key] + [f"{CASE_NAME[c]} {p}" for c in CASES for p in plants]
+    header = [LABELS.get(key, key)] + [f"{CASE_NAME[c]} {p}" for c in CASES for p in plants]
     rows = []
     for v in values:
         cells = [f"{v:g}"]
@@ -259,6 +269,26 @@ def _choices(rep: Reproduction) -> Block:
     )
 
 
+def _choices_text(rep: Reproduction) -> str:
+    exact = rep.summary("choice", "paper-case1", "massive", **{"massive.length_law": "exact"})
+    default = rep.named("paper-case1", "massive").summary
+    below = exact["max_tracking_error"] < 0.2 <= default["max_tracking_error"]
+    return (
+        "The paper's first-order length law L = l(1 − T/EA) makes a straight cable carry about "
+        "T + T²/EA (about 100 N more at 4000 N); the exact law L = l/(1 + T/EA) does not. With "
+        f"the exact law the case-1 massive error is {_mm(exact['max_tracking_error'])} instead "
+        f"of {_mm(default['max_tracking_error'])}"
+        + (
+            ", below the paper's 20 cm: that figure depends on the first-order law as much as "
+            "on the cable mass."
+            if below
+            else "."
+        )
+        + " Tension-only and bilateral cables agree when no cable goes slack. The paper's end "
+        "force n(1) converges like 1/m towards the consistent value (docs/model.md)."
+    )
+
+
 def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
     s = rep.settings
     wn_pid = pid_rule_bandwidth(rep)
@@ -297,7 +327,7 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
             f"ωn = {s.natural_frequency:g} rad/s: the largest scanned bandwidth at which the "
             "paper's case-1 finding (more than 20 cm) appears, and we report the whole scan. "
             "Applied literally to a PID without feed-forward, the rule picks "
-            f"ωn = {wn_pid if wn_pid is not None else 'none on the scan'} rad/s (the lowest "
+            f"ωn = {f'{wn_pid:g}' if wn_pid is not None else 'none on the scan'} rad/s (the lowest "
             "scanned bandwidth meeting 10 mm in both cases).",
         ),
         ("h3", "Maximum tracking error [mm] versus ωn, with feed-forward"),
@@ -332,13 +362,7 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
         _scan(rep, "modes", s.mode_counts, "massive.modes", plants=("massive",)),
         ("h2", "Model choices and their effect"),
         _choices(rep),
-        (
-            "p",
-            "The paper's first-order length law adds about T²/EA to the end tension (about "
-            "100 N at 4000 N); with the exact law the massive error changes markedly, so part "
-            "of what the paper attributes to cable mass is this law. The paper's end force "
-            "converges like 1/m and lies below the converged value (docs/model.md).",
-        ),
+        ("p", _choices_text(rep)),
         ("h2", "How to rerun"),
         (
             "code",

@@ -1,0 +1,89 @@
+"""The paper reproduction: its findings at the named setting, and the report's numbers."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+import cdpr
+from cdpr.reproduce import Settings
+
+F_MIN = 500.0
+
+
+@pytest.fixture(scope="module")
+def named():
+    """The four runs of the named reproduction setting (default settings)."""
+    settings = Settings()
+    return {
+        (case, plant): cdpr.simulate(cdpr.load(case).override(settings.named()), plant)
+        for case in ("paper-case1", "paper-case2")
+        for plant in ("massless", "massive")
+    }
+
+
+def test_massless_error_is_below_10_mm_in_both_cases(named):
+    assert named["paper-case1", "massless"].max_tracking_error < 0.010
+    assert named["paper-case2", "massless"].max_tracking_error < 0.010
+
+
+def test_case1_massive_error_is_more_than_ten_times_massless_and_tensions_hit_the_floor(named):
+    massive, massless = named["paper-case1", "massive"], named["paper-case1", "massless"]
+    assert massive.max_tracking_error >= 10 * massless.max_tracking_error
+    assert massive.max_tracking_error > 0.20  # the paper's "more than 20 cm"
+    assert massive.tensions_commanded.min() == pytest.approx(F_MIN, abs=1e-6)
+    assert massless.tensions_commanded.min() > F_MIN + 100  # the massless run stays clear
+
+
+def test_case2_is_much_closer_to_massless_than_case1(named):
+    def ratio(case):
+        return (
+            named[case, "massive"].max_tracking_error / named[case, "massless"].max_tracking_error
+        )
+
+    assert ratio("paper-case2") < 0.5 * ratio("paper-case1")
+
+
+@pytest.fixture(scope="module")
+def fast_reproduction(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    done = subprocess.run(
+        [sys.executable, "-m", "cdpr", "reproduce", "--fast", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
+    names = {p.name for p in fast_reproduction.iterdir()}
+    for stem in (
+        "fig2-paths",
+        "fig3-tracking-error",
+        "fig4-tensions",
+        "fig5-cable-shapes",
+        "fig6-sensitivity",
+    ):
+        assert {f"{stem}.png", f"{stem}.svg"} <= names
+    assert {"report.md", "report.html", "results.json", "animation-paper-case1.gif"} <= names
+    html = (fast_reproduction / "report.html").read_text()
+    assert "data:image/png;base64," in html and "<img src='fig" not in html  # self-contained
+    md = (fast_reproduction / "report.md").read_text()
+    assert "| verdict |" in md and "How to rerun" in md
+
+
+def test_a_report_value_equals_a_direct_simulate_result(fast_reproduction):
+    data = json.loads((fast_reproduction / "results.json").read_text())
+    run = next(
+        r
+        for r in data["runs"]
+        if r["group"] == "named" and r["case"] == "paper-case1" and r["plant"] == "massive"
+    )
+    direct = cdpr.simulate(cdpr.load("paper-case1").override(run["overrides"]), "massive")
+    assert run["summary"]["max_tracking_error"] == direct.max_tracking_error
+    md = (fast_reproduction / "report.md").read_text()
+    assert f"{1e3 * direct.max_tracking_error:.2f}" in md
+    assert [f["verdict"] for f in data["findings"]][:4] == ["agrees"] * 4
