@@ -16,6 +16,7 @@ from .results import Result, ResultFileError
 from .robot import GRAVITY, Robot
 from .scenario import Scenario, ScenarioError, builtin_names, load
 from .simulate import SimulationError, simulate
+from .sweep import SweepResult, sweep
 from .trajectory import CirclePath, DoubleS, LinePath, Trajectory
 
 __version__ = "0.1.0"
@@ -45,4 +46,6 @@ __all__ = [
     "make_plant",
     "plant_names",
     "simulate",
+    "sweep",
+    "SweepResult",
 ]

@@ -219,6 +219,112 @@ def reproduce(
 
 
 @app.command()
+def sweep(
+    scenario: ScenarioArgument,
+    vary: Annotated[
+        list[str],
+        typer.Option(
+            "--vary",
+            "-v",
+            help="KEY=SPEC: 2,3,5 or start:stop:count or "
+            "log:start:stop:count (repeatable; the grid is every combination).",
+        ),
+    ],
+    plant: Annotated[str, typer.Option(help="massless, massive, or both.")] = "both",
+    set_: SetOption = None,
+    out_dir: Annotated[
+        Path | None, typer.Option("--out", help="Sweep directory (resumed if it exists).")
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Address of a running Dask scheduler, tcp://host:port.")
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Workers of the local cluster (default: cores).", min=1)
+    ] = None,
+    dashboard: Annotated[
+        bool, typer.Option(help="Serve the local cluster's dashboard on 127.0.0.1:8787.")
+    ] = False,
+    metric: Annotated[str, typer.Option(help="Metric of the figure.")] = "max_tracking_error",
+) -> None:
+    """Sweep a scenario over a grid of values on Dask; resume an interrupted sweep."""
+    from .sweep import METRICS, SweepError, local_cluster, make_spec, parse_vary
+    from .sweep import sweep as run_sweep
+
+    try:
+        base = resolve(scenario, set_ or [])
+        axes = [parse_vary(v) for v in vary]
+        spec = make_spec(base, axes, plant)
+        if metric not in METRICS:
+            raise BadInput(f"--metric = {metric!r}: choose one of {', '.join(METRICS)}")
+    except (ScenarioError, SweepError, BadInput) as exc:
+        raise fail(str(exc)) from None
+    target = out_dir or Path("cdpr-out") / "sweeps" / f"{base.name}-{spec.fingerprint}"
+    total = len(spec.points())
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bar = Progress(
+        TextColumn("sweep"),
+        BarColumn(),
+        TextColumn("{task.description}"),
+        TimeElapsedColumn(),
+        console=err,
+        transient=True,
+    )
+    task = bar.add_task("", total=total)
+
+    def progress(done: int, failed: int, total: int) -> None:
+        bar.update(
+            task,
+            completed=done,
+            description=f"{done - failed} done, {failed} failed, {total - done} left",
+        )
+
+    began = time.perf_counter()
+    try:
+        with bar:
+            if scheduler:
+                from distributed import Client
+
+                try:
+                    client = Client(scheduler, timeout="10s")
+                except OSError as exc:
+                    raise fail(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+                with client:
+                    result = run_sweep(
+                        base, axes, plant, client=client, out=target, progress=progress
+                    )
+            elif dashboard:
+                from distributed import Client
+
+                with local_cluster(workers, dashboard=True) as cluster, Client(cluster) as client:
+                    err.print(f"dashboard: {client.dashboard_link}")
+                    result = run_sweep(
+                        base, axes, plant, client=client, out=target, progress=progress
+                    )
+            else:
+                result = run_sweep(
+                    base, axes, plant, out=target, progress=progress, workers=workers
+                )
+    except SweepError as exc:
+        raise fail(str(exc)) from None
+    files = result.plot(target, metric)
+    failed = [r for r in result.rows if r["status"] != "ok"]
+    out.print(
+        f"{len(result.rows)} points ({result.computed} computed now, {len(failed)} failed)"
+        f" in {time.perf_counter() - began:.1f} s; summary: {target / 'summary.csv'}",
+        highlight=False,
+    )
+    if files:
+        out.print(f"figure: {files[0]}", highlight=False)
+    for row in failed[:5]:
+        err.print(
+            f"point {row['index']} ({row['plant']}) failed: {row['error']}",
+            highlight=False,
+            soft_wrap=True,
+        )
+
+
+@app.command()
 def scenarios() -> None:
     """List the built-in scenarios."""
     table = Table(title="built-in scenarios", title_justify="left")

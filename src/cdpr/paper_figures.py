@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .plots import PLANT_STYLE, _pyplot, exaggerate, save, scenario_of
+from .plots import PLANT_STYLE, _pyplot, exaggerate, plain_ticks, save, scenario_of
 from .reproduce import CASES, PLANTS, SPEC_ERROR, Reproduction
 
 FORMATS = ("png", "svg")
@@ -177,7 +177,7 @@ def figure_sensitivity(
         ylabel="max tracking error [mm]",
         title="bandwidth (dashed: no feed-forward)",
     )
-    _plain_ticks(ax, sorted(set(s.bandwidths) | set(s.pid_bandwidths)))
+    plain_ticks(ax, sorted(set(s.bandwidths) | set(s.pid_bandwidths)))
     ax.legend(fontsize=5.5)
     for ax, group, values, key, xlabel in (
         (axes[1], "damping", s.dampings, "cables.damping", "cable damping c [N·s/m²]"),
@@ -208,21 +208,10 @@ def figure_sensitivity(
         ax.legend(fontsize=6)
     axes[1].set_xscale("symlog", linthresh=0.01)
     axes[1].set_xlim(left=0.0)
-    _plain_ticks(axes[1], s.dampings)
-    _plain_ticks(axes[2], s.mode_counts)
+    plain_ticks(axes[1], s.dampings)
+    plain_ticks(axes[2], s.mode_counts)
     fig.tight_layout()
     return save(fig, out / "fig6-sensitivity", formats)
-
-
-def _plain_ticks(ax, values) -> None:
-    """Ticks at the scanned values, labelled plainly (no 10^x minor labels)."""
-    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
-
-    ax.xaxis.set_major_locator(FixedLocator(list(values)))
-    ax.xaxis.set_major_formatter(lambda x, _: f"{x:g}")
-    ax.xaxis.set_minor_locator(NullLocator())
-    ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.tick_params(axis="x", labelsize=6, rotation=45)
 
 
 def animation(

@@ -193,3 +193,14 @@ def exaggerate(shapes: np.ndarray, factor: float) -> np.ndarray:
     frac = np.linspace(0.0, 1.0, shapes.shape[1])[None, :, None]
     chord = start + frac * (end - start)
     return chord + factor * (shapes - chord)
+
+
+def plain_ticks(ax, values) -> None:
+    """Ticks at the scanned values, labelled plainly (no 10^x minor labels)."""
+    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
+
+    ax.xaxis.set_major_locator(FixedLocator(list(values)))
+    ax.xaxis.set_major_formatter(lambda x, _: f"{x:g}")
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.tick_params(axis="x", labelsize=6, rotation=45)

@@ -65,12 +65,18 @@ class _Section(BaseModel):
 
 
 class RobotSection(_Section):
-    """anchors [m] on the frame; attachments [m] in the EE frame; mass [kg]; inertia [kg·m²]."""
+    """anchors [m] on the frame; attachments [m] in the EE frame; mass [kg]; inertia [kg·m²].
+
+    scale [-] multiplies every length of the robot and its trajectory (frame, EE geometry,
+    path) and the trajectory's limits v, a, j, so that the motion keeps its angular velocity
+    on the circle (the paper's case 2 is case 1 at scale 1/4); mass and inertia are kept.
+    """
 
     anchors: list[Point]
     attachments: list[Point]
     mass: Positive
     inertia: Positive
+    scale: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 1.0
 
     @model_validator(mode="after")
     def _geometry(self) -> RobotSection:
@@ -270,22 +276,26 @@ class Scenario(_Section):
 
     # -- domain objects ---------------------------------------------------------------------
     def make_robot(self) -> Robot:
+        """The robot in SI units, lengths multiplied by ``robot.scale``."""
         r = self.robot
-        return Robot(np.array(r.anchors), np.array(r.attachments), r.mass, r.inertia)
+        k = r.scale
+        return Robot(k * np.array(r.anchors), k * np.array(r.attachments), r.mass, r.inertia)
 
     def make_trajectory(self) -> Trajectory:
+        """The trajectory, lengths and limits multiplied by ``robot.scale``."""
         tr = self.trajectory
+        k = self.robot.scale
         if tr.path == "circle":
             path = CirclePath(
-                tuple(tr.center),
-                tr.radius,
+                (k * tr.center[0], k * tr.center[1]),
+                k * tr.radius,
                 tr.start_angle,
                 1 if tr.direction == "ccw" else -1,
                 tr.revolutions,
             )
         else:
-            path = LinePath(tuple(tr.start), tuple(tr.end))
-        law = DoubleS(path.length, tr.v_max, tr.a_max, tr.j_max)
+            path = LinePath((k * tr.start[0], k * tr.start[1]), (k * tr.end[0], k * tr.end[1]))
+        law = DoubleS(path.length, k * tr.v_max, k * tr.a_max, k * tr.j_max)
         return Trajectory(path, law, tr.orientation, tr.hold)
 
     def controller_settings(self) -> ControllerSettings:

@@ -1,0 +1,104 @@
+"""Figures of a sweep: a metric versus one varied key (a line per plant), or a heat map per
+plant for two keys."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .plots import PLANT_STYLE, _pyplot, plain_ticks, save
+
+LABELS = {
+    "max_tracking_error": ("maximum tracking error", 1e3, "mm"),
+    "rms_tracking_error": ("RMS tracking error", 1e3, "mm"),
+    "max_orientation_error": ("maximum orientation error", 1e3, "mrad"),
+    "tension_end_min": ("smallest end tension", 1.0, "N"),
+    "tension_end_max": ("largest end tension", 1.0, "N"),
+    "slack_events": ("slack events", 1.0, "-"),
+    "wall_time": ("wall time", 1.0, "s"),
+}
+
+
+def _label(metric: str) -> tuple[str, float, str]:
+    return LABELS.get(metric, (metric.replace("_", " "), 1.0, ""))
+
+
+def plot_sweep(
+    result,
+    out_dir: Path,
+    metric: str = "max_tracking_error",
+    formats: Sequence[str] = ("png", "svg"),
+) -> list[Path]:
+    """Write the sweep figure; returns [] when more than two keys vary."""
+    axes = result.spec.axes
+    if len(axes) == 1:
+        return _line(result, out_dir, metric, formats)
+    if len(axes) == 2:
+        return _heat_map(result, out_dir, metric, formats)
+    return []
+
+
+def _numeric(values) -> bool:
+    return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
+
+
+def _line(result, out_dir, metric, formats):
+    plt = _pyplot()
+    axis = result.spec.axes[0]
+    title, factor, unit = _label(metric)
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    numeric = _numeric(axis.values)
+    x = np.array(axis.values, dtype=float) if numeric else np.arange(len(axis.values))
+    for plant in result.spec.plants:
+        style = PLANT_STYLE.get(plant, {"color": None, "label": plant})
+        ax.plot(
+            x,
+            factor * result.values(metric, plant),
+            marker="o",
+            ms=3,
+            color=style["color"],
+            label=style["label"],
+        )
+    if axis.log:
+        ax.set_xscale("log")
+    if numeric:
+        plain_ticks(ax, x)
+    else:
+        ax.set_xticks(x, [str(v) for v in axis.values])
+    if metric in ("max_tracking_error", "rms_tracking_error"):
+        ax.set_yscale("log")
+    ax.set_xlabel(axis.key)
+    ax.set_ylabel(f"{title} [{unit}]")
+    ax.set_title(f"{result.spec.scenario.name}: {title} versus {axis.key}")
+    ax.legend(fontsize=8)
+    return save(fig, out_dir / f"sweep-{metric}", formats)
+
+
+def _heat_map(result, out_dir, metric, formats):
+    plt = _pyplot()
+    first, second = result.spec.axes
+    title, factor, unit = _label(metric)
+    plants = result.spec.plants
+    fig, panels = plt.subplots(1, len(plants), figsize=(4.6 * len(plants), 3.8), squeeze=False)
+    for ax, plant in zip(panels[0], plants, strict=True):
+        grid = factor * result.values(metric, plant).reshape(len(first.values), len(second.values))
+        image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+        ax.set_xticks(
+            range(len(second.values)),
+            [f"{v:g}" if isinstance(v, float) else str(v) for v in second.values],
+            fontsize=7,
+        )
+        ax.set_yticks(
+            range(len(first.values)),
+            [f"{v:g}" if isinstance(v, float) else str(v) for v in first.values],
+            fontsize=7,
+        )
+        ax.set_xlabel(second.key)
+        ax.set_ylabel(first.key)
+        ax.set_title(PLANT_STYLE.get(plant, {"label": plant})["label"], fontsize=9)
+        fig.colorbar(image, ax=ax, label=f"{title} [{unit}]")
+    fig.suptitle(f"{result.spec.scenario.name}: {title}", fontsize=9)
+    fig.tight_layout()
+    return save(fig, out_dir / f"sweep-{metric}", formats)

@@ -1,0 +1,252 @@
+"""Sweeps: specs, the robot scale, local and remote Dask runs, resuming after a kill."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cdpr
+from cdpr.sweep import SweepError, make_spec, parse_vary
+
+SHORT = {"simulation.duration": 0.3}
+
+
+def test_specs_parse_lists_ranges_and_log_ranges():
+    assert parse_vary("controller.natural_frequency=2,3,5").values == (2, 3, 5)
+    assert parse_vary("robot.scale=0.5:2:4").values == (0.5, 1.0, 1.5, 2.0)
+    log = parse_vary("robot.scale=log:0.125:2:5")
+    assert log.log and log.values == (0.125, 0.25, 0.5, 1.0, 2.0)
+    assert parse_vary("trajectory.direction=cw,ccw").values == ("cw", "ccw")
+    assert parse_vary("trajectory.center=[20, 5],[21, 5]").values == ([20, 5], [21, 5])
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("robot.scale", "expected KEY=SPEC"),
+        ("robot.scale=", "give values"),
+        ("robot.scale=log:0:1:3", "log range needs start > 0"),
+        ("robot.scale=1:2", "start:stop:count"),
+        ("robot.scale=1:2:0", "count must be between 1"),
+        ("robot.scale=1,,2", "empty value"),
+        ("robot.scale=1,1", "values repeat"),
+    ],
+)
+def test_bad_specs_are_one_line_errors(text, fragment):
+    with pytest.raises(SweepError, match=fragment):
+        parse_vary(text)
+
+
+def test_bad_grid_points_are_refused_before_any_work():
+    s = cdpr.load("paper-case1")
+    with pytest.raises(SweepError, match="unknown key"):
+        make_spec(s, [parse_vary("robot.colour=1,2")])
+    with pytest.raises(SweepError, match="grid point trajectory.radius=30"):
+        make_spec(s, [parse_vary("trajectory.radius=1,30")])
+    with pytest.raises(SweepError, match="--plant"):
+        make_spec(s, [parse_vary("robot.scale=1")], plant="rigid")
+
+
+def test_scale_quarter_is_case2_up_to_the_papers_rounding():
+    scaled = cdpr.load("paper-case1").override({"robot.scale": 0.25})
+    case2 = cdpr.load("paper-case2")
+    np.testing.assert_array_equal(scaled.make_robot().anchors, case2.make_robot().anchors)
+    np.testing.assert_array_equal(scaled.make_robot().attachments, case2.make_robot().attachments)
+    a, b = scaled.make_trajectory(), case2.make_trajectory()
+    assert a.path == b.path and a.orientation == b.orientation and a.hold == b.hold
+    assert (a.law.v_max, a.law.a_max, a.law.j_max) == (3.0, 6.75, 30.5)
+    assert (b.law.v_max, b.law.a_max, b.law.j_max) == (3.0, 6.9, 30.6)
+    # with the paper's a and j the two give the same run
+    same = case2.override({"trajectory.a_max": 6.75, "trajectory.j_max": 30.5, **SHORT})
+    r1 = cdpr.simulate(scaled.override(SHORT), "massive")
+    r2 = cdpr.simulate(same, "massive")
+    np.testing.assert_allclose(r1.pose, r2.pose, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r1.tensions_end, r2.tensions_end, rtol=0, atol=1e-8)
+
+
+def cdpr_cli(*args, cwd, **kwargs):
+    return subprocess.run(
+        [sys.executable, "-m", "cdpr", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        **kwargs,
+    )
+
+
+def summary(directory: Path) -> list[dict]:
+    """The summary rows without the wall time (which differs from run to run)."""
+    data = json.loads(
+        json.dumps(
+            [json.loads(p.read_text()) for p in sorted((directory / "points").glob("*.json"))]
+        )
+    )
+    for row in data:
+        row.pop("wall_time")
+    return data
+
+
+GRID = [
+    "paper-case2",
+    "--vary",
+    "controller.natural_frequency=5,10",
+    "--set",
+    "simulation.duration=0.3",
+    "--plant",
+    "both",
+]
+
+
+@pytest.fixture(scope="module")
+def local_sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("local") / "sweep"
+    done = cdpr_cli("sweep", *GRID, "--out", str(out), cwd=out.parent)
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_local_sweep_writes_points_summary_and_figure(local_sweep):
+    rows = summary(local_sweep)
+    assert len(rows) == 4 and all(r["status"] == "ok" for r in rows)
+    for name in ("summary.csv", "summary.nc", "sweep.json", "sweep-max_tracking_error.png"):
+        assert (local_sweep / name).is_file()
+    # each point's stored result is the direct simulate result
+    point = next(
+        r for r in rows if r["plant"] == "massive" and r["controller.natural_frequency"] == 5
+    )
+    direct = cdpr.simulate(
+        cdpr.load("paper-case2").override(
+            {"simulation.duration": 0.3, "controller.natural_frequency": 5}
+        ),
+        "massive",
+    )
+    assert point["max_tracking_error"] == direct.max_tracking_error
+    stored = cdpr.Result.load(local_sweep / "points" / f"{point['index']:04d}-massive.nc")
+    np.testing.assert_array_equal(stored.pose, direct.pose)
+
+
+def test_sweep_on_a_separate_scheduler_and_worker_gives_the_same_table(local_sweep, tmp_path):
+    file = tmp_path / "scheduler.json"
+    env = os.environ | {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    scheduler = subprocess.Popen(
+        [
+            *dask,
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--no-dashboard",
+            "--scheduler-file",
+            str(file),
+        ],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    worker = None
+    try:
+        for _ in range(300):
+            if file.exists() and file.read_text().strip():
+                break
+            time.sleep(0.1)
+        address = json.loads(file.read_text())["address"]
+        worker = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_worker",
+                address,
+                "--nthreads",
+                "1",
+                "--no-dashboard",
+                "--host",
+                "127.0.0.1",
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        out = tmp_path / "remote"
+        done = cdpr_cli("sweep", *GRID, "--out", str(out), "--scheduler", address, cwd=tmp_path)
+        assert done.returncode == 0, done.stderr
+        assert summary(out) == summary(local_sweep)
+    finally:
+        for process in (worker, scheduler):
+            if process is not None:
+                process.terminate()
+                process.wait(timeout=30)
+
+
+def test_a_killed_sweep_resumes_and_ends_with_the_same_table(tmp_path):
+    grid = [
+        "paper-case1",
+        "--vary",
+        "controller.natural_frequency=4:12:9",
+        "--set",
+        "simulation.duration=2.0",
+        "--set",
+        "massive.modes=16",
+        "--plant",
+        "massive",
+        "--workers",
+        "1",
+    ]
+    out = tmp_path / "sweep"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "cdpr", "sweep", *grid, "--out", str(out)],
+        cwd=tmp_path,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    points = out / "points"
+    deadline = time.time() + 300
+    while time.time() < deadline and len(list(points.glob("*.json"))) < 2:
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGKILL)  # the client and its local cluster
+    process.wait()
+    finished = {p.stem for p in points.glob("*.json")}
+    assert 2 <= len(finished) < 9  # interrupted for real
+    for name in finished:  # every finished point is complete and loads
+        assert json.loads((points / f"{name}.json").read_text())["status"] == "ok"
+        cdpr.Result.load(points / f"{name}.nc")
+    done = cdpr_cli("sweep", *grid, "--out", str(out), cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert f"{9 - len(finished)} computed now" in done.stdout
+    fresh = tmp_path / "fresh"
+    done = cdpr_cli("sweep", *grid, "--out", str(fresh), cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert summary(out) == summary(fresh)
+
+
+def test_a_different_sweep_refuses_the_directory(local_sweep, tmp_path):
+    done = cdpr_cli(
+        "sweep",
+        "paper-case2",
+        "--vary",
+        "controller.natural_frequency=5,11",
+        "--set",
+        "simulation.duration=0.3",
+        "--out",
+        str(local_sweep),
+        cwd=tmp_path,
+    )
+    assert done.returncode == 2 and "holds a different sweep" in done.stderr
+
+
+def test_python_api_sweep_without_a_directory():
+    s = cdpr.load("paper-case2").override(SHORT)
+    result = cdpr.sweep(
+        s, {"controller.natural_frequency": [5.0, 10.0]}, plant="massless", workers=1
+    )
+    assert [r["controller.natural_frequency"] for r in result.rows] == [5.0, 10.0]
+    errors = result.values("max_tracking_error", "massless")
+    assert errors[1] < errors[0]  # a stiffer controller tracks better
