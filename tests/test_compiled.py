@@ -13,6 +13,7 @@ ARRAYS = (
     "tensions_commanded",
     "tensions_end",
     "tensions_min",
+    "tensions_max",
     "feasible",
     "slack",
     "shape_time",
@@ -25,11 +26,7 @@ def assert_same(a, b, tol=1e-9):
         x, y = np.asarray(getattr(a, name), float), np.asarray(getattr(b, name), float)
         assert x.shape == y.shape, name
         if x.size:
-            scale = (
-                1.0
-                if name not in ("tensions_commanded", "tensions_end", "tensions_min")
-                else 4000.0
-            )
+            scale = 4000.0 if name.startswith("tensions") else 1.0
             assert np.abs(x - y).max() <= tol * scale, name
 
 
@@ -69,6 +66,7 @@ def test_compiled_loop_equals_python_loop_for_options(changes):
     )
 
 
+@pytest.mark.filterwarnings("ignore:.*stability limit:RuntimeWarning")
 def test_failures_have_the_same_message_and_partial_result():
     infeasible = cdpr.load("paper-case1").override(
         {"controller.infeasible": "error", "controller.natural_frequency": 3.0}

@@ -248,3 +248,18 @@ def test_prescribed_tensions_open_loop():
         y = plant.advance(y, tensions(k * 1e-3))
     np.testing.assert_array_equal(r.pose[-1], y[:3])
     assert r.max_tracking_error > 1e-3  # the ±10 % force modulation moves the EE
+
+
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+@pytest.mark.parametrize("modes", [2, 8])
+@pytest.mark.parametrize("end_force", ["consistent", "paper"])
+def test_step_frequency_bounds_the_whole_plants_spectrum(case, modes, end_force):
+    """The per-cable estimate (times its margin) is above the largest |λ| of the whole plant's
+    Jacobian, and close to it (within the 1 % margin)."""
+    s = cdpr.load(case).override({"massive.modes": modes, "massive.end_force": end_force})
+    plant = cdpr.make_plant(s, "massive")
+    plant.initial_state(s.make_trajectory()(0.0)[0])
+    eq = plant.start
+    whole = np.abs(np.linalg.eigvals(plant.jacobian(eq.state, eq.unstretched_lengths))).max()
+    estimate = plant.highest_frequency(eq)
+    assert whole <= estimate <= 1.01 * whole

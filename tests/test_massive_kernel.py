@@ -15,6 +15,7 @@ def kernel(model, y, u, kind):
     n, m = model.n, model.m
     out, forces = np.empty_like(y), np.empty((n, 2))
     lowest, slack = np.empty(n), np.empty(n, dtype=bool)
+    work = make_work(n, m, model.basis.quadrature)
     status = massive_rhs(
         y,
         u,
@@ -24,11 +25,11 @@ def kernel(model, y, u, kind):
         forces,
         lowest,
         slack,
-        make_work(n, m, model.basis.quadrature),
+        work,
         np.zeros(2, dtype=np.int64),
     )
     assert status == 0
-    return out, forces, lowest, slack
+    return out, forces, np.column_stack([lowest, work[2][:, 5]]), slack
 
 
 @pytest.mark.parametrize("consistent", [True, False])
@@ -51,17 +52,23 @@ def test_kernel_agrees_with_reference_to_1e12(consistent, tension_only, kind):
         assert np.abs(forces - ref_forces).max() <= 1e-12 * np.abs(ref_forces).max()
 
 
-def test_kernel_reports_minimum_tension_and_slack():
-    model = model_for(modes=4, tension_only=False)
+@pytest.mark.parametrize("tension_only", [True, False])
+def test_kernel_reports_tension_range_and_slack(tension_only):
+    from cdpr.plants.massive_reference import cable_forces
+
+    model = model_for(modes=4, tension_only=tension_only)
     rng = np.random.default_rng(5)
     y = random_state(model, rng, spread=0.05)
     u = rng.uniform(500, 4000, size=model.n)
-    _, _, lowest, slack = kernel(model, y, u, CableInput.TENSION_PAPER)
-    from cdpr.plants.massive_reference import cable_forces
-
-    tension = cable_forces(model, y, u, CableInput.TENSION_PAPER).tension
-    np.testing.assert_allclose(lowest, tension.min(axis=1), rtol=1e-12, atol=1e-9)
-    np.testing.assert_array_equal(slack, tension.min(axis=1) < 0)
+    _, _, tensions, slack = kernel(model, y, u, CableInput.TENSION_PAPER)
+    tension = cable_forces(model, y, u, CableInput.TENSION_PAPER).tension  # clamped if tension-only
+    np.testing.assert_allclose(tensions[:, 0], tension.min(axis=1), rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(tensions[:, 1], tension.max(axis=1), rtol=1e-12, atol=1e-9)
+    bilateral = cable_forces(
+        model_for(modes=4, tension_only=False), y, u, CableInput.TENSION_PAPER
+    ).tension
+    np.testing.assert_array_equal(slack, bilateral.min(axis=1) < 0)
+    assert slack.any()  # the random state has slack parts to report
 
 
 def test_compiled_tick_matches_reference_rk4():

@@ -24,6 +24,7 @@ def test_netcdf_round_trip_keeps_arrays_and_metadata(result, tmp_path):
         "tensions_commanded",
         "tensions_end",
         "tensions_min",
+        "tensions_max",
         "feasible",
         "slack",
         "shape_time",

@@ -114,8 +114,13 @@ def summary_table(results: dict, title: str) -> Table:
 
 @app.command()
 def run(
-    scenario: ScenarioArgument = "paper-case1",
-    plant: Annotated[str, typer.Option(help="massless, massive, or both.")] = "massless",
+    scenario: Annotated[
+        str | None,
+        typer.Argument(help="Built-in scenario name or TOML file (default: paper-case1)."),
+    ] = None,
+    plant: Annotated[
+        str | None, typer.Option(help="massless (default), massive, or both.")
+    ] = None,
     set_: SetOption = None,
     out_dir: Annotated[Path | None, typer.Option("--out", help="Output directory.")] = None,
     duration: Annotated[
@@ -125,13 +130,30 @@ def run(
     exaggeration: Annotated[
         float, typer.Option(help="Sag exaggeration in cable-shape figures.")
     ] = 1.0,
+    from_result: Annotated[
+        Path | None,
+        typer.Option("--from", help="Rerun the scenario and plant stored in a result file."),
+    ] = None,
 ) -> None:
     """Simulate a scenario: write the result (NetCDF, CSV), figures, and print a summary."""
     from .plants import plant_names
+    from .results import Result, ResultFileError
+    from .scenario import from_toml
     from .simulate import SimulationError, simulate
 
     try:
-        resolved = resolve(scenario, set_ or [], duration)
+        if from_result is not None:
+            if scenario is not None or set_ or duration is not None or plant is not None:
+                raise BadInput(
+                    "--from reruns a stored run as it was: give no scenario, "
+                    "--plant, --set or --duration with it"
+                )
+            stored = Result.load(from_result)
+            resolved = from_toml(stored.metadata["scenario"], str(from_result))
+            plant = stored.metadata["plant"]
+        else:
+            resolved = resolve(scenario or "paper-case1", set_ or [], duration)
+            plant = plant or "massless"
         plants = ["massless", "massive"] if plant == "both" else [plant]
         if plant != "both" and plant not in plant_names():
             raise BadInput(f"--plant = {plant!r}: choose one of {', '.join(plant_names())}, both")
@@ -139,7 +161,7 @@ def run(
             raise BadInput("--plant both needs the massless and massive plants")
         if exaggeration <= 0:
             raise BadInput(f"--exaggeration = {exaggeration}: must be > 0")
-    except (ScenarioError, BadInput) as exc:
+    except (ScenarioError, BadInput, ResultFileError) as exc:
         raise fail(str(exc)) from None
 
     target = out_dir or Path("cdpr-out") / resolved.name
@@ -158,9 +180,6 @@ def run(
                 f"saved in {target / f'{name}.nc'})",
                 EXIT_SIMULATION_FAILED,
             ) from None
-        except ValueError as exc:  # an option the chosen plant cannot honour
-            bar.close()
-            raise fail(str(exc)) from None
         bar.close()
         results[name].to_netcdf(target / f"{name}.nc")
         results[name].to_csv(target / f"{name}.csv")
@@ -179,6 +198,11 @@ def run(
                 results["massive"], target, prefix="massive-exaggerated-", exaggeration=exaggeration
             )
     out.print(summary_table(results, f"{resolved.name} ({resolved.duration:.3f} s simulated)"))
+    for name, result in results.items():
+        for event in result.events:
+            err.print(
+                f"[yellow]{name}:[/] {escape(event['message'])}", highlight=False, soft_wrap=True
+            )
     out.print(f"results and figures in {target}/", highlight=False)
 
 

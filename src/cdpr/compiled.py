@@ -108,6 +108,7 @@ def run_loop(
         recorder.commanded,
         recorder.end,
         recorder.min,
+        recorder.max,
         recorder.feasible,
         recorder.slack,
         recorder.shape_time,

@@ -31,10 +31,11 @@ class ResultFileError(ValueError):
 class Result:
     """One simulation run.
 
-    t [s]; pose, velocity, reference [m, m, rad] (and rates); tensions_commanded, tensions_end,
-    tensions_min [N] per cable; feasible: force distribution feasible at the tick; slack: some
-    part of the cable carries no tension. shapes [m]: sampled cable shapes at ``shape_time``.
-    metadata: scenario (TOML), plant, versions, integration details, status and message.
+    t [s]; pose, velocity, reference [m, m, rad] (and rates); tensions_commanded, tensions_end
+    [N] per cable; tensions_min, tensions_max [N]: smallest and largest along each cable;
+    feasible: force distribution feasible at the tick; slack: some part of the cable carries no
+    tension. shapes [m]: sampled cable shapes at ``shape_time``. metadata: scenario (TOML),
+    plant, versions, integration details, events (see ``cdpr.events``), status and message.
     """
 
     t: np.ndarray
@@ -49,6 +50,7 @@ class Result:
     shape_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
     shapes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0, 2)))
     metadata: dict[str, Any] = field(default_factory=dict)
+    tensions_max: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     # -- metrics --------------------------------------------------------------------------
     @property
@@ -114,7 +116,13 @@ class Result:
             else 0.0,
             "infeasible_ticks": self.infeasible_ticks,
             "slack_events": self.slack_events,
+            "overstretched_cables": sum(e["kind"] == "overstretch" for e in self.events),
         }
+
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        """Guards that fired during the run (time, cable, message); see ``cdpr.events``."""
+        return self.metadata.get("events", [])
 
     def plot(self, out_dir: str | Path, **kwargs: Any) -> list[Path]:
         """Write the standard figures into ``out_dir``; see ``cdpr.plots.plot_result``."""
@@ -137,6 +145,7 @@ class Result:
                 "tensions_commanded": (("time", "cable"), self.tensions_commanded),
                 "tensions_end": (("time", "cable"), self.tensions_end),
                 "tensions_min": (("time", "cable"), self.tensions_min),
+                "tensions_max": (("time", "cable"), self.tensions_max),
                 "feasible": (("time",), self.feasible.astype(np.int8)),
                 "slack": (("time", "cable"), self.slack.astype(np.int8)),
                 "shapes": (("shape_time", "cable", "point", "coord"), self.shapes),
@@ -155,6 +164,7 @@ class Result:
         ds["tensions_commanded"].attrs["units"] = "N"
         ds["tensions_end"].attrs["units"] = "N"
         ds["tensions_min"].attrs["units"] = "N"
+        ds["tensions_max"].attrs["units"] = "N"
         ds["time"].attrs["units"] = "s"
         return ds
 
@@ -178,7 +188,8 @@ class Result:
             "feasible",
         ]
         header += [f"T_cmd_{i + 1}" for i in range(n)] + [f"T_end_{i + 1}" for i in range(n)]
-        header += [f"T_min_{i + 1}" for i in range(n)] + [f"slack_{i + 1}" for i in range(n)]
+        header += [f"T_min_{i + 1}" for i in range(n)] + [f"T_max_{i + 1}" for i in range(n)]
+        header += [f"slack_{i + 1}" for i in range(n)]
         buf = io.StringIO()
         buf.write("# " + json.dumps(self.metadata, default=_jsonable) + "\n")
         writer = csv.writer(buf, lineterminator="\n")
@@ -193,6 +204,7 @@ class Result:
                 self.tensions_commanded,
                 self.tensions_end,
                 self.tensions_min,
+                self.tensions_max,
                 self.slack,
             ]
         )
@@ -241,6 +253,7 @@ def _load_netcdf(path: Path) -> Result:
         tensions_commanded=ds["tensions_commanded"].values,
         tensions_end=ds["tensions_end"].values,
         tensions_min=ds["tensions_min"].values,
+        tensions_max=ds["tensions_max"].values,
         feasible=ds["feasible"].values.astype(bool),
         slack=ds["slack"].values.astype(bool),
         shape_time=ds["shape_time"].values,
@@ -270,6 +283,7 @@ def _load_csv(path: Path) -> Result:
         tensions_commanded=block("T_cmd_"),
         tensions_end=block("T_end_"),
         tensions_min=block("T_min_"),
+        tensions_max=block("T_max_"),
         feasible=data[:, col["feasible"]].astype(bool),
         slack=block("slack_").astype(bool),
         metadata=metadata,

@@ -21,9 +21,13 @@ from .control import ControllerSettings, InfeasiblePolicy, PIDGains
 from .robot import GRAVITY, Robot, polygon_contains
 from .trajectory import CirclePath, DoubleS, LinePath, Trajectory
 
-Real = Annotated[float, Field(allow_inf_nan=False)]
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+LARGEST = 1e10
+"""Bound on the magnitude of every number in a scenario (SI units): far beyond any robot, and
+far from floating-point overflow in the checks and the simulation."""
+Real = Annotated[float, Field(ge=-LARGEST, le=LARGEST, allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, le=LARGEST, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, le=LARGEST, allow_inf_nan=False)]
+Limit = Annotated[float, Field(ge=1e-6, le=LARGEST, allow_inf_nan=False)]
 Point = Annotated[list[Real], Field(min_length=2, max_length=2)]
 Triple = Annotated[list[Real], Field(min_length=3, max_length=3)]
 
@@ -135,9 +139,9 @@ class TrajectorySection(_Section):
     start: Point | None = None
     end: Point | None = None
     orientation: Real = 0.0
-    v_max: Positive
-    a_max: Positive
-    j_max: Positive
+    v_max: Limit
+    a_max: Limit
+    j_max: Limit
     hold: NonNegative = 1.0
 
     @model_validator(mode="after")
@@ -157,7 +161,7 @@ class ControllerSection(_Section):
     """Cartesian PID: either natural_frequency [rad/s] (with damping_ratio, integral_factor)
     or explicit per-axis gains kp [1/s²], kd [1/s], ki [1/s³]; sample_time [s]."""
 
-    sample_time: Positive = 1e-3
+    sample_time: Annotated[float, Field(ge=1e-6, le=1.0, allow_inf_nan=False)] = 1e-3
     natural_frequency: Positive | None = None
     damping_ratio: Positive = 1.0
     integral_factor: NonNegative = 0.1
@@ -192,25 +196,28 @@ class ControllerSection(_Section):
 
 class SimulationSection(_Section):
     """duration [s] (default: trajectory plus hold); substeps per tick ("auto" or ≥ 1);
-    gravity [m/s²]; record_every: keep one controller tick in this many."""
+    gravity [m/s²]; record_every: keep one controller tick in this many; min_step [s]: a plant
+    step below it is reported (the run gets slow, or the cables are too stiff for it)."""
 
     duration: Positive | None = None
-    substeps: Literal["auto"] | Annotated[int, Field(ge=1, le=100_000)] = "auto"
-    gravity: NonNegative = GRAVITY
-    record_every: Annotated[int, Field(ge=1)] = 1
+    substeps: Literal["auto"] | Annotated[int, Field(ge=1, le=10_000)] = "auto"
+    gravity: Annotated[float, Field(ge=0, le=1000, allow_inf_nan=False)] = GRAVITY
+    record_every: Annotated[int, Field(ge=1, le=1_000_000)] = 1
+    min_step: Positive = 1e-6
 
 
 class MassiveSection(_Section):
     """Options of the massive-cable plant: modes per cable, quadrature points, tension-only law,
-    length law ("paper" or "exact"), end force ("consistent" or "paper"), the strain at which
-    the plant stops [-], cable-shape sampling (points per cable, every so many ticks)."""
+    length law ("paper" or "exact"), end force ("consistent" or "paper"), the strain above
+    which a cable is reported as overstretched [-] (the run goes on; a strain of 1 stops it
+    as a runaway), cable-shape sampling (points per cable, every so many ticks)."""
 
     modes: Annotated[int, Field(ge=1, le=MAX_MODES)] = 8
     quadrature_points: Annotated[int, Field(ge=2)] | None = None
     tension_only: bool = True
     length_law: Literal["paper", "exact"] = "paper"
     end_force: Literal["consistent", "paper"] = "consistent"
-    strain_limit: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.1
+    strain_limit: Annotated[float, Field(gt=0, le=0.5, allow_inf_nan=False)] = 0.05
     shape_points: Annotated[int, Field(ge=2, le=1000)] = 21
     shape_every: Annotated[int, Field(ge=1)] = 20
 
@@ -243,10 +250,22 @@ class Scenario(_Section):
 
     @model_validator(mode="after")
     def _inside_frame(self) -> Scenario:
-        traj = self.make_trajectory()
+        try:
+            traj = self.make_trajectory()
+        except ValueError as exc:
+            raise FieldProblem("trajectory", MISSING, str(exc)) from None
         t = np.linspace(0.0, traj.law.duration, 721)
         pose = traj(t)[0]
         robot = self.make_robot()
+        size = np.ptp(robot.attachments, axis=0).max()
+        frame = np.ptp(robot.anchors, axis=0)
+        if size >= frame.min():
+            raise FieldProblem(
+                "robot.attachments",
+                MISSING,
+                f"the end-effector ({size:.4g} m across) is larger than the frame "
+                f"({frame[0]:.4g} × {frame[1]:.4g} m)",
+            )
         corners = np.concatenate(
             [pose[k, :2] + robot.attachment_vectors(pose[k]) for k in range(len(t))]
         )
@@ -267,10 +286,12 @@ class Scenario(_Section):
             )
         ticks = self.duration / self.controller.sample_time
         if ticks > MAX_TICKS:
+            given = self.simulation.duration is not None
             raise FieldProblem(
-                "simulation.duration",
-                self.duration,
-                f"needs {ticks:.3g} controller ticks; at most {MAX_TICKS:.0e} are allowed",
+                "simulation.duration" if given else "trajectory",
+                self.duration if given else MISSING,
+                ("" if given else f"the motion with its hold lasts {self.duration:.4g} s and ")
+                + f"needs {ticks:.3g} controller ticks; at most {MAX_TICKS:.0e} are allowed",
             )
         return self
 

@@ -15,9 +15,11 @@ from typing import Any
 
 import numpy as np
 
+from . import events
 from .control import CartesianPID, InfeasibleWrenchError
 from .plants import Plant, make_plant
 from .plants.base import PlantError
+from .plants.equilibrium import EquilibriumError
 from .provenance import versions
 from .results import Result
 from .scenario import Scenario
@@ -46,6 +48,7 @@ class _Recorder:
         self.commanded = np.zeros((size, n))
         self.end = np.zeros((size, n))
         self.min = np.zeros((size, n))
+        self.max = np.zeros((size, n))
         self.feasible = np.ones(size, dtype=bool)
         self.slack = np.zeros((size, n), dtype=bool)
         self.ks = 0
@@ -56,10 +59,11 @@ class _Recorder:
         k = self.k
         self.t[k], self.pose[k], self.velocity[k], self.reference[k] = t, pose, velocity, reference
         self.commanded[k], self.feasible[k] = commanded, feasible
-        self.end[k], self.min[k], self.slack[k] = (
+        self.end[k], self.min[k], self.slack[k], self.max[k] = (
             outputs.end_tensions,
             outputs.min_tensions,
             outputs.slack,
+            outputs.max_tensions,
         )
         self.k += 1
 
@@ -82,6 +86,7 @@ class _Recorder:
             self.shape_time[:ks],
             self.shapes[:ks],
             metadata,
+            self.max[:k],
         )
 
 
@@ -128,7 +133,22 @@ def simulate(
     points = scenario.massive.shape_points
 
     start = trajectory(0.0)[0]
-    state = model.initial_state(start)
+    try:
+        state = model.initial_state(start)
+    except (PlantError, EquilibriumError) as exc:
+        message = f"plant {model.name} cannot start at the pose {np.round(start, 6)}: {exc}"
+        empty = _Recorder(0, robot.n_cables, 0, 1).result(
+            {
+                "scenario_name": scenario.name,
+                "scenario": scenario.to_toml(),
+                "plant": model.name,
+                "status": "failed",
+                "message": message,
+                "versions": versions(),
+                "events": [],
+            }
+        )
+        raise SimulationError(message, empty) from exc
     if initial_offset is not None:
         state = state.copy()
         state[:3] += np.asarray(initial_offset, dtype=float)
@@ -172,6 +192,7 @@ def simulate(
         box,
         progress,
     )
+    warnings = _step_warnings(model, scenario)
     began = _time.perf_counter()
     try:
         if use_compiled:
@@ -198,9 +219,55 @@ def simulate(
         if isinstance(exc, PlantError):
             message = f"plant {model.name} failed during the tick at t = {t:.4f} s: {message}"
         metadata.update(status="failed", message=message, wall_time=_time.perf_counter() - began)
-        raise SimulationError(message, recorder.result(metadata)) from exc
+        partial = recorder.result(metadata)
+        partial.metadata["events"] = (
+            warnings
+            + events.detect(partial, scenario)
+            + [{"kind": "failure", "time": float(t), "cable": None, "message": message}]
+        )
+        raise SimulationError(message, partial) from exc
     metadata.update(status="ok", message="", wall_time=_time.perf_counter() - began)
-    return recorder.result(metadata)
+    result = recorder.result(metadata)
+    result.metadata["events"] = warnings + events.detect(result, scenario)
+    return result
+
+
+def _step_warnings(model, scenario) -> list[dict[str, Any]]:
+    """Events about the plant step chosen at set-up (also issued as Python warnings)."""
+    import warnings as python_warnings
+
+    from .integrate import RK4_STABILITY_LIMIT
+
+    info = model.integration
+    found = []
+    if info.step < scenario.simulation.min_step:
+        found.append(
+            {
+                "kind": "small-step",
+                "time": 0.0,
+                "cable": None,
+                "value": info.step,
+                "message": f"plant step {info.step:.3g} s ({info.substeps} substeps per "
+                f"tick) is below simulation.min_step = "
+                f"{scenario.simulation.min_step:g} s: the run will be slow",
+            }
+        )
+    omega_step = float(info.notes.get("omega_step", 0.0))
+    if omega_step > RK4_STABILITY_LIMIT:
+        found.append(
+            {
+                "kind": "unstable-step",
+                "time": 0.0,
+                "cable": None,
+                "value": omega_step,
+                "message": f"|ω_max h| = {omega_step:.2f} exceeds RK4's stability limit "
+                f"{RK4_STABILITY_LIMIT:.2f} with {info.substeps} substeps per "
+                'tick: expect divergence (use simulation.substeps = "auto")',
+            }
+        )
+    for event in found:
+        python_warnings.warn(event["message"], RuntimeWarning, stacklevel=3)
+    return found
 
 
 class _Loop:

@@ -47,6 +47,11 @@ class DoubleS:
             jerk_time,
         ]
         jerks = self.j_max * np.array([1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0])
+        if not np.all(np.isfinite(durations)):
+            raise ValueError(
+                f"the double-S law over {self.distance:g} m with v_max = {self.v_max:g}, "
+                f"a_max = {self.a_max:g}, j_max = {self.j_max:g} has no finite duration"
+            )
         breaks = np.concatenate([[0.0], np.cumsum(durations)])
         start = np.zeros((7, 3))  # (s, ṡ, s̈) at the start of each segment
         for k in range(6):

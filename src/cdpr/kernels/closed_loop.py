@@ -43,12 +43,14 @@ def _structure(y, anchors, attachments, W):
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
-def _store_outputs(buffers, end, low, slack):
-    """End-tension magnitudes, minimum tensions and slack of the first stage into a record."""
-    first_forces, first_lowest, first_slack = buffers[5], buffers[6], buffers[7]
+def _store_outputs(buffers, end, low, high, slack):
+    """End-tension magnitudes, smallest and largest tensions along each cable and slack of the
+    first stage into a record."""
+    first_forces, first_tensions, first_slack = buffers[5], buffers[6], buffers[7]
     for i in range(end.shape[0]):
         end[i] = np.sqrt(first_forces[i, 0] ** 2 + first_forces[i, 1] ** 2)
-        low[i] = first_lowest[i]
+        low[i] = first_tensions[i, 0]
+        high[i] = first_tensions[i, 1]
         slack[i] = first_slack[i]
 
 
@@ -112,6 +114,7 @@ def run(
         out_cmd,
         out_end,
         out_low,
+        out_high,
         out_feas,
         out_slack,
         shape_t,
@@ -138,6 +141,7 @@ def run(
     plant_info = np.zeros(2, dtype=np.int64)
     desired = np.empty(3)
     rk4 = np.empty((5, 6))
+    low = np.empty(n)
     pending = -1
     buffers = make_buffers(y.shape[0], n, m, params[8].shape[0])
     for k in range(first, last):
@@ -181,6 +185,7 @@ def run(
                 for i in range(n):
                     out_end[r, i] = forces[i]
                     out_low[r, i] = forces[i]
+                    out_high[r, i] = forces[i]
                     out_slack[r, i] = False
             elif k == ticks:  # no step follows: evaluate the outputs here
                 status = massive_rhs(
@@ -190,7 +195,7 @@ def run(
                     params,
                     scratch,
                     buffers[5],
-                    buffers[6],
+                    low,
                     buffers[7],
                     buffers[4],
                     plant_info,
@@ -198,7 +203,9 @@ def run(
                 if status != OK:
                     info[0], info[1], info[2], info[3] = -1, status, plant_info[0], k
                     return PLANT_FAILED
-                _store_outputs(buffers, out_end[r], out_low[r], out_slack[r])
+                buffers[6][:, 0] = low
+                buffers[6][:, 1] = buffers[4][2][:, 5]
+                _store_outputs(buffers, out_end[r], out_low[r], out_high[r], out_slack[r])
             pending = r  # massive outputs come from the first stage of the step below
             counters[0] = r + 1
         if k % shape_every == 0:
@@ -221,14 +228,24 @@ def run(
                 if pending >= 0:
                     if buffers[8][0]:  # the record's outputs were evaluated: keep the row
                         _store_outputs(
-                            buffers, out_end[pending], out_low[pending], out_slack[pending]
+                            buffers,
+                            out_end[pending],
+                            out_low[pending],
+                            out_high[pending],
+                            out_slack[pending],
                         )
                     else:  # evaluating them failed, as the Python loop's recording would
                         counters[0] -= 1
                         info[0] = -1
                 return PLANT_FAILED
             if pending >= 0:
-                _store_outputs(buffers, out_end[pending], out_low[pending], out_slack[pending])
+                _store_outputs(
+                    buffers,
+                    out_end[pending],
+                    out_low[pending],
+                    out_high[pending],
+                    out_slack[pending],
+                )
         pending = -1
         for a in range(6):
             if not np.isfinite(y[a]):

@@ -10,7 +10,7 @@ Kernels report problems through a status code and the index of the cable concern
 Parameter tuple (``MassiveModel.kernel_args``): anchors (n, 2), attachments (n, 2), mass,
 inertia, gravity, EA, rhoA, damping, weights (Q,), kπ·cos(kπσ_q) (m, Q), w_q·cos(kπσ_q) (m, Q),
 kπ (m,), kπ·(−1)^k (m,), b (m,), g (m,), end-mass fraction, tension_only, consistent,
-strain_limit.
+strain_stop (the strain at which the plant stops: a runaway, not a physical limit).
 """
 
 import numpy as np
@@ -27,8 +27,9 @@ FAST = {"reassoc", "contract", "nsz", "arcp"}
 
 @njit(cache=True)
 def make_work(n, m, nq):
-    """Scratch arrays of massive_rhs: A_k (n, m, 2), line data (6, Q), end data (n, 5)."""
-    return np.empty((n, m, 2)), np.empty((6, nq)), np.empty((n, 5))
+    """Scratch arrays of massive_rhs: A_k (n, m, 2), line data (6, Q), end data (n, 6); after a
+    call, end data column 5 holds the largest tension along each cable [N]."""
+    return np.empty((n, m, 2)), np.empty((6, nq)), np.empty((n, 6))
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
@@ -57,7 +58,7 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
         end_mass_fraction,
         tension_only,
         consistent,
-        strain_limit,
+        strain_stop,
     ) = params
     modal, line, ends = work
     n = anchors.shape[0]
@@ -123,7 +124,7 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
         for qd in range(1, nq):
             lowest = min(lowest, strains[qd])
             highest = max(highest, strains[qd])
-        if not highest <= strain_limit:  # also catches NaN
+        if not highest <= strain_stop:  # also catches NaN
             info[0] = i
             return STRAIN_LIMIT if highest == highest else DEGENERATE_CABLE
         floor = 0.0 if tension_only else -np.inf
@@ -192,6 +193,7 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
         ends[i, 2] = ry
         ends[i, 3] = rz
         ends[i, 4] = mu
+        ends[i, 5] = max(EA * highest, floor)
         m_total += mu
         c_y -= mu * rz
         c_z += mu * ry
@@ -233,7 +235,8 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
 def make_buffers(size, n, m, nq):
     """Buffers of massive_step: RK4 stages (5, size), end forces, tensions, slack, work; the
     end forces, minimum tensions and slack of the first stage (the state at the start), and a
-    flag (1,) set once that first stage has been evaluated."""
+    flag (1,) set once that first stage has been evaluated. The first stage's tensions are
+    (n, 2): smallest and largest along each cable."""
     return (
         np.empty((5, size)),
         np.empty((n, 2)),
@@ -241,7 +244,7 @@ def make_buffers(size, n, m, nq):
         np.empty(n, dtype=np.bool_),
         make_work(n, m, nq),
         np.empty((n, 2)),
-        np.empty(n),
+        np.empty((n, 2)),
         np.empty(n, dtype=np.bool_),
         np.zeros(1, dtype=np.bool_),
     )
@@ -262,7 +265,8 @@ def massive_step(y, u, kind, h, steps, params, info, buffers):
             return status
         if step == 0:
             first_forces[:] = forces
-            first_lowest[:] = lowest
+            first_lowest[:, 0] = lowest
+            first_lowest[:, 1] = work[2][:, 5]
             first_slack[:] = slack
             first[0] = True
         for j in range(size):

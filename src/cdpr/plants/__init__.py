@@ -69,7 +69,6 @@ def _massive(scenario):
         f_max=c.f_max,
         substeps=None if sim.substeps == "auto" else sim.substeps,
         path_chords=path_chords,
-        strain_limit=opts.strain_limit,
         gravity=sim.gravity,
     )
 

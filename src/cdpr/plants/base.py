@@ -15,11 +15,13 @@ class PlantOutputs:
     end_tensions [N]: (n,) force each cable applies to the end-effector.
     min_tensions [N]: (n,) smallest tension along each cable.
     slack: (n,) True where some part of the cable carries no tension.
+    max_tensions [N]: (n,) largest tension along each cable.
     """
 
     end_tensions: np.ndarray
     min_tensions: np.ndarray
     slack: np.ndarray
+    max_tensions: np.ndarray
 
 
 @dataclass(frozen=True)

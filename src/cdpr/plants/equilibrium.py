@@ -118,7 +118,15 @@ def _newton(evaluate, x, stop, what):
     for _ in range(60):
         if error <= stop:
             return x
-        step = np.linalg.solve(jacobian, residual)
+        try:
+            step = np.linalg.solve(jacobian, residual)
+        except np.linalg.LinAlgError:
+            raise EquilibriumError(
+                f"{what} has no static shape the solver can reach (singular stiffness: the "
+                f"cable is slack, e.g. too heavy for its tension; residual {error:.3g})"
+            ) from None
+        if not np.all(np.isfinite(step)):
+            raise EquilibriumError(f"{what}: the static solver diverged") from None
         trial = x - step
         t_residual, t_jacobian, t_error = evaluate(trial)
         if t_error > 0.5 * error:
@@ -232,6 +240,11 @@ def static_equilibrium(
         direction = -ends / np.linalg.norm(ends, axis=1)[:, None]  # force on the EE, unit
         W = np.vstack([direction.T, cross2(r, direction)])
         new = target.forces + W.T @ np.linalg.solve(W @ W.T, wrench - W @ target.forces)
+        if np.any(new <= 0):
+            raise EquilibriumError(
+                "no static equilibrium with every cable in tension: the sagging cables' end "
+                f"forces need tensions {np.array2string(new, precision=1)} N"
+            )
         change = np.abs(new - tau).max()
         tau = new
         if change <= 1e-12 * f_max:

@@ -26,11 +26,16 @@ DEFAULT_OMEGA_STEP = 2.75
 run that still diverges stops with an error. At this step the highest modes are damped by the
 integrator, while the EE path and end tensions agree with 8× smaller steps (tests)."""
 
+FREQUENCY_MARGIN = 1.01
+"""Factor on the cables' own highest frequency for the coupling to the end-effector [-]."""
+MAX_SUBSTEPS = 10_000
+"""Most RK4 substeps per controller tick the automatic step may choose [-]."""
+
 _STATUS = {
     kernel.NON_POSITIVE_LENGTH: "the length law gave an unstretched length ≤ 0 (tension ≥ EA)",
     kernel.DEGENERATE_CABLE: "the cable folded onto a point (|∂p/∂σ| = 0)",
     kernel.NOT_FINITE: "the state became non-finite (the integration diverged)",
-    kernel.STRAIN_LIMIT: "the strain exceeds the strain limit (runaway or an overloaded cable)",
+    kernel.STRAIN_LIMIT: "the strain passed 1 (the cable doubled its length): a runaway",
 }
 
 
@@ -58,7 +63,6 @@ class MassivePlant:
         f_max: float = np.inf,
         substeps: int | None = None,
         omega_step: float = DEFAULT_OMEGA_STEP,
-        strain_limit: float = 0.1,
         path_chords: np.ndarray | None = None,
         gravity: float = GRAVITY,
     ) -> None:
@@ -77,7 +81,6 @@ class MassivePlant:
             gravity,
             tension_only,
             end_force == "consistent",
-            strain_limit,
         )
         self.kind = CableInput.TENSION_PAPER if length_law == "paper" else CableInput.TENSION_EXACT
         self.sample_time = sample_time
@@ -104,6 +107,12 @@ class MassivePlant:
         omega_path = omega * max(1.0, shortest / reach)
         if self._substeps is None:
             substeps = max(1, int(np.ceil(self.sample_time * omega_path / self.omega_step)))
+            if substeps > MAX_SUBSTEPS:
+                raise PlantError(
+                    f"the highest modal frequency {omega_path:.3g} rad/s needs {substeps} RK4 "
+                    f"substeps per tick (at most {MAX_SUBSTEPS}): reduce massive.modes or "
+                    "check cables.EA and cables.rhoA"
+                )
         else:
             substeps = self._substeps
         self.integration = IntegrationInfo(
@@ -146,10 +155,23 @@ class MassivePlant:
         return out
 
     def highest_frequency(self, eq: Equilibrium) -> float:
-        """Largest |λ| of the linearised plant at an equilibrium [rad/s]."""
-        return float(
-            np.abs(np.linalg.eigvals(self.jacobian(eq.state, eq.unstretched_lengths))).max()
-        )
+        """Upper estimate of the largest |λ| of the linearised plant at an equilibrium [rad/s].
+
+        The highest modes are the cables' axial ones: the largest frequency of each cable with
+        both ends fixed (eigenvalues of its 2m × 2m statics Jacobian), times FREQUENCY_MARGIN
+        for the coupling to the EE (which raises it by at most 0.2 % in the paper's cases;
+        tests compare with the eigenvalues of the whole plant's Jacobian, ``jacobian``)."""
+        from .equilibrium import compiled_statics
+
+        chords = self.model.chords(eq.pose)
+        largest = 0.0
+        for i in range(self.model.n):
+            stiffness = (
+                -2.0
+                * compiled_statics(self.model, chords[i], eq.modes[i], eq.unstretched_lengths[i])[1]
+            )
+            largest = max(largest, float(np.sqrt(np.abs(np.linalg.eigvals(stiffness)).max())))
+        return FREQUENCY_MARGIN * largest
 
     # -- evaluation -----------------------------------------------------------------------
     def _evaluate(self, state, u, kind):
@@ -174,7 +196,7 @@ class MassivePlant:
         )
         if status != kernel.OK:
             raise self.failure(status, int(self._info[0]))
-        return out, forces, lowest, slack
+        return out, forces, np.column_stack([lowest, work[2][:, 5]]), slack
 
     def rhs(self, state: np.ndarray, u: np.ndarray, kind: CableInput | None = None):
         """ẏ for input u (tensions under the length law by default) [SI]."""
@@ -217,8 +239,10 @@ class MassivePlant:
         return state[:3].copy(), state[3:6].copy()
 
     def _outputs(self, state, u, kind) -> PlantOutputs:
-        _, forces, lowest, slack = self._evaluate(state, u, kind)
-        return PlantOutputs(np.linalg.norm(forces, axis=1), lowest.copy(), slack.copy())
+        _, forces, tensions, slack = self._evaluate(state, u, kind)
+        return PlantOutputs(
+            np.linalg.norm(forces, axis=1), tensions[:, 0], slack.copy(), tensions[:, 1]
+        )
 
     def outputs(self, state: np.ndarray, tensions: np.ndarray) -> PlantOutputs:
         return self._outputs(state, tensions, self.kind)

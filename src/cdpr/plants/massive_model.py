@@ -31,7 +31,8 @@ class MassiveModel:
     consistent: EE coupled through the Galerkin equation of the q₀ trial function (Ritz);
     otherwise through the end force n_i(1) of the truncated series (the paper's form).
     tension_only: N = EA max(ν − 1, 0), else bilateral N = EA (ν − 1).
-    strain_limit: largest strain ν − 1 the plant accepts before it stops [-].
+    strain_stop: strain ν − 1 at which the plant stops as a runaway [-] (no cable survives it;
+    the physical limit of a scenario, ``massive.strain_limit``, is reported, not enforced).
     """
 
     robot: Robot
@@ -40,7 +41,7 @@ class MassiveModel:
     gravity: float = GRAVITY
     tension_only: bool = True
     consistent: bool = True
-    strain_limit: float = 0.1
+    strain_stop: float = 1.0
 
     @property
     def n(self) -> int:
@@ -110,5 +111,5 @@ class MassiveModel:
             float(b.end_mass_fraction),
             bool(self.tension_only),
             bool(self.consistent),
-            float(self.strain_limit),
+            float(self.strain_stop),
         )

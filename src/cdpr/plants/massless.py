@@ -56,7 +56,7 @@ class MasslessPlant:
 
     def outputs(self, state: np.ndarray, tensions: np.ndarray) -> PlantOutputs:
         t = np.asarray(tensions, dtype=float)
-        return PlantOutputs(t.copy(), t.copy(), np.zeros(t.shape, dtype=bool))
+        return PlantOutputs(t.copy(), t.copy(), np.zeros(t.shape, dtype=bool), t.copy())
 
     def cable_shapes(self, state: np.ndarray, points: int) -> np.ndarray:
         ends = state[:2] + self.robot.attachment_vectors(state[:3])

@@ -1,0 +1,115 @@
+"""Physics guards during a run, reproducibility from a result file, exit statuses."""
+
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+import cdpr
+
+
+def test_guards_report_time_and_cable():
+    s = cdpr.load("paper-case1").override(
+        {"controller.natural_frequency": 3.0, "massive.strain_limit": 0.02}
+    )
+    r = cdpr.simulate(s, "massive")
+    kinds = {e["kind"] for e in r.events}
+    assert {"infeasible", "overstretch"} <= kinds
+    infeasible = next(e for e in r.events if e["kind"] == "infeasible")
+    first = r.t[np.argmax(~r.feasible)]
+    assert infeasible["time"] == first and infeasible["count"] == r.infeasible_ticks
+    for e in (e for e in r.events if e["kind"] == "overstretch"):
+        strain = r.tensions_max[:, e["cable"] - 1] / s.cables.EA
+        assert e["time"] == r.t[np.argmax(strain > 0.02)]
+        assert e["value"] == pytest.approx(strain.max())
+    assert r.summary()["overstretched_cables"] == sum(e["kind"] == "overstretch" for e in r.events)
+
+
+def test_slack_is_reported_per_cable():
+    # light pretension and a fast, weakly controlled motion let cables go slack
+    s = cdpr.load("paper-case1").override(
+        {
+            "cables.f_min": 0.0,
+            "cables.f_max": 4000.0,
+            "controller.natural_frequency": 2.0,
+            "simulation.duration": 2.5,
+        }
+    )
+    r = cdpr.simulate(s, "massive")
+    slack = [e for e in r.events if e["kind"] == "slack"]
+    assert slack, "expected slack with zero lower tension limit"
+    for e in slack:
+        column = r.slack[:, e["cable"] - 1]
+        assert e["time"] == r.t[np.argmax(column)]
+    assert r.slack_events == sum(e["count"] for e in slack)
+
+
+def test_forced_unstable_step_warns_and_the_run_stops_with_a_clear_error():
+    s = cdpr.load("paper-case2").override({"massive.modes": 16, "simulation.substeps": 1})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with pytest.raises(cdpr.SimulationError) as info:
+            cdpr.simulate(s, "massive")
+    assert any("stability limit" in str(w.message) for w in caught)
+    message = str(info.value)
+    assert "t = " in message and "cable" in message
+    kinds = [e["kind"] for e in info.value.result.events]
+    assert kinds[0] == "unstable-step" and kinds[-1] == "failure"
+
+
+def test_small_plant_step_is_reported():
+    s = cdpr.load("paper-case1").override(
+        {"simulation.min_step": 2e-3, "simulation.duration": 0.01}
+    )
+    with pytest.warns(RuntimeWarning, match="below simulation.min_step"):
+        r = cdpr.simulate(s, "massive")
+    assert r.events[0]["kind"] == "small-step"
+
+
+def test_result_file_reruns_to_identical_numbers(tmp_path):
+    run = [sys.executable, "-m", "cdpr", "run"]
+    first = subprocess.run(
+        [
+            *run,
+            "paper-case2",
+            "--plant",
+            "massive",
+            "--duration",
+            "0.3",
+            "--set",
+            "controller.natural_frequency=4",
+            "--no-figures",
+            "--out",
+            "a",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert first.returncode == 0, first.stderr
+    again = subprocess.run(
+        [*run, "--from", "a/massive.nc", "--no-figures", "--out", "b"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert again.returncode == 0, again.stderr
+    a = cdpr.Result.load(tmp_path / "a" / "massive.nc")
+    b = cdpr.Result.load(tmp_path / "b" / "massive.nc")
+    for name in ("t", "pose", "tensions_commanded", "tensions_end", "tensions_max", "shapes"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert a.metadata["scenario"] == b.metadata["scenario"]
+    assert a.metadata["versions"]["cdpr"] == cdpr.__version__
+    bad = subprocess.run(
+        [*run, "--from", "a/massive.nc", "--plant", "massless"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert bad.returncode == 2 and "--from reruns" in bad.stderr
+    missing = subprocess.run(
+        [*run, "--from", "nothing.nc"], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert missing.returncode == 2 and "no such result file" in missing.stderr
