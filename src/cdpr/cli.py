@@ -118,9 +118,7 @@ def run(
         str | None,
         typer.Argument(help="Built-in scenario name or TOML file (default: paper-case1)."),
     ] = None,
-    plant: Annotated[
-        str | None, typer.Option(help="massless (default), massive, or both.")
-    ] = None,
+    plant: Annotated[str | None, typer.Option(help="massless (default), massive, or both.")] = None,
     set_: SetOption = None,
     out_dir: Annotated[Path | None, typer.Option("--out", help="Output directory.")] = None,
     duration: Annotated[

@@ -43,15 +43,15 @@ def _structure(y, anchors, attachments, W):
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
-def _store_outputs(buffers, end, low, high, slack):
+def _store_outputs(buffers, row, out_end, out_low, out_high, out_slack):
     """End-tension magnitudes, smallest and largest tensions along each cable and slack of the
-    first stage into a record."""
+    first stage into record ``row``."""
     first_forces, first_tensions, first_slack = buffers[5], buffers[6], buffers[7]
-    for i in range(end.shape[0]):
-        end[i] = np.sqrt(first_forces[i, 0] ** 2 + first_forces[i, 1] ** 2)
-        low[i] = first_tensions[i, 0]
-        high[i] = first_tensions[i, 1]
-        slack[i] = first_slack[i]
+    for i in range(out_end.shape[1]):
+        out_end[row, i] = np.sqrt(first_forces[i, 0] ** 2 + first_forces[i, 1] ** 2)
+        out_low[row, i] = first_tensions[i, 0]
+        out_high[row, i] = first_tensions[i, 1]
+        out_slack[row, i] = first_slack[i]
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -205,7 +205,7 @@ def run(
                     return PLANT_FAILED
                 buffers[6][:, 0] = low
                 buffers[6][:, 1] = buffers[4][2][:, 5]
-                _store_outputs(buffers, out_end[r], out_low[r], out_high[r], out_slack[r])
+                _store_outputs(buffers, r, out_end, out_low, out_high, out_slack)
             pending = r  # massive outputs come from the first stage of the step below
             counters[0] = r + 1
         if k % shape_every == 0:
@@ -227,25 +227,13 @@ def run(
                 info[0] = plant_info[1]
                 if pending >= 0:
                     if buffers[8][0]:  # the record's outputs were evaluated: keep the row
-                        _store_outputs(
-                            buffers,
-                            out_end[pending],
-                            out_low[pending],
-                            out_high[pending],
-                            out_slack[pending],
-                        )
+                        _store_outputs(buffers, pending, out_end, out_low, out_high, out_slack)
                     else:  # evaluating them failed, as the Python loop's recording would
                         counters[0] -= 1
                         info[0] = -1
                 return PLANT_FAILED
             if pending >= 0:
-                _store_outputs(
-                    buffers,
-                    out_end[pending],
-                    out_low[pending],
-                    out_high[pending],
-                    out_slack[pending],
-                )
+                _store_outputs(buffers, pending, out_end, out_low, out_high, out_slack)
         pending = -1
         for a in range(6):
             if not np.isfinite(y[a]):
