@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Annotated
 
@@ -167,7 +168,9 @@ def run(
     for name in plants:
         bar = ProgressBar(f"{resolved.name} · {name}")
         try:
-            results[name] = simulate(resolved, name, progress=bar)
+            with warnings.catch_warnings():  # they are printed below as the run's events
+                warnings.simplefilter("ignore", RuntimeWarning)
+                results[name] = simulate(resolved, name, progress=bar)
         except SimulationError as exc:
             bar.close()
             partial = exc.result

@@ -116,6 +116,14 @@ def run_loop(
     )
     traj, ctrl = trajectory_args(trajectory), controller_args(settings, f_min, f_max)
     integration = plant.integration
+    fallbacks = np.zeros(1, dtype=np.int64)
+    stepping = (
+        float(integration.step),
+        int(integration.substeps),
+        integration.scheme == "etdrk4",
+        int(integration.notes.get("rk4_substeps", integration.substeps)),
+        fallbacks,
+    )
     status = kernel.CONTINUE
     first = 0
     while status == kernel.CONTINUE:
@@ -131,8 +139,7 @@ def run_loop(
             params,
             massless,
             kind,
-            integration.step,
-            integration.substeps,
+            stepping,
             box,
             every,
             shape_every,
@@ -147,6 +154,8 @@ def run_loop(
         if progress is not None:
             progress(min(last, ticks), ticks)
         first = last
+    if isinstance(plant, MassivePlant):
+        plant._fallbacks[0] += fallbacks[0]
     if status == kernel.DONE:
         return y
     error: Exception

@@ -80,7 +80,7 @@ class RobotSection(_Section):
     attachments: list[Point]
     mass: Positive
     inertia: Positive
-    scale: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 1.0
+    scale: Annotated[float, Field(ge=1e-3, le=1000, allow_inf_nan=False)] = 1.0
 
     @model_validator(mode="after")
     def _geometry(self) -> RobotSection:
@@ -217,6 +217,7 @@ class MassiveSection(_Section):
     tension_only: bool = True
     length_law: Literal["paper", "exact"] = "paper"
     end_force: Literal["consistent", "paper"] = "consistent"
+    integrator: Literal["auto", "rk4", "etdrk4"] = "auto"
     strain_limit: Annotated[float, Field(gt=0, le=0.5, allow_inf_nan=False)] = 0.05
     shape_points: Annotated[int, Field(ge=2, le=1000)] = 21
     shape_every: Annotated[int, Field(ge=1)] = 20
@@ -259,6 +260,13 @@ class Scenario(_Section):
         robot = self.make_robot()
         size = np.ptp(robot.attachments, axis=0).max()
         frame = np.ptp(robot.anchors, axis=0)
+        if frame.min() < 1e-3:
+            raise FieldProblem(
+                "robot.anchors",
+                MISSING,
+                f"the frame ({frame[0]:.3g} × {frame[1]:.3g} m, robot.scale included) must be "
+                "at least 1 mm across in both directions",
+            )
         if size >= frame.min():
             raise FieldProblem(
                 "robot.attachments",
@@ -269,7 +277,12 @@ class Scenario(_Section):
         corners = np.concatenate(
             [pose[k, :2] + robot.attachment_vectors(pose[k]) for k in range(len(t))]
         )
-        inside = polygon_contains(robot.anchors, corners)
+        try:
+            inside = polygon_contains(robot.anchors, corners)
+        except Exception as exc:  # noqa: BLE001 - Qhull refuses degenerate point sets
+            raise FieldProblem(
+                "robot.anchors", MISSING, f"do not span a usable frame ({type(exc).__name__})"
+            ) from None
         if not inside.all():
             bad = corners[np.argmin(inside)]
             if self.trajectory.path == "circle":

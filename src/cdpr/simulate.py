@@ -214,6 +214,7 @@ def simulate(
         else:
             loop.run(state, open_loop)
     except (InfeasibleWrenchError, PlantError) as exc:
+        _note_fallbacks(model, metadata)
         t = getattr(exc, "time", loop.t)
         message = str(exc)
         if isinstance(exc, PlantError):
@@ -227,9 +228,16 @@ def simulate(
         )
         raise SimulationError(message, partial) from exc
     metadata.update(status="ok", message="", wall_time=_time.perf_counter() - began)
+    _note_fallbacks(model, metadata)
     result = recorder.result(metadata)
     result.metadata["events"] = warnings + events.detect(result, scenario)
     return result
+
+
+def _note_fallbacks(model, metadata: dict[str, Any]) -> None:
+    """Record how many ticks the exponential integrator handed to RK4 (slack cables)."""
+    if hasattr(model, "fallback_ticks") and model.integration.scheme == "etdrk4":
+        metadata["integration"]["notes"]["etd_fallback_ticks"] = model.fallback_ticks
 
 
 def _step_warnings(model, scenario) -> list[dict[str, Any]]:
@@ -253,7 +261,7 @@ def _step_warnings(model, scenario) -> list[dict[str, Any]]:
             }
         )
     omega_step = float(info.notes.get("omega_step", 0.0))
-    if omega_step > RK4_STABILITY_LIMIT:
+    if info.scheme == "rk4" and omega_step > RK4_STABILITY_LIMIT:
         found.append(
             {
                 "kind": "unstable-step",

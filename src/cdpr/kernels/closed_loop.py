@@ -14,7 +14,8 @@ import numpy as np
 from numba import njit
 
 from .distribution import improved_closed_form
-from .massive import FAST, OK, make_buffers, massive_rhs, massive_step
+from .etd import make_etd_buffers, tick
+from .massive import FAST, OK, make_buffers, massive_rhs
 from .massless import massless_step
 from .trajectory import reference
 
@@ -89,8 +90,7 @@ def run(
     params,
     massless,
     kind,
-    h,
-    substeps,
+    stepping,
     box,
     every,
     shape_every,
@@ -103,8 +103,10 @@ def run(
 ):
     """Run ticks first ≤ k < last (k = ticks records the final state). Returns a status.
 
-    y is updated in place; counters (2,) count recorded ticks and shapes; info (4,) (substep,
-    plant status, cable, tick) and failure (6,) (wrench, pose) describe a failure."""
+    stepping = (plant step [s], steps per tick, use ETDRK4, RK4 substeps for ETD's slack
+    ticks, fallback counter (1,)). y is updated in place; counters (2,) count recorded ticks
+    and shapes; info (4,) (substep, plant status, cable, tick) and failure (6,) (wrench,
+    pose) describe a failure."""
     kp, kd, ki, feedforward, limit, ts, stop_infeasible, f_min, f_max = ctrl
     (
         out_t,
@@ -141,6 +143,8 @@ def run(
     plant_info = np.zeros(2, dtype=np.int64)
     desired = np.empty(3)
     rk4 = np.empty((5, 6))
+    h, substeps, use_etd, rk4_steps, fallbacks = stepping
+    etd_buffers = make_etd_buffers(y.shape[0], n, m)
     low = np.empty(n)
     pending = -1
     buffers = make_buffers(y.shape[0], n, m, params[8].shape[0])
@@ -221,7 +225,19 @@ def run(
         if massless:
             massless_step(y, forces, h, substeps, anchors, attachments, mass, inertia, gravity, rk4)
         else:
-            status = massive_step(y, forces, kind, h, substeps, params, plant_info, buffers)
+            status = tick(
+                y,
+                forces,
+                kind,
+                ts,
+                use_etd,
+                substeps,
+                rk4_steps,
+                params,
+                plant_info,
+                (buffers, etd_buffers),
+                fallbacks,
+            )
             if status != OK:
                 info[1], info[2], info[3] = status, plant_info[0], k
                 info[0] = plant_info[1]

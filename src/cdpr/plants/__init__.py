@@ -68,6 +68,7 @@ def _massive(scenario):
         f_min=c.f_min,
         f_max=c.f_max,
         substeps=None if sim.substeps == "auto" else sim.substeps,
+        integrator=opts.integrator,
         path_chords=path_chords,
         gravity=sim.gravity,
     )

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..cable import CableProperties
 from ..integrate import RK4_STABILITY_LIMIT
+from ..kernels import etd
 from ..kernels import massive as kernel
 from ..robot import GRAVITY, Robot
 from .base import IntegrationInfo, PlantError, PlantOutputs
@@ -26,6 +27,15 @@ DEFAULT_OMEGA_STEP = 2.75
 run that still diverges stops with an error. At this step the highest modes are damped by the
 integrator, while the EE path and end tensions agree with 8× smaller steps (tests)."""
 
+ETD_ACCURACY = 0.7
+"""Largest |ω h| left to the explicit part of ETDRK4 (the remainder's highest frequency) [-].
+At 0.7 the case-2 closed loop agrees with 32 RK4 substeps to 1e-7 m and 2 mN (tests)."""
+ETD_COST = 1.3
+"""Cost of one ETDRK4 step relative to one RK4 step (measured: 4 RHS plus the modal
+rotations), used by the automatic choice [-]."""
+DAMPING_STEP = 2.5
+"""Largest (c/ρA) h: both schemes treat the cable damping explicitly (RK4's real-axis limit
+is 2.79) [-]."""
 FREQUENCY_MARGIN = 1.01
 """Factor on the cables' own highest frequency for the coupling to the end-effector [-]."""
 MAX_SUBSTEPS = 10_000
@@ -62,6 +72,7 @@ class MassivePlant:
         f_min: float = 0.0,
         f_max: float = np.inf,
         substeps: int | None = None,
+        integrator: str = "auto",
         omega_step: float = DEFAULT_OMEGA_STEP,
         path_chords: np.ndarray | None = None,
         gravity: float = GRAVITY,
@@ -70,6 +81,9 @@ class MassivePlant:
             raise ValueError(f"length_law = {length_law!r}: choose 'paper' or 'exact'")
         if end_force not in ("paper", "consistent"):
             raise ValueError(f"end_force = {end_force!r}: choose 'paper' or 'consistent'")
+        if integrator not in ("auto", "rk4", "etdrk4"):
+            raise ValueError(f"integrator = {integrator!r}: choose 'auto', 'rk4' or 'etdrk4'")
+        self.scheme = integrator
         if not 0 < omega_step < RK4_STABILITY_LIMIT:
             raise ValueError(
                 f"omega_step = {omega_step}: must be in (0, {RK4_STABILITY_LIMIT:.3f}) for RK4"
@@ -90,6 +104,9 @@ class MassivePlant:
         self.path_chords = path_chords
         self._args = self.model.kernel_args()
         self._info = np.zeros(2, dtype=np.int64)
+        self._fallbacks = np.zeros(1, dtype=np.int64)
+        self._work = None
+        self._rk4_steps = substeps or 1
         self.start: Equilibrium | None = None
         self.integration = IntegrationInfo("rk4", substeps or 0, 0.0)
 
@@ -99,30 +116,51 @@ class MassivePlant:
         return static_equilibrium(self.model, pose, self.f_min, self.f_max, shape_points)
 
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
-        """The static equilibrium at ``pose``; also fixes the plant step."""
+        """The static equilibrium at ``pose``; also chooses the integrator and its step."""
         self.start = self.equilibrium(pose)
         omega = self.highest_frequency(self.start)
+        slow = self.remainder_frequency(self.start)
         shortest = float(self.start.unstretched_lengths.min())
         reach = shortest if self.path_chords is None else float(np.min(self.path_chords))
-        omega_path = omega * max(1.0, shortest / reach)
-        if self._substeps is None:
-            substeps = max(1, int(np.ceil(self.sample_time * omega_path / self.omega_step)))
-            if substeps > MAX_SUBSTEPS:
+        factor = max(1.0, shortest / reach)  # frequencies grow like 1/L along the path
+        damping = self.model.cable.damping / self.model.cable.rhoA  # modal damping rate [1/s]
+        ts = self.sample_time
+        rk4_steps = max(
+            1,
+            int(np.ceil(ts * omega * factor / self.omega_step)),
+            int(np.ceil(ts * damping / DAMPING_STEP)),
+        )
+        etd_steps = max(
+            1,
+            int(np.ceil(ts * slow * factor / ETD_ACCURACY)),
+            int(np.ceil(ts * damping / DAMPING_STEP)),
+        )
+        scheme = self.scheme
+        if scheme == "auto":
+            fixed = self._substeps is not None
+            scheme = "etdrk4" if not fixed and ETD_COST * etd_steps < rk4_steps else "rk4"
+        if self._substeps is not None:
+            steps = self._substeps
+        else:
+            steps = etd_steps if scheme == "etdrk4" else rk4_steps
+            if steps > MAX_SUBSTEPS:
                 raise PlantError(
-                    f"the highest modal frequency {omega_path:.3g} rad/s needs {substeps} RK4 "
-                    f"substeps per tick (at most {MAX_SUBSTEPS}): reduce massive.modes or "
+                    f"the highest modal frequency {omega * factor:.3g} rad/s needs {steps} "
+                    f"{scheme} steps per tick (at most {MAX_SUBSTEPS}): reduce massive.modes or "
                     "check cables.EA and cables.rhoA"
                 )
-        else:
-            substeps = self._substeps
+        self._rk4_steps = max(rk4_steps, 1)
         self.integration = IntegrationInfo(
-            "rk4",
-            substeps,
-            self.sample_time / substeps,
+            scheme,
+            steps,
+            ts / steps,
             {
                 "omega_max": omega,
-                "omega_max_on_path": omega_path,
-                "omega_step": omega_path * self.sample_time / substeps,
+                "omega_max_on_path": omega * factor,
+                "omega_step": omega * factor * ts / steps,
+                "omega_remainder": slow * factor,
+                "rk4_substeps": rk4_steps,
+                "etd_steps": etd_steps,
                 "equilibrium_residual": self.start.residual,
                 "modes": self.model.m,
                 "quadrature_points": self.model.basis.quadrature,
@@ -132,6 +170,31 @@ class MassivePlant:
             },
         )
         return self.start.state.copy()
+
+    def remainder_frequency(self, eq: Equilibrium) -> float:
+        """Largest frequency left to the explicit part of ETDRK4 [rad/s]: the cables' own
+        stiffness minus the frozen modal oscillators (axial and transverse), per cable, times
+        FREQUENCY_MARGIN."""
+        from .equilibrium import compiled_statics
+        from .massive_reference import modal_oscillators
+
+        axes, omega = modal_oscillators(
+            self.model, eq.state, eq.unstretched_lengths, CableInput.LENGTH
+        )
+        chords = self.model.chords(eq.pose)
+        largest = 0.0
+        for i in range(self.model.n):
+            stiffness = (
+                -2.0
+                * compiled_statics(self.model, chords[i], eq.modes[i], eq.unstretched_lengths[i])[1]
+            )
+            frozen = sum(
+                np.kron(np.diag(omega[i, :, d] ** 2), np.outer(axes[i, d], axes[i, d]))
+                for d in range(2)
+            )
+            remainder = np.linalg.eigvals(stiffness - frozen)
+            largest = max(largest, float(np.sqrt(np.abs(remainder).max())))
+        return FREQUENCY_MARGIN * largest
 
     @property
     def initial_lengths(self) -> np.ndarray:
@@ -215,18 +278,34 @@ class MassivePlant:
 
     def _advance(self, state, u, kind):
         info = self.integration
-        new, status = kernel.massive_advance(
-            state,
+        new = np.array(state, dtype=float)
+        status = etd.tick(
+            new,
             np.asarray(u, dtype=float),
             int(kind),
-            info.step,
+            self.sample_time,
+            info.scheme == "etdrk4",
             info.substeps,
+            self._rk4_steps,
             self._args,
             self._info,
+            self._buffers(new.size),
+            self._fallbacks,
         )
         if status != kernel.OK:
             raise self.failure(status, int(self._info[0]), int(self._info[1]))
         return new
+
+    def _buffers(self, size: int):
+        if getattr(self, "_work", None) is None or self._work[0][0][0].size != size:
+            n, m, q = self.model.n, self.model.m, self.model.basis.quadrature
+            self._work = (kernel.make_buffers(size, n, m, q), etd.make_etd_buffers(size, n, m))
+        return self._work
+
+    @property
+    def fallback_ticks(self) -> int:
+        """Ticks that ETDRK4 handed to RK4 because a cable was slack [-]."""
+        return int(self._fallbacks[0])
 
     def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
         return self._advance(state, tensions, self.kind)

@@ -152,3 +152,108 @@ def energy(model: MassiveModel, y: np.ndarray, lengths: np.ndarray) -> dict[str,
         "elastic": float(elastic.sum()),
         "gravity": float(gravity),
     }
+
+
+def modal_oscillators(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput):
+    """The stiff linear part Λ of the plant, frozen at state y.
+
+    Returns (axes, omega): axes (n, 2, 2) holds for each cable the chord direction t̂ and its
+    normal n̂; omega (n, m, 2) the frequencies [rad/s] of the modes along them: axial
+    kπ √(EA/ρA) / L and transverse kπ √(N / (ρA L l)), with L the unstretched length, l the
+    chord and N = EA (l − L)/L the tension of the straight cable (0 when slack)."""
+    pose = y[:3]
+    chords = model.chords(pose)
+    chord = np.linalg.norm(chords, axis=1)
+    along = chords / chord[:, None]
+    axes = np.stack([along, np.stack([-along[:, 1], along[:, 0]], axis=1)], axis=1)
+    lengths = model.lengths(pose, u, kind)
+    tension = np.maximum(model.cable.EA * model.excess(pose, u, kind) / lengths, 0.0)
+    k_pi = model.basis.k_pi[None, :]
+    axial = k_pi * np.sqrt(model.cable.EA / model.cable.rhoA) / lengths[:, None]
+    transverse = k_pi * np.sqrt(tension / (model.cable.rhoA * lengths * chord))[:, None]
+    return axes, np.stack([axial, transverse], axis=-1)
+
+
+def _components(model: MassiveModel, axes, y):
+    _, _, q, qdot = model.split(y)
+    return q, qdot, np.einsum("ndc,nkc->nkd", axes, q), np.einsum("ndc,nkc->nkd", axes, qdot)
+
+
+def modal_linear(model: MassiveModel, axes, omega, y: np.ndarray) -> np.ndarray:
+    """Λ y: q̇ for the modal positions, −ω² (component) along each axis for the velocities."""
+    out = np.zeros_like(y)
+    _, _, dq, dqdot = model.split(out)
+    q, qdot, position, _ = _components(model, axes, y)
+    dq += qdot
+    dqdot -= np.einsum("nkd,ndc->nkc", omega**2 * position, axes)
+    return out
+
+
+def modal_propagate(model: MassiveModel, axes, omega, y: np.ndarray, tau: float):
+    """e^{Λτ} y: each modal pair (component, rate) along t̂ and n̂ turned by ωτ."""
+    out = np.array(y, dtype=float)
+    q, qdot, position, rate = _components(model, axes, out)
+    c = np.cos(omega * tau)
+    sinc = np.where(omega > 0, np.sin(omega * tau) / np.where(omega > 0, omega, 1), tau)
+    new_position = c * position + sinc * rate
+    new_rate = -(omega**2) * sinc * position + c * rate
+    q += np.einsum("nkd,ndc->nkc", new_position - position, axes)
+    qdot += np.einsum("nkd,ndc->nkc", new_rate - rate, axes)
+    return out
+
+
+def etd_coefficients(omega: np.ndarray, h: float):
+    """Cox & Matthews' ETDRK4 scalars of z = iωh (Kassam & Trefethen's form, h included):
+    (E, E½, Q, f1, f2, f3), each complex with the shape of omega."""
+    z = 1j * omega * h
+    e, e2 = np.exp(z), np.exp(z / 2)
+    small = np.abs(z) < 0.015
+    zs = np.where(small, 1.0, z)
+    q = np.where(small, h / 2 * (1 + z / 4 + z**2 / 24 + z**3 / 192), h * (e2 - 1) / zs)
+    f1 = np.where(
+        small,
+        h * (1 / 6 + z / 6 + 3 * z**2 / 40 + z**3 / 45),
+        h * (-4 - zs + e * (4 - 3 * zs + zs**2)) / zs**3,
+    )
+    f2 = np.where(
+        small, h * (1 / 6 + z / 12 + z**2 / 40 + z**3 / 180), h * (2 + zs + e * (zs - 2)) / zs**3
+    )
+    f3 = np.where(
+        small,
+        h * (1 / 6 - z**2 / 120 - z**3 / 360),
+        h * (-4 - 3 * zs - zs**2 + e * (4 - zs)) / zs**3,
+    )
+    return e, e2, q, f1, f2, f3
+
+
+def etd_step(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput, h: float):
+    """One ETDRK4 step of h [s]: the modal oscillators frozen at y exactly, the rest (the
+    end-effector, coupling, sag, nonlinearity, damping, gravity) to fourth order."""
+    axes, omega = modal_oscillators(model, y, u, kind)
+    e, e2, q, f1, f2, f3 = etd_coefficients(omega, h)
+
+    def remainder(state):
+        return rhs_reference(model, state, u, kind) - modal_linear(model, axes, omega, state)
+
+    def op(coef, limit, vector):
+        """f(A) on the modal pairs (f(A) = Re f I + Im f/ω A); the EE, where Λ = 0, gets the
+        limit of f at z = 0."""
+        out = np.array(vector, dtype=float)
+        q_, qdot_, position, rate = _components(model, axes, out)
+        alpha = coef.real
+        beta = np.where(omega > 0, coef.imag / np.where(omega > 0, omega, 1.0), 0.0)
+        new_position = alpha * position + beta * rate
+        new_rate = alpha * rate - beta * omega**2 * position
+        q_ += np.einsum("nkd,ndc->nkc", new_position - position, axes)
+        qdot_ += np.einsum("nkd,ndc->nkc", new_rate - rate, axes)
+        out[:6] = limit * vector[:6]
+        return out
+
+    n_n = remainder(y)
+    a = op(e2, 1.0, y) + op(q, h / 2, n_n)
+    n_a = remainder(a)
+    b = op(e2, 1.0, y) + op(q, h / 2, n_a)
+    n_b = remainder(b)
+    c = op(e2, 1.0, a) + op(q, h / 2, 2 * n_b - n_n)
+    n_c = remainder(c)
+    return op(e, 1.0, y) + op(f1, h / 6, n_n) + 2 * op(f2, h / 6, n_a + n_b) + op(f3, h / 6, n_c)

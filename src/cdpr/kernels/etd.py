@@ -1,0 +1,370 @@
+"""Compiled exponential integrator (ETDRK4) for the massive-cable plant.
+
+The stiff part of the plant is linear and nearly diagonal in the sine modes: for each cable
+and mode, the modal vector's components along the chord t̂ and its normal n̂ oscillate at the
+axial frequency kπ√(EA/ρA)/L and the transverse one kπ√(N/(ρA L l)). With these frozen at
+the start of each step, Cox & Matthews' ETDRK4 integrates them exactly and the rest (the
+coupling to the end-effector, sag, nonlinearity, damping, gravity) with fourth-order
+accuracy. For a 2×2 oscillator block A (A² = −ω² I) every matrix function is
+f(A) = Re f(iω) I + (Im f(iω)/ω) A, so the ETD coefficients are complex scalars.
+
+Reference: ``cdpr.plants.massive_reference.etd_step`` (NumPy); tests check both agree.
+A tick in which a cable is slack at its start is integrated with classical RK4 instead
+(the frozen stiffness does not hold there).
+"""
+
+import numpy as np
+from numba import njit
+
+from .massive import FAST, NOT_FINITE, OK, massive_rhs, massive_step
+
+SLACK = -1
+"""etd_step's answer when a cable is slack at the start of the step (use RK4 there)."""
+
+SERIES = 0.015
+"""|ωh| below which the ETD coefficients are evaluated from their Taylor series [-]."""
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def oscillators(y, u, kind, params, axes, omega):
+    """Freeze the modal oscillators at y: axes (n, 4) = (t̂, n̂), omega (n, m, 2) [rad/s]."""
+    anchors, attachments = params[0], params[1]
+    EA, rhoA, k_pi = params[5], params[6], params[11]
+    n = anchors.shape[0]
+    m = k_pi.shape[0]
+    c, s = np.cos(y[2]), np.sin(y[2])
+    wave = np.sqrt(EA / rhoA)
+    for i in range(n):
+        ry = c * attachments[i, 0] - s * attachments[i, 1]
+        rz = s * attachments[i, 0] + c * attachments[i, 1]
+        q0y = y[0] + ry - anchors[i, 0]
+        q0z = y[1] + rz - anchors[i, 1]
+        chord = np.sqrt(q0y * q0y + q0z * q0z)
+        if kind == 2:
+            length = u[i]
+            excess = chord - length
+        elif kind == 1:
+            length = chord / (1.0 + u[i] / EA)
+            excess = length * u[i] / EA
+        else:
+            length = chord * (1.0 - u[i] / EA)
+            excess = chord * u[i] / EA
+        tension = max(EA * excess / length, 0.0)
+        axes[i, 0], axes[i, 1] = q0y / chord, q0z / chord
+        axes[i, 2], axes[i, 3] = -q0z / chord, q0y / chord
+        axial = wave / length
+        transverse = np.sqrt(tension / (rhoA * length * chord))
+        for k in range(m):
+            omega[i, k, 0] = k_pi[k] * axial
+            omega[i, k, 1] = k_pi[k] * transverse
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _entry(theta, c, s, c2, s2, h, coef, i, k, d):
+    """α = Re f(iθ) and β = Im f(iθ)/ω for E, E½, Q, f1, f2, f3 at θ = ωh, from cos and sin
+    of θ and θ/2 (closed forms with 1/(iθ)³ = i/θ³; Taylor series below SERIES)."""
+    coef[0, 0, i, k, d], coef[1, 0, i, k, d] = c, c2
+    if theta < SERIES:
+        t2 = theta * theta
+        coef[0, 1, i, k, d] = h * (1.0 - t2 / 6.0)  # sin θ / ω
+        coef[1, 1, i, k, d] = h * 0.5 * (1.0 - t2 / 24.0)
+        re = (
+            0.5 - t2 / 48.0,
+            1.0 / 6.0 - 3.0 * t2 / 40.0,
+            1.0 / 6.0 - t2 / 40.0,
+            1.0 / 6.0 + t2 / 120.0,
+        )
+        im = (
+            1.0 / 8.0 - t2 / 384.0,
+            1.0 / 6.0 - t2 / 45.0,
+            1.0 / 12.0 - t2 / 180.0,
+            t2 / 360.0,
+        )  # Im f / θ
+        for a in range(4):
+            coef[2 + a, 0, i, k, d] = h * re[a]
+            coef[2 + a, 1, i, k, d] = h * h * im[a]
+        return
+    w = theta / h
+    inv = 1.0 / (theta * theta * theta)
+    coef[0, 1, i, k, d] = s / w
+    coef[1, 1, i, k, d] = s2 / w
+    coef[2, 0, i, k, d] = h * s2 / theta
+    coef[2, 1, i, k, d] = h * (1.0 - c2) / theta / w
+    coef[3, 0, i, k, d] = h * (theta - s * (4.0 - theta * theta) + 3.0 * theta * c) * inv
+    coef[3, 1, i, k, d] = h * (-4.0 + c * (4.0 - theta * theta) + 3.0 * theta * s) * inv / w
+    coef[4, 0, i, k, d] = -h * (theta + theta * c - 2.0 * s) * inv
+    coef[4, 1, i, k, d] = h * (2.0 - 2.0 * c - theta * s) * inv / w
+    coef[5, 0, i, k, d] = h * (3.0 * theta - 4.0 * s + theta * c) * inv
+    coef[5, 1, i, k, d] = h * (-4.0 + theta * theta + 4.0 * c + theta * s) * inv / w
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def coefficients(omega, h, coef):
+    """ETDRK4 coefficients of z = iωh into coef (6, 2, n, m, 2): for E, E½, Q, f1, f2, f3
+    (Kassam & Trefethen, h included) the α and β of f(A) = α I + β A. The mode frequencies
+    are k times a fundamental, so cos and sin of kθ come from a Chebyshev recurrence."""
+    n, m = omega.shape[0], omega.shape[1]
+    for i in range(n):
+        for d in range(2):
+            base = omega[i, 0, d] * h  # the fundamental's θ (k = 1)
+            c1, s1 = np.cos(base), np.sin(base)
+            h1, g1 = np.cos(0.5 * base), np.sin(0.5 * base)
+            c, s, cp, sp = c1, s1, 1.0, 0.0
+            ch, sh, chp, shp = h1, g1, 1.0, 0.0
+            for k in range(m):
+                _entry((k + 1) * base, c, s, ch, sh, h, coef, i, k, d)
+                c, cp = 2.0 * c1 * c - cp, c
+                s, sp = 2.0 * c1 * s - sp, s
+                ch, chp = 2.0 * h1 * ch - chp, ch
+                sh, shp = 2.0 * h1 * sh - shp, sh
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def to_axes(v, axes, m, out):
+    """Modal part of a state-like vector in axis coordinates: out (2, n, m, 2) holds the
+    positions and the rates of the components along t̂ (d = 0) and n̂ (d = 1)."""
+    n = axes.shape[0]
+    ks = 2 * n * m
+    for i in range(n):
+        for k in range(m):
+            j = 6 + 2 * (m * i + k)
+            for d in range(2):
+                ay, az = axes[i, 2 * d], axes[i, 2 * d + 1]
+                out[0, i, k, d] = ay * v[j] + az * v[j + 1]
+                out[1, i, k, d] = ay * v[ks + j] + az * v[ks + j + 1]
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def from_axes(modal, ee, axes, m, out):
+    """A state-like vector from axis coordinates (modal) and its six EE entries (ee)."""
+    n = axes.shape[0]
+    ks = 2 * n * m
+    for a in range(6):
+        out[a] = ee[a]
+    for i in range(n):
+        ty, tz, ny, nz = axes[i, 0], axes[i, 1], axes[i, 2], axes[i, 3]
+        for k in range(m):
+            j = 6 + 2 * (m * i + k)
+            out[j] = modal[0, i, k, 0] * ty + modal[0, i, k, 1] * ny
+            out[j + 1] = modal[0, i, k, 0] * tz + modal[0, i, k, 1] * nz
+            out[ks + j] = modal[1, i, k, 0] * ty + modal[1, i, k, 1] * ny
+            out[ks + j + 1] = modal[1, i, k, 0] * tz + modal[1, i, k, 1] * nz
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def accumulate(out, coef, omega, modal, scale):
+    """out += scale · f(A) modal with f(A) = α I + β A on each (position, rate) pair;
+    coef (2, n, m, 2) holds α and β."""
+    n, m = omega.shape[0], omega.shape[1]
+    for i in range(n):
+        for k in range(m):
+            for d in range(2):
+                w2 = omega[i, k, d] ** 2
+                alpha, beta = coef[0, i, k, d], coef[1, i, k, d]
+                x, v = modal[0, i, k, d], modal[1, i, k, d]
+                out[0, i, k, d] += scale * (alpha * x + beta * v)
+                out[1, i, k, d] += scale * (alpha * v - beta * w2 * x)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _remainder(
+    state, u, kind, params, axes, omega, m, f, forces, lowest, slack, work, info, modal_out, ee_out
+):
+    """N(state) = f(state) − Λ state in axis coordinates (positions are zero: Λ holds q̇)."""
+    status = massive_rhs(state, u, kind, params, f, forces, lowest, slack, work, info)
+    if status != OK:
+        return status
+    to_axes(f, axes, m, modal_out)
+    n = axes.shape[0]
+    for i in range(n):
+        for k in range(m):
+            j = 6 + 2 * (m * i + k)
+            for d in range(2):
+                ay, az = axes[i, 2 * d], axes[i, 2 * d + 1]
+                position = ay * state[j] + az * state[j + 1]
+                modal_out[0, i, k, d] = 0.0
+                modal_out[1, i, k, d] += omega[i, k, d] ** 2 * position
+    for a in range(6):
+        ee_out[a] = f[a]
+    return OK
+
+
+@njit(cache=True)
+def make_etd_buffers(size, n, m):
+    """Work arrays of etd_step."""
+    return (
+        np.empty((n, 4)),
+        np.empty((n, m, 2)),
+        np.empty((6, 2, n, m, 2)),
+        np.empty((7, 2, n, m, 2)),
+        np.empty((5, 6)),
+        np.empty((2, size)),
+    )
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def etd_step(y, u, kind, h, params, info, buffers, etd):
+    """One ETDRK4 step of h [s] in place; buffers from ``massive.make_buffers`` (the RHS
+    scratch and the first-stage outputs), etd from ``make_etd_buffers``. Returns a status."""
+    stages, forces, lowest, slack, work, first_forces, first_tensions, first_slack, first = buffers
+    axes, omega, coef, modal, ee, states = etd
+    m = params[11].shape[0]
+    f = stages[0]
+    state = states[0]
+    oscillators(y, u, kind, params, axes, omega)
+    coefficients(omega, h, coef)
+    # modal[0]: y; [1] Nn; [2] Na; [3] Nb; [4] Nc; [5] a; [6] scratch; ee rows: Nn Na Nb Nc a
+    to_axes(y, axes, m, modal[0])
+    status = _remainder(
+        y, u, kind, params, axes, omega, m, f, forces, lowest, slack, work, info, modal[1], ee[0]
+    )
+    if status != OK:
+        return status
+    first_forces[:] = forces
+    first_tensions[:, 0] = lowest
+    first_tensions[:, 1] = work[2][:, 5]
+    first_slack[:] = slack
+    first[0] = True
+    for i in range(slack.shape[0]):
+        if slack[i]:
+            return SLACK
+    # a = E½ y + Q Nn
+    modal[5][:] = 0.0
+    accumulate(modal[5], coef[1], omega, modal[0], 1.0)
+    accumulate(modal[5], coef[2], omega, modal[1], 1.0)
+    for a in range(6):
+        ee[4, a] = y[a] + 0.5 * h * ee[0, a]
+    from_axes(modal[5], ee[4], axes, m, state)
+    status = _remainder(
+        state,
+        u,
+        kind,
+        params,
+        axes,
+        omega,
+        m,
+        f,
+        forces,
+        lowest,
+        slack,
+        work,
+        info,
+        modal[2],
+        ee[1],
+    )
+    if status != OK:
+        return status
+    # b = E½ y + Q Na
+    modal[6][:] = 0.0
+    accumulate(modal[6], coef[1], omega, modal[0], 1.0)
+    accumulate(modal[6], coef[2], omega, modal[2], 1.0)
+    scratch_ee = states[1]
+    for a in range(6):
+        scratch_ee[a] = y[a] + 0.5 * h * ee[1, a]
+    from_axes(modal[6], scratch_ee, axes, m, state)
+    status = _remainder(
+        state,
+        u,
+        kind,
+        params,
+        axes,
+        omega,
+        m,
+        f,
+        forces,
+        lowest,
+        slack,
+        work,
+        info,
+        modal[3],
+        ee[2],
+    )
+    if status != OK:
+        return status
+    # c = E½ a + Q (2 Nb − Nn)
+    modal[6][:] = 0.0
+    accumulate(modal[6], coef[1], omega, modal[5], 1.0)
+    accumulate(modal[6], coef[2], omega, modal[3], 2.0)
+    accumulate(modal[6], coef[2], omega, modal[1], -1.0)
+    for a in range(6):
+        scratch_ee[a] = ee[4, a] + 0.5 * h * (2.0 * ee[2, a] - ee[0, a])
+    from_axes(modal[6], scratch_ee, axes, m, state)
+    status = _remainder(
+        state,
+        u,
+        kind,
+        params,
+        axes,
+        omega,
+        m,
+        f,
+        forces,
+        lowest,
+        slack,
+        work,
+        info,
+        modal[4],
+        ee[3],
+    )
+    if status != OK:
+        return status
+    # y ← E y + f1 Nn + 2 f2 (Na + Nb) + f3 Nc
+    modal[6][:] = 0.0
+    accumulate(modal[6], coef[0], omega, modal[0], 1.0)
+    accumulate(modal[6], coef[3], omega, modal[1], 1.0)
+    accumulate(modal[6], coef[4], omega, modal[2], 2.0)
+    accumulate(modal[6], coef[4], omega, modal[3], 2.0)
+    accumulate(modal[6], coef[5], omega, modal[4], 1.0)
+    for a in range(6):
+        scratch_ee[a] = y[a] + h / 6.0 * (ee[0, a] + 2.0 * ee[1, a] + 2.0 * ee[2, a] + ee[3, a])
+    from_axes(modal[6], scratch_ee, axes, m, y)
+    for j in range(y.shape[0]):
+        if not np.isfinite(y[j]):
+            info[0] = -1
+            return NOT_FINITE
+    return OK
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def tick(y, u, kind, duration, use_etd, steps, rk4_steps, params, info, both, counts):
+    """One controller tick of the massive plant in place: ETDRK4 (``steps`` steps, RK4 in
+    ticks with slack) or RK4 (``steps`` substeps). both = (massive buffers, ETD buffers)."""
+    buffers, etd = both
+    if use_etd:
+        return etd_tick(y, u, kind, duration, steps, rk4_steps, params, info, buffers, etd, counts)
+    return massive_step(y, u, kind, duration / steps, steps, params, info, buffers)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def etd_tick(y, u, kind, tick, steps, rk4_steps, params, info, buffers, etd, counts):
+    """One controller tick of ``tick`` [s] in place with ``steps`` ETDRK4 steps; a step that
+    starts with a slack cable hands the rest of the tick to RK4 (``rk4_steps`` per tick).
+    counts[0] counts the ticks that fell back. Returns a status."""
+    h = tick / steps
+    for step in range(steps):
+        info[1] = step
+        status = etd_step(y, u, kind, h, params, info, buffers, etd)
+        if status == SLACK:
+            remaining = max(1, int(np.ceil(rk4_steps * (steps - step) / steps)))
+            counts[0] += 1
+            # the record of this tick keeps the outputs at its start
+            saved = (buffers[5].copy(), buffers[6].copy(), buffers[7].copy())
+            status = massive_step(
+                y,
+                u,
+                kind,
+                tick * (steps - step) / steps / remaining,
+                remaining,
+                params,
+                info,
+                buffers,
+            )
+            if step > 0:
+                buffers[5][:] = saved[0]
+                buffers[6][:] = saved[1]
+                buffers[7][:] = saved[2]
+                buffers[8][0] = True
+            return status
+        if status != OK:
+            return status
+    return OK

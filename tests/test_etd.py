@@ -1,0 +1,132 @@
+"""The exponential integrator (ETDRK4) of the massive plant: kernel, accuracy, order, choice."""
+
+import numpy as np
+import pytest
+from massive_helpers import model_for, random_state
+
+import cdpr
+from cdpr.kernels import etd as kernel
+from cdpr.kernels.massive import make_buffers
+from cdpr.plants.massive_model import CableInput
+from cdpr.plants.massive_reference import etd_step
+
+
+@pytest.mark.parametrize("consistent", [True, False])
+@pytest.mark.parametrize("kind", list(CableInput))
+@pytest.mark.parametrize("h", [1e-3, 1e-6])
+def test_compiled_step_matches_the_reference(consistent, kind, h):
+    model = model_for(modes=5, consistent=consistent, tension_only=False, damping=0.3)
+    rng = np.random.default_rng(11)
+    y = random_state(model, rng, spread=1e-3)
+    tensions = rng.uniform(800, 3000, size=model.n)
+    u = (
+        tensions
+        if kind is not CableInput.LENGTH
+        else model.lengths(y[:3], tensions, CableInput.TENSION_EXACT)
+    )
+    ref = etd_step(model, y, u, kind, h)
+    fast = y.copy()
+    n, m = model.n, model.m
+    status = kernel.etd_step(
+        fast,
+        u,
+        int(kind),
+        h,
+        model.kernel_args(),
+        np.zeros(2, dtype=np.int64),
+        make_buffers(y.size, n, m, model.basis.quadrature),
+        kernel.make_etd_buffers(y.size, n, m),
+    )
+    assert status == 0
+    # increments agree to round-off of the state (they are formed as E y − y)
+    tolerance = 1e-11 * np.abs(ref - y).max() + 1e-14 * np.abs(y).max()
+    np.testing.assert_allclose(fast - y, ref - y, rtol=0, atol=tolerance)
+
+
+def test_etd_is_exact_for_the_frozen_oscillators():
+    """With gravity off, EE held (huge mass), a straight taut cable: each mode is a free
+    oscillator at the frozen frequencies, and one ETD step of any length is exact."""
+    s = cdpr.load("paper-case2").override(
+        {"simulation.gravity": 0.0, "robot.mass": 1e10, "robot.inertia": 1e10}
+    )
+    plant = cdpr.make_plant(s, "massive")
+    y = plant.initial_state(s.make_trajectory()(0.0)[0]).copy()
+    lengths = plant.initial_lengths
+    from cdpr.plants.massive_reference import modal_oscillators, modal_propagate
+
+    m = plant.model
+    _, _, q, qdot = m.split(y)
+    qdot[:, 2, :] = [3e-6, -2e-6]  # mode 3 ringing, small enough to be linear
+    axes, omega = modal_oscillators(m, y, lengths, CableInput.LENGTH)
+    h = 5e-3  # ωh ≈ 50 for the axial modes
+    exact = modal_propagate(m, axes, omega, y, h)
+    stepped = etd_step(m, y, lengths, CableInput.LENGTH, h)
+    _, _, qe, _ = m.split(exact)
+    _, _, qs, _ = m.split(stepped)
+    assert np.abs(qs - qe).max() < 1e-6 * np.abs(qe).max()
+
+
+def closed_loop(case, **changes):
+    s = cdpr.load(case).override({"simulation.duration": 1.0} | changes)
+    return cdpr.simulate(s, "massive")
+
+
+@pytest.mark.parametrize(
+    "case, modes", [("paper-case2", 8), ("paper-case2", 16), ("paper-case1", 16)]
+)
+def test_automatic_etd_agrees_with_fine_rk4_on_what_users_read(case, modes):
+    etd = closed_loop(case, **{"massive.modes": modes})
+    assert etd.metadata["integration"]["scheme"] == "etdrk4"
+    fine = closed_loop(case, **{"massive.modes": modes, "simulation.substeps": 64})
+    assert fine.metadata["integration"]["scheme"] == "rk4"
+    assert np.abs(etd.pose[:, :2] - fine.pose[:, :2]).max() < 1e-6
+    assert np.abs(etd.tensions_end - fine.tensions_end).max() < 0.05  # N
+    assert abs(etd.max_tracking_error / fine.max_tracking_error - 1) < 1e-4
+
+
+def test_etd_converges_fast_on_the_path_and_to_millinewtons_on_tensions():
+    """Path errors fall at least like h³; the end tensions (which read the stiff axial modes)
+    converge at low order, the order reduction of ETDRK4 on stiff problems (Hochbruck &
+    Ostermann 2005), but stay within 10 mN of RK4 with 256 substeps at every step."""
+    base = {"massive.integrator": "etdrk4", "simulation.duration": 0.3}
+    runs = {k: closed_loop("paper-case2", **base, **{"simulation.substeps": k}) for k in (2, 4, 8)}
+    reference = closed_loop(
+        "paper-case2",
+        **{"simulation.duration": 0.3, "massive.integrator": "rk4", "simulation.substeps": 256},
+    )
+    path = [np.abs(runs[k].pose[:, :2] - reference.pose[:, :2]).max() for k in (2, 4, 8)]
+    assert np.polyfit(np.log([2, 4, 8]), np.log(path), 1)[0] < -3.0
+    for run in runs.values():
+        assert np.abs(run.tensions_end - reference.tensions_end).max() < 0.01
+
+
+def test_automatic_choice():
+    def scheme(case, **changes):
+        s = cdpr.load(case).override(changes)
+        plant = cdpr.make_plant(s, "massive")
+        plant.initial_state(s.make_trajectory()(0.0)[0])
+        return plant.integration
+
+    assert scheme("paper-case1").scheme == "rk4"  # one RK4 substep already
+    case2 = scheme("paper-case2")
+    assert case2.scheme == "etdrk4" and case2.substeps == 1
+    assert case2.notes["rk4_substeps"] == 4
+    assert scheme("paper-case2", **{"simulation.substeps": 6}).scheme == "rk4"
+    assert scheme("paper-case2", **{"massive.integrator": "rk4"}).scheme == "rk4"
+
+
+def test_slack_ticks_fall_back_to_rk4_and_agree_with_it():
+    changes = {
+        "cables.f_min": 0.0,
+        "controller.natural_frequency": 2.0,
+        "simulation.duration": 2.5,
+        "massive.integrator": "etdrk4",
+    }
+    s = cdpr.load("paper-case1").override(changes)
+    plant = cdpr.make_plant(s, "massive")
+    etd = cdpr.simulate(s, plant)
+    assert etd.metadata["integration"]["scheme"] == "etdrk4"
+    assert etd.slack_events > 0 and plant.fallback_ticks > 0
+    rk4 = cdpr.simulate(s.override({"massive.integrator": "rk4"}), "massive")
+    assert etd.slack_events == rk4.slack_events
+    assert abs(etd.max_tracking_error / rk4.max_tracking_error - 1) < 1e-3
