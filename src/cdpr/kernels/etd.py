@@ -16,7 +16,7 @@ A tick in which a cable is slack at its start is integrated with classical RK4 i
 import numpy as np
 from numba import njit
 
-from .massive import FAST, NOT_FINITE, OK, massive_rhs, massive_step
+from .massive import FAST, NOT_FINITE, OK, length_law, massive_rhs, massive_step
 
 SLACK = -1
 """etd_step's answer when a cable is slack at the start of the step (use RK4 there)."""
@@ -40,15 +40,7 @@ def oscillators(y, u, kind, params, axes, omega):
         q0y = y[0] + ry - anchors[i, 0]
         q0z = y[1] + rz - anchors[i, 1]
         chord = np.sqrt(q0y * q0y + q0z * q0z)
-        if kind == 2:
-            length = u[i]
-            excess = chord - length
-        elif kind == 1:
-            length = chord / (1.0 + u[i] / EA)
-            excess = length * u[i] / EA
-        else:
-            length = chord * (1.0 - u[i] / EA)
-            excess = chord * u[i] / EA
+        length, excess = length_law(chord, u[i], kind, EA)
         tension = max(EA * excess / length, 0.0)
         axes[i, 0], axes[i, 1] = q0y / chord, q0z / chord
         axes[i, 2], axes[i, 3] = -q0z / chord, q0y / chord
@@ -167,16 +159,15 @@ def accumulate(out, coef, omega, modal, scale):
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
-def _remainder(
-    state, u, kind, params, axes, omega, m, f, forces, lowest, slack, work, info, modal_out, ee_out
-):
-    """N(state) = f(state) − Λ state in axis coordinates (positions are zero: Λ holds q̇)."""
+def _remainder(state, u, kind, params, axes, omega, m, rhs, modal_out, ee_out):
+    """N(state) = f(state) − Λ state in axis coordinates (positions are zero: Λ holds q̇).
+    rhs = (f, forces, lowest, slack, work, info): massive_rhs's outputs and scratch."""
+    f, forces, lowest, slack, work, info = rhs
     status = massive_rhs(state, u, kind, params, f, forces, lowest, slack, work, info)
     if status != OK:
         return status
     to_axes(f, axes, m, modal_out)
-    n = axes.shape[0]
-    for i in range(n):
+    for i in range(axes.shape[0]):
         for k in range(m):
             j = 6 + 2 * (m * i + k)
             for d in range(2):
@@ -187,6 +178,13 @@ def _remainder(
     for a in range(6):
         ee_out[a] = f[a]
     return OK
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _stage(modal_in, ee_in, axes, omega, m, state, u, kind, params, rhs, modal_out, ee_out):
+    """Build the stage state from axis coordinates and evaluate N there."""
+    from_axes(modal_in, ee_in, axes, m, state)
+    return _remainder(state, u, kind, params, axes, omega, m, rhs, modal_out, ee_out)
 
 
 @njit(cache=True)
@@ -205,19 +203,19 @@ def make_etd_buffers(size, n, m):
 @njit(cache=True, fastmath=FAST, error_model="numpy")
 def etd_step(y, u, kind, h, params, info, buffers, etd):
     """One ETDRK4 step of h [s] in place; buffers from ``massive.make_buffers`` (the RHS
-    scratch and the first-stage outputs), etd from ``make_etd_buffers``. Returns a status."""
+    scratch and the first-stage outputs), etd from ``make_etd_buffers``. Returns a status
+    (SLACK, with nothing changed, when a cable is slack at the start)."""
     stages, forces, lowest, slack, work, first_forces, first_tensions, first_slack, first = buffers
     axes, omega, coef, modal, ee, states = etd
     m = params[11].shape[0]
-    f = stages[0]
-    state = states[0]
+    rhs = (stages[0], forces, lowest, slack, work, info)
+    state, stage_ee = states[0], states[1]
     oscillators(y, u, kind, params, axes, omega)
     coefficients(omega, h, coef)
-    # modal[0]: y; [1] Nn; [2] Na; [3] Nb; [4] Nc; [5] a; [6] scratch; ee rows: Nn Na Nb Nc a
+    # modal[0]: y; [1] Nn; [2] Na; [3] Nb; [4] Nc; [5] a; [6] the stage being built.
+    # ee rows: Nn, Na, Nb, Nc and the EE part of a.
     to_axes(y, axes, m, modal[0])
-    status = _remainder(
-        y, u, kind, params, axes, omega, m, f, forces, lowest, slack, work, info, modal[1], ee[0]
-    )
+    status = _remainder(y, u, kind, params, axes, omega, m, rhs, modal[1], ee[0])
     if status != OK:
         return status
     first_forces[:] = forces
@@ -234,50 +232,17 @@ def etd_step(y, u, kind, h, params, info, buffers, etd):
     accumulate(modal[5], coef[2], omega, modal[1], 1.0)
     for a in range(6):
         ee[4, a] = y[a] + 0.5 * h * ee[0, a]
-    from_axes(modal[5], ee[4], axes, m, state)
-    status = _remainder(
-        state,
-        u,
-        kind,
-        params,
-        axes,
-        omega,
-        m,
-        f,
-        forces,
-        lowest,
-        slack,
-        work,
-        info,
-        modal[2],
-        ee[1],
-    )
+    status = _stage(modal[5], ee[4], axes, omega, m, state, u, kind, params, rhs, modal[2], ee[1])
     if status != OK:
         return status
     # b = E½ y + Q Na
     modal[6][:] = 0.0
     accumulate(modal[6], coef[1], omega, modal[0], 1.0)
     accumulate(modal[6], coef[2], omega, modal[2], 1.0)
-    scratch_ee = states[1]
     for a in range(6):
-        scratch_ee[a] = y[a] + 0.5 * h * ee[1, a]
-    from_axes(modal[6], scratch_ee, axes, m, state)
-    status = _remainder(
-        state,
-        u,
-        kind,
-        params,
-        axes,
-        omega,
-        m,
-        f,
-        forces,
-        lowest,
-        slack,
-        work,
-        info,
-        modal[3],
-        ee[2],
+        stage_ee[a] = y[a] + 0.5 * h * ee[1, a]
+    status = _stage(
+        modal[6], stage_ee, axes, omega, m, state, u, kind, params, rhs, modal[3], ee[2]
     )
     if status != OK:
         return status
@@ -287,24 +252,9 @@ def etd_step(y, u, kind, h, params, info, buffers, etd):
     accumulate(modal[6], coef[2], omega, modal[3], 2.0)
     accumulate(modal[6], coef[2], omega, modal[1], -1.0)
     for a in range(6):
-        scratch_ee[a] = ee[4, a] + 0.5 * h * (2.0 * ee[2, a] - ee[0, a])
-    from_axes(modal[6], scratch_ee, axes, m, state)
-    status = _remainder(
-        state,
-        u,
-        kind,
-        params,
-        axes,
-        omega,
-        m,
-        f,
-        forces,
-        lowest,
-        slack,
-        work,
-        info,
-        modal[4],
-        ee[3],
+        stage_ee[a] = ee[4, a] + 0.5 * h * (2.0 * ee[2, a] - ee[0, a])
+    status = _stage(
+        modal[6], stage_ee, axes, omega, m, state, u, kind, params, rhs, modal[4], ee[3]
     )
     if status != OK:
         return status
@@ -316,8 +266,8 @@ def etd_step(y, u, kind, h, params, info, buffers, etd):
     accumulate(modal[6], coef[4], omega, modal[3], 2.0)
     accumulate(modal[6], coef[5], omega, modal[4], 1.0)
     for a in range(6):
-        scratch_ee[a] = y[a] + h / 6.0 * (ee[0, a] + 2.0 * ee[1, a] + 2.0 * ee[2, a] + ee[3, a])
-    from_axes(modal[6], scratch_ee, axes, m, y)
+        stage_ee[a] = y[a] + h / 6.0 * (ee[0, a] + 2.0 * ee[1, a] + 2.0 * ee[2, a] + ee[3, a])
+    from_axes(modal[6], stage_ee, axes, m, y)
     for j in range(y.shape[0]):
         if not np.isfinite(y[j]):
             info[0] = -1

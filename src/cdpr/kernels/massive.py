@@ -25,6 +25,19 @@ STRAIN_LIMIT = 4  # the strain somewhere along a cable exceeds the configured li
 FAST = {"reassoc", "contract", "nsz", "arcp"}
 
 
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def length_law(chord, u, kind, EA):
+    """(L, chord − L) [m] for input u: tension T [N] under the paper's law L = l (1 − T/EA)
+    (kind 0) or the exact law L = l / (1 + T/EA) (kind 1), or the length L [m] itself
+    (kind 2); chord − L is formed without cancellation for the tension laws."""
+    if kind == 2:
+        return u, chord - u
+    if kind == 1:
+        length = chord / (1.0 + u / EA)
+        return length, length * u / EA
+    return chord * (1.0 - u / EA), chord * u / EA
+
+
 @njit(cache=True)
 def make_work(n, m, nq):
     """Scratch arrays of massive_rhs: A_k (n, m, 2), line data (6, Q), end data (n, 6); after a
@@ -86,16 +99,7 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
         q0dz = vz + w * ry
         base = 6 + 2 * m * i
         chord = np.sqrt(q0y * q0y + q0z * q0z)
-        # excess = chord − L, formed without cancellation for the tension laws
-        if kind == 2:
-            length = u[i]
-            excess = chord - length
-        elif kind == 1:
-            length = chord / (1.0 + u[i] / EA)
-            excess = length * u[i] / EA
-        else:
-            length = chord * (1.0 - u[i] / EA)
-            excess = chord * u[i] / EA
+        length, excess = length_law(chord, u[i], kind, EA)
         if not length > 0.0:
             info[0] = i
             return NON_POSITIVE_LENGTH
