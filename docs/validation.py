@@ -161,13 +161,50 @@ def limits_and_steps() -> str:
         fine = cdpr.simulate(c.override({"simulation.substeps": 8 * sub}), "massive")
         rows.append(
             [
-                f"{case}: automatic step ({sub} per tick, ω·h = "
-                f"{auto.metadata['integration']['notes']['omega_step']:.2f}) vs 8× finer",
+                f"{case}: automatic step ({auto.metadata['integration']['scheme']}, {sub} per "
+                "tick) vs 8× more RK4 substeps",
                 f"path {np.abs(auto.pose[:, :2] - fine.pose[:, :2]).max():.1e} m, "
                 f"end tensions {np.abs(auto.tensions_end - fine.tensions_end).max():.1e} N",
             ]
         )
     return table(["check", "measured"], rows)
+
+
+def integrators() -> str:
+    rows = []
+    for case, modes in (("paper-case2", 8), ("paper-case2", 16), ("paper-case1", 16)):
+        s = cdpr.load(case).override({"massive.modes": modes})
+        auto = cdpr.simulate(s, "massive")
+        info = auto.metadata["integration"]
+        fine = cdpr.simulate(s.override({"simulation.substeps": 64}), "massive")
+        rows.append([
+            f"{case}, m = {modes}", f"{info['scheme']} × {info['substeps']} "
+            f"(RK4 would need {info['notes']['rk4_substeps']})",
+            f"{np.abs(auto.pose[:, :2] - fine.pose[:, :2]).max():.1e} m",
+            f"{1e3 * np.abs(auto.tensions_end - fine.tensions_end).max():.2f} mN",
+            f"{abs(auto.max_tracking_error / fine.max_tracking_error - 1):.1e}",
+        ])
+    return table(["closed loop", "automatic scheme × steps per tick", "path vs 64 RK4 substeps",
+                  "end tensions", "max error (relative)"], rows)
+
+
+def energy_by_scheme() -> str:
+    rows = []
+    for scheme, steps in (("etdrk4", 1), ("etdrk4", 4), ("rk4", "auto")):
+        s = cdpr.load("paper-case2").override({"simulation.duration": 1.0,
+                                               "massive.integrator": scheme,
+                                               "simulation.substeps": steps})
+        plant = cdpr.make_plant(s, "massive")
+        y = plant.initial_state(s.make_trajectory()(0.0)[0])
+        y[0] += 0.0125
+        lengths = plant.initial_lengths
+        e0 = sum(plant.energy(y, lengths).values())
+        drift = 0.0
+        for _ in range(1000):
+            y = plant.advance_lengths(y, lengths)
+            drift = max(drift, abs(sum(plant.energy(y, lengths).values()) - e0) / abs(e0))
+        rows.append([scheme, str(plant.integration.substeps), f"{drift:.1e}"])
+    return table(["scheme", "steps per tick", "largest relative energy drift"], rows)
 
 
 if __name__ == "__main__":
@@ -185,5 +222,7 @@ if __name__ == "__main__":
             lambda: convergence("paper-case2"),
         ),
         ("Limits and steps", limits_and_steps),
+        ("Integrators: automatic choice against 64 RK4 substeps", integrators),
+        ("Energy by scheme: case 2, free vibration 1 s after a 12.5 mm release", energy_by_scheme),
     ]:
         print(f"### {title}\n\n{block()}\n", flush=True)
