@@ -58,6 +58,9 @@ def case_table() -> list[list[str]]:
                         "massive",
                     )
                 )
+        variants.append(
+            ("massive m = 8, consistent, RK4 only", {"massive.integrator": "rk4"}, "massive")
+        )
         for label, changes, plant in variants:
             s = base.override(changes)
             wall, r = best_loop_time(s, plant)
@@ -75,7 +78,7 @@ def case_table() -> list[list[str]]:
                     f"{1e3 * wall:.1f}",
                     f"{r.t[-1] / wall:.0f}",
                     "" if np.isnan(per_rhs) else f"{1e6 * per_rhs:.2f}",
-                    str(info["substeps"]),
+                    f"{info['scheme']} × {info['substeps']}",
                     f"{python_wall / wall:.0f}×",
                     f"{1e3 * r.max_tracking_error:.3f}",
                     "" if np.isnan(error) else f"{100 * error:.2f} %",
@@ -231,7 +234,7 @@ def markdown(cases, scaling, slope, rates, first) -> str:
                         "wall [ms]",
                         "real-time factor",
                         "per RHS [µs]",
-                        "substeps",
+                        "scheme × steps",
                         "speed-up",
                         "max error [mm]",
                         "vs converged",
@@ -260,7 +263,7 @@ def main() -> None:
     args = parser.parse_args()
     print(machine())
     print(
-        "case | plant | wall [ms] | RTF | per RHS [us] | substeps | speed-up | max error | vs conv"
+        "case | plant | wall [ms] | RTF | per RHS [us] | scheme x steps | speed-up | max error | vs conv"
     )
     cases = case_table()
     print("n | m | per RHS [us] | per mode·cable [ns]")
