@@ -263,7 +263,7 @@ def main() -> None:
     args = parser.parse_args()
     print(machine())
     print(
-        "case | plant | wall [ms] | RTF | per RHS [us] | scheme x steps | speed-up | max error | vs conv"
+        "case | plant | wall [ms] | RTF | RHS [us] | scheme x steps | speed-up | error | vs conv"
     )
     cases = case_table()
     print("n | m | per RHS [us] | per mode·cable [ns]")
