@@ -35,11 +35,12 @@ def best_loop_time(scenario, plant, engine="compiled", repeats=REPEATS):
 
 
 def converged_error(case: str) -> float:
-    """Maximum tracking error with m = 32 and 4× the automatic substeps (m, h → ∞, 0)."""
+    """Maximum tracking error with m = 32 and 4× the RK4 substeps it needs (m, h → ∞, 0)."""
     s = cdpr.load(case).override({"massive.modes": 32})
     auto = cdpr.make_plant(s, "massive")
     auto.initial_state(s.make_trajectory()(0.0)[0])
-    fine = s.override({"simulation.substeps": 4 * auto.integration.substeps})
+    rk4 = auto.integration.notes["rk4_substeps"]
+    fine = s.override({"massive.integrator": "rk4", "simulation.substeps": 4 * rk4})
     return cdpr.simulate(fine, "massive").max_tracking_error
 
 
