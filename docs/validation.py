@@ -158,11 +158,14 @@ def limits_and_steps() -> str:
         c = cdpr.load(case)
         auto = cdpr.simulate(c, "massive")
         sub = auto.metadata["integration"]["substeps"]
-        fine = cdpr.simulate(c.override({"simulation.substeps": 8 * sub}), "massive")
+        rk4 = auto.metadata["integration"]["notes"]["rk4_substeps"]
+        fine = cdpr.simulate(
+            c.override({"massive.integrator": "rk4", "simulation.substeps": 8 * rk4}), "massive"
+        )
         rows.append(
             [
                 f"{case}: automatic step ({auto.metadata['integration']['scheme']}, {sub} per "
-                "tick) vs 8× more RK4 substeps",
+                f"tick) vs RK4 with {8 * rk4} substeps",
                 f"path {np.abs(auto.pose[:, :2] - fine.pose[:, :2]).max():.1e} m, "
                 f"end tensions {np.abs(auto.tensions_end - fine.tensions_end).max():.1e} N",
             ]
@@ -177,23 +180,34 @@ def integrators() -> str:
         auto = cdpr.simulate(s, "massive")
         info = auto.metadata["integration"]
         fine = cdpr.simulate(s.override({"simulation.substeps": 64}), "massive")
-        rows.append([
-            f"{case}, m = {modes}", f"{info['scheme']} × {info['substeps']} "
-            f"(RK4 would need {info['notes']['rk4_substeps']})",
-            f"{np.abs(auto.pose[:, :2] - fine.pose[:, :2]).max():.1e} m",
-            f"{1e3 * np.abs(auto.tensions_end - fine.tensions_end).max():.2f} mN",
-            f"{abs(auto.max_tracking_error / fine.max_tracking_error - 1):.1e}",
-        ])
-    return table(["closed loop", "automatic scheme × steps per tick", "path vs 64 RK4 substeps",
-                  "end tensions", "max error (relative)"], rows)
+        rows.append(
+            [
+                f"{case}, m = {modes}",
+                f"{info['scheme']} × {info['substeps']} "
+                f"(RK4 would need {info['notes']['rk4_substeps']})",
+                f"{np.abs(auto.pose[:, :2] - fine.pose[:, :2]).max():.1e} m",
+                f"{1e3 * np.abs(auto.tensions_end - fine.tensions_end).max():.2f} mN",
+                f"{abs(auto.max_tracking_error / fine.max_tracking_error - 1):.1e}",
+            ]
+        )
+    return table(
+        [
+            "closed loop",
+            "automatic scheme × steps per tick",
+            "path vs 64 RK4 substeps",
+            "end tensions",
+            "max error (relative)",
+        ],
+        rows,
+    )
 
 
 def energy_by_scheme() -> str:
     rows = []
     for scheme, steps in (("etdrk4", 1), ("etdrk4", 4), ("rk4", "auto")):
-        s = cdpr.load("paper-case2").override({"simulation.duration": 1.0,
-                                               "massive.integrator": scheme,
-                                               "simulation.substeps": steps})
+        s = cdpr.load("paper-case2").override(
+            {"simulation.duration": 1.0, "massive.integrator": scheme, "simulation.substeps": steps}
+        )
         plant = cdpr.make_plant(s, "massive")
         y = plant.initial_state(s.make_trajectory()(0.0)[0])
         y[0] += 0.0125

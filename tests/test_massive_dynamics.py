@@ -212,13 +212,14 @@ def test_plant_step_convergence_is_fourth_order():
 
 
 def test_automatic_step_is_converged_on_what_users_read():
-    """At the plant's own step, EE path and end tensions agree with 8× smaller steps."""
+    """At the plant's own scheme and step, EE path and end tensions agree with RK4 at 8× the
+    substeps RK4 itself would need."""
     for case in ("paper-case1", "paper-case2"):
         s = cdpr.load(case).override({"simulation.duration": 1.0})
         auto = cdpr.simulate(s, "massive")
+        rk4 = auto.metadata["integration"]["notes"]["rk4_substeps"]
         fine = cdpr.simulate(
-            s.override({"simulation.substeps": 8 * auto.metadata["integration"]["substeps"]}),
-            "massive",
+            s.override({"massive.integrator": "rk4", "simulation.substeps": 8 * rk4}), "massive"
         )
         assert np.abs(auto.pose[:, :2] - fine.pose[:, :2]).max() < 1e-6
         assert np.abs(auto.tensions_end - fine.tensions_end).max() < 0.1  # N, of ~3000 N

@@ -105,7 +105,12 @@ def summary_table(results: dict, title: str) -> Table:
         ("end tension [N]", lambda r: f"{r.tensions_end.min():.0f} … {r.tensions_end.max():.0f}"),
         ("infeasible ticks", lambda r: str(r.infeasible_ticks)),
         ("slack events", lambda r: str(r.slack_events)),
-        ("plant substeps per tick", lambda r: str(r.metadata["integration"]["substeps"])),
+        (
+            "plant steps per tick",
+            lambda r: (
+                f"{r.metadata['integration']['scheme']} × {r.metadata['integration']['substeps']}"
+            ),
+        ),
         ("wall time [s]", lambda r: f"{r.metadata.get('wall_time', float('nan')):.2f}"),
     ]
     for label, cell in rows:
