@@ -102,3 +102,32 @@ def test_progress_is_reported_in_chunks():
     cdpr.simulate(s, "massless", progress=lambda done, total: calls.append((done, total)))
     assert calls[-1] == (1200, 1200) and len(calls) >= 3
     assert all(b[0] >= a[0] for a, b in zip(calls, calls[1:], strict=False))
+
+
+def test_a_user_controller_runs_on_the_python_loop():
+    """A controller written by a user (here: the built-in PID wrapped, with a logger) runs on
+    the Python loop and, doing the same thing, gives the compiled loop's numbers."""
+    s = cdpr.load("paper-case1").override({"simulation.duration": 0.5})
+
+    class Logged:
+        def __init__(self):
+            self.pid = cdpr.CartesianPID(
+                s.make_robot(),
+                s.make_trajectory(),
+                s.controller_settings(),
+                s.cables.f_min,
+                s.cables.f_max,
+            )
+            self.calls = 0
+
+        def command(self, t, pose, velocity):
+            self.calls += 1
+            return self.pid.command(t, pose, velocity)
+
+    mine = Logged()
+    user = cdpr.simulate(s, "massive", controller=mine)
+    assert user.metadata["engine"] == "python" and user.metadata["controller"] == "Logged"
+    assert mine.calls == len(user.t)
+    assert_same(user, cdpr.simulate(s, "massive", engine="compiled"))
+    with pytest.raises(ValueError, match="command"):
+        cdpr.simulate(s, "massless", controller=object())

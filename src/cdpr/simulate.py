@@ -11,7 +11,7 @@ from __future__ import annotations
 import time as _time
 from collections.abc import Callable
 from dataclasses import asdict
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -26,6 +26,12 @@ from .scenario import Scenario
 
 OpenLoop = str | Callable[[float], np.ndarray] | None
 Progress = Callable[[int, int], None]
+
+
+class Controller(Protocol):
+    """What the Python loop needs of a controller (``cdpr.CartesianPID`` is one)."""
+
+    def command(self, t: float, pose: np.ndarray, velocity: np.ndarray) -> Any: ...
 
 
 class SimulationError(RuntimeError):
@@ -101,6 +107,7 @@ def simulate(
     initial_offset: tuple[float, float, float] | None = None,
     progress: Progress | None = None,
     engine: Engine = "auto",
+    controller: Controller | None = None,
 ) -> Result:
     """Run ``scenario`` against ``plant`` for ``scenario.duration``.
 
@@ -109,15 +116,22 @@ def simulate(
     initial_offset [m, m, rad]: displacement of the EE from the start pose at t = 0.
     progress: called as ``progress(done_ticks, total_ticks)`` during the run.
     engine: "compiled" runs the closed loop of the built-in controller and plants as one
-    compiled loop; "python" runs the readable reference loop (any plant, any open loop);
-    "auto" picks "compiled" when it applies.
+    compiled loop; "python" runs the readable reference loop (any plant, any open loop, any
+    controller); "auto" picks "compiled" when it applies.
+    controller: a user controller (default: the scenario's Cartesian PID), any object with
+    ``command(t, pose, velocity)`` returning an object with ``forces`` [N] (n,) and
+    ``feasible`` (like ``cdpr.CartesianPID``); it runs on the Python loop.
     """
     from . import compiled
 
     if engine not in ("auto", "compiled", "python"):
         raise ValueError(f"engine = {engine!r}: choose 'auto', 'compiled' or 'python'")
     model = make_plant(scenario, plant) if isinstance(plant, str) else plant
-    can_compile = open_loop is None and compiled.supports(model)
+    if controller is not None and open_loop is not None:
+        raise ValueError("give either a controller or an open_loop input, not both")
+    if controller is not None and not callable(getattr(controller, "command", None)):
+        raise ValueError("controller: needs a command(t, pose, velocity) method")
+    can_compile = open_loop is None and controller is None and compiled.supports(model)
     if engine == "compiled" and not can_compile:
         raise ValueError(
             "engine = 'compiled' runs the built-in controller with the massless or massive "
@@ -171,6 +185,7 @@ def simulate(
         "engine": "compiled" if use_compiled else "python",
         "integration": asdict(model.integration),
         "open_loop": _describe(open_loop),
+        "controller": type(controller).__name__ if controller is not None else "CartesianPID",
         "initial_offset": list(initial_offset) if initial_offset is not None else None,
         "sample_time": ts,
         "versions": versions(),
@@ -212,7 +227,7 @@ def simulate(
                 progress,
             )
         else:
-            loop.run(state, open_loop)
+            loop.run(state, open_loop, controller)
     except (InfeasibleWrenchError, PlantError) as exc:
         _note_fallbacks(model, metadata)
         t = getattr(exc, "time", loop.t)
@@ -301,12 +316,11 @@ class _Loop:
         self.box, self.progress = box, progress
         self.t = 0.0
 
-    def run(self, state: np.ndarray, open_loop: OpenLoop) -> np.ndarray:
+    def run(self, state: np.ndarray, open_loop: OpenLoop, controller=None) -> np.ndarray:
         model, scenario, rec = self.model, self.scenario, self.recorder
         ts = scenario.controller.sample_time
-        controller = None
         lengths = None
-        if open_loop is None:
+        if open_loop is None and controller is None:
             controller = CartesianPID(
                 scenario.make_robot(),
                 self.trajectory,
