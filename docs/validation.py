@@ -175,8 +175,13 @@ def limits_and_steps() -> str:
 
 def integrators() -> str:
     rows = []
-    for case, modes in (("paper-case2", 8), ("paper-case2", 16), ("paper-case1", 16)):
-        s = cdpr.load(case).override({"massive.modes": modes})
+    for case, modes, integrator in (
+        ("paper-case2", 8, "auto"),
+        ("paper-case2", 16, "auto"),
+        ("paper-case1", 16, "auto"),
+        ("paper-case1", 16, "etdrk4"),
+    ):
+        s = cdpr.load(case).override({"massive.modes": modes, "massive.integrator": integrator})
         auto = cdpr.simulate(s, "massive")
         info = auto.metadata["integration"]
         fine = cdpr.simulate(s.override({"simulation.substeps": 64}), "massive")

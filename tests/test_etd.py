@@ -36,6 +36,7 @@ def test_compiled_step_matches_the_reference(consistent, kind, h):
         np.zeros(2, dtype=np.int64),
         make_buffers(y.size, n, m, model.basis.quadrature),
         kernel.make_etd_buffers(y.size, n, m),
+        True,
     )
     assert status == 0
     # increments agree to round-off of the state (they are formed as E y − y)
@@ -72,11 +73,13 @@ def closed_loop(case, **changes):
 
 
 @pytest.mark.parametrize(
-    "case, modes", [("paper-case2", 8), ("paper-case2", 16), ("paper-case1", 16)]
+    "case, modes, integrator",
+    [("paper-case2", 8, "auto"), ("paper-case2", 16, "auto"), ("paper-case1", 16, "etdrk4")],
 )
-def test_automatic_etd_agrees_with_fine_rk4_on_what_users_read(case, modes):
-    etd = closed_loop(case, **{"massive.modes": modes})
+def test_etd_agrees_with_fine_rk4_on_what_users_read(case, modes, integrator):
+    etd = closed_loop(case, **{"massive.modes": modes, "massive.integrator": integrator})
     assert etd.metadata["integration"]["scheme"] == "etdrk4"
+    assert etd.metadata["integration"]["substeps"] == 1
     fine = closed_loop(case, **{"massive.modes": modes, "simulation.substeps": 64})
     assert fine.metadata["integration"]["scheme"] == "rk4"
     assert np.abs(etd.pose[:, :2] - fine.pose[:, :2]).max() < 1e-6
@@ -84,10 +87,9 @@ def test_automatic_etd_agrees_with_fine_rk4_on_what_users_read(case, modes):
     assert abs(etd.max_tracking_error / fine.max_tracking_error - 1) < 1e-4
 
 
-def test_etd_converges_fast_on_the_path_and_to_millinewtons_on_tensions():
-    """Path errors fall at least like h³; the end tensions (which read the stiff axial modes)
-    converge at low order, the order reduction of ETDRK4 on stiff problems (Hochbruck &
-    Ostermann 2005), but stay within 10 mN of RK4 with 256 substeps at every step."""
+def test_etd_converges_at_fourth_order():
+    """Against RK4 with 256 substeps, path and end-tension errors fall like h⁴ (measured:
+    tensions 2.9e-5, 1.7e-6, 6.6e-8 N at 2, 4, 8 steps per tick in case 2)."""
     base = {"massive.integrator": "etdrk4", "simulation.duration": 0.3}
     runs = {k: closed_loop("paper-case2", **base, **{"simulation.substeps": k}) for k in (2, 4, 8)}
     reference = closed_loop(
@@ -95,9 +97,9 @@ def test_etd_converges_fast_on_the_path_and_to_millinewtons_on_tensions():
         **{"simulation.duration": 0.3, "massive.integrator": "rk4", "simulation.substeps": 256},
     )
     path = [np.abs(runs[k].pose[:, :2] - reference.pose[:, :2]).max() for k in (2, 4, 8)]
-    assert np.polyfit(np.log([2, 4, 8]), np.log(path), 1)[0] < -3.0
-    for run in runs.values():
-        assert np.abs(run.tensions_end - reference.tensions_end).max() < 0.01
+    tensions = [np.abs(runs[k].tensions_end - reference.tensions_end).max() for k in (2, 4, 8)]
+    assert np.polyfit(np.log([2, 4, 8]), np.log(path), 1)[0] < -3.5
+    assert np.polyfit(np.log([2, 4, 8]), np.log(tensions), 1)[0] < -3.5
 
 
 def test_automatic_choice():
@@ -130,3 +132,17 @@ def test_slack_ticks_fall_back_to_rk4_and_agree_with_it():
     rk4 = cdpr.simulate(s.override({"massive.integrator": "rk4"}), "massive")
     assert etd.slack_events == rk4.slack_events
     assert abs(etd.max_tracking_error / rk4.max_tracking_error - 1) < 1e-3
+
+
+def test_several_etd_steps_per_tick_record_the_outputs_at_the_tick_start():
+    """Regression: the record of a tick must hold the tensions of its first step's state, for
+    any number of steps (found: with 4 steps the record held the last step's, 0.13 N off)."""
+    s = cdpr.load("paper-case1").override(
+        {"massive.modes": 16, "simulation.duration": 1.5, "massive.integrator": "etdrk4"}
+    )
+    reference = cdpr.simulate(
+        s.override({"massive.integrator": "rk4", "simulation.substeps": 64}), "massive"
+    )
+    for steps in (1, 4):
+        run = cdpr.simulate(s.override({"simulation.substeps": steps}), "massive")
+        assert np.abs(run.tensions_end - reference.tensions_end).max() < 0.02  # N

@@ -201,10 +201,11 @@ def make_etd_buffers(size, n, m):
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
-def etd_step(y, u, kind, h, params, info, buffers, etd):
+def etd_step(y, u, kind, h, params, info, buffers, etd, record):
     """One ETDRK4 step of h [s] in place; buffers from ``massive.make_buffers`` (the RHS
-    scratch and the first-stage outputs), etd from ``make_etd_buffers``. Returns a status
-    (SLACK, with nothing changed, when a cable is slack at the start)."""
+    scratch and the first-stage outputs, written when ``record``: the first step of a tick),
+    etd from ``make_etd_buffers``. Returns a status (SLACK, with nothing changed, when a
+    cable is slack at the start)."""
     stages, forces, lowest, slack, work, first_forces, first_tensions, first_slack, first = buffers
     axes, omega, coef, modal, ee, states = etd
     m = params[11].shape[0]
@@ -218,11 +219,12 @@ def etd_step(y, u, kind, h, params, info, buffers, etd):
     status = _remainder(y, u, kind, params, axes, omega, m, rhs, modal[1], ee[0])
     if status != OK:
         return status
-    first_forces[:] = forces
-    first_tensions[:, 0] = lowest
-    first_tensions[:, 1] = work[2][:, 5]
-    first_slack[:] = slack
-    first[0] = True
+    if record:
+        first_forces[:] = forces
+        first_tensions[:, 0] = lowest
+        first_tensions[:, 1] = work[2][:, 5]
+        first_slack[:] = slack
+        first[0] = True
     for i in range(slack.shape[0]):
         if slack[i]:
             return SLACK
@@ -293,7 +295,7 @@ def etd_tick(y, u, kind, tick, steps, rk4_steps, params, info, buffers, etd, cou
     h = tick / steps
     for step in range(steps):
         info[1] = step
-        status = etd_step(y, u, kind, h, params, info, buffers, etd)
+        status = etd_step(y, u, kind, h, params, info, buffers, etd, step == 0)
         if status == SLACK:
             remaining = max(1, int(np.ceil(rk4_steps * (steps - step) / steps)))
             counts[0] += 1

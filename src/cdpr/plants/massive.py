@@ -30,9 +30,10 @@ integrator, while the EE path and end tensions agree with 8× smaller steps (tes
 ETD_ACCURACY = 0.7
 """Largest |ω h| left to the explicit part of ETDRK4 (the remainder's highest frequency) [-].
 At 0.7 the case-2 closed loop agrees with 32 RK4 substeps to 1e-7 m and 2 mN (tests)."""
-ETD_COST = 1.3
-"""Cost of one ETDRK4 step relative to one RK4 step (measured: 4 RHS plus the modal
-rotations), used by the automatic choice [-]."""
+ETD_COST = 1.8
+"""Cost of one ETDRK4 step relative to one RK4 step, used by the automatic choice [-]:
+measured 1.5–2 on this project's benchmark machine (four right-hand sides, as RK4, plus the
+ETD coefficients and the modal rotations)."""
 DAMPING_STEP = 2.5
 """Largest (c/ρA) h: both schemes treat the cable damping explicitly (RK4's real-axis limit
 is 2.79) [-]."""
