@@ -179,7 +179,6 @@ def integrators() -> str:
         ("paper-case2", 8, "auto"),
         ("paper-case2", 16, "auto"),
         ("paper-case1", 16, "auto"),
-        ("paper-case1", 16, "etdrk4"),
     ):
         s = cdpr.load(case).override({"massive.modes": modes, "massive.integrator": integrator})
         auto = cdpr.simulate(s, "massive")
