@@ -210,6 +210,34 @@ def machine() -> str:
     )
 
 
+LIMITS = """## What limits speed, and what was tried
+
+- The massive right-hand side costs 1.5–2.5 µs at m = 8 and 4 cables on this machine, about 4×
+  its arithmetic (640 multiply-adds per cable). It is 64 short loops (8 modes × 20 quadrature
+  points) whose set-up and remainder handling weigh as much as their work. Helped: inner loops
+  over contiguous quadrature points, precomputed kπ cos and w cos tables (5.6 → 2.7 µs);
+  numba's numpy error model, without which every float division carried a ZeroDivisionError
+  branch that kept the loops scalar; inlining the right-hand side into the integrators, which
+  halved the cost (the 19-entry parameter tuple was passed by value per call). Did not help:
+  constant trip counts (twice slower: the loops were fully unrolled).
+- Case 2's 5 m cables have axial modes up to ω h ≈ 11 per 1 ms tick: RK4 needs 4 substeps (16
+  right-hand sides per tick). The exponential integrator (ETDRK4) takes the axial and
+  transverse modal oscillators exactly and needs one step (4 right-hand sides) for the same
+  accuracy: 2.8× faster here. Its step costs about 1.8 RK4 steps (the ETD coefficients and the
+  modal rotations). A Lawson (integrating-factor) RK4 was tried first and dropped: it mishandles
+  slowly varying forcing on stiff oscillators (1.2 % error on the case-2 maximum error).
+- The massless loop costs about 1 µs per tick: the force distribution (~0.25 µs) and four
+  right-hand sides (~0.3 µs) plus the loop; the 2000× real-time target was not reached.
+- Set-up per run (not in the table): the start equilibrium 8 ms (a compiled statics kernel and
+  one Newton iteration on modes and length per cable; it was 100 ms with NumPy statics and a
+  secant iteration) and the step choice 10 ms (per-cable eigenproblems).
+- Throughput on two processes needed one BLAS thread per worker: forked workers with
+  multithreaded BLAS gave 0.94× the throughput of one process.
+- Timings on this machine vary by ±50 % from run to run (a shared virtual machine): the table
+  reports the best of several runs and compares schemes within one run.
+"""
+
+
 def markdown(cases, scaling, slope, rates, first) -> str:
     def table(header, rows):
         return "\n".join(
@@ -252,6 +280,7 @@ def markdown(cases, scaling, slope, rates, first) -> str:
                 "process, the ceiling of what two processes can give here.",
                 f"A new process reaches its first controller tick {first:.2f} s after start "
                 "(numba kernels loaded from the on-disk cache).",
+                LIMITS.strip(),
             ]
         )
         + "\n"
@@ -263,9 +292,7 @@ def main() -> None:
     parser.add_argument("--write", help="also write the tables as Markdown to this file")
     args = parser.parse_args()
     print(machine())
-    print(
-        "case | plant | wall [ms] | RTF | RHS [us] | scheme x steps | speed-up | error | vs conv"
-    )
+    print("case | plant | wall [ms] | RTF | RHS [us] | scheme x steps | speed-up | error | vs conv")
     cases = case_table()
     print("n | m | per RHS [us] | per mode·cable [ns]")
     scaling, slope = scaling_table()
