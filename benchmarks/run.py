@@ -277,7 +277,7 @@ def markdown(cases, scaling, slope, rates, first) -> str:
                 f"64 closed-loop runs of 1 s (case 1, massive, m = 8): {rates[0]:.1f} runs/s on "
                 f"one process, {rates[1]:.1f} runs/s on two: {rates[2]:.2f}× the throughput. "
                 f"On the same machine a pure compute loop gains {rates[3]:.2f}× from the second "
-                "process, the ceiling of what two processes can give here.",
+                "process (a reference for what this machine gives).",
                 f"A new process reaches its first controller tick {first:.2f} s after start "
                 "(numba kernels loaded from the on-disk cache).",
                 LIMITS.strip(),
