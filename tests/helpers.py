@@ -4,6 +4,22 @@ import numpy as np
 
 import cdpr
 
+RESULT_ARRAYS = (
+    "t",
+    "pose",
+    "velocity",
+    "reference",
+    "tensions_commanded",
+    "tensions_end",
+    "tensions_min",
+    "tensions_max",
+    "feasible",
+    "slack",
+    "shape_time",
+    "shapes",
+)
+"""The array fields of a cdpr.Result."""
+
 
 def mirrored(scenario: cdpr.Scenario, axis_y: float) -> cdpr.Scenario:
     """The scenario mirrored about the vertical line y = axis_y (cable order kept)."""

@@ -2,23 +2,11 @@
 
 import numpy as np
 import pytest
+from helpers import RESULT_ARRAYS
 
 import cdpr
 
-ARRAYS = (
-    "t",
-    "pose",
-    "velocity",
-    "reference",
-    "tensions_commanded",
-    "tensions_end",
-    "tensions_min",
-    "tensions_max",
-    "feasible",
-    "slack",
-    "shape_time",
-    "shapes",
-)
+ARRAYS = RESULT_ARRAYS
 
 
 def assert_same(a, b, tol=1e-9):

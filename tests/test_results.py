@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from helpers import RESULT_ARRAYS
 
 import cdpr
 from cdpr.results import FORMAT_VERSION, Result, ResultFileError, atomic_write
@@ -16,20 +17,7 @@ def result():
 def test_netcdf_round_trip_keeps_arrays_and_metadata(result, tmp_path):
     path = result.to_netcdf(tmp_path / "r.nc")
     back = Result.load(path)
-    for name in (
-        "t",
-        "pose",
-        "velocity",
-        "reference",
-        "tensions_commanded",
-        "tensions_end",
-        "tensions_min",
-        "tensions_max",
-        "feasible",
-        "slack",
-        "shape_time",
-        "shapes",
-    ):
+    for name in RESULT_ARRAYS:
         np.testing.assert_array_equal(getattr(back, name), getattr(result, name), err_msg=name)
     assert back.metadata == result.metadata
     assert back.max_tracking_error == result.max_tracking_error
