@@ -111,3 +111,23 @@ def test_bad_arguments_name_the_problem():
         improved_closed_form(W, np.zeros(3), 10.0, 5.0)
     with pytest.raises(ValueError, match="f_min"):
         closed_form(W, np.zeros(3), -1.0, 5.0)
+
+
+@pytest.mark.parametrize("n", [3, 4, 6, 8])
+def test_compiled_icf_agrees_with_the_reference(n):
+    """The closed loop's compiled ICF: same forces and verdict as ``improved_closed_form`` on
+    wrenches from comfortably feasible to infeasible (clamping one cable or several)."""
+    from cdpr.kernels.distribution import improved_closed_form as compiled_icf
+
+    rng = np.random.default_rng(10 + n)
+    forces, free = np.empty(n), np.empty(n, dtype=bool)
+    verdicts = set()
+    for spread in np.repeat([0.2, 1.0, 3.0], 100):
+        W = rng.normal(size=(3, n))
+        w = W @ rng.uniform(F_MIN, F_MAX, size=n) + rng.normal(size=3) * spread * 2000
+        reference = improved_closed_form(W, w, F_MIN, F_MAX)
+        feasible = compiled_icf(W, w, F_MIN, F_MAX, forces, free)
+        assert feasible == reference.feasible
+        np.testing.assert_allclose(forces, reference.forces, rtol=0, atol=1e-9 * F_MAX)
+        verdicts.add((feasible, len(reference.clamped) > 0))
+    assert verdicts == {(True, False), (True, True), (False, True)} or n == 3

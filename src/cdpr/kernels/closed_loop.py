@@ -138,11 +138,9 @@ def run(
     W = np.empty((3, n))
     forces = np.empty(n)
     free = np.empty(n, dtype=np.bool_)
-    icf_scratch = np.empty((6, 3))
     scratch = np.empty_like(y)
     plant_info = np.zeros(2, dtype=np.int64)
     desired = np.empty(3)
-    rk4 = np.empty((5, 6))
     h, substeps, use_etd, rk4_steps, fallbacks = stepping
     etd_buffers = make_etd_buffers(y.shape[0], n, m)
     low = np.empty(n)
@@ -163,7 +161,7 @@ def run(
         wrench[1] = mass * (desired[1] + gravity)
         wrench[2] = inertia * desired[2]
         _structure(y, anchors, attachments, W)
-        feasible = improved_closed_form(W, wrench, f_min, f_max, forces, free, icf_scratch)
+        feasible = improved_closed_form(W, wrench, f_min, f_max, forces, free)
         memory[3] = 1.0 if feasible else 0.0
         if not feasible and stop_infeasible:
             info[3] = k
@@ -223,7 +221,7 @@ def run(
             return DONE
         # plant over one tick with the forces held
         if massless:
-            massless_step(y, forces, h, substeps, anchors, attachments, mass, inertia, gravity, rk4)
+            massless_step(y, forces, h, substeps, anchors, attachments, mass, inertia, gravity)
         else:
             status = tick(
                 y,

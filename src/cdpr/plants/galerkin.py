@@ -8,6 +8,7 @@ b_k = ∫ σ sin(kπσ) dσ = (−1)^{k+1}/(kπ),  g_k = ∫ sin(kπσ) dσ = (1
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -28,9 +29,13 @@ class GalerkinBasis:
 
     @classmethod
     def build(cls, modes: int, quadrature: int | None = None) -> GalerkinBasis:
+        """The basis for ``modes`` modes; built once per size and shared, so never modify it."""
         if modes < 1:
             raise ValueError(f"modes must be ≥ 1, got {modes}")
-        quadrature = quadrature or 2 * modes + 4
+        return _build(cls, int(modes), int(quadrature or 2 * modes + 4))
+
+    @classmethod
+    def _tables(cls, modes: int, quadrature: int) -> GalerkinBasis:
         x, w = np.polynomial.legendre.leggauss(quadrature)
         nodes, weights = (x + 1) / 2, w / 2
         k = np.arange(1, modes + 1)
@@ -67,3 +72,8 @@ class GalerkinBasis:
         nodes, weights = np.polynomial.legendre.leggauss(4 * self.modes + 16)
         sigma, w = (nodes + 1) / 2, weights / 2
         return 2 * (self.sines(sigma) * w[:, None]).T @ displacement(sigma)
+
+
+@lru_cache(maxsize=64)
+def _build(cls: type[GalerkinBasis], modes: int, quadrature: int) -> GalerkinBasis:
+    return cls._tables(modes, quadrature)
