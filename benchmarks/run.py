@@ -23,15 +23,21 @@ from cdpr.workers import process_pool
 
 CASES = ("paper-case1", "paper-case2")
 REPEATS = 5
+ROUNDS = 9
 
 
-def best_loop_time(scenario, plant, engine="compiled", repeats=REPEATS):
-    """(best loop wall time [s], result) over ``repeats`` runs."""
-    best, result = np.inf, None
-    for _ in range(repeats):
-        result = cdpr.simulate(scenario, plant, engine=engine)
-        best = min(best, result.metadata["wall_time"])
-    return best, result
+def best_loop_times(runs, rounds=ROUNDS):
+    """Best loop wall time [s] and last result of each (scenario, plant) in ``runs``.
+
+    The runs are interleaved (one of each per round), so that the slow phases of a shared
+    machine hit every row alike and the rows stay comparable."""
+    best = [np.inf] * len(runs)
+    results = [None] * len(runs)
+    for _ in range(rounds):
+        for j, (scenario, plant) in enumerate(runs):
+            results[j] = cdpr.simulate(scenario, plant)
+            best[j] = min(best[j], results[j].metadata["wall_time"])
+    return best, results
 
 
 def converged_error(case: str) -> float:
@@ -62,10 +68,10 @@ def case_table() -> list[list[str]]:
         variants.append(
             ("massive m = 8, consistent, RK4 only", {"massive.integrator": "rk4"}, "massive")
         )
-        for label, changes, plant in variants:
-            s = base.override(changes)
-            wall, r = best_loop_time(s, plant)
-            python_wall, _ = best_loop_time(s, plant, engine="python", repeats=1)
+        runs = [(base.override(changes), plant) for _, changes, plant in variants]
+        walls, results = best_loop_times(runs)
+        for (label, _, plant), (s, _), wall, r in zip(variants, runs, walls, results, strict=True):
+            python_wall = cdpr.simulate(s, plant, engine="python").metadata["wall_time"]
             info = r.metadata["integration"]
             ticks = len(r.t) - 1
             per_rhs = wall / (ticks * info["substeps"] * 4) if plant == "massive" else np.nan
@@ -223,18 +229,31 @@ LIMITS = """## What limits speed, and what was tried
 - Case 2's 5 m cables have axial modes up to ω h ≈ 11 per 1 ms tick: RK4 needs 4 substeps (16
   right-hand sides per tick). The exponential integrator (ETDRK4) takes the axial and
   transverse modal oscillators exactly and needs one step (4 right-hand sides) for the same
-  accuracy: 2.8× faster here. Its step costs about 1.8 RK4 steps (the ETD coefficients and the
-  modal rotations). A Lawson (integrating-factor) RK4 was tried first and dropped: it mishandles
-  slowly varying forcing on stiff oscillators (1.2 % error on the case-2 maximum error).
-- The massless loop costs about 1 µs per tick: the force distribution (~0.25 µs) and four
-  right-hand sides (~0.3 µs) plus the loop; the 2000× real-time target was not reached.
+  accuracy: 2.8× faster here. Its step costs about 2 RK4 steps: the four right-hand sides
+  are three quarters of it, the ETD coefficients (~8 %) and the modal combinations (~14 %) the
+  rest; those two are upper bounds measured by leaving them out, so fusing or reusing them
+  cannot bring case 2 to 100× real time. Measured and dropped (A/B in one process): the four
+  stages as one loop around a single inlined right-hand side (no gain); in the right-hand side,
+  one fused pass over the quadrature points (7 %) and a transposed projection table (11 %
+  slower). A Lawson (integrating-factor) RK4 was tried first and dropped: it mishandles slowly
+  varying forcing on stiff oscillators (1.2 % error on the case-2 maximum error).
+- The massless loop costs 0.45–0.7 µs per tick (by the machine's phase), latency-bound: each
+  tick's trajectory, PID, ICF and four RK4 stages form one dependent chain. Helped: the RK4
+  stages on scalars with the accelerations inlined (a step 0.50 → 0.18 µs: passing arrays
+  between compiled functions cost twice the arithmetic); the ICF's Gram matrix and right-hand
+  side in one pass over the cables with a scalar 3 × 3 solve (0.30 → 0.11 µs); the Galerkin
+  tables built once per size instead of per run (0.6 ms of set-up inside every run). Tried
+  and dropped: the first RK4 stage from the structure matrix already computed for the ICF
+  (5 %), fastmath on the loop (1 %), stage angles by angle addition with a Taylor series
+  instead of sin and cos (no gain).
 - Set-up per run (not in the table): the start equilibrium 8 ms (a compiled statics kernel and
   one Newton iteration on modes and length per cable; it was 100 ms with NumPy statics and a
   secant iteration) and the step choice 10 ms (per-cable eigenproblems).
 - Throughput on two processes needed one BLAS thread per worker: forked workers with
   multithreaded BLAS gave 0.94× the throughput of one process.
-- Timings on this machine vary by ±50 % from run to run (a shared virtual machine): the table
-  reports the best of several runs and compares schemes within one run.
+- Timings on this machine vary by ±50 % from run to run (a shared virtual machine; the same
+  build gave case 1 massless 1430× and 2230× real time in two runs an hour apart): the table
+  reports the best of several interleaved runs and compares schemes within one run.
 """
 
 
@@ -250,8 +269,9 @@ def markdown(cases, scaling, slope, rates, first) -> str:
             [
                 "# Performance",
                 f"Measured by `python benchmarks/run.py` on {machine()}. Wall times: best of "
-                f"{REPEATS} runs of the controller loop (setup such as the start equilibrium not "
-                "included); 3 s of simulated motion per case (1.97 s circle + 1 s hold).",
+                f"{ROUNDS} runs of the controller loop, the rows of a case interleaved (setup "
+                "such as the start equilibrium not included); 3 s of simulated motion per case "
+                "(1.97 s circle + 1 s hold).",
                 "## Closed loop per case and plant",
                 "Real-time factor = simulated / wall time. The speed-up is over the Python loop "
                 '(`engine="python"`) measured in the same run. The error column compares the '
