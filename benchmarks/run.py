@@ -126,12 +126,12 @@ def rhs_cost(scenario: cdpr.Scenario, modes: int) -> float:
     n = plant.model.n
     buffers = make_buffers(y.size, n, modes, plant.model.basis.quadrature)
     steps = max(200, 40000 // (modes * n))
-    massive_step(y.copy(), u, 0, 1e-7, 2, plant._args, info, buffers)
+    massive_step(y.copy(), u, 0, 1e-7, 2, plant._args, info, buffers, True)
     best = np.inf
     for _ in range(REPEATS):
         state = y.copy()
         t0 = time.perf_counter()
-        massive_step(state, u, 0, 1e-7, steps, plant._args, info, buffers)
+        massive_step(state, u, 0, 1e-7, steps, plant._args, info, buffers, True)
         best = min(best, (time.perf_counter() - t0) / (4 * steps))
     return best
 

@@ -15,7 +15,7 @@ from numba import njit
 
 from .distribution import improved_closed_form
 from .etd import make_etd_buffers, tick
-from .massive import FAST, OK, make_buffers, massive_rhs
+from .massive import FAST, NO_REFCOUNTS, OK, make_buffers, massive_rhs
 from .massless import massless_step
 from .trajectory import reference
 
@@ -28,7 +28,7 @@ RUNAWAY = 5  # the end-effector left the frame's box
 OVERFLOW = 6  # the record arrays are too small (a driver bug; nothing is written past them)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def _structure(y, anchors, attachments, W):
     """Structure matrix at the pose y[:3] into W (3, n)."""
     c, s = np.cos(y[2]), np.sin(y[2])
@@ -43,7 +43,7 @@ def _structure(y, anchors, attachments, W):
         W[2, i] = (ry * dz - rz * dy) / length
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def _store_outputs(buffers, row, out_end, out_low, out_high, out_slack):
     """End-tension magnitudes, smallest and largest tensions along each cable and slack of the
     first stage into record ``row``."""
@@ -55,7 +55,7 @@ def _store_outputs(buffers, row, out_end, out_low, out_high, out_slack):
         out_slack[row, i] = first_slack[i]
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def _shapes(y, anchors, attachments, sigma, sines, massless, out):
     """Cable shapes anchor → EE into out (n, P, 2)."""
     n = anchors.shape[0]

@@ -3,7 +3,7 @@
 import numpy as np
 from numba import njit
 
-from .massive import FAST
+from .massive import FAST, NO_REFCOUNTS
 
 SINGULAR = 1e-12  # same test as cdpr.distribution.SINGULAR
 RESIDUAL_TOLERANCE = 1e-9  # same as cdpr.distribution.RESIDUAL_TOLERANCE
@@ -32,7 +32,7 @@ def _solve3(g00, g01, g02, g11, g12, g22, r0, r1, r2):
     )
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def improved_closed_form(W, w, f_min, f_max, forces, free):
     """Write the ICF forces [N] into ``forces``; ``free`` (n,) bool is a work array. Returns
     True when the distribution is feasible (W T = w within the limits)."""

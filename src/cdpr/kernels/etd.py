@@ -16,7 +16,16 @@ A tick in which a cable is slack at its start is integrated with classical RK4 i
 import numpy as np
 from numba import njit
 
-from .massive import FAST, NOT_FINITE, OK, length_law, massive_rhs, massive_step
+from .massive import (
+    FAST,
+    NO_REFCOUNTS,
+    NOT_FINITE,
+    OK,
+    keep_first_stage,
+    length_law,
+    massive_rhs,
+    massive_step,
+)
 
 SLACK = -1
 """etd_step's answer when a cable is slack at the start of the step (use RK4 there)."""
@@ -25,7 +34,7 @@ SERIES = 0.015
 """|ωh| below which the ETD coefficients are evaluated from their Taylor series [-]."""
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def oscillators(y, u, kind, params, axes, omega):
     """Freeze the modal oscillators at y: axes (n, 4) = (t̂, n̂), omega (n, m, 2) [rad/s]."""
     anchors, attachments = params[0], params[1]
@@ -90,7 +99,7 @@ def _entry(theta, c, s, c2, s2, h, coef, i, k, d):
     coef[5, 1, i, k, d] = h * (-4.0 + theta * theta + 4.0 * c + theta * s) * inv / w
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def coefficients(omega, h, coef):
     """ETDRK4 coefficients of z = iωh into coef (6, 2, n, m, 2): for E, E½, Q, f1, f2, f3
     (Kassam & Trefethen, h included) the α and β of f(A) = α I + β A. The mode frequencies
@@ -200,13 +209,13 @@ def make_etd_buffers(size, n, m):
     )
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def etd_step(y, u, kind, h, params, info, buffers, etd, record):
     """One ETDRK4 step of h [s] in place; buffers from ``massive.make_buffers`` (the RHS
     scratch and the first-stage outputs, written when ``record``: the first step of a tick),
     etd from ``make_etd_buffers``. Returns a status (SLACK, with nothing changed, when a
     cable is slack at the start)."""
-    stages, forces, lowest, slack, work, first_forces, first_tensions, first_slack, first = buffers
+    stages, forces, lowest, slack, work = buffers[:5]
     axes, omega, coef, modal, ee, states = etd
     m = params[11].shape[0]
     rhs = (stages[0], forces, lowest, slack, work, info)
@@ -220,11 +229,7 @@ def etd_step(y, u, kind, h, params, info, buffers, etd, record):
     if status != OK:
         return status
     if record:
-        first_forces[:] = forces
-        first_tensions[:, 0] = lowest
-        first_tensions[:, 1] = work[2][:, 5]
-        first_slack[:] = slack
-        first[0] = True
+        keep_first_stage(buffers)
     for i in range(slack.shape[0]):
         if slack[i]:
             return SLACK
@@ -277,17 +282,17 @@ def etd_step(y, u, kind, h, params, info, buffers, etd, record):
     return OK
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def tick(y, u, kind, duration, use_etd, steps, rk4_steps, params, info, both, counts):
     """One controller tick of the massive plant in place: ETDRK4 (``steps`` steps, RK4 in
     ticks with slack) or RK4 (``steps`` substeps). both = (massive buffers, ETD buffers)."""
     buffers, etd = both
     if use_etd:
         return etd_tick(y, u, kind, duration, steps, rk4_steps, params, info, buffers, etd, counts)
-    return massive_step(y, u, kind, duration / steps, steps, params, info, buffers)
+    return massive_step(y, u, kind, duration / steps, steps, params, info, buffers, True)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def etd_tick(y, u, kind, tick, steps, rk4_steps, params, info, buffers, etd, counts):
     """One controller tick of ``tick`` [s] in place with ``steps`` ETDRK4 steps; a step that
     starts with a slack cable hands the rest of the tick to RK4 (``rk4_steps`` per tick).
@@ -299,24 +304,9 @@ def etd_tick(y, u, kind, tick, steps, rk4_steps, params, info, buffers, etd, cou
         if status == SLACK:
             remaining = max(1, int(np.ceil(rk4_steps * (steps - step) / steps)))
             counts[0] += 1
-            # the record of this tick keeps the outputs at its start
-            saved = (buffers[5].copy(), buffers[6].copy(), buffers[7].copy())
-            status = massive_step(
-                y,
-                u,
-                kind,
-                tick * (steps - step) / steps / remaining,
-                remaining,
-                params,
-                info,
-                buffers,
-            )
-            if step > 0:
-                buffers[5][:] = saved[0]
-                buffers[6][:] = saved[1]
-                buffers[7][:] = saved[2]
-                buffers[8][0] = True
-            return status
+            # the record of this tick keeps the outputs at its start (step 0)
+            h_rk4 = tick * (steps - step) / steps / remaining
+            return massive_step(y, u, kind, h_rk4, remaining, params, info, buffers, step == 0)
         if status != OK:
             return status
     return OK

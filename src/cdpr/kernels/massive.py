@@ -24,6 +24,12 @@ STRAIN_LIMIT = 4  # the strain somewhere along a cable exceeds the configured li
 
 FAST = {"reassoc", "contract", "nsz", "arcp"}
 
+NO_REFCOUNTS = {"_nrt": False}
+"""Compile a hot kernel without numba's reference counting. Unpacking the parameter tuple
+and slicing work arrays cost ~46 atomic increments and decrements per right-hand side (40 %
+of its time) that numba's pruning pass does not remove. Such a kernel must not allocate or
+return arrays; it only reads and writes arrays its caller owns."""
+
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
 def length_law(chord, u, kind, EA):
@@ -45,7 +51,7 @@ def make_work(n, m, nq):
     return np.empty((n, m, 2)), np.empty((6, nq)), np.empty((n, 6))
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always", **NO_REFCOUNTS)
 def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info):
     """Write ẏ into out for the parameters ``MassiveModel.kernel_args()``.
 
@@ -254,25 +260,37 @@ def make_buffers(size, n, m, nq):
     )
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
-def massive_step(y, u, kind, h, steps, params, info, buffers):
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def keep_first_stage(buffers):
+    """Copy the end forces, smallest and largest tensions and slack of the stage just
+    evaluated into the first-stage outputs of ``buffers`` (from ``make_buffers``)."""
+    _, forces, lowest, slack, work, first_forces, first_tensions, first_slack, first = buffers
+    for i in range(forces.shape[0]):
+        first_forces[i, 0] = forces[i, 0]
+        first_forces[i, 1] = forces[i, 1]
+        first_tensions[i, 0] = lowest[i]
+        first_tensions[i, 1] = work[2][i, 5]
+        first_slack[i] = slack[i]
+    first[0] = True
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def massive_step(y, u, kind, h, steps, params, info, buffers, record):
     """Classical RK4 in place over ``steps`` steps of h [s] with the input u held; returns a
-    status (info[0]: cable, info[1]: step of a failure). buffers from ``make_buffers``."""
-    stages, forces, lowest, slack, work, first_forces, first_lowest, first_slack, first = buffers
+    status (info[0]: cable, info[1]: step of a failure). buffers from ``make_buffers``; with
+    ``record`` the outputs of the first stage are kept there."""
+    stages, forces, lowest, slack, work, first = buffers[:5] + buffers[8:]
     k1, k2, k3, k4, tmp = stages[0], stages[1], stages[2], stages[3], stages[4]
     size = y.shape[0]
-    first[0] = False
+    if record:
+        first[0] = False
     for step in range(steps):
         info[1] = step
         status = massive_rhs(y, u, kind, params, k1, forces, lowest, slack, work, info)
         if status != OK:
             return status
-        if step == 0:
-            first_forces[:] = forces
-            first_lowest[:, 0] = lowest
-            first_lowest[:, 1] = work[2][:, 5]
-            first_slack[:] = slack
-            first[0] = True
+        if record and step == 0:
+            keep_first_stage(buffers)
         for j in range(size):
             tmp[j] = y[j] + 0.5 * h * k1[j]
         status = massive_rhs(tmp, u, kind, params, k2, forces, lowest, slack, work, info)
@@ -304,7 +322,7 @@ def massive_advance(y, u, kind, h, steps, params, info):
     info[0] is the cable and info[1] the step at which a non-OK status occurred."""
     y = y.copy()
     buffers = make_buffers(y.shape[0], params[0].shape[0], params[11].shape[0], params[8].shape[0])
-    status = massive_step(y, u, kind, h, steps, params, info, buffers)
+    status = massive_step(y, u, kind, h, steps, params, info, buffers, True)
     return y, status
 
 

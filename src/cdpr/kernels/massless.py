@@ -8,7 +8,7 @@ between compiled functions cost twice the arithmetic of a step.
 import numpy as np
 from numba import njit
 
-from .massive import FAST
+from .massive import FAST, NO_REFCOUNTS
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
@@ -33,7 +33,7 @@ def accelerations(py, pz, theta, loads):
     return fy / mass, fz / mass - gravity, torque / inertia
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def massless_rhs(y, tensions, anchors, attachments, mass, inertia, gravity, out):
     """Write ẏ into out."""
     loads = (tensions, anchors, attachments, mass, inertia, gravity)
@@ -41,7 +41,7 @@ def massless_rhs(y, tensions, anchors, attachments, mass, inertia, gravity, out)
     out[3], out[4], out[5] = accelerations(y[0], y[1], y[2], loads)
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def massless_step(y, tensions, h, steps, anchors, attachments, mass, inertia, gravity):
     """Classical RK4 in place over ``steps`` steps of h [s] with the tensions held."""
     loads = (tensions, anchors, attachments, mass, inertia, gravity)

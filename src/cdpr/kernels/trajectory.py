@@ -8,7 +8,7 @@ path data (5,) = (c_y, c_z, R, φ₀, direction) or (s_y, s_z, e_y, e_z, 0), ori
 import numpy as np
 from numba import njit
 
-from .massive import FAST
+from .massive import FAST, NO_REFCOUNTS
 
 CIRCLE = 0
 LINE = 1
@@ -34,7 +34,7 @@ def law(t, breaks, start, jerks, distance):
     )
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def reference(t, traj, pose, rate, acc):
     """Write the pose, pose-rate and pose-acceleration references at t [s]."""
     breaks, start, jerks, distance, kind, data, orientation = traj
