@@ -15,7 +15,7 @@ from numba import njit
 
 from .distribution import improved_closed_form
 from .etd import make_etd_buffers, tick
-from .massive import FAST, NO_REFCOUNTS, OK, make_buffers, massive_rhs
+from .massive import FAST, NO_REFCOUNTS, OK, keep_first_stage, make_buffers, massive_rhs
 from .massless import massless_step
 from .trajectory import reference
 
@@ -107,6 +107,69 @@ def run(
     ticks, fallback counter (1,)). y is updated in place; counters (2,) count recorded ticks
     and shapes; info (4,) (substep, plant status, cable, tick) and failure (6,) (wrench,
     pose) describe a failure."""
+    n = params[0].shape[0]
+    m = sines.shape[1]
+    work = (
+        np.empty((5, 3)),
+        np.empty((3, n)),
+        np.empty(n),
+        np.empty(n, dtype=np.bool_),
+        np.empty_like(y),
+        np.zeros(2, dtype=np.int64),
+        make_etd_buffers(y.shape[0], n, m),
+        make_buffers(y.shape[0], n, m, params[8].shape[0]),
+    )
+    return _ticks(
+        first,
+        last,
+        ticks,
+        y,
+        memory,
+        traj,
+        ctrl,
+        params,
+        massless,
+        kind,
+        stepping,
+        box,
+        every,
+        shape_every,
+        sigma,
+        sines,
+        records,
+        counters,
+        info,
+        failure,
+        work,
+    )
+
+
+@njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
+def _ticks(
+    first,
+    last,
+    ticks,
+    y,
+    memory,
+    traj,
+    ctrl,
+    params,
+    massless,
+    kind,
+    stepping,
+    box,
+    every,
+    shape_every,
+    sigma,
+    sines,
+    records,
+    counters,
+    info,
+    failure,
+    work,
+):
+    """The loop of ``run``, compiled without reference counts; work holds its scratch
+    arrays (allocated by ``run``)."""
     kp, kd, ki, feedforward, limit, ts, stop_infeasible, f_min, f_max = ctrl
     (
         out_t,
@@ -130,22 +193,10 @@ def run(
         params[4],
     )
     n = anchors.shape[0]
-    m = sines.shape[1]
-    ref = np.empty(3)
-    rate = np.empty(3)
-    acc = np.empty(3)
-    wrench = np.empty(3)
-    W = np.empty((3, n))
-    forces = np.empty(n)
-    free = np.empty(n, dtype=np.bool_)
-    scratch = np.empty_like(y)
-    plant_info = np.zeros(2, dtype=np.int64)
-    desired = np.empty(3)
+    vectors, W, forces, free, scratch, plant_info, etd_buffers, buffers = work
+    ref, rate, acc, wrench, desired = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
     h, substeps, use_etd, rk4_steps, fallbacks = stepping
-    etd_buffers = make_etd_buffers(y.shape[0], n, m)
-    low = np.empty(n)
     pending = -1
-    buffers = make_buffers(y.shape[0], n, m, params[8].shape[0])
     for k in range(first, last):
         t = k * ts
         # controller: PID on the pose error, wrench, force distribution
@@ -196,17 +247,16 @@ def run(
                     kind,
                     params,
                     scratch,
-                    buffers[5],
-                    low,
-                    buffers[7],
+                    buffers[1],
+                    buffers[2],
+                    buffers[3],
                     buffers[4],
                     plant_info,
                 )
                 if status != OK:
                     info[0], info[1], info[2], info[3] = -1, status, plant_info[0], k
                     return PLANT_FAILED
-                buffers[6][:, 0] = low
-                buffers[6][:, 1] = buffers[4][2][:, 5]
+                keep_first_stage(buffers)
                 _store_outputs(buffers, r, out_end, out_low, out_high, out_slack)
             pending = r  # massive outputs come from the first stage of the step below
             counters[0] = r + 1
