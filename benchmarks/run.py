@@ -23,7 +23,7 @@ from cdpr.workers import process_pool
 
 CASES = ("paper-case1", "paper-case2")
 REPEATS = 5
-ROUNDS = 9
+ROUNDS = 15
 
 
 def best_loop_times(runs, rounds=ROUNDS):
@@ -166,18 +166,24 @@ def spin(count: int) -> float:
 
 
 def throughput(jobs: int = 64) -> tuple[float, float, float, float]:
-    """Runs per second on one and two worker processes, the speed-up, and the speed-up of a
-    pure compute loop on the same machine."""
+    """Runs per second on one and two worker processes (best of REPEATS batches), the
+    speed-up, and the speed-up of a pure compute loop on the same machine."""
     rates, spins = [], []
     for workers in (1, 2):
         with process_pool(workers) as pool:
             list(pool.map(batch_job, range(workers)))  # warm the workers (JIT cache load)
-            t0 = time.perf_counter()
-            list(pool.map(batch_job, range(jobs)))
-            rates.append(jobs / (time.perf_counter() - t0))
-            t0 = time.perf_counter()
-            list(pool.map(spin, [2_000_000] * 8))
-            spins.append(time.perf_counter() - t0)
+            best = np.inf
+            for _ in range(REPEATS):
+                t0 = time.perf_counter()
+                list(pool.map(batch_job, range(jobs)))
+                best = min(best, time.perf_counter() - t0)
+            rates.append(jobs / best)
+            best = np.inf
+            for _ in range(REPEATS):
+                t0 = time.perf_counter()
+                list(pool.map(spin, [2_000_000] * 8))
+                best = min(best, time.perf_counter() - t0)
+            spins.append(best)
     return rates[0], rates[1], rates[1] / rates[0], spins[0] / spins[1]
 
 
@@ -218,42 +224,45 @@ def machine() -> str:
 
 LIMITS = """## What limits speed, and what was tried
 
-- The massive right-hand side costs 1.5–2.5 µs at m = 8 and 4 cables on this machine, about 4×
-  its arithmetic (640 multiply-adds per cable). It is 64 short loops (8 modes × 20 quadrature
-  points) whose set-up and remainder handling weigh as much as their work. Helped: inner loops
-  over contiguous quadrature points, precomputed kπ cos and w cos tables (5.6 → 2.7 µs);
-  numba's numpy error model, without which every float division carried a ZeroDivisionError
-  branch that kept the loops scalar; inlining the right-hand side into the integrators, which
-  halved the cost (the 19-entry parameter tuple was passed by value per call). Did not help:
-  constant trip counts (twice slower: the loops were fully unrolled).
+- Reference counting was the largest single cost. numba counts references to every array it
+  unpacks from a tuple or slices, with atomic operations, and its pruning pass left about 46
+  of them per right-hand side and about 70 per plant tick in the closed loop. The hot kernels
+  (right-hand sides, RK4 and ETD steps, ICF, trajectory, the tick loop) are compiled without
+  reference counts (numba's `_nrt=False`; they never allocate, `run` allocates their scratch
+  arrays): the right-hand side became 40 % cheaper and the closed loops about twice as fast,
+  with bit-identical results. `_nrt` is a private numba option; the tests that compare the
+  compiled and Python loops guard it.
+- The massive right-hand side now costs about 0.8–1.2 µs at m = 8 and 4 cables (inside RK4),
+  about twice its arithmetic (640 multiply-adds per cable): 64 short loops (8 modes × 20
+  quadrature points). Helped earlier: inner loops over contiguous quadrature points,
+  precomputed kπ cos and w cos tables; numba's numpy error model, without which every float
+  division carried a ZeroDivisionError branch that kept the loops scalar; inlining the
+  right-hand side into the integrators. Did not help: constant trip counts (twice slower:
+  the loops were fully unrolled); one fused pass over the quadrature points (2–7 %); a
+  transposed projection table (11 % slower); one division instead of two per point (0 %).
 - Case 2's 5 m cables have axial modes up to ω h ≈ 11 per 1 ms tick: RK4 needs 4 substeps (16
   right-hand sides per tick). The exponential integrator (ETDRK4) takes the axial and
   transverse modal oscillators exactly and needs one step (4 right-hand sides) for the same
-  accuracy: 2.8× faster here. Its step costs about 2 RK4 steps: the four right-hand sides
-  are three quarters of it, the ETD coefficients (~8 %) and the modal combinations (~14 %) the
-  rest; those two are upper bounds measured by leaving them out, so fusing or reusing them
-  cannot bring case 2 to 100× real time. Measured and dropped (A/B in one process): the four
-  stages as one loop around a single inlined right-hand side (no gain); in the right-hand side,
-  one fused pass over the quadrature points (7 %) and a transposed projection table (11 %
-  slower). A Lawson (integrating-factor) RK4 was tried first and dropped: it mishandles slowly
-  varying forcing on stiff oscillators (1.2 % error on the case-2 maximum error).
-- The massless loop costs 0.45–0.7 µs per tick (by the machine's phase), latency-bound: each
-  tick's trajectory, PID, ICF and four RK4 stages form one dependent chain. Helped: the RK4
-  stages on scalars with the accelerations inlined (a step 0.50 → 0.18 µs: passing arrays
-  between compiled functions cost twice the arithmetic); the ICF's Gram matrix and right-hand
-  side in one pass over the cables with a scalar 3 × 3 solve (0.30 → 0.11 µs); the Galerkin
-  tables built once per size instead of per run (0.6 ms of set-up inside every run). Tried
-  and dropped: the first RK4 stage from the structure matrix already computed for the ICF
-  (5 %), fastmath on the loop (1 %), stage angles by angle addition with a Taylor series
-  instead of sin and cos (no gain).
+  accuracy; measured alone, an ETD step costs 0.47 of the 4 RK4 substeps. Of the ETD step,
+  the coefficients take about 11 % and the modal combinations 18 % (upper bounds, measured by
+  leaving them out). Dropped: the four stages as one loop around a single inlined right-hand
+  side (no gain); a Lawson (integrating-factor) RK4, which mishandles slowly varying forcing
+  on stiff oscillators (1.2 % error on the case-2 maximum error).
+- The massless loop costs about 0.35–0.6 µs per tick, latency-bound: each tick's trajectory,
+  PID, ICF and four RK4 stages form one dependent chain. Helped: the RK4 stages on scalars
+  with the accelerations inlined (a step 0.50 → 0.18 µs); the ICF's Gram matrix and
+  right-hand side in one pass over the cables with a scalar 3 × 3 solve (0.30 → 0.11 µs); the
+  Galerkin tables built once per size instead of per run (0.6 ms of set-up inside every run).
+  Dropped: the first RK4 stage from the structure matrix already computed for the ICF (5 %),
+  fastmath on the loop (1 %), stage angles by angle addition with a Taylor series (no gain).
 - Set-up per run (not in the table): the start equilibrium 8 ms (a compiled statics kernel and
   one Newton iteration on modes and length per cable; it was 100 ms with NumPy statics and a
   secant iteration) and the step choice 10 ms (per-cable eigenproblems).
 - Throughput on two processes needed one BLAS thread per worker: forked workers with
   multithreaded BLAS gave 0.94× the throughput of one process.
-- Timings on this machine vary by ±50 % from run to run (a shared virtual machine; the same
-  build gave case 1 massless 1430× and 2230× real time in two runs an hour apart): the table
-  reports the best of several interleaved runs and compares schemes within one run.
+- Timings on this machine vary by up to 2× between runs (a shared virtual machine: the same
+  case-2 run took 22 to 49 ms within one minute): the table reports the best of several
+  interleaved runs and compares schemes within one run; single figures are ±40 %.
 """
 
 
@@ -294,7 +303,8 @@ def markdown(cases, scaling, slope, rates, first) -> str:
                 f"Fitted growth: cost ∝ (m·n)^{slope:.2f}.",
                 table(["cables n", "modes m", "per RHS [µs]", "per mode·cable [ns]"], scaling),
                 "## Throughput and start-up",
-                f"64 closed-loop runs of 1 s (case 1, massive, m = 8): {rates[0]:.1f} runs/s on "
+                f"64 closed-loop runs of 1 s (case 1, massive, m = 8; set-up included; best of "
+                f"{REPEATS} batches): {rates[0]:.1f} runs/s on "
                 f"one process, {rates[1]:.1f} runs/s on two: {rates[2]:.2f}× the throughput. "
                 f"On the same machine a pure compute loop gains {rates[3]:.2f}× from the second "
                 "process (a reference for what this machine gives).",
