@@ -232,7 +232,7 @@ LIMITS = """## What limits speed, and what was tried
   arrays): the right-hand side became 40 % cheaper and the closed loops about twice as fast,
   with bit-identical results. `_nrt` is a private numba option; the tests that compare the
   compiled and Python loops guard it.
-- The massive right-hand side now costs about 0.8–1.2 µs at m = 8 and 4 cables (inside RK4),
+- The massive right-hand side now costs about 0.8–1.7 µs at m = 8 and 4 cables (inside RK4),
   about twice its arithmetic (640 multiply-adds per cable): 64 short loops (8 modes × 20
   quadrature points). Helped earlier: inner loops over contiguous quadrature points,
   precomputed kπ cos and w cos tables; numba's numpy error model, without which every float
