@@ -116,7 +116,8 @@ def run_loop(
     )
     traj, ctrl = trajectory_args(trajectory), controller_args(settings, f_min, f_max)
     integration = plant.integration
-    fallbacks = np.zeros(1, dtype=np.int64)
+    # ticks that ETDRK4 handed to RK4 count on the plant, as in its Python-level tick
+    fallbacks = plant._fallbacks if isinstance(plant, MassivePlant) else np.zeros(1, np.int64)
     stepping = (
         float(integration.step),
         int(integration.substeps),
@@ -124,6 +125,7 @@ def run_loop(
         int(integration.notes.get("rk4_substeps", integration.substeps)),
         fallbacks,
     )
+    work = kernel.make_loop_work(y, params[0].shape[0], modes, params[8].shape[0])
     status = kernel.CONTINUE
     first = 0
     while status == kernel.CONTINUE:
@@ -149,13 +151,12 @@ def run_loop(
             counters,
             info,
             failure,
+            work,
         )
         recorder.k, recorder.ks = int(counters[0]), int(counters[1])
         if progress is not None:
             progress(min(last, ticks), ticks)
         first = last
-    if isinstance(plant, MassivePlant):
-        plant._fallbacks[0] += fallbacks[0]
     if status == kernel.DONE:
         return y
     error: Exception

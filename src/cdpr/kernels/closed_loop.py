@@ -78,38 +78,10 @@ def _shapes(y, anchors, attachments, sigma, sines, massless, out):
             out[i, p, 1] = pz
 
 
-@njit(cache=True, error_model="numpy")
-def run(
-    first,
-    last,
-    ticks,
-    y,
-    memory,
-    traj,
-    ctrl,
-    params,
-    massless,
-    kind,
-    stepping,
-    box,
-    every,
-    shape_every,
-    sigma,
-    sines,
-    records,
-    counters,
-    info,
-    failure,
-):
-    """Run ticks first ≤ k < last (k = ticks records the final state). Returns a status.
-
-    stepping = (plant step [s], steps per tick, use ETDRK4, RK4 substeps for ETD's slack
-    ticks, fallback counter (1,)). y is updated in place; counters (2,) count recorded ticks
-    and shapes; info (4,) (substep, plant status, cable, tick) and failure (6,) (wrench,
-    pose) describe a failure."""
-    n = params[0].shape[0]
-    m = sines.shape[1]
-    work = (
+@njit(cache=True)
+def make_loop_work(y, n, m, nq):
+    """Scratch arrays of ``run`` for a state like y, n cables, m modes, nq quadrature points."""
+    return (
         np.empty((5, 3)),
         np.empty((3, n)),
         np.empty(n),
@@ -117,35 +89,12 @@ def run(
         np.empty_like(y),
         np.zeros(2, dtype=np.int64),
         make_etd_buffers(y.shape[0], n, m),
-        make_buffers(y.shape[0], n, m, params[8].shape[0]),
-    )
-    return _ticks(
-        first,
-        last,
-        ticks,
-        y,
-        memory,
-        traj,
-        ctrl,
-        params,
-        massless,
-        kind,
-        stepping,
-        box,
-        every,
-        shape_every,
-        sigma,
-        sines,
-        records,
-        counters,
-        info,
-        failure,
-        work,
+        make_buffers(y.shape[0], n, m, nq),
     )
 
 
 @njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
-def _ticks(
+def run(
     first,
     last,
     ticks,
@@ -168,8 +117,13 @@ def _ticks(
     failure,
     work,
 ):
-    """The loop of ``run``, compiled without reference counts; work holds its scratch
-    arrays (allocated by ``run``)."""
+    """Run ticks first ≤ k < last (k = ticks records the final state). Returns a status.
+
+    stepping = (plant step [s], steps per tick, use ETDRK4, RK4 substeps for ETD's slack
+    ticks, fallback counter (1,)). y is updated in place; counters (2,) count recorded ticks
+    and shapes; info (4,) (substep, plant status, cable, tick) and failure (6,) (wrench,
+    pose) describe a failure; work from ``make_loop_work`` (the loop is compiled without
+    reference counts, so it allocates nothing itself)."""
     kp, kd, ki, feedforward, limit, ts, stop_infeasible, f_min, f_max = ctrl
     (
         out_t,
