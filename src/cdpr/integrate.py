@@ -27,34 +27,3 @@ def rk4(
         y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         t += h
     return y
-
-
-def lawson_rk4(
-    rhs: Callable[[float, np.ndarray], np.ndarray],
-    linear: Callable[[np.ndarray], np.ndarray],
-    propagate: Callable[[np.ndarray, float], np.ndarray],
-    y: np.ndarray,
-    t: float,
-    h: float,
-    steps: int,
-) -> np.ndarray:
-    """Lawson's integrating-factor RK4 for y' = Λ y + N(y): the linear part Λ exactly.
-
-    linear(y) = Λ y; propagate(y, τ) = e^{Λτ} y; N(y) = rhs(t, y) − Λ y is integrated with
-    classical RK4 in the variables e^{−Λt} y. Exact for N = 0, of order 4 for smooth N, and
-    stable whatever the size of Λ h when Λ is skew (undamped oscillators).
-    """
-    y = np.array(y, dtype=float)
-
-    def remainder(time, state):
-        return rhs(time, state) - linear(state)
-
-    for _ in range(steps):
-        half = propagate(y, h / 2)
-        k1 = remainder(t, y)
-        k2 = remainder(t + h / 2, propagate(y + h / 2 * k1, h / 2))
-        k3 = remainder(t + h / 2, half + h / 2 * k2)
-        k4 = remainder(t + h, propagate(y, h) + h * propagate(k3, h / 2))
-        y = propagate(y, h) + h / 6 * (propagate(k1, h) + 2 * propagate(k2 + k3, h / 2) + k4)
-        t += h
-    return y

@@ -119,8 +119,7 @@ class MassivePlant:
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
         """The static equilibrium at ``pose``; also chooses the integrator and its step."""
         self.start = self.equilibrium(pose)
-        omega = self.highest_frequency(self.start)
-        slow = self.remainder_frequency(self.start)
+        omega, slow = self.frequencies(self.start)
         shortest = float(self.start.unstretched_lengths.min())
         reach = shortest if self.path_chords is None else float(np.min(self.path_chords))
         factor = max(1.0, shortest / reach)  # frequencies grow like 1/L along the path
@@ -150,7 +149,7 @@ class MassivePlant:
                     f"{scheme} steps per tick (at most {MAX_SUBSTEPS}): reduce massive.modes or "
                     "check cables.EA and cables.rhoA"
                 )
-        self._rk4_steps = max(rk4_steps, 1)
+        self._rk4_steps = rk4_steps
         self.integration = IntegrationInfo(
             scheme,
             steps,
@@ -172,10 +171,15 @@ class MassivePlant:
         )
         return self.start.state.copy()
 
-    def remainder_frequency(self, eq: Equilibrium) -> float:
-        """Largest frequency left to the explicit part of ETDRK4 [rad/s]: the cables' own
-        stiffness minus the frozen modal oscillators (axial and transverse), per cable, times
-        FREQUENCY_MARGIN."""
+    def frequencies(self, eq: Equilibrium) -> tuple[float, float]:
+        """(highest, remainder) frequencies at an equilibrium [rad/s], from each cable's
+        2m × 2m statics Jacobian with both ends fixed (stiffness K), times FREQUENCY_MARGIN.
+
+        highest: an upper estimate of the largest |λ| of the linearised plant, the cables'
+        axial modes (the coupling to the EE raises it by at most 0.2 % in the paper's cases;
+        tests compare with the eigenvalues of the whole plant's Jacobian, ``jacobian``).
+        remainder: the largest frequency left to the explicit part of ETDRK4, K minus the
+        frozen modal oscillators (axial and transverse)."""
         from .equilibrium import compiled_statics
         from .massive_reference import modal_oscillators
 
@@ -183,19 +187,19 @@ class MassivePlant:
             self.model, eq.state, eq.unstretched_lengths, CableInput.LENGTH
         )
         chords = self.model.chords(eq.pose)
-        largest = 0.0
+        highest = remainder = 0.0
         for i in range(self.model.n):
-            stiffness = (
-                -2.0
-                * compiled_statics(self.model, chords[i], eq.modes[i], eq.unstretched_lengths[i])[1]
+            statics = compiled_statics(
+                self.model, chords[i], eq.modes[i], eq.unstretched_lengths[i]
             )
+            stiffness = -2.0 * statics[1]
             frozen = sum(
                 np.kron(np.diag(omega[i, :, d] ** 2), np.outer(axes[i, d], axes[i, d]))
                 for d in range(2)
             )
-            remainder = np.linalg.eigvals(stiffness - frozen)
-            largest = max(largest, float(np.sqrt(np.abs(remainder).max())))
-        return FREQUENCY_MARGIN * largest
+            highest = max(highest, _largest_frequency(stiffness))
+            remainder = max(remainder, _largest_frequency(stiffness - frozen))
+        return FREQUENCY_MARGIN * highest, FREQUENCY_MARGIN * remainder
 
     @property
     def initial_lengths(self) -> np.ndarray:
@@ -219,23 +223,8 @@ class MassivePlant:
         return out
 
     def highest_frequency(self, eq: Equilibrium) -> float:
-        """Upper estimate of the largest |λ| of the linearised plant at an equilibrium [rad/s].
-
-        The highest modes are the cables' axial ones: the largest frequency of each cable with
-        both ends fixed (eigenvalues of its 2m × 2m statics Jacobian), times FREQUENCY_MARGIN
-        for the coupling to the EE (which raises it by at most 0.2 % in the paper's cases;
-        tests compare with the eigenvalues of the whole plant's Jacobian, ``jacobian``)."""
-        from .equilibrium import compiled_statics
-
-        chords = self.model.chords(eq.pose)
-        largest = 0.0
-        for i in range(self.model.n):
-            stiffness = (
-                -2.0
-                * compiled_statics(self.model, chords[i], eq.modes[i], eq.unstretched_lengths[i])[1]
-            )
-            largest = max(largest, float(np.sqrt(np.abs(np.linalg.eigvals(stiffness)).max())))
-        return FREQUENCY_MARGIN * largest
+        """Upper estimate of the largest |λ| of the linearised plant [rad/s] (``frequencies``)."""
+        return self.frequencies(eq)[0]
 
     # -- evaluation -----------------------------------------------------------------------
     def _evaluate(self, state, u, kind):
@@ -298,7 +287,7 @@ class MassivePlant:
         return new
 
     def _buffers(self, size: int):
-        if getattr(self, "_work", None) is None or self._work[0][0][0].size != size:
+        if self._work is None or self._work[0][0].shape[1] != size:
             n, m, q = self.model.n, self.model.m, self.model.basis.quadrature
             self._work = (kernel.make_buffers(size, n, m, q), etd.make_etd_buffers(size, n, m))
         return self._work
@@ -349,3 +338,8 @@ class MassivePlant:
         from .massive_reference import energy
 
         return energy(self.model, state, lengths)
+
+
+def _largest_frequency(stiffness: np.ndarray) -> float:
+    """√ of the largest |eigenvalue| of a stiffness matrix [rad/s]."""
+    return float(np.sqrt(np.abs(np.linalg.eigvals(stiffness)).max()))
