@@ -9,6 +9,7 @@ from __future__ import annotations
 import sys
 import time
 import warnings
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Annotated
 
@@ -277,8 +278,7 @@ def sweep(
     metric: Annotated[str, typer.Option(help="Metric of the figure.")] = "max_tracking_error",
 ) -> None:
     """Sweep a scenario over a grid of values on Dask; resume an interrupted sweep."""
-    from .sweep import METRICS, SweepError, local_cluster, make_spec, parse_vary
-    from .sweep import sweep as run_sweep
+    from .sweep import METRICS, SweepError, local_cluster, make_spec, parse_vary, run_spec
 
     try:
         base = resolve(scenario, set_ or [])
@@ -311,30 +311,22 @@ def sweep(
 
     began = time.perf_counter()
     try:
-        with bar:
+        with bar, ExitStack() as stack:
+            client = None  # run_spec starts a local cluster
             if scheduler:
                 from distributed import Client
 
                 try:
-                    client = Client(scheduler, timeout="10s")
+                    client = stack.enter_context(Client(scheduler, timeout="10s"))
                 except OSError as exc:
                     raise fail(f"--scheduler {scheduler}: cannot connect ({exc})") from None
-                with client:
-                    result = run_sweep(
-                        base, axes, plant, client=client, out=target, progress=progress
-                    )
             elif dashboard:
                 from distributed import Client
 
-                with local_cluster(workers, dashboard=True) as cluster, Client(cluster) as client:
-                    err.print(f"dashboard: {client.dashboard_link}")
-                    result = run_sweep(
-                        base, axes, plant, client=client, out=target, progress=progress
-                    )
-            else:
-                result = run_sweep(
-                    base, axes, plant, out=target, progress=progress, workers=workers
-                )
+                cluster = stack.enter_context(local_cluster(workers, dashboard=True))
+                client = stack.enter_context(Client(cluster))
+                err.print(f"dashboard: {client.dashboard_link}")
+            result = run_spec(spec, client, target, progress, workers)
     except SweepError as exc:
         raise fail(str(exc)) from None
     files = result.plot(target, metric)

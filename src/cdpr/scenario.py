@@ -277,9 +277,11 @@ class Scenario(_Section):
         corners = np.concatenate(
             [pose[k, :2] + robot.attachment_vectors(pose[k]) for k in range(len(t))]
         )
+        from scipy.spatial import QhullError
+
         try:
             inside = polygon_contains(robot.anchors, corners)
-        except Exception as exc:  # noqa: BLE001 - Qhull refuses degenerate point sets
+        except QhullError as exc:  # Qhull refuses degenerate point sets
             raise FieldProblem(
                 "robot.anchors", MISSING, f"do not span a usable frame ({type(exc).__name__})"
             ) from None

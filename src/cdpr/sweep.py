@@ -272,10 +272,13 @@ class SweepStore:
                 out.append(json.loads(path.read_text()))
         return out
 
+    def columns(self) -> list[str]:
+        """Columns of the summary tables."""
+        return ["index", "plant", *(a.key for a in self.spec.axes), "status", *METRICS, "error"]
+
     def write_summary(self) -> list[Path]:
         rows = self.rows()
-        keys = [a.key for a in self.spec.axes]
-        columns = ["index", "plant", *keys, "status", *METRICS, "error"]
+        columns = self.columns()
         lines = [",".join(columns)]
         for row in rows:
             lines.append(",".join(_csv(row.get(c, "")) for c in columns))
@@ -283,14 +286,14 @@ class SweepStore:
         files = [
             atomic_write(self.directory / "summary.csv", lambda tmp: Path(tmp).write_text(text))
         ]
-        files.append(self._write_netcdf(rows, keys))
+        files.append(self._write_netcdf(rows))
         return files
 
-    def _write_netcdf(self, rows, keys) -> Path:
+    def _write_netcdf(self, rows) -> Path:
         import xarray as xr
 
         data = {}
-        for column in ("index", "plant", *keys, "status", *METRICS, "error"):
+        for column in self.columns():
             values = [row.get(column) for row in rows]
             if column in METRICS:
                 values = np.array([np.nan if v is None else v for v in values], dtype=float)
@@ -399,7 +402,17 @@ def sweep(
     client: a ``distributed.Client`` (e.g. of a remote cluster); None starts a local cluster
     on loopback with one worker per core. out: a directory to store and resume the sweep.
     """
-    spec = make_spec(scenario, vary, plant)
+    return run_spec(make_spec(scenario, vary, plant), client, out, progress, workers)
+
+
+def run_spec(
+    spec: SweepSpec,
+    client=None,
+    out: str | Path | None = None,
+    progress: Progress | None = None,
+    workers: int | None = None,
+) -> SweepResult:
+    """Run a validated sweep (``make_spec``); the arguments as in ``sweep``."""
     store = SweepStore(Path(out), spec) if out is not None else None
     finished = store.finished() if store else set()
     todo = [p for p in spec.points() if p.name not in finished]
@@ -440,7 +453,6 @@ def _run_all(client, spec, todo, store, rows, failed, progress, done, total) -> 
         ): p
         for p in todo
     }
-    errors = 0
     for future in as_completed(futures):
         point = futures[future]
         try:
@@ -450,8 +462,7 @@ def _run_all(client, spec, todo, store, rows, failed, progress, done, total) -> 
         row = store.write(point, outcome) if store else make_row(point, outcome)
         rows[point.name] = row
         if row["status"] != "ok":
-            errors += 1
             failed.append(row)
         done += 1
         if progress:
-            progress(done, errors, total)
+            progress(done, len(failed), total)
