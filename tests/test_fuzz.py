@@ -81,14 +81,16 @@ def mutate(draw, data):
         c = data["cables"]
         c["f_min"], c["f_max"] = c.get("f_max"), c.get("f_min")
     elif robot and isinstance(robot.get("anchors"), list) and robot["anchors"]:
-        anchors, attachments = robot["anchors"], robot.get("attachments", [])
+        anchors, attachments = robot["anchors"], robot.get("attachments")
+        if not isinstance(attachments, list):  # an earlier mutation replaced it
+            attachments = []
         if kind == "collinear":
             robot["anchors"] = [[float(i), 0.0] for i in range(len(anchors))]
         elif kind == "coincident" and len(anchors) > 1:
             anchors[1] = list(anchors[0])
         elif kind == "crossing" and len(attachments) > 2:
             attachments[0], attachments[2] = attachments[2], attachments[0]
-        elif kind == "big_ee":
+        elif kind == "big_ee" and all(isinstance(p, list) for p in attachments):
             robot["attachments"] = [[50 * v for v in p] for p in attachments]
         elif kind == "outside" and isinstance(data.get("trajectory"), dict):
             data["trajectory"]["center"] = [500.0, 5.0]
