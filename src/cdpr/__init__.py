@@ -3,13 +3,8 @@
 The public API, re-exported explicitly.
 """
 
-from .control import (
-    CartesianPID,
-    ControllerSettings,
-    InfeasiblePolicy,
-    InfeasibleWrenchError,
-    PIDGains,
-)
+from .controllers import CompiledController, InfeasiblePolicy, InfeasibleWrenchError
+from .controllers.pid import CartesianPID, ControllerSettings, PIDGains
 from .distribution import ForceDistribution, closed_form, improved_closed_form
 from .plants import make_plant, plant_names
 from .results import Result, ResultFileError
@@ -17,7 +12,8 @@ from .robot import GRAVITY, Robot
 from .scenario import Scenario, ScenarioError, builtin_names, load
 from .simulate import SimulationError, simulate
 from .sweep import SweepResult, sweep
-from .trajectory import CirclePath, DoubleS, LinePath, Trajectory
+from .system import System, build
+from .trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
 
 __version__ = "0.1.0"
 
@@ -25,6 +21,7 @@ __all__ = [
     "GRAVITY",
     "CartesianPID",
     "CirclePath",
+    "CompiledController",
     "ControllerSettings",
     "DoubleS",
     "ForceDistribution",
@@ -38,7 +35,11 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SimulationError",
+    "SweepResult",
+    "System",
     "Trajectory",
+    "WaypointPath",
+    "build",
     "builtin_names",
     "closed_form",
     "improved_closed_form",
@@ -47,5 +48,4 @@ __all__ = [
     "plant_names",
     "simulate",
     "sweep",
-    "SweepResult",
 ]

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kernels.distribution import RESIDUAL_TOLERANCE, SINGULAR
+
 DOF = 3
-RESIDUAL_TOLERANCE = 1e-9
-"""Relative wrench residual above which a solution counts as not satisfying W T = w [-]."""
 
 
 @dataclass(frozen=True)
@@ -41,10 +41,6 @@ def _check(W: np.ndarray, w: np.ndarray, f_min: float, f_max: float) -> tuple[np
     if not (0.0 <= f_min < f_max):
         raise ValueError(f"tension limits need 0 ≤ f_min < f_max, got [{f_min}, {f_max}]")
     return W, w
-
-
-SINGULAR = 1e-12
-"""W Wᵀ counts as singular when det(W Wᵀ) ≤ SINGULAR · (trace/3)³ (a scale-free test) [-]."""
 
 
 def _nearest(W: np.ndarray, w: np.ndarray, f_mean: float) -> np.ndarray | None:

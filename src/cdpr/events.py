@@ -1,11 +1,10 @@
-"""Physics guards of a run, found in its recorded arrays: each with its time and cable.
+"""Guards of a run that every plant shares, found in its recorded arrays: each with its time
+and cable. A plant adds its own (``Plant.events``, e.g. the massive plant's ``overstretch``).
 
 Kinds: ``infeasible`` (the force distribution failed; cables at a limit at that tick),
-``slack`` (some part of a cable carried no tension), ``overstretch`` (strain above the
-scenario's ``massive.strain_limit``), ``small-step`` (the plant step is below
-``simulation.min_step``), ``unstable-step`` (forced substeps beyond the RK4 stability limit).
-A run that had to stop (non-finite or runaway state) raises instead; its message names time
-and cable.
+``slack`` (some part of a cable carried no tension), ``small-step`` (the plant step is below
+``simulation.min_step``). A run that had to stop (non-finite or runaway state) raises instead;
+its message names time and cable.
 """
 
 from __future__ import annotations
@@ -21,13 +20,13 @@ def _first(mask: np.ndarray) -> int:
     return int(np.argmax(mask))
 
 
-def detect(result, scenario) -> list[Event]:
-    """Events of a finished (or partial) run, in time order within each kind."""
+def detect(result, limits) -> list[Event]:
+    """Events of a finished (or partial) run, in time order within each kind; ``limits``
+    has the tension limits f_min, f_max [N] (``cdpr.system.Limits``)."""
     events: list[Event] = []
     t = result.t
     if not len(t):
         return events
-    limits = scenario.cables
     infeasible = ~result.feasible
     if infeasible.any():
         k = _first(infeasible)
@@ -61,22 +60,21 @@ def detect(result, scenario) -> list[Event]:
                     "message": f"cable {cable + 1} went slack at t = {t[k]:.3f} s ({onsets} times)",
                 }
             )
-    if result.plant != "massless" and result.tensions_max.size:
-        limit = scenario.massive.strain_limit
-        strain = result.tensions_max / limits.EA
-        for cable in range(strain.shape[1]):
-            over = strain[:, cable] > limit
-            if over.any():
-                k = _first(over)
-                peak = float(strain[:, cable].max())
-                events.append(
-                    {
-                        "kind": "overstretch",
-                        "time": float(t[k]),
-                        "cable": cable + 1,
-                        "value": peak,
-                        "message": f"cable {cable + 1} stretched beyond the strain limit {limit:g} "
-                        f"at t = {t[k]:.3f} s (peak strain {peak:.3g})",
-                    }
-                )
     return events
+
+
+def step_events(integration, limits) -> list[Event]:
+    """A plant step (``IntegrationInfo``) below ``limits.min_step`` [s]: the run will be slow."""
+    if integration.step >= limits.min_step:
+        return []
+    return [
+        {
+            "kind": "small-step",
+            "time": 0.0,
+            "cable": None,
+            "value": integration.step,
+            "message": f"plant step {integration.step:.3g} s ({integration.substeps} substeps "
+            f"per tick) is below simulation.min_step = {limits.min_step:g} s: the run will be "
+            "slow",
+        }
+    ]

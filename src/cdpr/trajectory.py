@@ -78,7 +78,8 @@ class DoubleS:
     def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
         k = np.clip(np.searchsorted(self.breaks, t, side="right") - 1, 0, 6)
-        s, v, a = _advance(self.segment_start[k].T, self.jerks[k], t - self.breaks[k])
+        start = np.moveaxis(self.segment_start[k], -1, 0)
+        s, v, a = _advance(start, self.jerks[k], t - self.breaks[k])
         done = t >= self.duration
         s = np.where(done, self.distance, s)
         v = np.where(done, 0.0, v)
@@ -172,10 +173,107 @@ class LinePath:
 
 
 @dataclass(frozen=True)
-class Trajectory:
-    """A path travelled with a double-S law, constant orientation [rad], then a hold [s]."""
+class WaypointPath:
+    """A smooth path through given points: a cubic spline in the chord-length parameter u,
+    travelled by arc length s (u(s) by Newton's method on the exact arc length).
 
-    path: CirclePath | LinePath
+    points [m]: (k, 2) waypoints, k ≥ 2, consecutive points distinct; closed: the path returns
+    to its first point with continuous tangent and curvature (a periodic spline, k ≥ 3).
+    Straight points give a straight segment; the double-S law limits ṡ, s̈, s⃛ along the
+    path, not the curvature's centripetal acceleration ṡ² κ.
+    """
+
+    points: tuple[tuple[float, float], ...]
+    closed: bool = False
+    knots: np.ndarray = field(init=False, repr=False, compare=False)
+    spline: object = field(init=False, repr=False, compare=False)
+    arc: np.ndarray = field(init=False, repr=False, compare=False)
+    table: tuple[np.ndarray, np.ndarray] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        from scipy.interpolate import CubicSpline
+
+        points = np.array(self.points, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 2 or len(points) < (3 if self.closed else 2):
+            need = 3 if self.closed else 2
+            raise ValueError(f"points must be at least {need} [y, z] pairs, got {points.shape}")
+        if self.closed and np.array_equal(points[0], points[-1]):
+            points = points[:-1]  # the closing point is implied
+        if self.closed:
+            points = np.vstack([points, points[:1]])
+        gaps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        if not np.all(gaps > 1e-9 * max(gaps.max(), 1e-300)):
+            k = int(np.argmin(gaps))
+            raise ValueError(f"points[{k}] and points[{k + 1}] coincide; consecutive points differ")
+        knots = np.concatenate([[0.0], np.cumsum(gaps)])
+        spline = CubicSpline(knots, points, bc_type="periodic" if self.closed else "not-a-knot")
+        object.__setattr__(self, "knots", knots)
+        object.__setattr__(self, "spline", spline)
+        ends = self._arc_from_knot(np.arange(len(knots) - 1), knots[1:])
+        object.__setattr__(self, "arc", np.concatenate([[0.0], np.cumsum(ends)]))
+        u = np.linspace(0.0, knots[-1], 64 * len(knots) + 1)
+        object.__setattr__(self, "table", (self._arc_length(u), u))
+
+    _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
+
+    def _arc_from_knot(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Arc length [m] from the knot of ``segment`` to u, by 16-point Gauss–Legendre."""
+        start = self.knots[segment]
+        half = 0.5 * (u - start)
+        xi = start[..., None] + half[..., None] * (self._NODES + 1.0)
+        speed = np.linalg.norm(self.spline(xi, 1), axis=-1)
+        return half * (speed @ self._WEIGHTS)
+
+    def _segment(self, u: np.ndarray) -> np.ndarray:
+        return np.clip(np.searchsorted(self.knots, u, side="right") - 1, 0, len(self.knots) - 2)
+
+    def _arc_length(self, u: np.ndarray) -> np.ndarray:
+        segment = self._segment(u)
+        return self.arc[segment] + self._arc_from_knot(segment, u)
+
+    def parameter(self, s: np.ndarray) -> np.ndarray:
+        """Spline parameter u at arc length s [m] (Newton on the exact arc length)."""
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        u = np.interp(s, *self.table)
+        for _ in range(50):
+            speed = np.linalg.norm(self.spline(u, 1), axis=-1)
+            step = (self._arc_length(u) - s) / speed
+            u = np.clip(u - step, 0.0, self.knots[-1])
+            if np.all(np.abs(step) <= 1e-13 * self.knots[-1]):
+                break
+        return u
+
+    @property
+    def length(self) -> float:
+        """Arc length of the whole path [m]."""
+        return float(self.arc[-1])
+
+    def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., 2):
+        ṗ = ṡ p_s, p̈ = s̈ p_s + ṡ² p_ss with p_s = p'/|p'| and
+        p_ss = (p'' − (p'·p''/|p'|²) p')/|p'|² (primes: derivatives in u)."""
+        u = self.parameter(s)
+        d1, d2 = self.spline(u, 1), self.spline(u, 2)
+        speed2 = (d1 * d1).sum(axis=-1)[..., None]
+        tangent = d1 / np.sqrt(speed2)
+        curve = (d2 - ((d1 * d2).sum(axis=-1)[..., None] / speed2) * d1) / speed2
+        v, a = np.asarray(v)[..., None], np.asarray(a)[..., None]
+        return self.spline(u), v * tangent, a * tangent + v * v * curve
+
+
+Path = CirclePath | LinePath | WaypointPath
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A path travelled with a double-S law, constant orientation [rad], then a hold [s].
+
+    ``trajectory(t)`` gives the pose, pose-rate and pose-acceleration references at t [s];
+    ``sample(times)`` the same stacked as (..., 3, 3) for the compiled loop, which receives the
+    reference as arrays and never knows the kind of path.
+    """
+
+    path: Path
     law: DoubleS
     orientation: float = 0.0
     hold: float = 0.0
@@ -184,6 +282,11 @@ class Trajectory:
     def duration(self) -> float:
         """Motion plus hold [s]."""
         return self.law.duration + self.hold
+
+    @property
+    def motion_duration(self) -> float:
+        """Time of the motion alone [s]."""
+        return self.law.duration
 
     def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Pose, pose rate and pose acceleration references at t [s], shape (..., 3)."""
@@ -196,3 +299,8 @@ class Trajectory:
             np.concatenate([velocity, zero[..., None]], axis=-1),
             np.concatenate([acceleration, zero[..., None]], axis=-1),
         )
+
+    def sample(self, times: np.ndarray) -> np.ndarray:
+        """References at ``times`` [s] as one array (..., 3, 3): [..., 0, :] the pose,
+        [..., 1, :] its rate, [..., 2, :] its acceleration."""
+        return np.stack(self(np.asarray(times, dtype=float)), axis=-2)

@@ -1,12 +1,17 @@
-"""Compiled improved closed form (Pott); reference: ``cdpr.distribution.improved_closed_form``."""
+"""Compiled improved closed form (Pott); reference: ``cdpr.distribution.improved_closed_form``.
+
+The tolerances are defined here once; the NumPy reference imports them.
+"""
 
 import numpy as np
 from numba import njit
 
-from .massive import FAST, NO_REFCOUNTS
+from .options import FAST, NO_REFCOUNTS
 
-SINGULAR = 1e-12  # same test as cdpr.distribution.SINGULAR
-RESIDUAL_TOLERANCE = 1e-9  # same as cdpr.distribution.RESIDUAL_TOLERANCE
+SINGULAR = 1e-12
+"""W Wᵀ counts as singular when det(W Wᵀ) ≤ SINGULAR · (trace/3)³ (a scale-free test) [-]."""
+RESIDUAL_TOLERANCE = 1e-9
+"""Relative wrench residual above which a solution counts as not satisfying W T = w [-]."""
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")

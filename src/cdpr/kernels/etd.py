@@ -13,22 +13,37 @@ A tick in which a cable is slack at its start is integrated with classical RK4 i
 (the frozen stiffness does not hold there).
 """
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from .massive import (
-    FAST,
-    NO_REFCOUNTS,
-    NOT_FINITE,
-    OK,
-    keep_first_stage,
-    length_law,
-    massive_rhs,
-    massive_step,
-)
+from .massive import length_law, massive_rhs
+from .massive_rk4 import keep_first_stage, massive_step
+from .options import FAST, NO_REFCOUNTS
+from .status import Status
 
-SLACK = -1
-"""etd_step's answer when a cable is slack at the start of the step (use RK4 there)."""
+
+class EtdWork(NamedTuple):
+    """Scratch of etd_step for n cables and m modes."""
+
+    axes: np.ndarray  # chord direction t̂ and normal n̂ per cable (n, 4)
+    omega: np.ndarray  # frozen modal frequencies [rad/s] (n, m, 2)
+    coef: np.ndarray  # ETD coefficients α, β of E, E½, Q, f1, f2, f3 (6, 2, n, m, 2)
+    modal: np.ndarray  # modal vectors in axis coordinates (7, 2, n, m, 2)
+    ee: np.ndarray  # EE parts of the stages (5, 6)
+    states: np.ndarray  # stage state and stage EE (2, state size)
+
+
+def make_etd_work(size: int, n: int, m: int) -> EtdWork:
+    return EtdWork(
+        np.empty((n, 4)),
+        np.empty((n, m, 2)),
+        np.empty((6, 2, n, m, 2)),
+        np.empty((7, 2, n, m, 2)),
+        np.empty((5, 6)),
+        np.empty((2, size)),
+    )
 
 SERIES = 0.015
 """|ωh| below which the ETD coefficients are evaluated from their Taylor series [-]."""
@@ -37,8 +52,8 @@ SERIES = 0.015
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def oscillators(y, u, kind, params, axes, omega):
     """Freeze the modal oscillators at y: axes (n, 4) = (t̂, n̂), omega (n, m, 2) [rad/s]."""
-    anchors, attachments = params[0], params[1]
-    EA, rhoA, k_pi = params[5], params[6], params[11]
+    anchors, attachments = params.anchors, params.attachments
+    EA, rhoA, k_pi = params.EA, params.rhoA, params.k_pi
     n = anchors.shape[0]
     m = k_pi.shape[0]
     c, s = np.cos(y[2]), np.sin(y[2])
@@ -170,10 +185,12 @@ def accumulate(out, coef, omega, modal, scale):
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
 def _remainder(state, u, kind, params, axes, omega, m, rhs, modal_out, ee_out):
     """N(state) = f(state) − Λ state in axis coordinates (positions are zero: Λ holds q̇).
-    rhs = (f, forces, lowest, slack, work, info): massive_rhs's outputs and scratch."""
-    f, forces, lowest, slack, work, info = rhs
-    status = massive_rhs(state, u, kind, params, f, forces, lowest, slack, work, info)
-    if status != OK:
+    rhs = (f, step work, failure): massive_rhs's output and scratch."""
+    f, work, failure = rhs
+    status = massive_rhs(
+        state, u, kind, params, f, work.forces, work.lowest, work.slack, work.rhs, failure
+    )
+    if status != Status.OK:
         return status
     to_axes(f, axes, m, modal_out)
     for i in range(axes.shape[0]):
@@ -186,7 +203,7 @@ def _remainder(state, u, kind, params, axes, omega, m, rhs, modal_out, ee_out):
                 modal_out[1, i, k, d] += omega[i, k, d] ** 2 * position
     for a in range(6):
         ee_out[a] = f[a]
-    return OK
+    return Status.OK
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
@@ -196,29 +213,15 @@ def _stage(modal_in, ee_in, axes, omega, m, state, u, kind, params, rhs, modal_o
     return _remainder(state, u, kind, params, axes, omega, m, rhs, modal_out, ee_out)
 
 
-@njit(cache=True)
-def make_etd_buffers(size, n, m):
-    """Work arrays of etd_step."""
-    return (
-        np.empty((n, 4)),
-        np.empty((n, m, 2)),
-        np.empty((6, 2, n, m, 2)),
-        np.empty((7, 2, n, m, 2)),
-        np.empty((5, 6)),
-        np.empty((2, size)),
-    )
-
-
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
-def etd_step(y, u, kind, h, params, info, buffers, etd, record):
-    """One ETDRK4 step of h [s] in place; buffers from ``massive.make_buffers`` (the RHS
-    scratch and the first-stage outputs, written when ``record``: the first step of a tick),
-    etd from ``make_etd_buffers``. Returns a status (SLACK, with nothing changed, when a
-    cable is slack at the start)."""
-    stages, forces, lowest, slack, work = buffers[:5]
+def etd_step(y, u, kind, h, params, failure, work, etd, outputs, record):
+    """One ETDRK4 step of h [s] in place; work a ``StepWork``, etd an ``EtdWork``; with
+    ``record`` (the first step of a tick) the outputs at the start go to ``outputs``. Returns a
+    Status (SLACK, with nothing changed, when a cable is slack at the start)."""
     axes, omega, coef, modal, ee, states = etd
-    m = params[11].shape[0]
-    rhs = (stages[0], forces, lowest, slack, work, info)
+    m = params.k_pi.shape[0]
+    slack = work.slack
+    rhs = (work.stages[0], work, failure)
     state, stage_ee = states[0], states[1]
     oscillators(y, u, kind, params, axes, omega)
     coefficients(omega, h, coef)
@@ -226,13 +229,13 @@ def etd_step(y, u, kind, h, params, info, buffers, etd, record):
     # ee rows: Nn, Na, Nb, Nc and the EE part of a.
     to_axes(y, axes, m, modal[0])
     status = _remainder(y, u, kind, params, axes, omega, m, rhs, modal[1], ee[0])
-    if status != OK:
+    if status != Status.OK:
         return status
     if record:
-        keep_first_stage(buffers)
+        keep_first_stage(work, outputs)
     for i in range(slack.shape[0]):
         if slack[i]:
-            return SLACK
+            return Status.SLACK
     # a = E½ y + Q Nn
     modal[5][:] = 0.0
     accumulate(modal[5], coef[1], omega, modal[0], 1.0)
@@ -240,7 +243,7 @@ def etd_step(y, u, kind, h, params, info, buffers, etd, record):
     for a in range(6):
         ee[4, a] = y[a] + 0.5 * h * ee[0, a]
     status = _stage(modal[5], ee[4], axes, omega, m, state, u, kind, params, rhs, modal[2], ee[1])
-    if status != OK:
+    if status != Status.OK:
         return status
     # b = E½ y + Q Na
     modal[6][:] = 0.0
@@ -251,7 +254,7 @@ def etd_step(y, u, kind, h, params, info, buffers, etd, record):
     status = _stage(
         modal[6], stage_ee, axes, omega, m, state, u, kind, params, rhs, modal[3], ee[2]
     )
-    if status != OK:
+    if status != Status.OK:
         return status
     # c = E½ a + Q (2 Nb − Nn)
     modal[6][:] = 0.0
@@ -263,7 +266,7 @@ def etd_step(y, u, kind, h, params, info, buffers, etd, record):
     status = _stage(
         modal[6], stage_ee, axes, omega, m, state, u, kind, params, rhs, modal[4], ee[3]
     )
-    if status != OK:
+    if status != Status.OK:
         return status
     # y ← E y + f1 Nn + 2 f2 (Na + Nb) + f3 Nc
     modal[6][:] = 0.0
@@ -277,36 +280,29 @@ def etd_step(y, u, kind, h, params, info, buffers, etd, record):
     from_axes(modal[6], stage_ee, axes, m, y)
     for j in range(y.shape[0]):
         if not np.isfinite(y[j]):
-            info[0] = -1
-            return NOT_FINITE
-    return OK
+            failure.cable[0] = -1
+            return Status.STATE_NOT_FINITE
+    return Status.OK
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
-def tick(y, u, kind, duration, use_etd, steps, rk4_steps, params, info, both, counts):
-    """One controller tick of the massive plant in place: ETDRK4 (``steps`` steps, RK4 in
-    ticks with slack) or RK4 (``steps`` substeps). both = (massive buffers, ETD buffers)."""
-    buffers, etd = both
-    if use_etd:
-        return etd_tick(y, u, kind, duration, steps, rk4_steps, params, info, buffers, etd, counts)
-    return massive_step(y, u, kind, duration / steps, steps, params, info, buffers, True)
-
-
-@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
-def etd_tick(y, u, kind, tick, steps, rk4_steps, params, info, buffers, etd, counts):
+def etd_tick(y, u, kind, tick, steps, rk4_steps, params, failure, work, etd, outputs, counts):
     """One controller tick of ``tick`` [s] in place with ``steps`` ETDRK4 steps; a step that
     starts with a slack cable hands the rest of the tick to RK4 (``rk4_steps`` per tick).
-    counts[0] counts the ticks that fell back. Returns a status."""
+    counts[0] counts the ticks that fell back. The outputs at the tick's start go to
+    ``outputs``. Returns a Status."""
     h = tick / steps
     for step in range(steps):
-        info[1] = step
-        status = etd_step(y, u, kind, h, params, info, buffers, etd, step == 0)
-        if status == SLACK:
+        failure.substep[0] = step
+        status = etd_step(y, u, kind, h, params, failure, work, etd, outputs, step == 0)
+        if status == Status.SLACK:
             remaining = max(1, int(np.ceil(rk4_steps * (steps - step) / steps)))
             counts[0] += 1
             # the record of this tick keeps the outputs at its start (step 0)
             h_rk4 = tick * (steps - step) / steps / remaining
-            return massive_step(y, u, kind, h_rk4, remaining, params, info, buffers, step == 0)
-        if status != OK:
+            return massive_step(
+                y, u, kind, h_rk4, remaining, params, failure, work, outputs, step == 0
+            )
+        if status != Status.OK:
             return status
-    return OK
+    return Status.OK

@@ -4,31 +4,53 @@ Same equations as ``cdpr.plants.massive_reference`` (the readable reference; tes
 both agree to 1e-12), written as explicit loops whose innermost index runs over contiguous
 quadrature points so that LLVM vectorises them. ``fastmath`` allows reassociation and
 contraction only (NaN and infinity keep their meaning, so the finiteness checks hold).
-Kernels report problems through a status code and the index of the cable concerned;
-``cdpr.plants.massive`` turns them into exceptions.
-
-Parameter tuple (``MassiveModel.kernel_args``): anchors (n, 2), attachments (n, 2), mass,
-inertia, gravity, EA, rhoA, damping, weights (Q,), kπ·cos(kπσ_q) (m, Q), w_q·cos(kπσ_q) (m, Q),
-kπ (m,), kπ·(−1)^k (m,), b (m,), g (m,), end-mass fraction, tension_only, consistent,
-strain_stop (the strain at which the plant stops: a runaway, not a physical limit).
+Kernels report problems through a status code (``cdpr.kernels.status``) and the index of
+the cable concerned; ``cdpr.plants.massive`` turns them into exceptions.
 """
+
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-OK = 0
-NON_POSITIVE_LENGTH = 1  # the length law gave L ≤ 0 (tension ≥ EA)
-DEGENERATE_CABLE = 2  # |p'| = 0 somewhere: the cable folded onto a point
-NOT_FINITE = 3  # a state entry became NaN or infinite
-STRAIN_LIMIT = 4  # the strain somewhere along a cable exceeds the configured limit
+from .options import FAST, NO_REFCOUNTS
+from .protocol import Failure
+from .status import Status
 
-FAST = {"reassoc", "contract", "nsz", "arcp"}
 
-NO_REFCOUNTS = {"_nrt": False}
-"""Compile a hot kernel without numba's reference counting. Unpacking the parameter tuple
-and slicing work arrays cost ~46 atomic increments and decrements per right-hand side (40 %
-of its time) that numba's pruning pass does not remove. Such a kernel must not allocate or
-return arrays; it only reads and writes arrays its caller owns."""
+class MassiveParams(NamedTuple):
+    """Robot, cables and Galerkin tables of the massive plant (``MassiveModel.kernel_params``)."""
+
+    anchors: np.ndarray  # (n, 2) [m]
+    attachments: np.ndarray  # (n, 2) [m], EE frame
+    mass: float  # [kg]
+    inertia: float  # [kg·m²]
+    gravity: float  # [m/s²]
+    EA: float  # [N]
+    rhoA: float  # [kg/m]
+    damping: float  # [N·s/m²]
+    weights: np.ndarray  # Gauss–Legendre weights w_q on [0, 1] (Q,)
+    kpi_cos: np.ndarray  # kπ cos(kπσ_q) (m, Q)
+    w_cos: np.ndarray  # w_q cos(kπσ_q) (m, Q)
+    k_pi: np.ndarray  # kπ (m,)
+    kpi_end: np.ndarray  # kπ (−1)^k (m,)
+    b: np.ndarray  # ∫ σ sin(kπσ) dσ (m,)
+    g: np.ndarray  # ∫ sin(kπσ) dσ (m,)
+    end_mass_fraction: float  # share of ρA L felt at the EE end [-]
+    tension_only: bool
+    consistent: bool  # EE coupled through the q₀ Galerkin equation (else n(1))
+    strain_stop: float  # strain at which the plant stops as a runaway [-]
+
+
+class RhsWork(NamedTuple):
+    """Scratch of ``massive_rhs``; after a call ``ends[:, 5]`` holds the largest tension along
+    each cable [N]."""
+
+    modal: np.ndarray  # A_k (n, m, 2)
+    line: np.ndarray  # values at the quadrature points (6, Q)
+    ends: np.ndarray  # per-cable end data (n, 6)
+
+
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
@@ -44,42 +66,26 @@ def length_law(chord, u, kind, EA):
     return chord * (1.0 - u / EA), chord * u / EA
 
 
-@njit(cache=True)
-def make_work(n, m, nq):
-    """Scratch arrays of massive_rhs: A_k (n, m, 2), line data (6, Q), end data (n, 6); after a
-    call, end data column 5 holds the largest tension along each cable [N]."""
-    return np.empty((n, m, 2)), np.empty((6, nq)), np.empty((n, 6))
+def make_rhs_work(n: int, m: int, nq: int) -> RhsWork:
+    """Scratch of massive_rhs for n cables, m modes and nq quadrature points."""
+    return RhsWork(np.empty((n, m, 2)), np.empty((6, nq)), np.empty((n, 6)))
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always", **NO_REFCOUNTS)
-def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info):
-    """Write ẏ into out for the parameters ``MassiveModel.kernel_args()``.
+def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, failure):
+    """Write ẏ into out for ``MassiveParams``.
 
     forces (n, 2) receives F_i (the EE feels −F_i), min_tension (n,) the smallest N at the
-    quadrature points, slack (n,) whether some point has ν < 1; work from ``make_work``.
-    Returns a status code; info[0] receives the cable index."""
-    (
-        anchors,
-        attachments,
-        mass,
-        inertia,
-        gravity,
-        EA,
-        rhoA,
-        damping,
-        weights,
-        kpi_cos,
-        w_cos,
-        k_pi,
-        kpi_end,
-        b,
-        g,
-        end_mass_fraction,
-        tension_only,
-        consistent,
-        strain_stop,
-    ) = params
-    modal, line, ends = work
+    quadrature points, slack (n,) whether some point has ν < 1; work a ``RhsWork``.
+    Returns a Status; failure.cable receives the cable index."""
+    anchors, attachments = params.anchors, params.attachments
+    mass, inertia, gravity = params.mass, params.inertia, params.gravity
+    EA, rhoA, damping = params.EA, params.rhoA, params.damping
+    weights, kpi_cos, w_cos = params.weights, params.kpi_cos, params.w_cos
+    k_pi, kpi_end, b, g = params.k_pi, params.kpi_end, params.b, params.g
+    end_mass_fraction, tension_only = params.end_mass_fraction, params.tension_only
+    consistent, strain_stop = params.consistent, params.strain_stop
+    modal, line, ends = work.modal, work.line, work.ends
     n = anchors.shape[0]
     m = k_pi.shape[0]
     nq = weights.shape[0]
@@ -107,8 +113,8 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
         chord = np.sqrt(q0y * q0y + q0z * q0z)
         length, excess = length_law(chord, u[i], kind, EA)
         if not length > 0.0:
-            info[0] = i
-            return NON_POSITIVE_LENGTH
+            failure.cable[0] = i
+            return Status.NON_POSITIVE_LENGTH
 
         # d(σ_q) = Σ_k kπ cos(kπσ_q) q_k
         for qd in range(nq):
@@ -135,8 +141,8 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
             lowest = min(lowest, strains[qd])
             highest = max(highest, strains[qd])
         if not highest <= strain_stop:  # also catches NaN
-            info[0] = i
-            return STRAIN_LIMIT if highest == highest else DEGENERATE_CABLE
+            failure.cable[0] = i
+            return Status.STRAIN_LIMIT if highest == highest else Status.DEGENERATE_CABLE
         floor = 0.0 if tension_only else -np.inf
         for qd in range(nq):  # vectorised
             scale = EA * max(strains[qd], floor) / stretches[qd]
@@ -238,99 +244,16 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, info)
             out[base + 2 * k + 1] = 2.0 * (modal[i, k, 1] - b[k] * q0ddz)
         forces[i, 0] = mu * q0ddy + ends[i, 0]
         forces[i, 1] = mu * q0ddz + ends[i, 1]
-    return OK
+    return Status.OK
 
-
-@njit(cache=True)
-def make_buffers(size, n, m, nq):
-    """Buffers of massive_step: RK4 stages (5, size), end forces, tensions, slack, work; the
-    end forces, minimum tensions and slack of the first stage (the state at the start), and a
-    flag (1,) set once that first stage has been evaluated. The first stage's tensions are
-    (n, 2): smallest and largest along each cable."""
-    return (
-        np.empty((5, size)),
-        np.empty((n, 2)),
-        np.empty(n),
-        np.empty(n, dtype=np.bool_),
-        make_work(n, m, nq),
-        np.empty((n, 2)),
-        np.empty((n, 2)),
-        np.empty(n, dtype=np.bool_),
-        np.zeros(1, dtype=np.bool_),
-    )
-
-
-@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
-def keep_first_stage(buffers):
-    """Copy the end forces, smallest and largest tensions and slack of the stage just
-    evaluated into the first-stage outputs of ``buffers`` (from ``make_buffers``)."""
-    _, forces, lowest, slack, work, first_forces, first_tensions, first_slack, first = buffers
-    for i in range(forces.shape[0]):
-        first_forces[i, 0] = forces[i, 0]
-        first_forces[i, 1] = forces[i, 1]
-        first_tensions[i, 0] = lowest[i]
-        first_tensions[i, 1] = work[2][i, 5]
-        first_slack[i] = slack[i]
-    first[0] = True
-
-
-@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
-def massive_step(y, u, kind, h, steps, params, info, buffers, record):
-    """Classical RK4 in place over ``steps`` steps of h [s] with the input u held; returns a
-    status (info[0]: cable, info[1]: step of a failure). buffers from ``make_buffers``; with
-    ``record`` the outputs of the first stage are kept there."""
-    stages, forces, lowest, slack, work, first = buffers[:5] + buffers[8:]
-    k1, k2, k3, k4, tmp = stages[0], stages[1], stages[2], stages[3], stages[4]
-    size = y.shape[0]
-    if record:
-        first[0] = False
-    for step in range(steps):
-        info[1] = step
-        status = massive_rhs(y, u, kind, params, k1, forces, lowest, slack, work, info)
-        if status != OK:
-            return status
-        if record and step == 0:
-            keep_first_stage(buffers)
-        for j in range(size):
-            tmp[j] = y[j] + 0.5 * h * k1[j]
-        status = massive_rhs(tmp, u, kind, params, k2, forces, lowest, slack, work, info)
-        if status != OK:
-            return status
-        for j in range(size):
-            tmp[j] = y[j] + 0.5 * h * k2[j]
-        status = massive_rhs(tmp, u, kind, params, k3, forces, lowest, slack, work, info)
-        if status != OK:
-            return status
-        for j in range(size):
-            tmp[j] = y[j] + h * k3[j]
-        status = massive_rhs(tmp, u, kind, params, k4, forces, lowest, slack, work, info)
-        if status != OK:
-            return status
-        finite = True
-        for j in range(size):
-            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-            finite &= np.isfinite(y[j])
-        if not finite:
-            info[0] = -1
-            return NOT_FINITE
-    return OK
-
-
-@njit(cache=True)
-def massive_advance(y, u, kind, h, steps, params, info):
-    """Classical RK4 over ``steps`` steps of h [s] with the input u held. Returns (y, status);
-    info[0] is the cable and info[1] the step at which a non-OK status occurred."""
-    y = y.copy()
-    buffers = make_buffers(y.shape[0], params[0].shape[0], params[11].shape[0], params[8].shape[0])
-    status = massive_step(y, u, kind, h, steps, params, info, buffers, True)
-    return y, status
 
 
 @njit(cache=True, error_model="numpy")
 def jacobian(y, u, kind, params, out):
-    """∂ẏ/∂y by central differences with relative steps 1e-7 (|y_j| ≥ 1e-3) into out."""
-    n = params[0].shape[0]
-    m = params[11].shape[0]
+    """∂ẏ/∂y by central differences with relative steps 1e-7 (|y_j| ≥ 1e-3) into out; returns
+    Status.OK or the first failure of the right-hand side."""
+    n = params.anchors.shape[0]
+    m = params.k_pi.shape[0]
     size = y.shape[0]
     up = np.empty(size)
     down = np.empty(size)
@@ -338,16 +261,19 @@ def jacobian(y, u, kind, params, out):
     forces = np.empty((n, 2))
     lowest = np.empty(n)
     slack = np.empty(n, dtype=np.bool_)
-    work = make_work(n, m, params[8].shape[0])
-    info = np.zeros(2, dtype=np.int64)
-    status = OK
+    work = RhsWork(np.empty((n, m, 2)), np.empty((6, params.weights.shape[0])), np.empty((n, 6)))
+    failure = Failure(np.full(1, -1, dtype=np.int64), np.full(1, -1, dtype=np.int64))
     for j in range(size):
         h = max(abs(y[j]), 1e-3) * 1e-7
         plus[j] = y[j] + h
-        status |= massive_rhs(plus, u, kind, params, up, forces, lowest, slack, work, info)
+        status = massive_rhs(plus, u, kind, params, up, forces, lowest, slack, work, failure)
+        if status != Status.OK:
+            return status
         plus[j] = y[j] - h
-        status |= massive_rhs(plus, u, kind, params, down, forces, lowest, slack, work, info)
+        status = massive_rhs(plus, u, kind, params, down, forces, lowest, slack, work, failure)
+        if status != Status.OK:
+            return status
         plus[j] = y[j]
         for i in range(size):
             out[i, j] = (up[i] - down[i]) / (2.0 * h)
-    return status
+    return Status.OK

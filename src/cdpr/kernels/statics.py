@@ -8,13 +8,13 @@ and unstretched length L, with the cable at rest:
 
 and their derivatives with respect to q and L, using the tangent stiffness
 dn/dp' = (EA/L) t tᵀ + (N/|p'|)(I − t tᵀ) and dn/dL = −(EA |p'|/L²) t (zero where slack).
-Parameters are the tuple of ``MassiveModel.kernel_args``.
+Parameters: ``cdpr.kernels.massive.MassiveParams``.
 """
 
 import numpy as np
 from numba import njit
 
-from .massive import FAST
+from .options import FAST
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -42,27 +42,10 @@ def _point(q0y, q0z, dy, dz, length, EA, tension_only):
 def cable_statics(q0, q, length, params, residual, jacobian, d_length, force, d_force):
     """Fill residual (2m,), jacobian dA/dq (2m, 2m), d_length dA/dL (2m,), force F (2,) and
     d_force dF/d(q, L) (2, 2m + 1); entries ordered (q_1y, q_1z, q_2y, ...)."""
-    (
-        _,
-        _,
-        _,
-        _,
-        gravity,
-        EA,
-        rhoA,
-        _,
-        weights,
-        kpi_cos,
-        w_cos,
-        k_pi,
-        kpi_end,
-        _,
-        g,
-        _,
-        tension_only,
-        consistent,
-        _,
-    ) = params
+    gravity, EA, rhoA = params.gravity, params.EA, params.rhoA
+    weights, kpi_cos, w_cos = params.weights, params.kpi_cos, params.w_cos
+    k_pi, kpi_end, g = params.k_pi, params.kpi_end, params.g
+    tension_only, consistent = params.tension_only, params.consistent
     m = k_pi.shape[0]
     nq = weights.shape[0]
     size = 2 * m

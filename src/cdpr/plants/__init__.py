@@ -1,58 +1,115 @@
 """Plant models, chosen by name from one registry.
 
-A factory takes a validated Scenario and returns an object implementing ``plants.base.Plant``.
-New plants plug in with ``register``.
+A plant registers a factory ``factory(scenario, robot, trajectory) -> Plant`` and, if it has
+options, the section class of its ``[name]`` table in scenario files (it joins the schema when
+``cdpr.scenario`` is imported). Groups name several plants at once (``both``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
-from .base import IntegrationInfo, Plant, PlantOutputs
+import numpy as np
+
+from .base import IntegrationInfo, Plant, PlantError, PlantOutputs
+from .massive_options import MassiveOptions
 from .massless import MasslessPlant
 
 PlantFactory = Callable[..., Plant]
-_REGISTRY: dict[str, PlantFactory] = {}
 
 
-def register(name: str, factory: PlantFactory) -> None:
-    """Make ``factory(scenario)`` available as plant ``name``."""
-    _REGISTRY[name] = factory
+@dataclass(frozen=True)
+class Entry:
+    factory: PlantFactory
+    options: type | None
+    label: str
+    color: str | None
+
+
+_REGISTRY: dict[str, Entry] = {}
+_GROUPS: dict[str, tuple[str, ...]] = {}
+
+
+def register(
+    name: str,
+    factory: PlantFactory,
+    options: type | None = None,
+    label: str | None = None,
+    color: str | None = None,
+) -> None:
+    """Make ``factory(scenario, robot, trajectory)`` available as plant ``name``; ``options``
+    is the pydantic section of its ``[name]`` table, ``label`` and ``color`` its figure style."""
+    _REGISTRY[name] = Entry(factory, options, label or name, color)
+
+
+def register_group(name: str, members: tuple[str, ...]) -> None:
+    """A name for several plants run side by side (e.g. ``both``)."""
+    _GROUPS[name] = tuple(members)
 
 
 def plant_names() -> list[str]:
     return sorted(_REGISTRY)
 
 
-def make_plant(scenario, name: str = "massless") -> Plant:
-    """Build the plant ``name`` for ``scenario``."""
+def option_sections() -> dict[str, type]:
+    """{plant name: section class} of the plants that have options."""
+    return {name: e.options for name, e in sorted(_REGISTRY.items()) if e.options is not None}
+
+
+def style(name: str) -> dict[str, str | None]:
+    """Label and colour of a plant in figures (its name and no colour if not registered)."""
+    entry = _REGISTRY.get(name)
+    return {"label": entry.label if entry else name, "color": entry.color if entry else None}
+
+
+def choices() -> list[str]:
+    """Everything ``expand`` accepts: plant names, then group names."""
+    return plant_names() + sorted(_GROUPS)
+
+
+def expand(choice: str) -> tuple[str, ...]:
+    """The plants a choice names: a plant, a group, or a comma-separated list of either."""
+    names: list[str] = []
+    for part in (p.strip() for p in choice.split(",")):
+        members = _GROUPS.get(part, (part,))
+        for member in members:
+            if member not in _REGISTRY:
+                raise ValueError(
+                    f"plant = {part!r}: unknown plant; choose one of {', '.join(choices())}"
+                )
+            if member not in names:
+                names.append(member)
+    return tuple(names)
+
+
+def make_plant(scenario, name: str = "massless", robot=None, trajectory=None) -> Plant:
+    """Build the plant ``name`` for ``scenario`` (robot and trajectory built if not given)."""
     try:
-        factory = _REGISTRY[name]
+        entry = _REGISTRY[name]
     except KeyError:
         raise ValueError(
             f"plant = {name!r}: unknown plant; choose one of {', '.join(plant_names())}"
         ) from None
-    return factory(scenario)
+    robot = scenario.make_robot() if robot is None else robot
+    trajectory = scenario.make_trajectory() if trajectory is None else trajectory
+    return entry.factory(scenario, robot, trajectory)
 
 
-def _massless(scenario) -> MasslessPlant:
+def _massless(scenario, robot, trajectory) -> MasslessPlant:
     substeps = scenario.simulation.substeps
     return MasslessPlant(
-        scenario.make_robot(),
+        robot,
         scenario.controller.sample_time,
         1 if substeps == "auto" else substeps,
         scenario.simulation.gravity,
     )
 
 
-def _massive(scenario):
-    import numpy as np
-
+def _massive(scenario, robot, trajectory):
     from ..cable import CableProperties
     from .massive import MassivePlant
 
-    robot = scenario.make_robot()
-    trajectory = scenario.make_trajectory()
     poses = trajectory(np.linspace(0.0, trajectory.law.duration, 400))[0]
     path_chords = np.min([robot.chord_lengths(p) for p in poses], axis=0)
     c, opts, sim = scenario.cables, scenario.massive, scenario.simulation
@@ -71,10 +128,25 @@ def _massive(scenario):
         integrator=opts.integrator,
         path_chords=path_chords,
         gravity=sim.gravity,
+        strain_limit=opts.strain_limit,
     )
 
 
-register("massless", _massless)
-register("massive", _massive)
+register("massless", _massless, label=MasslessPlant.label, color=MasslessPlant.color)
+register("massive", _massive, MassiveOptions, label="MC (massive cables)", color="tab:red")
+register_group("both", ("massless", "massive"))
 
-__all__ = ["IntegrationInfo", "Plant", "PlantOutputs", "make_plant", "plant_names", "register"]
+__all__ = [
+    "IntegrationInfo",
+    "Plant",
+    "PlantError",
+    "PlantOutputs",
+    "choices",
+    "expand",
+    "make_plant",
+    "option_sections",
+    "plant_names",
+    "register",
+    "register_group",
+    "style",
+]

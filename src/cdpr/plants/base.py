@@ -43,13 +43,19 @@ class Plant(Protocol):
 
     State layout shared by all plants: ``state[:3]`` is the pose (y, z, θ) [m, m, rad],
     ``state[3:6]`` the pose rate [m/s, m/s, rad/s]; the rest is the plant's own.
+    ``label`` and ``color`` are how figures show it. The Python loop uses the methods below;
+    the compiled loop uses ``compiled`` (the face of ``cdpr.kernels.protocol``), and a plant
+    without one (``compiled`` returns None) runs on the Python loop only.
     """
 
     name: str
+    label: str
+    color: str
     integration: IntegrationInfo
 
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
-        """State at rest at ``pose`` [m, m, rad] (a static equilibrium where that applies)."""
+        """State at rest at ``pose`` [m, m, rad] (a static equilibrium where that applies);
+        resets the plant's per-run counters."""
 
     def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
         """State after one controller tick with the cable forces ``tensions`` [N] held."""
@@ -62,3 +68,19 @@ class Plant(Protocol):
 
     def cable_shapes(self, state: np.ndarray, points: int) -> np.ndarray:
         """Positions of ``points`` points along each cable, anchor to EE [m], (n, points, 2)."""
+
+    def compiled(self, sigma: np.ndarray):
+        """The plant's compiled face with fresh work for cable shapes at σ (``PlantFace``),
+        or None; call after ``initial_state``."""
+
+    def failure(self, status: int, cable: int, substep: int | None = None) -> PlantError:
+        """The error for a kernel status, naming the cable (and the substep, if in one)."""
+
+    def setup_events(self) -> list[dict]:
+        """Events about the plant's set-up (e.g. its step), found by ``initial_state``."""
+
+    def events(self, result) -> list[dict]:
+        """The plant's own guards in a finished (or partial) run, with time and cable."""
+
+    def notes(self) -> dict[str, float | str]:
+        """Counters of the last run for the result's integration notes."""

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..distribution import improved_closed_form
 from ..robot import cross2
-from .massive_model import MassiveModel
+from .massive_model import CableInput, MassiveModel
 
 NEWTON_TOLERANCE = 1e-12
 """Modal residual [m/s²] below which Newton may stop; it also stops once round-off stalls it."""
@@ -103,7 +103,7 @@ def compiled_statics(model: MassiveModel, q0: np.ndarray, q: np.ndarray, length:
         np.asarray(q0, dtype=float),
         np.ascontiguousarray(q, dtype=float),
         float(length),
-        model.kernel_args(),
+        model.params,
         *out,
     )
     return out
@@ -211,7 +211,8 @@ def static_equilibrium(
     model: MassiveModel, pose: np.ndarray, f_min: float, f_max: float, shape_points: int = 21
 ) -> Equilibrium:
     """Equilibrium at ``pose`` [m, m, rad] with end tensions nearest the static ICF forces."""
-    from ..kernels.massive import make_work, massive_rhs
+    from ..kernels.massive import make_rhs_work, massive_rhs
+    from ..kernels.protocol import new_failure
 
     robot = model.robot
     pose = np.asarray(pose, dtype=float)
@@ -258,18 +259,18 @@ def static_equilibrium(
     out = np.empty_like(state)
     forces, lowest = np.empty((model.n, 2)), np.empty(model.n)
     slack = np.empty(model.n, dtype=bool)
-    work = make_work(model.n, model.m, model.basis.quadrature)
+    work = make_rhs_work(model.n, model.m, model.basis.quadrature)
     massive_rhs(
         state,
         lengths,
-        2,
-        model.kernel_args(),
+        int(CableInput.LENGTH),
+        model.params,
         out,
         forces,
         lowest,
         slack,
         work,
-        np.zeros(2, dtype=np.int64),
+        new_failure(),
     )
     sigma = np.linspace(0.0, 1.0, shape_points)
     shapes = np.array(

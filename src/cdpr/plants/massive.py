@@ -13,8 +13,10 @@ import numpy as np
 
 from ..cable import CableProperties
 from ..integrate import RK4_STABILITY_LIMIT
-from ..kernels import etd
 from ..kernels import massive as kernel
+from ..kernels import massive_plant as face
+from ..kernels.protocol import PlantFace, first_class, new_failure, new_outputs, plant_signatures
+from ..kernels.status import Status
 from ..robot import GRAVITY, Robot
 from .base import IntegrationInfo, PlantError, PlantOutputs
 from .equilibrium import Equilibrium, static_equilibrium
@@ -43,10 +45,10 @@ MAX_SUBSTEPS = 10_000
 """Most RK4 substeps per controller tick the automatic step may choose [-]."""
 
 _STATUS = {
-    kernel.NON_POSITIVE_LENGTH: "the length law gave an unstretched length ≤ 0 (tension ≥ EA)",
-    kernel.DEGENERATE_CABLE: "the cable folded onto a point (|∂p/∂σ| = 0)",
-    kernel.NOT_FINITE: "the state became non-finite (the integration diverged)",
-    kernel.STRAIN_LIMIT: "the strain passed 1 (the cable doubled its length): a runaway",
+    Status.NON_POSITIVE_LENGTH: "the length law gave an unstretched length ≤ 0 (tension ≥ EA)",
+    Status.DEGENERATE_CABLE: "the cable folded onto a point (|∂p/∂σ| = 0)",
+    Status.STATE_NOT_FINITE: "the state became non-finite (the integration diverged)",
+    Status.STRAIN_LIMIT: "the strain passed 1 (the cable doubled its length): a runaway",
 }
 
 
@@ -55,9 +57,12 @@ class MassivePlant:
 
     substeps: plant steps per controller tick, or None to choose them from the spectrum.
     path_chords [m]: shortest chord of each cable along the reference path (for the step).
+    strain_limit [-]: strain above which a cable is reported as overstretched (an event).
     """
 
     name = "massive"
+    label = "MC (massive cables)"
+    color = "tab:red"
 
     def __init__(
         self,
@@ -77,6 +82,7 @@ class MassivePlant:
         omega_step: float = DEFAULT_OMEGA_STEP,
         path_chords: np.ndarray | None = None,
         gravity: float = GRAVITY,
+        strain_limit: float = 0.05,
     ) -> None:
         if length_law not in ("paper", "exact"):
             raise ValueError(f"length_law = {length_law!r}: choose 'paper' or 'exact'")
@@ -103,13 +109,28 @@ class MassivePlant:
         self._substeps = substeps
         self.omega_step = omega_step
         self.path_chords = path_chords
-        self._args = self.model.kernel_args()
-        self._info = np.zeros(2, dtype=np.int64)
+        self.strain_limit = strain_limit
+        self._failure = new_failure()
+        self._scratch = new_outputs(robot.n_cables)
         self._fallbacks = np.zeros(1, dtype=np.int64)
-        self._work = None
-        self._rk4_steps = substeps or 1
         self.start: Equilibrium | None = None
         self.integration = IntegrationInfo("rk4", substeps or 0, 0.0)
+        self.tick = self._tick("rk4", substeps or 1, substeps or 1)
+        self._work = self._new_work(np.linspace(0.0, 1.0, 2))
+
+    def _tick(self, scheme: str, steps: int, rk4_steps: int) -> face.MassiveTick:
+        return face.MassiveTick(
+            self.model.params,
+            int(self.kind),
+            float(self.sample_time),
+            scheme == "etdrk4",
+            int(steps),
+            int(rk4_steps),
+        )
+
+    def _new_work(self, sigma: np.ndarray) -> face.MassiveWork:
+        work = face.make_massive_work(self.tick, self.model.state_size, sigma)
+        return work._replace(fallbacks=self._fallbacks)
 
     # -- set-up ---------------------------------------------------------------------------
     def equilibrium(self, pose: np.ndarray, shape_points: int = 21) -> Equilibrium:
@@ -117,7 +138,9 @@ class MassivePlant:
         return static_equilibrium(self.model, pose, self.f_min, self.f_max, shape_points)
 
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
-        """The static equilibrium at ``pose``; also chooses the integrator and its step."""
+        """The static equilibrium at ``pose``; also chooses the integrator and its step and
+        resets the run's counters."""
+        self._fallbacks = np.zeros(1, dtype=np.int64)
         self.start = self.equilibrium(pose)
         omega, slow = self.frequencies(self.start)
         shortest = float(self.start.unstretched_lengths.min())
@@ -149,7 +172,8 @@ class MassivePlant:
                     f"{scheme} steps per tick (at most {MAX_SUBSTEPS}): reduce massive.modes or "
                     "check cables.EA and cables.rhoA"
                 )
-        self._rk4_steps = rk4_steps
+        self.tick = self._tick(scheme, steps, rk4_steps)
+        self._work = self._new_work(np.linspace(0.0, 1.0, 2))
         self.integration = IntegrationInfo(
             scheme,
             steps,
@@ -215,10 +239,10 @@ class MassivePlant:
             np.asarray(state, dtype=float),
             np.asarray(lengths, float),
             int(CableInput.LENGTH),
-            self._args,
+            self.model.params,
             out,
         )
-        if status != kernel.OK:
+        if status != Status.OK:
             raise PlantError("the plant cannot be linearised at this state")
         return out
 
@@ -228,28 +252,24 @@ class MassivePlant:
 
     # -- evaluation -----------------------------------------------------------------------
     def _evaluate(self, state, u, kind):
-        n, m = self.model.n, self.model.m
+        step = self._work.step
         out = np.empty_like(state)
-        forces, lowest = np.empty((n, 2)), np.empty(n)
-        slack, work = (
-            np.empty(n, dtype=np.bool_),
-            kernel.make_work(n, m, self.model.basis.quadrature),
-        )
         status = kernel.massive_rhs(
             state,
             np.asarray(u, dtype=float),
             int(kind),
-            self._args,
+            self.model.params,
             out,
-            forces,
-            lowest,
-            slack,
-            work,
-            self._info,
+            step.forces,
+            step.lowest,
+            step.slack,
+            step.rhs,
+            self._failure,
         )
-        if status != kernel.OK:
-            raise self.failure(status, int(self._info[0]))
-        return out, forces, np.column_stack([lowest, work[2][:, 5]]), slack
+        if status != Status.OK:
+            raise self.failure(status, int(self._failure.cable[0]))
+        tensions = np.column_stack([step.lowest, step.rhs.ends[:, 5]])
+        return out, step.forces.copy(), tensions, step.slack.copy()
 
     def rhs(self, state: np.ndarray, u: np.ndarray, kind: CableInput | None = None):
         """ẏ for input u (tensions under the length law by default) [SI]."""
@@ -258,7 +278,7 @@ class MassivePlant:
     def failure(self, status: int, cable: int, substep: int | None = None) -> PlantError:
         """The error for a kernel status, naming the cable (and the substep, if in one)."""
         where = f"cable {cable + 1}: " if cable >= 0 else ""
-        if substep is None:
+        if substep is None or substep < 0:
             return PlantError(f"{where}{_STATUS[status]}")
         info = self.integration
         return PlantError(
@@ -267,35 +287,80 @@ class MassivePlant:
         )
 
     def _advance(self, state, u, kind):
-        info = self.integration
         new = np.array(state, dtype=float)
-        status = etd.tick(
-            new,
-            np.asarray(u, dtype=float),
-            int(kind),
-            self.sample_time,
-            info.scheme == "etdrk4",
-            info.substeps,
-            self._rk4_steps,
-            self._args,
-            self._info,
-            self._buffers(new.size),
-            self._fallbacks,
+        params = self.tick if kind == self.kind else self.tick._replace(law=int(kind))
+        status = face.advance(
+            params, new, np.asarray(u, dtype=float), self._work, self._scratch, self._failure
         )
-        if status != kernel.OK:
-            raise self.failure(status, int(self._info[0]), int(self._info[1]))
+        if status != Status.OK:
+            raise self.failure(status, int(self._failure.cable[0]), int(self._failure.substep[0]))
         return new
 
-    def _buffers(self, size: int):
-        if self._work is None or self._work[0][0].shape[1] != size:
-            n, m, q = self.model.n, self.model.m, self.model.basis.quadrature
-            self._work = (kernel.make_buffers(size, n, m, q), etd.make_etd_buffers(size, n, m))
-        return self._work
+    def compiled(self, sigma: np.ndarray) -> PlantFace:
+        work = self._new_work(sigma)
+        outputs, failure = new_outputs(self.model.n), new_failure()
+        step, evaluate, shapes = plant_signatures(self.tick, work, outputs, failure)
+        return PlantFace(
+            first_class(face.advance, step, "massive advance"),
+            first_class(face.evaluate, evaluate, "massive evaluate"),
+            first_class(face.shapes, shapes, "massive shapes"),
+            self.tick,
+            work,
+            outputs,
+            failure,
+        )
 
     @property
     def fallback_ticks(self) -> int:
-        """Ticks that ETDRK4 handed to RK4 because a cable was slack [-]."""
+        """Ticks of the current run that ETDRK4 handed to RK4 because a cable was slack [-]."""
         return int(self._fallbacks[0])
+
+    def notes(self) -> dict[str, float | str]:
+        if self.integration.scheme != "etdrk4":
+            return {}
+        return {"etd_fallback_ticks": self.fallback_ticks}
+
+    def setup_events(self) -> list[dict]:
+        """An RK4 step forced beyond its stability limit (``simulation.substeps``)."""
+        info = self.integration
+        omega_step = float(info.notes.get("omega_step", 0.0))
+        if info.scheme != "rk4" or omega_step <= RK4_STABILITY_LIMIT:
+            return []
+        return [
+            {
+                "kind": "unstable-step",
+                "time": 0.0,
+                "cable": None,
+                "value": omega_step,
+                "message": f"|ω_max h| = {omega_step:.2f} exceeds RK4's stability limit "
+                f"{RK4_STABILITY_LIMIT:.2f} with {info.substeps} substeps per "
+                'tick: expect divergence (use simulation.substeps = "auto")',
+            }
+        ]
+
+    def events(self, result) -> list[dict]:
+        """Cables stretched beyond ``strain_limit`` (largest tension along the cable / EA)."""
+        found = []
+        if not result.tensions_max.size:
+            return found
+        t, limit = result.t, self.strain_limit
+        strain = result.tensions_max / self.model.cable.EA
+        for cable in range(strain.shape[1]):
+            over = strain[:, cable] > limit
+            if over.any():
+                k = int(np.argmax(over))
+                peak = float(strain[:, cable].max())
+                found.append(
+                    {
+                        "kind": "overstretch",
+                        "time": float(t[k]),
+                        "cable": cable + 1,
+                        "value": peak,
+                        "message": f"cable {cable + 1} stretched beyond the strain limit "
+                        f"{limit:g} at t = {t[k]:.3f} s (peak strain {peak:.3g})",
+                    }
+                )
+        return found
 
     def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
         return self._advance(state, tensions, self.kind)

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from functools import cached_property
 
 import numpy as np
 
 from ..cable import CableProperties
+from ..kernels.massive import MassiveParams
 from ..robot import GRAVITY, Robot
 from .galerkin import GalerkinBasis
 
@@ -89,27 +91,28 @@ class MassiveModel:
             return chord * u / self.cable.EA
         return self.lengths(pose, u, kind) * u / self.cable.EA
 
-    def kernel_args(self) -> tuple:
-        """The parameter tuple of the compiled kernels (layout in ``cdpr.kernels.massive``)."""
+    @cached_property
+    def params(self) -> MassiveParams:
+        """The parameters of the compiled kernels (``cdpr.kernels.massive.MassiveParams``)."""
         r, c, b = self.robot, self.cable, self.basis
-        return (
-            r.anchors,
-            r.attachments,
-            float(r.mass),
-            float(r.inertia),
-            float(self.gravity),
-            float(c.EA),
-            float(c.rhoA),
-            float(c.damping),
-            b.weights,
-            np.ascontiguousarray(b.k_pi[:, None] * b.cos_table),
-            np.ascontiguousarray(b.weights[None, :] * b.cos_table),
-            b.k_pi,
-            b.k_pi * b.end_sign,
-            b.b,
-            b.g,
-            float(b.end_mass_fraction),
-            bool(self.tension_only),
-            bool(self.consistent),
-            float(self.strain_stop),
+        return MassiveParams(
+            anchors=r.anchors,
+            attachments=r.attachments,
+            mass=float(r.mass),
+            inertia=float(r.inertia),
+            gravity=float(self.gravity),
+            EA=float(c.EA),
+            rhoA=float(c.rhoA),
+            damping=float(c.damping),
+            weights=b.weights,
+            kpi_cos=np.ascontiguousarray(b.k_pi[:, None] * b.cos_table),
+            w_cos=np.ascontiguousarray(b.weights[None, :] * b.cos_table),
+            k_pi=b.k_pi,
+            kpi_end=b.k_pi * b.end_sign,
+            b=b.b,
+            g=b.g,
+            end_mass_fraction=float(b.end_mass_fraction),
+            tension_only=bool(self.tension_only),
+            consistent=bool(self.consistent),
+            strain_stop=float(self.strain_stop),
         )

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kernels.massless import massless_advance
+from ..kernels import massless as kernel
+from ..kernels.protocol import PlantFace, first_class, new_failure, new_outputs, plant_signatures
 from ..robot import GRAVITY, Robot
-from .base import IntegrationInfo, PlantOutputs
+from .base import IntegrationInfo, PlantError, PlantOutputs
 
 
 def rhs_reference(state: np.ndarray, tensions: np.ndarray, robot: Robot, gravity: float):
@@ -23,6 +24,8 @@ class MasslessPlant:
     """Rigid end-effector on massless cables, integrated with RK4 (``substeps`` per tick)."""
 
     name = "massless"
+    label = "MSC (massless cables)"
+    color = "tab:blue"
 
     def __init__(
         self, robot: Robot, sample_time: float, substeps: int = 1, gravity: float = GRAVITY
@@ -33,23 +36,23 @@ class MasslessPlant:
         self.gravity = gravity
         self.sample_time = sample_time
         self.integration = IntegrationInfo("rk4", substeps, sample_time / substeps)
+        self.params = kernel.MasslessParams(
+            robot.anchors,
+            robot.attachments,
+            float(robot.mass),
+            float(robot.inertia),
+            float(gravity),
+            float(self.integration.step),
+            int(substeps),
+        )
 
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
         return np.concatenate([np.asarray(pose, dtype=float), np.zeros(3)])
 
     def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
-        r = self.robot
-        return massless_advance(
-            state,
-            np.asarray(tensions, dtype=float),
-            self.integration.step,
-            self.integration.substeps,
-            r.anchors,
-            r.attachments,
-            r.mass,
-            r.inertia,
-            self.gravity,
-        )
+        new = np.array(state, dtype=float)
+        kernel.massless_step(new, np.asarray(tensions, dtype=float), self.params)
+        return new
 
     def pose_velocity(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return state[:3].copy(), state[3:6].copy()
@@ -63,3 +66,29 @@ class MasslessPlant:
         frac = np.linspace(0.0, 1.0, points)[None, :, None]
         anchors = self.robot.anchors[:, None, :]
         return anchors + frac * (ends[:, None, :] - anchors)
+
+    def compiled(self, sigma: np.ndarray) -> PlantFace:
+        work = kernel.MasslessWork(np.ascontiguousarray(sigma, dtype=float))
+        outputs, failure = new_outputs(self.robot.n_cables), new_failure()
+        step, evaluate, shapes = plant_signatures(self.params, work, outputs, failure)
+        return PlantFace(
+            first_class(kernel.advance, step, "massless advance"),
+            first_class(kernel.evaluate, evaluate, "massless evaluate"),
+            first_class(kernel.shapes, shapes, "massless shapes"),
+            self.params,
+            work,
+            outputs,
+            failure,
+        )
+
+    def failure(self, status: int, cable: int, substep: int | None = None) -> PlantError:
+        return PlantError(f"massless plant: kernel status {status}")
+
+    def setup_events(self) -> list[dict]:
+        return []
+
+    def events(self, result) -> list[dict]:
+        return []
+
+    def notes(self) -> dict[str, float | str]:
+        return {}

@@ -1,0 +1,50 @@
+"""Controllers, chosen by ``controller.kind`` from one registry; the protocol is in ``base``.
+
+A kind registers ``factory(scenario, robot, trajectory) -> Controller``. A user's own
+controller is passed to ``cdpr.simulate(controller=...)``: a ``CompiledController`` (a compiled
+step, runs in the compiled loop) or any object with ``command`` (the Python loop).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from . import pid
+from .base import (
+    Command,
+    CompiledController,
+    Controller,
+    InfeasiblePolicy,
+    InfeasibleWrenchError,
+)
+
+ControllerFactory = Callable[..., Controller]
+_REGISTRY: dict[str, ControllerFactory] = {}
+
+
+def register(kind: str, factory: ControllerFactory) -> None:
+    """Make ``factory(scenario, robot, trajectory)`` available as ``controller.kind``."""
+    _REGISTRY[kind] = factory
+
+
+def controller_kinds() -> list[str]:
+    return sorted(_REGISTRY)
+
+
+def make_controller(scenario, robot, trajectory) -> Controller:
+    """The controller of ``scenario.controller.kind``."""
+    return _REGISTRY[scenario.controller.kind](scenario, robot, trajectory)
+
+
+register("pid", pid.make)
+
+__all__ = [
+    "Command",
+    "CompiledController",
+    "Controller",
+    "InfeasiblePolicy",
+    "InfeasibleWrenchError",
+    "controller_kinds",
+    "make_controller",
+    "register",
+]

@@ -1,0 +1,90 @@
+"""Driver of the compiled loop: hands the System's compiled faces to ``cdpr.kernels.loop``,
+runs it chunk by chunk (progress), and turns its status into the Python loop's exceptions."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..controllers import InfeasibleWrenchError
+from ..kernels import loop as kernel
+from ..kernels.status import Status
+from ..plants.base import PlantError
+from .reference import References
+
+
+def _has_face(plant) -> bool:
+    return callable(getattr(plant, "compiled", None))
+
+
+def supports(system) -> bool:
+    """Whether the compiled loop can run this system (both parts have a compiled face)."""
+    return (
+        system.controller is not None
+        and callable(getattr(system.controller, "compiled", None))
+        and system.controller.compiled() is not None
+        and _has_face(system.plant)
+    )
+
+
+def run(
+    system, state: np.ndarray, recorder, progress: Callable[[int, int], None] | None
+) -> np.ndarray:
+    """Run all ticks into ``recorder``; returns the final state. Raises InfeasibleWrenchError
+    or PlantError with the messages of the Python loop; ``error.time`` is the tick's time."""
+    recording = system.recording
+    ts, ticks = recording.sample_time, recording.ticks
+    controller = system.controller.compiled()
+    controller_face = controller.face()
+    plant_face = system.plant.compiled(recording.sigma)
+    references = References(system.trajectory, ts, controller.reference_offsets, ticks)
+    settings = kernel.LoopSettings(
+        ticks=ticks,
+        sample_time=ts,
+        record_every=recording.every,
+        shape_every=recording.shape_every,
+        stop_infeasible=bool(controller.stop_on_infeasible),
+        box=np.asarray(system.limits.box, dtype=float),
+    )
+    loop_state = kernel.LoopState(
+        np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros(1, np.int64),
+        np.zeros(system.robot.n_cables),
+    )
+    y = np.array(state, dtype=float)
+    records = recorder.arrays
+    status = Status.OK
+    first = 0
+    while status == Status.OK:
+        rows = references.chunk(first)
+        status = kernel.run(
+            first, first + len(rows), y, rows, controller_face, plant_face, settings, records,
+            loop_state,
+        )
+        recorder.k, recorder.ks = int(loop_state.rows[0]), int(loop_state.shape_rows[0])
+        first += len(rows)
+        if progress is not None:
+            progress(min(first, ticks), ticks)
+    if status == Status.DONE:
+        return y
+    tick = int(loop_state.tick[0])
+    t = tick * ts
+    error: Exception
+    if status == Status.INFEASIBLE:
+        error = InfeasibleWrenchError(
+            controller.infeasible_message(t, y[:3].copy(), controller_face.state)
+        )
+    elif status == Status.OVERFLOW:
+        raise RuntimeError(f"internal error: record arrays too small at tick {tick}")
+    elif status == Status.EE_NOT_FINITE:
+        error = PlantError("the end-effector state is not finite")
+    elif status == Status.RUNAWAY:
+        error = PlantError(
+            f"the end-effector left the frame (runaway): at ({y[0]:.4g}, {y[1]:.4g}) m"
+        )
+    else:
+        failure = plant_face.failure
+        error = system.plant.failure(status, int(failure.cable[0]), int(failure.substep[0]))
+    error.time = t
+    raise error
+

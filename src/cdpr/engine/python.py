@@ -1,0 +1,79 @@
+"""The readable reference loop: one controller tick per iteration, in Python.
+
+It runs any system, including open-loop runs (held lengths or prescribed tensions) and
+controllers that have only a Python face; the compiled loop (``compiled``) is tested against it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..controllers import InfeasibleWrenchError
+from ..plants.base import PlantError
+from .reference import References
+
+
+class PythonLoop:
+    """Runs a System's ticks into a Recorder; ``t`` is the time of the tick being run."""
+
+    def __init__(self, system, recorder, progress: Callable[[int, int], None] | None) -> None:
+        self.system, self.recorder, self.progress = system, recorder, progress
+        self.t = 0.0
+
+    def run(self, state: np.ndarray, open_loop=None) -> np.ndarray:
+        system, rec = self.system, self.recorder
+        plant, controller, recording = system.plant, system.controller, system.recording
+        ts, ticks = recording.sample_time, recording.ticks
+        offsets = getattr(controller, "reference_offsets", (0.0,))
+        references = References(system.trajectory, ts, offsets, ticks)
+        lengths = plant.initial_lengths.copy() if isinstance(open_loop, str) else None
+        start = system.start
+        low, high = system.limits.box[:2], system.limits.box[2:]
+        stop_infeasible = getattr(controller, "stop_on_infeasible", False)
+        if controller is not None and hasattr(controller, "reset"):
+            controller.reset()
+        for k in range(ticks + 1):  # the last pass records the final state only
+            self.t = t = k * ts
+            pose, velocity = plant.pose_velocity(state)
+            if controller is not None:
+                row = references.row(k)
+                command = controller.command(t, pose, velocity, row)
+                forces, feasible = command.forces, command.feasible
+                if not feasible and stop_infeasible:
+                    raise InfeasibleWrenchError(controller.infeasible_message(t, pose))
+                reference = row[0, 0]
+            else:
+                reference, feasible = start, True
+                forces = (
+                    plant.tensions_for_lengths(state, lengths)
+                    if lengths is not None
+                    else np.asarray(open_loop(t), dtype=float)
+                )
+            if k % recording.every == 0 or k == ticks:
+                outputs = (
+                    plant.outputs_lengths(state, lengths)
+                    if lengths is not None
+                    else plant.outputs(state, forces)
+                )
+                rec.add(t, pose, velocity, reference, forces, feasible, outputs)
+            if k % recording.shape_every == 0:
+                rec.add_shape(t, plant.cable_shapes(state, recording.shape_points))
+            if k == ticks:
+                break
+            state = (
+                plant.advance_lengths(state, lengths)
+                if lengths is not None
+                else plant.advance(state, forces)
+            )
+            if not np.all(np.isfinite(state[:6])):
+                raise PlantError("the end-effector state is not finite")
+            if np.any(state[:2] < low) or np.any(state[:2] > high):
+                raise PlantError(
+                    f"the end-effector left the frame (runaway): at ({state[0]:.4g}, "
+                    f"{state[1]:.4g}) m"
+                )
+            if self.progress is not None and (k % 100 == 0 or k == ticks - 1):
+                self.progress(k + 1, ticks)
+        return state

@@ -1,0 +1,134 @@
+"""The compiled closed loop: controller, plant and recording, ticks [first, last) per call.
+
+Any controller and plant with a compiled face (``cdpr.kernels.protocol``) run here; the loop
+never knows which. The reference trajectory arrives as arrays, sampled by the trajectory
+object for the chunk of ticks. Reference: the Python loop (``cdpr.engine.python``); tests check
+both agree. The driver (``cdpr.engine.compiled``) calls ``run`` chunk by chunk for progress
+reports and explains a stop.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .options import NO_REFCOUNTS
+from .status import Status
+
+
+class LoopSettings(NamedTuple):
+    ticks: int  # the last tick index (its state is recorded, no step follows)
+    sample_time: float  # controller tick [s]
+    record_every: int  # record one tick in this many
+    shape_every: int  # sample cable shapes every this many ticks
+    stop_infeasible: bool  # stop when the controller reports infeasible forces
+    box: np.ndarray  # (y_min, z_min, y_max, z_max) of the runaway check [m]
+
+
+class Records(NamedTuple):
+    """Preallocated recorded arrays (time along axis 0), as ``cdpr.engine.recorder``."""
+
+    t: np.ndarray
+    pose: np.ndarray
+    velocity: np.ndarray
+    reference: np.ndarray
+    commanded: np.ndarray
+    end: np.ndarray
+    lowest: np.ndarray
+    highest: np.ndarray
+    feasible: np.ndarray
+    slack: np.ndarray
+    shape_time: np.ndarray
+    shapes: np.ndarray
+
+
+class LoopState(NamedTuple):
+    """Counters kept across chunks: recorded rows, shape rows, the tick at a stop; scratch."""
+
+    rows: np.ndarray  # (1,) int64
+    shape_rows: np.ndarray  # (1,) int64
+    tick: np.ndarray  # (1,) int64
+    forces: np.ndarray  # (n,) [N]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _store_outputs(records, row, outputs):
+    for i in range(outputs.end.shape[0]):
+        records.end[row, i] = outputs.end[i]
+        records.lowest[row, i] = outputs.lowest[i]
+        records.highest[row, i] = outputs.highest[i]
+        records.slack[row, i] = outputs.slack[i]
+
+
+@njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
+def run(first, last, y, references, controller, plant, settings, records, state):
+    """Run ticks first ≤ k < last (k = settings.ticks records the final state); returns a
+    Status: OK when the chunk ended, DONE after the final tick, else why it stopped.
+
+    references (last − first, offsets, 3, 3): the reference rows of these ticks. y is updated in
+    place; state.tick holds the tick of a stop. The loop allocates nothing (it is compiled
+    without reference counts)."""
+    ts = settings.sample_time
+    forces = state.forces
+    outputs, failure = plant.outputs, plant.failure
+    for k in range(first, last):
+        t = k * ts
+        reference = references[k - first]
+        feasible = controller.step(
+            controller.params, controller.state, t, y[0:3], y[3:6], reference, forces
+        )
+        if not feasible and settings.stop_infeasible:
+            state.tick[0] = k
+            return Status.INFEASIBLE
+        record = k % settings.record_every == 0 or k == settings.ticks
+        row = state.rows[0]
+        if record:
+            if row >= records.t.shape[0]:
+                state.tick[0] = k
+                return Status.OVERFLOW
+            records.t[row] = t
+            for a in range(3):
+                records.pose[row, a] = y[a]
+                records.velocity[row, a] = y[3 + a]
+                records.reference[row, a] = reference[0, 0, a]
+            records.feasible[row] = feasible
+            for i in range(forces.shape[0]):
+                records.commanded[row, i] = forces[i]
+        final = k == settings.ticks
+        if final:  # no step follows: evaluate the outputs here
+            status = plant.evaluate(plant.params, y, forces, plant.work, outputs, failure)
+            if status != Status.OK:
+                state.tick[0] = k
+                return status
+            _store_outputs(records, row, outputs)
+            state.rows[0] = row + 1
+        if k % settings.shape_every == 0:
+            shape_row = state.shape_rows[0]
+            if shape_row >= records.shape_time.shape[0]:
+                state.tick[0] = k
+                return Status.OVERFLOW
+            records.shape_time[shape_row] = t
+            plant.shapes(plant.params, y, plant.work, records.shapes[shape_row])
+            state.shape_rows[0] = shape_row + 1
+        if final:
+            return Status.DONE
+        # the plant over one tick with the forces held; its outputs are those at the start
+        status = plant.advance(plant.params, y, forces, plant.work, outputs, failure)
+        if record:
+            if outputs.ready[0]:
+                _store_outputs(records, row, outputs)
+                state.rows[0] = row + 1
+            else:  # evaluating them failed, as the Python loop's recording would
+                failure.substep[0] = -1
+        if status != Status.OK:
+            state.tick[0] = k
+            return status
+        for a in range(6):
+            if not np.isfinite(y[a]):
+                state.tick[0] = k
+                return Status.EE_NOT_FINITE
+        box = settings.box
+        if y[0] < box[0] or y[1] < box[1] or y[0] > box[2] or y[1] > box[3]:
+            state.tick[0] = k
+            return Status.RUNAWAY
+    return Status.OK

@@ -1,0 +1,123 @@
+"""The compiled protocol of controllers and plants, and how their steps reach the loop.
+
+Controller face (``ControllerFace``): a compiled step
+
+    step(params, state, t, pose, velocity, reference, forces) -> bool
+
+params: the controller's own NamedTuple (gains, robot, scratch arrays); state (k,) float64:
+its memory, updated in place; t [s]; pose, velocity (3,) [m, m, rad] and rates, measured;
+reference (offsets, 3, 3): pose, rate and acceleration references at the tick's reference
+offsets (the first at t); forces (n,) [N]: written. Returns whether the forces are feasible.
+
+Plant face (``PlantFace``): three compiled functions on the plant's params and work
+
+    advance(params, y, u, work, outputs, failure) -> Status   one tick, input u held
+    evaluate(params, y, u, work, outputs, failure) -> Status  outputs at y, no step
+    shapes(params, y, work, out) -> None                      cable points (n, P, 2) [m]
+
+y: the plant state (pose, pose rate, then the plant's own entries), updated in place;
+outputs: the ``Outputs`` at the state where the tick started; failure: where it failed.
+
+The loop calls these through first-class function pointers (numba's ``FunctionType``), so it is
+compiled once per combination of parameter types, not per function, and its cache stays valid
+when a user edits a controller. ``CompileResultWAP`` is numba API outside its top-level
+namespace; ``first_class`` is the one place that uses it.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import types, typeof
+
+from .status import Status
+
+
+class Outputs(NamedTuple):
+    """What a plant reports at the start of a tick, per cable; ``ready`` once it is written."""
+
+    end: np.ndarray  # force magnitude on the EE [N] (n,)
+    lowest: np.ndarray  # smallest tension along the cable [N] (n,)
+    highest: np.ndarray  # largest tension along the cable [N] (n,)
+    slack: np.ndarray  # some part carries no tension (n,) bool
+    ready: np.ndarray  # (1,) bool
+
+
+class Failure(NamedTuple):
+    """Where a plant failed: the cable (−1: none) and the substep (−1: not in a step)."""
+
+    cable: np.ndarray  # (1,) int64
+    substep: np.ndarray  # (1,) int64
+
+
+def new_outputs(n: int) -> Outputs:
+    return Outputs(
+        np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.bool_), np.zeros(1, np.bool_)
+    )
+
+
+def new_failure() -> Failure:
+    return Failure(np.full(1, -1, dtype=np.int64), np.full(1, -1, dtype=np.int64))
+
+
+class ControllerFace(NamedTuple):
+    """A controller in the compiled loop: its step (first-class), parameters and state."""
+
+    step: Any
+    params: Any
+    state: np.ndarray
+
+
+class PlantFace(NamedTuple):
+    """A plant in the compiled loop: its three functions (first-class), parameters, work."""
+
+    advance: Any
+    evaluate: Any
+    shapes: Any
+    params: Any
+    work: Any
+    outputs: Outputs
+    failure: Failure
+
+
+VECTOR = types.float64[::1]
+STATUS = typeof(Status.OK)
+
+
+def controller_signature(params) -> types.Signature:
+    """The signature of a controller step for parameters like ``params``."""
+    return types.boolean(
+        typeof(params), VECTOR, types.float64, VECTOR, VECTOR, types.float64[:, :, ::1], VECTOR
+    )
+
+
+def plant_signatures(params, work, outputs: Outputs, failure: Failure):
+    """Signatures of (advance, evaluate, shapes) for a plant's params and work."""
+    p, w, o, f = typeof(params), typeof(work), typeof(outputs), typeof(failure)
+    step = STATUS(p, VECTOR, VECTOR, w, o, f)
+    return step, step, types.none(p, VECTOR, w, types.float64[:, :, ::1])
+
+
+class PluginError(TypeError):
+    """A compiled step that does not compile for the protocol's signature."""
+
+
+def first_class(function, signature, role: str):
+    """``function`` (a numba dispatcher) compiled for ``signature`` as a first-class function
+    the loop can call; ``role`` names it in errors."""
+    from numba.core.errors import NumbaError
+
+    if not hasattr(function, "get_compile_result"):
+        raise PluginError(
+            f"{role}: {function!r} is not a numba-compiled function (decorate it with @njit)"
+        )
+    try:
+        result = function.get_compile_result(signature)
+    except NumbaError as exc:
+        first = str(exc).strip().splitlines()
+        raise PluginError(
+            f"{role} {getattr(function, '__name__', function)!r} does not compile for "
+            f"{signature}: {first[0] if first else type(exc).__name__}"
+        ) from exc
+    return types.CompileResultWAP(result)

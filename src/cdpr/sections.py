@@ -1,0 +1,36 @@
+"""Building blocks of scenario sections (pydantic): field types in SI units, the section base
+class, and the error a validator raises. The schema (``cdpr.scenario.schema``) and the options
+sections that plants and controllers own are made of these."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+LARGEST = 1e10
+"""Bound on the magnitude of every number in a scenario (SI units): far beyond any robot, and
+far from floating-point overflow in the checks and the simulation."""
+Real = Annotated[float, Field(ge=-LARGEST, le=LARGEST, allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, le=LARGEST, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, le=LARGEST, allow_inf_nan=False)]
+Limit = Annotated[float, Field(ge=1e-6, le=LARGEST, allow_inf_nan=False)]
+Point = Annotated[list[Real], Field(min_length=2, max_length=2)]
+Triple = Annotated[list[Real], Field(min_length=3, max_length=3)]
+
+MISSING = object()
+"""Marks an error without a value to show (a missing field, a count, a file)."""
+
+
+class FieldProblem(ValueError):
+    """Raised inside validators: the field (relative to its section) and the problem."""
+
+    def __init__(self, field: str, value: Any, allowed: str) -> None:
+        self.field, self.value, self.allowed = field, value, allowed
+        super().__init__(f"{field} = {value!r}: {allowed}")
+
+
+class Section(BaseModel):
+    """A table of a scenario file: unknown keys are errors, values are immutable and strict."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)

@@ -1,0 +1,111 @@
+"""One assembled system: robot, trajectory, controller, plant, limits and recording.
+
+``build(scenario, ...)`` makes every part once; both engines (``cdpr.engine``) run a System,
+and nothing downstream reads the scenario's fields again (the scenario travels along only to be
+stored with the result).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .controllers import Controller, make_controller
+from .plants import Plant, make_plant
+from .robot import Robot
+from .trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What a run must respect: tension limits f_min, f_max [N]; the box (y_min, z_min,
+    y_max, z_max) [m] the EE must stay in (the frame enlarged by half its size; leaving it is
+    a runaway); min_step [s], below which a plant step is reported."""
+
+    f_min: float
+    f_max: float
+    box: np.ndarray
+    min_step: float
+
+
+@dataclass(frozen=True)
+class Recording:
+    """What a run records: one controller tick of ``sample_time`` [s] in ``every``, up to
+    tick ``ticks`` (recorded too), and cable shapes at ``shape_points`` points every
+    ``shape_every`` ticks."""
+
+    sample_time: float
+    ticks: int
+    every: int
+    shape_every: int
+    shape_points: int
+
+    @property
+    def rows(self) -> int:
+        """Recorded ticks: the multiples of ``every`` and the last."""
+        return self.ticks // self.every + 1 + (self.ticks % self.every != 0)
+
+    @property
+    def shape_rows(self) -> int:
+        return self.ticks // self.shape_every + 1
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """Positions of the sampled cable points along each cable, 0 (anchor) to 1 (EE) [-]."""
+        return np.linspace(0.0, 1.0, self.shape_points)
+
+
+@dataclass(frozen=True)
+class System:
+    """A run's parts, built once. controller None: an open-loop run."""
+
+    scenario: Any
+    robot: Robot
+    trajectory: Trajectory
+    controller: Controller | None
+    plant: Plant
+    limits: Limits
+    recording: Recording
+
+    @property
+    def start(self) -> np.ndarray:
+        """The reference pose at t = 0 [m, m, rad]."""
+        return self.trajectory(0.0)[0]
+
+
+def frame_box(robot: Robot) -> np.ndarray:
+    """The anchors' bounding box enlarged by half its size on every side [m]."""
+    span = np.ptp(robot.anchors, axis=0)
+    return np.concatenate(
+        [robot.anchors.min(axis=0) - 0.5 * span, robot.anchors.max(axis=0) + 0.5 * span]
+    )
+
+
+def build(
+    scenario,
+    plant: str | Plant = "massless",
+    controller: Controller | None = None,
+    closed_loop: bool = True,
+) -> System:
+    """The System of ``scenario`` with the plant ``plant`` (a registered name or a plant
+    object) and ``controller`` (default: the scenario's ``controller.kind``; none when
+    ``closed_loop`` is False)."""
+    robot = scenario.make_robot()
+    trajectory = scenario.make_trajectory()
+    model = make_plant(scenario, plant, robot, trajectory) if isinstance(plant, str) else plant
+    if closed_loop and controller is None:
+        controller = make_controller(scenario, robot, trajectory)
+    sim, ts = scenario.simulation, scenario.controller.sample_time
+    duration = sim.duration or trajectory.duration
+    recording = Recording(
+        sample_time=ts,
+        ticks=max(1, int(np.ceil(duration / ts - 1e-9))),
+        every=sim.record_every,
+        shape_every=sim.shape_every,
+        shape_points=sim.shape_points,
+    )
+    limits = Limits(scenario.cables.f_min, scenario.cables.f_max, frame_box(robot), sim.min_step)
+    return System(scenario, robot, trajectory, controller if closed_loop else None, model,
+                  limits, recording)
