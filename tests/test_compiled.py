@@ -32,7 +32,7 @@ def test_compiled_loop_equals_python_loop(case, plant):
     "changes",
     [
         {"massive.end_force": "paper", "massive.length_law": "exact", "cables.damping": 0.3},
-        {"simulation.record_every": 7, "massive.shape_every": 13, "massive.shape_points": 5},
+        {"simulation.record_every": 7, "simulation.shape_every": 13, "simulation.shape_points": 5},
         {"controller.natural_frequency": 3.0, "massive.tension_only": False},
         {
             "trajectory.path": "line",
@@ -85,10 +85,13 @@ def test_compiled_engine_refuses_what_it_cannot_run():
 
 
 def test_progress_is_reported_in_chunks():
+    from cdpr.engine.reference import CHUNK
+
     calls = []
-    s = cdpr.load("paper-case1").override({"simulation.duration": 1.2})
+    ticks = int(3.5 * CHUNK)
+    s = cdpr.load("paper-case1").override({"simulation.duration": ticks * 1e-3})
     cdpr.simulate(s, "massless", progress=lambda done, total: calls.append((done, total)))
-    assert calls[-1] == (1200, 1200) and len(calls) >= 3
+    assert calls[-1] == (ticks, ticks) and len(calls) == 4
     assert all(b[0] >= a[0] for a, b in zip(calls, calls[1:], strict=False))
 
 
@@ -108,9 +111,9 @@ def test_a_user_controller_runs_on_the_python_loop():
             )
             self.calls = 0
 
-        def command(self, t, pose, velocity):
+        def command(self, t, pose, velocity, reference):
             self.calls += 1
-            return self.pid.command(t, pose, velocity)
+            return self.pid.command(t, pose, velocity, reference)
 
     mine = Logged()
     user = cdpr.simulate(s, "massive", controller=mine)
@@ -119,3 +122,10 @@ def test_a_user_controller_runs_on_the_python_loop():
     assert_same(user, cdpr.simulate(s, "massive", engine="compiled"))
     with pytest.raises(ValueError, match="command"):
         cdpr.simulate(s, "massless", controller=object())
+
+    class OldProtocol:
+        def command(self, t, pose, velocity):
+            raise AssertionError("never called")
+
+    with pytest.raises(ValueError, match=r"command must accept \(t, pose, velocity, reference\)"):
+        cdpr.simulate(s, "massless", controller=OldProtocol())

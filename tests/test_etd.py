@@ -6,7 +6,9 @@ from massive_helpers import model_for, random_state
 
 import cdpr
 from cdpr.kernels import etd as kernel
-from cdpr.kernels.massive import make_buffers
+from cdpr.kernels.massive_rk4 import make_step_work
+from cdpr.kernels.protocol import new_failure, new_outputs
+from cdpr.kernels.status import Status
 from cdpr.plants.massive_model import CableInput
 from cdpr.plants.massive_reference import etd_step
 
@@ -32,13 +34,14 @@ def test_compiled_step_matches_the_reference(consistent, kind, h):
         u,
         int(kind),
         h,
-        model.kernel_args(),
-        np.zeros(2, dtype=np.int64),
-        make_buffers(y.size, n, m, model.basis.quadrature),
-        kernel.make_etd_buffers(y.size, n, m),
+        model.params,
+        new_failure(),
+        make_step_work(y.size, n, m, model.basis.quadrature),
+        kernel.make_etd_work(y.size, n, m),
+        new_outputs(n),
         True,
     )
-    assert status == 0
+    assert status == Status.OK
     # increments agree to round-off of the state (they are formed as E y − y)
     tolerance = 1e-11 * np.abs(ref - y).max() + 1e-14 * np.abs(y).max()
     np.testing.assert_allclose(fast - y, ref - y, rtol=0, atol=tolerance)

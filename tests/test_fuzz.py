@@ -9,12 +9,12 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import cdpr
-from cdpr import tomlwrite
 from cdpr.cli import app
 
 BASES = [cdpr.load(name).to_dict() for name in cdpr.builtin_names()]
@@ -165,7 +165,7 @@ def test_random_scenario_mutations_end_in_a_run_or_a_one_line_error(data):
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "s.toml"
         try:
-            path.write_text(tomlwrite.dumps(scenario))
+            path.write_text(tomli_w.dumps(scenario))
         except (TypeError, UnicodeEncodeError):
             path.write_text("[robot\n")  # an unwritable mutation stands for malformed TOML
         checked = RUNNER.invoke(app, ["validate", str(path)])

@@ -5,7 +5,10 @@ import pytest
 from massive_helpers import model_for, random_state
 
 from cdpr.integrate import rk4
-from cdpr.kernels.massive import make_work, massive_advance, massive_rhs
+from cdpr.kernels.massive import make_rhs_work, massive_rhs
+from cdpr.kernels.massive_rk4 import make_step_work, massive_step
+from cdpr.kernels.protocol import new_failure, new_outputs
+from cdpr.kernels.status import Status
 from cdpr.plants.equilibrium import cable_statics
 from cdpr.plants.massive_model import CableInput
 from cdpr.plants.massive_reference import accelerations, rhs_reference
@@ -15,21 +18,12 @@ def kernel(model, y, u, kind):
     n, m = model.n, model.m
     out, forces = np.empty_like(y), np.empty((n, 2))
     lowest, slack = np.empty(n), np.empty(n, dtype=bool)
-    work = make_work(n, m, model.basis.quadrature)
+    work = make_rhs_work(n, m, model.basis.quadrature)
     status = massive_rhs(
-        y,
-        u,
-        int(kind),
-        model.kernel_args(),
-        out,
-        forces,
-        lowest,
-        slack,
-        work,
-        np.zeros(2, dtype=np.int64),
+        y, u, int(kind), model.params, out, forces, lowest, slack, work, new_failure()
     )
-    assert status == 0
-    return out, forces, np.column_stack([lowest, work[2][:, 5]]), slack
+    assert status == Status.OK
+    return out, forces, np.column_stack([lowest, work.ends[:, 5]]), slack
 
 
 @pytest.mark.parametrize("consistent", [True, False])
@@ -77,10 +71,12 @@ def test_compiled_tick_matches_reference_rk4():
     y = random_state(model, rng, spread=1e-3)
     u = np.array([900.0, 1500.0, 2500.0, 1100.0])
     h, steps = 2.5e-4, 4
-    new, status = massive_advance(
-        y, u, 0, h, steps, model.kernel_args(), np.zeros(2, dtype=np.int64)
+    new = y.copy()
+    work = make_step_work(y.size, model.n, model.m, model.basis.quadrature)
+    status = massive_step(
+        new, u, 0, h, steps, model.params, new_failure(), work, new_outputs(model.n), True
     )
-    assert status == 0
+    assert status == Status.OK
     slow = rk4(lambda t, s: rhs_reference(model, s, u, CableInput.TENSION_PAPER), y, 0.0, h, steps)
     np.testing.assert_allclose(new, slow, rtol=1e-12, atol=1e-12 * np.abs(slow).max())
 

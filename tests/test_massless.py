@@ -23,9 +23,7 @@ def test_kernel_matches_reference_rhs(robot):
         )
         tensions = rng.uniform(500, 4000, size=4)
         out = np.empty(6)
-        massless_rhs(
-            state, tensions, robot.anchors, robot.attachments, robot.mass, robot.inertia, 9.81, out
-        )
+        massless_rhs(state, tensions, MasslessPlant(robot, 1e-3).params, out)
         ref = rhs_reference(state, tensions, robot, 9.81)
         np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
 

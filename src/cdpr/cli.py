@@ -18,6 +18,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 130
@@ -125,7 +126,13 @@ def run(
         str | None,
         typer.Argument(help="Built-in scenario name or TOML file (default: paper-case1)."),
     ] = None,
-    plant: Annotated[str | None, typer.Option(help="massless (default), massive, or both.")] = None,
+    plant: Annotated[
+        str | None,
+        typer.Option(
+            help=f"A plant, a group or a list a,b ({', '.join(choices())}; "
+            f"default {DEFAULT_PLANT})."
+        ),
+    ] = None,
     set_: SetOption = None,
     out_dir: Annotated[Path | None, typer.Option("--out", help="Output directory.")] = None,
     duration: Annotated[
@@ -141,7 +148,7 @@ def run(
     ] = None,
 ) -> None:
     """Simulate a scenario: write the result (NetCDF, CSV), figures, and print a summary."""
-    from .plants import plant_names
+    from .plants import expand
     from .results import Result, ResultFileError
     from .scenario import from_toml
     from .simulate import SimulationError, simulate
@@ -158,12 +165,11 @@ def run(
             plant = stored.metadata["plant"]
         else:
             resolved = resolve(scenario or "paper-case1", set_ or [], duration)
-            plant = plant or "massless"
-        plants = ["massless", "massive"] if plant == "both" else [plant]
-        if plant != "both" and plant not in plant_names():
-            raise BadInput(f"--plant = {plant!r}: choose one of {', '.join(plant_names())}, both")
-        if plant == "both" and len(plants) < 2:
-            raise BadInput("--plant both needs the massless and massive plants")
+            plant = plant or DEFAULT_PLANT
+        try:
+            plants = expand(plant)
+        except ValueError as exc:
+            raise BadInput(f"--{exc}") from None
         if exaggeration <= 0:
             raise BadInput(f"--exaggeration = {exaggeration}: must be > 0")
     except (ScenarioError, BadInput, ResultFileError) as exc:
@@ -194,16 +200,19 @@ def run(
     files = []
     if figures:
         from .plots import plot_cable_shapes, plot_comparison, plot_result
+        from .plots.results import sags
 
         if len(results) > 1:
             files += plot_comparison(results, target)
         else:
             (only,) = results.values()
             files += plot_result(only, target)
-        if exaggeration != 1 and "massive" in results:
-            files += plot_cable_shapes(
-                results["massive"], target, prefix="massive-exaggerated-", exaggeration=exaggeration
-            )
+        if exaggeration != 1:
+            for name, result in results.items():
+                if sags(result):
+                    files += plot_cable_shapes(
+                        result, target, prefix=f"{name}-exaggerated-", exaggeration=exaggeration
+                    )
     out.print(summary_table(results, f"{resolved.name} ({resolved.duration:.3f} s simulated)"))
     for name, result in results.items():
         for event in result.events:
@@ -224,10 +233,10 @@ def reproduce(
     ] = None,
 ) -> None:
     """Reproduce the paper: both case studies, both plants, sensitivity, figures and a report."""
-    from .paper_figures import all_figures
-    from .report import findings, write_report
-    from .reproduce import Settings, plan
+    from .plots.paper import all_figures
+    from .reproduce import Settings, findings, plan
     from .reproduce import reproduce as run_all
+    from .reproduce.report import write_report
 
     settings = Settings.fast() if fast else Settings()
     began = time.perf_counter()
@@ -261,7 +270,9 @@ def sweep(
             "log:start:stop:count (repeatable; the grid is every combination).",
         ),
     ],
-    plant: Annotated[str, typer.Option(help="massless, massive, or both.")] = "both",
+    plant: Annotated[
+        str, typer.Option(help=f"A plant, a group or a list a,b ({', '.join(choices())}).")
+    ] = DEFAULT_COMPARISON,
     set_: SetOption = None,
     out_dir: Annotated[
         Path | None, typer.Option("--out", help="Sweep directory (resumed if it exists).")

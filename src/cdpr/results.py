@@ -9,13 +9,13 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .atomic import atomic_write
 
 FORMAT_VERSION = 1
 """Version of the result file layout; loading refuses files of another version."""
@@ -120,13 +120,45 @@ class Result:
         }
 
     @property
+    def limits(self) -> tuple[float, float]:
+        """Tension limits (f_min, f_max) of the run [N]."""
+        if "limits" in self.metadata:
+            return tuple(self.metadata["limits"])
+        cables = self._stored_scenario().cables
+        return cables.f_min, cables.f_max
+
+    @property
+    def anchors(self) -> np.ndarray:
+        """Cable anchors of the run's robot in the fixed frame [m] (n, 2)."""
+        if "anchors" in self.metadata:
+            return np.asarray(self.metadata["anchors"], dtype=float)
+        return self._stored_scenario().make_robot().anchors
+
+    @property
+    def name(self) -> str:
+        """The scenario's name."""
+        return self.metadata.get("scenario_name", "run")
+
+    @property
+    def plant_style(self) -> dict[str, Any]:
+        """Label and colour of the plant in figures."""
+        return self.metadata.get("plant_style", {"label": self.plant, "color": None})
+
+    def _stored_scenario(self):
+        """The scenario stored with the result (files written before the metadata had
+        limits and anchors)."""
+        from .scenario import from_toml
+
+        return from_toml(self.metadata["scenario"], "result metadata")
+
+    @property
     def events(self) -> list[dict[str, Any]]:
         """Guards that fired during the run (time, cable, message); see ``cdpr.events``."""
         return self.metadata.get("events", [])
 
     def plot(self, out_dir: str | Path, **kwargs: Any) -> list[Path]:
         """Write the standard figures into ``out_dir``; see ``cdpr.plots.plot_result``."""
-        from .plots import plot_result
+        from .plots.results import plot_result
 
         return plot_result(self, out_dir, **kwargs)
 
@@ -288,20 +320,3 @@ def _load_csv(path: Path) -> Result:
         slack=block("slack_").astype(bool),
         metadata=metadata,
     )
-
-
-def atomic_write(path: str | Path, write) -> Path:
-    """Call ``write(tmp_path)`` on a temporary file next to ``path``, then rename it into place."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(
-        prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent
-    )
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path

@@ -23,7 +23,7 @@ from .controllers import Controller, InfeasibleWrenchError
 from .engine import compiled
 from .engine.python import PythonLoop
 from .engine.recorder import Recorder
-from .plants import Plant
+from .plants import DEFAULT_PLANT, Plant
 from .plants.base import PlantError
 from .plants.equilibrium import EquilibriumError
 from .provenance import versions
@@ -45,7 +45,7 @@ class SimulationError(RuntimeError):
 
 def simulate(
     scenario,
-    plant: str | Plant = "massless",
+    plant: str | Plant = DEFAULT_PLANT,
     *,
     open_loop: OpenLoop = None,
     initial_offset: tuple[float, float, float] | None = None,
@@ -105,13 +105,18 @@ def run(
         "scenario_name": scenario.name,
         "scenario": scenario.to_toml(),
         "plant": plant.name,
-        "plant_style": {"label": getattr(plant, "label", plant.name),
-                        "color": getattr(plant, "color", None)},
+        "plant_style": {
+            "label": getattr(plant, "label", plant.name),
+            "color": getattr(plant, "color", None),
+        },
         "engine": "compiled" if use_compiled else "python",
         "open_loop": _describe(open_loop),
         "controller": _controller_name(system.controller),
         "initial_offset": list(initial_offset) if initial_offset is not None else None,
         "sample_time": system.recording.sample_time,
+        "limits": [system.limits.f_min, system.limits.f_max],
+        "anchors": system.robot.anchors.tolist(),
+        "attachments": system.robot.attachments.tolist(),
         "versions": versions(),
     }
     start = system.start
@@ -129,14 +134,17 @@ def run(
     recorder = Recorder.for_system(system)
     setup = _setup_events(system)
     loop = PythonLoop(system, recorder, progress)
+    prepared = compiled.prepare(system) if use_compiled else None
+    if prepared is not None:
+        compiled.load_loop(prepared, state, recorder)
     began = _time.perf_counter()
     try:
         if use_compiled:
-            compiled.run(system, state, recorder, progress)
+            compiled.run(system, prepared, state, recorder, progress)
         else:
             loop.run(state, open_loop)
     except (InfeasibleWrenchError, PlantError) as exc:
-        metadata["integration"]["notes"].update(plant.notes())
+        metadata["integration"]["notes"].update(_optional(plant, "notes"))
         t = getattr(exc, "time", loop.t)
         message = str(exc)
         if isinstance(exc, PlantError):
@@ -150,20 +158,26 @@ def run(
         )
         raise SimulationError(message, partial) from exc
     metadata.update(status="ok", message="", wall_time=_time.perf_counter() - began)
-    metadata["integration"]["notes"].update(plant.notes())
+    metadata["integration"]["notes"].update(_optional(plant, "notes"))
     result = recorder.result(metadata)
     result.metadata["events"] = setup + _run_events(system, result)
     return result
 
 
+def _optional(plant, method: str, *args) -> Any:
+    """A plant's optional method (``Plant`` protocol), or an empty answer where it has none."""
+    found = getattr(plant, method, None)
+    return found(*args) if callable(found) else ({} if method == "notes" else [])
+
+
 def _run_events(system: System, result: Result) -> list[dict[str, Any]]:
-    return events.detect(result, system.limits) + system.plant.events(result)
+    return events.detect(result, system.limits) + _optional(system.plant, "events", result)
 
 
 def _setup_events(system: System) -> list[dict[str, Any]]:
     """Events about the plant's set-up (also issued as Python warnings)."""
     found = events.step_events(system.plant.integration, system.limits) + list(
-        system.plant.setup_events()
+        _optional(system.plant, "setup_events")
     )
     for event in found:
         python_warnings.warn(event["message"], RuntimeWarning, stacklevel=4)

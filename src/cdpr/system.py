@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .controllers import Controller, make_controller
-from .plants import Plant, make_plant
+from .plants import DEFAULT_PLANT, Plant, make_plant
 from .robot import Robot
 from .trajectory import Trajectory
 
@@ -85,7 +85,7 @@ def frame_box(robot: Robot) -> np.ndarray:
 
 def build(
     scenario,
-    plant: str | Plant = "massless",
+    plant: str | Plant = DEFAULT_PLANT,
     controller: Controller | None = None,
     closed_loop: bool = True,
 ) -> System:
@@ -107,5 +107,6 @@ def build(
         shape_points=sim.shape_points,
     )
     limits = Limits(scenario.cables.f_min, scenario.cables.f_max, frame_box(robot), sim.min_step)
-    return System(scenario, robot, trajectory, controller if closed_loop else None, model,
-                  limits, recording)
+    return System(
+        scenario, robot, trajectory, controller if closed_loop else None, model, limits, recording
+    )

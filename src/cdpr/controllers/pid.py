@@ -134,9 +134,7 @@ class CartesianPID:
             [m * acceleration[0], m * (acceleration[1] + self.gravity), j * acceleration[2]]
         )
 
-    def command(
-        self, t: float, pose: np.ndarray, velocity: np.ndarray, reference=None
-    ) -> Command:
+    def command(self, t: float, pose: np.ndarray, velocity: np.ndarray, reference=None) -> Command:
         """Cable forces to hold over the next sample time (reference as in
         ``desired_acceleration``)."""
         w = self.wrench(self.desired_acceleration(t, pose, velocity, reference))
@@ -185,6 +183,10 @@ def make(scenario, robot: Robot, trajectory: Trajectory) -> CartesianPID:
     """The scenario's Cartesian PID."""
     c = scenario.cables
     return CartesianPID(
-        robot, trajectory, scenario.controller_settings(), c.f_min, c.f_max,
+        robot,
+        trajectory,
+        scenario.controller_settings(),
+        c.f_min,
+        c.f_max,
         scenario.simulation.gravity,
     )

@@ -4,6 +4,7 @@ runs it chunk by chunk (progress), and turns its status into the Python loop's e
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -28,29 +29,75 @@ def supports(system) -> bool:
     )
 
 
-def run(
-    system, state: np.ndarray, recorder, progress: Callable[[int, int], None] | None
-) -> np.ndarray:
-    """Run all ticks into ``recorder``; returns the final state. Raises InfeasibleWrenchError
-    or PlantError with the messages of the Python loop; ``error.time`` is the tick's time."""
+@dataclass(frozen=True)
+class Prepared:
+    """What the compiled loop runs: the controller and its face, the plant's face, the loop
+    settings and counters, the reference stream. Preparing compiles what is not cached yet."""
+
+    controller: object
+    controller_face: object
+    plant_face: object
+    settings: kernel.LoopSettings
+    state: kernel.LoopState
+    references: References
+
+
+def prepare(system) -> Prepared:
+    """The compiled faces and settings of a system (``supports(system)`` must hold)."""
     recording = system.recording
-    ts, ticks = recording.sample_time, recording.ticks
     controller = system.controller.compiled()
-    controller_face = controller.face()
-    plant_face = system.plant.compiled(recording.sigma)
-    references = References(system.trajectory, ts, controller.reference_offsets, ticks)
     settings = kernel.LoopSettings(
-        ticks=ticks,
-        sample_time=ts,
+        ticks=recording.ticks,
+        sample_time=recording.sample_time,
         record_every=recording.every,
         shape_every=recording.shape_every,
         stop_infeasible=bool(controller.stop_on_infeasible),
         box=np.asarray(system.limits.box, dtype=float),
     )
-    loop_state = kernel.LoopState(
-        np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros(1, np.int64),
+    state = kernel.LoopState(
+        np.zeros(1, np.int64),
+        np.zeros(1, np.int64),
+        np.zeros(1, np.int64),
         np.zeros(system.robot.n_cables),
     )
+    references = References(
+        system.trajectory, recording.sample_time, controller.reference_offsets, recording.ticks
+    )
+    return Prepared(
+        controller,
+        controller.face(),
+        system.plant.compiled(recording.sigma),
+        settings,
+        state,
+        references,
+    )
+
+
+def load_loop(prepared: Prepared, state: np.ndarray, recorder) -> None:
+    """Compile (or load from the cache) the loop for these faces, running no tick, so that a
+    run's wall time measures the loop alone."""
+    p = prepared
+    rows = p.references.chunk(0)[:0]
+    y = np.array(state, dtype=float)
+    kernel.run(0, 0, y, rows, p.controller_face, p.plant_face, p.settings, recorder.arrays, p.state)
+
+
+def run(
+    system,
+    prepared: Prepared,
+    state: np.ndarray,
+    recorder,
+    progress: Callable[[int, int], None] | None,
+) -> np.ndarray:
+    """Run all ticks into ``recorder``; returns the final state. Raises InfeasibleWrenchError
+    or PlantError with the messages of the Python loop; ``error.time`` is the tick's time."""
+    ts, ticks = system.recording.sample_time, system.recording.ticks
+    controller, controller_face, plant_face = (
+        prepared.controller,
+        prepared.controller_face,
+        prepared.plant_face,
+    )
+    settings, loop_state, references = prepared.settings, prepared.state, prepared.references
     y = np.array(state, dtype=float)
     records = recorder.arrays
     status = Status.OK
@@ -58,7 +105,14 @@ def run(
     while status == Status.OK:
         rows = references.chunk(first)
         status = kernel.run(
-            first, first + len(rows), y, rows, controller_face, plant_face, settings, records,
+            first,
+            first + len(rows),
+            y,
+            rows,
+            controller_face,
+            plant_face,
+            settings,
+            records,
             loop_state,
         )
         recorder.k, recorder.ks = int(loop_state.rows[0]), int(loop_state.shape_rows[0])
@@ -87,4 +141,3 @@ def run(
         error = system.plant.failure(status, int(failure.cable[0]), int(failure.substep[0]))
     error.time = t
     raise error
-

@@ -45,6 +45,7 @@ def make_etd_work(size: int, n: int, m: int) -> EtdWork:
         np.empty((2, size)),
     )
 
+
 SERIES = 0.015
 """|ωh| below which the ETD coefficients are evaluated from their Taylor series [-]."""
 

@@ -51,8 +51,6 @@ class RhsWork(NamedTuple):
     ends: np.ndarray  # per-cable end data (n, 6)
 
 
-
-
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
 def length_law(chord, u, kind, EA):
     """(L, chord − L) [m] for input u: tension T [N] under the paper's law L = l (1 − T/EA)
@@ -245,7 +243,6 @@ def massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, failu
         forces[i, 0] = mu * q0ddy + ends[i, 0]
         forces[i, 1] = mu * q0ddz + ends[i, 1]
     return Status.OK
-
 
 
 @njit(cache=True, error_model="numpy")

@@ -17,6 +17,10 @@ from .massive_options import MassiveOptions
 from .massless import MasslessPlant
 
 PlantFactory = Callable[..., Plant]
+DEFAULT_PLANT = "massless"
+"""The plant a run uses when none is named."""
+DEFAULT_COMPARISON = "both"
+"""The plants a sweep compares when none are named (a group)."""
 
 
 @dataclass(frozen=True)
@@ -83,7 +87,7 @@ def expand(choice: str) -> tuple[str, ...]:
     return tuple(names)
 
 
-def make_plant(scenario, name: str = "massless", robot=None, trajectory=None) -> Plant:
+def make_plant(scenario, name: str = DEFAULT_PLANT, robot=None, trajectory=None) -> Plant:
     """Build the plant ``name`` for ``scenario`` (robot and trajectory built if not given)."""
     try:
         entry = _REGISTRY[name]
@@ -137,6 +141,8 @@ register("massive", _massive, MassiveOptions, label="MC (massive cables)", color
 register_group("both", ("massless", "massive"))
 
 __all__ = [
+    "DEFAULT_COMPARISON",
+    "DEFAULT_PLANT",
     "IntegrationInfo",
     "Plant",
     "PlantError",

@@ -44,8 +44,10 @@ class Plant(Protocol):
     State layout shared by all plants: ``state[:3]`` is the pose (y, z, θ) [m, m, rad],
     ``state[3:6]`` the pose rate [m/s, m/s, rad/s]; the rest is the plant's own.
     ``label`` and ``color`` are how figures show it. The Python loop uses the methods below;
-    the compiled loop uses ``compiled`` (the face of ``cdpr.kernels.protocol``), and a plant
-    without one (``compiled`` returns None) runs on the Python loop only.
+    the compiled loop uses ``compiled`` (the face of ``cdpr.kernels.protocol``). Required:
+    ``name``, ``integration``, ``initial_state``, ``advance``, ``pose_velocity``, ``outputs``,
+    ``cable_shapes``; the rest is optional (a plant without ``compiled`` runs on the Python
+    loop only, one without ``events`` has no guards of its own).
     """
 
     name: str

@@ -63,5 +63,3 @@ def load(name_or_path: str | Path) -> Scenario:
             "scenario", name, f"no such file and not a built-in ({', '.join(builtin_names())})"
         )
     return from_toml(path.read_text(), str(path))
-
-

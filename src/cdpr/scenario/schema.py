@@ -118,7 +118,11 @@ class TrajectorySection(Section):
 
     @model_validator(mode="after")
     def _path_fields(self) -> TrajectorySection:
-        needed = {"circle": ("center", "radius"), "line": ("start", "end"), "waypoints": ("points",)}
+        needed = {
+            "circle": ("center", "radius"),
+            "line": ("start", "end"),
+            "waypoints": ("points",),
+        }
         for kind, fields in needed.items():
             for name in fields:
                 value = getattr(self, name)
@@ -319,7 +323,6 @@ class ScenarioBase(Section):
         from .overrides import apply
 
         return from_dict(apply(self.model_dump(exclude_none=True), changes))
-
 
 
 Scenario = create_model(

@@ -10,21 +10,22 @@ from pathlib import Path
 
 import numpy as np
 
-from .plots import PLANT_STYLE, _pyplot, exaggerate, plain_ticks, save, scenario_of
-from .reproduce import CASES, PLANTS, SPEC_ERROR, Reproduction
+from ..plants import style as registered_style
+from ..reproduce.plan import CASES, PLANTS, SPEC_ERROR, Reproduction
+from .style import colors, exaggerate, figure, plain_ticks, save, styled
 
 FORMATS = ("png", "svg")
 CASE_TITLE = {"paper-case1": "case 1 (40 × 10 m)", "paper-case2": "case 2 (10 × 2.5 m)"}
 
 
 def _style(plant: str) -> dict:
-    return {"color": PLANT_STYLE[plant]["color"], "label": PLANT_STYLE[plant]["label"]}
+    return registered_style(plant)
 
 
 def figure_paths(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
     """Fig. 2 equivalent: desired, massless and massive paths of both cases."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3.8))
+    fig = figure(figsize=(8, 3.8))
+    axes = fig.subplots(1, 2)
     for ax, case in zip(axes, CASES, strict=True):
         ref = rep.named(case, "massless").result.reference
         ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1.0, label="desired")
@@ -42,8 +43,8 @@ def figure_paths(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS)
 
 def figure_errors(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
     """Fig. 3 equivalent: tracking error versus time, both cases."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    fig = figure(figsize=(8, 3.2))
+    axes = fig.subplots(1, 2)
     for ax, case in zip(axes, CASES, strict=True):
         for plant in PLANTS:
             r = rep.named(case, plant).result
@@ -60,23 +61,22 @@ def figure_errors(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS
 
 def figure_tensions(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
     """Fig. 4 equivalent: commanded and actual end tensions, with the limits."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(2, 2, figsize=(9, 5.6), sharex="col")
+    fig = figure(figsize=(9, 5.6))
+    axes = fig.subplots(2, 2, sharex="col")
     for col, case in enumerate(CASES):
         for row, plant in enumerate(PLANTS):
             ax = axes[row, col]
             r = rep.named(case, plant).result
-            limits = scenario_of(r).cables
-            colors = plt.get_cmap("tab10")(np.arange(r.tensions_commanded.shape[1]))
-            for i, color in enumerate(colors):
+            palette = colors(r.tensions_commanded.shape[1])
+            for i, color in enumerate(palette):
                 ax.plot(
                     r.t, r.tensions_commanded[:, i], color=color, lw=1.0, label=f"cable {i + 1}"
                 )
                 if plant == "massive":
                     ax.plot(r.t, r.tensions_end[:, i], color=color, lw=0.7, ls=":")
-            for limit in (limits.f_min, limits.f_max):
+            for limit in r.limits:
                 ax.axhline(limit, color="k", lw=0.7, ls="--")
-            ax.set_title(f"{CASE_TITLE[case]}, {PLANT_STYLE[plant]['label']}", fontsize=8)
+            ax.set_title(f"{CASE_TITLE[case]}, {_style(plant)['label']}", fontsize=8)
             if col == 0:
                 ax.set_ylabel("tension [N]")
             if row == 1:
@@ -101,11 +101,11 @@ def figure_shapes(
     exaggeration: float = 50.0,
 ) -> list[Path]:
     """Cable shapes of the massive plant at a few instants, sag exaggerated."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(2, instants, figsize=(2.6 * instants, 4.6), squeeze=False)
+    fig = figure(figsize=(2.6 * instants, 4.6))
+    axes = fig.subplots(2, instants, squeeze=False)
     for row, case in enumerate(CASES):
         r = rep.named(case, "massive").result
-        anchors = np.array(scenario_of(r).robot.anchors)
+        anchors = r.anchors
         picks = np.unique(np.linspace(0, len(r.shape_time) - 1, instants).round().astype(int))
         for ax, k in zip(axes[row], picks, strict=False):
             for i, shape in enumerate(exaggerate(r.shapes[k], exaggeration)):
@@ -125,9 +125,9 @@ def figure_sensitivity(
     rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS
 ) -> list[Path]:
     """Maximum tracking error versus bandwidth, cable damping and modes."""
-    plt = _pyplot()
     s = rep.settings
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4))
+    fig = figure(figsize=(11, 3.4))
+    axes = fig.subplots(1, 3)
     markers = {"paper-case1": "o", "paper-case2": "s"}
     ax = axes[0]
     for case in CASES:
@@ -193,13 +193,13 @@ def figure_sensitivity(
                 1e3 * np.array(errors),
                 marker=markers[case],
                 ms=3,
-                color=PLANT_STYLE["massive"]["color"],
+                color=_style("massive")["color"],
                 label=f"{case[-5:]}, massive",
             )
             base = rep.named(case, "massless").summary["max_tracking_error"]
             ax.axhline(
                 1e3 * base,
-                color=PLANT_STYLE["massless"]["color"],
+                color=_style("massless")["color"],
                 lw=0.8,
                 ls="-" if case == CASES[0] else "-.",
                 label=f"{case[-5:]}, massless",
@@ -223,18 +223,17 @@ def animation(
     size: float = 6.0,
 ) -> Path:
     """GIF of the robot with its sagging cables (deviation from the chord exaggerated)."""
-    plt = _pyplot()
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from .results import atomic_write
+    from ..atomic import atomic_write
 
     r = rep.named(case, "massive").result
-    scenario = scenario_of(r)
-    anchors = np.array(scenario.robot.anchors)
-    ee = np.array(scenario.robot.attachments)
+    anchors = r.anchors
+    ee = np.array(r.metadata["attachments"])
     step = max(1, int(round(1.0 / fps / (r.shape_time[1] - r.shape_time[0]))))
     frames = np.arange(0, len(r.shape_time), step)
-    fig, ax = plt.subplots(figsize=(size, size * 0.45))
+    fig = figure(figsize=(size, size * 0.45))
+    ax = fig.subplots()
     ax.plot(*np.vstack([anchors, anchors[:1]]).T, color="0.6", lw=0.8)
     ax.plot(r.reference[:, 0], r.reference[:, 1], "k--", lw=0.6)
     lines = [ax.plot([], [], lw=1.0)[0] for _ in anchors]
@@ -265,13 +264,19 @@ def animation(
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
     target = out / f"animation-{case}.gif"
     atomic_write(target, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80))
-    plt.close(fig)
     return target
 
 
 def all_figures(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
     files = []
-    for make in (figure_paths, figure_errors, figure_tensions, figure_shapes, figure_sensitivity):
-        files += make(rep, out, formats)
-    files.append(animation(rep, out))
+    with styled():
+        for make in (
+            figure_paths,
+            figure_errors,
+            figure_tensions,
+            figure_shapes,
+            figure_sensitivity,
+        ):
+            files += make(rep, out, formats)
+        files.append(animation(rep, out))
     return files

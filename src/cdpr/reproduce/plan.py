@@ -1,4 +1,5 @@
-"""The paper's two case studies, the gain rule and a sensitivity study, as ``simulate`` runs.
+"""The plan of the reproduction: the paper's two case studies, the gain rule and a
+sensitivity study, as ``simulate`` runs, and running them.
 
 Every number of the reproduction report comes from a ``cdpr.simulate`` call listed here
 (scenario name, plant, overrides); the runs execute in parallel processes.
@@ -13,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from .results import Result
-from .scenario import Scenario, load
-from .workers import process_pool
+from ..results import Result
+from ..scenario import Scenario, load
+from ..workers import process_pool
 
 CASES = ("paper-case1", "paper-case2")
 PLANTS = ("massless", "massive")
@@ -152,7 +153,7 @@ def time_at_limits(result: Result, f_min: float, f_max: float) -> float:
 
 def execute(run: Run) -> Outcome:
     """Run one simulation and summarise it (top level, so that worker processes can call it)."""
-    from .simulate import SimulationError, simulate
+    from ..simulate import SimulationError, simulate
 
     scenario = run.scenario()
     try:

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .plots import PLANT_STYLE, _pyplot, plain_ticks, save
+from ..plants import style as plant_style
+from .style import figure, plain_ticks, save, styled
 
 LABELS = {
     "max_tracking_error": ("maximum tracking error", 1e3, "mm"),
@@ -33,10 +34,11 @@ def plot_sweep(
 ) -> list[Path]:
     """Write the sweep figure; returns [] when more than two keys vary."""
     axes = result.spec.axes
-    if len(axes) == 1:
-        return _line(result, out_dir, metric, formats)
-    if len(axes) == 2:
-        return _heat_map(result, out_dir, metric, formats)
+    with styled():
+        if len(axes) == 1:
+            return _line(result, out_dir, metric, formats)
+        if len(axes) == 2:
+            return _heat_map(result, out_dir, metric, formats)
     return []
 
 
@@ -45,14 +47,14 @@ def _numeric(values) -> bool:
 
 
 def _line(result, out_dir, metric, formats):
-    plt = _pyplot()
     axis = result.spec.axes[0]
     title, factor, unit = _label(metric)
-    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    fig = figure(figsize=(5.5, 3.6))
+    ax = fig.subplots()
     numeric = _numeric(axis.values)
     x = np.array(axis.values, dtype=float) if numeric else np.arange(len(axis.values))
     for plant in result.spec.plants:
-        style = PLANT_STYLE.get(plant, {"color": None, "label": plant})
+        style = plant_style(plant)
         ax.plot(
             x,
             factor * result.values(metric, plant),
@@ -67,7 +69,8 @@ def _line(result, out_dir, metric, formats):
         plain_ticks(ax, x)
     else:
         ax.set_xticks(x, [str(v) for v in axis.values])
-    if metric in ("max_tracking_error", "rms_tracking_error"):
+    drawn = np.concatenate([factor * result.values(metric, p) for p in result.spec.plants])
+    if metric in ("max_tracking_error", "rms_tracking_error") and np.any(drawn > 0):
         ax.set_yscale("log")
     ax.set_xlabel(axis.key)
     ax.set_ylabel(f"{title} [{unit}]")
@@ -77,11 +80,11 @@ def _line(result, out_dir, metric, formats):
 
 
 def _heat_map(result, out_dir, metric, formats):
-    plt = _pyplot()
     first, second = result.spec.axes
     title, factor, unit = _label(metric)
     plants = result.spec.plants
-    fig, panels = plt.subplots(1, len(plants), figsize=(4.6 * len(plants), 3.8), squeeze=False)
+    fig = figure(figsize=(4.6 * len(plants), 3.8))
+    panels = fig.subplots(1, len(plants), squeeze=False)
     for ax, plant in zip(panels[0], plants, strict=True):
         grid = factor * result.values(metric, plant).reshape(len(first.values), len(second.values))
         image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
@@ -97,7 +100,7 @@ def _heat_map(result, out_dir, metric, formats):
         )
         ax.set_xlabel(second.key)
         ax.set_ylabel(first.key)
-        ax.set_title(PLANT_STYLE.get(plant, {"label": plant})["label"], fontsize=9)
+        ax.set_title(plant_style(plant)["label"], fontsize=9)
         fig.colorbar(image, ax=ax, label=f"{title} [{unit}]")
     fig.suptitle(f"{result.spec.scenario.name}: {title}", fontsize=9)
     fig.tight_layout()

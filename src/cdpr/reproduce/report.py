@@ -1,140 +1,24 @@
-"""The reproduction report: findings with verdicts, tables, figures; Markdown and HTML.
+"""The reproduction report: tables, figures and the findings; Markdown and HTML.
 
-The document is a list of blocks rendered twice: ``report.md`` (figures linked) and a
-self-contained ``report.html`` (figures embedded). ``results.json`` holds every number.
+The document is a list of blocks rendered as ``report.md`` (figures linked) and as a
+self-contained ``report.html`` (the same Markdown with figures embedded, through
+markdown-it-py). ``results.json`` holds every number.
 """
 
 from __future__ import annotations
 
 import base64
-import html
 import json
-import re
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from .provenance import versions
-from .reproduce import CASES, PLANTS, SPEC_ERROR, Reproduction
-from .results import atomic_write
+from ..atomic import atomic_write
+from ..provenance import versions
+from .findings import PAPER_CASE1_MASSIVE, findings, mm, pid_rule_bandwidth
+from .plan import CASES, PLANTS, Reproduction
 
 CASE_NAME = {"paper-case1": "case 1", "paper-case2": "case 2"}
-
-
-@dataclass(frozen=True)
-class Finding:
-    """A statement of the paper, what we measured, and the verdict."""
-
-    paper: str
-    ours: str
-    verdict: str  # "agrees", "partly", "differs"
-
-
-def _mm(x: float) -> str:
-    return f"{1e3 * x:.1f} mm"
-
-
-def ratio(rep: Reproduction, case: str) -> float:
-    """Massive over massless maximum tracking error at the named setting [-]."""
-    return (
-        rep.named(case, "massive").summary["max_tracking_error"]
-        / rep.named(case, "massless").summary["max_tracking_error"]
-    )
-
-
-def pid_rule_bandwidth(rep: Reproduction) -> float | None:
-    """Lowest scanned bandwidth without feed-forward meeting the 10 mm spec in both cases."""
-    for wn in rep.settings.pid_bandwidths:
-        if all(
-            rep.summary(
-                "pid",
-                case,
-                "massless",
-                **{"controller.natural_frequency": wn, "controller.feedforward": False},
-            )["max_tracking_error"]
-            < SPEC_ERROR
-            for case in CASES
-        ):
-            return wn
-    return None
-
-
-def findings(rep: Reproduction) -> list[Finding]:
-    s = rep.settings
-    out = []
-    e = {(c, p): rep.named(c, p).summary for c in CASES for p in PLANTS}
-    msc = [e[c, "massless"]["max_tracking_error"] for c in CASES]
-    out.append(
-        Finding(
-            "With massless cables the maximum tracking error stays below 10 mm "
-            "(gains tuned for it).",
-            f"massless: {_mm(msc[0])} (case 1), {_mm(msc[1])} (case 2) at ωn = "
-            f"{s.natural_frequency:g} rad/s with feed-forward.",
-            "agrees" if max(msc) < SPEC_ERROR else "differs",
-        )
-    )
-    mc1 = e["paper-case1", "massive"]["max_tracking_error"]
-    out.append(
-        Finding(
-            "Case 1 with massive cables and the same controller: the maximum error grows from less "
-            "than 1 cm to more than 20 cm.",
-            f"massive: {_mm(mc1)}, {ratio(rep, 'paper-case1'):.0f}× the massless error.",
-            "agrees"
-            if mc1 > 0.2 and msc[0] < 0.01
-            else ("partly" if ratio(rep, "paper-case1") >= 10 else "differs"),
-        )
-    )
-    c1 = e["paper-case1", "massive"]
-    f_min = 500.0
-    at_min = c1["tension_commanded_min"] <= f_min + 1e-6
-    out.append(
-        Finding(
-            "Case 1: the cable forces change considerably, oscillate and reach the lower limit.",
-            f"commanded tensions {c1['tension_commanded_min']:.0f}–"
-            f"{c1['tension_commanded_max']:.0f} N"
-            f" (massless {e['paper-case1', 'massless']['tension_commanded_min']:.0f}–"
-            f"{e['paper-case1', 'massless']['tension_commanded_max']:.0f} N); at a limit for "
-            f"{c1['time_at_limits']:.2f} s; actual end tensions "
-            f"{c1['tension_end_min']:.0f}–{c1['tension_end_max']:.0f} N.",
-            "agrees" if at_min and c1["time_at_limits"] > 0 else "differs",
-        )
-    )
-    r1, r2 = ratio(rep, "paper-case1"), ratio(rep, "paper-case2")
-    out.append(
-        Finding(
-            "Case 2 (the robot scaled by 1/4) is much closer to the massless behaviour.",
-            f"massive/massless error ratio {r2:.1f} in case 2 against {r1:.1f} in case 1; massive "
-            f"error {_mm(e['paper-case2', 'massive']['max_tracking_error'])}.",
-            "agrees" if r2 < 0.5 * r1 else "differs",
-        )
-    )
-    wn = pid_rule_bandwidth(rep)
-    if wn is not None:
-        a = rep.summary(
-            "pid",
-            "paper-case1",
-            "massless",
-            **{"controller.natural_frequency": wn, "controller.feedforward": False},
-        )
-        b = rep.summary(
-            "pid",
-            "paper-case1",
-            "massive",
-            **{"controller.natural_frequency": wn, "controller.feedforward": False},
-        )
-        change = b["max_tracking_error"] / a["max_tracking_error"] - 1
-        out.append(
-            Finding(
-                "(Implicit) The deterioration is a property of massive cables under a controller "
-                "designed for massless ones.",
-                "it depends on the controller: a PID without feed-forward tuned by the "
-                f"paper's rule "
-                f"(ωn = {wn:g} rad/s) gives {_mm(a['max_tracking_error'])} massless and "
-                f"{_mm(b['max_tracking_error'])} massive in case 1 ({100 * change:+.0f} %).",
-                "partly",
-            )
-        )
-    return out
 
 
 # -- document model -------------------------------------------------------------------------
@@ -272,12 +156,15 @@ def _choices(rep: Reproduction) -> Block:
 def _choices_text(rep: Reproduction) -> str:
     exact = rep.summary("choice", "paper-case1", "massive", **{"massive.length_law": "exact"})
     default = rep.named("paper-case1", "massive").summary
-    below = exact["max_tracking_error"] < 0.2 <= default["max_tracking_error"]
+    below = exact["max_tracking_error"] < PAPER_CASE1_MASSIVE <= default["max_tracking_error"]
+    cables = rep.named("paper-case1", "massive").run.scenario().cables
+    excess = cables.f_max**2 / cables.EA
     return (
         "The paper's first-order length law L = l(1 − T/EA) makes a straight cable carry about "
-        "T + T²/EA (about 100 N more at 4000 N); the exact law L = l/(1 + T/EA) does not. With "
-        f"the exact law the case-1 massive error is {_mm(exact['max_tracking_error'])} instead "
-        f"of {_mm(default['max_tracking_error'])}"
+        f"T + T²/EA (about {excess:.0f} N more at {cables.f_max:g} N); the exact law "
+        "L = l/(1 + T/EA) does not. With "
+        f"the exact law the case-1 massive error is {mm(exact['max_tracking_error'])} instead "
+        f"of {mm(default['max_tracking_error'])}"
         + (
             ", below the paper's 20 cm: that figure depends on the first-order law as much as "
             "on the cable mass."
@@ -377,11 +264,12 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
 
 
 # -- rendering --------------------------------------------------------------------------------
-def _md_inline(text: str) -> str:
+def _cell(text: str) -> str:
     return text.replace("|", "\\|")
 
 
-def to_markdown(blocks: list[Block], root: Path) -> str:
+def to_markdown(blocks: list[Block], figure_link) -> str:
+    """The document as Markdown; ``figure_link(path)`` gives each figure's link target."""
     out = []
     for block in blocks:
         kind = block[0]
@@ -394,57 +282,35 @@ def to_markdown(blocks: list[Block], root: Path) -> str:
         elif kind == "table":
             header, rows = block[1], block[2]
             lines = [
-                "| " + " | ".join(_md_inline(h) for h in header) + " |",
+                "| " + " | ".join(_cell(h) for h in header) + " |",
                 "|" + "---|" * len(header),
             ]
-            lines += ["| " + " | ".join(_md_inline(c) for c in row) + " |" for row in rows]
+            lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in rows]
             out.append("\n".join(lines))
         elif kind == "figure":
-            out.append(f"![{block[2]}]({block[1].relative_to(root).as_posix()})\n\n*{block[2]}*")
+            out.append(f"![{block[2]}]({figure_link(block[1])})\n\n*{block[2]}*")
     return "\n\n".join(out) + "\n"
-
-
-def _html_inline(text: str) -> str:
-    text = html.escape(text)
-    text = re.sub(r"`([^`]+)`", r"<code>\1</code>", text)
-    return re.sub(r"\*([^*]+)\*", r"<em>\1</em>", text)
 
 
 STYLE = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;
 line-height:1.45;color:#222}table{border-collapse:collapse;margin:1em 0;font-size:.85em}
 td,th{border:1px solid #ccc;padding:.3em .6em;vertical-align:top}th{background:#f3f3f3}
-img{max-width:100%}figure{margin:1.5em 0}figcaption{font-size:.85em;color:#555}
-pre{background:#f6f6f6;padding:.8em}"""
+img{max-width:100%}pre{background:#f6f6f6;padding:.8em}"""
 
 
 def to_html(blocks: list[Block]) -> str:
-    out = [
-        "<!doctype html><html><head><meta charset='utf-8'><title>cdpr reproduction</title>",
-        f"<style>{STYLE}</style></head><body>",
-    ]
-    for block in blocks:
-        kind = block[0]
-        if kind in ("h1", "h2", "h3"):
-            out.append(f"<{kind}>{_html_inline(block[1])}</{kind}>")
-        elif kind == "p":
-            out.append(f"<p>{_html_inline(block[1])}</p>")
-        elif kind == "code":
-            out.append(f"<pre><code>{html.escape(block[1])}</code></pre>")
-        elif kind == "table":
-            head = "".join(f"<th>{_html_inline(h)}</th>" for h in block[1])
-            body = "".join(
-                "<tr>" + "".join(f"<td>{_html_inline(c)}</td>" for c in row) + "</tr>"
-                for row in block[2]
-            )
-            out.append(f"<table><tr>{head}</tr>{body}</table>")
-        elif kind == "figure":
-            data = base64.b64encode(block[1].read_bytes()).decode()
-            out.append(
-                f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(block[2])}'>"
-                f"<figcaption>{_html_inline(block[2])}</figcaption></figure>"
-            )
-    out.append("</body></html>")
-    return "\n".join(out)
+    """A self-contained HTML page (figures embedded), rendered from the Markdown by
+    markdown-it-py (CommonMark with tables)."""
+    from markdown_it import MarkdownIt
+
+    def embedded(path: Path) -> str:
+        return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode()
+
+    body = MarkdownIt("commonmark").enable("table").render(to_markdown(blocks, embedded))
+    return (
+        "<!doctype html><html><head><meta charset='utf-8'><title>cdpr reproduction</title>"
+        f"<style>{STYLE}</style></head><body>\n{body}</body></html>\n"
+    )
 
 
 def results_json(rep: Reproduction) -> str:
@@ -476,7 +342,8 @@ def write_report(rep: Reproduction, out: Path, figures: list[Path]) -> list[Path
     """report.md, report.html and results.json in ``out``."""
     pngs = {p.stem: p for p in figures if p.suffix == ".png"}
     blocks = document(rep, pngs)
-    md, page, data = to_markdown(blocks, out), to_html(blocks), results_json(rep)
+    md = to_markdown(blocks, lambda path: path.relative_to(out).as_posix())
+    page, data = to_html(blocks), results_json(rep)
     return [
         atomic_write(out / "report.md", lambda tmp: Path(tmp).write_text(md)),
         atomic_write(out / "report.html", lambda tmp: Path(tmp).write_text(page)),

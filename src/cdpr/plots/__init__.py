@@ -1,0 +1,7 @@
+"""Figures (matplotlib is imported only here, when a figure is made): of results
+(``results``), of sweeps (``sweep``), of the paper reproduction (``paper``); ``style`` holds
+the common look and the atomic saving."""
+
+from .results import plot_cable_shapes, plot_comparison, plot_result
+
+__all__ = ["plot_cable_shapes", "plot_comparison", "plot_result"]

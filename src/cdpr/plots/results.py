@@ -1,0 +1,155 @@
+"""Figures of results: path, tracking error, tensions, cable shapes.
+
+Every function writes files atomically and returns their paths. What to draw comes from the
+results themselves (plant style and robot in their metadata), never from a plant's name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .style import colors, exaggerate, figure, plant_style, save, styled
+
+
+def plot_paths(results: Mapping, ax) -> None:
+    """Desired and actual EE paths on one axis."""
+    first = next(iter(results.values()))
+    ax.plot(first.reference[:, 0], first.reference[:, 1], "k--", lw=1, label="desired")
+    for name, r in results.items():
+        ax.plot(r.pose[:, 0], r.pose[:, 1], lw=1.2, **plant_style(r, _own(name, r)))
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("y [m]")
+    ax.set_ylabel("z [m]")
+    ax.legend(loc="best", fontsize=8)
+
+
+def plot_errors(results: Mapping, ax) -> None:
+    """Tracking error norm versus time [mm]."""
+    for name, r in results.items():
+        ax.plot(r.t, 1e3 * r.tracking_error, lw=1.2, **plant_style(r, _own(name, r)))
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("tracking error |p* − p| [mm]")
+    ax.legend(loc="best", fontsize=8)
+
+
+def reports_end_tensions(result) -> bool:
+    """Whether the plant's end tensions differ from the commanded ones (elastic cables)."""
+    return not np.array_equal(result.tensions_end, result.tensions_commanded)
+
+
+def sags(result) -> bool:
+    """Whether the recorded cable shapes leave their chords (cables with mass)."""
+    if not len(result.shape_time):
+        return False
+    return bool(np.abs(exaggerate(result.shapes[0], 0.0) - result.shapes[0]).max() > 1e-9)
+
+
+def plot_tensions(result, ax, actual: bool = True) -> None:
+    """Commanded (and actual end) tensions per cable versus time, with the limits."""
+    n = result.tensions_commanded.shape[1]
+    palette = colors(n)
+    for i in range(n):
+        ax.plot(
+            result.t,
+            result.tensions_commanded[:, i],
+            color=palette[i],
+            lw=1.0,
+            label=f"cable {i + 1} commanded",
+        )
+        if actual and reports_end_tensions(result):
+            ax.plot(
+                result.t,
+                result.tensions_end[:, i],
+                color=palette[i],
+                lw=0.8,
+                ls=":",
+                label=f"cable {i + 1} at the EE",
+            )
+    for limit in result.limits:
+        ax.axhline(limit, color="k", lw=0.8, ls="--")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("tension [N]")
+    ax.legend(loc="upper right", fontsize=7, ncol=2)
+
+
+def plot_result(
+    result, out_dir: str | Path, formats: Sequence[str] = ("png",), prefix: str = ""
+) -> list[Path]:
+    """The three standard figures of one run: path, tracking error, tensions."""
+    return plot_comparison({"": result}, out_dir, formats, prefix or f"{result.plant}-")
+
+
+def plot_comparison(
+    results: Mapping,
+    out_dir: str | Path,
+    formats: Sequence[str] = ("png",),
+    prefix: str = "comparison-",
+) -> list[Path]:
+    """Path, tracking-error and tension figures for runs of the same scenario."""
+    out_dir = Path(out_dir)
+    name = next(iter(results.values())).name
+    files: list[Path] = []
+    with styled():
+        fig = figure(figsize=(5, 4))
+        ax = fig.subplots()
+        plot_paths(results, ax)
+        ax.set_title(f"{name}: end-effector path")
+        files += save(fig, out_dir / f"{prefix}path", formats)
+
+        fig = figure(figsize=(6, 3.2))
+        ax = fig.subplots()
+        plot_errors(results, ax)
+        ax.set_title(f"{name}: tracking error")
+        files += save(fig, out_dir / f"{prefix}error", formats)
+
+        fig = figure(figsize=(6.5, 3.0 * len(results)))
+        axes = fig.subplots(len(results), 1, squeeze=False)
+        for ax, (key, r) in zip(axes[:, 0], results.items(), strict=True):
+            plot_tensions(r, ax)
+            ax.set_title(f"{name}: cable tensions, {plant_style(r, _own(key, r))['label']}")
+        fig.tight_layout()
+        files += save(fig, out_dir / f"{prefix}tensions", formats)
+
+    sagging = [r for r in results.values() if sags(r)]
+    if sagging:
+        files += plot_cable_shapes(sagging[0], out_dir, formats, prefix)
+    return files
+
+
+def plot_cable_shapes(
+    result,
+    out_dir: str | Path,
+    formats: Sequence[str] = ("png",),
+    prefix: str = "",
+    instants: int = 4,
+    exaggeration: float = 1.0,
+) -> list[Path]:
+    """Cable shapes at a few instants; sag (deviation from the chord) scaled by ``exaggeration``."""
+    picks = np.unique(np.linspace(0, len(result.shape_time) - 1, instants).round().astype(int))
+    anchors = result.anchors
+    with styled():
+        fig = figure(figsize=(3.2 * len(picks), 2.4))
+        axes = fig.subplots(1, len(picks), squeeze=False)
+        for ax, k in zip(axes[0], picks, strict=True):
+            shapes = exaggerate(result.shapes[k], exaggeration)
+            for i, shape in enumerate(shapes):
+                ax.plot(shape[:, 0], shape[:, 1], lw=1.0, label=f"cable {i + 1}")
+            ends = shapes[:, -1, :]
+            ax.fill(ends[:, 0], ends[:, 1], color="0.3", alpha=0.6)
+            ax.plot(anchors[:, 0], anchors[:, 1], "ks", ms=3)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_title(f"t = {result.shape_time[k]:.2f} s", fontsize=8)
+            ax.set_xlabel("y [m]")
+        axes[0, 0].set_ylabel("z [m]")
+        note = f" (sag ×{exaggeration:g})" if exaggeration != 1 else ""
+        fig.suptitle(f"{result.name}: cable shapes{note}", fontsize=9)
+        fig.tight_layout()
+        return save(fig, Path(out_dir) / f"{prefix}shapes", formats)
+
+
+def _own(name: str, result) -> str:
+    """A comparison's own label for a run, or '' to use the plant's."""
+    return "" if name in ("", result.plant) else name

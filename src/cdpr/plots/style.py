@@ -1,0 +1,86 @@
+"""How the figures look and are written: one style, matplotlib ``Figure`` objects (never the
+pyplot state, so that interactive users keep their backend), atomic files."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import atomic_write
+
+STYLE = {
+    "figure.dpi": 110,
+    "savefig.dpi": 150,
+    "font.size": 9,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+}
+
+
+@contextmanager
+def styled() -> Iterator[None]:
+    """The project's figure style for what is drawn and saved inside the block."""
+    import matplotlib
+
+    with matplotlib.rc_context(STYLE):
+        yield
+
+
+def figure(**kwargs):
+    """A new ``matplotlib.figure.Figure`` with an Agg canvas (no pyplot involved)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(**kwargs)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def colors(n: int) -> np.ndarray:
+    """n colours of the tab10 cycle, one per cable."""
+    import matplotlib
+
+    return matplotlib.colormaps["tab10"](np.arange(n) % 10)
+
+
+def save(fig, path: Path, formats: Sequence[str]) -> list[Path]:
+    """Save ``fig`` as ``path`` with each suffix in ``formats``, atomically."""
+    out = []
+    for fmt in formats:
+        target = Path(path).with_suffix(f".{fmt}")
+        out.append(
+            atomic_write(target, lambda tmp, f=fmt: fig.savefig(tmp, format=f, bbox_inches="tight"))
+        )
+    return out
+
+
+def plant_style(result, label: str = "") -> dict:
+    """Colour and label of a result's plant (``label`` replaces the plant's own)."""
+    style = result.plant_style
+    return {"color": style.get("color"), "label": label or style.get("label", result.plant)}
+
+
+def exaggerate(shapes: np.ndarray, factor: float) -> np.ndarray:
+    """Scale each cable's deviation from its chord by ``factor`` [-]; shapes (n, points, 2)."""
+    if factor == 1:
+        return shapes
+    start, end = shapes[:, :1, :], shapes[:, -1:, :]
+    frac = np.linspace(0.0, 1.0, shapes.shape[1])[None, :, None]
+    chord = start + frac * (end - start)
+    return chord + factor * (shapes - chord)
+
+
+def plain_ticks(ax, values) -> None:
+    """Ticks at the scanned values, labelled plainly (no 10^x minor labels)."""
+    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
+
+    ax.xaxis.set_major_locator(FixedLocator(list(values)))
+    ax.xaxis.set_major_formatter(lambda x, _: f"{x:g}")
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.tick_params(axis="x", labelsize=6, rotation=45)

@@ -1,0 +1,7 @@
+"""The paper reproduction: ``plan`` (the runs, and running them), ``findings`` (the paper's
+statements against our numbers), ``report`` (Markdown, HTML, JSON)."""
+
+from .findings import Finding, findings
+from .plan import Reproduction, Settings, plan, reproduce
+
+__all__ = ["Finding", "Reproduction", "Settings", "findings", "plan", "reproduce"]

@@ -1,0 +1,173 @@
+"""What a sweep runs: the ``--vary KEY=SPEC`` grammar, the grid of points, the validated spec."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..plants import DEFAULT_COMPARISON, choices, expand
+from ..scenario import Scenario, ScenarioError, parse_assignment
+
+
+class SweepError(ValueError):
+    """A sweep that cannot start: a bad --vary key or spec, or a foreign output directory."""
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One varied key and its values; ``log`` marks a logarithmic range (for figures)."""
+
+    key: str
+    values: tuple[Any, ...]
+    log: bool = False
+
+
+def parse_spec(key: str, spec: str) -> Axis:
+    """KEY=SPEC values: a list ``2,3,5``, a range ``a:b:n`` (n values) or ``log:a:b:n``."""
+    text = spec.strip()
+    where = f"--vary {key}={spec}"
+    if not text:
+        raise SweepError(f"{where}: give values, e.g. 2,3,5 or 0.5:2:4 or log:0.125:2:9")
+    if ":" in text and not text.startswith("["):
+        parts = text.split(":")
+        log = parts[0] == "log"
+        numbers = parts[1:] if log else parts
+        if len(numbers) != 3:
+            raise SweepError(f"{where}: a range is start:stop:count or log:start:stop:count")
+        try:
+            start, stop = float(numbers[0]), float(numbers[1])
+            count = int(numbers[2])
+        except ValueError:
+            raise SweepError(f"{where}: start and stop must be numbers, count an integer") from None
+        if count < 1 or count > 10_000:
+            raise SweepError(f"{where}: count must be between 1 and 10000, got {count}")
+        if not (np.isfinite(start) and np.isfinite(stop)):
+            raise SweepError(f"{where}: start and stop must be finite")
+        if log and (start <= 0 or stop <= 0):
+            raise SweepError(f"{where}: a log range needs start > 0 and stop > 0")
+        values = np.geomspace(start, stop, count) if log else np.linspace(start, stop, count)
+        return Axis(key, tuple(float(f"{v:.12g}") for v in values), log)  # 0.25, not 0.25000…6
+    values = []
+    for item in _split_list(text):
+        values.append(parse_assignment(f"{key}={item}")[1])
+    if len(set(map(repr, values))) != len(values):
+        raise SweepError(f"{where}: values repeat")
+    return Axis(key, tuple(values))
+
+
+def _split_list(text: str) -> list[str]:
+    """Split at commas outside brackets, so that 2,3 and [1, 2],[3, 4] both work."""
+    items, depth, current = [], 0, ""
+    for char in text:
+        depth += char == "["
+        depth -= char == "]"
+        if char == "," and depth == 0:
+            items.append(current)
+            current = ""
+        else:
+            current += char
+    items.append(current)
+    if any(not i.strip() for i in items):
+        raise SweepError(f"--vary ...={text}: empty value in the list")
+    return [i.strip() for i in items]
+
+
+def parse_vary(text: str) -> Axis:
+    """Parse one ``--vary KEY=SPEC``."""
+    key, sep, spec = text.partition("=")
+    if not sep or not key.strip():
+        raise SweepError(f"--vary {text}: expected KEY=SPEC, e.g. robot.scale=log:0.125:2:9")
+    return parse_spec(key.strip(), spec)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One grid point run against one plant."""
+
+    index: int
+    changes: tuple[tuple[str, Any], ...]
+    plant: str
+
+    @property
+    def name(self) -> str:
+        return f"{self.index:04d}-{self.plant}"
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What a sweep runs: the base scenario, the axes of the grid, the plants."""
+
+    scenario: Scenario
+    axes: tuple[Axis, ...]
+    plants: tuple[str, ...]
+
+    def combinations(self) -> list[dict[str, Any]]:
+        keys = [a.key for a in self.axes]
+        return [
+            dict(zip(keys, values, strict=True))
+            for values in itertools.product(*(a.values for a in self.axes))
+        ]
+
+    def points(self) -> list[Point]:
+        return [
+            Point(i, tuple(c.items()), plant)
+            for i, c in enumerate(self.combinations())
+            for plant in self.plants
+        ]
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "scenario": self.scenario.to_toml(),
+            "axes": [{"key": a.key, "values": list(a.values), "log": a.log} for a in self.axes],
+            "plants": list(self.plants),
+        }
+
+    @property
+    def fingerprint(self) -> str:
+        text = json.dumps(self.describe(), sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+    def validate(self) -> None:
+        """Every grid point must be a valid scenario; the first bad one is the error."""
+        for combination in self.combinations():
+            try:
+                self.scenario.override(combination)
+            except ScenarioError as exc:
+                shown = ", ".join(f"{k}={v!r}" for k, v in combination.items())
+                raise SweepError(f"grid point {shown}: {exc}") from None
+
+
+def make_spec(
+    scenario: Scenario,
+    vary: dict[str, Sequence[Any]] | Sequence[Axis],
+    plant: str | Sequence[str] = DEFAULT_COMPARISON,
+) -> SweepSpec:
+    """A validated SweepSpec from {key: values} (or Axis objects) and a plant choice."""
+    if isinstance(vary, dict):
+        axes = tuple(Axis(k, tuple(v)) for k, v in vary.items())
+    else:
+        axes = tuple(vary)
+    if not axes:
+        raise SweepError("a sweep needs at least one --vary KEY=SPEC")
+    keys = [a.key for a in axes]
+    if len(set(keys)) != len(keys):
+        raise SweepError(f"--vary: each key once, got {', '.join(keys)}")
+    for a in axes:
+        if not a.values:
+            raise SweepError(f"--vary {a.key}: no values")
+    try:
+        plants = expand(plant) if isinstance(plant, str) else tuple(expand(",".join(plant)))
+    except ValueError:
+        shown = plant if isinstance(plant, str) else ",".join(plant)
+        raise SweepError(
+            f"--plant = {shown!r}: choose one of {', '.join(choices())} (or a list: a,b)"
+        ) from None
+    spec = SweepSpec(scenario, axes, plants)
+    spec.validate()
+    return spec
