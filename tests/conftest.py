@@ -1,4 +1,5 @@
-"""Test session settings: NumPy raises on invalid operations instead of producing NaN silently."""
+"""Test session settings: NumPy raises on invalid operations instead of producing NaN silently;
+every built-in kernel is compiled once, before any test starts a process of its own."""
 
 import os
 
@@ -8,6 +9,40 @@ import pytest
 
 matplotlib.use("Agg")
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def pytest_sessionstart(session):
+    from cdpr.warmup import warm_up
+
+    seconds = warm_up()
+    session.config.stash[WARM_UP] = seconds
+
+
+WARM_UP = pytest.StashKey[float]()
+
+
+def pytest_report_header(config):
+    return "cdpr: kernels compiled or loaded before the tests"
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    seconds = config.stash.get(WARM_UP, None)
+    if seconds is not None:
+        terminalreporter.write_line(f"cdpr kernels compiled or loaded in {seconds:.1f} s")
+
+
+@pytest.fixture(scope="session")
+def fast_reproduction(tmp_path_factory):
+    """The output folder of ``cdpr reproduce --fast`` (the README's first command, fast),
+    run once for the session in-process."""
+    from typer.testing import CliRunner
+
+    from cdpr.cli import app
+
+    out = tmp_path_factory.mktemp("reproduce")
+    done = CliRunner().invoke(app, ["reproduce", "--fast", "--out", str(out)])
+    assert done.exit_code == 0, done.output + done.stderr
+    return out
 
 
 @pytest.fixture(autouse=True)

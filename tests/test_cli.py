@@ -1,15 +1,25 @@
-"""The ``cdpr`` command: every command shown in the README runs, errors exit with status 2."""
+"""The ``cdpr`` command: every command shown in the README runs, errors exit with status 2.
+
+The commands run in-process (``typer``'s CliRunner); one test runs the installed entry point
+in a subprocess, as a user's shell does.
+"""
 
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from typer.testing import CliRunner
+
+import cdpr as package
+from cdpr.cli import app
 
 README = Path(__file__).parents[1] / "README.md"
 SHORT_RUN = ["--duration", "0.05"]
+BAD = sorted((Path(__file__).parent / "data" / "bad").glob("*.toml"))
 
 
 def readme_commands() -> list[str]:
@@ -25,10 +35,10 @@ def readme_commands() -> list[str]:
     return lines
 
 
-def cdpr(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "cdpr", *args], cwd=cwd, capture_output=True, text=True, timeout=600
-    )
+def cdpr(*args: str, cwd: Path, monkeypatch):
+    """Run the command in-process in ``cwd``; the result has exit_code, stdout, stderr."""
+    monkeypatch.chdir(cwd)
+    return CliRunner().invoke(app, list(args))
 
 
 def test_readme_shows_commands():
@@ -36,24 +46,29 @@ def test_readme_shows_commands():
 
 
 @pytest.mark.parametrize("command", readme_commands())
-def test_readme_command_runs(command, tmp_path):
+def test_readme_command_runs(command, tmp_path, monkeypatch, fast_reproduction):
     args = shlex.split(command)[1:]
+    if args[0] == "reproduce":  # the session's fast reproduction ran exactly this command
+        assert (fast_reproduction / "report.html").is_file()
+        return
     if args[0] == "run" and "--duration" not in args:
         args += SHORT_RUN
-    if args[0] == "reproduce" and "--fast" not in args:
-        args += ["--fast"]
-    if args[0] == "validate":
-        (tmp_path / "my-robot.toml").write_text(
-            (Path(__file__).parents[1] / "src/cdpr/scenarios/paper-case1.toml").read_text()
-        )
-    done = cdpr(*args, cwd=tmp_path)
-    assert done.returncode == 0, done.stderr
-    assert "Traceback" not in done.stderr
+    if args[0] == "sweep":
+        args += ["--set", "simulation.duration=0.3"]
+    for name in re.findall(r"(examples/\S+\.toml)", command):
+        target = tmp_path / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(Path(__file__).parents[1] / name, target)
+    done = cdpr(*args, cwd=tmp_path, monkeypatch=monkeypatch)
+    assert done.exit_code == 0, done.output + done.stderr
+    assert done.exception is None or isinstance(done.exception, SystemExit)
 
 
-def test_run_writes_result_and_figures(tmp_path):
-    done = cdpr("run", "paper-case2", "--out", "o", *SHORT_RUN, cwd=tmp_path)
-    assert done.returncode == 0, done.stderr
+def test_run_writes_result_and_figures(tmp_path, monkeypatch):
+    done = cdpr(
+        "run", "paper-case2", "--out", "o", *SHORT_RUN, cwd=tmp_path, monkeypatch=monkeypatch
+    )
+    assert done.exit_code == 0, done.stderr
     names = {p.name for p in (tmp_path / "o").iterdir()}
     assert {
         "massless.nc",
@@ -65,11 +80,20 @@ def test_run_writes_result_and_figures(tmp_path):
     assert "max tracking error" in done.stdout
 
 
-def test_run_both_plants_writes_comparison_figures(tmp_path):
+def test_run_both_plants_writes_comparison_figures(tmp_path, monkeypatch):
     done = cdpr(
-        "run", "--plant", "both", "--out", "o", "--exaggeration", "10", *SHORT_RUN, cwd=tmp_path
+        "run",
+        "--plant",
+        "both",
+        "--out",
+        "o",
+        "--exaggeration",
+        "10",
+        *SHORT_RUN,
+        cwd=tmp_path,
+        monkeypatch=monkeypatch,
     )
-    assert done.returncode == 0, done.stderr
+    assert done.exit_code == 0, done.stderr
     names = {p.name for p in (tmp_path / "o").iterdir()}
     assert {
         "massless.nc",
@@ -83,7 +107,7 @@ def test_run_both_plants_writes_comparison_figures(tmp_path):
     assert "massive" in done.stdout and "massless" in done.stdout
 
 
-def test_diverging_run_exits_3_and_keeps_a_loadable_partial_result(tmp_path):
+def test_diverging_run_exits_3_and_keeps_a_loadable_partial_result(tmp_path, monkeypatch):
     done = cdpr(
         "run",
         "paper-case2",
@@ -96,11 +120,10 @@ def test_diverging_run_exits_3_and_keeps_a_loadable_partial_result(tmp_path):
         "--out",
         "o",
         cwd=tmp_path,
+        monkeypatch=monkeypatch,
     )
-    assert done.returncode == 3
+    assert done.exit_code == 3
     assert "t = " in done.stderr and "cable" in done.stderr and "Traceback" not in done.stderr
-    import cdpr as package
-
     partial = package.Result.load(tmp_path / "o" / "massive.nc")
     assert partial.status == "failed" and len(partial.t) > 0
 
@@ -116,16 +139,30 @@ def test_diverging_run_exits_3_and_keeps_a_loadable_partial_result(tmp_path):
         (["show", "paper-case1", "--set", "trajectory.radius=9"], "leaves the frame"),
     ],
 )
-def test_bad_input_is_one_line_with_exit_status_2(args, fragment, tmp_path):
-    done = cdpr(*args, cwd=tmp_path)
-    assert done.returncode == 2
+def test_bad_input_is_one_line_with_exit_status_2(args, fragment, tmp_path, monkeypatch):
+    done = cdpr(*args, cwd=tmp_path, monkeypatch=monkeypatch)
+    assert done.exit_code == 2
     assert fragment in done.stderr
-    assert "Traceback" not in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
 
 
-def test_validate_rejects_every_corpus_file(tmp_path):
-    bad = sorted((Path(__file__).parent / "data" / "bad").glob("*.toml"))[:5]
-    for path in bad:
-        done = cdpr("validate", str(path), cwd=tmp_path)
-        assert done.returncode == 2 and "Traceback" not in done.stderr
+@pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
+def test_validate_rejects_every_corpus_file(path, tmp_path, monkeypatch):
+    done = cdpr("validate", str(path), cwd=tmp_path, monkeypatch=monkeypatch)
+    assert done.exit_code == 2, done.stdout
+    assert len(done.stderr.strip().splitlines()) == 1 and done.stderr.startswith("error: ")
+
+
+def test_the_installed_command_runs_in_a_shell_with_its_exit_statuses(tmp_path):
+    """The console script a user types (not the in-process app): ok, then bad input."""
+    command = shutil.which("cdpr") or ""
+    base = [command] if command else [sys.executable, "-m", "cdpr"]
+    done = subprocess.run(
+        [*base, "validate", "paper-case1"], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert done.returncode == 0 and done.stdout.startswith("ok: paper-case1"), done.stderr
+    bad = subprocess.run(
+        [*base, "run", "--set", "cables.f_min=-1"], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert bad.stderr.strip().startswith("error: cables.f_min = -1")

@@ -1,8 +1,6 @@
 """The paper reproduction: its findings at the named setting, and the report's numbers."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
@@ -43,19 +41,6 @@ def test_case2_is_much_closer_to_massless_than_case1(named):
         )
 
     assert ratio("paper-case2") < 0.5 * ratio("paper-case1")
-
-
-@pytest.fixture(scope="module")
-def fast_reproduction(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduce")
-    done = subprocess.run(
-        [sys.executable, "-m", "cdpr", "reproduce", "--fast", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert done.returncode == 0, done.stderr
-    return out
 
 
 def test_reproduce_writes_report_figures_and_animation(fast_reproduction):

@@ -26,21 +26,30 @@ def versions() -> dict[str, str]:
 
 @cache
 def git_commit() -> str | None:
-    """Commit of the source tree the package was imported from, or None outside a checkout."""
-    here = Path(__file__).resolve().parent
-    try:
-        done = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5
-        )
-    except (OSError, subprocess.SubprocessError):
+    """Commit of the source tree the package was imported from, or None when this package is
+    not a tracked part of a git checkout (an installed package)."""
+    return source_commit(Path(__file__).resolve().parent)
+
+
+def source_commit(package: Path) -> str | None:
+    """The commit of the git checkout that tracks ``package/__init__.py`` (``+dirty`` with
+    uncommitted changes), or None. A directory merely inside some repository (an installed
+    package in a virtual environment under the user's project) is not part of its source."""
+
+    def git(*args: str) -> subprocess.CompletedProcess | None:
+        try:
+            return subprocess.run(
+                ["git", *args], cwd=package, capture_output=True, text=True, timeout=5
+            )
+        except (OSError, subprocess.SubprocessError):
+            return None
+
+    tracked = git("ls-files", "--error-unmatch", "__init__.py")
+    if tracked is None or tracked.returncode != 0:
         return None
-    if done.returncode != 0:
+    head = git("rev-parse", "HEAD")
+    if head is None or head.returncode != 0:
         return None
-    dirty = subprocess.run(
-        ["git", "status", "--porcelain", "--untracked-files=no"],
-        cwd=here,
-        capture_output=True,
-        text=True,
-        timeout=5,
-    ).stdout.strip()
-    return done.stdout.strip() + ("+dirty" if dirty else "")
+    status = git("status", "--porcelain", "--untracked-files=no", "--", ".")
+    dirty = status is not None and status.stdout.strip()
+    return head.stdout.strip() + ("+dirty" if dirty else "")

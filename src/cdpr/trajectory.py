@@ -233,15 +233,18 @@ class WaypointPath:
 
     def parameter(self, s: np.ndarray) -> np.ndarray:
         """Spline parameter u at arc length s [m] (Newton on the exact arc length)."""
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        shape = np.shape(s)
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length).reshape(-1)
         u = np.interp(s, *self.table)
-        for _ in range(50):
-            speed = np.linalg.norm(self.spline(u, 1), axis=-1)
-            step = (self._arc_length(u) - s) / speed
-            u = np.clip(u - step, 0.0, self.knots[-1])
-            if np.all(np.abs(step) <= 1e-13 * self.knots[-1]):
+        active = np.ones(u.shape, dtype=bool)  # each value iterates on its own, independent
+        for _ in range(50):  # of the others in the array
+            if not active.any():
                 break
-        return u
+            ua = u[active]
+            step = (self._arc_length(ua) - s[active]) / np.linalg.norm(self.spline(ua, 1), axis=-1)
+            u[active] = np.clip(ua - step, 0.0, self.knots[-1])
+            active[active] = np.abs(step) > 1e-13 * self.knots[-1]
+        return u.reshape(shape)
 
     @property
     def length(self) -> float:

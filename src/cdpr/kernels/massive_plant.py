@@ -71,8 +71,9 @@ def advance(params, y, u, work, outputs, failure):
             work.fallbacks,
         )
     h = params.tick / params.steps
+    record = params.steps > 0  # True, but not a literal: one massive_step for both callers
     return massive_step(
-        y, u, params.law, h, params.steps, params.model, failure, work.step, outputs, True
+        y, u, params.law, h, params.steps, params.model, failure, work.step, outputs, record
     )
 
 

@@ -112,9 +112,16 @@ def first_class(function, signature, role: str):
         raise PluginError(
             f"{role}: {function!r} is not a numba-compiled function (decorate it with @njit)"
         )
+    if types.FunctionType(signature).signature != signature:
+        raise PluginError(
+            f"{role}: its parameter types have the names of other, earlier classes in this "
+            f"process ({signature}); numba tells first-class functions apart by these names, "
+            "so a class redefined (e.g. a module reloaded) cannot be used: restart Python or "
+            "rename the class"
+        )
     try:
         result = function.get_compile_result(signature)
-    except NumbaError as exc:
+    except (NumbaError, TypeError) as exc:
         first = str(exc).strip().splitlines()
         raise PluginError(
             f"{role} {getattr(function, '__name__', function)!r} does not compile for "

@@ -1,0 +1,28 @@
+"""Compile every built-in kernel once (numba caches them on disk for later processes).
+
+A short run of each built-in plant with each integrator, compiled loop and Python loop, covers
+the kernels a run can reach; processes started afterwards (sweep and reproduction workers, the
+CLI) load them from the cache instead of compiling them side by side.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+
+def warm_up() -> float:
+    """Compile or load every built-in kernel; returns the time it took [s]."""
+    from .scenario import load
+    from .simulate import simulate
+
+    began = time.perf_counter()
+    short = {"simulation.duration": 0.003, "simulation.shape_every": 1}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        for case, integrator in (("paper-case1", "rk4"), ("paper-case2", "etdrk4")):
+            scenario = load(case).override(short | {"massive.integrator": integrator})
+            for plant in ("massless", "massive"):
+                for engine in ("compiled", "python"):
+                    simulate(scenario, plant, engine=engine)
+    return time.perf_counter() - began

@@ -1,0 +1,83 @@
+"""The examples a user copies: they run, and what they claim holds."""
+
+import functools
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers import RESULT_ARRAYS
+
+import cdpr
+
+EXAMPLES = Path(__file__).parents[1] / "examples"
+
+
+@functools.cache
+def example(name: str):
+    """The example module, loaded once (its classes are defined once per process)."""
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def six_cables() -> cdpr.Scenario:
+    """A robot other than the paper's: six cables on a 20 × 10 m frame, a 1 m circle."""
+    angles = np.linspace(0, 2 * np.pi, 6, endpoint=False) + np.pi / 6
+    directions = np.column_stack([np.cos(angles), np.sin(angles)])
+    reach = np.minimum(10 / np.abs(directions[:, 0]), 5 / np.abs(directions[:, 1]))
+    return cdpr.load("paper-case1").override(
+        {
+            "robot.anchors": (np.array([10.0, 5.0]) + reach[:, None] * directions).tolist(),
+            "robot.attachments": (0.25 * directions).tolist(),
+            "trajectory.center": [10.0, 5.0],
+            "trajectory.radius": 1.0,
+            "simulation.duration": 0.8,
+        }
+    )
+
+
+def same(a, b, tol):
+    for name in RESULT_ARRAYS:
+        x, y = np.asarray(getattr(a, name), float), np.asarray(getattr(b, name), float)
+        scale = 4000.0 if name.startswith("tensions") else 1.0
+        assert x.shape == y.shape and np.abs(x - y).max(initial=0.0) <= tol * scale, name
+
+
+@pytest.mark.parametrize("scenario", ["paper-case2", "six-cables"])
+def test_the_users_pd_controller_runs_compiled_and_in_python_alike(scenario):
+    pd = example("pd_gravity")
+    s = (
+        six_cables()
+        if scenario == "six-cables"
+        else cdpr.load(scenario).override({"simulation.duration": 0.8})
+    )
+    controller = pd.pd_controller(s, kp=100.0, kd=20.0)
+    fast = cdpr.simulate(s, "massive", controller=controller)
+    slow = cdpr.simulate(s, "massive", controller=controller, engine="python")
+    assert fast.metadata["engine"] == "compiled" and slow.metadata["engine"] == "python"
+    assert fast.metadata["controller"] == "pd-gravity"
+    same(fast, slow, 1e-12)
+    # written from scratch, it is the built-in PID with Ki = 0 (an independent implementation)
+    pid = s.override(
+        {"controller.kp": [100.0] * 3, "controller.kd": [20.0] * 3, "controller.ki": [0.0] * 3}
+    )
+    same(fast, cdpr.simulate(pid, "massive"), 1e-12)
+
+
+def test_the_pd_example_script_runs():
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLES / "pd_gravity.py")], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    assert "largest pose difference" in done.stdout
+
+
+def test_the_waypoint_example_is_a_valid_scenario():
+    s = cdpr.load(EXAMPLES / "waypoints.toml")
+    assert s.trajectory.path == "waypoints" and s.trajectory.closed
+    result = cdpr.simulate(s.override({"simulation.duration": 0.5}), "massless")
+    assert result.max_tracking_error < 0.005
