@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .massive import length_law, massive_rhs
+from .massive import length_law, massive_rhs_call
 from .massive_rk4 import keep_first_stage, massive_step
 from .options import FAST, NO_REFCOUNTS
 from .status import Status
@@ -186,9 +186,11 @@ def accumulate(out, coef, omega, modal, scale):
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
 def _remainder(state, u, kind, params, axes, omega, m, rhs, modal_out, ee_out):
     """N(state) = f(state) − Λ state in axis coordinates (positions are zero: Λ holds q̇).
-    rhs = (f, step work, failure): massive_rhs's output and scratch."""
+    rhs = (f, step work, failure): massive_rhs's output and scratch. The right-hand side is
+    called, not inlined: four inlined copies doubled the compile time (~20 s) and saved no
+    measurable run time (case 2: 18.9 against 18.6–19.0 ms per run)."""
     f, work, failure = rhs
-    status = massive_rhs(
+    status = massive_rhs_call(
         state, u, kind, params, f, work.forces, work.lowest, work.slack, work.rhs, failure
     )
     if status != Status.OK:

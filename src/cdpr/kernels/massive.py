@@ -274,3 +274,9 @@ def jacobian(y, u, kind, params, out):
         for i in range(size):
             out[i, j] = (up[i] - down[i]) / (2.0 * h)
     return Status.OK
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def massive_rhs_call(y, u, kind, params, out, forces, min_tension, slack, work, failure):
+    """``massive_rhs`` as a function of its own (not inlined into its callers)."""
+    return massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, failure)
