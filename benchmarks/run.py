@@ -17,7 +17,8 @@ import time
 import numpy as np
 
 import cdpr
-from cdpr.kernels.massive import make_buffers, massive_step
+from cdpr.kernels.massive_rk4 import make_step_work, massive_step
+from cdpr.kernels.protocol import new_failure, new_outputs
 from cdpr.provenance import versions
 from cdpr.workers import process_pool
 
@@ -43,7 +44,7 @@ def best_loop_times(runs, rounds=ROUNDS):
 def converged_error(case: str) -> float:
     """Maximum tracking error with m = 32 and 4× the RK4 substeps it needs (m, h → ∞, 0)."""
     s = cdpr.load(case).override({"massive.modes": 32})
-    auto = cdpr.make_plant(s, "massive")
+    auto = cdpr.build(s, "massive").plant
     auto.initial_state(s.make_trajectory()(0.0)[0])
     rk4 = auto.integration.notes["rk4_substeps"]
     fine = s.override({"massive.integrator": "rk4", "simulation.substeps": 4 * rk4})
@@ -122,16 +123,16 @@ def rhs_cost(scenario: cdpr.Scenario, modes: int) -> float:
     plant = cdpr.make_plant(s, "massive")
     y = plant.initial_state(s.make_trajectory()(0.0)[0])
     u = plant.start.tensions.copy()
-    info = np.zeros(2, dtype=np.int64)
-    n = plant.model.n
-    buffers = make_buffers(y.size, n, modes, plant.model.basis.quadrature)
+    n, params = plant.model.n, plant.model.params
+    work = make_step_work(y.size, n, modes, plant.model.basis.quadrature)
+    failure, outputs = new_failure(), new_outputs(n)
     steps = max(200, 40000 // (modes * n))
-    massive_step(y.copy(), u, 0, 1e-7, 2, plant._args, info, buffers, True)
+    massive_step(y.copy(), u, 0, 1e-7, 2, params, failure, work, outputs, True)
     best = np.inf
     for _ in range(REPEATS):
         state = y.copy()
         t0 = time.perf_counter()
-        massive_step(state, u, 0, 1e-7, steps, plant._args, info, buffers, True)
+        massive_step(state, u, 0, 1e-7, steps, params, failure, work, outputs, True)
         best = min(best, (time.perf_counter() - t0) / (4 * steps))
     return best
 
@@ -148,6 +149,72 @@ def scaling_table() -> tuple[list[list[str]], float]:
     mn, c = np.array(costs).T
     slope = np.polyfit(np.log(mn), np.log(c), 1)[0]
     return rows, float(slope)
+
+
+def pd_example():
+    """The user controller of ``examples/pd_gravity.py``."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "examples" / "pd_gravity.py"
+    spec = importlib.util.spec_from_file_location("pd_gravity", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def circle_waypoints(scenario: cdpr.Scenario, count: int = 24) -> cdpr.Scenario:
+    """The scenario's circle as a closed waypoint spline through ``count`` of its points."""
+    tr = scenario.trajectory
+    angles = tr.start_angle + np.linspace(0.0, 2 * np.pi, count, endpoint=False)
+    points = np.array(tr.center) + tr.radius * np.column_stack([np.cos(angles), np.sin(angles)])
+    return scenario.override(
+        {
+            "trajectory.path": "waypoints",
+            "trajectory.center": None,
+            "trajectory.radius": None,
+            "trajectory.points": points.tolist(),
+            "trajectory.closed": True,
+        }
+    )
+
+
+def plugin_table() -> list[list[str]]:
+    """Real-time factor of a user's compiled controller and of a waypoint path against the
+    built-in PID on a circle, same plant, interleaved rounds: median and range of the ratio."""
+    pd = pd_example()
+    rows = []
+    for case in CASES:
+        for plant in ("massless", "massive"):
+            base = cdpr.load(case)
+            gains = base.controller_settings().gains
+            user = pd.pd_controller(base, kp=gains.kp[0], kd=gains.kd[0])
+            variants = {
+                "PID on the circle": (base, None),
+                "user PD (examples/pd_gravity.py)": (base, user),
+                "PID on a 24-point waypoint spline": (circle_waypoints(base), None),
+            }
+            walls = {name: [] for name in variants}
+            for _ in range(ROUNDS):
+                for name, (scenario, controller) in variants.items():
+                    r = cdpr.simulate(scenario, plant, controller=controller)
+                    assert r.metadata["engine"] == "compiled"
+                    walls[name].append(r.metadata["wall_time"])
+            reference = np.array(walls["PID on the circle"])
+            for name, wall in walls.items():
+                ratio = reference / np.array(wall)  # RTF relative to the PID on the circle
+                rows.append(
+                    [
+                        case,
+                        plant,
+                        name,
+                        f"{1e3 * np.median(wall):.1f}",
+                        f"{np.median(ratio):.2f}",
+                        f"{ratio.min():.2f}–{ratio.max():.2f}",
+                    ]
+                )
+                print(" | ".join(rows[-1]), flush=True)
+    return rows
 
 
 def batch_job(k: int) -> float:
@@ -266,7 +333,7 @@ LIMITS = """## What limits speed, and what was tried
 """
 
 
-def markdown(cases, scaling, slope, rates, first) -> str:
+def markdown(cases, plugins, scaling, slope, rates, first) -> str:
     def table(header, rows):
         return "\n".join(
             ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -299,6 +366,13 @@ def markdown(cases, scaling, slope, rates, first) -> str:
                     ],
                     cases,
                 ),
+                "## A user's controller and a waypoint path in the compiled loop",
+                "Each row's real-time factor relative to the built-in PID on the paper's circle "
+                f"(same plant), from {ROUNDS} interleaved rounds: the median ratio and its "
+                "range (1.00: as fast; below 1: slower).",
+                table(
+                    ["case", "plant", "run", "median wall [ms]", "RTF ratio", "range"], plugins
+                ),
                 "## Cost of one right-hand side versus modes m and cables n",
                 f"Fitted growth: cost ∝ (m·n)^{slope:.2f}.",
                 table(["cables n", "modes m", "per RHS [µs]", "per mode·cable [ns]"], scaling),
@@ -324,6 +398,8 @@ def main() -> None:
     print(machine())
     print("case | plant | wall [ms] | RTF | RHS [us] | scheme x steps | speed-up | error | vs conv")
     cases = case_table()
+    print("case | plant | run | median wall [ms] | RTF ratio | range")
+    plugins = plugin_table()
     print("n | m | per RHS [us] | per mode·cable [ns]")
     scaling, slope = scaling_table()
     print(f"cost ~ (m n)^{slope:.2f}")
@@ -335,9 +411,9 @@ def main() -> None:
     first = first_tick_seconds()
     print(f"first tick of a new process: {first:.2f} s")
     if args.write:
-        from cdpr.results import atomic_write
+        from cdpr.atomic import atomic_write
 
-        text = markdown(cases, scaling, slope, rates, first)
+        text = markdown(cases, plugins, scaling, slope, rates, first)
         atomic_write(args.write, lambda tmp: open(tmp, "w").write(text))
 
 

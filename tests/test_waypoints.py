@@ -32,6 +32,11 @@ def test_arc_length_parametrisation_is_exact():
     np.testing.assert_allclose((ahead - behind) / (2 * h), tangent, rtol=0, atol=1e-7)
     second = (ahead - 2 * position + behind) / h**2
     np.testing.assert_allclose(second, curvature, rtol=0, atol=1e-5 * np.abs(curvature).max())
+    # u(s) inverts the exact arc length S(u) (16-point Gauss–Legendre from the knots)
+    s_fine = np.linspace(0.0, path.length, 5001)
+    np.testing.assert_allclose(
+        path.arc_length(path.parameter(s_fine)), s_fine, rtol=0, atol=1e-12 * path.length
+    )
     # the arc length from a fine polyline of the spline (an independent quadrature)
     u = np.linspace(0.0, path.knots[-1], 400_001)
     polyline = np.linalg.norm(np.diff(path.spline(u), axis=0), axis=1).sum()

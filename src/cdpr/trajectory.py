@@ -8,6 +8,7 @@ to rest with |ṡ| ≤ v, |s̈| ≤ a, |s⃛| ≤ j, covering the cases where v 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -76,15 +77,30 @@ class DoubleS:
         return float(self.segment_start[1, 2])
 
     def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
-        k = np.clip(np.searchsorted(self.breaks, t, side="right") - 1, 0, 6)
-        start = np.moveaxis(self.segment_start[k], -1, 0)
-        s, v, a = _advance(start, self.jerks[k], t - self.breaks[k])
+        t = np.asarray(t, dtype=float)
+        clipped = np.clip(t, 0.0, self.duration)
+        k = np.searchsorted(self.breaks, clipped, side="right") - 1
+        k = np.minimum(k, 6, out=k) if k.ndim else min(int(k), 6)
+        dt = clipped - self.breaks.take(k)
+        s0, v0, a0 = (self._start_columns[i].take(k) for i in range(3))
+        jerk = self.jerks.take(k)
+        dt2 = dt * dt
+        s = s0 + v0 * dt + a0 * dt2 / 2 + jerk * dt2 * dt / 6
+        v = v0 + a0 * dt + jerk * dt2 / 2
+        a = a0 + jerk * dt
         done = t >= self.duration
-        s = np.where(done, self.distance, s)
-        v = np.where(done, 0.0, v)
-        a = np.where(done, 0.0, a)
+        if np.any(done):
+            s, v, a = (
+                np.where(done, self.distance, s),
+                np.where(done, 0.0, v),
+                np.where(done, 0.0, a),
+            )
         return s, v, a
+
+    @cached_property
+    def _start_columns(self) -> np.ndarray:
+        """(s, ṡ, s̈) at the start of each segment as three contiguous rows (3, 7)."""
+        return np.ascontiguousarray(self.segment_start.T)
 
 
 def _advance(state: np.ndarray, jerk: float | np.ndarray, dt: float | np.ndarray) -> np.ndarray:
@@ -141,13 +157,24 @@ class CirclePath:
 
     def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
         """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., 2)."""
+        out = np.empty(np.shape(s) + (3, 2))
+        self.evaluate_into(s, v, a, out)
+        return out[..., 0, :], out[..., 1, :], out[..., 2, :]
+
+    def evaluate_into(self, s, v, a, out: np.ndarray) -> None:
+        """``evaluate`` written into out (..., 3, 2): rows position, velocity, acceleration."""
         phi = self.start_angle + self.direction * s / self.radius
-        radial = np.stack([np.cos(phi), np.sin(phi)], axis=-1)
-        tangent = self.direction * np.stack([-np.sin(phi), np.cos(phi)], axis=-1)
-        position = np.asarray(self.center) + self.radius * radial
-        velocity = v[..., None] * tangent
-        acceleration = a[..., None] * tangent - (v**2 / self.radius)[..., None] * radial
-        return position, velocity, acceleration
+        c, sn = np.cos(phi), np.sin(phi)
+        ty, tz = -self.direction * sn, self.direction * c
+        inward = v * v / self.radius
+        np.multiply(self.radius, c, out=out[..., 0, 0])
+        out[..., 0, 0] += self.center[0]
+        np.multiply(self.radius, sn, out=out[..., 0, 1])
+        out[..., 0, 1] += self.center[1]
+        np.multiply(v, ty, out=out[..., 1, 0])
+        np.multiply(v, tz, out=out[..., 1, 1])
+        out[..., 2, 0] = a * ty - inward * c
+        out[..., 2, 1] = a * tz - inward * sn
 
 
 @dataclass(frozen=True)
@@ -162,25 +189,36 @@ class LinePath:
         return float(np.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1]))
 
     def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
+        out = np.empty(np.shape(s) + (3, 2))
+        self.evaluate_into(s, v, a, out)
+        return out[..., 0, :], out[..., 1, :], out[..., 2, :]
+
+    def evaluate_into(self, s, v, a, out: np.ndarray) -> None:
+        """``evaluate`` written into out (..., 3, 2): rows position, velocity, acceleration."""
         start = np.asarray(self.start, dtype=float)
         delta = np.asarray(self.end, dtype=float) - start
         tangent = delta / self.length if self.length > 0 else np.zeros(2)
-        return (
-            start + s[..., None] * tangent,
-            v[..., None] * tangent,
-            a[..., None] * tangent,
-        )
+        for axis in range(2):
+            out[..., 0, axis] = start[axis] + s * tangent[axis]
+            out[..., 1, axis] = v * tangent[axis]
+            out[..., 2, axis] = a * tangent[axis]
 
 
 @dataclass(frozen=True)
 class WaypointPath:
-    """A smooth path through given points: a cubic spline in the chord-length parameter u,
-    travelled by arc length s (u(s) by Newton's method on the exact arc length).
+    """A smooth path through given points: a cubic spline p(u) in the chord-length parameter u,
+    travelled by arc length s.
 
     points [m]: (k, 2) waypoints, k ≥ 2, consecutive points distinct; closed: the path returns
     to its first point with continuous tangent and curvature (a periodic spline, k ≥ 3).
     Straight points give a straight segment; the double-S law limits ṡ, s̈, s⃛ along the
     path, not the curvature's centripetal acceleration ṡ² κ.
+
+    u(s): a cubic Hermite table of u over s (nodes refined until its error is below
+    ``TABLE_ERROR`` of the path), then one Newton step on the exact arc length
+    S(u) = ∫ |p'| du (4-point Gauss–Legendre from the nearest table node, within one piece of
+    the spline), which leaves an error of
+    order (table error)² κ: far below round-off of the positions.
     """
 
     points: tuple[tuple[float, float], ...]
@@ -188,10 +226,15 @@ class WaypointPath:
     knots: np.ndarray = field(init=False, repr=False, compare=False)
     spline: object = field(init=False, repr=False, compare=False)
     arc: np.ndarray = field(init=False, repr=False, compare=False)
-    table: tuple[np.ndarray, np.ndarray] = field(init=False, repr=False, compare=False)
+    table: tuple = field(init=False, repr=False, compare=False)
+
+    TABLE_ERROR = 1e-8
+    """Largest error of the table's u(s) relative to the path's parameter range [-]."""
+    _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
+    _LOCAL_NODES, _LOCAL_WEIGHTS = np.polynomial.legendre.leggauss(4)
 
     def __post_init__(self) -> None:
-        from scipy.interpolate import CubicSpline
+        from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
         points = np.array(self.points, dtype=float)
         if points.ndim != 2 or points.shape[1] != 2 or len(points) < (3 if self.closed else 2):
@@ -209,42 +252,63 @@ class WaypointPath:
         spline = CubicSpline(knots, points, bc_type="periodic" if self.closed else "not-a-knot")
         object.__setattr__(self, "knots", knots)
         object.__setattr__(self, "spline", spline)
-        ends = self._arc_from_knot(np.arange(len(knots) - 1), knots[1:])
+        ends = self._arc_from(knots[:-1], knots[1:], self._NODES, self._WEIGHTS)
         object.__setattr__(self, "arc", np.concatenate([[0.0], np.cumsum(ends)]))
-        u = np.linspace(0.0, knots[-1], 64 * len(knots) + 1)
-        object.__setattr__(self, "table", (self._arc_length(u), u))
+        per_segment = 16
+        while True:
+            fractions = np.linspace(0.0, 1.0, per_segment + 1)[:-1]  # nodes on every knot
+            u = np.append(
+                (knots[:-1, None] + np.outer(np.diff(knots), fractions)).ravel(), knots[-1]
+            )
+            arc = self.arc_length(u)
+            table = CubicHermiteSpline(arc, u, 1.0 / self._speed(u))
+            middle = 0.5 * (u[:-1] + u[1:])
+            error = np.abs(table(self.arc_length(middle)) - middle).max()
+            if error <= self.TABLE_ERROR * knots[-1] or per_segment >= 4096:
+                break
+            per_segment *= 2
+        object.__setattr__(self, "table", (u, arc, table))
 
-    _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
+    def _derivatives(self, u: np.ndarray):
+        """(p, p', p'') at u from the spline's cubic pieces (one search for all three)."""
+        breaks, c = self.spline.x, self.spline.c  # c: (4, pieces, 2), highest power first
+        piece = np.clip(np.searchsorted(breaks, u, side="right") - 1, 0, len(breaks) - 2)
+        x = (u - breaks[piece])[..., None]
+        c3, c2, c1, c0 = c[0, piece], c[1, piece], c[2, piece], c[3, piece]
+        return (
+            ((c3 * x + c2) * x + c1) * x + c0,
+            (3.0 * c3 * x + 2.0 * c2) * x + c1,
+            (6.0 * c3 * x + 2.0 * c2),
+        )
 
-    def _arc_from_knot(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Arc length [m] from the knot of ``segment`` to u, by 16-point Gauss–Legendre."""
+    def _speed(self, u: np.ndarray) -> np.ndarray:
+        """|dp/du| [-]."""
+        d1 = self._derivatives(u)[1]
+        return np.sqrt(d1[..., 0] ** 2 + d1[..., 1] ** 2)
+
+    def _arc_from(self, start, end, nodes, weights) -> np.ndarray:
+        """∫ |p'(u)| du from ``start`` to ``end`` (arrays) by Gauss–Legendre [m]."""
+        half = 0.5 * (end - start)
+        xi = start[..., None] + half[..., None] * (nodes + 1.0)
+        return half * (self._speed(xi) @ weights)
+
+    def arc_length(self, u: np.ndarray) -> np.ndarray:
+        """Arc length S(u) from the start [m] (16-point Gauss–Legendre from the last knot)."""
+        u = np.asarray(u, dtype=float)
+        segment = np.clip(np.searchsorted(self.knots, u, side="right") - 1, 0, len(self.knots) - 2)
         start = self.knots[segment]
-        half = 0.5 * (u - start)
-        xi = start[..., None] + half[..., None] * (self._NODES + 1.0)
-        speed = np.linalg.norm(self.spline(xi, 1), axis=-1)
-        return half * (speed @ self._WEIGHTS)
-
-    def _segment(self, u: np.ndarray) -> np.ndarray:
-        return np.clip(np.searchsorted(self.knots, u, side="right") - 1, 0, len(self.knots) - 2)
-
-    def _arc_length(self, u: np.ndarray) -> np.ndarray:
-        segment = self._segment(u)
-        return self.arc[segment] + self._arc_from_knot(segment, u)
+        return self.arc[segment] + self._arc_from(start, u, self._NODES, self._WEIGHTS)
 
     def parameter(self, s: np.ndarray) -> np.ndarray:
-        """Spline parameter u at arc length s [m] (Newton on the exact arc length)."""
-        shape = np.shape(s)
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length).reshape(-1)
-        u = np.interp(s, *self.table)
-        active = np.ones(u.shape, dtype=bool)  # each value iterates on its own, independent
-        for _ in range(50):  # of the others in the array
-            if not active.any():
-                break
-            ua = u[active]
-            step = (self._arc_length(ua) - s[active]) / np.linalg.norm(self.spline(ua, 1), axis=-1)
-            u[active] = np.clip(ua - step, 0.0, self.knots[-1])
-            active[active] = np.abs(step) > 1e-13 * self.knots[-1]
-        return u.reshape(shape)
+        """Spline parameter u at arc length s [m]: the table's guess and one Newton step."""
+        nodes, arcs, table = self.table
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        guess = np.clip(table(s), 0.0, self.knots[-1])
+        node = np.clip(np.searchsorted(nodes, guess, side="right") - 1, 0, len(nodes) - 2)
+        arc = arcs[node] + self._arc_from(
+            nodes[node], guess, self._LOCAL_NODES, self._LOCAL_WEIGHTS
+        )
+        return np.clip(guess - (arc - s) / self._speed(guess), 0.0, self.knots[-1])
 
     @property
     def length(self) -> float:
@@ -255,13 +319,18 @@ class WaypointPath:
         """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., 2):
         ṗ = ṡ p_s, p̈ = s̈ p_s + ṡ² p_ss with p_s = p'/|p'| and
         p_ss = (p'' − (p'·p''/|p'|²) p')/|p'|² (primes: derivatives in u)."""
-        u = self.parameter(s)
-        d1, d2 = self.spline(u, 1), self.spline(u, 2)
-        speed2 = (d1 * d1).sum(axis=-1)[..., None]
+        position, d1, d2 = self._derivatives(self.parameter(s))
+        speed2 = (d1[..., 0] ** 2 + d1[..., 1] ** 2)[..., None]
         tangent = d1 / np.sqrt(speed2)
-        curve = (d2 - ((d1 * d2).sum(axis=-1)[..., None] / speed2) * d1) / speed2
+        along = (d1[..., 0] * d2[..., 0] + d1[..., 1] * d2[..., 1])[..., None]
+        curve = (d2 - (along / speed2) * d1) / speed2
         v, a = np.asarray(v)[..., None], np.asarray(a)[..., None]
-        return self.spline(u), v * tangent, a * tangent + v * v * curve
+        return position, v * tangent, a * tangent + v * v * curve
+
+    def evaluate_into(self, s, v, a, out: np.ndarray) -> None:
+        """``evaluate`` written into out (..., 3, 2): rows position, velocity, acceleration."""
+        for row, value in enumerate(self.evaluate(s, v, a)):
+            out[..., row, :] = value
 
 
 Path = CirclePath | LinePath | WaypointPath
@@ -293,17 +362,38 @@ class Trajectory:
 
     def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Pose, pose rate and pose acceleration references at t [s], shape (..., 3)."""
-        s, v, a = self.law(t)
-        position, velocity, acceleration = self.path.evaluate(s, v, a)
-        theta = np.full(np.shape(s), self.orientation)
-        zero = np.zeros(np.shape(s))
-        return (
-            np.concatenate([position, theta[..., None]], axis=-1),
-            np.concatenate([velocity, zero[..., None]], axis=-1),
-            np.concatenate([acceleration, zero[..., None]], axis=-1),
-        )
+        samples = self.sample(t)
+        return samples[..., 0, :], samples[..., 1, :], samples[..., 2, :]
 
     def sample(self, times: np.ndarray) -> np.ndarray:
         """References at ``times`` [s] as one array (..., 3, 3): [..., 0, :] the pose,
-        [..., 1, :] its rate, [..., 2, :] its acceleration."""
-        return np.stack(self(np.asarray(times, dtype=float)), axis=-2)
+        [..., 1, :] its rate, [..., 2, :] its acceleration. Times in the hold after the
+        motion get the final pose at rest without evaluating the path."""
+        times = np.asarray(times, dtype=float)
+        out = np.empty(times.shape + (3, 3))
+        flat, rows = times.reshape(-1), out.reshape(-1, 3, 3)
+        end = self.law.duration
+        if flat.size > 1 and np.all(flat[1:] >= flat[:-1]):  # ascending (the loops' chunks)
+            cut = int(np.searchsorted(flat, end, side="left"))
+            self._fill(flat[:cut], rows[:cut])
+            rows[cut:] = self._end
+            return out
+        moving = flat < end
+        rows[~moving] = self._end
+        part = np.empty((int(moving.sum()), 3, 3))
+        self._fill(flat[moving], part)
+        rows[moving] = part
+        return out
+
+    def _fill(self, times: np.ndarray, out: np.ndarray) -> None:
+        s, v, a = self.law(times)
+        self.path.evaluate_into(s, v, a, out[..., :, :2])
+        out[..., 0, 2] = self.orientation
+        out[..., 1:, 2] = 0.0
+
+    @cached_property
+    def _end(self) -> np.ndarray:
+        """The reference at the end of the motion (3, 3): the final pose, at rest."""
+        out = np.empty((3, 3))
+        self._fill(np.array(self.law.duration), out)
+        return out

@@ -13,6 +13,7 @@ import numpy as np
 from numba import njit
 
 from .options import NO_REFCOUNTS
+from .protocol import call
 from .status import Status
 
 
@@ -74,8 +75,15 @@ def run(first, last, y, references, controller, plant, settings, records, state)
     for k in range(first, last):
         t = k * ts
         reference = references[k - first]
-        feasible = controller.step(
-            controller.params, controller.state, t, y[0:3], y[3:6], reference, forces
+        feasible = call(
+            controller.step,
+            controller.params,
+            controller.state,
+            t,
+            y[0:3],
+            y[3:6],
+            reference,
+            forces,
         )
         if not feasible and settings.stop_infeasible:
             state.tick[0] = k
@@ -96,7 +104,7 @@ def run(first, last, y, references, controller, plant, settings, records, state)
                 records.commanded[row, i] = forces[i]
         final = k == settings.ticks
         if final:  # no step follows: evaluate the outputs here
-            status = plant.evaluate(plant.params, y, forces, plant.work, outputs, failure)
+            status = call(plant.evaluate, plant.params, y, forces, plant.work, outputs, failure)
             if status != Status.OK:
                 state.tick[0] = k
                 return status
@@ -108,12 +116,12 @@ def run(first, last, y, references, controller, plant, settings, records, state)
                 state.tick[0] = k
                 return Status.OVERFLOW
             records.shape_time[shape_row] = t
-            plant.shapes(plant.params, y, plant.work, records.shapes[shape_row])
+            call(plant.shapes, plant.params, y, plant.work, records.shapes[shape_row])
             state.shape_rows[0] = shape_row + 1
         if final:
             return Status.DONE
         # the plant over one tick with the forces held; its outputs are those at the start
-        status = plant.advance(plant.params, y, forces, plant.work, outputs, failure)
+        status = call(plant.advance, plant.params, y, forces, plant.work, outputs, failure)
         if record:
             if outputs.ready[0]:
                 _store_outputs(records, row, outputs)

@@ -14,6 +14,7 @@ from .etd import EtdWork, etd_tick, make_etd_work
 from .massive import MassiveParams, massive_rhs
 from .massive_rk4 import StepWork, keep_first_stage, make_step_work, massive_step
 from .options import FAST, NO_REFCOUNTS
+from .protocol import direct
 from .status import Status
 
 
@@ -121,3 +122,20 @@ def shapes(params, y, work, out):
                 pz += sines[p, k] * y[base + 2 * k + 1]
             out[i, p, 0] = py
             out[i, p, 1] = pz
+
+
+class MassiveAdvance(NamedTuple):
+    """Marker: the loop calls ``advance`` directly."""
+
+
+class MassiveEvaluate(NamedTuple):
+    """Marker: the loop calls ``evaluate`` directly."""
+
+
+class MassiveShapes(NamedTuple):
+    """Marker: the loop calls ``shapes`` directly."""
+
+
+direct(MassiveAdvance, advance)
+direct(MassiveEvaluate, evaluate)
+direct(MassiveShapes, shapes)

@@ -15,6 +15,7 @@ from numba import njit
 
 from .geometry import straight_cables
 from .options import FAST, NO_REFCOUNTS
+from .protocol import direct
 from .status import Status
 
 
@@ -117,3 +118,20 @@ def advance(params, y, u, work, outputs, failure):
 def shapes(params, y, work, out):
     """Straight cables anchor → attachment at ``work.sigma`` into out (n, P, 2) [m]."""
     straight_cables(y, params.anchors, params.attachments, work.sigma, out)
+
+
+class MasslessAdvance(NamedTuple):
+    """Marker: the loop calls ``advance`` directly."""
+
+
+class MasslessEvaluate(NamedTuple):
+    """Marker: the loop calls ``evaluate`` directly."""
+
+
+class MasslessShapes(NamedTuple):
+    """Marker: the loop calls ``shapes`` directly."""
+
+
+direct(MasslessAdvance, advance)
+direct(MasslessEvaluate, evaluate)
+direct(MasslessShapes, shapes)

@@ -13,6 +13,7 @@ from numba import njit
 from .distribution import improved_closed_form
 from .geometry import structure_matrix
 from .options import NO_REFCOUNTS
+from .protocol import direct
 
 INTEGRAL = 0
 """State index of the integrated error (3 entries) [m·s, m·s, rad·s]."""
@@ -82,3 +83,10 @@ def pid_step(params, state, t, pose, velocity, reference, forces):
     )
     state[FEASIBLE] = 1.0 if feasible else 0.0
     return feasible
+
+
+class PIDStep(NamedTuple):
+    """Marker: the loop calls ``pid_step`` directly."""
+
+
+direct(PIDStep, pid_step)

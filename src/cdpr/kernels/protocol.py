@@ -18,10 +18,13 @@ Plant face (``PlantFace``): three compiled functions on the plant's params and w
 y: the plant state (pose, pose rate, then the plant's own entries), updated in place;
 outputs: the ``Outputs`` at the state where the tick started; failure: where it failed.
 
-The loop calls these through first-class function pointers (numba's ``FunctionType``), so it is
-compiled once per combination of parameter types, not per function, and its cache stays valid
-when a user edits a controller. ``CompileResultWAP`` is numba API outside its top-level
-namespace; ``first_class`` is the one place that uses it.
+How the loop calls a step (``call``): a user's step through a first-class function pointer
+(numba's ``FunctionType``): the loop is compiled once per combination of parameter types, not
+per function, and its cache stays valid when the user edits the step. cdpr's own steps are
+registered here with a marker (``direct``) and called directly, so that LLVM optimises across
+the call; their cache is cleared whenever a kernel source changes (``cdpr.kernels``).
+``CompileResultWAP`` is numba API outside its top-level namespace; ``first_class`` is the one
+place that uses it.
 """
 
 from __future__ import annotations
@@ -30,8 +33,44 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numba import typeof, types
+from numba.extending import overload
 
 from .status import Status
+
+_DIRECT: dict[type, Any] = {}
+"""Marker class → cdpr kernel the loop calls directly."""
+_MARKERS: dict[Any, Any] = {}
+"""cdpr kernel → its marker (an instance of an empty NamedTuple class)."""
+
+
+def direct(marker: type, function) -> None:
+    """Register one of cdpr's own kernels: a face holding ``marker()`` makes the loop call
+    ``function`` directly."""
+    _DIRECT[marker] = function
+    _MARKERS[function] = marker()
+
+
+def call(function, *args):
+    """In compiled code: ``function(*args)``, for a marker or a first-class function."""
+    raise NotImplementedError("call is compiled code only")
+
+
+@overload(call)
+def _call(function, *args):
+    if isinstance(function, types.BaseNamedTuple) and function.instance_class in _DIRECT:
+        kernel = _DIRECT[function.instance_class]
+
+        def call_direct(function, *args):
+            return kernel(*args)
+
+        return call_direct
+    if isinstance(function, types.FunctionType):
+
+        def call_pointer(function, *args):
+            return function(*args)
+
+        return call_pointer
+    return None
 
 
 class Outputs(NamedTuple):
@@ -104,10 +143,13 @@ class PluginError(TypeError):
 
 
 def first_class(function, signature, role: str):
-    """``function`` (a numba dispatcher) compiled for ``signature`` as a first-class function
-    the loop can call; ``role`` names it in errors."""
+    """``function`` (a numba dispatcher) compiled for ``signature`` as what the loop calls:
+    its marker if it is one of cdpr's kernels (``direct``), else a first-class function;
+    ``role`` names it in errors."""
     from numba.core.errors import NumbaError
 
+    if function in _MARKERS:
+        return _MARKERS[function]
     if not hasattr(function, "get_compile_result"):
         raise PluginError(
             f"{role}: {function!r} is not a numba-compiled function (decorate it with @njit)"
