@@ -370,9 +370,7 @@ def markdown(cases, plugins, scaling, slope, rates, first) -> str:
                 "Each row's real-time factor relative to the built-in PID on the paper's circle "
                 f"(same plant), from {ROUNDS} interleaved rounds: the median ratio and its "
                 "range (1.00: as fast; below 1: slower).",
-                table(
-                    ["case", "plant", "run", "median wall [ms]", "RTF ratio", "range"], plugins
-                ),
+                table(["case", "plant", "run", "median wall [ms]", "RTF ratio", "range"], plugins),
                 "## Cost of one right-hand side versus modes m and cables n",
                 f"Fitted growth: cost ∝ (m·n)^{slope:.2f}.",
                 table(["cables n", "modes m", "per RHS [µs]", "per mode·cable [ns]"], scaling),

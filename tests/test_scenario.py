@@ -86,3 +86,24 @@ def test_command_line_assignments_parse_as_toml():
     assert parse_assignment("controller.feedforward=false") == ("controller.feedforward", False)
     with pytest.raises(ScenarioError, match="key=value"):
         parse_assignment("nonsense")
+
+
+def test_keys_that_moved_section_are_still_read_once():
+    """Shape sampling moved from [massive] to [simulation] (it is recorded for every plant):
+    old files and --set keys still work; a key under both names is an error."""
+    s = cdpr.load("paper-case1")
+    moved = s.override({"massive.shape_every": 5, "massive.shape_points": 7})
+    assert (moved.simulation.shape_every, moved.simulation.shape_points) == (5, 7)
+    data = s.to_dict()
+    data["massive"]["shape_every"] = 3
+    del data["simulation"]["shape_every"]
+    assert cdpr.scenario.from_dict(data).simulation.shape_every == 3
+    data["simulation"]["shape_every"] = 4
+    with pytest.raises(ScenarioError, match="massive.shape_every = 3: moved to simulation"):
+        cdpr.scenario.from_dict(data)
+
+
+def test_controller_kind_is_a_registered_one():
+    assert cdpr.load("paper-case1").controller.kind == "pid"
+    with pytest.raises(ScenarioError, match="controller.kind = 'lqr': choose one of pid"):
+        cdpr.load("paper-case1").override({"controller.kind": "lqr"})

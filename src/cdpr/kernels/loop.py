@@ -72,6 +72,9 @@ def run(first, last, y, references, controller, plant, settings, records, state)
     ts = settings.sample_time
     forces = state.forces
     outputs, failure = plant.outputs, plant.failure
+    # phases instead of k % every: an integer division per tick cost as much as the rest
+    record_phase = first % settings.record_every
+    shape_phase = first % settings.shape_every
     for k in range(first, last):
         t = k * ts
         reference = references[k - first]
@@ -88,7 +91,7 @@ def run(first, last, y, references, controller, plant, settings, records, state)
         if not feasible and settings.stop_infeasible:
             state.tick[0] = k
             return Status.INFEASIBLE
-        record = k % settings.record_every == 0 or k == settings.ticks
+        record = record_phase == 0 or k == settings.ticks
         row = state.rows[0]
         if record:
             if row >= records.t.shape[0]:
@@ -110,7 +113,7 @@ def run(first, last, y, references, controller, plant, settings, records, state)
                 return status
             _store_outputs(records, row, outputs)
             state.rows[0] = row + 1
-        if k % settings.shape_every == 0:
+        if shape_phase == 0:
             shape_row = state.shape_rows[0]
             if shape_row >= records.shape_time.shape[0]:
                 state.tick[0] = k
@@ -139,4 +142,10 @@ def run(first, last, y, references, controller, plant, settings, records, state)
         if y[0] < box[0] or y[1] < box[1] or y[0] > box[2] or y[1] > box[3]:
             state.tick[0] = k
             return Status.RUNAWAY
+        record_phase += 1
+        if record_phase == settings.record_every:
+            record_phase = 0
+        shape_phase += 1
+        if shape_phase == settings.shape_every:
+            shape_phase = 0
     return Status.OK

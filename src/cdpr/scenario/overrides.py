@@ -15,8 +15,9 @@ MOVED = {
 
 
 def migrate(data: dict[str, Any]) -> dict[str, Any]:
-    """Move keys found under an old name (``MOVED``) to their section; a key given under both
-    names is an error."""
+    """A copy of ``data`` with keys found under an old name (``MOVED``) moved to their section;
+    a key given under both names is an error."""
+    data = {k: dict(v) if isinstance(v, dict) else v for k, v in data.items()}
     for old, new in MOVED.items():
         section, key = old.split(".")
         table = data.get(section)
