@@ -203,8 +203,8 @@ def _check_open_loop(open_loop: OpenLoop) -> None:
     if isinstance(open_loop, str):
         if open_loop != "lengths":
             raise ValueError(
-                f"open_loop = {open_loop!r}: use 'lengths' (plants with unstretched lengths: "
-                "massive) or a callable t ↦ tensions [N]"
+                f"open_loop = {open_loop!r}: use 'lengths' (plants with unstretched lengths) "
+                "or a callable t ↦ tensions [N]"
             )
     elif open_loop is not None and not callable(open_loop):
         raise ValueError(f"open_loop = {open_loop!r}: must be None, 'lengths' or a callable")
