@@ -225,6 +225,34 @@ def energy_by_scheme() -> str:
     return table(["scheme", "steps per tick", "largest relative energy drift"], rows)
 
 
+def waypoints() -> str:
+    """Closed splines through n points of a 2.5 m circle: errors of length, radius, curvature,
+    and of u(s) against the exact arc length."""
+    from cdpr.trajectory import WaypointPath
+
+    rows = []
+    radius, centre = 2.5, np.array([20.0, 5.0])
+    for n in (16, 32, 64, 128):
+        angles = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+        points = centre + radius * np.column_stack([np.cos(angles), np.sin(angles)])
+        path = WaypointPath(tuple(map(tuple, points)), closed=True)
+        s = np.linspace(0.0, path.length, 4000)
+        position, _, curvature = path.evaluate(s, np.ones_like(s), np.zeros_like(s))
+        inverse = np.abs(path.arc_length(path.parameter(s)) - s).max() / path.length
+        rows.append(
+            [
+                str(n),
+                f"{abs(path.length / (2 * np.pi * radius) - 1):.1e}",
+                f"{np.abs(np.linalg.norm(position - centre, axis=1) - radius).max():.1e}",
+                f"{np.abs(radius * np.linalg.norm(curvature, axis=1) - 1).max():.1e}",
+                f"{inverse:.1e}",
+            ]
+        )
+    return table(
+        ["points", "length (rel.)", "radius [m]", "curvature (rel.)", "S(u(s)) − s (rel.)"], rows
+    )
+
+
 if __name__ == "__main__":
     for title, block in [
         ("Statics, 20 m cable at 500 N (end-tension / mid-span sag error vs catenary)", statics),
@@ -242,5 +270,6 @@ if __name__ == "__main__":
         ("Limits and steps", limits_and_steps),
         ("Integrators: automatic choice against 64 RK4 substeps", integrators),
         ("Energy by scheme: case 2, free vibration 1 s after a 12.5 mm release", energy_by_scheme),
+        ("Waypoint splines through points of a circle", waypoints),
     ]:
         print(f"### {title}\n\n{block()}\n", flush=True)
