@@ -31,15 +31,30 @@ def supports(system) -> bool:
 
 @dataclass(frozen=True)
 class Prepared:
-    """What the compiled loop runs: the controller and its face, the plant's face, the loop
-    settings and counters, the reference stream. Preparing compiles what is not cached yet."""
+    """What the compiled loop runs: the controller, its face and the plant's, the loop's
+    functions and data, settings and counters, the reference stream. Preparing compiles what
+    is not cached yet."""
 
     controller: object
     controller_face: object
     plant_face: object
+    steps: kernel.Steps
+    controller_data: kernel.ControllerData
+    plant_data: kernel.PlantData
     settings: kernel.LoopSettings
     state: kernel.LoopState
     references: References
+
+    def kernel_arguments(self, records) -> tuple:
+        """The loop's arguments after (first, last, y, references)."""
+        return (
+            self.steps,
+            self.controller_data,
+            self.plant_data,
+            self.settings,
+            records,
+            self.state,
+        )
 
 
 def prepare(system) -> Prepared:
@@ -63,10 +78,14 @@ def prepare(system) -> Prepared:
     references = References(
         system.trajectory, recording.sample_time, controller.reference_offsets, recording.ticks
     )
+    control, plant = controller.face(), system.plant.compiled(recording.sigma)
     return Prepared(
         controller,
-        controller.face(),
-        system.plant.compiled(recording.sigma),
+        control,
+        plant,
+        kernel.Steps(control.step, plant.advance, plant.evaluate, plant.shapes),
+        kernel.ControllerData(control.params, control.state),
+        kernel.PlantData(plant.params, plant.work, plant.outputs, plant.failure),
         settings,
         state,
         references,
@@ -76,10 +95,9 @@ def prepare(system) -> Prepared:
 def load_loop(prepared: Prepared, state: np.ndarray, recorder) -> None:
     """Compile (or load from the cache) the loop for these faces, running no tick, so that a
     run's wall time measures the loop alone."""
-    p = prepared
-    rows = p.references.chunk(0)[:0]
+    rows = prepared.references.chunk(0)[:0]
     y = np.array(state, dtype=float)
-    kernel.run(0, 0, y, rows, p.controller_face, p.plant_face, p.settings, recorder.arrays, p.state)
+    kernel.run(0, 0, y, rows, *prepared.kernel_arguments(recorder.arrays))
 
 
 def run(
@@ -97,24 +115,14 @@ def run(
         prepared.controller_face,
         prepared.plant_face,
     )
-    settings, loop_state, references = prepared.settings, prepared.state, prepared.references
+    loop_state, references = prepared.state, prepared.references
     y = np.array(state, dtype=float)
-    records = recorder.arrays
+    arguments = prepared.kernel_arguments(recorder.arrays)
     status = Status.OK
     first = 0
     while status == Status.OK:
         rows = references.chunk(first)
-        status = kernel.run(
-            first,
-            first + len(rows),
-            y,
-            rows,
-            controller_face,
-            plant_face,
-            settings,
-            records,
-            loop_state,
-        )
+        status = kernel.run(first, first + len(rows), y, rows, *arguments)
         recorder.k, recorder.ks = int(loop_state.rows[0]), int(loop_state.shape_rows[0])
         first += len(rows)
         if progress is not None:

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-CHUNK = 2048
-"""Ticks per sampled chunk of the reference (the compiled loop runs one chunk per call) [-]."""
+CHUNK = 8192
+"""Ticks per sampled chunk of the reference (the compiled loop runs one chunk per call; each
+call costs ~50 µs of argument typing, so few and long chunks) [-]."""
 
 
 class References:

@@ -26,6 +26,28 @@ class LoopSettings(NamedTuple):
     box: np.ndarray  # (y_min, z_min, y_max, z_max) of the runaway check [m]
 
 
+class Steps(NamedTuple):
+    """The functions the loop calls: markers of cdpr's kernels or first-class pointers (apart
+    from the data, so that the data's types are found by numba's fast path at each call)."""
+
+    controller: object
+    advance: object
+    evaluate: object
+    shapes: object
+
+
+class ControllerData(NamedTuple):
+    params: object
+    state: np.ndarray
+
+
+class PlantData(NamedTuple):
+    params: object
+    work: object
+    outputs: object
+    failure: object
+
+
 class Records(NamedTuple):
     """Preallocated recorded arrays (time along axis 0), as ``cdpr.engine.recorder``."""
 
@@ -62,7 +84,7 @@ def _store_outputs(records, row, outputs):
 
 
 @njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
-def run(first, last, y, references, controller, plant, settings, records, state):
+def run(first, last, y, references, steps, controller, plant, settings, records, state):
     """Run ticks first ≤ k < last (k = settings.ticks records the final state); returns a
     Status: OK when the chunk ended, DONE after the final tick, else why it stopped.
 
@@ -79,7 +101,7 @@ def run(first, last, y, references, controller, plant, settings, records, state)
         t = k * ts
         reference = references[k - first]
         feasible = call(
-            controller.step,
+            steps.controller,
             controller.params,
             controller.state,
             t,
@@ -107,7 +129,7 @@ def run(first, last, y, references, controller, plant, settings, records, state)
                 records.commanded[row, i] = forces[i]
         final = k == settings.ticks
         if final:  # no step follows: evaluate the outputs here
-            status = call(plant.evaluate, plant.params, y, forces, plant.work, outputs, failure)
+            status = call(steps.evaluate, plant.params, y, forces, plant.work, outputs, failure)
             if status != Status.OK:
                 state.tick[0] = k
                 return status
@@ -119,12 +141,12 @@ def run(first, last, y, references, controller, plant, settings, records, state)
                 state.tick[0] = k
                 return Status.OVERFLOW
             records.shape_time[shape_row] = t
-            call(plant.shapes, plant.params, y, plant.work, records.shapes[shape_row])
+            call(steps.shapes, plant.params, y, plant.work, records.shapes[shape_row])
             state.shape_rows[0] = shape_row + 1
         if final:
             return Status.DONE
         # the plant over one tick with the forces held; its outputs are those at the start
-        status = call(plant.advance, plant.params, y, forces, plant.work, outputs, failure)
+        status = call(steps.advance, plant.params, y, forces, plant.work, outputs, failure)
         if record:
             if outputs.ready[0]:
                 _store_outputs(records, row, outputs)

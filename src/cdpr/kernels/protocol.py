@@ -33,7 +33,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numba import typeof, types
-from numba.extending import overload
+from numba.extending import overload, typeof_impl
 
 from .status import Status
 
@@ -138,6 +138,21 @@ def plant_signatures(params, work, outputs: Outputs, failure: Failure):
     return step, step, types.none(p, VECTOR, w, types.float64[:, :, ::1])
 
 
+class StepPointer(types.CompileResultWAP):
+    """A compiled step as a first-class function, its numba type built once: the dispatcher
+    types every argument of every loop call, and building a FunctionType from its signature
+    took ~150 µs a call."""
+
+    def __init__(self, result) -> None:
+        super().__init__(result)
+        self.function_type = types.FunctionType(result.signature)
+
+
+@typeof_impl.register(StepPointer)
+def _typeof_step_pointer(value, context):
+    return value.function_type
+
+
 class PluginError(TypeError):
     """A compiled step that does not compile for the protocol's signature."""
 
@@ -169,4 +184,4 @@ def first_class(function, signature, role: str):
             f"{role} {getattr(function, '__name__', function)!r} does not compile for "
             f"{signature}: {first[0] if first else type(exc).__name__}"
         ) from exc
-    return types.CompileResultWAP(result)
+    return StepPointer(result)
