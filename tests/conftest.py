@@ -1,7 +1,12 @@
 """Test session settings: NumPy raises on invalid operations instead of producing NaN silently;
-every built-in kernel is compiled once, before any test starts a process of its own."""
+every built-in kernel is compiled once, in a process of its own, before any test: the session
+and every process it starts then load the same code from numba's cache (freshly compiled code
+can differ from cached code in the last bit)."""
 
 import os
+import subprocess
+import sys
+import time
 
 import matplotlib
 import numpy as np
@@ -12,10 +17,9 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 
 def pytest_sessionstart(session):
-    from cdpr.warmup import warm_up
-
-    seconds = warm_up()
-    session.config.stash[WARM_UP] = seconds
+    began = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "cdpr.warmup"], check=True, capture_output=True)
+    session.config.stash[WARM_UP] = time.perf_counter() - began
 
 
 WARM_UP = pytest.StashKey[float]()

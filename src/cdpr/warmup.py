@@ -3,6 +3,11 @@
 A short run of each built-in plant with each integrator, compiled loop and Python loop, covers
 the kernels a run can reach; processes started afterwards (sweep and reproduction workers, the
 CLI) load them from the cache instead of compiling them side by side.
+
+Run it in a process of its own (``python -m cdpr.warmup``): numba's freshly compiled code and
+the code it loads from its cache can differ in the last bit of a result (they are optimised
+apart, and the kernels allow reassociation), so a process that compiled a kernel would not
+reproduce, to the bit, the runs of the processes that load it.
 """
 
 from __future__ import annotations
@@ -26,3 +31,7 @@ def warm_up() -> float:
                 for engine in ("compiled", "python"):
                     simulate(scenario, plant, engine=engine)
     return time.perf_counter() - began
+
+
+if __name__ == "__main__":
+    print(f"cdpr kernels compiled or loaded in {warm_up():.1f} s")
