@@ -68,6 +68,7 @@ def test_the_users_pd_controller_runs_compiled_and_in_python_alike(scenario):
     same(fast, cdpr.simulate(pid, "massive"), 1e-12)
 
 
+@pytest.mark.slow
 def test_the_pd_example_script_runs():
     done = subprocess.run(
         [sys.executable, str(EXAMPLES / "pd_gravity.py")], capture_output=True, text=True

@@ -9,6 +9,7 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+import pytest
 import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -206,6 +207,7 @@ def mutated_scenario_ends_in_a_run_or_a_one_line_error(data):
         OUTCOMES[f"ran ({plant})"] += 1
 
 
+@pytest.mark.slow
 def test_random_scenario_mutations_end_in_a_run_or_a_one_line_error():
     """Every example ends in one of the outcomes, and the campaign exercises all of them: most
     mutations are rejected by validate, some run on each plant (an earlier campaign of 3000

@@ -1,7 +1,5 @@
 """Physics guards during a run, reproducibility from a result file, exit statuses."""
 
-import subprocess
-import sys
 import warnings
 
 import numpy as np
@@ -68,11 +66,17 @@ def test_small_plant_step_is_reported():
     assert r.events[0]["kind"] == "small-step"
 
 
-def test_result_file_reruns_to_identical_numbers(tmp_path):
-    run = [sys.executable, "-m", "cdpr", "run"]
-    first = subprocess.run(
+def test_result_file_reruns_to_identical_numbers(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+
+    from cdpr.cli import app
+
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+    first = runner.invoke(
+        app,
         [
-            *run,
+            "run",
             "paper-case2",
             "--plant",
             "massive",
@@ -84,32 +88,17 @@ def test_result_file_reruns_to_identical_numbers(tmp_path):
             "--out",
             "a",
         ],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
     )
-    assert first.returncode == 0, first.stderr
-    again = subprocess.run(
-        [*run, "--from", "a/massive.nc", "--no-figures", "--out", "b"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-    )
-    assert again.returncode == 0, again.stderr
+    assert first.exit_code == 0, first.stderr
+    again = runner.invoke(app, ["run", "--from", "a/massive.nc", "--no-figures", "--out", "b"])
+    assert again.exit_code == 0, again.stderr
     a = cdpr.Result.load(tmp_path / "a" / "massive.nc")
     b = cdpr.Result.load(tmp_path / "b" / "massive.nc")
     for name in ("t", "pose", "tensions_commanded", "tensions_end", "tensions_max", "shapes"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     assert a.metadata["scenario"] == b.metadata["scenario"]
     assert a.metadata["versions"]["cdpr"] == cdpr.__version__
-    bad = subprocess.run(
-        [*run, "--from", "a/massive.nc", "--plant", "massless"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-    )
-    assert bad.returncode == 2 and "--from reruns" in bad.stderr
-    missing = subprocess.run(
-        [*run, "--from", "nothing.nc"], cwd=tmp_path, capture_output=True, text=True
-    )
-    assert missing.returncode == 2 and "no such result file" in missing.stderr
+    bad = runner.invoke(app, ["run", "--from", "a/massive.nc", "--plant", "massless"])
+    assert bad.exit_code == 2 and "--from reruns" in bad.stderr
+    missing = runner.invoke(app, ["run", "--from", "nothing.nc"])
+    assert missing.exit_code == 2 and "no such result file" in missing.stderr

@@ -251,6 +251,7 @@ def test_prescribed_tensions_open_loop():
     assert r.max_tracking_error > 1e-3  # the ±10 % force modulation moves the EE
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
 @pytest.mark.parametrize("modes", [2, 8])
 @pytest.mark.parametrize("end_force", ["consistent", "paper"])

@@ -43,6 +43,7 @@ def test_case2_is_much_closer_to_massless_than_case1(named):
     assert ratio("paper-case2") < 0.5 * ratio("paper-case1")
 
 
+@pytest.mark.slow
 def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
     names = {p.name for p in fast_reproduction.iterdir()}
     for stem in (
@@ -60,6 +61,7 @@ def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
     assert "| verdict |" in md and "How to rerun" in md
 
 
+@pytest.mark.slow
 def test_a_report_value_equals_a_direct_simulate_result(fast_reproduction):
     data = json.loads((fast_reproduction / "results.json").read_text())
     run = next(

@@ -132,6 +132,7 @@ def test_local_sweep_writes_points_summary_and_figure(local_sweep):
     np.testing.assert_array_equal(stored.pose, direct.pose)
 
 
+@pytest.mark.slow
 def test_sweep_on_a_separate_scheduler_and_worker_gives_the_same_table(local_sweep, tmp_path):
     file = tmp_path / "scheduler.json"
     env = os.environ | {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
@@ -185,6 +186,7 @@ def test_sweep_on_a_separate_scheduler_and_worker_gives_the_same_table(local_swe
                 process.wait(timeout=30)
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_resumes_and_ends_with_the_same_table(tmp_path):
     grid = [
         "paper-case1",

@@ -119,6 +119,7 @@ def test_the_private_refcount_option_is_used_only_where_numba_declares_it():
     assert run.targetoptions.get("_nrt", True) is not options.REFCOUNTS_DISABLED
 
 
+@pytest.mark.slow
 def test_a_massless_run_compiles_no_massive_or_etd_code(tmp_path):
     """In a fresh process with an empty cache, a massless run compiles the massless plant,
     the PID and the loop only."""
