@@ -1,6 +1,7 @@
 """Speed of this cdpr against another version of it, measured in one run.
 
     python benchmarks/compare.py --baseline PATH     # PATH: the src/ folder of the other version
+    python benchmarks/compare.py --baseline PATH --write docs/performance.md --label "..."
 
 The two versions run in alternating subprocesses (interleaved, so that the slow phases of a
 shared machine hit both alike); each subprocess times every case several times (best of a
@@ -60,6 +61,8 @@ def main() -> None:
     parser.add_argument("--baseline", required=True, type=Path, help="src/ of the other version")
     parser.add_argument("--rounds", type=int, default=8, help="alternating rounds [-]")
     parser.add_argument("--repeats", type=int, default=5, help="runs per case and round [-]")
+    parser.add_argument("--write", help="put the table into this Markdown file (its own section)")
+    parser.add_argument("--label", default="another version", help="what the baseline is")
     args = parser.parse_args()
     this = Path(__file__).resolve().parents[1] / "src"
     base, new = [], []
@@ -68,16 +71,46 @@ def main() -> None:
         new.append(measure(this, args.repeats))
     base, new = np.array(base), np.array(new)
     ratio = base / new
-    print(f"{args.rounds} alternating rounds, best of {args.repeats} runs each")
-    print("| case | plant | options | baseline [ms] | this [ms] | ratio (median) | range |")
-    print("|---|---|---|---|---|---|---|")
+    lines = [
+        SECTION,
+        "",
+        f"Measured by `python benchmarks/compare.py` against {args.label}: {args.rounds} "
+        f"alternating rounds of a fresh process per version, each the best of {args.repeats} "
+        "runs of the controller loop per case (set-up excluded). Ratio = the other version's "
+        "wall time / this version's (above 1: this version is faster); median and range over "
+        "the rounds.",
+        "",
+        "| case | plant | options | other [ms] | this [ms] | ratio (median) | range |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for k, (case, plant, changes) in enumerate(CASES):
         options = ", ".join(f"{key} = {v}" for key, v in changes.items()) or "defaults"
-        print(
+        lines.append(
             f"| {case} | {plant} | {options} | {1e3 * np.median(base[:, k]):.2f} | "
             f"{1e3 * np.median(new[:, k]):.2f} | {np.median(ratio[:, k]):.2f} | "
             f"{ratio[:, k].min():.2f}–{ratio[:, k].max():.2f} |"
         )
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.write:
+        write_section(Path(args.write), text)
+
+
+SECTION = "## Against another version"
+
+
+def write_section(path: Path, text: str) -> None:
+    """Replace this script's section of a Markdown file (or append it)."""
+    from cdpr.atomic import atomic_write
+
+    old = path.read_text() if path.exists() else ""
+    start = old.find(SECTION)
+    if start < 0:
+        new = old.rstrip() + "\n\n" + text
+    else:
+        end = old.find("\n## ", start + len(SECTION))
+        new = old[:start] + text + (old[end + 1 :] if end >= 0 else "")
+    atomic_write(path, lambda tmp: Path(tmp).write_text(new))
 
 
 if __name__ == "__main__":

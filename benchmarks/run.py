@@ -197,9 +197,12 @@ def plugin_table() -> list[list[str]]:
             walls = {name: [] for name in variants}
             for _ in range(ROUNDS):
                 for name, (scenario, controller) in variants.items():
-                    r = cdpr.simulate(scenario, plant, controller=controller)
-                    assert r.metadata["engine"] == "compiled"
-                    walls[name].append(r.metadata["wall_time"])
+                    best = np.inf
+                    for _ in range(3):  # best of 3: a single 1 ms run is mostly timer noise
+                        r = cdpr.simulate(scenario, plant, controller=controller)
+                        assert r.metadata["engine"] == "compiled"
+                        best = min(best, r.metadata["wall_time"])
+                    walls[name].append(best)
             reference = np.array(walls["PID on the circle"])
             for name, wall in walls.items():
                 ratio = reference / np.array(wall)  # RTF relative to the PID on the circle
@@ -294,11 +297,19 @@ LIMITS = """## What limits speed, and what was tried
 - Reference counting was the largest single cost. numba counts references to every array it
   unpacks from a tuple or slices, with atomic operations, and its pruning pass left about 46
   of them per right-hand side and about 70 per plant tick in the closed loop. The hot kernels
-  (right-hand sides, RK4 and ETD steps, ICF, trajectory, the tick loop) are compiled without
-  reference counts (numba's `_nrt=False`; they never allocate, `run` allocates their scratch
-  arrays): the right-hand side became 40 % cheaper and the closed loops about twice as fast,
-  with bit-identical results. `_nrt` is a private numba option; the tests that compare the
-  compiled and Python loops guard it.
+  (right-hand sides, RK4 and ETD steps, ICF, PID, the tick loop) are compiled without
+  reference counts (numba's `_nrt=False`, used only where numba declares it; they never
+  allocate, the driver allocates their scratch arrays): the right-hand side became 40 %
+  cheaper and the closed loops about twice as fast, with bit-identical results.
+- The loop knows neither the controller nor the plant (docs/architecture.md). cdpr's own steps
+  are called directly (a marker type resolved at compile time, so LLVM optimises across the
+  call); a user's step through a first-class function pointer, which costs about 25 ns a call
+  (measured on the built-in PID compiled both ways). The reference trajectory is sampled in
+  NumPy by the trajectory object, about 60 ns per tick of motion (the hold costs nothing); it
+  was computed inside the loop before. Each call of the compiled loop costs ~40 µs of argument
+  typing, so the loop runs chunks of 8192 ticks (one call for the paper's 3 s runs). Keeping
+  the step functions apart from their data lets numba type the data by its fast path; a
+  pointer inside a NamedTuple sent every call through Python (250 µs).
 - The massive right-hand side now costs about 0.8–1.7 µs at m = 8 and 4 cables (inside RK4),
   about twice its arithmetic (640 multiply-adds per cable): 64 short loops (8 modes × 20
   quadrature points). Helped earlier: inner loops over contiguous quadrature points,
@@ -314,9 +325,15 @@ LIMITS = """## What limits speed, and what was tried
   the coefficients take about 11 % and the modal combinations 18 % (upper bounds, measured by
   leaving them out). Dropped: the four stages as one loop around a single inlined right-hand
   side (no gain); a Lawson (integrating-factor) RK4, which mishandles slowly varying forcing
-  on stiff oscillators (1.2 % error on the case-2 maximum error).
-- The massless loop costs about 0.35–0.6 µs per tick, latency-bound: each tick's trajectory,
-  PID, ICF and four RK4 stages form one dependent chain. Helped: the RK4 stages on scalars
+  on stiff oscillators (1.2 % error on the case-2 maximum error). ETD calls the right-hand
+  side instead of inlining four copies: the same speed (18.6–19.0 against 18.9 ms for case 2)
+  and 20 s less cold compilation; RK4 keeps its inlined copies (2–8 % faster).
+- Cold start: compiling every kernel takes about 40 s on this machine (`python -m
+  cdpr.warmup`); a massless-only run compiles the massless plant, the PID and the loop only
+  (about 3 s).
+- The massless loop costs about 0.25–0.5 µs per tick, latency-bound: each tick's PID, ICF and
+  four RK4 stages form one dependent chain; two integer divisions per tick (which ticks to
+  record) were replaced by counters. Helped: the RK4 stages on scalars
   with the accelerations inlined (a step 0.50 → 0.18 µs); the ICF's Gram matrix and
   right-hand side in one pass over the cables with a scalar 3 × 3 solve (0.30 → 0.11 µs); the
   Galerkin tables built once per size instead of per run (0.6 ms of set-up inside every run).
@@ -368,8 +385,8 @@ def markdown(cases, plugins, scaling, slope, rates, first) -> str:
                 ),
                 "## A user's controller and a waypoint path in the compiled loop",
                 "Each row's real-time factor relative to the built-in PID on the paper's circle "
-                f"(same plant), from {ROUNDS} interleaved rounds: the median ratio and its "
-                "range (1.00: as fast; below 1: slower).",
+                f"(same plant), from {ROUNDS} interleaved rounds (each the best of 3 runs): the "
+                "median ratio and its range (1.00: as fast; below 1: slower).",
                 table(["case", "plant", "run", "median wall [ms]", "RTF ratio", "range"], plugins),
                 "## Cost of one right-hand side versus modes m and cables n",
                 f"Fitted growth: cost ∝ (m·n)^{slope:.2f}.",
@@ -387,6 +404,19 @@ def markdown(cases, plugins, scaling, slope, rates, first) -> str:
         )
         + "\n"
     )
+
+
+def keep_section(path: str, heading: str) -> str:
+    """The section of an existing Markdown file that another script writes (or '')."""
+    try:
+        old = open(path).read()
+    except OSError:
+        return ""
+    start = old.find(heading)
+    if start < 0:
+        return ""
+    end = old.find("\n## ", start + len(heading))
+    return "\n" + (old[start : end + 1] if end >= 0 else old[start:])
 
 
 def main() -> None:
@@ -412,7 +442,8 @@ def main() -> None:
         from cdpr.atomic import atomic_write
 
         text = markdown(cases, plugins, scaling, slope, rates, first)
-        atomic_write(args.write, lambda tmp: open(tmp, "w").write(text))
+        kept = keep_section(args.write, "## Against another version")
+        atomic_write(args.write, lambda tmp: open(tmp, "w").write(text + kept))
 
 
 if __name__ == "__main__":

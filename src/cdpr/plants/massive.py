@@ -2,9 +2,9 @@
 
 Per tick the controller's forces T set the unstretched lengths through the length law,
 evaluated at every integrator stage from the current chord (the controller holds T, not L).
-The plant integrates with classical RK4 and picks its substeps from the highest frequency
-of the linearised plant at the start equilibrium, scaled to the shortest chord the reference
-path reaches.
+The plant integrates a tick with RK4 substeps or ETDRK4 steps, chosen with their count from
+the frequencies of the linearised plant at the start equilibrium, scaled to the shortest
+chord the reference path reaches. Its compiled face is ``cdpr.kernels.massive_plant``.
 """
 
 from __future__ import annotations
