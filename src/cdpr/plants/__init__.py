@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .base import IntegrationInfo, Plant, PlantError, PlantOutputs
+from .massive import MassivePlant
 from .massive_options import MassiveOptions
 from .massless import MasslessPlant
 
@@ -110,9 +111,8 @@ def _massless(scenario, robot, trajectory) -> MasslessPlant:
     )
 
 
-def _massive(scenario, robot, trajectory):
+def _massive(scenario, robot, trajectory) -> MassivePlant:
     from ..cable import CableProperties
-    from .massive import MassivePlant
 
     poses = trajectory(np.linspace(0.0, trajectory.law.duration, 400))[0]
     path_chords = np.min([robot.chord_lengths(p) for p in poses], axis=0)
@@ -137,7 +137,7 @@ def _massive(scenario, robot, trajectory):
 
 
 register("massless", _massless, label=MasslessPlant.label, color=MasslessPlant.color)
-register("massive", _massive, MassiveOptions, label="MC (massive cables)", color="tab:red")
+register("massive", _massive, MassiveOptions, label=MassivePlant.label, color=MassivePlant.color)
 register_group("both", ("massless", "massive"))
 
 __all__ = [
