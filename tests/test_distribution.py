@@ -131,3 +131,12 @@ def test_compiled_icf_agrees_with_the_reference(n):
         np.testing.assert_allclose(forces, reference.forces, rtol=0, atol=1e-9 * F_MAX)
         verdicts.add((feasible, len(reference.clamped) > 0))
     assert verdicts == {(True, False), (True, True), (False, True)} or n == 3
+
+
+def test_the_numpy_and_compiled_distributions_share_their_tolerances():
+    """One definition of the singularity and residual tolerances (no copies to drift apart)."""
+    from cdpr import distribution
+    from cdpr.kernels import distribution as kernel
+
+    assert distribution.SINGULAR is kernel.SINGULAR
+    assert distribution.RESIDUAL_TOLERANCE is kernel.RESIDUAL_TOLERANCE
