@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from . import pid
+from . import compensated, model_based, pid
 from .base import (
     Command,
     CompiledController,
@@ -37,6 +37,8 @@ def make_controller(scenario, robot, trajectory) -> Controller:
 
 
 register("pid", pid.make)
+register("compensated", compensated.make)
+register("model-based", model_based.make)
 
 __all__ = [
     "Command",

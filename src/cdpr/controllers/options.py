@@ -1,4 +1,5 @@
-"""The ``[controller]`` section of a scenario: the kind, the sample time, the PID's gains."""
+"""The ``[controller]`` section of a scenario: the kind, the sample time, the gains, and the
+compensating controllers' terms and cable model (``[controller.model]``)."""
 
 from __future__ import annotations
 
@@ -11,12 +12,27 @@ from .pid import PIDGains
 
 DEFAULT_NATURAL_FREQUENCY = 10.0
 """Controller bandwidth used when a scenario gives no gains [rad/s]."""
+TERMS = ("length-law", "end-force", "inertia", "midpoint")
+"""The corrections of the compensated controller (docs/control.md)."""
+Term = Literal["length-law", "end-force", "inertia", "midpoint"]
+
+
+class ControllerModel(Section):
+    """The compensating controllers' own model of the cables: EA [N] and rhoA [kg/m] (default:
+    the cables' own, i.e. a perfect model) and the modes per cable of the model-based
+    controller's internal Galerkin model."""
+
+    EA: Positive | None = None
+    rhoA: Positive | None = None
+    modes: Annotated[int, Field(ge=1, le=64)] = 4
 
 
 class ControllerSection(Section):
-    """The controller: its kind (``cdpr.controllers``; "pid", the Cartesian PID, by default),
-    sample_time [s], and the PID's gains: either natural_frequency [rad/s] (with damping_ratio,
-    integral_factor) or explicit per-axis gains kp [1/s²], kd [1/s], ki [1/s³]."""
+    """The controller: its kind (``cdpr.controllers``: "pid", the Cartesian PID designed for
+    massless cables, by default; "compensated"; "model-based"), sample_time [s], and the gains
+    all kinds share: either natural_frequency [rad/s] (with damping_ratio, integral_factor) or
+    explicit per-axis gains kp [1/s²], kd [1/s], ki [1/s³]. terms: the corrections the
+    compensated controller applies; model: the compensating controllers' cable model."""
 
     kind: str = "pid"
     sample_time: Annotated[float, Field(ge=1e-6, le=1.0, allow_inf_nan=False)] = 1e-3
@@ -29,6 +45,8 @@ class ControllerSection(Section):
     feedforward: bool = True
     integral_limit: Positive = 0.05
     infeasible: Literal["clamp", "error"] = "clamp"
+    terms: list[Term] = list(TERMS)
+    model: ControllerModel = ControllerModel()
 
     @model_validator(mode="after")
     def _gains(self) -> ControllerSection:
@@ -47,6 +65,8 @@ class ControllerSection(Section):
         for name in explicit:
             if min(getattr(self, name)) < 0:
                 raise FieldProblem(name, getattr(self, name), "gains must be ≥ 0")
+        if len(set(self.terms)) != len(self.terms):
+            raise FieldProblem("terms", self.terms, "each term once")
         return self
 
     def gains(self) -> PIDGains:

@@ -287,14 +287,29 @@ class MassivePlant:
         )
 
     def _advance(self, state, u, kind):
-        new = np.array(state, dtype=float)
         params = self.tick if kind == self.kind else self.tick._replace(law=int(kind))
+        return self.step(state, u, params)
+
+    def step(self, state: np.ndarray, u: np.ndarray, tick: face.MassiveTick) -> np.ndarray:
+        """The state after the interval of ``tick`` (a ``MassiveTick``, e.g. ``half_tick()``)
+        with the input u held (tensions under the plant's length law)."""
+        new = np.array(state, dtype=float)
         status = face.advance(
-            params, new, np.asarray(u, dtype=float), self._work, self._scratch, self._failure
+            tick, new, np.asarray(u, dtype=float), self._work, self._scratch, self._failure
         )
         if status != Status.OK:
             raise self.failure(status, int(self._failure.cable[0]), int(self._failure.substep[0]))
         return new
+
+    def half_tick(self) -> face.MassiveTick:
+        """The plant's tick settings for half a controller tick (half the steps, at least one,
+        so that no step is longer than in a whole tick)."""
+        t = self.tick
+        return t._replace(
+            tick=0.5 * t.tick,
+            steps=max(1, -(-t.steps // 2)),
+            rk4_steps=max(1, -(-t.rk4_steps // 2)),
+        )
 
     def compiled(self, sigma: np.ndarray) -> PlantFace:
         work = self._new_work(sigma)

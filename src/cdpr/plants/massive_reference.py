@@ -257,3 +257,40 @@ def etd_step(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput
     c = op(e2, 1.0, a) + op(q, h / 2, 2 * n_b - n_n)
     n_c = remainder(c)
     return op(e, 1.0, y) + op(f1, h / 6, n_n) + 2 * op(f2, h / 6, n_a + n_b) + op(f3, h / 6, n_c)
+
+
+def end_force_parts(model: MassiveModel, y: np.ndarray):
+    """The consistent force on each cable's end apart from its end mass, as a function of the
+    unstretched length: G_i(L) = P_i / L + Q_i + R_i L at the positions and velocities of y
+    (the cables taut). With n = EA p'/L − EA t̂ (t̂ = p'/|p'|) and the modal equations,
+
+        P_i = EA [∫ p' dσ − 2 Σ_k b_k kπ ∫ p' cos(kπσ) dσ]
+        Q_i = −EA [∫ t̂ dσ − 2 Σ_k b_k kπ ∫ t̂ cos(kπσ) dσ]
+        R_i = ρA g e_z (1/2 − 2 Σ_k b_k g_k) + c (q̇₀/3 + Σ b_k q̇_k) − 2c (Σ b_k² q̇₀ + Σ b_k q̇_k/2)
+
+    and F_i = μ_i q̈₀ + G_i with μ_i = ρA L (1/3 − 2 Σ b_k²). Returns (P, Q, R), each (n, 2)."""
+    pose, rate, q, qdot = model.split(y)
+    b, cab, g = model.basis, model.cable, model.gravity
+    q0 = model.chords(pose)
+    r = model.robot.attachment_vectors(pose)
+    q0dot = rate[:2] + rate[2] * perp(r)
+    slope = q0[:, None, :] + np.einsum("k,kq,nkc->nqc", b.k_pi, b.cos_table, q)
+    unit = slope / np.linalg.norm(slope, axis=-1)[..., None]
+    weighted_cos = b.weights[None, :] * b.cos_table
+    coupling = 2 * b.b * b.k_pi
+
+    def project(field):
+        return np.einsum("q,nqc->nc", b.weights, field) - np.einsum(
+            "k,kq,nqc->nc", coupling, weighted_cos, field
+        )
+
+    P = cab.EA * project(slope)
+    Q = -cab.EA * project(unit)
+    weight = cab.rhoA * g * (0.5 - 2 * np.sum(b.b * b.g))
+    R = np.zeros_like(q0)
+    R[:, 1] = weight
+    modal_rate = np.einsum("k,nkc->nc", b.b, qdot)
+    R += cab.damping * (q0dot / 3 + modal_rate) - 2 * cab.damping * (
+        np.sum(b.b**2) * q0dot + modal_rate / 2
+    )
+    return P, Q, R

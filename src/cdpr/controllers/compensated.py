@@ -1,0 +1,196 @@
+"""The compensated controller: the PID's demand, with the cables' mass and elasticity taken
+into account algebraically (no internal dynamics). Readable NumPy face; the compiled step is
+``cdpr.kernels.compensated``. Terms (``controller.terms``), each switchable:
+
+- ``length-law``: the plant sets L = l (1 − T/EA), so the force a straight cable carries is
+  T/(1 − T/EA), not T; the command is the T that yields the wanted unstretched length.
+- ``end-force``: the force of a sagging cable at the EE is the static consistent end force
+  F = EA q₀/L − EA ∫ t̂ dσ + ρA L g e_z/2: part of the cable's weight hangs on the EE and the
+  end direction differs from the chord. The sag shape is the linearised Galerkin statics,
+  q_k = 2 w⊥ L l (1 − (−1)^k) / (τ (kπ)³) across the chord, with the previous tick's tension.
+- ``inertia``: a third of each cable's mass moves with its attachment point, F += ρA L q̈₀/3.
+- ``midpoint``: the command is held over the tick, so it is computed for its middle: the state
+  predicted half a tick ahead, the reference at t + dt/2, the tick-average reference
+  acceleration.
+
+Without any term it is the Cartesian PID (``pid``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..robot import GRAVITY, Robot
+from ..trajectory import Trajectory
+from .base import Command, CompiledController
+from .inversion import (
+    Feedback,
+    Limits,
+    attachment_acceleration,
+    midpoint_references,
+    solve_lengths,
+)
+from .options import TERMS
+from .pid import ControllerSettings
+
+
+def static_sag(EA, rhoA, gravity, k_pi, end_sign, q0, lengths, tension) -> np.ndarray:
+    """The linearised static sag of each cable: modes (n, m, 2) [m] across its chord for the
+    tension τ [N] and unstretched length L [m] (Galerkin statics with the weight across the
+    chord as the load; a taut string)."""
+    chord = np.linalg.norm(q0, axis=1)
+    along = q0 / chord[:, None]
+    across = np.array([0.0, -1.0])[None, :] + along[:, 1:2] * along
+    size = np.linalg.norm(across, axis=1)
+    direction = across / np.maximum(size, 1e-300)[:, None]
+    load = rhoA * gravity * size  # weight across the chord per unstretched length [N/m]
+    amplitude = (2.0 * load * lengths * chord / tension)[:, None] * (1 - end_sign) / k_pi**3
+    return amplitude[:, :, None] * direction[:, None, :]
+
+
+def static_parts(EA, rhoA, gravity, basis, q0, lengths, tension, sag: bool):
+    """(P, Q, R) of ``inversion`` for cables at rest: F = EA q₀/L − EA ∫ t̂ dσ + ρA L g e_z/2
+    with the sag of ``static_sag`` (``sag``), or a straight cable along its chord."""
+    P = EA * q0
+    R = np.zeros_like(q0)
+    if not sag:
+        return P, -EA * q0 / np.linalg.norm(q0, axis=1)[:, None], R
+    modes = static_sag(EA, rhoA, gravity, basis.k_pi, basis.end_sign, q0, lengths, tension)
+    slope = q0[:, None, :] + np.einsum("k,kq,nkc->nqc", basis.k_pi, basis.cos_table, modes)
+    unit = slope / np.linalg.norm(slope, axis=-1)[..., None]
+    R[:, 1] = 0.5 * rhoA * gravity
+    return P, -EA * np.einsum("q,nqc->nc", basis.weights, unit), R
+
+
+class CompensatedController:
+    """The compensated controller for one robot (see the module docstring).
+
+    EA [N], rhoA [kg/m]: the controller's model of the cables; modes: Galerkin modes of its
+    static sag shape; terms: the corrections it applies (a subset of ``TERMS``)."""
+
+    name = "compensated"
+
+    def __init__(
+        self,
+        robot: Robot,
+        trajectory: Trajectory,
+        settings: ControllerSettings,
+        f_min: float,
+        f_max: float,
+        EA: float,
+        rhoA: float,
+        terms=TERMS,
+        modes: int = 8,
+        gravity: float = GRAVITY,
+    ) -> None:
+        from ..plants.galerkin import GalerkinBasis
+
+        unknown = set(terms) - set(TERMS)
+        if unknown:
+            raise ValueError(f"terms: unknown {sorted(unknown)}; choose from {', '.join(TERMS)}")
+        self.robot, self.trajectory, self.settings = robot, trajectory, settings
+        self.f_min, self.f_max, self.EA, self.rhoA, self.gravity = f_min, f_max, EA, rhoA, gravity
+        self.terms = tuple(t for t in TERMS if t in terms)
+        self.basis = GalerkinBasis.build(modes)
+        self.limits = Limits(f_min, f_max, EA, "length-law" in self.terms)
+        self.midpoint = "midpoint" in self.terms
+        self.reference_offsets = (0.0, 0.5, 1.0) if self.midpoint else (0.0,)
+        g = settings.gains
+        self.feedback = Feedback(
+            np.asarray(g.kp, float),
+            np.asarray(g.kd, float),
+            np.asarray(g.ki, float),
+            bool(settings.feedforward),
+            float(settings.integral_limit),
+            float(settings.sample_time),
+        )
+        self.reset()
+
+    @property
+    def stop_on_infeasible(self) -> bool:
+        from .base import InfeasiblePolicy
+
+        return self.settings.infeasible is InfeasiblePolicy.ERROR
+
+    def reset(self) -> None:
+        self.feedback.reset()
+        n = self.robot.n_cables
+        self.acceleration = np.zeros(3)  # demanded at the last tick [m/s², rad/s²]
+        self.tension = np.full(n, 0.5 * (self.f_min + self.f_max))  # of the last tick [N]
+        self.lengths = np.zeros(n)  # of the last tick [m]; zero: none yet
+
+    def command(self, t, pose, velocity, reference) -> Command:
+        dt = self.settings.sample_time
+        if self.midpoint:
+            pose = pose + 0.5 * dt * velocity + 0.125 * dt * dt * self.acceleration
+            velocity = velocity + 0.5 * dt * self.acceleration
+            target, rate, acceleration = midpoint_references(reference, dt)
+        else:
+            target, rate, acceleration = reference[0]
+        demand = self.feedback.acceleration(target, rate, acceleration, pose, velocity)
+        robot = self.robot
+        r = robot.attachment_vectors(pose)
+        q0 = -robot.cable_vectors(pose)  # anchor → attachment
+        chord = np.linalg.norm(q0, axis=1)
+        if not self.lengths.any():
+            self.lengths = chord / (1.0 + self.tension / self.EA)
+        parts = static_parts(
+            self.EA,
+            self.rhoA,
+            self.gravity,
+            self.basis,
+            q0,
+            self.lengths,
+            self.tension,
+            "end-force" in self.terms,
+        )
+        end_mass = self.rhoA / 3.0 if "inertia" in self.terms else 0.0
+        q0dd = attachment_acceleration(demand, velocity[2], r)
+        lengths, forces, feasible = solve_lengths(
+            parts,
+            end_mass,
+            q0dd,
+            r,
+            chord,
+            self.lengths,
+            robot.mass,
+            robot.inertia,
+            demand,
+            self.gravity,
+            self.limits,
+        )
+        self.feedback.last_feasible = feasible
+        self.acceleration, self.lengths = demand, lengths
+        self.tension = self.EA * (chord / lengths - 1.0)
+        if not feasible and self.stop_on_infeasible:
+            from .base import InfeasibleWrenchError
+
+            raise InfeasibleWrenchError(self.infeasible_message(t, pose))
+        return Command(forces, feasible)
+
+    def infeasible_message(self, t: float, pose: np.ndarray, state=None) -> str:
+        return (
+            f"compensated controller: no cable lengths within the tension limits "
+            f"[{self.f_min:g}, {self.f_max:g}] N give the demanded wrench at t = {t:.4f} s "
+            f"(pose = {np.array2string(pose, precision=4)})"
+        )
+
+    def compiled(self) -> CompiledController | None:
+        return None
+
+
+def make(scenario, robot: Robot, trajectory: Trajectory) -> CompensatedController:
+    """The scenario's compensated controller (its cable model defaults to the cables)."""
+    c, model = scenario.cables, scenario.controller.model
+    return CompensatedController(
+        robot,
+        trajectory,
+        scenario.controller_settings(),
+        c.f_min,
+        c.f_max,
+        model.EA or c.EA,
+        model.rhoA or c.rhoA,
+        scenario.controller.terms,
+        scenario.massive.modes,
+        scenario.simulation.gravity,
+    )
