@@ -175,8 +175,50 @@ class CompensatedController:
             f"(pose = {np.array2string(pose, precision=4)})"
         )
 
-    def compiled(self) -> CompiledController | None:
-        return None
+    def compiled(self) -> CompiledController:
+        """The same controller as a compiled step (``cdpr.kernels.compensated``)."""
+        from ..kernels import compensated as kernel
+        from ..kernels.inversion import Feedback as FeedbackParams
+        from ..kernels.inversion import Limits as LimitParams
+        from ..kernels.inversion import make_scratch
+
+        fb, robot, basis = self.feedback, self.robot, self.basis
+        params = kernel.CompensatedParams(
+            gains=FeedbackParams(fb.kp, fb.kd, fb.ki, fb.feedforward, fb.limit, fb.sample_time),
+            limits=LimitParams(
+                float(self.f_min), float(self.f_max), float(self.EA), self.limits.length_law
+            ),
+            anchors=robot.anchors,
+            attachments=robot.attachments,
+            mass=float(robot.mass),
+            inertia=float(robot.inertia),
+            gravity=float(self.gravity),
+            EA=float(self.EA),
+            rhoA=float(self.rhoA),
+            k_pi=basis.k_pi,
+            end_sign=basis.end_sign,
+            kpi_cos=np.ascontiguousarray(basis.k_pi[:, None] * basis.cos_table),
+            weights=basis.weights,
+            end_force="end-force" in self.terms,
+            end_mass="inertia" in self.terms,
+            midpoint=self.midpoint,
+            scratch=make_scratch(robot.n_cables),
+            pose=np.zeros(3),
+            velocity=np.zeros(3),
+            feedforward=np.zeros(3),
+        )
+        n = robot.n_cables
+        state = np.zeros(kernel.state_size(n))
+        state[kernel.FEASIBLE] = 1.0
+        state[kernel.TENSIONS : kernel.TENSIONS + n] = 0.5 * (self.f_min + self.f_max)
+        return CompiledController(
+            kernel.compensated_step,
+            params,
+            state,
+            name=self.name,
+            reference_offsets=self.reference_offsets,
+            stop_on_infeasible=self.stop_on_infeasible,
+        )
 
 
 def make(scenario, robot: Robot, trajectory: Trajectory) -> CompensatedController:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..plants.base import PlantError
 from ..plants.massive import MassivePlant
 from ..plants.massive_reference import end_force_parts
 from ..robot import GRAVITY, Robot
@@ -76,7 +77,10 @@ class ModelBasedController:
         model = self.model.model
         measured = self.state.copy()
         measured[:3], measured[3:6] = pose, velocity
-        middle = self.model.step(measured, self.tensions, self.half)
+        try:
+            middle = self.model.step(measured, self.tensions, self.half)
+        except PlantError:  # no prediction: evaluate at the measured state
+            middle = measured
         target, rate, acceleration = midpoint_references(reference, self.settings.sample_time)
         demand = self.feedback.acceleration(target, rate, acceleration, middle[:3], middle[3:6])
         r = self.robot.attachment_vectors(middle[:3])
@@ -95,7 +99,10 @@ class ModelBasedController:
             self.limits,
         )
         self.feedback.last_feasible = feasible
-        self.state = self.model.step(measured, forces, self.model.tick)
+        try:
+            self.state = self.model.step(measured, forces, self.model.tick)
+        except PlantError:  # the model keeps its modes of the last tick
+            pass
         self.lengths, self.tensions = lengths, forces
         if not feasible and self.stop_on_infeasible:
             raise InfeasibleWrenchError(self.infeasible_message(t, pose))
@@ -108,8 +115,51 @@ class ModelBasedController:
             f"(pose = {np.array2string(pose, precision=4)})"
         )
 
-    def compiled(self) -> CompiledController | None:
-        return None
+    def compiled(self) -> CompiledController:
+        """The same controller as a compiled step (``cdpr.kernels.model_based``), its model
+        at its start equilibrium."""
+        from ..kernels import model_based as kernel
+        from ..kernels.inversion import FEASIBLE, make_scratch
+        from ..kernels.inversion import Feedback as FeedbackParams
+        from ..kernels.inversion import Limits as LimitParams
+        from ..kernels.massive_plant import make_massive_work
+        from ..kernels.protocol import new_failure, new_outputs
+
+        self.reset()
+        fb, robot, plant = self.feedback, self.robot, self.model
+        size, n = self.state.size, robot.n_cables
+        params = kernel.ModelBasedParams(
+            gains=FeedbackParams(fb.kp, fb.kd, fb.ki, fb.feedforward, fb.limit, fb.sample_time),
+            limits=LimitParams(float(self.f_min), float(self.f_max), float(self.EA), True),
+            anchors=robot.anchors,
+            attachments=robot.attachments,
+            mass=float(robot.mass),
+            inertia=float(robot.inertia),
+            gravity=float(self.gravity),
+            end_mass_rate=float(self.rhoA * plant.model.basis.end_mass_fraction),
+            full=plant.tick,
+            half=self.half,
+            work=make_massive_work(plant.tick, size, np.linspace(0.0, 1.0, 2)),
+            outputs=new_outputs(n),
+            failure=new_failure(),
+            scratch=make_scratch(n),
+            measured=np.zeros(size),
+            middle=np.zeros(size),
+            feedforward=np.zeros(3),
+        )
+        state = np.zeros(kernel.state_size(n, size))
+        state[FEASIBLE] = 1.0
+        state[kernel.TENSIONS : kernel.TENSIONS + n] = self.tensions
+        state[kernel.TENSIONS + n : kernel.TENSIONS + 2 * n] = self.lengths
+        state[kernel.TENSIONS + 2 * n :] = self.state
+        return CompiledController(
+            kernel.model_based_step,
+            params,
+            state,
+            name=self.name,
+            reference_offsets=self.reference_offsets,
+            stop_on_infeasible=self.stop_on_infeasible,
+        )
 
 
 def make(scenario, robot: Robot, trajectory: Trajectory) -> ModelBasedController:
