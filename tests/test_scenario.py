@@ -105,5 +105,7 @@ def test_keys_that_moved_section_are_still_read_once():
 
 def test_controller_kind_is_a_registered_one():
     assert cdpr.load("paper-case1").controller.kind == "pid"
-    with pytest.raises(ScenarioError, match="controller.kind = 'lqr': choose one of pid"):
+    with pytest.raises(
+        ScenarioError, match="controller.kind = 'lqr': choose one of compensated, model-based, pid"
+    ):
         cdpr.load("paper-case1").override({"controller.kind": "lqr"})

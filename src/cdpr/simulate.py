@@ -134,7 +134,17 @@ def run(
     recorder = Recorder.for_system(system)
     setup = _setup_events(system)
     loop = PythonLoop(system, recorder, progress)
-    prepared = compiled.prepare(system) if use_compiled else None
+    controller = system.controller
+    try:  # a controller may carry a model that must start (the model-based one's equilibrium)
+        prepared = compiled.prepare(system) if use_compiled else None
+        if prepared is None and hasattr(controller, "reset"):
+            controller.reset()
+    except (PlantError, EquilibriumError) as exc:
+        name = _controller_name(controller)
+        message = f"controller {name} cannot start at the pose {np.round(start, 6)}: {exc}"
+        metadata.update(status="failed", message=message, events=[])
+        empty = Recorder(0, system.robot.n_cables, 0, 1).result(metadata)
+        raise SimulationError(message, empty) from exc
     if prepared is not None:
         compiled.load_loop(prepared, state, recorder)
     began = _time.perf_counter()

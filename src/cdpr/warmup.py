@@ -1,7 +1,7 @@
 """Compile every built-in kernel once (numba caches them on disk for later processes).
 
-A short run of each built-in plant with each integrator, compiled loop and Python loop, covers
-the kernels a run can reach; processes started afterwards (sweep and reproduction workers, the
+A short run of each built-in controller and plant with each integrator, compiled loop and
+Python loop, covers the kernels a run can reach; processes started afterwards (sweep and reproduction workers, the
 CLI) load them from the cache instead of compiling them side by side.
 
 Run it in a process of its own (``python -m cdpr.warmup``): numba's freshly compiled code and
@@ -18,6 +18,7 @@ import warnings
 
 def warm_up() -> float:
     """Compile or load every built-in kernel; returns the time it took [s]."""
+    from .controllers import controller_kinds
     from .scenario import load
     from .simulate import simulate
 
@@ -27,9 +28,10 @@ def warm_up() -> float:
         warnings.simplefilter("ignore", RuntimeWarning)
         for case, integrator in (("paper-case1", "rk4"), ("paper-case2", "etdrk4")):
             scenario = load(case).override(short | {"massive.integrator": integrator})
-            for plant in ("massless", "massive"):
-                for engine in ("compiled", "python"):
-                    simulate(scenario, plant, engine=engine)
+            for kind in controller_kinds():
+                for plant in ("massless", "massive"):
+                    for engine in ("compiled", "python"):
+                        simulate(scenario.override({"controller.kind": kind}), plant, engine=engine)
     return time.perf_counter() - began
 
 

@@ -4,7 +4,7 @@ Every controller has ``name``, ``reference_offsets`` (fractions of the tick at w
 samples the reference for it; the first is 0), ``stop_on_infeasible``, ``reset()`` and
 
     command(t, pose, velocity, reference) -> Command        (the Python loop calls this)
-    compiled() -> CompiledController | None                 (None: Python loop only)
+    compiled() -> CompiledController                        (optional: the compiled loop)
 
 with t [s], pose and velocity (3,) [m, m, rad] and rates, reference (offsets, 3, 3) the pose,
 rate and acceleration references at the offsets. ``CompiledController`` wraps a compiled step
@@ -45,6 +45,9 @@ class Command:
 
 
 class Controller(Protocol):
+    """What the engines need of a controller; a controller with a compiled face also has
+    ``compiled() -> CompiledController`` (called once per run, before it starts)."""
+
     name: str
     reference_offsets: tuple[float, ...]
     stop_on_infeasible: bool
@@ -54,8 +57,6 @@ class Controller(Protocol):
     def command(
         self, t: float, pose: np.ndarray, velocity: np.ndarray, reference: np.ndarray
     ) -> Command: ...
-
-    def compiled(self) -> CompiledController | None: ...
 
     def infeasible_message(self, t: float, pose: np.ndarray, state=None) -> str: ...
 

@@ -57,7 +57,7 @@ class ModelBasedController:
             float(settings.integral_limit),
             float(settings.sample_time),
         )
-        self.reset()
+        self.state = None  # the model's state; ``reset`` (at the start of a run) sets it
 
     @property
     def stop_on_infeasible(self) -> bool:

@@ -20,11 +20,11 @@ def _has_face(plant) -> bool:
 
 
 def supports(system) -> bool:
-    """Whether the compiled loop can run this system (both parts have a compiled face)."""
+    """Whether the compiled loop can run this system (both parts have a compiled face: a
+    ``compiled`` method)."""
     return (
         system.controller is not None
         and callable(getattr(system.controller, "compiled", None))
-        and system.controller.compiled() is not None
         and _has_face(system.plant)
     )
 

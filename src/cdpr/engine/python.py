@@ -16,7 +16,8 @@ from .reference import References
 
 
 class PythonLoop:
-    """Runs a System's ticks into a Recorder; ``t`` is the time of the tick being run."""
+    """Runs a System's ticks into a Recorder; ``t`` is the time of the tick being run. The
+    controller is reset before (``simulate.run``)."""
 
     def __init__(self, system, recorder, progress: Callable[[int, int], None] | None) -> None:
         self.system, self.recorder, self.progress = system, recorder, progress
@@ -32,8 +33,6 @@ class PythonLoop:
         start = system.start
         low, high = system.limits.box[:2], system.limits.box[2:]
         stop_infeasible = getattr(controller, "stop_on_infeasible", False)
-        if controller is not None and hasattr(controller, "reset"):
-            controller.reset()
         for k in range(ticks + 1):  # the last pass records the final state only
             self.t = t = k * ts
             pose, velocity = plant.pose_velocity(state)

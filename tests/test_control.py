@@ -1,0 +1,180 @@
+"""Controllers that compensate cable mass: their claims on the massive plant (max EE error over
+the run, default plant, tension limits 500/4000 N), with model mismatch, on another robot, and
+their end-force models against the plant's own statics and dynamics."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers import RESULT_ARRAYS
+from massive_helpers import model_for, random_state
+
+import cdpr
+from cdpr.controllers.compensated import static_parts
+from cdpr.plants.massive_model import CableInput
+from cdpr.plants.massive_reference import accelerations, end_force_parts
+from cdpr.robot import perp
+
+SIX_CABLES = Path(__file__).parents[1] / "examples" / "six-cables.toml"
+
+
+def run(case, kind, wn, plant="massive", **changes):
+    scenario = cdpr.load(case).override(
+        {"controller.kind": kind, "controller.natural_frequency": wn} | changes
+    )
+    return cdpr.simulate(scenario, plant)
+
+
+# the issue's targets, and what was measured when the test was written (margin = target/measured)
+TARGETS = [
+    ("compensated", "paper-case1", 3.0, 3e-3, 2.57e-3),
+    ("compensated", "paper-case1", 10.0, 1e-3, 0.83e-3),
+    ("compensated", "paper-case2", 3.0, 0.5e-3, 0.027e-3),
+    ("compensated", "paper-case2", 10.0, 0.1e-3, 0.0074e-3),
+    ("model-based", "paper-case1", 3.0, 0.05e-3, 0.018e-3),
+    ("model-based", "paper-case1", 10.0, 0.05e-3, 0.022e-3),
+    ("model-based", "paper-case2", 3.0, 0.05e-3, 0.017e-3),
+    ("model-based", "paper-case2", 10.0, 0.05e-3, 0.014e-3),
+]
+
+
+@pytest.mark.parametrize("kind, case, wn, target, measured", TARGETS)
+def test_compensating_controllers_meet_their_targets_on_the_massive_plant(
+    kind, case, wn, target, measured
+):
+    result = run(case, kind, wn)
+    assert result.metadata["engine"] == "compiled"
+    assert result.max_tracking_error <= target
+    assert result.infeasible_ticks == 0
+    # the PID, designed for massless cables, misses by far (the problem being solved)
+    assert run(case, "pid", wn).max_tracking_error > 20 * measured
+
+
+@pytest.mark.parametrize("quantity", ["EA", "rhoA"])
+@pytest.mark.parametrize("error", [-0.01, 0.01])
+def test_the_model_based_controller_tolerates_one_percent_model_error(quantity, error):
+    """±1 % in the controller's EA or ρA: at most 1.5 mm in case 1 at ωn = 5 (measured
+    0.42–0.89 mm)."""
+    value = getattr(cdpr.load("paper-case1").cables, quantity) * (1 + error)
+    result = run("paper-case1", "model-based", 5.0, **{f"controller.model.{quantity}": value})
+    assert result.max_tracking_error <= 1.5e-3
+
+
+def same(a, b, tol=1e-9):
+    for name in RESULT_ARRAYS:
+        x, y = np.asarray(getattr(a, name), float), np.asarray(getattr(b, name), float)
+        scale = 4000.0 if name.startswith("tensions") else 1.0
+        assert x.shape == y.shape, name
+        if x.size:
+            assert np.abs(x - y).max() <= tol * scale, name
+
+
+@pytest.mark.parametrize("kind", ["compensated", "model-based"])
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+def test_the_compiled_steps_equal_their_readable_faces(kind, case):
+    s = cdpr.load(case).override(
+        {"controller.kind": kind, "controller.natural_frequency": 3.0, "simulation.duration": 0.6}
+    )
+    fast, slow = cdpr.simulate(s, "massive"), cdpr.simulate(s, "massive", engine="python")
+    assert (fast.metadata["engine"], slow.metadata["engine"]) == ("compiled", "python")
+    assert fast.metadata["controller"] == kind
+    same(fast, slow)
+
+
+def test_the_compensated_controller_without_terms_is_the_pid():
+    s = cdpr.load("paper-case1").override({"controller.natural_frequency": 3.0})
+    none = cdpr.simulate(
+        s.override({"controller.kind": "compensated", "controller.terms": []}), "massive"
+    )
+    same(none, cdpr.simulate(s, "massive"))
+
+
+def test_on_massless_cables_the_midpoint_term_alone_removes_the_hold_error():
+    """The PID holds its force over the tick; evaluated for the middle of the tick the same
+    demand tracks 0.023 mm instead of 3.9 mm on the massless plant (case 1, ωn = 3)."""
+    pid = run("paper-case1", "pid", 3.0, plant="massless")
+    mid = run(
+        "paper-case1", "compensated", 3.0, plant="massless", **{"controller.terms": ["midpoint"]}
+    )
+    assert mid.max_tracking_error <= 0.05e-3 < 0.1 * pid.max_tracking_error
+
+
+@pytest.mark.parametrize(
+    "kind, wn, target",
+    [
+        ("compensated", 3.0, 1.5e-3),
+        ("model-based", 3.0, 0.05e-3),
+        ("compensated", 10.0, 0.3e-3),
+        ("model-based", 10.0, 0.05e-3),
+    ],
+)
+def test_on_another_robot(kind, wn, target):
+    """Six cables, 30 × 15 m, a 2.5 m circle (examples/six-cables.toml): the PID misses by
+    205 mm (ωn = 3) and 24 mm (ωn = 10); measured 0.85 / 0.029 / 0.19 / 0.018 mm."""
+    s = cdpr.load(SIX_CABLES).override(
+        {"controller.kind": kind, "controller.natural_frequency": wn}
+    )
+    result = cdpr.simulate(s, "massive")
+    assert result.max_tracking_error <= target and result.infeasible_ticks == 0
+
+
+def test_the_static_end_force_model_is_the_plants_equilibrium():
+    """The compensated controller's end force (static consistent end force with the
+    linearised sag) at the start equilibrium's lengths and tensions: within 1e-6 of the
+    plant's own exact statics (measured 2.9e-7 in case 1, 1.8e-8 in case 2)."""
+    for case in ("paper-case1", "paper-case2"):
+        s = cdpr.load(case)
+        plant = cdpr.make_plant(s, "massive")
+        pose = s.make_trajectory()(0.0)[0]
+        eq = plant.equilibrium(pose)
+        model = plant.model
+        q0 = model.chords(pose)
+        L = eq.unstretched_lengths
+        tau = model.cable.EA * (np.linalg.norm(q0, axis=1) / L - 1)
+        P, Q, R = static_parts(
+            model.cable.EA, model.cable.rhoA, model.gravity, model.basis, q0, L, tau, True
+        )
+        force = P / L[:, None] + Q + R * L[:, None]
+        exact = -eq.end_forces  # the force on the cable end
+        assert np.abs(force - exact).max() <= 1e-6 * np.abs(exact).max()
+
+
+def test_the_consistent_end_force_is_affine_in_one_over_length():
+    """G(L) = P/L + Q + R L (the model-based controller's inversion) reproduces the plant's
+    right-hand side exactly for taut cables, with damping and moving cables."""
+    model = model_for(modes=6, damping=0.3, tension_only=False)
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        y = random_state(model, rng, spread=1e-3)
+        L = np.linalg.norm(model.chords(y[:3]), axis=1) * rng.uniform(0.998, 0.9995, model.n)
+        ydot, F = accelerations(model, y, L, CableInput.LENGTH)
+        r = model.robot.attachment_vectors(y[:3])
+        q0dd = ydot[3:5] + ydot[5] * perp(r) - y[5] ** 2 * r
+        G = F - (model.cable.rhoA * L * model.basis.end_mass_fraction)[:, None] * q0dd
+        P, Q, R = end_force_parts(model, y)
+        predicted = P / L[:, None] + Q + R * L[:, None]
+        assert np.abs(predicted - G).max() <= 1e-12 * np.abs(G).max()
+
+
+def test_the_compiled_end_force_models_equal_the_readable_ones():
+    from cdpr.kernels import inversion
+
+    model = model_for(modes=5, damping=0.2)
+    rng = np.random.default_rng(4)
+    y = random_state(model, rng, spread=1e-4)
+    sc = inversion.make_scratch(model.n)
+    inversion.geometry(y[:3], model.robot.anchors, model.robot.attachments, sc)
+    inversion.end_force_parts(y, model.params, sc)
+    for got, expected in zip((sc.P, sc.Q, sc.R), end_force_parts(model, y), strict=True):
+        np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-9)
+    L = np.linalg.norm(sc.q0, axis=1) * 0.999
+    tau = rng.uniform(800, 3000, model.n)
+    b = model.basis
+    kpi_cos = np.ascontiguousarray(b.k_pi[:, None] * b.cos_table)
+    c = model.cable
+    inversion.static_parts(
+        c.EA, c.rhoA, model.gravity, b.k_pi, b.end_sign, kpi_cos, b.weights, L, tau, True, sc
+    )
+    expected = static_parts(c.EA, c.rhoA, model.gravity, b, sc.q0, L, tau, True)
+    for got, want in zip((sc.P, sc.Q, sc.R), expected, strict=True):
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
