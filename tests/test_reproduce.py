@@ -52,6 +52,7 @@ def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
         "fig4-tensions",
         "fig5-cable-shapes",
         "fig6-sensitivity",
+        "fig7-controllers",
     ):
         assert {f"{stem}.png", f"{stem}.svg"} <= names
     assert {"report.md", "report.html", "results.json", "animation-paper-case1.gif"} <= names
@@ -59,6 +60,7 @@ def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
     assert "data:image/png;base64," in html and "<img src='fig" not in html  # self-contained
     md = (fast_reproduction / "report.md").read_text()
     assert "| verdict |" in md and "How to rerun" in md
+    assert "## Compensating cable mass" in md and "### Ablation" in md
 
 
 @pytest.mark.slow

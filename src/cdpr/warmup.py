@@ -1,8 +1,9 @@
 """Compile every built-in kernel once (numba caches them on disk for later processes).
 
 A short run of each built-in controller and plant with each integrator, compiled loop and
-Python loop, covers the kernels a run can reach; processes started afterwards (sweep and reproduction workers, the
-CLI) load them from the cache instead of compiling them side by side.
+Python loop, covers the kernels a run can reach; processes started afterwards (sweep and
+reproduction workers, the CLI) load them from the cache instead of compiling them side by
+side.
 
 Run it in a process of its own (``python -m cdpr.warmup``): numba's freshly compiled code and
 the code it loads from its cache can differ in the last bit of a result (they are optimised

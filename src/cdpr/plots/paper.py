@@ -214,6 +214,52 @@ def figure_sensitivity(
     return save(fig, out / "fig6-sensitivity", formats)
 
 
+KIND_STYLE = {
+    "pid": {"color": "tab:red", "marker": "o", "label": "PID, massive cables"},
+    "compensated": {"color": "tab:orange", "marker": "s", "label": "compensated, massive"},
+    "model-based": {"color": "tab:green", "marker": "^", "label": "model-based, massive"},
+}
+
+
+def figure_controllers(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS):
+    """Maximum tracking error versus bandwidth for every controller kind, both cases."""
+    from ..reproduce.compensation import kind_error
+
+    s = rep.settings
+    fig = figure(figsize=(8.5, 3.6))
+    axes = fig.subplots(1, 2, sharey=True)
+    for ax, case in zip(axes, CASES, strict=True):
+        wn = np.array(s.bandwidths)
+        massless = [kind_error(rep, case, "pid", w, "massless") for w in wn]
+        ax.plot(
+            wn,
+            1e3 * np.array(massless),
+            ls="--",
+            lw=1,
+            marker="o",
+            ms=3,
+            mfc="none",
+            **_style("massless") | {"label": "PID, massless cables"},
+        )
+        for kind in ("pid", *s.kinds):
+            style = KIND_STYLE.get(kind, {"label": kind})
+            errors = [kind_error(rep, case, kind, w) for w in wn]
+            ax.plot(wn, 1e3 * np.array(errors), lw=1.1, ms=3, **style)
+        ax.axhline(1e3 * SPEC_ERROR, color="k", lw=0.7, ls=":")
+        ax.set(
+            xscale="log",
+            yscale="log",
+            title=CASE_TITLE[case],
+            xlabel="controller bandwidth ωn [rad/s]",
+        )
+        plain_ticks(ax, wn)
+    axes[0].set_ylabel("max tracking error [mm]")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    return save(fig, out / "fig7-controllers", formats)
+
+
 def animation(
     rep: Reproduction,
     out: Path,
@@ -276,6 +322,7 @@ def all_figures(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) 
             figure_tensions,
             figure_shapes,
             figure_sensitivity,
+            figure_controllers,
         ):
             files += make(rep, out, formats)
         files.append(animation(rep, out))

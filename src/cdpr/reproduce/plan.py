@@ -7,6 +7,7 @@ Every number of the reproduction report comes from a ``cdpr.simulate`` call list
 
 from __future__ import annotations
 
+import itertools
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -14,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from ..controllers.options import TERMS
 from ..results import Result
 from ..scenario import Scenario, load
 from ..workers import process_pool
@@ -31,6 +33,10 @@ class Settings:
     natural_frequency [rad/s] with feed-forward: the named reproduction setting.
     bandwidths [rad/s]: scan with feed-forward; pid_bandwidths [rad/s]: scan without it.
     dampings [N·s/m²], mode_counts: sensitivity of the massive plant at the named setting.
+    kinds: the compensating controllers scanned over the bandwidths (massive plant); every
+    combination of the compensated controller's terms at the named setting (the ablation);
+    mismatches [-]: relative errors of the controllers' EA and ρA, case 1 at
+    mismatch_frequency [rad/s].
     """
 
     natural_frequency: float = 3.0
@@ -40,6 +46,9 @@ class Settings:
     pid_bandwidths: tuple[float, ...] = (20.0, 30.0, 50.0, 75.0, 100.0)
     dampings: tuple[float, ...] = (0.0, 0.01, 0.1, 0.3, 1.0)
     mode_counts: tuple[int, ...] = (2, 4, 8, 16)
+    kinds: tuple[str, ...] = ("compensated", "model-based")
+    mismatches: tuple[float, ...] = (-0.10, -0.05, -0.02, -0.01, 0.01, 0.02, 0.05, 0.10)
+    mismatch_frequency: float = 5.0
     label: str = "default"
 
     @classmethod
@@ -52,6 +61,7 @@ class Settings:
             pid_bandwidths=(50.0, 75.0),
             dampings=(0.0, 0.3),
             mode_counts=(2, 4),
+            mismatches=(-0.10, -0.01, 0.01, 0.10),
             label="fast",
         )
 
@@ -81,7 +91,10 @@ class Run:
     keep: bool = False
 
     def scenario(self) -> Scenario:
-        return load(self.case).override(dict(self.base) | dict(self.changes))
+        changes = dict(self.base) | dict(self.changes)
+        return load(self.case).override(
+            {k: list(v) if isinstance(v, tuple) else v for k, v in changes.items()}
+        )
 
     @property
     def key(self) -> tuple:
@@ -90,6 +103,48 @@ class Run:
 
 def _items(d: dict[str, Any]) -> tuple[tuple[str, Any], ...]:
     return tuple(sorted(d.items()))
+
+
+def term_subsets() -> list[tuple[str, ...]]:
+    """Every combination of the compensated controller's terms, from none to all."""
+    return [c for k in range(len(TERMS) + 1) for c in itertools.combinations(TERMS, k)]
+
+
+def kind_run(case: str, kind: str, wn: float, base) -> Run:
+    return Run(
+        "kind",
+        case,
+        "massive",
+        base,
+        _items({"controller.kind": kind, "controller.natural_frequency": wn}),
+    )
+
+
+def ablation_run(case: str, terms: tuple[str, ...], named) -> Run:
+    return Run(
+        "ablation",
+        case,
+        "massive",
+        named,
+        _items({"controller.kind": "compensated", "controller.terms": terms}),
+    )
+
+
+def mismatch_run(kind: str, quantity: str, error: float, settings: Settings, base) -> Run:
+    value = float(f"{getattr(load('paper-case1').cables, quantity) * (1 + error):.12g}")
+    return Run(
+        "mismatch",
+        "paper-case1",
+        "massive",
+        base,
+        _items(
+            {
+                "controller.kind": kind,
+                "controller.natural_frequency": settings.mismatch_frequency,
+                f"controller.model.{quantity}": value,
+            }
+        ),
+    )
 
 
 def plan(settings: Settings) -> list[Run]:
@@ -127,6 +182,14 @@ def plan(settings: Settings) -> list[Run]:
             ("massive.end_force", "paper"),
         ):
             runs.append(Run("choice", case, "massive", named, _items({key: value})))
+        runs += [kind_run(case, k, wn, base) for k in settings.kinds for wn in settings.bandwidths]
+        runs += [ablation_run(case, terms, named) for terms in term_subsets()]
+    runs += [
+        mismatch_run(kind, quantity, error, settings, base)
+        for kind in settings.kinds
+        for quantity in ("EA", "rhoA")
+        for error in settings.mismatches
+    ]
     return runs
 
 

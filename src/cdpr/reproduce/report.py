@@ -15,6 +15,7 @@ from typing import Any
 
 from ..atomic import atomic_write
 from ..provenance import versions
+from . import compensation
 from .findings import PAPER_CASE1_MASSIVE, findings, mm, pid_rule_bandwidth
 from .plan import CASES, PLANTS, Reproduction
 
@@ -250,6 +251,7 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
         ("h2", "Model choices and their effect"),
         _choices(rep),
         ("p", _choices_text(rep)),
+        *compensation.section(rep, figures),
         ("h2", "How to rerun"),
         (
             "code",
