@@ -220,6 +220,103 @@ def plugin_table() -> list[list[str]]:
     return rows
 
 
+def _clock():
+    """A compiled monotonic clock [ns] (libc's clock_gettime through ctypes)."""
+    import ctypes
+
+    from numba import njit
+
+    libc = ctypes.CDLL(None)
+    clock_gettime = libc.clock_gettime
+    clock_gettime.argtypes = [ctypes.c_int, ctypes.c_void_p]
+    clock_gettime.restype = ctypes.c_int
+
+    @njit
+    def now(buf):
+        clock_gettime(1, buf.ctypes)  # CLOCK_MONOTONIC
+        return buf[0] * 1_000_000_000 + buf[1]
+
+    return now
+
+
+def _replay():
+    """A compiled harness: the controller's step on a recorded run's states, each call timed."""
+    from numba import njit
+
+    from cdpr.kernels.protocol import call
+
+    now = _clock()
+
+    @njit
+    def replay(step, params, state, times, poses, velocities, references, forces, costs):
+        buf = np.zeros(2, dtype=np.int64)
+        for k in range(poses.shape[0]):
+            begin = now(buf)
+            call(step, params, state, times[k], poses[k], velocities[k], references[k], forces)
+            costs[k] = now(buf) - begin
+
+    @njit
+    def clock_cost(count):
+        buf = np.zeros(2, dtype=np.int64)
+        costs = np.zeros(count, dtype=np.int64)
+        for k in range(count):
+            begin = now(buf)
+            costs[k] = now(buf) - begin
+        return costs
+
+    return replay, clock_cost
+
+
+def controller_cost_table() -> tuple[list[list[str]], float]:
+    """µs per tick of each controller kind's compiled step (median and p99 over the ticks of a
+    massive run, replayed on its recorded states), and the clock's own cost [ns]."""
+    from cdpr.engine.reference import References
+
+    replay, clock_cost = _replay()
+    overhead = float(np.median(clock_cost(100_000)))
+    rows = []
+    for case in CASES:
+        for kind in cdpr.controllers.controller_kinds():
+            s = cdpr.load(case).override({"controller.kind": kind})
+            recorded = cdpr.simulate(s, "massive")
+            system = cdpr.build(s, "massive")
+            controller = system.controller.compiled()
+            face = controller.face()
+            ticks = len(recorded.t)
+            rows_ref = References(
+                system.trajectory, 1e-3, controller.reference_offsets, ticks - 1
+            ).chunk(0)
+            costs = np.zeros(ticks, dtype=np.int64)
+            best = None
+            for _ in range(REPEATS):
+                face = controller.face()
+                replay(
+                    face.step,
+                    face.params,
+                    face.state,
+                    np.ascontiguousarray(recorded.t),
+                    np.ascontiguousarray(recorded.pose),
+                    np.ascontiguousarray(recorded.velocity),
+                    rows_ref[:ticks],
+                    np.zeros(system.robot.n_cables),
+                    costs,
+                )
+                run = (costs - overhead) / 1e3
+                if best is None or np.median(run) < np.median(best):
+                    best = run
+            rows.append(
+                [
+                    case,
+                    kind,
+                    f"{np.median(best):.2f}",
+                    f"{np.percentile(best, 99):.2f}",
+                    f"{best.max():.1f}",
+                ]
+            )
+            print(" | ".join(rows[-1]), flush=True)
+    return rows, overhead
+
+
 def batch_job(k: int) -> float:
     s = cdpr.load("paper-case1").override(
         {"controller.natural_frequency": 3.0 + 0.05 * k, "simulation.duration": 1.0}
@@ -350,7 +447,7 @@ LIMITS = """## What limits speed, and what was tried
 """
 
 
-def markdown(cases, plugins, scaling, slope, rates, first) -> str:
+def markdown(cases, plugins, controllers, scaling, slope, rates, first) -> str:
     def table(header, rows):
         return "\n".join(
             ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -388,6 +485,16 @@ def markdown(cases, plugins, scaling, slope, rates, first) -> str:
                 f"(same plant), from {ROUNDS} interleaved rounds (each the best of 3 runs): the "
                 "median ratio and its range (1.00: as fast; below 1: slower).",
                 table(["case", "plant", "run", "median wall [ms]", "RTF ratio", "range"], plugins),
+                "## Cost of each controller's step per tick",
+                "The compiled step alone, called on the recorded states of a massive run of "
+                "its own (3 s, the paper's defaults), each call timed with a monotonic clock "
+                f"(its own cost, {controllers[1]:.0f} ns, subtracted); best of {REPEATS} "
+                "replays by median. The model-based controller integrates its own cable "
+                "model over one and a half ticks per tick.",
+                table(
+                    ["case", "controller", "median [µs]", "p99 [µs]", "largest [µs]"],
+                    controllers[0],
+                ),
                 "## Cost of one right-hand side versus modes m and cables n",
                 f"Fitted growth: cost ∝ (m·n)^{slope:.2f}.",
                 table(["cables n", "modes m", "per RHS [µs]", "per mode·cable [ns]"], scaling),
@@ -428,6 +535,8 @@ def main() -> None:
     cases = case_table()
     print("case | plant | run | median wall [ms] | RTF ratio | range")
     plugins = plugin_table()
+    print("case | controller | median [us] | p99 [us] | largest [us]")
+    controllers = controller_cost_table()
     print("n | m | per RHS [us] | per mode·cable [ns]")
     scaling, slope = scaling_table()
     print(f"cost ~ (m n)^{slope:.2f}")
@@ -441,7 +550,7 @@ def main() -> None:
     if args.write:
         from cdpr.atomic import atomic_write
 
-        text = markdown(cases, plugins, scaling, slope, rates, first)
+        text = markdown(cases, plugins, controllers, scaling, slope, rates, first)
         kept = keep_section(args.write, "## Against another version")
         atomic_write(args.write, lambda tmp: open(tmp, "w").write(text + kept))
 

@@ -80,7 +80,7 @@ def plain_ticks(ax, values) -> None:
     from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
 
     ax.xaxis.set_major_locator(FixedLocator(list(values)))
-    ax.xaxis.set_major_formatter(lambda x, _: f"{x:g}")
+    ax.xaxis.set_major_formatter(lambda x, _: f"{x:.3g}")
     ax.xaxis.set_minor_locator(NullLocator())
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.tick_params(axis="x", labelsize=6, rotation=45)

@@ -1,5 +1,6 @@
-"""Figures of a sweep: a metric versus one varied key (a line per plant), or a heat map per
-plant for two keys."""
+"""Figures of a sweep: a metric versus one varied key (a line per plant); for two keys, a line
+per plant and value of the other key when one of them is a list of names (e.g.
+``controller.kind``), else a heat map per plant."""
 
 from __future__ import annotations
 
@@ -37,6 +38,8 @@ def plot_sweep(
     with styled():
         if len(axes) == 1:
             return _line(result, out_dir, metric, formats)
+        if len(axes) == 2 and _numeric(axes[0].values) != _numeric(axes[1].values):
+            return _lines_by_name(result, out_dir, metric, formats)
         if len(axes) == 2:
             return _heat_map(result, out_dir, metric, formats)
     return []
@@ -76,6 +79,45 @@ def _line(result, out_dir, metric, formats):
     ax.set_ylabel(f"{title} [{unit}]")
     ax.set_title(f"{result.spec.scenario.name}: {title} versus {axis.key}")
     ax.legend(fontsize=8)
+    return save(fig, out_dir / f"sweep-{metric}", formats)
+
+
+LINE_STYLES = ("-", "--", "-.", ":")
+MARKERS = ("o", "s", "^", "D", "v", "P")
+
+
+def _lines_by_name(result, out_dir, metric, formats):
+    """The metric versus the numeric key: a colour per plant, a line style per name."""
+    first, second = result.spec.axes
+    numeric_first = _numeric(first.values)
+    axis, names = (first, second) if numeric_first else (second, first)
+    title, factor, unit = _label(metric)
+    fig = figure(figsize=(6.5, 4.0))
+    ax = fig.subplots()
+    x = np.array(axis.values, dtype=float)
+    for plant in result.spec.plants:
+        style = plant_style(plant)
+        grid = factor * result.values(metric, plant).reshape(len(first.values), len(second.values))
+        lines = grid.T if numeric_first else grid  # (names, numeric values)
+        for k, name in enumerate(names.values):
+            ax.plot(
+                x,
+                lines[k],
+                color=style["color"],
+                ls=LINE_STYLES[k % len(LINE_STYLES)],
+                marker=MARKERS[k % len(MARKERS)],
+                ms=3,
+                label=f"{style['label']}, {name}",
+            )
+    if axis.log:
+        ax.set_xscale("log")
+    plain_ticks(ax, x)
+    if metric in ("max_tracking_error", "rms_tracking_error") and np.isfinite(ax.dataLim.y0):
+        ax.set_yscale("log")
+    ax.set_xlabel(axis.key)
+    ax.set_ylabel(f"{title} [{unit}]")
+    ax.set_title(f"{result.spec.scenario.name}: {title} versus {axis.key}, by {names.key}")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
     return save(fig, out_dir / f"sweep-{metric}", formats)
 
 
