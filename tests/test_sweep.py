@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import cdpr
+from cdpr.plots.sweep import plot_sweep, series_by_name
 from cdpr.sweep import SweepError, make_spec, parse_vary
 
 SHORT = {"simulation.duration": 0.3}
@@ -252,3 +253,19 @@ def test_python_api_sweep_without_a_directory():
     assert [r["controller.natural_frequency"] for r in result.rows] == [5.0, 10.0]
     errors = result.values("max_tracking_error", "massless")
     assert errors[1] < errors[0]  # a stiffer controller tracks better
+
+
+def test_a_key_of_names_gives_one_line_per_name(tmp_path):
+    s = cdpr.load("paper-case2").override(SHORT)
+    vary = {"controller.kind": ["pid", "compensated"], "controller.natural_frequency": [5.0, 10.0]}
+    result = cdpr.sweep(s, vary, plant="massless", workers=1)
+    axis, names, series = series_by_name(result, "max_tracking_error")
+    assert axis.key == "controller.natural_frequency" and names.key == "controller.kind"
+    for kind in ("pid", "compensated"):  # each line holds that kind's rows, in axis order
+        rows = [r for r in result.rows if r["controller.kind"] == kind]
+        rows.sort(key=lambda r: r["controller.natural_frequency"])
+        expected = [r["max_tracking_error"] for r in rows]
+        np.testing.assert_array_equal(series["massless", kind], expected)
+    assert not np.array_equal(series["massless", "pid"], series["massless", "compensated"])
+    written = plot_sweep(result, tmp_path, formats=("png",))
+    assert [p.name for p in written] == ["sweep-max_tracking_error.png"]

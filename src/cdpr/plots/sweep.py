@@ -86,29 +86,40 @@ LINE_STYLES = ("-", "--", "-.", ":")
 MARKERS = ("o", "s", "^", "D", "v", "P")
 
 
-def _lines_by_name(result, out_dir, metric, formats):
-    """The metric versus the numeric key: a colour per plant, a line style per name."""
+def series_by_name(result, metric: str):
+    """For a numeric key and a key of names: (numeric axis, names axis, {(plant, name): values
+    along the numeric axis})."""
     first, second = result.spec.axes
     numeric_first = _numeric(first.values)
     axis, names = (first, second) if numeric_first else (second, first)
+    series = {}
+    for plant in result.spec.plants:
+        grid = result.values(metric, plant).reshape(len(first.values), len(second.values))
+        lines = grid.T if numeric_first else grid  # (names, numeric values)
+        for k, name in enumerate(names.values):
+            series[plant, name] = lines[k]
+    return axis, names, series
+
+
+def _lines_by_name(result, out_dir, metric, formats):
+    """The metric versus the numeric key: a colour per plant, a line style per name."""
+    axis, names, series = series_by_name(result, metric)
     title, factor, unit = _label(metric)
     fig = figure(figsize=(6.5, 4.0))
     ax = fig.subplots()
     x = np.array(axis.values, dtype=float)
-    for plant in result.spec.plants:
+    for (plant, name), values in series.items():
         style = plant_style(plant)
-        grid = factor * result.values(metric, plant).reshape(len(first.values), len(second.values))
-        lines = grid.T if numeric_first else grid  # (names, numeric values)
-        for k, name in enumerate(names.values):
-            ax.plot(
-                x,
-                lines[k],
-                color=style["color"],
-                ls=LINE_STYLES[k % len(LINE_STYLES)],
-                marker=MARKERS[k % len(MARKERS)],
-                ms=3,
-                label=f"{style['label']}, {name}",
-            )
+        k = names.values.index(name)
+        ax.plot(
+            x,
+            factor * values,
+            color=style["color"],
+            ls=LINE_STYLES[k % len(LINE_STYLES)],
+            marker=MARKERS[k % len(MARKERS)],
+            ms=3,
+            label=f"{style['label']}, {name}",
+        )
     if axis.log:
         ax.set_xscale("log")
     plain_ticks(ax, x)
