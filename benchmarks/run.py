@@ -267,50 +267,58 @@ def _replay():
     return replay, clock_cost
 
 
-def controller_cost_table() -> tuple[list[list[str]], float]:
-    """µs per tick of each controller kind's compiled step (median and p99 over the ticks of a
-    massive run, replayed on its recorded states), and the clock's own cost [ns]."""
+def _replay_inputs(case: str, kind: str):
+    """A controller kind's compiled face and the recorded states of its own massive run."""
     from cdpr.engine.reference import References
 
+    s = cdpr.load(case).override({"controller.kind": kind})
+    recorded = cdpr.simulate(s, "massive")
+    system = cdpr.build(s, "massive")
+    controller = system.controller.compiled()
+    ticks = len(recorded.t)
+    references = References(system.trajectory, 1e-3, controller.reference_offsets, ticks - 1)
+    arrays = (
+        np.ascontiguousarray(recorded.t),
+        np.ascontiguousarray(recorded.pose),
+        np.ascontiguousarray(recorded.velocity),
+        references.chunk(0)[:ticks],
+        np.zeros(system.robot.n_cables),
+    )
+    return controller, arrays
+
+
+def controller_cost_table() -> tuple[list[list[str]], float]:
+    """µs per tick of each controller kind's compiled step, replayed on the recorded states of
+    a massive run of its own: per round (the kinds interleaved) the median and p99 over the
+    ticks; reported as the median over rounds, the range of the medians, and the ratio to the
+    PID's median in the same round. Also the clock's own cost [ns]."""
     replay, clock_cost = _replay()
     overhead = float(np.median(clock_cost(100_000)))
+    kinds = cdpr.controllers.controller_kinds()
     rows = []
     for case in CASES:
-        for kind in cdpr.controllers.controller_kinds():
-            s = cdpr.load(case).override({"controller.kind": kind})
-            recorded = cdpr.simulate(s, "massive")
-            system = cdpr.build(s, "massive")
-            controller = system.controller.compiled()
-            face = controller.face()
-            ticks = len(recorded.t)
-            rows_ref = References(
-                system.trajectory, 1e-3, controller.reference_offsets, ticks - 1
-            ).chunk(0)
-            costs = np.zeros(ticks, dtype=np.int64)
-            best = None
-            for _ in range(REPEATS):
-                face = controller.face()
-                replay(
-                    face.step,
-                    face.params,
-                    face.state,
-                    np.ascontiguousarray(recorded.t),
-                    np.ascontiguousarray(recorded.pose),
-                    np.ascontiguousarray(recorded.velocity),
-                    rows_ref[:ticks],
-                    np.zeros(system.robot.n_cables),
-                    costs,
-                )
-                run = (costs - overhead) / 1e3
-                if best is None or np.median(run) < np.median(best):
-                    best = run
+        inputs = {kind: _replay_inputs(case, kind) for kind in kinds}
+        medians = {kind: [] for kind in kinds}
+        p99 = {kind: [] for kind in kinds}
+        for _ in range(ROUNDS):
+            for kind, (controller, arrays) in inputs.items():
+                face = controller.face()  # a fresh state: the run from its start
+                costs = np.zeros(len(arrays[0]), dtype=np.int64)
+                replay(face.step, face.params, face.state, *arrays, costs)
+                micro = (costs - overhead) / 1e3
+                medians[kind].append(np.median(micro))
+                p99[kind].append(np.percentile(micro, 99))
+        pid = np.array(medians["pid"])
+        for kind in kinds:
+            ratio = np.array(medians[kind]) / pid
             rows.append(
                 [
                     case,
                     kind,
-                    f"{np.median(best):.2f}",
-                    f"{np.percentile(best, 99):.2f}",
-                    f"{best.max():.1f}",
+                    f"{np.median(medians[kind]):.2f}",
+                    f"{min(medians[kind]):.2f}–{max(medians[kind]):.2f}",
+                    f"{np.median(p99[kind]):.2f}",
+                    f"{np.median(ratio):.1f}",
                 ]
             )
             print(" | ".join(rows[-1]), flush=True)
@@ -488,11 +496,13 @@ def markdown(cases, plugins, controllers, scaling, slope, rates, first) -> str:
                 "## Cost of each controller's step per tick",
                 "The compiled step alone, called on the recorded states of a massive run of "
                 "its own (3 s, the paper's defaults), each call timed with a monotonic clock "
-                f"(its own cost, {controllers[1]:.0f} ns, subtracted); best of {REPEATS} "
-                "replays by median. The model-based controller integrates its own cable "
-                "model over one and a half ticks per tick.",
+                f"(its own cost, {controllers[1]:.0f} ns, subtracted). {ROUNDS} rounds, the "
+                "kinds interleaved: the median over rounds of each round's median and p99 "
+                "over the ticks, the range of the medians, and the median ratio to the PID's "
+                "median in the same round. The model-based controller integrates its own "
+                "cable model over one and a half ticks per tick.",
                 table(
-                    ["case", "controller", "median [µs]", "p99 [µs]", "largest [µs]"],
+                    ["case", "controller", "median [µs]", "range", "p99 [µs]", "× PID"],
                     controllers[0],
                 ),
                 "## Cost of one right-hand side versus modes m and cables n",
@@ -535,7 +545,7 @@ def main() -> None:
     cases = case_table()
     print("case | plant | run | median wall [ms] | RTF ratio | range")
     plugins = plugin_table()
-    print("case | controller | median [us] | p99 [us] | largest [us]")
+    print("case | controller | median [us] | range | p99 [us] | x PID")
     controllers = controller_cost_table()
     print("n | m | per RHS [us] | per mode·cable [ns]")
     scaling, slope = scaling_table()
