@@ -11,10 +11,17 @@ PAPER_CABLE = CableProperties(150360.0, 4.19e-2, 0.0)
 
 
 def model_for(
-    robot=None, modes=8, consistent=True, tension_only=True, damping=0.0, quadrature=None
+    robot=None,
+    modes=8,
+    consistent=True,
+    tension_only=True,
+    damping=0.0,
+    quadrature=None,
+    EA=PAPER_CABLE.EA,
+    rhoA=PAPER_CABLE.rhoA,
 ):
     robot = robot or cdpr.load("paper-case1").make_robot()
-    cable = CableProperties(PAPER_CABLE.EA, PAPER_CABLE.rhoA, damping)
+    cable = CableProperties(EA, rhoA, damping)
     return MassiveModel(
         robot, cable, GalerkinBasis.build(modes, quadrature), 9.81, tension_only, consistent
     )

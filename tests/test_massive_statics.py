@@ -79,6 +79,25 @@ def test_robot_equilibrium_is_static_and_matches_the_catenary(case, consistent):
     np.testing.assert_allclose(eq.shapes[:, -1], pose[:2] + r, atol=1e-12)
 
 
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+def test_light_stiff_cables_reach_their_equilibrium(case):
+    """EA × 100 and ρA / 100 (near the massless limit): round-off in the axial force stalls
+    Newton 1e4 times higher than for the paper's cables; the equilibrium is still the
+    catenary's (measured 1.1e-8 and 2.3e-8)."""
+    scenario = cdpr.load(case)
+    robot = scenario.make_robot()
+    EA, rhoA = 150360.0 * 100, 4.19e-2 / 100
+    model = model_for(robot, modes=8, EA=EA, rhoA=rhoA)
+    pose = scenario.make_trajectory()(0.0)[0]
+    eq = static_equilibrium(model, pose, 500.0, 4000.0)
+    assert eq.residual < 1e-8
+    chords = model.chords(pose)
+    for i in range(robot.n_cables):
+        cat = catenary(chords[i], eq.unstretched_lengths[i], EA, rhoA, 9.81)
+        error = np.linalg.norm(-eq.end_forces[i] - np.array(cat.end_force)) / cat.end_tension
+        assert error < 1e-7
+
+
 def test_more_quadrature_points_do_not_change_the_closed_loop():
     base = cdpr.load("paper-case1").override({"simulation.duration": 1.0})
     runs = [

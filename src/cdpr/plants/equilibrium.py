@@ -109,11 +109,20 @@ def compiled_statics(model: MassiveModel, q0: np.ndarray, q: np.ndarray, length:
     return out
 
 
-def _newton(evaluate, x, stop, what):
+def round_off(model: MassiveModel, length: float) -> float:
+    """The modal residual [m/s²] that round-off in the axial force alone leaves: ε EA times
+    the largest modal factor kπ/(ρA L). Stiff, light cables put it far above the default
+    cables' (≈ 1e-9 m/s² in the paper's cases)."""
+    cab = model.cable
+    return np.finfo(float).eps * cab.EA * model.basis.k_pi[-1] / (cab.rhoA * length)
+
+
+def _newton(evaluate, x, stop, what, floor=0.0):
     """Newton's method with step halving: evaluate(x) -> (residual, jacobian, error).
 
-    Stops at error ≤ stop, or when near round-off (error ≤ 1e6 stop) a full step no longer
-    halves the error."""
+    Stops at error ≤ stop, or when near round-off (error ≤ max(1e6 stop, floor), floor the
+    round-off level of the residual) a full step no longer halves the error."""
+    stalled = max(1e6 * stop, floor)
     residual, jacobian, error = evaluate(x)
     for _ in range(60):
         if error <= stop:
@@ -130,7 +139,7 @@ def _newton(evaluate, x, stop, what):
         trial = x - step
         t_residual, t_jacobian, t_error = evaluate(trial)
         if t_error > 0.5 * error:
-            if error <= 1e6 * stop:  # stalled at round-off
+            if error <= stalled:  # stalled at round-off
                 return trial if t_error < error else x
             factor = 0.5
             while t_error >= error and factor > 1e-3:
@@ -153,7 +162,13 @@ def solve_cable(model: MassiveModel, q0: np.ndarray, length: float, q: np.ndarra
         residual, jacobian, _, _, _ = compiled_statics(model, q0, x.reshape(-1, 2), length)
         return residual, jacobian, np.abs(residual).max()
 
-    x = _newton(evaluate, np.array(q, dtype=float).ravel(), NEWTON_TOLERANCE, "cable statics")
+    x = _newton(
+        evaluate,
+        np.array(q, dtype=float).ravel(),
+        NEWTON_TOLERANCE,
+        "cable statics",
+        round_off(model, length),
+    )
     q = x.reshape(-1, 2)
     return q, _statics_result(model, q0, q, length)
 
@@ -202,6 +217,7 @@ def cable_for_tension(model: MassiveModel, q0: np.ndarray, tension: float, q=Non
         np.append(np.asarray(q, dtype=float).ravel(), length),
         NEWTON_TOLERANCE,
         f"the cable at {tension:.6g} N",
+        round_off(model, length),
     )
     q, length = x[:size].reshape(-1, 2), float(x[size])
     return length, q, _statics_result(model, q0, q, length)
