@@ -99,6 +99,37 @@ def test_on_massless_cables_the_midpoint_term_alone_removes_the_hold_error():
     assert mid.max_tracking_error <= 0.05e-3 < 0.1 * pid.max_tracking_error
 
 
+def toward_massless(case, k):
+    """The controller's model of the cables k times stiffer and k times lighter."""
+    cables = cdpr.load(case).cables
+    return {"controller.model.EA": cables.EA * k, "controller.model.rhoA": cables.rhoA / k}
+
+
+@pytest.mark.parametrize("kind", ["compensated", "model-based"])
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+def test_with_a_model_of_massless_cables_they_beat_the_pid_on_the_massless_plant(kind, case):
+    """On the massless plant the cables' true model over-compensates (101 mm in case 1 at
+    ωn = 3: weight, sag and the length law that this plant does not have). Taken toward the
+    massless limit (EA × 1000, ρA / 1000) it leaves 0.028–0.10 mm where the PID leaves
+    3.5–3.9 mm (the mid-tick demand; measured 0.103, 0.028, 0.092, 0.034 mm)."""
+    pid = run(case, "pid", 3.0, plant="massless")
+    result = run(case, kind, 3.0, plant="massless", **toward_massless(case, 1000))
+    assert result.max_tracking_error <= 0.15e-3 < 0.05 * pid.max_tracking_error
+    assert result.infeasible_ticks == 0
+
+
+@pytest.mark.parametrize("kind", ["compensated", "model-based"])
+def test_on_the_massless_plant_the_model_error_costs_in_proportion(kind):
+    """Over-compensation is linear in the model's excess mass and compliance: a model 10 times
+    nearer the massless limit misses 10 times less (measured 10.84 → 1.087 mm, 9.97×, and
+    10.79 → 1.073 mm, 10.06×; case 1, ωn = 3)."""
+    near, nearer = (
+        run("paper-case1", kind, 3.0, plant="massless", **toward_massless("paper-case1", k))
+        for k in (10, 100)
+    )
+    assert 9.5 < near.max_tracking_error / nearer.max_tracking_error < 10.5
+
+
 @pytest.mark.parametrize(
     "kind, wn, target",
     [
