@@ -14,6 +14,7 @@ from .simulate import SimulationError, simulate
 from .sweep import SweepResult, sweep
 from .system import System, build
 from .trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
+from .workspace import WorkspaceResult, load_workspace, workspace
 
 __version__ = "0.1.0"
 
@@ -39,13 +40,16 @@ __all__ = [
     "System",
     "Trajectory",
     "WaypointPath",
+    "WorkspaceResult",
     "build",
     "builtin_names",
     "closed_form",
     "improved_closed_form",
     "load",
+    "load_workspace",
     "make_plant",
     "plant_names",
     "simulate",
     "sweep",
+    "workspace",
 ]

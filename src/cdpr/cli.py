@@ -13,6 +13,7 @@ from contextlib import ExitStack
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -355,6 +356,131 @@ def sweep(
             highlight=False,
             soft_wrap=True,
         )
+
+
+def parse_orientation(text: str) -> list[float]:
+    """--orientation: one angle or a range start:stop:count [rad]."""
+    where = f"--orientation {text}"
+    parts = text.split(":")
+    try:
+        if len(parts) == 1:
+            values = [float(parts[0])]
+        elif len(parts) == 3:
+            count = int(parts[2])
+            if not 1 <= count <= 181:
+                raise BadInput(f"{where}: count must be between 1 and 181, got {count}")
+            values = list(np.linspace(float(parts[0]), float(parts[1]), count))
+        else:
+            raise ValueError
+    except ValueError:
+        raise BadInput(f"{where}: give an angle [rad] or a range start:stop:count") from None
+    if not all(np.isfinite(values)) or max(abs(v) for v in values) >= np.pi / 2:
+        raise BadInput(f"{where}: angles must be finite and within (-π/2, π/2) rad")
+    return values
+
+
+def parse_region(text: str) -> tuple[tuple[float, float], tuple[float, float]]:
+    """--region y0:y1,z0:z1 [m]."""
+    try:
+        (y0, y1), (z0, z1) = ([float(v) for v in part.split(":")] for part in text.split(","))
+    except ValueError:
+        raise BadInput(f"--region {text}: give y0:y1,z0:z1 in metres") from None
+    if not (y0 < y1 and z0 < z1):
+        raise BadInput(f"--region {text}: needs y0 < y1 and z0 < z1")
+    return (y0, y1), (z0, z1)
+
+
+@app.command()
+def workspace(
+    scenario: ScenarioArgument,
+    step: Annotated[
+        float | None,
+        typer.Option(help="Grid step [m] (default: about 150 poses across the frame).", min=0),
+    ] = None,
+    orientation: Annotated[
+        str, typer.Option(help="EE orientation [rad], or a range start:stop:count.")
+    ] = "0",
+    region: Annotated[
+        str | None, typer.Option(help="Area to map, y0:y1,z0:z1 [m] (default: the frame).")
+    ] = None,
+    frequencies: Annotated[
+        bool, typer.Option(help="Natural frequencies of the massive plant at every pose.")
+    ] = True,
+    set_: SetOption = None,
+    out_dir: Annotated[Path | None, typer.Option("--out", help="Output directory.")] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Processes of the local cluster (default: cores).", min=1)
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Address of a running Dask scheduler, tcp://host:port.")
+    ] = None,
+) -> None:
+    """Map where the robot holds its EE (massless and sagging cables), the tension margin and
+    the lowest natural frequencies; write workspace.nc and figures."""
+    from .workspace import workspace as run_map
+
+    try:
+        resolved = resolve(scenario, set_ or [])
+        if step is not None and step <= 0:
+            raise BadInput(f"--step = {step}: must be > 0 [m]")
+        angles = parse_orientation(orientation)
+        area = parse_region(region) if region else None
+    except (ScenarioError, BadInput) as exc:
+        raise fail(str(exc)) from None
+    target = out_dir or Path("cdpr-out") / resolved.name / "workspace"
+    bar = ProgressBar(f"{resolved.name} · workspace")
+    try:
+        with ExitStack() as stack:
+            client = None
+            if scheduler:
+                from distributed import Client
+
+                try:
+                    client = stack.enter_context(Client(scheduler, timeout="10s"))
+                except OSError as exc:
+                    raise fail(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+            result = run_map(
+                resolved,
+                step,
+                angles,
+                area,
+                frequencies,
+                client=client,
+                workers=workers,
+                progress=bar,
+            )
+    except ValueError as exc:
+        raise fail(str(exc)) from None
+    finally:
+        bar.close()
+    result.to_netcdf(target / "workspace.nc")
+    files = result.plot(target)
+    out.print(workspace_table(result, resolved.name))
+    out.print(f"map and figures in {target}/ ({len(files)} files)", highlight=False)
+
+
+def workspace_table(result, name: str) -> Table:
+    summary = result.summary()
+    table = Table(title=f"{name}: workspace, {summary['poses']} poses", title_justify="left")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("where (y, z, θ)")
+    rows = [
+        ("area feasible, massless cables [m²]", summary["area_massless"], None),
+        ("area feasible, sagging cables [m²]", summary["area_massive"], None),
+    ]
+    for key, label in (
+        ("lowest_frequency", "lowest natural frequency [Hz]"),
+        ("ee_frequency", "lowest EE frequency, quasi-static cables [Hz]"),
+        ("cable_frequency", "lowest cable frequency, EE held [Hz]"),
+    ):
+        if summary[f"{key}_at"] is not None:
+            rows.append((label, summary[key], summary[f"{key}_at"]))
+    rows.append(("wall time [s]", summary["wall_time"], None))
+    for label, value, at in rows:
+        where = "({:g}, {:g}, {:g})".format(*at) if at else ""
+        table.add_row(escape(label), f"{value:.3g}", where)
+    return table
 
 
 @app.command()

@@ -223,25 +223,80 @@ def cable_for_tension(model: MassiveModel, q0: np.ndarray, tension: float, q=Non
     return length, q, _statics_result(model, q0, q, length)
 
 
+@dataclass(frozen=True)
+class CableResponse:
+    """A cable at rest between fixed ends whose end force has magnitude ``tension`` [N], and
+    how it changes with that tension.
+
+    length [m], modes [m] (m, 2): its unstretched length and shape. end_force [N] (2,): the
+    force F on the cable at the EE end (the EE feels −F); d_end_force [N/N] (2,): dF/dτ.
+    anchor_tension [N]: |F − ρA L g e_z|, the tension at the anchor (the winch) by the
+    cable's balance of forces (exact for the consistent end force); d_anchor_tension [-]."""
+
+    length: float
+    modes: np.ndarray
+    end_force: np.ndarray
+    d_end_force: np.ndarray
+    anchor_tension: float
+    d_anchor_tension: float
+
+
+def cable_response(model: MassiveModel, q0: np.ndarray, tension: float, q=None, length=None):
+    """``CableResponse`` of the cable with end vector q₀ [m] at end tension ``tension`` [N]
+    (warm start from modes q and length L when given). The derivatives are those of the
+    solved statics, dx/dτ = −J⁻¹ ∂r/∂τ with the Newton system r(q, L, τ) of
+    ``cable_for_tension``."""
+    length, q, _ = cable_for_tension(model, q0, tension, q, length)
+    size = 2 * model.m
+    _, jacobian, d_length, force, d_force = compiled_statics(model, q0, q, length)
+    magnitude = np.linalg.norm(force)
+    full = np.zeros((size + 1, size + 1))
+    full[:size, :size], full[:size, size] = jacobian, d_length
+    full[size] = (force / magnitude) @ d_force
+    dx = np.linalg.solve(full, np.eye(size + 1)[size])  # the tension row: d|F|/dτ = 1
+    d_force_dt = d_force @ dx
+    weight = model.cable.rhoA * model.gravity
+    anchor = force - np.array([0.0, weight * length])
+    d_anchor = d_force_dt - np.array([0.0, weight * dx[size]])
+    anchor_tension = float(np.linalg.norm(anchor))
+    return CableResponse(
+        length,
+        q,
+        force,
+        d_force_dt,
+        anchor_tension,
+        float(anchor @ d_anchor) / anchor_tension,
+    )
+
+
 def static_equilibrium(
-    model: MassiveModel, pose: np.ndarray, f_min: float, f_max: float, shape_points: int = 21
+    model: MassiveModel,
+    pose: np.ndarray,
+    f_min: float,
+    f_max: float,
+    shape_points: int = 21,
+    near: np.ndarray | None = None,
 ) -> Equilibrium:
-    """Equilibrium at ``pose`` [m, m, rad] with end tensions nearest the static ICF forces."""
+    """Equilibrium at ``pose`` [m, m, rad] with end tensions nearest the static ICF forces
+    (or nearest the tensions ``near`` [N], when given)."""
     from ..kernels.massive import make_rhs_work, massive_rhs
     from ..kernels.protocol import new_failure
 
     robot = model.robot
     pose = np.asarray(pose, dtype=float)
     wrench = np.array([0.0, robot.mass * model.gravity, 0.0])
-    target = improved_closed_form(robot.structure_matrix(pose), wrench, f_min, f_max)
-    if not target.feasible:
-        raise EquilibriumError(
-            f"the static wrench at pose {np.round(pose, 4)} is infeasible within "
-            f"[{f_min:g}, {f_max:g}] N; no initial equilibrium"
-        )
+    if near is None:
+        target = improved_closed_form(robot.structure_matrix(pose), wrench, f_min, f_max)
+        if not target.feasible:
+            raise EquilibriumError(
+                f"the static wrench at pose {np.round(pose, 4)} is infeasible within "
+                f"[{f_min:g}, {f_max:g}] N; no initial equilibrium"
+            )
+        near = target.forces
+    near = np.asarray(near, dtype=float)
     q0 = model.chords(pose)
     r = robot.attachment_vectors(pose)
-    tau = target.forces.copy()
+    tau = near.copy()
     lengths = np.zeros(model.n)
     modes = np.zeros((model.n, model.m, 2))
     ends = np.zeros((model.n, 2))
@@ -256,7 +311,7 @@ def static_equilibrium(
             ends[i] = st.end_force
         direction = -ends / np.linalg.norm(ends, axis=1)[:, None]  # force on the EE, unit
         W = np.vstack([direction.T, cross2(r, direction)])
-        new = target.forces + W.T @ np.linalg.solve(W @ W.T, wrench - W @ target.forces)
+        new = near + W.T @ np.linalg.solve(W @ W.T, wrench - W @ near)
         if np.any(new <= 0):
             raise EquilibriumError(
                 "no static equilibrium with every cable in tension: the sagging cables' end "

@@ -1,0 +1,105 @@
+"""Workspace maps: where a robot can hold its EE, with massless and with sagging cables, how
+much tension margin it has there and how low its natural frequencies are.
+
+``workspace(scenario, step=0.25)`` evaluates a grid of EE poses (``grid``) in batches, on a
+Dask cluster like a sweep (or in this process with ``workers=1``), and returns a
+``WorkspaceResult`` holding one xarray dataset (dims theta, z, y).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .feasibility import Margin, tension_margin
+from .grid import STATICS_MODES, Grid, evaluate_poses, make_grid
+from .result import WorkspaceResult
+
+__all__ = [
+    "Grid",
+    "Margin",
+    "WorkspaceResult",
+    "load_workspace",
+    "make_grid",
+    "tension_margin",
+    "workspace",
+]
+
+BATCH = 64
+"""Poses per task on the cluster [-]."""
+
+Progress = Callable[[int, int], None]  # poses done, total
+
+
+def workspace(
+    scenario,
+    step: float | None = None,
+    orientation: float | Sequence[float] = 0.0,
+    region=None,
+    frequencies: bool = True,
+    statics_modes: int = STATICS_MODES,
+    client=None,
+    workers: int | None = None,
+    progress: Progress | None = None,
+) -> WorkspaceResult:
+    """Map the workspace of ``scenario``'s robot (its cables, limits and massive options).
+
+    step [m]: grid spacing (default ``grid.default_step``); orientation [rad]: one EE
+    orientation or several; region: ((y0, y1), (z0, z1)) [m] (default: the frame);
+    frequencies: also the natural modes;
+    client: a ``distributed.Client``; workers: processes of a local cluster (1: no cluster).
+    """
+    grid = make_grid(scenario.make_robot(), step, orientation, region)
+    poses = grid.poses()
+    started = time.perf_counter()
+    batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
+    if client is None and workers == 1:
+        parts = []
+        for batch in batches:
+            parts.append(evaluate_poses(scenario, batch, statics_modes, frequencies))
+            if progress:
+                progress(sum(len(p["margin_massless"]) for p in parts), len(poses))
+    else:
+        parts = _on_dask(scenario, batches, statics_modes, frequencies, client, workers, progress)
+    values = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+    return WorkspaceResult.assemble(
+        scenario, grid, values, grid.step, statics_modes, time.perf_counter() - started
+    )
+
+
+def _on_dask(scenario, batches, statics_modes, frequencies, client, workers, progress):
+    if client is None:
+        from distributed import Client
+
+        from ..sweep.cluster import local_cluster
+
+        with local_cluster(workers) as cluster, Client(cluster) as own:
+            return _on_dask(scenario, batches, statics_modes, frequencies, own, None, progress)
+    from distributed import as_completed
+
+    toml = scenario.to_toml()
+    futures = {
+        client.submit(_evaluate_toml, toml, batch, statics_modes, frequencies, pure=False): k
+        for k, batch in enumerate(batches)
+    }
+    parts: dict[int, dict] = {}
+    total = sum(len(b) for b in batches)
+    for future in as_completed(futures):
+        parts[futures[future]] = future.result()
+        if progress:
+            progress(sum(len(batches[k]) for k in parts), total)
+    return [parts[k] for k in range(len(batches))]
+
+
+def _evaluate_toml(toml: str, poses: np.ndarray, statics_modes: int, frequencies: bool):
+    from ..scenario import from_toml
+
+    return evaluate_poses(from_toml(toml), poses, statics_modes, frequencies)
+
+
+def load_workspace(path: str | Path) -> WorkspaceResult:
+    """A workspace map written by ``WorkspaceResult.to_netcdf``."""
+    return WorkspaceResult.load(path)

@@ -1,0 +1,157 @@
+"""Exact wrench feasibility of a cable robot, for any number of cables.
+
+The wrenches that tensions lower ≤ T ≤ upper can produce form a zonotope in wrench space,
+Z = W m + {Σ_k g_k t_k : |t_k| ≤ h_k}, with g_k the columns of the structure matrix W (3 × n),
+m = (lower + upper)/2 and h = (upper − lower)/2. A wrench w lies in Z exactly when, for every
+direction c, |c·(w − W m)| ≤ Σ_k |c·g_k| h_k; it suffices to take the facet normals, which
+for a 3-D zonotope are the cross products g_i × g_j of pairs of generators. Shrinking every
+cable's interval by s (lower + s ≤ T ≤ upper − s) shrinks each h_k by s, so the largest such s
+(the tension margin; negative: the limits must widen by −s) is in closed form,
+
+    s* = min_c (Σ_k |c·g_k| h_k − |c·(w − W m)|) / Σ_k |c·g_k|,
+
+capped so that no cable's interval closes (s ≤ h_k), and the binding facet gives tensions
+that reach it. This is the linear program max s s.t. W T = w, lower + s ≤ T ≤ upper − s,
+solved exactly; the tests compare it with scipy's HiGHS on random robots. Unlike Pott's
+improved closed form, it misses no feasible wrench. At a singular pose (rank W = 2) the
+zonotope is flat: the normal of its plane and the in-plane normals n × g_k are added, so a
+wrench out of the plane is infeasible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+PARALLEL = 1e-12
+"""|g_i × g_j| below PARALLEL |g_i||g_j|: the pair spans no facet [-]."""
+
+
+@dataclass(frozen=True)
+class Margin:
+    """Tension margin of wrenches, each over its own structure matrix.
+
+    margin [N] (...,): the largest s with lower + s ≤ T ≤ upper − s for some T with W T = w
+    (feasible: margin ≥ 0). tensions [N] (..., n): such tensions at the margin. singular
+    (...,): rank W < 3 (σ₃/σ₁ below ``PARALLEL``)."""
+
+    margin: np.ndarray
+    tensions: np.ndarray
+    singular: np.ndarray
+
+    @property
+    def feasible(self) -> np.ndarray:
+        return self.margin >= 0.0
+
+
+def _normals(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit candidate facet normals (..., K, 3) and whether W is singular (...,)."""
+    n = W.shape[-1]
+    g = np.swapaxes(W, -1, -2)  # (..., n, 3)
+    pairs = np.array(list(combinations(range(n), 2)))
+    cross = np.cross(g[..., pairs[:, 0], :], g[..., pairs[:, 1], :])
+    size = np.linalg.norm(g, axis=-1)
+    scale = size[..., pairs[:, 0]] * size[..., pairs[:, 1]]
+    length = np.linalg.norm(cross, axis=-1)
+    usable = length > PARALLEL * scale
+    cross = np.where(usable[..., None], cross / np.where(usable, length, 1.0)[..., None], 0.0)
+    # the plane of a flat zonotope: the left singular vector of the smallest singular value
+    u, sigma, _ = np.linalg.svd(W)
+    plane = u[..., :, 2]
+    singular = sigma[..., 2] <= PARALLEL * sigma[..., 0]
+    in_plane = np.cross(plane[..., None, :], g)
+    in_length = np.linalg.norm(in_plane, axis=-1)
+    in_plane = in_plane / np.where(in_length > 0, in_length, 1.0)[..., None]
+    in_plane = np.where(singular[..., None, None], in_plane, 0.0)
+    return np.concatenate([cross, in_plane, plane[..., None, :]], axis=-2), singular
+
+
+def tension_margin(W, w, lower, upper, lower_rate=1.0, upper_rate=1.0) -> Margin:
+    """The exact tension margin of wrench w [N, N, N·m] (..., 3) over W (..., 3, n) with
+    per-cable limits lower, upper [N] (scalars or (..., n)).
+
+    The margin s is the largest value with lower + α s ≤ T ≤ upper − β s for some T with
+    W T = w, where α = lower_rate and β = upper_rate [-] (default 1: s is the distance of the
+    tensions from their limits). For each facet normal c, with a = c·(w − W m),
+    b = Σ_k c·g_k (α_k − β_k)/2, e = Σ_k |c·g_k| h_k and f = Σ_k |c·g_k| (α_k + β_k)/2, the
+    condition |a − b s| ≤ e − f s is s ≤ min((e − a)/(f − b), (e + a)/(f + b)) (f > |b|)."""
+    W = np.asarray(W, dtype=float)
+    w = np.broadcast_to(np.asarray(w, dtype=float), W.shape[:-2] + (3,))
+    shape = W.shape[:-2] + (W.shape[-1],)
+    lower, upper, alpha, beta = (
+        np.broadcast_to(np.asarray(v, dtype=float), shape)
+        for v in (lower, upper, lower_rate, upper_rate)
+    )
+    middle, half = (upper + lower) / 2, (upper - lower) / 2
+    offset = w - np.einsum("...jk,...k->...j", W, middle)
+    normals, singular = _normals(W)
+    along = np.einsum("...cj,...jk->...ck", normals, W)  # c·g_k (..., K, n)
+    reach = np.abs(along)
+    a = np.einsum("...cj,...j->...c", normals, offset)
+    b = (along * ((alpha - beta) / 2)[..., None, :]).sum(axis=-1)
+    e = (reach * half[..., None, :]).sum(axis=-1)
+    f = (reach * ((alpha + beta) / 2)[..., None, :]).sum(axis=-1)
+    scale = np.abs(W).max(axis=(-1, -2)) * np.maximum(np.abs(upper).max(axis=-1), 1.0)
+    flat = reach.sum(axis=-1) <= PARALLEL * reach.max(axis=(-1, -2))[..., None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        plus = (e - a) / np.where(flat, 1.0, f - b)
+        minus = (e + a) / np.where(flat, 1.0, f + b)
+        # a flat direction (the normal of a flat zonotope) allows no wrench along it
+        blocked = np.where(np.abs(a) > 1e-9 * scale[..., None], -np.inf, np.inf)
+    plus, minus = np.where(flat, blocked, plus), np.where(flat, blocked, minus)
+    bound = np.minimum(plus, minus)
+    binding = np.argmin(bound, axis=-1)
+    margin = np.take_along_axis(bound, binding[..., None], axis=-1)[..., 0]
+    side = np.where(
+        np.take_along_axis(plus, binding[..., None], axis=-1)[..., 0] <= margin, 1.0, -1.0
+    )
+    # no cable's interval may close: s ≤ (upper − lower)/(α + β)
+    closing = ((upper - lower) / (alpha + beta)).min(axis=-1)
+    closed = closing < margin
+    margin = np.where(closed, closing, margin)
+    low, high = lower + alpha * margin[..., None], upper - beta * margin[..., None]
+    tensions = _tensions_at(W, w, low, high, normals, binding, side)
+    if np.any(closed):
+        tensions = _tensions_in_box(W, w, low, high, closed, tensions)
+    return Margin(margin, tensions, singular)
+
+
+def _tensions_in_box(W, w, low, high, which, tensions):
+    """Tensions in [low, high] with W T = w where an interval has closed to a point (the
+    wrench near the zonotope's centre; rare), by scipy's HiGHS."""
+    from scipy.optimize import linprog
+
+    n = W.shape[-1]
+    out = tensions.reshape(-1, n).copy()
+    flat_W, flat_w = W.reshape(-1, 3, n), w.reshape(-1, 3)
+    flat_low, flat_high = low.reshape(-1, n), high.reshape(-1, n)
+    for p in np.flatnonzero(np.ravel(which)):
+        box = np.column_stack([flat_low[p], np.maximum(flat_high[p], flat_low[p])])
+        solved = linprog(np.zeros(n), A_eq=flat_W[p], b_eq=flat_w[p], bounds=box, method="highs")
+        out[p] = solved.x if solved.status == 0 else np.nan
+    return out.reshape(tensions.shape)
+
+
+def _tensions_at(W, w, low, high, normals, binding, side):
+    """Tensions on the binding facet of the zonotope of [low, high]: the cables off the
+    facet's plane at a limit, the others from W T = w by least squares."""
+    n = W.shape[-1]
+    flat_W = W.reshape(-1, 3, n)
+    count = flat_W.shape[0]
+    w, low, high = w.reshape(count, 3), low.reshape(count, n), high.reshape(count, n)
+    normals = normals.reshape(count, -1, 3)
+    binding, side = binding.reshape(count), side.reshape(count)
+    out = np.full((count, n), np.nan)
+    for p in range(count):
+        if not np.all(np.isfinite(low[p]) & np.isfinite(high[p])):
+            continue
+        along = normals[p, binding[p]] @ flat_W[p]
+        on_plane = np.abs(along) <= 1e-9 * np.abs(along).max()
+        t = np.where(side[p] * along > 0, high[p], low[p])
+        if on_plane.any():
+            rest = w[p] - flat_W[p][:, ~on_plane] @ t[~on_plane]
+            t[on_plane] = np.linalg.lstsq(flat_W[p][:, on_plane], rest, rcond=None)[0]
+        out[p] = t
+    return out.reshape(W.shape[:-2] + (n,))

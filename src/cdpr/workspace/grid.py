@@ -1,0 +1,190 @@
+"""The grid of EE poses of a workspace map and what is computed at each pose.
+
+At each pose (y, z, θ), for the static wrench w = (0, M g, 0) the cables must supply:
+
+- massless cables: the exact tension margin (``feasibility``), whether W is singular, and the
+  condition number of W with its moment row divided by the EE's radius of gyration √(J/M)
+  (so that both rows are forces per unit acceleration);
+- massive cables: the exact margin of the sagging cables' statics (``sag``, with
+  ``statics_modes`` sine modes and the consistent end force);
+- the natural modes of the massive plant (the scenario's ``[massive]`` options) linearised
+  about its own start equilibrium there (tensions nearest Pott's distribution, as a run would
+  start), when that equilibrium exists (``frequencies``): the lowest coupled ones, the EE's
+  own on quasi-static cables and the cables' own with the EE held.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+MODES_KEPT = 6
+"""Natural frequencies stored per pose (the lowest ones) [-]."""
+SHORTEST_CHORD = 0.01
+"""Poses where a cable is shorter than this share of the frame's span are not evaluated (the
+attachment point sits on its anchor) [-]."""
+STATICS_MODES = 16
+"""Sine modes of the sagging-cable statics: the EE-end tensions then agree with Irvine's
+elastic catenary to ≤ 1e-6 for the paper's cables at 500 N or more (docs/workspace.md) [-]."""
+
+
+@dataclass(frozen=True)
+class Grid:
+    """EE positions y, z [m] (each ascending, every ``step``) and orientations theta [rad]."""
+
+    y: np.ndarray
+    z: np.ndarray
+    theta: np.ndarray
+    step: float
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return (self.theta.size, self.z.size, self.y.size)
+
+    def poses(self) -> np.ndarray:
+        """Every pose (θ, z, y order, y fastest) as rows (y, z, θ) [m, m, rad]."""
+        t, z, y = np.meshgrid(self.theta, self.z, self.y, indexing="ij")
+        return np.column_stack([y.ravel(), z.ravel(), t.ravel()])
+
+
+POINTS_ACROSS = 150
+"""The default step is the largest of 1, 2, 2.5, 5 × 10^k [m] that puts at least this many
+poses across the frame's width [-] (0.25 m for the paper's case 1, 0.05 m for case 2)."""
+
+
+def default_step(robot) -> float:
+    """The grid step [m] of ``POINTS_ACROSS``."""
+    width = float(np.ptp(robot.anchors, axis=0).max()) / POINTS_ACROSS
+    decade = 10.0 ** np.floor(np.log10(width))
+    return float(max(f * decade for f in (1.0, 2.0, 2.5, 5.0) if f * decade <= width * 1.000001))
+
+
+def make_grid(robot, step: float | None, theta, region=None) -> Grid:
+    """Positions every ``step`` [m] (default ``default_step``) over ``region``
+    ((y0, y1), (z0, z1)) [m], by default the anchors' bounding box inset by the EE's size
+    (a frame with all anchors at one height, a suspended robot, extends below them by its
+    width); theta [rad], a value or a list."""
+    step = default_step(robot) if step is None else step
+    if not step > 0:
+        raise ValueError(f"step = {step}: must be > 0 [m]")
+    if region is None:
+        low, high = robot.anchors.min(axis=0), robot.anchors.max(axis=0)
+        if high[1] - low[1] <= 1e-9 * max(high[0] - low[0], 1.0):
+            low = low - np.array([0.0, high[0] - low[0]])
+        inset = np.abs(robot.attachments).max()
+        region = ((low[0] + inset, high[0] - inset), (low[1] + inset, high[1] - inset))
+    (y0, y1), (z0, z1) = region
+    if not (y1 > y0 and z1 > z0):
+        raise ValueError(f"region = {region}: needs y0 < y1 and z0 < z1 [m]")
+    theta = np.atleast_1d(np.asarray(theta, dtype=float))
+    return Grid(_axis(y0, y1, step), _axis(z0, z1, step), theta, float(step))
+
+
+def _axis(start: float, stop: float, step: float) -> np.ndarray:
+    """Multiples of ``step`` within [start, stop] (so that grids of one step line up) [m]."""
+    first, last = np.ceil(start / step - 1e-9), np.floor(stop / step + 1e-9)
+    return np.arange(first, last + 1) * step
+
+
+def evaluate_poses(scenario, poses: np.ndarray, statics_modes: int, frequencies: bool) -> dict:
+    """Everything the map stores at each pose (rows (y, z, θ)), as arrays over the poses."""
+    from ..plants import make_plant
+    from .feasibility import tension_margin
+
+    robot = scenario.make_robot()
+    f_min, f_max = scenario.cables.f_min, scenario.cables.f_max
+    count = len(poses)
+    wrench = np.array([0.0, robot.mass * scenario.simulation.gravity, 0.0])
+    span = np.ptp(robot.anchors, axis=0).max()
+    reach = np.array([robot.chord_lengths(p).min() >= SHORTEST_CHORD * span for p in poses])
+    W = np.array(
+        [
+            robot.structure_matrix(p) if ok else np.eye(3, robot.n_cables)
+            for p, ok in zip(poses, reach, strict=True)
+        ]
+    )
+    massless = tension_margin(W, wrench, f_min, f_max)
+    out = {
+        "reachable": reach,
+        "margin_massless": np.where(reach, massless.margin, np.nan),
+        "singular": massless.singular & reach,
+        "condition": np.where(reach, _condition(W, np.sqrt(robot.inertia / robot.mass)), np.nan),
+        "margin_massive": np.full(count, np.nan),
+        "massive_converged": np.zeros(count, dtype=bool),
+        "massive_residual": np.full(count, np.nan),
+        "tension_ee_min": np.full(count, np.nan),
+        "tension_winch_max": np.full(count, np.nan),
+        "frequencies": np.full((count, MODES_KEPT), np.nan),
+        "ee_share": np.full((count, MODES_KEPT), np.nan),
+        "ee_frequency": np.full(count, np.nan),
+        "cable_frequency": np.full(count, np.nan),
+    }
+    statics = _statics_model(scenario, robot, statics_modes)
+    plant = make_plant(scenario, "massive", robot=robot) if frequencies else None
+    for k, pose in enumerate(poses):
+        if not reach[k]:
+            continue
+        sag = _massive_cables(out, k, statics, pose, wrench, f_min, f_max, massless.tensions[k])
+        if plant is not None and np.isfinite(massless.margin[k]):
+            _modes(out, k, plant, pose, sag.tensions if sag.feasible else None)
+    return out
+
+
+def _condition(W: np.ndarray, gyration: float) -> np.ndarray:
+    """σ_max/σ_min of W with its moment row divided by the radius of gyration [-]."""
+    scaled = W * np.array([1.0, 1.0, 1.0 / gyration])[:, None]
+    sigma = np.linalg.svd(scaled, compute_uv=False)
+    with np.errstate(divide="ignore"):
+        return sigma[..., 0] / sigma[..., -1]
+
+
+def _statics_model(scenario, robot, modes):
+    from ..cable import CableProperties
+    from ..plants.galerkin import GalerkinBasis
+    from ..plants.massive_model import MassiveModel
+
+    c = scenario.cables
+    return MassiveModel(
+        robot,
+        CableProperties(c.EA, c.rhoA, c.damping),
+        GalerkinBasis.build(modes),
+        scenario.simulation.gravity,
+        scenario.massive.tension_only,
+        consistent=True,
+    )
+
+
+def _massive_cables(out, k, model, pose, wrench, f_min, f_max, start) -> None:
+    from .sag import sagging_margin
+
+    sag = sagging_margin(model, pose, wrench, f_min, f_max, start)
+    out["margin_massive"][k] = sag.margin
+    out["massive_converged"][k] = sag.converged
+    out["massive_residual"][k] = sag.residual
+    out["tension_ee_min"][k] = np.min(sag.tensions)
+    out["tension_winch_max"][k] = np.max(sag.anchor_tensions)
+    return sag
+
+
+def _modes(out, k, plant, pose, fallback) -> None:
+    """The modes about the plant's start equilibrium, or, where Pott's distribution finds no
+    tensions, about the equilibrium nearest the sagging cables' feasible ones."""
+    from ..plants.equilibrium import EquilibriumError, static_equilibrium
+    from .frequencies import natural_modes
+
+    try:
+        eq = plant.equilibrium(pose)
+    except EquilibriumError:
+        if fallback is None:
+            return
+        try:
+            eq = static_equilibrium(plant.model, pose, plant.f_min, plant.f_max, near=fallback)
+        except EquilibriumError:
+            return
+    modes = natural_modes(plant, eq)
+    kept = min(MODES_KEPT, modes.frequencies.size)
+    out["frequencies"][k, :kept] = modes.frequencies[:kept]
+    out["ee_share"][k, :kept] = modes.ee_share[:kept]
+    out["ee_frequency"][k] = modes.ee_frequencies[0]
+    out["cable_frequency"][k] = modes.cable_frequencies[:, 0].min()

@@ -1,0 +1,132 @@
+"""Feasibility with sagging cables: an exact static equilibrium within the tension limits.
+
+With massive cables a pose is feasible when some static equilibrium of the sagging, elastic
+cables (the plant's Galerkin statics) holds the EE with every EE-end tension τ_i ≥ f_min and
+every winch-end tension t_i ≤ f_max (the winch carries the cable's weight as well). The cable
+forces depend on the tensions nonlinearly (the end direction turns as the sag changes), so
+the exact tension margin (``feasibility``) is found by Newton's method on the tensions: the
+EE-end force of each cable is linearised about the current tensions, F_i(τ') ≈ F_i + F_i'
+(τ' − τ), the winch tension likewise, t_i' ≈ t_i + κ_i (τ' − τ), and the exact margin of
+the linearised problem gives the next tensions. At the fixed point the statics are exact:
+the returned equilibrium balances the wrench to ``residual`` and its margin is
+min_i(τ_i − f_min, f_max − t_i) of the solved cables.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..plants.equilibrium import EquilibriumError, cable_response
+from ..plants.massive_model import MassiveModel
+from ..robot import cross2
+from .feasibility import tension_margin
+
+ITERATIONS = 8
+"""Most linearisations per pose [-] (two or three are the rule)."""
+SETTLED = 1e-9
+"""Tension change, relative to f_max, below which the iteration has converged [-]."""
+
+
+@dataclass(frozen=True)
+class SagMargin:
+    """The most margin-rich static equilibrium of the massive cables at one pose.
+
+    margin [N]: min_i(τ_i − f_min, f_max − t_i), ≥ 0 when feasible (NaN: no statics).
+    tensions [N] (n,): EE-end tensions τ_i; anchor_tensions [N] (n,): winch-end t_i.
+    lengths [m] (n,), modes [m] (n, m, 2): the cables' unstretched lengths and shapes.
+    residual [N]: largest error of the wrench balance of the solved statics.
+    converged: the tensions settled (otherwise the margin is the last iterate's)."""
+
+    margin: float
+    tensions: np.ndarray
+    anchor_tensions: np.ndarray
+    lengths: np.ndarray
+    modes: np.ndarray
+    residual: float
+    converged: bool
+
+    @property
+    def feasible(self) -> bool:
+        return bool(self.margin >= 0.0)
+
+
+def sagging_margin(
+    model: MassiveModel,
+    pose: np.ndarray,
+    wrench: np.ndarray,
+    f_min: float,
+    f_max: float,
+    start: np.ndarray | None = None,
+) -> SagMargin:
+    """``SagMargin`` of the wrench [N, N, N·m] the cables must supply at ``pose``, from the
+    tensions ``start`` [N] (default: the massless cables' best ones)."""
+    robot = model.robot
+    pose = np.asarray(pose, dtype=float)
+    wrench = np.asarray(wrench, dtype=float)
+    chords = model.chords(pose)
+    r = robot.attachment_vectors(pose)
+    if start is None:
+        start = tension_margin(robot.structure_matrix(pose), wrench, f_min, f_max).tensions
+    floor = 0.5 * max(f_min, 0.01 * f_max)  # below it the sag, not the limits, decides
+    tau = np.where(np.isfinite(start), start, 0.5 * (f_min + f_max))
+    warm: list = [(None, None)] * model.n
+    converged = False
+    for _ in range(ITERATIONS):
+        tau = np.maximum(tau, floor)
+        cables = _respond(model, chords, tau, warm)
+        if cables is None:
+            return _no_statics(model)
+        warm = [(c.modes, c.length) for c in cables]
+        force = np.array([c.end_force for c in cables])
+        slope = np.array([c.d_end_force for c in cables])
+        anchor = np.array([c.anchor_tension for c in cables])
+        kappa = np.array([c.d_anchor_tension for c in cables])
+        generators = -np.vstack([slope.T, cross2(r, slope)])  # the EE feels −F
+        base = -np.concatenate([force.sum(axis=0), [cross2(r, force).sum()]])
+        linear = tension_margin(
+            generators,
+            wrench - base + generators @ tau,
+            f_min,
+            tau + (f_max - anchor) / kappa,
+            1.0,
+            1.0 / kappa,
+        )
+        new = linear.tensions
+        if not np.all(np.isfinite(new)):
+            break
+        change = np.abs(new - tau).max()
+        tau = new
+        if change <= SETTLED * f_max:
+            converged = bool(tau.min() >= floor)
+            break
+    cables = _respond(model, chords, np.maximum(tau, floor), warm)
+    if cables is None:
+        return _no_statics(model)
+    force = np.array([c.end_force for c in cables])
+    supplied = -np.concatenate([force.sum(axis=0), [cross2(r, force).sum()]])
+    tensions = np.linalg.norm(force, axis=1)
+    anchor = np.array([c.anchor_tension for c in cables])
+    margin = float(min((tensions - f_min).min(), (f_max - anchor).min()))
+    return SagMargin(
+        margin,
+        tensions,
+        anchor,
+        np.array([c.length for c in cables]),
+        np.array([c.modes for c in cables]),
+        float(np.abs(supplied - wrench).max()),
+        converged,
+    )
+
+
+def _respond(model, chords, tau, warm):
+    try:
+        return [cable_response(model, chords[i], float(tau[i]), *warm[i]) for i in range(model.n)]
+    except EquilibriumError:
+        return None
+
+
+def _no_statics(model: MassiveModel) -> SagMargin:
+    nan = np.full(model.n, np.nan)
+    return SagMargin(np.nan, nan, nan, nan, np.full((model.n, model.m, 2), np.nan), np.nan, False)

@@ -1,0 +1,313 @@
+"""Workspace maps: the exact massless feasibility against a linear program, the sagging
+cables' statics against Irvine's elastic catenary, the natural frequencies against
+Irvine–Caughey, the massless-cable limit and a free-vibration run; the map as a dataset."""
+
+import numpy as np
+import pytest
+from scipy.linalg import eigh
+from scipy.optimize import linprog
+from test_massive_dynamics import irvine_symmetric_roots
+
+import cdpr
+from cdpr.cable import catenary
+from cdpr.robot import Robot
+from cdpr.scenario import from_toml
+from cdpr.workspace import tension_margin
+from cdpr.workspace.frequencies import natural_modes
+from cdpr.workspace.grid import default_step, evaluate_poses
+from cdpr.workspace.sag import sagging_margin
+
+G = 9.81
+
+CROSS = """
+name = "cross"
+description = "Two horizontal and two vertical cables: Irvine's cable twice"
+[robot]
+anchors = [[0.0, 4.9], [20.0, 5.1], [10.1, 10.0], [9.9, 0.0]]
+attachments = [[-0.25, -0.1], [0.25, 0.1], [0.1, 0.25], [-0.1, -0.25]]
+mass = 20.0
+inertia = 0.833
+[cables]
+EA = 150360.0
+rhoA = 4.19e-2
+f_min = 500.0
+f_max = 4000.0
+[trajectory]
+path = "line"
+start = [10.0, 5.0]
+end = [10.5, 5.0]
+v_max = 1.0
+a_max = 1.0
+j_max = 1.0
+"""
+
+
+def lp_margin(W, w, lower, upper, alpha=1.0, beta=1.0):
+    """max s subject to W T = w, lower + α s ≤ T ≤ upper − β s, by scipy's HiGHS."""
+    n = W.shape[1]
+    alpha, beta = np.broadcast_to(alpha, n), np.broadcast_to(beta, n)
+    cost = np.zeros(n + 1)
+    cost[-1] = -1.0
+    bounds_matrix = np.vstack(
+        [np.hstack([-np.eye(n), alpha[:, None]]), np.hstack([np.eye(n), beta[:, None]])]
+    )
+    limits = np.concatenate([-np.broadcast_to(lower, n), np.broadcast_to(upper, n)])
+    solved = linprog(
+        cost,
+        A_ub=bounds_matrix,
+        b_ub=limits,
+        A_eq=np.hstack([W, np.zeros((3, 1))]),
+        b_eq=w,
+        bounds=[(None, None)] * (n + 1),
+        method="highs",
+    )
+    assert solved.status == 0, solved.message
+    return -solved.fun
+
+
+def random_robot(rng, n):
+    angles = np.sort(rng.uniform(0, 2 * np.pi, n))
+    anchors = np.column_stack([10 * np.cos(angles), 6 * np.sin(angles)])
+    return Robot(anchors, rng.uniform(-0.5, 0.5, (n, 2)), 20.0, 1.0)
+
+
+def test_the_massless_margin_is_the_linear_programs_on_random_robots():
+    """1200 poses of 240 random robots with 3 to 8 cables, random wrenches: feasibility agrees
+    everywhere with HiGHS and the margin to 1e-7 N (measured 1.4e-10 N); the tensions at the
+    margin hold the wrench within the shrunk limits."""
+    rng = np.random.default_rng(1)
+    disagreements, feasible, worst = 0, 0, 0.0
+    for _ in range(240):
+        robot = random_robot(rng, int(rng.integers(3, 9)))
+        poses = np.column_stack(
+            [rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5), rng.uniform(-0.3, 0.3, 5)]
+        )
+        W = np.array([robot.structure_matrix(p) for p in poses])
+        w = np.column_stack(
+            [rng.normal(0, 300, 5), 20 * G + rng.normal(0, 300, 5), rng.normal(0, 50, 5)]
+        )
+        ours = tension_margin(W, w, 100.0, 3000.0)
+        for k in range(5):
+            reference = lp_margin(W[k], w[k], 100.0, 3000.0)
+            disagreements += (reference >= 0) != bool(ours.feasible[k])
+            feasible += reference >= 0
+            worst = max(worst, abs(reference - ours.margin[k]))
+            T, s = ours.tensions[k], ours.margin[k]
+            np.testing.assert_allclose(W[k] @ T, w[k], atol=1e-8 * 3000)
+            assert T.min() >= 100 + s - 1e-7 and T.max() <= 3000 - s + 1e-7
+    assert disagreements == 0 and feasible > 100  # both outcomes are well represented
+    assert worst < 1e-7
+
+
+def test_limits_that_shrink_at_different_rates_are_still_the_linear_programs():
+    rng = np.random.default_rng(2)
+    for _ in range(100):
+        robot = random_robot(rng, int(rng.integers(3, 7)))
+        n = robot.n_cables
+        W = robot.structure_matrix(np.array([rng.uniform(-2, 2), rng.uniform(-2, 2), 0.1]))
+        w = np.array([rng.normal(0, 200), 200 + rng.normal(0, 200), rng.normal(0, 20)])
+        lower, upper = rng.uniform(50, 500, n), rng.uniform(2000, 4000, n)
+        beta = rng.uniform(0.9, 1.1, n)
+        ours = tension_margin(W, w, lower, upper, 1.0, beta)
+        assert abs(ours.margin - lp_margin(W, w, lower, upper, 1.0, beta)) < 1e-7
+
+
+def test_the_exact_margin_finds_wrenches_that_pott_misses():
+    """Pott's improved closed form is a heuristic: on 4-cable robots it misses feasible
+    wrenches (docs/model.md: 0.14 %); the exact margin holds each of them, never the reverse."""
+    rng = np.random.default_rng(3)
+    missed = 0
+    for _ in range(4000):
+        robot = random_robot(rng, 4)
+        W = robot.structure_matrix(np.array([rng.uniform(-4, 4), rng.uniform(-3, 3), 0.0]))
+        w = np.array([rng.normal(0, 300), 196 + rng.normal(0, 300), rng.normal(0, 50)])
+        exact = tension_margin(W, w, 500.0, 4000.0)
+        icf = cdpr.improved_closed_form(W, w, 500.0, 4000.0)
+        assert not (icf.feasible and exact.margin < -1e-9)
+        if exact.feasible and not icf.feasible:
+            missed += 1
+            np.testing.assert_allclose(W @ exact.tensions, w, atol=1e-6)
+    assert missed >= 1
+
+
+def test_a_singular_pose_allows_only_wrenches_in_the_plane_of_w():
+    """Three cables whose lines meet in a point (the robot of issue 13 on y = 5): W has rank 2;
+    the EE's weight lies in its range and is feasible, a pure moment is not."""
+    robot = Robot(
+        np.array([[0.0, 0.0], [10.0, 0.0], [5.0, 8.0]]),
+        np.array([[-0.1, 0.0], [0.1, 0.0], [0.0, 0.1]]),
+        20.0,
+        0.833,
+    )
+    W = robot.structure_matrix(np.array([5.0, 3.0, 0.0]))
+    weight = tension_margin(W, [0.0, 20 * G, 0.0], 10.0, 4000.0)
+    moment = tension_margin(W, [0.0, 20 * G, 5.0], 10.0, 4000.0)
+    assert weight.singular and weight.feasible
+    assert moment.margin == -np.inf
+
+
+@pytest.mark.parametrize("pose", [(20.0, 5.0), (8.0, 3.0), (34.0, 7.5), (20.0, 1.5)])
+def test_the_sagging_statics_are_irvines_catenary(pose):
+    """At the best equilibrium the sagging-cable statics (16 modes) give every cable's EE-end
+    and winch-end tension within 1e-6 of the elastic catenary of the same unstretched length
+    (measured ≤ 2.5e-7), and balance the EE's weight to 1e-8 N."""
+    scenario = cdpr.load("paper-case1")
+    model = _statics_model(scenario, 16)
+    pose = np.array([*pose, 0.0])
+    sag = sagging_margin(model, pose, [0.0, 20 * G, 0.0], 500.0, 4000.0)
+    assert sag.converged and sag.feasible and sag.residual < 1e-8
+    chords = model.chords(pose)
+    for i in range(4):
+        exact = catenary(chords[i], sag.lengths[i], 150360.0, 4.19e-2, G)
+        assert abs(sag.tensions[i] / exact.end_tension - 1) < 1e-6
+        assert abs(sag.anchor_tensions[i] / np.linalg.norm(exact.anchor_force) - 1) < 1e-6
+
+
+def test_the_sagging_margin_tends_to_the_massless_one():
+    """Cables 10⁴ times lighter: the margins agree to 0.01 N (the paper's cables differ by up
+    to 18 N at these poses)."""
+    scenario = cdpr.load("paper-case1").override({"cables.rhoA": 4.19e-6})
+    model = _statics_model(scenario, 8)
+    robot = scenario.make_robot()
+    for pose in ([20.0, 5.0, 0.0], [5.0, 2.0, 0.0], [36.0, 8.5, 0.0]):
+        pose = np.array(pose)
+        massless = tension_margin(robot.structure_matrix(pose), [0, 20 * G, 0], 500.0, 4000.0)
+        sag = sagging_margin(model, pose, [0.0, 20 * G, 0.0], 500.0, 4000.0)
+        assert abs(sag.margin - float(massless.margin)) < 0.01
+
+
+def _statics_model(scenario, modes):
+    from cdpr.workspace.grid import _statics_model
+
+    return _statics_model(scenario, scenario.make_robot(), modes)
+
+
+@pytest.mark.parametrize(
+    "rhoA, f_min, f_max, tolerance",
+    [(4.19e-2, 500.0, 4000.0, 1e-5), (0.3, 20.0, 400.0, 0.005), (0.5, 20.0, 400.0, 0.005)],
+)
+def test_each_cables_modes_with_the_ee_held_are_irvine_and_caughey(rhoA, f_min, f_max, tolerance):
+    """A horizontal cable of the cross robot: first symmetric in-plane mode (the sag shift,
+    Irvine's λ² = 2e-4, 13 and 38, the last near the crossover 4π²), first antisymmetric and
+    second symmetric, against Irvine–Caughey (measured 2e-7, 0.11 %, 0.32 %)."""
+    scenario = from_toml(CROSS).override(
+        {"cables.rhoA": rhoA, "cables.f_min": f_min, "cables.f_max": f_max}
+    )
+    plant = cdpr.make_plant(scenario, "massive")
+    eq = plant.equilibrium(np.array([10.0, 5.0, 0.0]))
+    modes = natural_modes(plant, eq)
+    for cable in (0, 1):  # both horizontal cables
+        horizontal = abs(eq.end_forces[cable][0])
+        length = eq.unstretched_lengths[cable]
+        span = abs(plant.model.chords(eq.pose)[cable][0])
+        speed = np.sqrt(horizontal * span / (rhoA * length))
+        lambda2 = (rhoA * G * length / horizontal) ** 2 * 150360.0 / horizontal
+        b1, b3 = irvine_symmetric_roots(lambda2, 2)
+        expected = np.sort(np.array([b1, 2 * np.pi, b3]) * speed / span / (2 * np.pi))
+        np.testing.assert_allclose(modes.cable_frequencies[cable][:3], expected, rtol=tolerance)
+
+
+def straight_cable_frequencies(robot, pose, lengths, EA):
+    """EE frequencies [Hz] on straight, massless, elastic cables of unstretched lengths L:
+    K = −∂(Σ T_i (u_i; r_i × u_i))/∂pose with T_i = EA (l_i/L_i − 1)."""
+
+    def wrench(p):
+        u, chord, r = robot.unit_vectors(p), robot.chord_lengths(p), robot.attachment_vectors(p)
+        tension = EA * (chord / lengths - 1)
+        moment = (tension * (r[:, 0] * u[:, 1] - r[:, 1] * u[:, 0])).sum()
+        return np.concatenate([(tension[:, None] * u).sum(axis=0), [moment]])
+
+    h = 1e-6
+    K = -np.column_stack(
+        [(wrench(pose + h * e) - wrench(pose - h * e)) / (2 * h) for e in np.eye(3)]
+    )
+    M = np.diag([robot.mass, robot.mass, robot.inertia])
+    return np.sqrt(eigh((K + K.T) / 2, M, eigvals_only=True)) / (2 * np.pi)
+
+
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+def test_with_light_cables_the_ees_modes_are_those_of_straight_elastic_cables(case):
+    """ρA → 0: the EE's own frequencies tend to the rigid EE on straight elastic cables
+    (1e-6 at ρA = 1e-6 kg/m); the paper's cables lower them by 0.1–7 % (mass and sag)."""
+    for rhoA, tolerance in ((1e-6, 2e-5), (4.19e-2, 0.08)):
+        scenario = cdpr.load(case).override({"cables.rhoA": rhoA})
+        plant = cdpr.make_plant(scenario, "massive")
+        pose = scenario.make_trajectory()(0.0)[0]
+        eq = plant.equilibrium(pose)
+        ours = natural_modes(plant, eq).ee_frequencies
+        reference = straight_cable_frequencies(
+            scenario.make_robot(), pose, eq.unstretched_lengths, 150360.0
+        )
+        np.testing.assert_allclose(ours, reference, rtol=tolerance)
+        if rhoA > 1e-3:
+            assert np.all(ours < reference)  # cable mass and sag only lower them
+
+
+def spectrum_peaks(signal, dt):
+    """Frequencies [Hz] of the local maxima of a Hann-windowed, zero-padded spectrum, with a
+    parabolic fit of the log amplitude, and their amplitudes."""
+    x = (signal - signal.mean()) * np.hanning(signal.size)
+    pad = 16 * signal.size
+    amplitude = np.abs(np.fft.rfft(x, pad))
+    df = 1.0 / (pad * dt)
+    top = np.where((amplitude[1:-1] > amplitude[:-2]) & (amplitude[1:-1] > amplitude[2:]))[0] + 1
+    a, b, c = (np.log(amplitude[top + k]) for k in (-1, 0, 1))
+    return (top + 0.5 * (a - c) / (a - 2 * b + c)) * df, amplitude[top]
+
+
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+def test_the_coupled_modes_are_the_free_vibration_spectrum(case):
+    """20 s of free vibration (lengths held, a 2 mm and 2 mrad offset): the strongest peak of
+    each EE coordinate is a mode of the linearisation, within 0.5 % (measured < 1e-4)."""
+    scenario = cdpr.load(case).override({"simulation.duration": 20.0})
+    plant = cdpr.make_plant(scenario, "massive")
+    plant.initial_state(scenario.make_trajectory()(0.0)[0])
+    predicted = natural_modes(plant, plant.start).frequencies
+    run = cdpr.simulate(
+        scenario, "massive", open_loop="lengths", initial_offset=(0.002, 0.002, 0.002)
+    )
+    found = []
+    for k in range(3):
+        peaks, amplitude = spectrum_peaks(run.pose[:, k], run.t[1] - run.t[0])
+        strongest = peaks[np.argmax(amplitude)]
+        nearest = predicted[np.argmin(np.abs(predicted - strongest))]
+        assert abs(strongest / nearest - 1) < 0.005
+        found.append(nearest)
+    assert predicted[0] in found  # the lowest mode is among them
+
+
+def test_the_map_of_case_2_is_one_dataset_with_units():
+    """A coarse map (0.5 m) of case 2: one dataset, every variable with units, the same in a
+    process of its own as on a local cluster, and unchanged through its NetCDF file."""
+    scenario = cdpr.load("paper-case2")
+    serial = cdpr.workspace(scenario, step=0.5, workers=1)
+    ds = serial.dataset
+    assert ds.margin_massless.dims == ("theta", "z", "y")
+    assert all("units" in ds[v].attrs and "long_name" in ds[v].attrs for v in ds.variables)
+    summary = serial.summary()
+    assert 0 < summary["area_massive"] <= 10 * 2.5 and summary["lowest_frequency"] > 0
+    assert summary["lowest_frequency"] <= summary["ee_frequency"] + 1e-12
+    on_cluster = cdpr.workspace(scenario, step=0.5, workers=2)
+    for name in ds.data_vars:
+        np.testing.assert_array_equal(ds[name].values, on_cluster.dataset[name].values)
+
+
+def test_a_map_survives_its_file(tmp_path):
+    result = cdpr.workspace(cdpr.load("paper-case2"), step=1.0, workers=1)
+    back = cdpr.load_workspace(result.to_netcdf(tmp_path / "map.nc"))
+    for name in result.dataset.data_vars:
+        assert back.dataset[name].dtype == result.dataset[name].dtype
+        np.testing.assert_array_equal(back.dataset[name].values, result.dataset[name].values)
+    assert back.summary() == result.summary()
+
+
+def test_poses_outside_the_reach_of_a_cable_are_marked_not_evaluated():
+    scenario = cdpr.load("paper-case1")
+    out = evaluate_poses(scenario, np.array([[0.25, 0.25, 0.0], [20.0, 5.0, 0.0]]), 8, False)
+    assert list(out["reachable"]) == [False, True]
+    assert np.isnan(out["margin_massless"][0]) and out["margin_massless"][1] > 0
+
+
+def test_the_default_step_puts_about_150_poses_across_the_frame():
+    assert default_step(cdpr.load("paper-case1").make_robot()) == 0.25
+    assert default_step(cdpr.load("paper-case2").make_robot()) == 0.05
