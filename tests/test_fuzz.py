@@ -144,13 +144,17 @@ FIELD_ERROR = re.compile(r"^error: (?P<field>[\w./\[\]-]+)( = .+)?: .+")
 
 def one_line_error(result, fragments=()):
     """Bad input (no fragments): one line 'error: FIELD[ = VALUE]: WHAT IS ALLOWED'.
-    A failed simulation: one line 'error: ...' with one of the fragments (time or start)."""
+    A failed simulation: after the run's findings and events, one 'error: ...' line with one
+    of the fragments (time or start), then only its explanation ('  why: …', '  (partial …')."""
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
-    if fragments:
-        assert any(f in lines[0] for f in fragments), lines[0]
-    else:
+    if not fragments:
+        assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
         assert FIELD_ERROR.match(lines[0]), lines[0]
+        return
+    errors = [k for k, line in enumerate(lines) if line.startswith("error: ")]
+    assert len(errors) == 1, result.stderr
+    assert any(f in lines[errors[0]] for f in fragments), lines[errors[0]]
+    assert all(line.startswith("  ") for line in lines[errors[0] + 1 :]), result.stderr
 
 
 EXAMPLES = 300

@@ -1,7 +1,8 @@
 """The ``cdpr`` command.
 
-Exit status: 0 success, 2 bad input (scenario, flag, file), 3 simulation failure (partial
-results are saved), 130 interrupted.
+Exit status: 0 success, 1 a pre-flight check found the plan unsound (``cdpr check``), 2 bad
+input (scenario, flag, file), 3 simulation failure (partial results are saved), 130
+interrupted.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from rich.table import Table
 from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 2, 3, 130
+EXIT_OK, EXIT_NOT_SOUND, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 app = typer.Typer(
     add_completion=False,
@@ -93,11 +94,12 @@ class ProgressBar:
             self.progress.stop()
 
 
-def summary_table(results: dict, title: str) -> Table:
+def summary_table(results: dict, title: str, failures: dict | None = None) -> Table:
     table = Table(title=title, title_justify="left")
-    table.add_column("figure")
+    table.add_column("quantity")
     for name in results:
-        table.add_column(name, justify="right")
+        failed = failures and name in failures
+        table.add_column(f"{name} (failed)" if failed else name, justify="right")
     rows = [
         ("max tracking error [mm]", lambda r: f"{1e3 * r.max_tracking_error:.3f}"),
         ("RMS tracking error [mm]", lambda r: f"{1e3 * r.rms_tracking_error:.3f}"),
@@ -147,6 +149,9 @@ def run(
         Path | None,
         typer.Option("--from", help="Rerun the scenario and plant stored in a result file."),
     ] = None,
+    check: Annotated[
+        bool, typer.Option(help="Pre-flight check of the plan first (as cdpr check).")
+    ] = True,
 ) -> None:
     """Simulate a scenario: write the result (NetCDF, CSV), figures, and print a summary."""
     from .plants import expand
@@ -177,50 +182,105 @@ def run(
         raise fail(str(exc)) from None
 
     target = out_dir or Path("cdpr-out") / resolved.name
-    results = {}
+    if check:
+        report = run_check(resolved)
+        print_findings(report)
+    results, failures = {}, {}
     for name in plants:
         bar = ProgressBar(f"{resolved.name} · {name}")
         try:
             with warnings.catch_warnings():  # they are printed below as the run's events
                 warnings.simplefilter("ignore", RuntimeWarning)
                 results[name] = simulate(resolved, name, progress=bar)
-        except SimulationError as exc:
+        except SimulationError as exc:  # keep going: the other plants and the figures
+            results[name] = exc.result
+            failures[name] = exc
+        finally:
             bar.close()
-            partial = exc.result
-            partial.to_netcdf(target / f"{name}.nc")
-            partial.to_csv(target / f"{name}.csv")
-            raise fail(
-                f"{exc} (partial result up to t = {partial.t[-1] if len(partial.t) else 0:.4f} s "
-                f"saved in {target / f'{name}.nc'})",
-                EXIT_SIMULATION_FAILED,
-            ) from None
-        bar.close()
         results[name].to_netcdf(target / f"{name}.nc")
         results[name].to_csv(target / f"{name}.csv")
 
-    files = []
-    if figures:
+    drawn = {name: r for name, r in results.items() if len(r.t) > 1}
+    if figures and drawn:
         from .plots import plot_cable_shapes, plot_comparison, plot_result
         from .plots.results import sags
 
-        if len(results) > 1:
-            files += plot_comparison(results, target)
+        if len(drawn) > 1:
+            plot_comparison(drawn, target)
         else:
-            (only,) = results.values()
-            files += plot_result(only, target)
+            (only,) = drawn.values()
+            plot_result(only, target)
         if exaggeration != 1:
-            for name, result in results.items():
+            for name, result in drawn.items():
                 if sags(result):
-                    files += plot_cable_shapes(
+                    plot_cable_shapes(
                         result, target, prefix=f"{name}-exaggerated-", exaggeration=exaggeration
                     )
-    out.print(summary_table(results, f"{resolved.name} ({resolved.duration:.3f} s simulated)"))
+    if drawn:
+        title = f"{resolved.name} ({resolved.duration:.3f} s simulated)"
+        out.print(summary_table(drawn, title, failures))
     for name, result in results.items():
         for event in result.events:
+            if event["kind"] != "failure":
+                err.print(
+                    f"[yellow]{name}:[/] {escape(event['message'])}",
+                    highlight=False,
+                    soft_wrap=True,
+                )
+    written = "results and figures" if figures and drawn else "results"
+    out.print(f"{written} in {target}/", highlight=False)
+    if failures:
+        for name, exc in failures.items():
+            partial = exc.result
             err.print(
-                f"[yellow]{name}:[/] {escape(event['message'])}", highlight=False, soft_wrap=True
+                f"[bold red]error:[/] {escape(str(exc))}\n  (partial result up to t = "
+                f"{partial.t[-1] if len(partial.t) else 0:.4f} s saved in "
+                f"{target / f'{name}.nc'})",
+                highlight=False,
+                soft_wrap=True,
             )
-    out.print(f"results and figures in {target}/", highlight=False)
+        raise typer.Exit(EXIT_SIMULATION_FAILED)
+
+
+def run_check(scenario):
+    """The pre-flight check of ``scenario`` (``cdpr.preflight``)."""
+    from .preflight import check
+
+    return check(scenario)
+
+
+def print_findings(report) -> None:
+    for finding in report.findings:
+        label = "[bold red]problem:[/]" if finding.problem else "[yellow]check:[/]"
+        err.print(f"{label} {escape(finding.message)}", highlight=False, soft_wrap=True)
+
+
+@app.command()
+def check(
+    scenario: ScenarioArgument,
+    set_: SetOption = None,
+    duration: Annotated[
+        float | None, typer.Option(help="Simulated time [s] (sets simulation.duration).")
+    ] = None,
+) -> None:
+    """Pre-flight check of a planned run: singular poses, tensions with massless and massive
+    cables, natural frequencies against the bandwidth. Exit 0 when the plan is sound, 1 when
+    it is not."""
+    try:
+        resolved = resolve(scenario, set_ or [], duration)
+    except ScenarioError as exc:
+        raise fail(str(exc)) from None
+    report = run_check(resolved)
+    table = Table(title=f"{resolved.name}: pre-flight check", title_justify="left")
+    for column in ("quantity", "value", "where"):
+        table.add_column(column, justify="right" if column == "value" else "left")
+    for row in report.table:
+        table.add_row(*(escape(cell) for cell in row))
+    out.print(table)
+    print_findings(report)
+    verdict = "sound" if report.sound else "not sound"
+    out.print(f"{resolved.name}: the plan is {verdict}", highlight=False)
+    raise typer.Exit(EXIT_OK if report.sound else EXIT_NOT_SOUND)
 
 
 @app.command()

@@ -2,6 +2,8 @@
 and cable. A plant adds its own (``Plant.events``, e.g. the massive plant's ``overstretch``).
 
 Kinds: ``infeasible`` (the force distribution failed; cables at a limit at that tick),
+``singular`` (of those, the ticks where the structure matrix was singular: no distribution
+exists, the controller commanded mid-range tensions),
 ``slack`` (some part of a cable carried no tension), ``small-step`` (the plant step is below
 ``simulation.min_step``). A run that had to stop (non-finite or runaway state) raises instead;
 its message names time and cable.
@@ -20,9 +22,10 @@ def _first(mask: np.ndarray) -> int:
     return int(np.argmax(mask))
 
 
-def detect(result, limits) -> list[Event]:
+def detect(result, limits, robot=None) -> list[Event]:
     """Events of a finished (or partial) run, in time order within each kind; ``limits``
-    has the tension limits f_min, f_max [N] (``cdpr.system.Limits``)."""
+    has the tension limits f_min, f_max [N] (``cdpr.system.Limits``); with the ``robot`` the
+    infeasible ticks at a singular structure matrix are told apart."""
     events: list[Event] = []
     t = result.t
     if not len(t):
@@ -46,6 +49,21 @@ def detect(result, limits) -> list[Event]:
                 f"{', '.join(str(c + 1) for c in at_limit) or 'none'}",
             }
         )
+        singular = _singular_ticks(robot, result.pose, infeasible) if robot else None
+        if singular is not None and singular.any():
+            k = _first(singular)
+            events.append(
+                {
+                    "kind": "singular",
+                    "time": float(t[k]),
+                    "cable": None,
+                    "count": int(singular.sum()),
+                    "message": f"the structure matrix was singular at t = {t[k]:.3f} s "
+                    f"({int(singular.sum())} recorded ticks; the cable lines met in a point): "
+                    "no force distribution exists there and the controller commanded "
+                    "mid-range tensions",
+                }
+            )
     for cable in range(result.slack.shape[1]):
         slack = result.slack[:, cable]
         if slack.any():
@@ -61,6 +79,19 @@ def detect(result, limits) -> list[Event]:
                 }
             )
     return events
+
+
+def _singular_ticks(robot, poses, candidates) -> np.ndarray:
+    """Which of the ``candidates`` ticks have a singular W at their pose, by the force
+    distribution's own test det(W Wᵀ) ≤ SINGULAR (tr/3)³."""
+    from .kernels.distribution import SINGULAR
+
+    out = np.zeros(candidates.shape, dtype=bool)
+    for k in np.flatnonzero(candidates):
+        W = robot.structure_matrix(poses[k])
+        gram = W @ W.T
+        out[k] = np.linalg.det(gram) <= SINGULAR * (np.trace(gram) / 3) ** 3
+    return out
 
 
 def step_events(integration, limits) -> list[Event]:

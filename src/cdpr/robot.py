@@ -101,6 +101,16 @@ class Robot:
         return Robot(self.anchors[order], self.attachments[order], self.mass, self.inertia)
 
 
+def condition_number(robot: Robot, W: np.ndarray) -> np.ndarray:
+    """σ_max/σ_min of structure matrices W (..., 3, n) with the moment row divided by the
+    EE's radius of gyration √(J/M), so that both rows are forces per unit acceleration [-]
+    (inf where W is singular)."""
+    scaled = W * np.array([1.0, 1.0, np.sqrt(robot.mass / robot.inertia)])[:, None]
+    sigma = np.linalg.svd(scaled, compute_uv=False)
+    with np.errstate(divide="ignore"):
+        return sigma[..., 0] / sigma[..., -1]
+
+
 def polygon_contains(vertices: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Whether each point lies strictly inside the convex hull of ``vertices`` [bool]."""
     from scipy.spatial import ConvexHull

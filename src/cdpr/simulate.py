@@ -20,6 +20,7 @@ import numpy as np
 
 from . import events
 from .controllers import Controller, InfeasibleWrenchError
+from .diagnosis import explain
 from .engine import compiled
 from .engine.python import PythonLoop
 from .engine.recorder import Recorder
@@ -161,10 +162,12 @@ def run(
             message = f"plant {plant.name} failed during the tick at t = {t:.4f} s: {message}"
         metadata.update(status="failed", message=message, wall_time=_time.perf_counter() - began)
         partial = recorder.result(metadata)
-        partial.metadata["events"] = (
-            setup
-            + _run_events(system, partial)
-            + [{"kind": "failure", "time": float(t), "cable": None, "message": message}]
+        partial.metadata["events"] = setup + _run_events(system, partial)
+        if isinstance(exc, PlantError):
+            message += f"\n  why: {explain(system, partial, t, exc)}"
+            partial.metadata["message"] = message
+        partial.metadata["events"].append(
+            {"kind": "failure", "time": float(t), "cable": None, "message": message}
         )
         raise SimulationError(message, partial) from exc
     metadata.update(status="ok", message="", wall_time=_time.perf_counter() - began)
@@ -181,7 +184,8 @@ def _optional(plant, method: str, *args) -> Any:
 
 
 def _run_events(system: System, result: Result) -> list[dict[str, Any]]:
-    return events.detect(result, system.limits) + _optional(system.plant, "events", result)
+    found = events.detect(result, system.limits, system.robot)
+    return found + _optional(system.plant, "events", result)
 
 
 def _setup_events(system: System) -> list[dict[str, Any]]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
+import numpy as np
 from pydantic import Field, model_validator
 
 from ..sections import FieldProblem, NonNegative, Positive, Section, Triple
@@ -68,6 +69,13 @@ class ControllerSection(Section):
         if len(set(self.terms)) != len(self.terms):
             raise FieldProblem("terms", self.terms, "each term once")
         return self
+
+    def bandwidth(self) -> float:
+        """The closed loop's natural frequency [rad/s]: natural_frequency, or √kp of the
+        softer translational axis when the gains are explicit."""
+        if self.kp is not None:
+            return float(np.sqrt(min(self.kp[:2])))
+        return float(self.natural_frequency or DEFAULT_NATURAL_FREQUENCY)
 
     def gains(self) -> PIDGains:
         if self.kp is not None:

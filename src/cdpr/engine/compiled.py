@@ -145,7 +145,6 @@ def run(
             f"the end-effector left the frame (runaway): at ({y[0]:.4g}, {y[1]:.4g}) m"
         )
     else:
-        failure = plant_face.failure
-        error = system.plant.failure(status, int(failure.cable[0]), int(failure.substep[0]))
+        error = system.plant.failure(status, plant_face.failure)
     error.time = t
     raise error

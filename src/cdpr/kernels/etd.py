@@ -21,7 +21,7 @@ from numba import njit
 from .massive import length_law, massive_rhs_call
 from .massive_rk4 import keep_first_stage, massive_step
 from .options import FAST, NO_REFCOUNTS
-from .status import Status
+from .status import Scheme, Status
 
 
 class EtdWork(NamedTuple):
@@ -297,6 +297,7 @@ def etd_tick(y, u, kind, tick, steps, rk4_steps, params, failure, work, etd, out
     h = tick / steps
     for step in range(steps):
         failure.substep[0] = step
+        failure.scheme[0] = Scheme.ETDRK4
         status = etd_step(y, u, kind, h, params, failure, work, etd, outputs, step == 0)
         if status == Status.SLACK:
             remaining = max(1, int(np.ceil(rk4_steps * (steps - step) / steps)))

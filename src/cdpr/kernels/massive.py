@@ -259,7 +259,9 @@ def jacobian(y, u, kind, params, out):
     lowest = np.empty(n)
     slack = np.empty(n, dtype=np.bool_)
     work = RhsWork(np.empty((n, m, 2)), np.empty((6, params.weights.shape[0])), np.empty((n, 6)))
-    failure = Failure(np.full(1, -1, dtype=np.int64), np.full(1, -1, dtype=np.int64))
+    failure = Failure(
+        np.full(1, -1, dtype=np.int64), np.full(1, -1, dtype=np.int64), np.full(1, -1, np.int64)
+    )
     for j in range(size):
         h = max(abs(y[j]), 1e-3) * 1e-7
         plus[j] = y[j] + h

@@ -11,7 +11,7 @@ from numba import njit
 
 from .massive import RhsWork, make_rhs_work, massive_rhs
 from .options import FAST, NO_REFCOUNTS
-from .status import Status
+from .status import Scheme, Status
 
 
 class StepWork(NamedTuple):
@@ -61,6 +61,7 @@ def massive_step(y, u, kind, h, steps, params, failure, work, outputs, record):
         outputs.ready[0] = False
     for step in range(steps):
         failure.substep[0] = step
+        failure.scheme[0] = Scheme.RK4
         status = massive_rhs(y, u, kind, params, k1, forces, lowest, slack, rhs, failure)
         if status != Status.OK:
             return status

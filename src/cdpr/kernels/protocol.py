@@ -84,10 +84,12 @@ class Outputs(NamedTuple):
 
 
 class Failure(NamedTuple):
-    """Where a plant failed: the cable (−1: none) and the substep (−1: not in a step)."""
+    """Where a plant failed: the cable (−1: none), the substep (−1: not in a step) and the
+    scheme of that step (a plant's own code; −1: none)."""
 
     cable: np.ndarray  # (1,) int64
     substep: np.ndarray  # (1,) int64
+    scheme: np.ndarray  # (1,) int64
 
 
 def new_outputs(n: int) -> Outputs:
@@ -97,7 +99,7 @@ def new_outputs(n: int) -> Outputs:
 
 
 def new_failure() -> Failure:
-    return Failure(np.full(1, -1, dtype=np.int64), np.full(1, -1, dtype=np.int64))
+    return Failure(*(np.full(1, -1, dtype=np.int64) for _ in range(3)))
 
 
 class ControllerFace(NamedTuple):

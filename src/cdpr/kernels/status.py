@@ -31,3 +31,10 @@ class Status(IntEnum):
     """Massive plant: the strain passed the runaway limit (a cable twice its length)."""
     SLACK = 10
     """Massive plant, internal: a cable is slack at the start of an ETD step (use RK4)."""
+
+
+class Scheme(IntEnum):
+    """The integrator of a plant's failing step (``Failure.scheme``)."""
+
+    RK4 = 0
+    ETDRK4 = 1

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..kernels.protocol import Failure
 
 
 @dataclass(frozen=True)
@@ -75,8 +78,9 @@ class Plant(Protocol):
         """The plant's compiled face with fresh work for cable shapes at σ (``PlantFace``),
         or None; call after ``initial_state``."""
 
-    def failure(self, status: int, cable: int, substep: int | None = None) -> PlantError:
-        """The error for a kernel status, naming the cable (and the substep, if in one)."""
+    def failure(self, status: int, where: Failure) -> PlantError:
+        """The error for a kernel status and where it happened (``kernels.protocol.Failure``:
+        the cable, the substep and its scheme), in words."""
 
     def setup_events(self) -> list[dict]:
         """Events about the plant's set-up (e.g. its step), found by ``initial_state``."""

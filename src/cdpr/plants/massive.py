@@ -16,7 +16,7 @@ from ..integrate import RK4_STABILITY_LIMIT
 from ..kernels import massive as kernel
 from ..kernels import massive_plant as face
 from ..kernels.protocol import PlantFace, first_class, new_failure, new_outputs, plant_signatures
-from ..kernels.status import Status
+from ..kernels.status import Scheme, Status
 from ..robot import GRAVITY, Robot
 from .base import IntegrationInfo, PlantError, PlantOutputs
 from .equilibrium import Equilibrium, static_equilibrium
@@ -254,6 +254,7 @@ class MassivePlant:
     def _evaluate(self, state, u, kind):
         step = self._work.step
         out = np.empty_like(state)
+        self._failure.substep[0] = -1  # not in a step
         status = kernel.massive_rhs(
             state,
             np.asarray(u, dtype=float),
@@ -267,7 +268,7 @@ class MassivePlant:
             self._failure,
         )
         if status != Status.OK:
-            raise self.failure(status, int(self._failure.cable[0]))
+            raise self.failure(status, self._failure)
         tensions = np.column_stack([step.lowest, step.rhs.ends[:, 5]])
         return out, step.forces.copy(), tensions, step.slack.copy()
 
@@ -275,16 +276,46 @@ class MassivePlant:
         """ẏ for input u (tensions under the length law by default) [SI]."""
         return self._evaluate(state, u, self.kind if kind is None else kind)[0]
 
-    def failure(self, status: int, cable: int, substep: int | None = None) -> PlantError:
-        """The error for a kernel status, naming the cable (and the substep, if in one)."""
-        where = f"cable {cable + 1}: " if cable >= 0 else ""
-        if substep is None or substep < 0:
-            return PlantError(f"{where}{_STATUS[status]}")
-        info = self.integration
-        return PlantError(
-            f"{where}{_STATUS[status]} in substep {substep + 1} of {info.substeps} "
-            f"(plant step {info.step:.3g} s, |ω_max h| = {info.notes.get('omega_step', 0):.2f})"
-        )
+    def failure(self, status: int, where) -> PlantError:
+        """The error for a kernel status, naming the cable and, in a step, which scheme ran
+        it, its size and its |ω h| against the scheme's stability limit (also as the error's
+        ``stability``: |ω h|, limit)."""
+        cable, substep, scheme = (int(a[0]) for a in (where.cable, where.substep, where.scheme))
+        prefix = f"cable {cable + 1}: " if cable >= 0 else ""
+        if substep < 0:
+            return PlantError(f"{prefix}{_STATUS[status]}")
+        error = PlantError(f"{prefix}{_STATUS[status]} in {self.describe_step(substep, scheme)}")
+        error.stability = self._stability(scheme)[:2]
+        return error
+
+    def _stability(self, scheme: int) -> tuple[float, float, float, int]:
+        """(|ω h|, its limit, h [s], steps per tick) of a step of ``scheme``: for RK4 with the
+        plant's highest frequency on the path, for ETDRK4 with the frequencies it leaves to
+        its explicit part (against RK4's limit, nominally)."""
+        info, ts = self.integration, self.sample_time
+        if scheme == Scheme.ETDRK4:
+            omega = float(info.notes.get("omega_remainder", 0.0))
+            steps = info.substeps
+        else:
+            omega = float(info.notes.get("omega_max_on_path", 0.0))
+            fallback = info.scheme == "etdrk4"
+            steps = int(info.notes.get("rk4_substeps", 1)) if fallback else info.substeps
+        h = ts / steps
+        return omega * h, RK4_STABILITY_LIMIT, h, steps
+
+    def describe_step(self, substep: int, scheme: int) -> str:
+        """'RK4 substep 3 of 5 (…)': the failing step, its size and stability in words."""
+        omega_h, limit, h, steps = self._stability(scheme)
+        if scheme == Scheme.ETDRK4:
+            return (
+                f"ETDRK4 step {substep + 1} of {steps} (step {h:.3g} s; the stiff cable modes "
+                f"are integrated exactly, the rest has |ω h| = {omega_h:.2f})"
+            )
+        where = f"RK4 substep {substep + 1} of {steps} per tick"
+        if self.integration.scheme == "etdrk4":
+            where += " (ETDRK4 hands a tick with a slack cable to RK4)"
+        side = "within" if omega_h <= limit else "beyond"
+        return f"{where}: step {h:.3g} s, |ω_max h| = {omega_h:.2f}, {side} RK4's limit {limit:.2f}"
 
     def _advance(self, state, u, kind):
         params = self.tick if kind == self.kind else self.tick._replace(law=int(kind))
@@ -298,7 +329,7 @@ class MassivePlant:
             tick, new, np.asarray(u, dtype=float), self._work, self._scratch, self._failure
         )
         if status != Status.OK:
-            raise self.failure(status, int(self._failure.cable[0]), int(self._failure.substep[0]))
+            raise self.failure(status, self._failure)
         return new
 
     def half_tick(self) -> face.MassiveTick:

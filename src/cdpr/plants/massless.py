@@ -81,7 +81,7 @@ class MasslessPlant:
             failure,
         )
 
-    def failure(self, status: int, cable: int, substep: int | None = None) -> PlantError:
+    def failure(self, status: int, where=None) -> PlantError:
         return PlantError(f"massless plant: kernel status {status}")
 
     def setup_events(self) -> list[dict]:

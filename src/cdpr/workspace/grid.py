@@ -90,6 +90,7 @@ def _axis(start: float, stop: float, step: float) -> np.ndarray:
 def evaluate_poses(scenario, poses: np.ndarray, statics_modes: int, frequencies: bool) -> dict:
     """Everything the map stores at each pose (rows (y, z, θ)), as arrays over the poses."""
     from ..plants import make_plant
+    from ..robot import condition_number
     from .feasibility import tension_margin
 
     robot = scenario.make_robot()
@@ -109,7 +110,7 @@ def evaluate_poses(scenario, poses: np.ndarray, statics_modes: int, frequencies:
         "reachable": reach,
         "margin_massless": np.where(reach, massless.margin, np.nan),
         "singular": massless.singular & reach,
-        "condition": np.where(reach, _condition(W, np.sqrt(robot.inertia / robot.mass)), np.nan),
+        "condition": np.where(reach, condition_number(robot, W), np.nan),
         "margin_massive": np.full(count, np.nan),
         "massive_converged": np.zeros(count, dtype=bool),
         "massive_residual": np.full(count, np.nan),
@@ -129,14 +130,6 @@ def evaluate_poses(scenario, poses: np.ndarray, statics_modes: int, frequencies:
         if plant is not None and np.isfinite(massless.margin[k]):
             _modes(out, k, plant, pose, sag.tensions if sag.feasible else None)
     return out
-
-
-def _condition(W: np.ndarray, gyration: float) -> np.ndarray:
-    """σ_max/σ_min of W with its moment row divided by the radius of gyration [-]."""
-    scaled = W * np.array([1.0, 1.0, 1.0 / gyration])[:, None]
-    sigma = np.linalg.svd(scaled, compute_uv=False)
-    with np.errstate(divide="ignore"):
-        return sigma[..., 0] / sigma[..., -1]
 
 
 def _statics_model(scenario, robot, modes):
