@@ -15,7 +15,7 @@ from cdpr.plants.massive_model import CableInput
 from cdpr.plants.massive_reference import accelerations, end_force_parts
 from cdpr.robot import perp
 
-SIX_CABLES = Path(__file__).parents[1] / "examples" / "six-cables.toml"
+SIX_CABLES = Path(__file__).parents[1] / "examples" / "gallery" / "six-cables.toml"
 
 
 def run(case, kind, wn, plant="massive", **changes):
@@ -140,7 +140,7 @@ def test_on_the_massless_plant_the_model_error_costs_in_proportion(kind):
     ],
 )
 def test_on_another_robot(kind, wn, target):
-    """Six cables, 30 × 15 m, a 2.5 m circle (examples/six-cables.toml): the PID misses by
+    """Six cables, 30 × 15 m, a 2.5 m circle (examples/gallery/six-cables.toml): the PID misses by
     205 mm (ωn = 3) and 24 mm (ωn = 10); measured 0.85 / 0.029 / 0.19 / 0.018 mm."""
     s = cdpr.load(SIX_CABLES).override(
         {"controller.kind": kind, "controller.natural_frequency": wn}

@@ -39,7 +39,7 @@ def test_the_check_finds_where_the_path_crosses_the_singular_line():
     np.testing.assert_allclose(found, expected, atol=1e-3)
 
 
-@pytest.mark.parametrize("case", ["paper-case1", "paper-case2", "examples/six-cables.toml"])
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2", "examples/gallery/six-cables.toml"])
 def test_the_papers_plans_are_sound(case):
     path = Path(__file__).parents[1] / case if case.endswith(".toml") else case
     report = check(cdpr.load(path))

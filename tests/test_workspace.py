@@ -2,6 +2,8 @@
 cables' statics against Irvine's elastic catenary, the natural frequencies against
 Irvine–Caughey, the massless-cable limit and a free-vibration run; the map as a dataset."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.linalg import eigh
@@ -18,6 +20,7 @@ from cdpr.workspace.grid import default_step, evaluate_poses
 from cdpr.workspace.sag import sagging_margin
 
 G = 9.81
+SIX_CABLES = Path(__file__).parents[1] / "examples" / "gallery" / "six-cables.toml"
 
 CROSS = """
 name = "cross"
@@ -97,6 +100,19 @@ def test_the_massless_margin_is_the_linear_programs_on_random_robots():
             assert T.min() >= 100 + s - 1e-7 and T.max() <= 3000 - s + 1e-7
     assert disagreements == 0 and feasible > 100  # both outcomes are well represented
     assert worst < 1e-7
+
+
+def test_tensions_at_the_margin_stay_in_their_limits_when_three_cables_share_a_facet():
+    """The six-cable robot at (14, 1.8): the binding facet holds three generators (the robot's
+    symmetry); its tensions come from bounded least squares and stay within the limits."""
+    robot = cdpr.load(SIX_CABLES).make_robot()
+    for y in np.arange(10.0, 20.0, 0.2):
+        W = robot.structure_matrix(np.array([y, 1.8, 0.0]))
+        ours = tension_margin(W, [0.0, 20 * G, 0.0], 500.0, 4000.0)
+        assert abs(ours.margin - lp_margin(W, np.array([0, 20 * G, 0]), 500.0, 4000.0)) < 1e-7
+        s, T = float(ours.margin), ours.tensions
+        np.testing.assert_allclose(W @ T, [0.0, 20 * G, 0.0], atol=1e-8)
+        assert T.min() >= 500 + s - 1e-7 and T.max() <= 4000 - s + 1e-7
 
 
 def test_limits_that_shrink_at_different_rates_are_still_the_linear_programs():

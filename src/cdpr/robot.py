@@ -37,12 +37,15 @@ class Robot:
     anchors [m]: (n, 2) cable exits on the frame, fixed frame.
     attachments [m]: (n, 2) cable attachment points in the end-effector frame.
     mass [kg], inertia [kg·m²]: end-effector mass and inertia about its centre of mass.
+    suspended: the EE hangs below its anchors (gravity closes the cable system), rather than
+    moving inside them (a fully constrained frame).
     """
 
     anchors: np.ndarray
     attachments: np.ndarray
     mass: float
     inertia: float
+    suspended: bool = False
 
     def __post_init__(self) -> None:
         anchors = np.array(self.anchors, dtype=float)
@@ -90,15 +93,31 @@ class Robot:
         r = self.attachment_vectors(pose)
         return np.vstack([u.T, cross2(r, u)])
 
+    def frame(self) -> np.ndarray:
+        """Points whose convex hull is where the EE may be [m]: the anchors, and for a
+        suspended robot also the anchors' horizontal span below the lowest anchor, one span
+        width down or down to the ground z = 0 when the anchors stand above it."""
+        if not self.suspended:
+            return self.anchors
+        (y0, z0), (y1, _) = self.anchors.min(axis=0), self.anchors.max(axis=0)
+        below = z0 - (y1 - y0)
+        if z0 > 0:
+            below = max(below, 0.0)
+        return np.vstack([self.anchors, [[y0, below], [y1, below]]])
+
     def mirrored(self) -> Robot:
         """The robot mirrored about the vertical axis y = 0 (y → −y, θ → −θ)."""
         flip = np.array([-1.0, 1.0])
-        return Robot(self.anchors * flip, self.attachments * flip, self.mass, self.inertia)
+        return Robot(
+            self.anchors * flip, self.attachments * flip, self.mass, self.inertia, self.suspended
+        )
 
     def permuted(self, order: np.ndarray) -> Robot:
         """The same robot with its cables renumbered: new cable k is old cable ``order[k]``."""
         order = np.asarray(order)
-        return Robot(self.anchors[order], self.attachments[order], self.mass, self.inertia)
+        return Robot(
+            self.anchors[order], self.attachments[order], self.mass, self.inertia, self.suspended
+        )
 
 
 def condition_number(robot: Robot, W: np.ndarray) -> np.ndarray:

@@ -76,11 +76,10 @@ class System:
 
 
 def frame_box(robot: Robot) -> np.ndarray:
-    """The anchors' bounding box enlarged by half its size on every side [m]."""
-    span = np.ptp(robot.anchors, axis=0)
-    return np.concatenate(
-        [robot.anchors.min(axis=0) - 0.5 * span, robot.anchors.max(axis=0) + 0.5 * span]
-    )
+    """The frame's bounding box (``Robot.frame``) enlarged by half its size on every side [m]."""
+    frame = robot.frame()
+    span = np.ptp(frame, axis=0)
+    return np.concatenate([frame.min(axis=0) - 0.5 * span, frame.max(axis=0) + 0.5 * span])
 
 
 def build(

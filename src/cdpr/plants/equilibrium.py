@@ -311,7 +311,13 @@ def static_equilibrium(
             ends[i] = st.end_force
         direction = -ends / np.linalg.norm(ends, axis=1)[:, None]  # force on the EE, unit
         W = np.vstack([direction.T, cross2(r, direction)])
-        new = near + W.T @ np.linalg.solve(W @ W.T, wrench - W @ near)
+        try:
+            new = near + W.T @ np.linalg.solve(W @ W.T, wrench - W @ near)
+        except np.linalg.LinAlgError:
+            raise EquilibriumError(
+                f"the structure matrix of the sagging cables at pose {np.round(pose, 4)} is "
+                "singular: no static equilibrium"
+            ) from None
         if np.any(new <= 0):
             raise EquilibriumError(
                 "no static equilibrium with every cable in tension: the sagging cables' end "

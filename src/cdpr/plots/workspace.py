@@ -22,7 +22,7 @@ import numpy as np
 from .style import colors, figure, save, styled
 
 MASSLESS = "#9ecae1"
-MASSIVE = "#d62728"
+SINGULAR = "0.45"
 
 
 def plot_workspace(result, out_dir: Path, formats: Sequence[str] = ("png", "svg"), path=None):
@@ -97,11 +97,13 @@ def _feasible(result, robot, path, target, formats):
     ds = result.dataset
     massless = ds.feasible_massless.all("theta").values
     massive = ds.feasible_massive.all("theta").values
+    singular = ds.singular.any("theta").values
     code = np.where(massless & massive, 3, np.where(massless, 1, np.where(massive, 2, 0)))
+    code = np.where(singular, 4, code)
     fig = _new_figure(robot)
     ax = fig.subplots()
-    cmap = ListedColormap(["white", MASSLESS, "#fdae6b", "#3182bd"])
-    ax.pcolormesh(_edges(ds.y.values), _edges(ds.z.values), code, cmap=cmap, vmin=-0.5, vmax=3.5)
+    cmap = ListedColormap(["white", MASSLESS, "#fdae6b", "#3182bd", SINGULAR])
+    ax.pcolormesh(_edges(ds.y.values), _edges(ds.z.values), code, cmap=cmap, vmin=-0.5, vmax=4.5)
     _frame(ax, robot, path)
     summary = result.summary()
     handles = [
@@ -116,6 +118,8 @@ def _feasible(result, robot, path, target, formats):
             color="#fdae6b", label=f"sagging cables only ({_area(summary['area_massive_only'])})"
         ),
     ]
+    if singular.any():
+        handles.append(Patch(color=SINGULAR, label="W singular"))
     if path is not None:
         handles += ax.get_legend_handles_labels()[0]
     fig.legend(
@@ -172,18 +176,18 @@ def _frequency(result, robot, target, formats):
         )
         fig.colorbar(mesh, ax=ax, label="lowest frequency [Hz]", aspect=12)
         _frame(ax, robot, None)
-        title = f"lowest natural frequency: {label}"
+        title = label
         if bool(values.notnull().any()):
             where = values.argmin(...)
             y, z = float(ds.y[where["y"]]), float(ds.z[where["z"]])
             low = float(values.isel(where))
             ax.plot(y, z, "c*", ms=11, mec="k", mew=0.6)
-            title += f" (lowest {low:.3g} Hz at ☆ y = {y:g} m, z = {z:g} m)"
+            title += f": lowest {low:.3g} Hz at ☆ ({y:g}, {z:g}) m"
         ax.set_title(title, fontsize=9)
     summary = result.summary()
     fig.suptitle(
-        f"{ds.attrs['title']}: massive plant, winches locked; lowest coupled mode "
-        f"{summary['lowest_frequency']:.3g} Hz{_orientations(ds)}",
+        f"{ds.attrs['title']}: lowest natural frequencies, winches locked\n(the coupled "
+        f"plant's lowest: {summary['lowest_frequency']:.3g} Hz{_orientations(ds)})",
         fontsize=10,
     )
     return save(fig, target, formats)

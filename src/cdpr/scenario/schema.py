@@ -47,6 +47,7 @@ class RobotSection(Section):
     mass: Positive
     inertia: Positive
     scale: Annotated[float, Field(ge=1e-3, le=1000, allow_inf_nan=False)] = 1.0
+    suspended: bool = False
 
     @model_validator(mode="after")
     def _geometry(self) -> RobotSection:
@@ -68,8 +69,14 @@ class RobotSection(Section):
                 f"coincides with anchors[{i}]; anchors must differ",
             )
         centred = a - a.mean(axis=0)
-        if np.linalg.svd(centred, compute_uv=False)[-1] <= 1e-9 * span:
-            raise FieldProblem("anchors", self.anchors, "are collinear; they must span an area")
+        flat = np.linalg.svd(centred, compute_uv=False)[-1] <= 1e-9 * span
+        if flat and not self.suspended:
+            raise FieldProblem(
+                "anchors",
+                self.anchors,
+                "are collinear; they must span an area (or set "
+                "robot.suspended = true for an EE hanging below them)",
+            )
         return self
 
 
@@ -169,7 +176,7 @@ class ScenarioBase(Section):
         pose = traj(t)[0]
         robot = self.make_robot()
         size = np.ptp(robot.attachments, axis=0).max()
-        frame = np.ptp(robot.anchors, axis=0)
+        frame = np.ptp(robot.frame(), axis=0)
         if frame.min() < 1e-3:
             raise FieldProblem(
                 "robot.anchors",
@@ -190,7 +197,7 @@ class ScenarioBase(Section):
         from scipy.spatial import QhullError
 
         try:
-            inside = polygon_contains(robot.anchors, corners)
+            inside = polygon_contains(robot.frame(), corners)
         except QhullError as exc:  # Qhull refuses degenerate point sets
             raise FieldProblem(
                 "robot.anchors", MISSING, f"do not span a usable frame ({type(exc).__name__})"
@@ -198,18 +205,23 @@ class ScenarioBase(Section):
         if not inside.all():
             bad = corners[np.argmin(inside)]
             if self.trajectory.path == "circle":
-                centre_in = polygon_contains(robot.anchors, np.array([self.trajectory.center]))[0]
+                centre = np.array([self.trajectory.center]) * self.robot.scale
+                centre_in = polygon_contains(robot.frame(), centre)[0]
                 field = "radius" if centre_in else "center"
             elif self.trajectory.path == "waypoints":
                 field = "points"
             else:
-                start_in = polygon_contains(robot.anchors, corners[: robot.n_cables]).all()
+                start_in = polygon_contains(robot.frame(), corners[: robot.n_cables]).all()
                 field = "end" if start_in else "start"
             raise FieldProblem(
                 f"trajectory.{field}",
                 getattr(self.trajectory, field),
                 f"the end-effector leaves the frame at ({bad[0]:.4g}, {bad[1]:.4g}) m; "
-                "it must stay inside the anchors' polygon",
+                + (
+                    "a suspended robot's EE must stay below its anchors, within their span"
+                    if robot.suspended
+                    else "it must stay inside the anchors' polygon"
+                ),
             )
         ticks = self.duration / self.controller.sample_time
         if ticks > MAX_TICKS:
@@ -227,7 +239,9 @@ class ScenarioBase(Section):
         """The robot in SI units, lengths multiplied by ``robot.scale``."""
         r = self.robot
         k = r.scale
-        return Robot(k * np.array(r.anchors), k * np.array(r.attachments), r.mass, r.inertia)
+        return Robot(
+            k * np.array(r.anchors), k * np.array(r.attachments), r.mass, r.inertia, r.suspended
+        )
 
     def make_trajectory(self) -> Trajectory:
         """The trajectory, lengths and limits multiplied by ``robot.scale``."""

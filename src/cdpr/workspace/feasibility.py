@@ -136,7 +136,10 @@ def _tensions_in_box(W, w, low, high, which, tensions):
 
 def _tensions_at(W, w, low, high, normals, binding, side):
     """Tensions on the binding facet of the zonotope of [low, high]: the cables off the
-    facet's plane at a limit, the others from W T = w by least squares."""
+    facet's plane at a limit, the others from W T = w (exactly for the two that span the
+    facet; by bounded least squares, scipy's BVLS, when more lie in its plane)."""
+    from scipy.optimize import lsq_linear
+
     n = W.shape[-1]
     flat_W = W.reshape(-1, 3, n)
     count = flat_W.shape[0]
@@ -152,6 +155,11 @@ def _tensions_at(W, w, low, high, normals, binding, side):
         t = np.where(side[p] * along > 0, high[p], low[p])
         if on_plane.any():
             rest = w[p] - flat_W[p][:, ~on_plane] @ t[~on_plane]
-            t[on_plane] = np.linalg.lstsq(flat_W[p][:, on_plane], rest, rcond=None)[0]
+            A = flat_W[p][:, on_plane]
+            if on_plane.sum() <= 2:
+                t[on_plane] = np.linalg.lstsq(A, rest, rcond=None)[0]
+            else:
+                box = (low[p][on_plane], np.maximum(high[p][on_plane], low[p][on_plane]))
+                t[on_plane] = lsq_linear(A, rest, bounds=box, method="bvls").x
         out[p] = t
     return out.reshape(W.shape[:-2] + (n,))

@@ -62,16 +62,14 @@ def default_step(robot) -> float:
 
 def make_grid(robot, step: float | None, theta, region=None) -> Grid:
     """Positions every ``step`` [m] (default ``default_step``) over ``region``
-    ((y0, y1), (z0, z1)) [m], by default the anchors' bounding box inset by the EE's size
-    (a frame with all anchors at one height, a suspended robot, extends below them by its
-    width); theta [rad], a value or a list."""
+    ((y0, y1), (z0, z1)) [m], by default the frame's bounding box (``Robot.frame``: for a
+    suspended robot it reaches a span width below the anchors) inset by the EE's size; theta
+    [rad], a value or a list."""
     step = default_step(robot) if step is None else step
     if not step > 0:
         raise ValueError(f"step = {step}: must be > 0 [m]")
     if region is None:
-        low, high = robot.anchors.min(axis=0), robot.anchors.max(axis=0)
-        if high[1] - low[1] <= 1e-9 * max(high[0] - low[0], 1.0):
-            low = low - np.array([0.0, high[0] - low[0]])
+        low, high = robot.frame().min(axis=0), robot.frame().max(axis=0)
         inset = np.abs(robot.attachments).max()
         region = ((low[0] + inset, high[0] - inset), (low[1] + inset, high[1] - inset))
     (y0, y1), (z0, z1) = region
@@ -84,7 +82,7 @@ def make_grid(robot, step: float | None, theta, region=None) -> Grid:
 def _axis(start: float, stop: float, step: float) -> np.ndarray:
     """Multiples of ``step`` within [start, stop] (so that grids of one step line up) [m]."""
     first, last = np.ceil(start / step - 1e-9), np.floor(stop / step + 1e-9)
-    return np.arange(first, last + 1) * step
+    return np.round(np.arange(first, last + 1) * step, 12)  # 7.8, not 7.800000000000001
 
 
 def evaluate_poses(scenario, poses: np.ndarray, statics_modes: int, frequencies: bool) -> dict:

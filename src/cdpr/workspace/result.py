@@ -18,11 +18,11 @@ VARIABLES = {
     # name: (long name, units)
     "reachable": ("every cable longer than 1 % of the frame's span (evaluated)", "1"),
     "margin_massless": ("tension margin with massless cables", "N"),
-    "feasible_massless": ("static wrench feasible with massless cables", "1"),
+    "feasible_massless": ("static wrench feasible with massless cables, W regular", "1"),
     "singular": ("structure matrix singular", "1"),
     "condition": ("condition number of W (moment row / radius of gyration)", "1"),
     "margin_massive": ("tension margin with sagging cables", "N"),
-    "feasible_massive": ("static equilibrium within limits with sagging cables", "1"),
+    "feasible_massive": ("static equilibrium within limits, sagging cables, W regular", "1"),
     "massive_converged": ("sagging-cable statics converged", "1"),
     "massive_residual": ("wrench residual of the sagging-cable statics", "N"),
     "tension_ee_min": ("smallest EE-end tension, sagging cables", "N"),
@@ -50,8 +50,12 @@ class WorkspaceResult:
 
         shape = grid.shape
         arrays = dict(values)
-        arrays["feasible_massless"] = arrays["margin_massless"] >= 0.0
-        arrays["feasible_massive"] = (arrays["margin_massive"] >= 0.0) & arrays["massive_converged"]
+        # a singular pose holds only wrenches in the plane of W: not a pose to work at
+        regular = ~arrays["singular"]
+        arrays["feasible_massless"] = (arrays["margin_massless"] >= 0.0) & regular
+        arrays["feasible_massive"] = (
+            (arrays["margin_massive"] >= 0.0) & arrays["massive_converged"] & regular
+        )
         arrays["lowest_frequency"] = arrays["frequencies"][:, 0]
         data = {}
         for name, (long_name, units) in VARIABLES.items():

@@ -26,7 +26,14 @@ from .feasibility import tension_margin
 ITERATIONS = 8
 """Most linearisations per pose [-] (two or three are the rule)."""
 SETTLED = 1e-9
-"""Tension change, relative to f_max, below which the iteration has converged [-]."""
+"""Change of the tensions, relative to f_max, below which the iteration has settled [-]."""
+MARGIN_SETTLED = 1e-6
+"""Change of the margin, relative to f_max, below which the iteration has settled [-]: where
+the best tensions are not unique, the iterates can alternate between two of them whose
+linearisations differ by ~1e-8 f_max in margin (measured 6e-5 N on the six-cable robot)."""
+BALANCE = 1e-6
+"""Wrench residual of the solved statics, relative to f_max, up to which an equilibrium counts
+as found [-] (4 mN for the paper's limits; where the best tensions are unique it is ~1e-12)."""
 
 
 @dataclass(frozen=True)
@@ -37,7 +44,8 @@ class SagMargin:
     tensions [N] (n,): EE-end tensions τ_i; anchor_tensions [N] (n,): winch-end t_i.
     lengths [m] (n,), modes [m] (n, m, 2): the cables' unstretched lengths and shapes.
     residual [N]: largest error of the wrench balance of the solved statics.
-    converged: the tensions settled (otherwise the margin is the last iterate's)."""
+    converged: the iteration settled with a balanced equilibrium (residual ≤ BALANCE f_max);
+    otherwise the margin is the last iterate's, an estimate."""
 
     margin: float
     tensions: np.ndarray
@@ -72,7 +80,7 @@ def sagging_margin(
     floor = 0.5 * max(f_min, 0.01 * f_max)  # below it the sag, not the limits, decides
     tau = np.where(np.isfinite(start), start, 0.5 * (f_min + f_max))
     warm: list = [(None, None)] * model.n
-    converged = False
+    settled, previous = False, np.inf
     for _ in range(ITERATIONS):
         tau = np.maximum(tau, floor)
         cables = _respond(model, chords, tau, warm)
@@ -98,8 +106,13 @@ def sagging_margin(
             break
         change = np.abs(new - tau).max()
         tau = new
-        if change <= SETTLED * f_max:
-            converged = bool(tau.min() >= floor)
+        # where the best tensions are not unique the iterates may move along their face:
+        # the margin settles all the same
+        settled = change <= SETTLED * f_max or abs(linear.margin - previous) <= (
+            MARGIN_SETTLED * f_max
+        )
+        previous = float(linear.margin)
+        if settled:
             break
     cables = _respond(model, chords, np.maximum(tau, floor), warm)
     if cables is None:
@@ -109,14 +122,16 @@ def sagging_margin(
     tensions = np.linalg.norm(force, axis=1)
     anchor = np.array([c.anchor_tension for c in cables])
     margin = float(min((tensions - f_min).min(), (f_max - anchor).min()))
+    residual = float(np.abs(supplied - wrench).max())
+    converged = settled and tau.min() >= floor and residual <= BALANCE * f_max
     return SagMargin(
         margin,
         tensions,
         anchor,
         np.array([c.length for c in cables]),
         np.array([c.modes for c in cables]),
-        float(np.abs(supplied - wrench).max()),
-        converged,
+        residual,
+        bool(converged),
     )
 
 
