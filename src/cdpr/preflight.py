@@ -35,6 +35,10 @@ ERROR_ADVICE = 1e-3
 kind is suggested [m]."""
 FREQUENCY_POSES = 9
 """Poses along the path where the natural frequencies are computed [-]."""
+MASSIVE_TICKS = 3000
+"""Most ticks at which the compensated controller is evaluated (every k-th tick of a longer
+run; its memory of the previous tick then spans k ticks, which moves its sag model by a few
+newtons at most) [-]."""
 
 
 @dataclass(frozen=True)
@@ -200,7 +204,10 @@ def _massive(report, scenario, W, times, reference) -> None:
     robot, limits = system.robot, system.limits
     gravity = scenario.simulation.gravity
     needed, infeasible, change = [], [], []
-    for k, t in enumerate(times):
+    stride = -(-len(times) // MASSIVE_TICKS)
+    times = times[::stride]
+    for j, t in enumerate(times):
+        k = j * stride
         rows = references.row(k)
         command = controller.command(t, rows[0, 0], rows[0, 1], rows)
         needed.append(command.forces)
@@ -213,12 +220,18 @@ def _massive(report, scenario, W, times, reference) -> None:
         change.append(W[k][:2] @ (command.forces - massless.forces))
     needed, infeasible = np.array(needed), np.array(infeasible)
     force = np.linalg.norm(np.array(change), axis=1)
+    outside = int(infeasible.sum())
+    counted = (
+        _ticks(outside)
+        if stride == 1
+        else f"{outside} of {len(times)} ticks checked (one in {stride})"
+    )
     worst = int(np.argmax(force))
     report.table.append(
         (
             "tensions needed, massive cables [N]",
             f"{needed.min():.0f} … {needed.max():.0f}",
-            f"{_ticks(int(infeasible.sum()))} outside [{limits.f_min:g}, {limits.f_max:g}]",
+            f"{counted} outside [{limits.f_min:g}, {limits.f_max:g}]",
         )
     )
     report.table.append(
@@ -236,8 +249,7 @@ def _massive(report, scenario, W, times, reference) -> None:
                 True,
                 f"with massive cables the motion needs tensions outside "
                 f"[{limits.f_min:g}, {limits.f_max:g}] N from t = {times[first]:.3f} s "
-                f"({_ticks(int(infeasible.sum()))}; the cables' weight, sag and inertia "
-                "included)",
+                f"({counted}; the cables' weight, sag and inertia included)",
                 float(times[first]),
             )
         )

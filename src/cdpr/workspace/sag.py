@@ -40,7 +40,8 @@ as found [-] (4 mN for the paper's limits; where the best tensions are unique it
 class SagMargin:
     """The most margin-rich static equilibrium of the massive cables at one pose.
 
-    margin [N]: min_i(τ_i − f_min, f_max − t_i), ≥ 0 when feasible (NaN: no statics).
+    margin [N]: min_i(τ_i − f_min, f_max − t_i), ≥ 0 when feasible (NaN: no statics; when
+    not converged, the last linearisation's margin, an estimate).
     tensions [N] (n,): EE-end tensions τ_i; anchor_tensions [N] (n,): winch-end t_i.
     lengths [m] (n,), modes [m] (n, m, 2): the cables' unstretched lengths and shapes.
     residual [N]: largest error of the wrench balance of the solved statics.
@@ -124,6 +125,8 @@ def sagging_margin(
     margin = float(min((tensions - f_min).min(), (f_max - anchor).min()))
     residual = float(np.abs(supplied - wrench).max())
     converged = settled and tau.min() >= floor and residual <= BALANCE * f_max
+    if not converged and np.isfinite(previous):
+        margin = previous  # the linearised problem's: an estimate (the tensions hit the floor)
     return SagMargin(
         margin,
         tensions,

@@ -1,0 +1,231 @@
+"""Compute the validation figures quoted in docs/workspace.md and print them as Markdown.
+
+Run: python docs/workspace_validation.py   (about two minutes on one core)
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
+
+from test_massive_dynamics import irvine_symmetric_roots  # noqa: E402
+from test_workspace import (  # noqa: E402
+    CROSS,
+    lp_margin,
+    random_robot,
+    spectrum_peaks,
+    straight_cable_frequencies,
+)
+
+import cdpr  # noqa: E402
+from cdpr.cable import catenary  # noqa: E402
+from cdpr.preflight import check  # noqa: E402
+from cdpr.scenario import from_toml  # noqa: E402
+from cdpr.workspace import tension_margin  # noqa: E402
+from cdpr.workspace.frequencies import natural_modes  # noqa: E402
+from cdpr.workspace.grid import _statics_model  # noqa: E402
+from cdpr.workspace.sag import sagging_margin  # noqa: E402
+
+G = 9.81
+GALLERY = Path(__file__).parents[1] / "examples" / "gallery"
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return "\n".join(lines + ["| " + " | ".join(row) + " |" for row in rows])
+
+
+def massless() -> str:
+    rng = np.random.default_rng(1)
+    poses = disagreements = feasible = 0
+    worst = 0.0
+    for _ in range(400):
+        robot = random_robot(rng, int(rng.integers(3, 9)))
+        for _ in range(5):
+            pose = np.array([rng.uniform(-4, 4), rng.uniform(-3, 3), rng.uniform(-0.3, 0.3)])
+            W = robot.structure_matrix(pose)
+            w = np.array([rng.normal(0, 300), 20 * G + rng.normal(0, 300), rng.normal(0, 50)])
+            ours = tension_margin(W, w, 100.0, 3000.0)
+            reference = lp_margin(W, w, 100.0, 3000.0)
+            poses += 1
+            feasible += reference >= 0
+            disagreements += (reference >= 0) != bool(ours.feasible)
+            worst = max(worst, abs(reference - float(ours.margin)))
+    rng = np.random.default_rng(3)
+    found = missed = 0
+    for _ in range(20000):
+        robot = random_robot(rng, 4)
+        W = robot.structure_matrix(np.array([rng.uniform(-4, 4), rng.uniform(-3, 3), 0.0]))
+        w = np.array([rng.normal(0, 300), 196 + rng.normal(0, 300), rng.normal(0, 50)])
+        exact = bool(tension_margin(W, w, 500.0, 4000.0).feasible)
+        found += exact
+        missed += exact and not cdpr.improved_closed_form(W, w, 500.0, 4000.0).feasible
+    return table(
+        ["check", "poses", "feasible", "disagreements", "largest margin difference"],
+        [
+            [
+                "against HiGHS, random robots, n = 3…8",
+                str(poses),
+                str(feasible),
+                str(disagreements),
+                f"{worst:.1e} N",
+            ],
+            [
+                "Pott's ICF, random 4-cable wrenches",
+                "20000",
+                str(found),
+                f"{missed} missed by ICF ({100 * missed / max(found, 1):.2f} %)",
+                "",
+            ],
+        ],
+    )
+
+
+def sagging() -> str:
+    scenario = cdpr.load("paper-case1")
+    rows = []
+    for modes in (8, 16, 32):
+        model = _statics_model(scenario, scenario.make_robot(), modes)
+        ee = winch = residual = 0.0
+        for pose in ([20.0, 5.0], [8.0, 3.0], [34.0, 7.5], [20.0, 1.5], [3.0, 8.0]):
+            pose = np.array([*pose, 0.0])
+            sag = sagging_margin(model, pose, [0.0, 20 * G, 0.0], 500.0, 4000.0)
+            chords = model.chords(pose)
+            for i in range(4):
+                exact = catenary(chords[i], sag.lengths[i], 150360.0, 4.19e-2, G)
+                ee = max(ee, abs(sag.tensions[i] / exact.end_tension - 1))
+                winch = max(
+                    winch, abs(sag.anchor_tensions[i] / np.linalg.norm(exact.anchor_force) - 1)
+                )
+            residual = max(residual, sag.residual)
+        rows.append([str(modes), f"{ee:.1e}", f"{winch:.1e}", f"{residual:.1e} N"])
+    return table(["modes", "EE-end tension", "winch-end tension", "wrench residual"], rows)
+
+
+def irvine() -> str:
+    rows = []
+    for rhoA, f_min, f_max in (
+        (4.19e-2, 500.0, 4000.0),
+        (0.3, 20.0, 400.0),
+        (0.5, 20.0, 400.0),
+        (1.0, 20.0, 400.0),
+    ):
+        scenario = from_toml(CROSS).override(
+            {"cables.rhoA": rhoA, "cables.f_min": f_min, "cables.f_max": f_max}
+        )
+        plant = cdpr.make_plant(scenario, "massive")
+        eq = plant.equilibrium(np.array([10.0, 5.0, 0.0]))
+        modes = natural_modes(plant, eq)
+        horizontal = abs(eq.end_forces[0][0])
+        length = eq.unstretched_lengths[0]
+        span = abs(plant.model.chords(eq.pose)[0][0])
+        speed = np.sqrt(horizontal * span / (rhoA * length))
+        lambda2 = (rhoA * G * length / horizontal) ** 2 * 150360.0 / horizontal
+        b1, b3 = irvine_symmetric_roots(lambda2, 2)
+        expected = np.sort(np.array([b1, 2 * np.pi, b3]) * speed / span / (2 * np.pi))
+        error = np.abs(modes.cable_frequencies[0][:3] / expected - 1)
+        rows.append(
+            [
+                f"{rhoA:g}",
+                f"{horizontal:.0f}",
+                f"{lambda2:.3g}",
+                f"{rhoA * G * span / (8 * horizontal):.3f}",
+            ]
+            + [f"{e:.1e}" for e in error]
+        )
+    return table(["ρA [kg/m]", "H [N]", "λ²", "sag/span", "1st mode", "2nd", "3rd"], rows)
+
+
+def limits_and_spectrum() -> str:
+    rows = []
+    for case in ("paper-case1", "paper-case2"):
+        for rhoA in (1e-6, 4.19e-2):
+            scenario = cdpr.load(case).override({"cables.rhoA": rhoA})
+            plant = cdpr.make_plant(scenario, "massive")
+            pose = scenario.make_trajectory()(0.0)[0]
+            eq = plant.equilibrium(pose)
+            ours = natural_modes(plant, eq).ee_frequencies
+            reference = straight_cable_frequencies(
+                scenario.make_robot(), pose, eq.unstretched_lengths, 150360.0
+            )
+            rows.append(
+                [
+                    case,
+                    f"{rhoA:g}",
+                    ", ".join(f"{f:.4g}" for f in ours),
+                    ", ".join(f"{(a / b - 1):+.1e}" for a, b in zip(ours, reference, strict=True)),
+                ]
+            )
+    light = table(["case", "ρA [kg/m]", "EE frequencies [Hz]", "vs straight elastic cables"], rows)
+    rows = []
+    for case in ("paper-case1", "paper-case2"):
+        scenario = cdpr.load(case).override({"simulation.duration": 20.0})
+        plant = cdpr.make_plant(scenario, "massive")
+        plant.initial_state(scenario.make_trajectory()(0.0)[0])
+        predicted = natural_modes(plant, plant.start).frequencies
+        run = cdpr.simulate(
+            scenario, "massive", open_loop="lengths", initial_offset=(0.002, 0.002, 0.002)
+        )
+        for k, name in enumerate(("y", "z", "θ")):
+            peaks, amplitude = spectrum_peaks(run.pose[:, k], run.t[1] - run.t[0])
+            strongest = peaks[np.argmax(amplitude)]
+            nearest = predicted[np.argmin(np.abs(predicted - strongest))]
+            rows.append(
+                [
+                    case,
+                    name,
+                    f"{strongest:.5f}",
+                    f"{nearest:.5f}",
+                    f"{abs(strongest / nearest - 1):.1e}",
+                ]
+            )
+    spectrum = table(
+        ["case", "EE coordinate", "spectrum peak [Hz]", "linearisation [Hz]", "difference"], rows
+    )
+    return light + "\n\n" + spectrum
+
+
+def estimates() -> str:
+    cases = [
+        ("paper-case1", 10.0),
+        ("paper-case1", 3.0),
+        ("paper-case2", 10.0),
+        ("paper-case2", 3.0),
+        (GALLERY / "six-cables.toml", 10.0),
+        (GALLERY / "eight-cables.toml", 10.0),
+        (GALLERY / "three-cables-suspended.toml", 4.0),
+    ]
+    rows = []
+    for case, wn in cases:
+        scenario = cdpr.load(case).override({"controller.natural_frequency": wn})
+        report = check(scenario, frequencies=False)
+        estimate = next(f.value for f in report.findings if f.kind == "controller")
+        measured = cdpr.simulate(scenario, "massive").max_tracking_error
+        name = case if isinstance(case, str) else case.stem
+        rows.append(
+            [
+                name,
+                f"{wn:g}",
+                f"{1e3 * estimate:.3g}",
+                f"{1e3 * measured:.3g}",
+                f"{estimate / measured:.2f}",
+            ]
+        )
+    return table(
+        ["robot", "ωn [rad/s]", "estimate [mm]", "PID on massive cables [mm]", "ratio"], rows
+    )
+
+
+if __name__ == "__main__":
+    for title, make in (
+        ("Massless feasibility", massless),
+        ("Sagging statics against Irvine's elastic catenary (case 1, five poses)", sagging),
+        ("Each cable with the EE held against Irvine–Caughey", irvine),
+        ("EE modes: massless limit and free vibration", limits_and_spectrum),
+        ("The pre-flight PID error estimate", estimates),
+    ):
+        print(f"### {title}\n\n{make()}\n", flush=True)
