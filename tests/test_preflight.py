@@ -66,6 +66,15 @@ def test_the_pid_error_estimate_is_of_the_order_of_the_run(case, wn, measured):
     assert "controller" not in kinds(compensated)  # no advice to a compensating controller
 
 
+def test_cables_too_soft_for_their_tensions_are_a_problem_not_a_traceback():
+    """EA = 1000 N with f_max = 4000 N: 400 % strain, past the 5 % overstretch limit; the
+    massive plant cannot even be linearised there (tension ≥ EA), which the check survives."""
+    report = check(cdpr.load("paper-case1").override({"cables.EA": 1000.0}))
+    (soft,) = [f for f in report.findings if f.kind == "stiffness"]
+    assert soft.problem and soft.value == pytest.approx(4.0, rel=1e-12)
+    assert "stiffness" not in kinds(check(cdpr.load("paper-case1"), frequencies=False))
+
+
 def test_modes_near_the_bandwidth_are_reported():
     """Case 1: the EE's lowest mode, 1.62 Hz = 10.2 rad/s, within 3× of ωn = 10 rad/s; at
     ωn = 3 rad/s (9 < 10.2) it is not, but the cables' (18.8 rad/s, EE held) stays below 30."""

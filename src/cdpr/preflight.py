@@ -87,11 +87,31 @@ def check(scenario, frequencies: bool = True) -> Preflight:
     W = np.array([robot.structure_matrix(p) for p in poses])
     report = Preflight(scenario.name)
     _geometry(report, robot, W, times)
+    _stiffness(report, scenario)
     _massless(report, W, wrench, times, system.limits)
     _massive(report, scenario, W, times, reference)
     if frequencies:
         _frequencies(report, scenario, poses, times)
     return report
+
+
+def _stiffness(report, scenario) -> None:
+    """The strain at the upper tension limit against the massive plant's overstretch limit."""
+    cables, limit = scenario.cables, scenario.massive.strain_limit
+    strain = cables.f_max / cables.EA
+    report.table.append(("strain at f_max, f_max / EA [-]", f"{strain:.3g}", ""))
+    if strain >= limit:
+        report.findings.append(
+            Finding(
+                "stiffness",
+                True,
+                f"at f_max = {cables.f_max:g} N the cables stretch by {100 * strain:.3g} % "
+                f"(EA = {cables.EA:g} N), past massive.strain_limit = {limit:g}: the length "
+                "law L = l (1 − T/EA) holds for T ≪ EA only; raise cables.EA or lower "
+                "cables.f_max",
+                value=float(strain),
+            )
+        )
 
 
 def _geometry(report, robot, W, times) -> None:
@@ -280,7 +300,7 @@ def _massive(report, scenario, W, times, reference) -> None:
 
 
 def _frequencies(report, scenario, poses, times) -> None:
-    from .plants import make_plant
+    from .plants import PlantError, make_plant
     from .plants.equilibrium import EquilibriumError
     from .workspace.frequencies import natural_modes
 
@@ -290,8 +310,8 @@ def _frequencies(report, scenario, poses, times) -> None:
     for k in picks:
         try:
             modes = natural_modes(plant, plant.equilibrium(poses[k]))
-        except EquilibriumError:
-            continue
+        except (EquilibriumError, PlantError):
+            continue  # no static equilibrium, or one the plant cannot evaluate
         ee.append((2 * np.pi * modes.ee_frequencies[0], times[k]))
         lowest = int(np.argmin(modes.cable_frequencies[:, 0]))
         cable.append((2 * np.pi * modes.cable_frequencies[lowest, 0], times[k], lowest + 1))

@@ -243,7 +243,8 @@ class MassivePlant:
             out,
         )
         if status != Status.OK:
-            raise PlantError("the plant cannot be linearised at this state")
+            reason = _STATUS.get(Status(status), Status(status).name.lower())
+            raise PlantError(f"the plant cannot be linearised at this state: {reason}")
         return out
 
     def highest_frequency(self, eq: Equilibrium) -> float:

@@ -161,6 +161,7 @@ def _massive_cables(out, k, model, pose, wrench, f_min, f_max, start) -> None:
 def _modes(out, k, plant, pose, fallback) -> None:
     """The modes about the plant's start equilibrium, or, where Pott's distribution finds no
     tensions, about the equilibrium nearest the sagging cables' feasible ones."""
+    from ..plants import PlantError
     from ..plants.equilibrium import EquilibriumError, static_equilibrium
     from .frequencies import natural_modes
 
@@ -173,7 +174,10 @@ def _modes(out, k, plant, pose, fallback) -> None:
             eq = static_equilibrium(plant.model, pose, plant.f_min, plant.f_max, near=fallback)
         except EquilibriumError:
             return
-    modes = natural_modes(plant, eq)
+    try:
+        modes = natural_modes(plant, eq)
+    except PlantError:
+        return  # an equilibrium the plant's right-hand side refuses (e.g. tension ≥ EA)
     kept = min(MODES_KEPT, modes.frequencies.size)
     out["frequencies"][k, :kept] = modes.frequencies[:kept]
     out["ee_share"][k, :kept] = modes.ee_share[:kept]
