@@ -66,6 +66,27 @@ def test_the_pid_error_estimate_is_of_the_order_of_the_run(case, wn, measured):
     assert "controller" not in kinds(compensated)  # no advice to a compensating controller
 
 
+def test_the_compiled_replay_is_the_controllers_python_command():
+    """The pre-flight's compiled replay of the compensated controller on the reference against
+    its Python ``command`` tick by tick (the reference implementation): equal to 1e-9 N."""
+    from cdpr.engine.reference import References
+    from cdpr.preflight import compensated_tensions
+
+    scenario = cdpr.load("paper-case2").override({"controller.kind": "compensated"})
+    system = cdpr.build(scenario, "massive")
+    times = np.arange(301) * 1e-3
+    forces, infeasible = compensated_tensions(system, times)
+    controller = system.controller
+    controller.reset()
+    rows = References(system.trajectory, 1e-3, controller.reference_offsets, 300)
+    expected = []
+    for k, t in enumerate(times):
+        row = rows.row(k)
+        expected.append(controller.command(t, row[0, 0], row[0, 1], row).forces)
+    np.testing.assert_allclose(forces, expected, rtol=0, atol=1e-9)
+    assert not infeasible.any()
+
+
 def test_cables_too_soft_for_their_tensions_are_a_problem_not_a_traceback():
     """EA = 1000 N with f_max = 4000 N: 400 % strain, past the 5 % overstretch limit; the
     massive plant cannot even be linearised there (tension ≥ EA), which the check survives."""

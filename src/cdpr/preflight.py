@@ -35,10 +35,9 @@ ERROR_ADVICE = 1e-3
 kind is suggested [m]."""
 FREQUENCY_POSES = 9
 """Poses along the path where the natural frequencies are computed [-]."""
-MASSIVE_TICKS = 3000
-"""Most ticks at which the compensated controller is evaluated (every k-th tick of a longer
-run; its memory of the previous tick then spans k ticks, which moves its sag model by a few
-newtons at most) [-]."""
+MASSLESS_TICKS = 3000
+"""Most ticks at which the massless tensions are compared with the massive ones (every k-th
+tick of a longer run) [-]."""
 
 
 @dataclass(frozen=True)
@@ -209,44 +208,29 @@ def _massive(report, scenario, W, times, reference) -> None:
     """The compensated controller's tensions on the reference (perfect tracking)."""
     from .controllers.options import TERMS
     from .distribution import improved_closed_form
-    from .engine.reference import References
     from .system import build
 
     compensated = scenario.override(
         {"controller.kind": "compensated", "controller.terms": list(TERMS)}
     )
     system = build(compensated, "massive")
-    controller = system.controller
-    references = References(
-        system.trajectory, times[1] - times[0], controller.reference_offsets, len(times) - 1
-    )
-    controller.reset()
     robot, limits = system.robot, system.limits
+    needed, infeasible = compensated_tensions(system, times)
     gravity = scenario.simulation.gravity
-    needed, infeasible, change = [], [], []
-    stride = -(-len(times) // MASSIVE_TICKS)
-    times = times[::stride]
-    for j, t in enumerate(times):
-        k = j * stride
-        rows = references.row(k)
-        command = controller.command(t, rows[0, 0], rows[0, 1], rows)
-        needed.append(command.forces)
-        infeasible.append(not command.feasible)
+    stride = -(-len(times) // MASSLESS_TICKS)
+    change = []
+    for k in range(0, len(times), stride):
         accel = reference[k, 2]
         w = np.array(
             [robot.mass * accel[0], robot.mass * (accel[1] + gravity), robot.inertia * accel[2]]
         )
         massless = improved_closed_form(W[k], w, limits.f_min, limits.f_max)
-        change.append(W[k][:2] @ (command.forces - massless.forces))
-    needed, infeasible = np.array(needed), np.array(infeasible)
+        change.append(W[k][:2] @ (needed[k] - massless.forces))
     force = np.linalg.norm(np.array(change), axis=1)
     outside = int(infeasible.sum())
-    counted = (
-        _ticks(outside)
-        if stride == 1
-        else f"{outside} of {len(times)} ticks checked (one in {stride})"
-    )
+    counted = _ticks(outside)
     worst = int(np.argmax(force))
+    when = times[stride * worst]
     report.table.append(
         (
             "tensions needed, massive cables [N]",
@@ -258,7 +242,7 @@ def _massive(report, scenario, W, times, reference) -> None:
         (
             "force the cables' mass adds [N]",
             f"{force[worst]:.3g}",
-            f"t = {times[worst]:.3f} s",
+            f"t = {when:.3f} s",
         )
     )
     if infeasible.any():
@@ -289,14 +273,35 @@ def _massive(report, scenario, W, times, reference) -> None:
                 "controller",
                 False,
                 f"the cables' mass changes the force the motion needs by up to "
-                f"{force[worst]:.3g} N (t = {times[worst]:.3f} s); the PID, designed for "
+                f"{force[worst]:.3g} N (t = {when:.3f} s); the PID, designed for "
                 f"massless cables, meets it as a disturbance: expect errors of order "
                 f"{1e3 * estimate:.3g} mm at ωn = {bandwidth:g} rad/s. controller.kind = "
                 '"compensated" or "model-based" model it (docs/control.md)',
-                float(times[worst]),
+                float(when),
                 value=float(estimate),
             )
         )
+
+
+def compensated_tensions(system, times) -> tuple[np.ndarray, np.ndarray]:
+    """Forces [N] (ticks, n) and feasibility flags (ticks,) of ``system``'s controller when the
+    EE follows the reference exactly, by its compiled step (``kernels.replay``)."""
+    from .engine.reference import CHUNK, References
+    from .kernels.replay import replay
+
+    controller = system.controller.compiled()
+    face = controller.face()
+    ts, ticks = system.recording.sample_time, len(times) - 1
+    rows = References(system.trajectory, ts, controller.reference_offsets, ticks)
+    references = np.concatenate([rows.chunk(k) for k in range(0, ticks + 1, CHUNK)])
+    poses = np.ascontiguousarray(references[:, 0, 0])
+    velocities = np.ascontiguousarray(references[:, 0, 1])
+    forces = np.zeros((len(times), system.robot.n_cables))
+    feasible = np.zeros(len(times), dtype=np.bool_)
+    times = np.ascontiguousarray(times, dtype=float)
+    state = face.state
+    replay(face.step, face.params, state, times, poses, velocities, references, forces, feasible)
+    return forces, ~feasible
 
 
 def _frequencies(report, scenario, poses, times) -> None:

@@ -1,7 +1,8 @@
 """Compile every built-in kernel once (numba caches them on disk for later processes).
 
 A short run of each built-in controller and plant with each integrator, compiled loop and
-Python loop, covers the kernels a run can reach; processes started afterwards (sweep and
+Python loop, and a pre-flight check (the controller replay, the massive plant's statics and
+Jacobian) cover the kernels a run can reach; processes started afterwards (sweep and
 reproduction workers, the CLI) load them from the cache instead of compiling them side by
 side.
 
@@ -20,6 +21,7 @@ import warnings
 def warm_up() -> float:
     """Compile or load every built-in kernel; returns the time it took [s]."""
     from .controllers import controller_kinds
+    from .preflight import check
     from .scenario import load
     from .simulate import simulate
 
@@ -33,6 +35,7 @@ def warm_up() -> float:
                 for plant in ("massless", "massive"):
                     for engine in ("compiled", "python"):
                         simulate(scenario.override({"controller.kind": kind}), plant, engine=engine)
+        check(load("paper-case2").override(short))
     return time.perf_counter() - began
 
 
