@@ -82,6 +82,16 @@ class Robot:
         """Straight-line distances l_i from attachment to anchor [m]."""
         return np.linalg.norm(self.cable_vectors(pose), axis=1)
 
+    def chord_lengths_along(self, poses: np.ndarray) -> np.ndarray:
+        """``chord_lengths`` at each of the poses (k, 3), vectorised [m], shape (k, n)."""
+        poses = np.asarray(poses, dtype=float)
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        ry, rz = self.attachments[:, 0], self.attachments[:, 1]
+        # r = R(θ) r⁰ written out, the same products and sums as attachments @ R(θ).T
+        dy = self.anchors[:, 0] - poses[:, :1] - (ry * c[:, None] + rz * -s[:, None])
+        dz = self.anchors[:, 1] - poses[:, 1:2] - (ry * s[:, None] + rz * c[:, None])
+        return np.sqrt(dy * dy + dz * dz)
+
     def unit_vectors(self, pose: np.ndarray) -> np.ndarray:
         """Unit vectors u_i from attachment to anchor [-], shape (n, 2)."""
         v = self.cable_vectors(pose)

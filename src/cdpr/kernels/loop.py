@@ -83,7 +83,7 @@ def _store_outputs(records, row, outputs):
         records.slack[row, i] = outputs.slack[i]
 
 
-@njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
+@njit(cache=True, error_model="numpy", nogil=True, **NO_REFCOUNTS)
 def run(first, last, y, references, steps, controller, plant, settings, records, state):
     """Run ticks first ≤ k < last (k = settings.ticks records the final state); returns a
     Status: OK when the chunk ended, DONE after the final tick, else why it stopped.

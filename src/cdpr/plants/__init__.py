@@ -115,7 +115,7 @@ def _massive(scenario, robot, trajectory) -> MassivePlant:
     from ..cable import CableProperties
 
     poses = trajectory(np.linspace(0.0, trajectory.law.duration, 400))[0]
-    path_chords = np.min([robot.chord_lengths(p) for p in poses], axis=0)
+    path_chords = robot.chord_lengths_along(poses).min(axis=0)
     c, opts, sim = scenario.cables, scenario.massive, scenario.simulation
     return MassivePlant(
         robot,

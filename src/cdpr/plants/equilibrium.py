@@ -11,7 +11,9 @@ independent reference the tests compare with.)
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -19,6 +21,9 @@ from ..distribution import improved_closed_form
 from ..robot import cross2
 from .massive_model import CableInput, MassiveModel
 
+MEMO_SIZE = 32
+"""Static equilibria remembered by ``memoised_equilibrium`` (a sweep over gains starts every
+point from the same one) [-]."""
 NEWTON_TOLERANCE = 1e-12
 """Modal residual [m/s²] below which Newton may stop; it also stops once round-off stalls it."""
 
@@ -363,3 +368,37 @@ def static_equilibrium(
         residual=float(np.abs(out[3:]).max()),
         state=state,
     )
+
+
+_memo: OrderedDict[bytes, Equilibrium] = OrderedDict()
+_memo_lock = threading.Lock()
+
+
+def memoised_equilibrium(
+    model: MassiveModel, pose: np.ndarray, f_min: float, f_max: float, shape_points: int = 21
+) -> Equilibrium:
+    """``static_equilibrium`` remembered by the exact bytes of everything it depends on (the
+    model's kernel parameters, the pose, the limits): the same inputs give the same object,
+    whose arrays are read-only. Thread-safe."""
+    key = _memo_key(model, pose, f_min, f_max, shape_points)
+    with _memo_lock:
+        found = _memo.get(key)
+        if found is not None:
+            _memo.move_to_end(key)
+            return found
+    eq = static_equilibrium(model, pose, f_min, f_max, shape_points)
+    for item in fields(eq):
+        value = getattr(eq, item.name)
+        if isinstance(value, np.ndarray):
+            value.setflags(write=False)
+    with _memo_lock:
+        _memo[key] = eq
+        while len(_memo) > MEMO_SIZE:
+            _memo.popitem(last=False)
+    return eq
+
+
+def _memo_key(model, pose, f_min, f_max, shape_points) -> bytes:
+    parts = [np.asarray(pose, dtype=float), np.array([f_min, f_max, shape_points], float)]
+    parts += [np.asarray(value) for value in model.params]
+    return b"|".join(f"{p.dtype}{p.shape}".encode() + p.tobytes() for p in parts)

@@ -19,7 +19,7 @@ from ..kernels.protocol import PlantFace, first_class, new_failure, new_outputs,
 from ..kernels.status import Scheme, Status
 from ..robot import GRAVITY, Robot
 from .base import IntegrationInfo, PlantError, PlantOutputs
-from .equilibrium import Equilibrium, static_equilibrium
+from .equilibrium import Equilibrium, memoised_equilibrium
 from .galerkin import GalerkinBasis
 from .massive_model import CableInput, MassiveModel
 
@@ -134,8 +134,9 @@ class MassivePlant:
 
     # -- set-up ---------------------------------------------------------------------------
     def equilibrium(self, pose: np.ndarray, shape_points: int = 21) -> Equilibrium:
-        """Static equilibrium at ``pose`` [m, m, rad], tensions nearest the static ICF forces."""
-        return static_equilibrium(self.model, pose, self.f_min, self.f_max, shape_points)
+        """Static equilibrium at ``pose`` [m, m, rad], tensions nearest the static ICF forces
+        (remembered: read-only arrays)."""
+        return memoised_equilibrium(self.model, pose, self.f_min, self.f_max, shape_points)
 
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
         """The static equilibrium at ``pose``; also chooses the integrator and its step and

@@ -96,7 +96,7 @@ def evaluate_poses(scenario, poses: np.ndarray, statics_modes: int, frequencies:
     count = len(poses)
     wrench = np.array([0.0, robot.mass * scenario.simulation.gravity, 0.0])
     span = np.ptp(robot.anchors, axis=0).max()
-    reach = np.array([robot.chord_lengths(p).min() >= SHORTEST_CHORD * span for p in poses])
+    reach = robot.chord_lengths_along(poses).min(axis=1) >= SHORTEST_CHORD * span
     W = np.array(
         [
             robot.structure_matrix(p) if ok else np.eye(3, robot.n_cables)
