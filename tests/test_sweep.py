@@ -83,15 +83,12 @@ def cdpr_cli(*args, cwd, **kwargs):
 
 
 def summary(directory: Path) -> list[dict]:
-    """The summary rows without the wall time (which differs from run to run)."""
-    data = json.loads(
-        json.dumps(
-            [json.loads(p.read_text()) for p in sorted((directory / "points").glob("*.json"))]
-        )
-    )
-    for row in data:
+    """The journal's rows in grid order, without the wall time (which differs per run)."""
+    lines = (directory / "rows.jsonl").read_text().splitlines()
+    rows = sorted((json.loads(line) for line in lines), key=lambda r: (r["index"], r["plant"]))
+    for row in rows:
         row.pop("wall_time")
-    return data
+    return rows
 
 
 GRID = [
@@ -108,7 +105,7 @@ GRID = [
 @pytest.fixture(scope="module")
 def local_sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("local") / "sweep"
-    done = cdpr_cli("sweep", *GRID, "--out", str(out), cwd=out.parent)
+    done = cdpr_cli("sweep", *GRID, "--keep-series", "--out", str(out), cwd=out.parent)
     assert done.returncode == 0, done.stderr
     return out
 
@@ -116,8 +113,15 @@ def local_sweep(tmp_path_factory):
 def test_local_sweep_writes_points_summary_and_figure(local_sweep):
     rows = summary(local_sweep)
     assert len(rows) == 4 and all(r["status"] == "ok" for r in rows)
-    for name in ("summary.csv", "summary.nc", "sweep.json", "sweep-max_tracking_error.png"):
+    for name in ("summary.csv", "rows.jsonl", "sweep.json", "sweep-max_tracking_error.png"):
         assert (local_sweep / name).is_file()
+    grid = cdpr.open_sweep(local_sweep)  # one dimension per swept key, and the plant
+    assert grid.max_tracking_error.dims == ("controller.natural_frequency", "plant")
+    assert grid.max_tracking_error.attrs["units"] == "m"
+    assert (grid.status.values == 1).all()
+    for row in rows:
+        cell = grid.sel({"controller.natural_frequency": row["controller.natural_frequency"]})
+        assert cell.max_tracking_error.sel(plant=row["plant"]).values == row["max_tracking_error"]
     # each point's stored result is the direct simulate result
     point = next(
         r for r in rows if r["plant"] == "massive" and r["controller.natural_frequency"] == 5
@@ -129,7 +133,7 @@ def test_local_sweep_writes_points_summary_and_figure(local_sweep):
         "massive",
     )
     assert point["max_tracking_error"] == direct.max_tracking_error
-    stored = cdpr.Result.load(local_sweep / "points" / f"{point['index']:04d}-massive.nc")
+    stored = cdpr.Result.load(local_sweep / "series" / f"{point['index']:04d}-massive.nc")
     np.testing.assert_array_equal(stored.pose, direct.pose)
 
 
@@ -177,7 +181,9 @@ def test_sweep_on_a_separate_scheduler_and_worker_gives_the_same_table(local_swe
             stderr=subprocess.DEVNULL,
         )
         out = tmp_path / "remote"
-        done = cdpr_cli("sweep", *GRID, "--out", str(out), "--scheduler", address, cwd=tmp_path)
+        done = cdpr_cli(
+            "sweep", *GRID, "--keep-series", "--out", str(out), "--scheduler", address, cwd=tmp_path
+        )
         assert done.returncode == 0, done.stderr
         assert summary(out) == summary(local_sweep)
     finally:
@@ -201,6 +207,7 @@ def test_a_killed_sweep_resumes_and_ends_with_the_same_table(tmp_path):
         "massive",
         "--workers",
         "1",
+        "--keep-series",
     ]
     out = tmp_path / "sweep"
     process = subprocess.Popen(
@@ -210,17 +217,18 @@ def test_a_killed_sweep_resumes_and_ends_with_the_same_table(tmp_path):
         stderr=subprocess.DEVNULL,
         start_new_session=True,
     )
-    points = out / "points"
+    journal = out / "rows.jsonl"
     deadline = time.time() + 300
-    while time.time() < deadline and len(list(points.glob("*.json"))) < 2:
+    while time.time() < deadline and (not journal.exists() or journal.read_text().count("\n") < 2):
         time.sleep(0.05)
-    os.killpg(process.pid, signal.SIGKILL)  # the client and its local cluster
+    os.killpg(process.pid, signal.SIGKILL)
     process.wait()
-    finished = {p.stem for p in points.glob("*.json")}
+    rows = [json.loads(line) for line in journal.read_text().splitlines()]
+    finished = {f"{r['index']:04d}-{r['plant']}" for r in rows}
     assert 2 <= len(finished) < 9  # interrupted for real
     for name in finished:  # every finished point is complete and loads
-        assert json.loads((points / f"{name}.json").read_text())["status"] == "ok"
-        cdpr.Result.load(points / f"{name}.nc")
+        assert all(r["status"] == "ok" for r in rows)
+        cdpr.Result.load(out / "series" / f"{name}.nc")
     done = cdpr_cli("sweep", *grid, "--out", str(out), cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert f"{9 - len(finished)} computed now" in done.stdout
@@ -269,3 +277,89 @@ def test_a_key_of_names_gives_one_line_per_name(tmp_path):
     assert not np.array_equal(series["massless", "pid"], series["massless", "compensated"])
     written = plot_sweep(result, tmp_path, formats=("png",))
     assert [p.name for p in written] == ["sweep-max_tracking_error.png"]
+
+
+def test_a_plain_script_sweeps_without_a_main_guard(tmp_path):
+    """The README's Python sweep pasted into a file, no ``if __name__ == "__main__"``: the
+    local sweep runs on threads, so nothing re-imports the script."""
+    script = tmp_path / "sweep_script.py"
+    script.write_text(
+        "import cdpr\n"
+        "s = cdpr.load('paper-case2').override({'simulation.duration': 0.3})\n"
+        "r = cdpr.sweep(s, {'robot.scale': [0.25, 0.5]}, plant='massless', workers=2)\n"
+        "print(len(r.rows), r.rows[0]['status'])\n"
+    )
+    done = subprocess.run(
+        [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["2", "ok"]
+
+
+def test_the_journal_survives_foreign_lines_and_leftovers(tmp_path):
+    """A journal line that is not a row ([1], torn, another sweep's index) is skipped and its
+    point computed again; temporary files a killed writer left are removed; a deleted series
+    file beside an 'ok' row is computed again."""
+    s = cdpr.load("paper-case2").override(SHORT)
+    vary = {"controller.natural_frequency": [5.0, 10.0]}
+    out = tmp_path / "sweep"
+    first = cdpr.sweep(s, vary, plant="massless", out=out, workers=1, keep_series=True)
+    lines = (out / "rows.jsonl").read_text().splitlines()
+    (out / "rows.jsonl").write_text(
+        "\n".join([lines[0], "[1]", '{"index": 7, "plant": "massless", "status": "ok"}', '{"ind'])
+    )
+    (out / ".summary.csv.abcd.tmp.csv").write_text("left by a kill")
+    again = cdpr.sweep(s, vary, plant="massless", out=out, workers=1, keep_series=True)
+    assert again.computed == 1 and not list(out.glob(".*.tmp*"))
+    assert [r["max_tracking_error"] for r in again.rows] == [
+        r["max_tracking_error"] for r in first.rows
+    ]
+    (out / "series" / "0000-massless.nc").unlink()
+    third = cdpr.sweep(s, vary, plant="massless", out=out, workers=1, keep_series=True)
+    assert third.computed == 1 and (out / "series" / "0000-massless.nc").is_file()
+
+
+def test_one_writer_at_a_time_and_a_corrupt_description_is_a_clear_error(tmp_path):
+    from cdpr.sweep import SweepStore
+
+    spec = make_spec(cdpr.load("paper-case2"), {"controller.natural_frequency": [5.0]}, "massless")
+    out = tmp_path / "sweep"
+    with SweepStore(out, spec):
+        with pytest.raises(SweepError, match="in use by another cdpr sweep"):
+            SweepStore(out, spec).open()
+    (out / "sweep.json").write_text("{not json")
+    done = cdpr_cli(
+        "sweep", "paper-case2", "--vary", "controller.natural_frequency=5", "--plant",
+        "massless", "--out", str(out), cwd=tmp_path,
+    )  # fmt: skip
+    assert done.returncode == 2 and "is not a sweep description" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_failed_and_pending_points_are_marked_in_the_grid(tmp_path):
+    """A point whose run fails (tension limits 500–600 N cannot hold the EE, and the
+    controller's policy is to stop) is 'failed' with its error in the grid; a grid without
+    rows marks every point 'pending'."""
+    from cdpr.sweep.store import grid_dataset
+
+    s = cdpr.load("paper-case2").override(SHORT | {"controller.infeasible": "error"})
+    vary = {"cables.f_max": [4000.0, 600.0]}
+    result = cdpr.sweep(s, vary, plant="massless", out=tmp_path / "sweep", workers=2)
+    grid = cdpr.open_sweep(tmp_path / "sweep").sel(plant="massless")
+    assert list(grid.status.values) == [1, 2]
+    assert "infeasible" in str(grid.error.values[1]) and grid.error.values[0] == ""
+    assert [r["status"] for r in result.rows] == ["ok", "failed"]
+    empty = grid_dataset(result.spec, [])
+    assert (empty.status.values == 0).all() and np.isnan(empty.max_tracking_error).all()
+
+
+def test_dry_run_prints_size_time_and_storage_and_runs_nothing(tmp_path):
+    done = cdpr_cli(
+        "sweep", "paper-case2", "--vary", "controller.natural_frequency=log:2:20:100",
+        "--vary", "robot.scale=0.2,0.25", "--set", "simulation.duration=0.3",
+        "--plant", "both", "--dry-run", "--out", str(tmp_path / "sweep"), cwd=tmp_path,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "400 points (200 grid points × 2 plants)" in done.stdout
+    assert "estimated wall time" in done.stdout and "storage: summary" in done.stdout
+    assert not (tmp_path / "sweep").exists()

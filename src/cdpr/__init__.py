@@ -11,7 +11,7 @@ from .results import Result, ResultFileError
 from .robot import GRAVITY, Robot
 from .scenario import Scenario, ScenarioError, builtin_names, load
 from .simulate import SimulationError, simulate
-from .sweep import SweepResult, sweep
+from .sweep import SweepResult, open_sweep, sweep
 from .system import System, build
 from .trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
 from .workspace import WorkspaceResult, load_workspace, workspace
@@ -49,6 +49,7 @@ __all__ = [
     "load_workspace",
     "make_plant",
     "plant_names",
+    "open_sweep",
     "simulate",
     "sweep",
     "workspace",

@@ -7,6 +7,7 @@ interrupted.
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 import warnings
@@ -22,6 +23,7 @@ from rich.table import Table
 
 from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
+from .sweep.store import METRICS as METRIC_NAMES
 
 EXIT_OK, EXIT_NOT_SOUND, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -345,22 +347,45 @@ def sweep(
         int | None, typer.Option(help="Workers of the local cluster (default: cores).", min=1)
     ] = None,
     dashboard: Annotated[
-        bool, typer.Option(help="Serve the local cluster's dashboard on 127.0.0.1:8787.")
+        bool,
+        typer.Option(
+            help="Run on an in-process Dask cluster with its dashboard on 127.0.0.1:8787."
+        ),
     ] = False,
-    metric: Annotated[str, typer.Option(help="Metric of the figure.")] = "max_tracking_error",
+    keep_series: Annotated[
+        bool, typer.Option(help="Also store every point's full time series (series/*.nc).")
+    ] = False,
+    dry_run: Annotated[
+        bool,
+        typer.Option(help="Print the grid size, the estimated wall time and storage; run nothing."),
+    ] = False,
+    metric: Annotated[
+        str, typer.Option(help=f"Metric of the figure: {', '.join(METRIC_NAMES)}.")
+    ] = "max_tracking_error",
 ) -> None:
-    """Sweep a scenario over a grid of values on Dask; resume an interrupted sweep."""
-    from .sweep import METRICS, SweepError, local_cluster, make_spec, parse_vary, run_spec
+    """Sweep a scenario over a grid of values (this machine's cores, or a Dask cluster);
+    resume an interrupted sweep."""
+    from .sweep import SweepError, make_spec, parse_vary, run_spec, threaded_cluster
 
     try:
         base = resolve(scenario, set_ or [])
         axes = [parse_vary(v) for v in vary]
         spec = make_spec(base, axes, plant)
-        if metric not in METRICS:
-            raise BadInput(f"--metric = {metric!r}: choose one of {', '.join(METRICS)}")
+        if metric not in METRIC_NAMES:
+            raise BadInput(f"--metric = {metric!r}: choose one of {', '.join(METRIC_NAMES)}")
+        if scheduler is not None and not scheduler.strip():
+            raise BadInput("--scheduler '': give an address tcp://host:port, or leave it out")
     except (ScenarioError, SweepError, BadInput) as exc:
         raise fail(str(exc)) from None
     target = out_dir or Path("cdpr-out") / "sweeps" / f"{base.name}-{spec.fingerprint}"
+    if dry_run:
+        from .sweep.estimate import estimate
+
+        threads = workers or os.cpu_count() or 1
+        for line in estimate(spec, threads, keep_series).lines():
+            out.print(line, highlight=False, markup=False)
+        out.print(f"would write: {target}", highlight=False, markup=False)
+        return
     total = len(spec.points())
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -384,37 +409,40 @@ def sweep(
     began = time.perf_counter()
     try:
         with bar, ExitStack() as stack:
-            client = None  # run_spec starts a local cluster
+            client = None  # run_spec runs on this process's threads
             if scheduler:
                 from distributed import Client
 
                 try:
                     client = stack.enter_context(Client(scheduler, timeout="10s"))
-                except OSError as exc:
+                except (OSError, ValueError, TypeError) as exc:
                     raise fail(f"--scheduler {scheduler}: cannot connect ({exc})") from None
             elif dashboard:
                 from distributed import Client
 
-                cluster = stack.enter_context(local_cluster(workers, dashboard=True))
+                cluster = stack.enter_context(threaded_cluster(workers))
                 client = stack.enter_context(Client(cluster))
-                err.print(f"dashboard: {client.dashboard_link}")
-            result = run_spec(spec, client, target, progress, workers)
+                err.print(f"dashboard: {client.dashboard_link}", markup=False)
+            result = run_spec(spec, client, target, progress, workers, keep_series)
     except SweepError as exc:
         raise fail(str(exc)) from None
     files = result.plot(target, metric)
     failed = [r for r in result.rows if r["status"] != "ok"]
     out.print(
         f"{len(result.rows)} points ({result.computed} computed now, {len(failed)} failed)"
-        f" in {time.perf_counter() - began:.1f} s; summary: {target / 'summary.csv'}",
+        f" in {time.perf_counter() - began:.1f} s; summary: {target / 'summary.zarr'} "
+        f"(and summary.csv)",
         highlight=False,
+        markup=False,
     )
     if files:
-        out.print(f"figure: {files[0]}", highlight=False)
+        out.print(f"figure: {files[0]}", highlight=False, markup=False)
     for row in failed[:5]:
         err.print(
             f"point {row['index']} ({row['plant']}) failed: {row['error']}",
             highlight=False,
             soft_wrap=True,
+            markup=False,
         )
 
 

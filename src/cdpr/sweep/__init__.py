@@ -1,12 +1,15 @@
-"""Parameter sweeps on Dask: a grid of scenario overrides run against one or more plants.
+"""Parameter sweeps: a grid of scenario overrides run against one or more plants.
 
-``grammar`` parses ``--vary`` and builds the grid, ``store`` keeps the sweep directory,
-``cluster`` runs the points on Dask.
+``grammar`` parses ``--vary`` and builds the grid, ``execute`` runs the points (threads here,
+or a Dask cluster), ``store`` keeps the sweep directory, ``result`` holds a finished sweep,
+``estimate`` answers ``--dry-run``.
 """
 
-from .cluster import SweepResult, local_cluster, run_spec, sweep
+from .cluster import local_cluster, threaded_cluster
+from .execute import run_spec, sweep
 from .grammar import Axis, SweepError, SweepSpec, make_spec, parse_spec, parse_vary
-from .store import METRICS, SweepStore
+from .result import SweepResult
+from .store import METRICS, SweepStore, open_sweep
 
 __all__ = [
     "METRICS",
@@ -17,8 +20,10 @@ __all__ = [
     "SweepStore",
     "local_cluster",
     "make_spec",
+    "open_sweep",
     "parse_spec",
     "parse_vary",
     "run_spec",
     "sweep",
+    "threaded_cluster",
 ]

@@ -1,14 +1,28 @@
-"""The sweep directory: what is swept, one file pair per finished point, summary tables.
+"""The sweep directory: what is swept, a journal of finished points, the gridded summary.
 
-Layout: ``sweep.json`` (the spec and its fingerprint), ``points/NNNN-PLANT.json`` and
-``.nc``, ``summary.csv`` and ``summary.nc`` (one row per point and plant), figures.
+Layout:
+
+- ``sweep.json``: the spec and its fingerprint (a directory holds one sweep);
+- ``sweep.lock``: held (``flock``) by the one process that writes the directory;
+- ``rows.jsonl``: the journal, one JSON row per finished point and plant, appended and flushed
+  as each point finishes (a killed sweep loses no finished point; a torn or foreign line is
+  skipped and its point computed again). The journal is the record; everything else is
+  derived from it;
+- ``summary.zarr``: the gridded dataset (one dimension per swept key and ``plant``, metrics as
+  variables, ``status`` pending / ok / failed), created at the start and written by region as
+  points finish; ``xarray.open_zarr`` (``cdpr.open_sweep``) opens it lazily, also mid-sweep;
+- ``summary.csv``: one row per point and plant, for spreadsheets (at the end);
+- ``series/NNNN-PLANT.nc``: each point's full time series, only with ``keep_series``.
 """
 
 from __future__ import annotations
 
 import csv
+import fcntl
 import io
 import json
+import os
+import time
 from pathlib import Path
 from typing import Any
 
@@ -31,107 +45,265 @@ METRICS = (
     "slack_events",
     "wall_time",
 )
+UNITS = {
+    "max_tracking_error": ("m", "largest distance of the EE from its reference"),
+    "rms_tracking_error": ("m", "RMS distance of the EE from its reference"),
+    "max_orientation_error": ("rad", "largest |θ − θ*|"),
+    "tension_commanded_min": ("N", "smallest commanded tension"),
+    "tension_commanded_max": ("N", "largest commanded tension"),
+    "tension_end_min": ("N", "smallest tension at the EE end"),
+    "tension_end_max": ("N", "largest tension at the EE end"),
+    "tension_along_min": ("N", "smallest tension along any cable"),
+    "infeasible_ticks": ("1", "ticks without feasible tensions"),
+    "slack_events": ("1", "slack events"),
+    "wall_time": ("s", "wall time of the run's loop"),
+}
+PENDING, OK, FAILED = 0, 1, 2
+"""Values of the summary's ``status`` variable."""
+CHUNK_POINTS = 8192
+"""Grid points per chunk of the gridded summary (along the trailing dimensions) [-]."""
+FLUSH_SECONDS = 2.0
+"""Finished points are written into the gridded summary at most this often [s] (and at the end);
+the journal gets each at once."""
 
 
 class SweepStore:
-    """The sweep directory: spec, one file pair per finished point, summary tables."""
+    """The sweep directory of ``spec`` (see module docstring); ``open()`` takes the lock."""
 
-    def __init__(self, directory: Path, spec: SweepSpec) -> None:
+    def __init__(self, directory: Path, spec: SweepSpec, keep_series: bool = False) -> None:
         self.directory = Path(directory)
         self.spec = spec
-        self.points_dir = self.directory / "points"
+        self.keep_series = keep_series
+        self.journal_path = self.directory / "rows.jsonl"
+        self.zarr_path = self.directory / "summary.zarr"
+        self.series_dir = self.directory / "series"
+        self.skipped = 0  # journal lines that were not rows of this sweep
+        self._lock = None
+        self._journal = None
+        self._buffer: list[dict[str, Any]] = []
+        self._flushed = time.monotonic()
+        self._rows: dict[str, dict[str, Any]] = {}
+
+    # -- opening and closing --------------------------------------------------------------
+    def open(self) -> SweepStore:
+        """Check the directory holds this sweep (or none), take its lock, clean what a killed
+        writer left, read the journal and write the gridded summary of what is finished."""
+        self._check_directory()
         marker = self.directory / "sweep.json"
-        description = spec.describe() | {"fingerprint": spec.fingerprint}
+        description = self.spec.describe() | {"fingerprint": self.spec.fingerprint}
         if marker.exists():
-            held = json.loads(marker.read_text())
-            if held.get("fingerprint") != spec.fingerprint:
+            held = _read_marker(marker)
+            if held.get("fingerprint") != self.spec.fingerprint:
                 raise SweepError(
                     f"{self.directory} holds a different sweep (fingerprint "
-                    f"{held.get('fingerprint')}, this one {spec.fingerprint}); "
+                    f"{held.get('fingerprint')}, this one {self.spec.fingerprint}); "
                     "choose another --out"
                 )
-        else:
+        self._take_lock()
+        if not marker.exists():
             atomic_write(
                 marker,
                 lambda tmp: Path(tmp).write_text(json.dumps(description, indent=1, default=str)),
             )
-        self.points_dir.mkdir(parents=True, exist_ok=True)
+        _remove_leftovers(self.directory)
+        self._rows = self._read_journal()
+        self._journal = open(self.journal_path, "a", encoding="utf-8")  # noqa: SIM115
+        if _ends_torn(self.journal_path):  # a killed writer's last line: end it, skip it
+            self._journal.write("\n")
+        self._write_grid()
+        return self
 
-    def row_path(self, point: Point) -> Path:
-        return self.points_dir / f"{point.name}.json"
+    def close(self) -> None:
+        """Write what is buffered, the CSV summary, and release the lock."""
+        try:
+            if self._journal is not None:
+                self.flush()
+                self._journal.close()
+                self._journal = None
+                self.write_csv()
+        finally:
+            if self._lock is not None:
+                self._lock.close()  # releases the flock
+                self._lock = None
+
+    def __enter__(self) -> SweepStore:
+        return self.open()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _check_directory(self) -> None:
+        if self.directory.exists() and not self.directory.is_dir():
+            raise SweepError(f"--out {self.directory}: exists and is not a directory")
+        try:
+            self.directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise SweepError(f"--out {self.directory}: cannot create it ({exc.strerror})") from None
+        if not os.access(self.directory, os.W_OK | os.X_OK):
+            raise SweepError(f"--out {self.directory}: not writable")
+
+    def _take_lock(self) -> None:
+        lock = open(self.directory / "sweep.lock", "a")  # noqa: SIM115
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            lock.close()
+            raise SweepError(
+                f"{self.directory} is in use by another cdpr sweep; wait for it to end or "
+                "choose another --out"
+            ) from None
+        self._lock = lock
+
+    # -- the journal ----------------------------------------------------------------------
+    def _read_journal(self) -> dict[str, dict[str, Any]]:
+        names = {p.name: p for p in self.spec.points()}
+        rows: dict[str, dict[str, Any]] = {}
+        if not self.journal_path.exists():
+            return rows
+        with open(self.journal_path, encoding="utf-8", errors="replace") as journal:
+            for line in journal:
+                try:
+                    row = json.loads(line)
+                    name = f"{int(row['index']):04d}-{row['plant']}"
+                    if name not in names or row.get("status") not in ("ok", "failed"):
+                        raise ValueError(name)
+                except (ValueError, TypeError, KeyError, RecursionError):
+                    self.skipped += 1
+                    continue
+                rows[name] = row
+        return rows
 
     def finished(self) -> set[str]:
-        """Names of points stored with status 'ok'."""
-        done = set()
-        for path in self.points_dir.glob("*.json"):
-            try:
-                if json.loads(path.read_text()).get("status") == "ok":
-                    done.add(path.stem)
-            except (OSError, json.JSONDecodeError):
-                continue
-        return done
+        """Names of the points stored with status 'ok' (and their series, if kept)."""
+        return {
+            name
+            for name, row in self._rows.items()
+            if row["status"] == "ok"
+            and (not self.keep_series or (self.series_dir / f"{name}.nc").is_file())
+        }
 
     def write(self, point: Point, outcome: dict[str, Any]) -> dict[str, Any]:
-        """Store one finished point (result file first, then its row) and return the row."""
+        """Store one finished point (its series first, then its journal row) and return the
+        row; the gridded summary gets it at the next flush."""
         result: Result | None = outcome.get("result")
         row = make_row(point, outcome)
-        if result is not None and len(result.t):
-            result.to_netcdf(self.points_dir / f"{point.name}.nc")
-        atomic_write(
-            self.row_path(point), lambda tmp: Path(tmp).write_text(json.dumps(row, default=_plain))
-        )
+        if self.keep_series and result is not None and len(result.t):
+            result.to_netcdf(self.series_dir / f"{point.name}.nc")
+        self._journal.write(json.dumps(row, default=_plain) + "\n")
+        self._journal.flush()  # in the kernel's hands: survives a killed process
+        self._rows[point.name] = row
+        self._buffer.append(row)
+        if time.monotonic() - self._flushed > FLUSH_SECONDS:
+            self.flush()
         return row
 
+    def flush(self) -> None:
+        """Write the buffered rows into the gridded summary, by region; sync the journal."""
+        if self._journal is not None:
+            os.fsync(self._journal.fileno())
+        if self._buffer:
+            import zarr
+
+            group = zarr.open_group(str(self.zarr_path), mode="r+")
+            where = tuple(
+                np.array(i) for i in zip(*map(self._grid_index, self._buffer), strict=True)
+            )
+            for name, values in _columns(self._buffer).items():
+                group[name].vindex[where] = values
+            self._buffer = []
+        self._flushed = time.monotonic()
+
+    def _grid_index(self, row) -> tuple[int, ...]:
+        shape = tuple(len(a.values) for a in self.spec.axes)
+        return (*np.unravel_index(int(row["index"]), shape), self.spec.plants.index(row["plant"]))
+
     def rows(self) -> list[dict[str, Any]]:
-        out = []
-        for point in self.spec.points():
-            path = self.row_path(point)
-            if path.exists():
-                out.append(json.loads(path.read_text()))
-        return out
+        """The stored rows in grid order."""
+        return [self._rows[p.name] for p in self.spec.points() if p.name in self._rows]
+
+    # -- derived tables -------------------------------------------------------------------
+    def _write_grid(self) -> None:
+        """The gridded summary of the rows read so far (written whole, atomically renamed)."""
+        ds = grid_dataset(self.spec, self.rows())
+        encoding = {name: {"chunks": _chunks(ds[name].shape)} for name in ds.data_vars}
+        tmp = self.directory / f".summary.{os.getpid()}.tmp.zarr"
+        ds.to_zarr(tmp, mode="w", encoding=encoding, consolidated=False, zarr_format=3)
+        _replace_directory(tmp, self.zarr_path)
 
     def columns(self) -> list[str]:
-        """Columns of the summary tables."""
+        """Columns of the CSV summary."""
         return ["index", "plant", *(a.key for a in self.spec.axes), "status", *METRICS, "error"]
 
-    def write_summary(self) -> list[Path]:
-        rows = self.rows()
+    def write_csv(self) -> Path:
         columns = self.columns()
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         writer.writerow(columns)
-        for row in rows:
+        for row in self.rows():
             writer.writerow([_cell(row.get(c, "")) for c in columns])
         text = buffer.getvalue()
-        files = [
-            atomic_write(self.directory / "summary.csv", lambda tmp: Path(tmp).write_text(text))
-        ]
-        files.append(self._write_netcdf(rows))
-        return files
+        return atomic_write(self.directory / "summary.csv", lambda tmp: Path(tmp).write_text(text))
 
-    def _write_netcdf(self, rows) -> Path:
-        import xarray as xr
 
-        data = {}
-        for column in self.columns():
-            values = [row.get(column) for row in rows]
-            if column in METRICS:
-                values = np.array([np.nan if v is None else v for v in values], dtype=float)
-            elif column == "index":
-                values = np.array(values, dtype=np.int64)
-            else:
-                values = np.array([str(v) if not isinstance(v, int | float) else v for v in values])
-            data[column] = ("row", values)
-        ds = xr.Dataset(data)
-        ds.attrs["sweep"] = json.dumps(self.spec.describe(), default=str)
-        target = self.directory / "summary.nc"
-        return atomic_write(target, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+def grid_dataset(spec: SweepSpec, rows: list[dict[str, Any]]):
+    """The sweep as an xarray Dataset: dimensions the swept keys and ``plant``, metrics as
+    variables (NaN where not computed), ``status`` (0 pending, 1 ok, 2 failed), ``error``."""
+    import xarray as xr
+
+    shape = (*(len(a.values) for a in spec.axes), len(spec.plants))
+    dims = (*(a.key for a in spec.axes), "plant")
+    data = {name: np.full(shape, np.nan) for name in METRICS}
+    data["status"] = np.full(shape, PENDING, dtype=np.int8)
+    data["error"] = np.full(shape, "", dtype=object)
+    if rows:
+        axes = tuple(len(a.values) for a in spec.axes)
+        where = tuple(
+            np.array(i)
+            for i in zip(
+                *(
+                    (*np.unravel_index(int(r["index"]), axes), spec.plants.index(r["plant"]))
+                    for r in rows
+                ),
+                strict=True,
+            )
+        )
+        for name, values in _columns(rows).items():
+            data[name][where] = values
+    variables = {}
+    for name in METRICS:
+        units, long_name = UNITS[name]
+        variables[name] = (dims, data[name], {"units": units, "long_name": long_name})
+    variables["status"] = (
+        dims,
+        data["status"],
+        {
+            "long_name": "state of the point",
+            "flag_values": np.array([PENDING, OK, FAILED], dtype=np.int8),
+            "flag_meanings": "pending ok failed",
+        },
+    )
+    variables["error"] = (dims, data["error"], {"long_name": "why the point failed"})
+    coords = {a.key: (a.key, _coordinate(a.values), {"long_name": a.key}) for a in spec.axes}
+    coords["plant"] = ("plant", np.array(spec.plants, dtype=object))
+    ds = xr.Dataset(variables, coords=coords)
+    ds.attrs["sweep"] = json.dumps(spec.describe(), default=str)
+    ds.attrs["fingerprint"] = spec.fingerprint
+    return ds
+
+
+def open_sweep(directory: str | Path):
+    """The gridded summary of a sweep directory, opened lazily (xarray on Zarr)."""
+    import xarray as xr
+
+    path = Path(directory) / "summary.zarr"
+    if not path.is_dir():
+        raise FileNotFoundError(f"{directory}: no summary.zarr (not a sweep directory)")
+    return xr.open_zarr(path, consolidated=False)
 
 
 def make_row(point: Point, outcome: dict[str, Any]) -> dict[str, Any]:
     """The summary row of a finished point: index, plant, varied values, status, metrics."""
-    result: Result | None = outcome.get("result")
-    summary = result.summary() if result is not None else {}
+    summary = outcome.get("summary") or {}
     row: dict[str, Any] = {
         "index": point.index,
         "plant": point.plant,
@@ -139,9 +311,94 @@ def make_row(point: Point, outcome: dict[str, Any]) -> dict[str, Any]:
         "status": outcome["status"],
         "error": outcome["error"],
     }
-    row |= {m: summary.get(m, float("nan")) for m in METRICS if m != "wall_time"}
-    row["wall_time"] = result.metadata.get("wall_time", np.nan) if result is not None else np.nan
+    row |= {m: summary.get(m, float("nan")) for m in METRICS}
     return row
+
+
+def _columns(rows) -> dict[str, np.ndarray]:
+    columns = {
+        name: np.array([_number(r.get(name)) for r in rows], dtype=float) for name in METRICS
+    }
+    columns["status"] = np.array([OK if r["status"] == "ok" else FAILED for r in rows], np.int8)
+    columns["error"] = np.array([str(r.get("error", "")) for r in rows], dtype=object)
+    return columns
+
+
+def _number(value) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def _coordinate(values) -> np.ndarray:
+    if all(isinstance(v, bool) for v in values):
+        return np.array(values, dtype=bool)
+    if all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
+        return np.array(values)
+    return np.array([v if isinstance(v, str) else json.dumps(v) for v in values], dtype=object)
+
+
+def _chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
+    """Chunks of about CHUNK_POINTS cells: whole trailing dimensions, then part of one."""
+    chunks, size = [1] * len(shape), 1
+    for axis in range(len(shape) - 1, -1, -1):
+        if size * shape[axis] <= CHUNK_POINTS:
+            chunks[axis] = shape[axis]
+            size *= shape[axis]
+        else:
+            chunks[axis] = max(1, CHUNK_POINTS // size)
+            break
+    return tuple(chunks)
+
+
+def _ends_torn(path: Path) -> bool:
+    """Whether the file is non-empty and its last byte is not a newline."""
+    with open(path, "rb") as file:
+        file.seek(0, os.SEEK_END)
+        if file.tell() == 0:
+            return False
+        file.seek(-1, os.SEEK_END)
+        return file.read(1) != b"\n"
+
+
+def _read_marker(marker: Path) -> dict[str, Any]:
+    try:
+        held = json.loads(marker.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise SweepError(
+            f"{marker} is not a sweep description ({type(exc).__name__}); delete it or choose "
+            "another --out"
+        ) from None
+    if not isinstance(held, dict):
+        raise SweepError(f"{marker} is not a sweep description; delete it or choose another --out")
+    return held
+
+
+def _remove_leftovers(directory: Path) -> None:
+    """Temporary files of an interrupted writer (``atomic_write`` names them .NAME.*.tmp*)."""
+    import shutil
+
+    for folder in (directory, directory / "series"):
+        if folder.is_dir():
+            for path in folder.glob(".*.tmp*"):
+                if path.is_dir():
+                    shutil.rmtree(path, ignore_errors=True)
+                else:
+                    path.unlink(missing_ok=True)
+
+
+def _replace_directory(new: Path, target: Path) -> None:
+    """Move directory ``new`` to ``target``, replacing it (old one renamed away first)."""
+    import shutil
+
+    if target.exists():
+        old = target.with_name(f".{target.name}.{os.getpid()}.tmp.old")
+        os.replace(target, old)
+        os.replace(new, target)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(new, target)
 
 
 def _plain(value):
