@@ -82,15 +82,18 @@ class Robot:
         """Straight-line distances l_i from attachment to anchor [m]."""
         return np.linalg.norm(self.cable_vectors(pose), axis=1)
 
+    def attachment_vectors_along(self, poses: np.ndarray) -> np.ndarray:
+        """``attachment_vectors`` at each of the poses (k, 3), vectorised [m], (k, n, 2)."""
+        poses = np.asarray(poses, dtype=float)
+        c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+        ry, rz = self.attachments[:, 0], self.attachments[:, 1]
+        return np.stack([ry * c + rz * -s, ry * s + rz * c], axis=-1)  # R(θ) r⁰
+
     def chord_lengths_along(self, poses: np.ndarray) -> np.ndarray:
         """``chord_lengths`` at each of the poses (k, 3), vectorised [m], shape (k, n)."""
         poses = np.asarray(poses, dtype=float)
-        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-        ry, rz = self.attachments[:, 0], self.attachments[:, 1]
-        # r = R(θ) r⁰ written out, the same products and sums as attachments @ R(θ).T
-        dy = self.anchors[:, 0] - poses[:, :1] - (ry * c[:, None] + rz * -s[:, None])
-        dz = self.anchors[:, 1] - poses[:, 1:2] - (ry * s[:, None] + rz * c[:, None])
-        return np.sqrt(dy * dy + dz * dz)
+        d = self.anchors - poses[:, None, :2] - self.attachment_vectors_along(poses)
+        return np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1])
 
     def unit_vectors(self, pose: np.ndarray) -> np.ndarray:
         """Unit vectors u_i from attachment to anchor [-], shape (n, 2)."""

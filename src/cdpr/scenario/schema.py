@@ -191,9 +191,7 @@ class ScenarioBase(Section):
                 f"the end-effector ({size:.4g} m across) is larger than the frame "
                 f"({frame[0]:.4g} × {frame[1]:.4g} m)",
             )
-        corners = np.concatenate(
-            [pose[k, :2] + robot.attachment_vectors(pose[k]) for k in range(len(t))]
-        )
+        corners = (pose[:, None, :2] + robot.attachment_vectors_along(pose)).reshape(-1, 2)
         from scipy.spatial import QhullError
 
         try:
