@@ -27,18 +27,19 @@ REPEATS = 5
 ROUNDS = 15
 
 
-def best_loop_times(runs, rounds=ROUNDS):
-    """Best loop wall time [s] and last result of each (scenario, plant) in ``runs``.
+def loop_times(runs, rounds=ROUNDS):
+    """Loop wall times [s] of each (scenario, plant) in ``runs`` over the rounds (array per
+    run) and the last result of each.
 
     The runs are interleaved (one of each per round), so that the slow phases of a shared
     machine hit every row alike and the rows stay comparable."""
-    best = [np.inf] * len(runs)
+    walls = [[] for _ in runs]
     results = [None] * len(runs)
     for _ in range(rounds):
         for j, (scenario, plant) in enumerate(runs):
             results[j] = cdpr.simulate(scenario, plant)
-            best[j] = min(best[j], results[j].metadata["wall_time"])
-    return best, results
+            walls[j].append(results[j].metadata["wall_time"])
+    return [np.array(w) for w in walls], results
 
 
 def converged_error(case: str) -> float:
@@ -70,8 +71,12 @@ def case_table() -> list[list[str]]:
             ("massive m = 8, consistent, RK4 only", {"massive.integrator": "rk4"}, "massive")
         )
         runs = [(base.override(changes), plant) for _, changes, plant in variants]
-        walls, results = best_loop_times(runs)
-        for (label, _, plant), (s, _), wall, r in zip(variants, runs, walls, results, strict=True):
+        times, results = loop_times(runs)
+        for (label, _, plant), (s, _), all_walls, r in zip(
+            variants, runs, times, results, strict=True
+        ):
+            wall = all_walls.min()
+            rtf = r.t[-1] / all_walls
             python_wall = cdpr.simulate(s, plant, engine="python").metadata["wall_time"]
             info = r.metadata["integration"]
             ticks = len(r.t) - 1
@@ -85,6 +90,7 @@ def case_table() -> list[list[str]]:
                     label,
                     f"{1e3 * wall:.1f}",
                     f"{r.t[-1] / wall:.0f}",
+                    f"{np.median(rtf):.0f} ({rtf.min():.0f}–{rtf.max():.0f})",
                     "" if np.isnan(per_rhs) else f"{1e6 * per_rhs:.2f}",
                     f"{info['scheme']} × {info['substeps']}",
                     f"{python_wall / wall:.0f}×",
@@ -467,7 +473,8 @@ def markdown(cases, plugins, controllers, scaling, slope, rates, first) -> str:
             [
                 "# Performance",
                 f"Measured by `python benchmarks/run.py` on {machine()}. Wall times: best of "
-                f"{ROUNDS} runs of the controller loop, the rows of a case interleaved (setup "
+                f"{ROUNDS} runs of the controller loop (and the median and range of the "
+                "real-time factor over them), the rows of a case interleaved (setup "
                 "such as the start equilibrium not included); 3 s of simulated motion per case "
                 "(1.97 s circle + 1 s hold).",
                 "## Closed loop per case and plant",
@@ -480,6 +487,7 @@ def markdown(cases, plugins, controllers, scaling, slope, rates, first) -> str:
                         "plant",
                         "wall [ms]",
                         "real-time factor",
+                        "RTF median (range)",
                         "per RHS [µs]",
                         "scheme × steps",
                         "speed-up",
@@ -541,7 +549,7 @@ def main() -> None:
     parser.add_argument("--write", help="also write the tables as Markdown to this file")
     args = parser.parse_args()
     print(machine())
-    print("case | plant | wall [ms] | RTF | RHS [us] | scheme x steps | speed-up | error | vs conv")
+    print("case | plant | wall [ms] | RTF | RTF median (range) | RHS [us] | scheme x steps | ...")
     cases = case_table()
     print("case | plant | run | median wall [ms] | RTF ratio | range")
     plugins = plugin_table()
@@ -561,7 +569,9 @@ def main() -> None:
         from cdpr.atomic import atomic_write
 
         text = markdown(cases, plugins, controllers, scaling, slope, rates, first)
-        kept = keep_section(args.write, "## Against another version")
+        kept = keep_section(args.write, "## Sweeps") + keep_section(
+            args.write, "## Against another version"
+        )
         atomic_write(args.write, lambda tmp: open(tmp, "w").write(text + kept))
 
 

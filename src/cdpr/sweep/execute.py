@@ -110,9 +110,11 @@ def _run(spec, store, client, progress, workers, keep) -> SweepResult:
     done = len(points) - len(todo)
     if progress:
         progress(done, 0, len(points))
-    outcomes = (
-        _on_dask(client, spec, todo, keep) if client else _on_threads(spec, todo, workers, keep)
-    )
+    started = store.write_grid if store else _nothing  # while the first points compute
+    if client is not None:
+        outcomes = _on_dask(client, spec, todo, keep, started)
+    else:
+        outcomes = _on_threads(spec, todo, workers, keep, started)
     with warnings.catch_warnings():  # a point's set-up warnings are in its row, not printed
         warnings.simplefilter("ignore", RuntimeWarning)
         for point, outcome in outcomes:
@@ -134,9 +136,14 @@ def _run(spec, store, client, progress, workers, keep) -> SweepResult:
     return SweepResult(spec, all_rows, directory, len(todo), failed, series)
 
 
-def _on_threads(spec, todo, workers, keep) -> Iterator[tuple[Point, dict]]:
-    """Each point a task on a pool of threads, yielded as they finish; on an interrupt the
-    points not started are cancelled and the running ones are awaited (no thread is killed)."""
+def _nothing() -> None:
+    pass
+
+
+def _on_threads(spec, todo, workers, keep, started) -> Iterator[tuple[Point, dict]]:
+    """Each point a task on a pool of threads, yielded as they finish (``started()`` is
+    called once the first are submitted); on an interrupt the points not started are
+    cancelled and the running ones are awaited (no thread is killed)."""
     count = workers or os.cpu_count() or 1
     pool = ThreadPoolExecutor(max_workers=count, thread_name_prefix="cdpr-sweep")
     pending = set()
@@ -146,6 +153,7 @@ def _on_threads(spec, todo, workers, keep) -> Iterator[tuple[Point, dict]]:
             pending.add(_submit(pool, spec, point, keep))
             if len(pending) >= 4 * count:
                 break
+        started()
         while pending:
             ready, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in ready:
@@ -165,7 +173,7 @@ def _submit(pool, spec, point, keep):
     return future
 
 
-def _on_dask(client, spec, todo, keep) -> Iterator[tuple[Point, dict]]:
+def _on_dask(client, spec, todo, keep, started) -> Iterator[tuple[Point, dict]]:
     """Batches of points as Dask tasks, yielded point by point as the batches finish."""
     from distributed import as_completed
 
@@ -185,6 +193,7 @@ def _on_dask(client, spec, todo, keep) -> Iterator[tuple[Point, dict]]:
         ): batch
         for k, batch in enumerate(batches)
     }
+    started()
     try:
         for future in as_completed(futures):
             batch = futures.pop(future)

@@ -83,11 +83,13 @@ class SweepStore:
         self._buffer: list[dict[str, Any]] = []
         self._flushed = time.monotonic()
         self._rows: dict[str, dict[str, Any]] = {}
+        self._grid_written = False
 
     # -- opening and closing --------------------------------------------------------------
     def open(self) -> SweepStore:
         """Check the directory holds this sweep (or none), take its lock, clean what a killed
-        writer left, read the journal and write the gridded summary of what is finished."""
+        writer left, read the journal. ``write_grid`` then writes the gridded summary (the
+        sweep calls it while the first points compute)."""
         self._check_directory()
         marker = self.directory / "sweep.json"
         description = self.spec.describe() | {"fingerprint": self.spec.fingerprint}
@@ -110,7 +112,7 @@ class SweepStore:
         self._journal = open(self.journal_path, "a", encoding="utf-8")  # noqa: SIM115
         if _ends_torn(self.journal_path):  # a killed writer's last line: end it, skip it
             self._journal.write("\n")
-        self._write_grid()
+        self._grid_written = False
         return self
 
     def close(self) -> None:
@@ -201,7 +203,9 @@ class SweepStore:
         """Write the buffered rows into the gridded summary, by region; sync the journal."""
         if self._journal is not None:
             os.fsync(self._journal.fileno())
-        if self._buffer:
+        if not self._grid_written:
+            self.write_grid()  # holds every row so far
+        elif self._buffer:
             import zarr
 
             group = zarr.open_group(str(self.zarr_path), mode="r+")
@@ -222,13 +226,15 @@ class SweepStore:
         return [self._rows[p.name] for p in self.spec.points() if p.name in self._rows]
 
     # -- derived tables -------------------------------------------------------------------
-    def _write_grid(self) -> None:
-        """The gridded summary of the rows read so far (written whole, atomically renamed)."""
+    def write_grid(self) -> None:
+        """The gridded summary of the rows so far (written whole, atomically renamed)."""
         ds = grid_dataset(self.spec, self.rows())
         encoding = {name: {"chunks": _chunks(ds[name].shape)} for name in ds.data_vars}
         tmp = self.directory / f".summary.{os.getpid()}.tmp.zarr"
         ds.to_zarr(tmp, mode="w", encoding=encoding, consolidated=False, zarr_format=3)
         _replace_directory(tmp, self.zarr_path)
+        self._grid_written = True
+        self._buffer = []
 
     def columns(self) -> list[str]:
         """Columns of the CSV summary."""
@@ -298,7 +304,7 @@ def open_sweep(directory: str | Path):
     path = Path(directory) / "summary.zarr"
     if not path.is_dir():
         raise FileNotFoundError(f"{directory}: no summary.zarr (not a sweep directory)")
-    return xr.open_zarr(path, consolidated=False)
+    return xr.open_zarr(path, consolidated=False, chunks=None)  # lazy, without dask
 
 
 def make_row(point: Point, outcome: dict[str, Any]) -> dict[str, Any]:

@@ -1,0 +1,151 @@
+"""Sweep throughput against a plain loop, measured in one run.
+
+    python benchmarks/sweeps.py                  # 64 and 1024 massive points, a few minutes
+    python benchmarks/sweeps.py --quick          # 64 points only
+    python benchmarks/sweeps.py --massless 10000 # also the 10 000-point massless sweep
+
+Each round runs, interleaved (this machine's speed swings by up to 2× between minutes): the
+plain loop (``simulate`` on every point in one thread, nothing stored), ``cdpr.sweep`` into a
+fresh directory on 1 and on 2 threads, and for 64 points the previous design's Dask cluster of
+2 worker processes (started in the round). Reported: the plain loop's points/s, each variant's
+speed-up over the plain loop of the same round (median and range over the rounds), and the
+peak Python memory of a sweep (tracemalloc) per grid point.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import tempfile
+import time
+import tracemalloc
+
+import numpy as np
+
+import cdpr
+
+CASE = "paper-case1"
+
+
+def grid(count: int) -> dict[str, list[float]]:
+    """count points: robot scale × bandwidth (8 × count/8)."""
+    return {
+        "robot.scale": list(np.geomspace(0.125, 1.0, 8)),
+        "controller.natural_frequency": list(np.linspace(3.0, 10.0, count // 8)),
+    }
+
+
+def plain_loop(base, vary, plant) -> float:
+    began = time.perf_counter()
+    for values in itertools.product(*vary.values()):
+        try:
+            cdpr.simulate(base.override(dict(zip(vary, values, strict=True))), plant)
+        except cdpr.SimulationError:
+            pass
+    return time.perf_counter() - began
+
+
+def threaded_sweep(base, vary, plant, workers) -> float:
+    with tempfile.TemporaryDirectory() as folder:
+        began = time.perf_counter()
+        cdpr.sweep(base, vary, plant=plant, out=f"{folder}/sweep", workers=workers)
+        return time.perf_counter() - began
+
+
+def process_sweep(base, vary, plant, workers) -> float:
+    """The previous design: a Dask cluster of worker processes, started for the sweep."""
+    from distributed import Client
+
+    from cdpr.sweep import local_cluster
+
+    began = time.perf_counter()
+    with local_cluster(workers) as cluster, Client(cluster) as client:
+        cdpr.sweep(base, vary, plant=plant, client=client, workers=workers)
+    return time.perf_counter() - began
+
+
+def measure(count: int, plant: str, rounds: int, processes: bool) -> dict[str, np.ndarray]:
+    base = cdpr.load(CASE)
+    vary = grid(count)
+    cdpr.simulate(base, plant)  # kernels loaded
+    times: dict[str, list[float]] = {"plain": [], "1 thread": [], "2 threads": []}
+    if processes:
+        times["2 processes (Dask)"] = []
+    for _ in range(rounds):
+        times["plain"].append(plain_loop(base, vary, plant))
+        times["1 thread"].append(threaded_sweep(base, vary, plant, 1))
+        times["2 threads"].append(threaded_sweep(base, vary, plant, 2))
+        if processes:
+            times["2 processes (Dask)"].append(process_sweep(base, vary, plant, 2))
+    return {name: np.array(values) for name, values in times.items()}
+
+
+def peak_memory(count: int, plant: str) -> float:
+    """Peak traced Python memory of a sweep [bytes per grid point]."""
+    base = cdpr.load(CASE).override({"simulation.duration": 0.05})
+    with tempfile.TemporaryDirectory() as folder:
+        tracemalloc.start()
+        cdpr.sweep(base, grid(count), plant=plant, out=f"{folder}/sweep", workers=2)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    return peak / count
+
+
+def big_massless(count: int) -> tuple[float, float]:
+    """Wall time of a count-point massless sweep (validation included) and of opening its
+    summary and reading one metric [s]."""
+    side = int(round(count**0.5))
+    vary = {
+        "controller.natural_frequency": list(np.geomspace(1.0, 30.0, side)),
+        "robot.scale": list(np.geomspace(0.125, 2.0, count // side)),
+    }
+    with tempfile.TemporaryDirectory() as folder:
+        began = time.perf_counter()
+        cdpr.sweep(cdpr.load(CASE), vary, plant="massless", out=f"{folder}/sweep")
+        wall = time.perf_counter() - began
+        began = time.perf_counter()
+        values = cdpr.open_sweep(f"{folder}/sweep").max_tracking_error.values
+        assert np.isfinite(values).all()
+        return wall, time.perf_counter() - began
+
+
+def report(count: int, plant: str, times: dict[str, np.ndarray]) -> list[str]:
+    plain = times["plain"]
+    rows = [
+        f"{count} {plant} points: plain loop {count / np.median(plain):.1f} points/s "
+        f"(median of {len(plain)} rounds, {count / plain.max():.1f}–{count / plain.min():.1f})"
+    ]
+    for name, values in times.items():
+        if name != "plain":
+            ratio = plain / values
+            rows.append(
+                f"  {name}: {np.median(ratio):.2f}× the plain loop "
+                f"[{ratio.min():.2f}–{ratio.max():.2f}], {count / np.median(values):.1f} points/s"
+            )
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="64 points only")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--massless", type=int, default=0, help="also a massless sweep of N")
+    args = parser.parse_args()
+    plans = [(64, True)] + ([] if args.quick else [(1024, False)])
+    for count, processes in plans:
+        rounds = args.rounds if count <= 64 else max(1, args.rounds // 2)
+        for line in report(count, "massive", measure(count, "massive", rounds, processes)):
+            print(line, flush=True)
+    for count in (64, 1024):
+        per_point = peak_memory(count, "massless") / 1e3
+        print(f"peak Python memory of a {count}-point sweep: {per_point:.1f} kB per point")
+    if args.massless:
+        wall, opening = big_massless(args.massless)
+        print(
+            f"{args.massless}-point massless sweep: {wall:.1f} s; its summary opened and one "
+            f"metric read in {opening:.2f} s"
+        )
+
+
+if __name__ == "__main__":
+    main()
