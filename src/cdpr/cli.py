@@ -18,8 +18,8 @@ from typing import Annotated
 import numpy as np
 import typer
 from rich.console import Console
-from rich.markup import escape
 from rich.table import Table
+from rich.text import Text
 
 from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
@@ -33,8 +33,13 @@ app = typer.Typer(
     help="Planar cable-driven parallel robots with massive, elastic cables.",
     pretty_exceptions_enable=False,
 )
-out = Console()
-err = Console(stderr=True)
+out = Console(markup=False)  # user text (names, keys, values, messages) is never markup
+err = Console(stderr=True, markup=False)
+
+
+def labelled(console: Console, label: str, style: str, message: str) -> None:
+    """``label message`` with the label styled; nothing of the message is parsed."""
+    console.print(Text.assemble((label, style), " ", message), highlight=False, soft_wrap=True)
 
 
 class BadInput(Exception):
@@ -42,8 +47,27 @@ class BadInput(Exception):
 
 
 def fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
-    err.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    labelled(err, "error:", "bold red", message)
     return typer.Exit(code)
+
+
+def output_folder(path: Path) -> Path:
+    """Create the output folder ``path`` (and its parents) before any work, or fail with
+    exit 2 naming why: it is a file, lies under one, or cannot be written."""
+    where = f"--out {path}"
+    try:
+        if path.exists() and not path.is_dir():
+            raise BadInput(f"{where}: exists and is not a folder")
+        path.mkdir(parents=True, exist_ok=True)
+    except NotADirectoryError:
+        raise fail(f"{where}: lies under a file") from None
+    except BadInput as exc:
+        raise fail(str(exc)) from None
+    except OSError as exc:
+        raise fail(f"{where}: cannot create it ({exc.strerror})") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise fail(f"{where}: not writable")
+    return path
 
 
 def resolve(name: str, assignments: list[str], duration: float | None = None) -> Scenario:
@@ -80,7 +104,7 @@ class ProgressBar:
             from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
             self.progress = Progress(
-                TextColumn("{task.description}"),
+                TextColumn("{task.description}", markup=False),
                 BarColumn(),
                 TextColumn("{task.percentage:>3.0f}%"),
                 TimeRemainingColumn(),
@@ -121,7 +145,7 @@ def summary_table(results: dict, title: str, failures: dict | None = None) -> Ta
         ("wall time [s]", lambda r: f"{r.metadata.get('wall_time', float('nan')):.2f}"),
     ]
     for label, cell in rows:
-        table.add_row(escape(label), *(cell(r) for r in results.values()))
+        table.add_row(label, *(cell(r) for r in results.values()))
     return table
 
 
@@ -183,7 +207,7 @@ def run(
     except (ScenarioError, BadInput, ResultFileError) as exc:
         raise fail(str(exc)) from None
 
-    target = out_dir or Path("cdpr-out") / resolved.name
+    target = output_folder(out_dir or Path("cdpr-out") / resolved.name)
     if check:
         report = run_check(resolved)
         print_findings(report)
@@ -224,22 +248,19 @@ def run(
     for name, result in results.items():
         for event in result.events:
             if event["kind"] != "failure":
-                err.print(
-                    f"[yellow]{name}:[/] {escape(event['message'])}",
-                    highlight=False,
-                    soft_wrap=True,
-                )
+                labelled(err, f"{name}:", "yellow", event["message"])
     written = "results and figures" if figures and drawn else "results"
     out.print(f"{written} in {target}/", highlight=False)
     if failures:
         for name, exc in failures.items():
             partial = exc.result
-            err.print(
-                f"[bold red]error:[/] {escape(str(exc))}\n  (partial result up to t = "
+            labelled(
+                err,
+                "error:",
+                "bold red",
+                f"{exc}\n  (partial result up to t = "
                 f"{partial.t[-1] if len(partial.t) else 0:.4f} s saved in "
                 f"{target / f'{name}.nc'})",
-                highlight=False,
-                soft_wrap=True,
             )
         raise typer.Exit(EXIT_SIMULATION_FAILED)
 
@@ -253,8 +274,10 @@ def run_check(scenario):
 
 def print_findings(report) -> None:
     for finding in report.findings:
-        label = "[bold red]problem:[/]" if finding.problem else "[yellow]check:[/]"
-        err.print(f"{label} {escape(finding.message)}", highlight=False, soft_wrap=True)
+        if finding.problem:
+            labelled(err, "problem:", "bold red", finding.message)
+        else:
+            labelled(err, "check:", "yellow", finding.message)
 
 
 @app.command()
@@ -277,7 +300,7 @@ def check(
     for column in ("quantity", "value", "where"):
         table.add_column(column, justify="right" if column == "value" else "left")
     for row in report.table:
-        table.add_row(*(escape(cell) for cell in row))
+        table.add_row(*(cell for cell in row))
     out.print(table)
     print_findings(report)
     verdict = "sound" if report.sound else "not sound"
@@ -302,6 +325,7 @@ def reproduce(
     from .reproduce.report import write_report
 
     settings = Settings.fast() if fast else Settings()
+    output_folder(out_dir)
     began = time.perf_counter()
     bar = ProgressBar(f"reproduce ({len(plan(settings))} runs)")
     try:
@@ -314,7 +338,7 @@ def reproduce(
     for column in ("the paper", "verdict"):
         table.add_column(column)
     for f in findings(rep):
-        table.add_row(escape(f.paper), f.verdict)
+        table.add_row(f.paper, f.verdict)
     out.print(table)
     out.print(
         f"report: {out_dir / 'report.html'} ({time.perf_counter() - began:.0f} s)", highlight=False
@@ -383,8 +407,8 @@ def sweep(
 
         threads = workers or os.cpu_count() or 1
         for line in estimate(spec, threads, keep_series).lines():
-            out.print(line, highlight=False, markup=False)
-        out.print(f"would write: {target}", highlight=False, markup=False)
+            out.print(line, highlight=False)
+        out.print(f"would write: {target}", highlight=False)
         return
     total = len(spec.points())
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -392,7 +416,7 @@ def sweep(
     bar = Progress(
         TextColumn("sweep"),
         BarColumn(),
-        TextColumn("{task.description}"),
+        TextColumn("{task.description}", markup=False),
         TimeElapsedColumn(),
         console=err,
         transient=True,
@@ -422,7 +446,7 @@ def sweep(
 
                 cluster = stack.enter_context(threaded_cluster(workers))
                 client = stack.enter_context(Client(cluster))
-                err.print(f"dashboard: {client.dashboard_link}", markup=False)
+                err.print(f"dashboard: {client.dashboard_link}")
             result = run_spec(spec, client, target, progress, workers, keep_series)
     except SweepError as exc:
         raise fail(str(exc)) from None
@@ -433,16 +457,14 @@ def sweep(
         f" in {time.perf_counter() - began:.1f} s; summary: {target / 'summary.zarr'} "
         f"(and summary.csv)",
         highlight=False,
-        markup=False,
     )
     if files:
-        out.print(f"figure: {files[0]}", highlight=False, markup=False)
+        out.print(f"figure: {files[0]}", highlight=False)
     for row in failed[:5]:
         err.print(
             f"point {row['index']} ({row['plant']}) failed: {row['error']}",
             highlight=False,
             soft_wrap=True,
-            markup=False,
         )
 
 
@@ -515,7 +537,7 @@ def workspace(
         area = parse_region(region) if region else None
     except (ScenarioError, BadInput) as exc:
         raise fail(str(exc)) from None
-    target = out_dir or Path("cdpr-out") / resolved.name / "workspace"
+    target = output_folder(out_dir or Path("cdpr-out") / resolved.name / "workspace")
     bar = ProgressBar(f"{resolved.name} · workspace")
     try:
         with ExitStack() as stack:
@@ -567,7 +589,7 @@ def workspace_table(result, name: str) -> Table:
     rows.append(("wall time [s]", summary["wall_time"], None))
     for label, value, at in rows:
         where = "({:g}, {:g}, {:g})".format(*at) if at else ""
-        table.add_row(escape(label), f"{value:.3g}", where)
+        table.add_row(label, f"{value:.3g}", where)
     return table
 
 

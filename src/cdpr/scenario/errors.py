@@ -58,7 +58,7 @@ def scenario_error(exc: ValidationError) -> ScenarioError:
         elif err["type"] in ("model_type", "dict_type"):
             message = "must be a table (a [section] in TOML)"
         else:
-            message = err["msg"]
+            message = err["msg"].removeprefix("Value error, ")  # our validators' own text
         if messages:
             message = message.removeprefix("Input should be ")
         if message not in messages:

@@ -40,7 +40,12 @@ def from_toml(text: str, source: str = "scenario") -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, MISSING, f"malformed TOML: {exc}") from None
-    return from_dict(data)
+    except RecursionError:
+        raise ScenarioError(source, MISSING, "malformed TOML: nested too deeply") from None
+    try:
+        return from_dict(data)
+    except RecursionError:
+        raise ScenarioError(source, MISSING, "nested too deeply to be a scenario") from None
 
 
 def builtin_names() -> list[str]:
@@ -62,4 +67,12 @@ def load(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(
             "scenario", name, f"no such file and not a built-in ({', '.join(builtin_names())})"
         )
-    return from_toml(path.read_text(), str(path))
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(
+            "scenario", name, f"not UTF-8 text (byte {exc.start}); a scenario is a TOML file"
+        ) from None
+    except OSError as exc:
+        raise ScenarioError("scenario", name, f"cannot be read ({exc.strerror})") from None
+    return from_toml(text, str(path))

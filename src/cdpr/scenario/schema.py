@@ -8,10 +8,11 @@ physically meaningless values are errors that name the field, the value and what
 
 from __future__ import annotations
 
+import re
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import Field, create_model, model_validator
+from pydantic import Field, create_model, field_validator, model_validator
 
 from ..controllers.options import ControllerSection
 from ..controllers.pid import ControllerSettings, InfeasiblePolicy
@@ -155,11 +156,26 @@ class SimulationSection(Section):
     shape_every: Annotated[int, Field(ge=1)] = 20
 
 
+NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]{0,79}")
+"""A scenario name: a label that is also a safe folder name (no path, no leading dot)."""
+
+
 class ScenarioBase(Section):
     """A complete, validated simulation setup (immutable, SI units)."""
 
     name: str = "custom"
-    description: str = ""
+    description: Annotated[str, Field(max_length=10_000)] = ""
+
+    @field_validator("name")
+    @classmethod
+    def _label(cls, value: str) -> str:
+        if not NAME.fullmatch(value):
+            raise ValueError(
+                "a label of 1 to 80 letters, digits, '.', '_', '+' or '-', starting with a "
+                "letter or digit (it names the output folder)"
+            )
+        return value
+
     robot: RobotSection
     cables: CablesSection
     trajectory: TrajectorySection
