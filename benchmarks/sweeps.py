@@ -54,12 +54,20 @@ def threaded_sweep(base, vary, plant, workers) -> float:
 
 def process_sweep(base, vary, plant, workers) -> float:
     """The previous design: a Dask cluster of worker processes, started for the sweep."""
-    from distributed import Client
+    from distributed import Client, LocalCluster
 
-    from cdpr.sweep import local_cluster
+    from cdpr.workers import SINGLE_THREAD
 
     began = time.perf_counter()
-    with local_cluster(workers) as cluster, Client(cluster) as client:
+    cluster = LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=40,
+        env=dict(SINGLE_THREAD),
+    )
+    with cluster, Client(cluster) as client:
         cdpr.sweep(base, vary, plant=plant, client=client, workers=workers)
     return time.perf_counter() - began
 

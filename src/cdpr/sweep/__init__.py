@@ -5,7 +5,7 @@ or a Dask cluster), ``store`` keeps the sweep directory, ``result`` holds a fini
 ``estimate`` answers ``--dry-run``.
 """
 
-from .cluster import local_cluster, threaded_cluster
+from .cluster import threaded_cluster
 from .execute import run_spec, sweep
 from .grammar import Axis, SweepError, SweepSpec, make_spec, parse_spec, parse_vary
 from .result import SweepResult
@@ -18,7 +18,6 @@ __all__ = [
     "SweepResult",
     "SweepSpec",
     "SweepStore",
-    "local_cluster",
     "make_spec",
     "open_sweep",
     "parse_spec",

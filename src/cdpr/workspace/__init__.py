@@ -1,13 +1,15 @@
 """Workspace maps: where a robot can hold its EE, with massless and with sagging cables, how
 much tension margin it has there and how low its natural frequencies are.
 
-``workspace(scenario, step=0.25)`` evaluates a grid of EE poses (``grid``) in batches, on a
-Dask cluster like a sweep (or in this process with ``workers=1``), and returns a
+``workspace(scenario, step=0.25)`` evaluates a grid of EE poses (``grid``) in batches, on
+worker processes of this machine (or a Dask cluster's, or in this process with
+``workers=1``), and returns a
 ``WorkspaceResult`` holding one xarray dataset (dims theta, z, y).
 """
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -50,7 +52,7 @@ def workspace(
     step [m]: grid spacing (default ``grid.default_step``); orientation [rad]: one EE
     orientation or several; region: ((y0, y1), (z0, z1)) [m] (default: the frame);
     frequencies: also the natural modes;
-    client: a ``distributed.Client``; workers: processes of a local cluster (1: no cluster).
+    client: a ``distributed.Client``; workers: local worker processes (1: this process).
     """
     grid = make_grid(scenario.make_robot(), step, orientation, region)
     poses = grid.poses()
@@ -71,22 +73,27 @@ def workspace(
 
 
 def _on_dask(scenario, batches, statics_modes, frequencies, client, workers, progress):
+    """The batches on ``client``'s cluster, or on spawned worker processes of this machine
+    (pipes only: no port, no HTTP server) when there is none."""
+    toml = scenario.to_toml()
+    arguments = [(toml, batch, statics_modes, frequencies) for batch in batches]
+    total = sum(len(b) for b in batches)
+    parts: dict[int, dict] = {}
     if client is None:
-        from distributed import Client
+        from concurrent.futures import as_completed
 
-        from ..sweep.cluster import local_cluster
+        from ..workers import process_pool
 
-        with local_cluster(workers) as cluster, Client(cluster) as own:
-            return _on_dask(scenario, batches, statics_modes, frequencies, own, None, progress)
+        with process_pool(workers or os.cpu_count() or 1) as pool:
+            futures = {pool.submit(_evaluate_toml, *a): k for k, a in enumerate(arguments)}
+            for future in as_completed(futures):
+                parts[futures[future]] = future.result()
+                if progress:
+                    progress(sum(len(batches[k]) for k in parts), total)
+        return [parts[k] for k in range(len(batches))]
     from distributed import as_completed
 
-    toml = scenario.to_toml()
-    futures = {
-        client.submit(_evaluate_toml, toml, batch, statics_modes, frequencies, pure=False): k
-        for k, batch in enumerate(batches)
-    }
-    parts: dict[int, dict] = {}
-    total = sum(len(b) for b in batches)
+    futures = {client.submit(_evaluate_toml, *a, pure=False): k for k, a in enumerate(arguments)}
     for future in as_completed(futures):
         parts[futures[future]] = future.result()
         if progress:
