@@ -96,3 +96,86 @@ def test_written_files_follow_the_umask(tmp_path):
     assert done.exit_code == 0, done.output
     for path in (tmp_path / "out").iterdir():
         assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~_UMASK, path.name
+
+
+def _crafted(tmp_path, change):
+    """A real result file, then ``change(h5py.File)`` applied to a copy of it."""
+    import shutil
+
+    import h5py
+
+    original = tmp_path / "original"
+    if not (original / "massless.nc").exists():
+        done = invoke("run", "paper-case2", *SHORT, "--no-figures", "--out", str(original))
+        assert done.exit_code == 0, done.output
+    path = tmp_path / "crafted.nc"
+    shutil.copy(original / "massless.nc", path)
+    with h5py.File(path, "r+") as file:
+        change(file)
+    return path
+
+
+def _edit_metadata(edit):
+    import json
+
+    def change(file):
+        metadata = json.loads(file.attrs["metadata"])
+        edit(metadata)
+        file.attrs["metadata"] = json.dumps(metadata)
+
+    return change
+
+
+@pytest.mark.parametrize(
+    "change, fragment",
+    [
+        (lambda f: f.attrs.__setitem__("metadata", "[1, 2]"), "JSON list, not an object"),
+        (lambda f: f.attrs.__setitem__("metadata", "{nope"), "not a cdpr result"),
+        (lambda f: f.attrs.__delitem__("metadata"), "not a cdpr result"),
+        (_edit_metadata(lambda m: m.pop("scenario")), "no stored scenario"),
+        (_edit_metadata(lambda m: m.pop("plant")), "no stored scenario"),
+        (_edit_metadata(lambda m: m.__setitem__("scenario", 3)), "no stored scenario"),
+        (lambda f: f.__delitem__("pose"), "No variable named 'pose'"),
+        (lambda f: f.attrs.__setitem__("format_version", [1, 2]), "format version"),
+    ],
+)
+def test_crafted_result_files_are_one_line_errors(change, fragment, tmp_path):
+    """Finding 5: `run --from` on crafted NetCDF files gave tracebacks."""
+    path = _crafted(tmp_path, change)
+    done = invoke("run", "--from", str(path), "--no-check", "--out", str(tmp_path / "o"))
+    assert done.exit_code == 2 and fragment in done.output
+
+
+def test_a_hand_edited_stored_scenario_is_reported(tmp_path):
+    def edit(metadata):
+        metadata["scenario"] = metadata["scenario"].replace("mass = ", "mass = 1", 1)
+
+    path = _crafted(tmp_path, _edit_metadata(edit))
+    done = invoke("run", "--from", str(path), "--no-check", "--no-figures", "--out", str(tmp_path))
+    assert done.exit_code == 0 and "was edited since it ran" in done.output
+    original = tmp_path / "original" / "massless.nc"
+    done = invoke(
+        "run", "--from", str(original), "--no-check", "--no-figures", "--out", str(tmp_path)
+    )
+    assert done.exit_code == 0 and "was edited" not in done.output
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        b"# {bad\nt,y\n1,2\n",
+        b"# [1]\nt,y\n1,2\n",
+        b'# {"plant": "massless"}\nt,y,z\n',
+        b'# {"plant": "massless"}\nt,y\nx,2\n',
+        b'# {"plant": "massless"}\nt,y\n1,2\n3\n',
+        b"\xff\xfe\x00",
+        b"",
+    ],
+)
+def test_crafted_csv_results_are_one_line_errors(text, tmp_path):
+    path = tmp_path / "crafted.csv"
+    path.write_bytes(text)
+    with pytest.raises(cdpr.ResultFileError, match="crafted.csv"):
+        cdpr.Result.load(path)
+    done = invoke("run", "--from", str(path), "--out", str(tmp_path / "o"))
+    assert done.exit_code == 2

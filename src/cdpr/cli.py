@@ -182,7 +182,6 @@ def run(
     """Simulate a scenario: write the result (NetCDF, CSV), figures, and print a summary."""
     from .plants import expand
     from .results import Result, ResultFileError
-    from .scenario import from_toml
     from .simulate import SimulationError, simulate
 
     try:
@@ -192,9 +191,15 @@ def run(
                     "--from reruns a stored run as it was: give no scenario, "
                     "--plant, --set or --duration with it"
                 )
-            stored = Result.load(from_result)
-            resolved = from_toml(stored.metadata["scenario"], str(from_result))
-            plant = stored.metadata["plant"]
+            resolved, plant, edited = Result.load(from_result).stored_run(str(from_result))
+            if edited:
+                labelled(
+                    err,
+                    "check:",
+                    "yellow",
+                    f"{from_result}: its stored scenario was edited since it ran (its digest "
+                    "does not match); rerunning it as it is now",
+                )
         else:
             resolved = resolve(scenario or "paper-case1", set_ or [], duration)
             plant = plant or DEFAULT_PLANT

@@ -7,6 +7,7 @@ Array convention (everywhere in the package): time along axis 0. Poses are (y, z
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 from dataclasses import dataclass, field
@@ -247,13 +248,39 @@ class Result:
 
     @classmethod
     def load(cls, path: str | Path) -> Result:
-        """Read a result written by ``to_netcdf`` (``.nc``) or ``to_csv`` (``.csv``)."""
+        """Read a result written by ``to_netcdf`` (``.nc``) or ``to_csv`` (``.csv``); any
+        file that is not one is a ``ResultFileError`` naming what is wrong."""
         path = Path(path)
         if not path.is_file():
             raise ResultFileError(f"{path}: no such result file")
-        if path.suffix == ".csv":
-            return _load_csv(path)
-        return _load_netcdf(path)
+        try:
+            if path.suffix == ".csv":
+                return _load_csv(path)
+            return _load_netcdf(path)
+        except (KeyError, IndexError, ValueError, TypeError, RecursionError) as exc:
+            if isinstance(exc, ResultFileError):
+                text = str(exc)
+                message = text if text.startswith(str(path)) else f"{path}: {text}"
+                raise ResultFileError(message) from None
+            if isinstance(exc, KeyError):
+                what = str(exc.args[0]).split(". Variables")[0] if exc.args else "a variable"
+            else:
+                what = type(exc).__name__
+            raise ResultFileError(f"{path}: not a cdpr result ({what})") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ResultFileError(f"{path}: cannot be read ({exc})") from None
+
+    def stored_run(self, source: str) -> tuple[Any, str, bool]:
+        """The scenario and plant stored with the result (what ``cdpr run --from`` reruns),
+        and whether the stored scenario differs from its digest (edited since it ran)."""
+        from .scenario import from_toml
+
+        text, plant = self.metadata.get("scenario"), self.metadata.get("plant")
+        if not isinstance(text, str) or not isinstance(plant, str):
+            raise ResultFileError(f"{source}: holds no stored scenario and plant to rerun")
+        digest = self.metadata.get("scenario_sha256")
+        edited = isinstance(digest, str) and digest != hashlib.sha256(text.encode()).hexdigest()
+        return from_toml(text, f"{source} (stored scenario)"), plant, edited
 
 
 def _jsonable(value: Any) -> Any:
@@ -273,7 +300,7 @@ def _load_netcdf(path: Path) -> Result:
     except Exception as exc:  # noqa: BLE001 - any reader failure means an unusable file
         raise ResultFileError(f"{path}: not a readable NetCDF result ({exc})") from None
     version = ds.attrs.get("format_version")
-    if version != FORMAT_VERSION:
+    if not isinstance(version, int | np.integer) or int(version) != FORMAT_VERSION:
         raise ResultFileError(
             f"{path}: result format version {version!r}, this cdpr reads version {FORMAT_VERSION}"
         )
@@ -290,16 +317,26 @@ def _load_netcdf(path: Path) -> Result:
         slack=ds["slack"].values.astype(bool),
         shape_time=ds["shape_time"].values,
         shapes=ds["shapes"].values,
-        metadata=json.loads(ds.attrs["metadata"]),
+        metadata=_metadata(ds.attrs["metadata"]),
     )
+
+
+def _metadata(text: str) -> dict[str, Any]:
+    """A result's metadata: a JSON object."""
+    metadata = json.loads(text)
+    if not isinstance(metadata, dict):
+        raise ResultFileError(f"metadata is a JSON {type(metadata).__name__}, not an object")
+    return metadata
 
 
 def _load_csv(path: Path) -> Result:
     lines = path.read_text().splitlines()
     if not lines or not lines[0].startswith("# "):
         raise ResultFileError(f"{path}: not a cdpr CSV result (missing metadata line)")
-    metadata = json.loads(lines[0][2:])
+    metadata = _metadata(lines[0][2:])
     rows = list(csv.reader(lines[1:]))
+    if len(rows) < 2:
+        raise ResultFileError(f"{path}: a CSV result without rows")
     header, data = rows[0], np.array(rows[1:], dtype=float).reshape(-1, len(rows[0]))
     col = {name: k for k, name in enumerate(header)}
     n = sum(name.startswith("T_cmd_") for name in header)

@@ -9,6 +9,7 @@ Failures (infeasible wrench under the ``error`` policy, a diverging plant) raise
 
 from __future__ import annotations
 
+import hashlib
 import inspect
 import time as _time
 import warnings as python_warnings
@@ -102,9 +103,11 @@ def run(
         )
     use_compiled = can_compile and engine != "python"
     plant, scenario = system.plant, system.scenario
+    toml = scenario.to_toml()
     metadata: dict[str, Any] = {
         "scenario_name": scenario.name,
-        "scenario": scenario.to_toml(),
+        "scenario": toml,
+        "scenario_sha256": hashlib.sha256(toml.encode()).hexdigest(),
         "plant": plant.name,
         "plant_style": {
             "label": getattr(plant, "label", plant.name),
