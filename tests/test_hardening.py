@@ -179,3 +179,57 @@ def test_crafted_csv_results_are_one_line_errors(text, tmp_path):
         cdpr.Result.load(path)
     done = invoke("run", "--from", str(path), "--out", str(tmp_path / "o"))
     assert done.exit_code == 2
+
+
+@pytest.mark.parametrize("address", ["garbage", "tls://x:1", "inproc://x", "ucx://x:1", "", " "])
+def test_scheduler_addresses_other_than_tcp_are_refused(address):
+    """Finding 7: such addresses gave tracebacks; '' silently started a local cluster."""
+    done = invoke("sweep", "paper-case2", "--vary", "robot.scale=0.25", "--scheduler", address)
+    assert done.exit_code == 2 and "tcp://host:port" in done.output
+
+
+@pytest.mark.slow
+def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
+    """Finding 7: a listener that accepts and never answers hung the sweep; one that sends
+    garbage gave a traceback. Both now end with exit 2 within the connection timeout."""
+    import socket
+    import threading
+    import time
+
+    from cdpr.cli import CONNECT_SECONDS
+
+    silent, garbling = socket.socket(), socket.socket()
+    for sock in (silent, garbling):
+        sock.bind(("127.0.0.1", 0))
+        sock.listen(4)
+    stop = threading.Event()
+
+    def serve(sock, garbage):
+        sock.settimeout(0.1)
+        held = []
+        while not stop.is_set():
+            try:
+                connection, _ = sock.accept()
+            except OSError:
+                continue
+            held.append(connection)
+            if garbage:
+                connection.sendall(b"\x00garbage\xff" * 100)
+
+    threads = [
+        threading.Thread(target=serve, args=(s, g), daemon=True)
+        for s, g in ((silent, False), (garbling, True))
+    ]
+    for thread in threads:
+        thread.start()
+    try:
+        for sock in (silent, garbling):
+            began = time.monotonic()
+            address = f"tcp://127.0.0.1:{sock.getsockname()[1]}"
+            out = str(tmp_path / "s")
+            done = invoke("sweep", "paper-case2", "--vary", "robot.scale=0.25", "--plant",
+                          "massless", "--scheduler", address, "--out", out)  # fmt: skip
+            assert done.exit_code == 2 and "cannot connect" in done.output
+            assert time.monotonic() - began < CONNECT_SECONDS + 5
+    finally:
+        stop.set()

@@ -70,6 +70,55 @@ def output_folder(path: Path) -> Path:
     return path
 
 
+CONNECT_SECONDS = 10.0
+"""How long ``--scheduler`` waits for the scheduler to answer [s]."""
+
+
+def scheduler_address(text: str) -> str:
+    """``--scheduler``: tcp://host:port (or host:port); anything else is a BadInput."""
+    import re
+
+    address = text.strip()
+    if not re.fullmatch(
+        r"(tcp://)?[A-Za-z0-9.\-]+:[0-9]{1,5}|(tcp://)?\[[0-9a-fA-F:]+\]:[0-9]{1,5}", address
+    ):
+        raise BadInput(
+            f"--scheduler {text!r}: give a Dask scheduler's address as tcp://host:port (other "
+            "protocols need security settings: connect a distributed.Client in Python instead)"
+        )
+    return address if address.startswith("tcp://") else f"tcp://{address}"
+
+
+def connect(text: str):
+    """A Client of the scheduler at ``text``, or exit 2 within CONNECT_SECONDS: a refused,
+    silent or garbling peer is one line, never a traceback or a hang."""
+    import threading
+
+    try:
+        address = scheduler_address(text)
+    except BadInput as exc:
+        raise fail(str(exc)) from None
+    outcome: dict = {}
+
+    def attempt() -> None:
+        from distributed import Client
+
+        try:
+            outcome["client"] = Client(address, timeout=f"{CONNECT_SECONDS}s")
+        except Exception as exc:  # noqa: BLE001 - whatever the peer did, one line
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=attempt, daemon=True)  # a hung peer cannot hold the exit
+    thread.start()
+    waited = CONNECT_SECONDS + 2.0
+    thread.join(waited)
+    if "client" in outcome:
+        return outcome["client"]
+    why = outcome.get("error")
+    reason = f"{type(why).__name__}: {why}" if why else f"no answer in {waited:g} s"
+    raise fail(f"--scheduler {text}: cannot connect ({reason})")
+
+
 def resolve(name: str, assignments: list[str], duration: float | None = None) -> Scenario:
     """The scenario ``name`` (built-in or file) with ``--set`` and ``--duration`` applied."""
     scenario = load(name)
@@ -402,8 +451,8 @@ def sweep(
         spec = make_spec(base, axes, plant)
         if metric not in METRIC_NAMES:
             raise BadInput(f"--metric = {metric!r}: choose one of {', '.join(METRIC_NAMES)}")
-        if scheduler is not None and not scheduler.strip():
-            raise BadInput("--scheduler '': give an address tcp://host:port, or leave it out")
+        if scheduler is not None:
+            scheduler_address(scheduler)
     except (ScenarioError, SweepError, BadInput) as exc:
         raise fail(str(exc)) from None
     target = out_dir or Path("cdpr-out") / "sweeps" / f"{base.name}-{spec.fingerprint}"
@@ -440,12 +489,7 @@ def sweep(
         with bar, ExitStack() as stack:
             client = None  # run_spec runs on this process's threads
             if scheduler:
-                from distributed import Client
-
-                try:
-                    client = stack.enter_context(Client(scheduler, timeout="10s"))
-                except (OSError, ValueError, TypeError) as exc:
-                    raise fail(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+                client = stack.enter_context(connect(scheduler))
             elif dashboard:
                 from distributed import Client
 
@@ -548,12 +592,7 @@ def workspace(
         with ExitStack() as stack:
             client = None
             if scheduler:
-                from distributed import Client
-
-                try:
-                    client = stack.enter_context(Client(scheduler, timeout="10s"))
-                except OSError as exc:
-                    raise fail(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+                client = stack.enter_context(connect(scheduler))
             result = run_map(
                 resolved,
                 step,
