@@ -233,3 +233,28 @@ def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
             assert time.monotonic() - began < CONNECT_SECONDS + 5
     finally:
         stop.set()
+
+
+@pytest.mark.parametrize(
+    "key, value, fragment",
+    [
+        ("robot.mass", 5e-324, "greater than or equal to 0.001"),
+        ("robot.inertia", 5e-324, "greater than or equal to 0.000001"),
+        ("trajectory.radius", 5e-324, "greater than or equal to 0.001"),
+        ("robot.attachments", [[0.0, 0.0]] * 4, "all at one point"),
+    ],
+)
+def test_inputs_that_would_fail_later_are_refused_up_front(key, value, fragment):
+    """Finding 10: a denormal mass, inertia or radius passed validation and failed at t = 0
+    blaming the plant; attachments at one point ran to exit 0 with every tick infeasible."""
+    with pytest.raises(cdpr.ScenarioError, match=fragment):
+        cdpr.load("paper-case2").override({key: value})
+
+
+def test_nan_exaggeration_and_repeated_sweep_values_are_refused():
+    """Finding 10: --exaggeration nan drew an empty figure; --vary robot.scale=1,1.0 ran the
+    same point twice."""
+    done = invoke("run", "paper-case2", *SHORT, "--exaggeration", "nan")
+    assert done.exit_code == 2 and "--exaggeration" in done.output
+    done = invoke("sweep", "paper-case2", "--vary", "robot.scale=1,1.0", "--dry-run")
+    assert done.exit_code == 2 and "values repeat" in done.output

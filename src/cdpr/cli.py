@@ -256,8 +256,8 @@ def run(
             plants = expand(plant)
         except ValueError as exc:
             raise BadInput(f"--{exc}") from None
-        if exaggeration <= 0:
-            raise BadInput(f"--exaggeration = {exaggeration}: must be > 0")
+        if not (np.isfinite(exaggeration) and exaggeration > 0):
+            raise BadInput(f"--exaggeration = {exaggeration}: must be a finite number > 0")
     except (ScenarioError, BadInput, ResultFileError) as exc:
         raise fail(str(exc)) from None
 

@@ -15,6 +15,12 @@ Real = Annotated[float, Field(ge=-LARGEST, le=LARGEST, allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, le=LARGEST, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, le=LARGEST, allow_inf_nan=False)]
 Limit = Annotated[float, Field(ge=1e-6, le=LARGEST, allow_inf_nan=False)]
+Mass = Annotated[float, Field(ge=1e-3, le=LARGEST, allow_inf_nan=False)]
+"""An end-effector's mass [kg], at least a gram."""
+Inertia = Annotated[float, Field(ge=1e-6, le=LARGEST, allow_inf_nan=False)]
+"""An end-effector's moment of inertia [kg·m²]."""
+Length = Annotated[float, Field(ge=1e-3, le=LARGEST, allow_inf_nan=False)]
+"""A length of the path or the robot [m], at least a millimetre."""
 Point = Annotated[list[Real], Field(min_length=2, max_length=2)]
 Triple = Annotated[list[Real], Field(min_length=3, max_length=3)]
 

@@ -21,7 +21,10 @@ from ..robot import GRAVITY, Robot, polygon_contains
 from ..sections import (
     MISSING,
     FieldProblem,
+    Inertia,
+    Length,
     Limit,
+    Mass,
     NonNegative,
     Point,
     Positive,
@@ -45,8 +48,8 @@ class RobotSection(Section):
 
     anchors: list[Point]
     attachments: list[Point]
-    mass: Positive
-    inertia: Positive
+    mass: Mass
+    inertia: Inertia
     scale: Annotated[float, Field(ge=1e-3, le=1000, allow_inf_nan=False)] = 1.0
     suspended: bool = False
 
@@ -78,6 +81,14 @@ class RobotSection(Section):
                 "are collinear; they must span an area (or set "
                 "robot.suspended = true for an EE hanging below them)",
             )
+        points = np.array(self.attachments)
+        if np.ptp(points, axis=0).max() < 1e-6:
+            raise FieldProblem(
+                "attachments",
+                self.attachments,
+                "all at one point: the cables could not turn the EE, whose rotation would be "
+                "uncontrolled; give the attachment points on the EE",
+            )
         return self
 
 
@@ -108,7 +119,7 @@ class TrajectorySection(Section):
 
     path: Literal["circle", "line", "waypoints"] = "circle"
     center: Point | None = None
-    radius: Positive | None = None
+    radius: Length | None = None
     start_angle: Real = 0.0
     direction: Literal["ccw", "cw"] = "ccw"
     revolutions: Positive = 1.0

@@ -56,9 +56,16 @@ def parse_spec(key: str, spec: str) -> Axis:
     values = []
     for item in _split_list(text):
         values.append(parse_assignment(f"{key}={item}")[1])
-    if len(set(map(repr, values))) != len(values):
+    if len(set(map(_same, values))) != len(values):
         raise SweepError(f"{where}: values repeat")
     return Axis(key, tuple(values))
+
+
+def _same(value) -> str:
+    """A value's identity for the repeat check: numbers by value (1 and 1.0 are one)."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return repr(float(value))
+    return repr(value)
 
 
 def _split_list(text: str) -> list[str]:
