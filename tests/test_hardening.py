@@ -193,6 +193,8 @@ def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
     """Finding 7: a listener that accepts and never answers hung the sweep; one that sends
     garbage gave a traceback. Both now end with exit 2 within the connection timeout."""
     import socket
+    import subprocess
+    import sys
     import threading
     import time
 
@@ -227,9 +229,12 @@ def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
             began = time.monotonic()
             address = f"tcp://127.0.0.1:{sock.getsockname()[1]}"
             out = str(tmp_path / "s")
-            done = invoke("sweep", "paper-case2", "--vary", "robot.scale=0.25", "--plant",
-                          "massless", "--scheduler", address, "--out", out)  # fmt: skip
-            assert done.exit_code == 2 and "cannot connect" in done.output
+            grid = ["--vary", "robot.scale=0.25", "--plant", "massless"]
+            done = subprocess.run(  # a process of its own: a failed Client leaves global state
+                [sys.executable, "-m", "cdpr", "sweep", "paper-case2", *grid, "--scheduler",
+                 address, "--out", out], capture_output=True, text=True, timeout=120,
+            )  # fmt: skip
+            assert done.returncode == 2 and "cannot connect" in done.stderr
             assert time.monotonic() - began < CONNECT_SECONDS + 5
     finally:
         stop.set()
@@ -258,3 +263,39 @@ def test_nan_exaggeration_and_repeated_sweep_values_are_refused():
     assert done.exit_code == 2 and "--exaggeration" in done.output
     done = invoke("sweep", "paper-case2", "--vary", "robot.scale=1,1.0", "--dry-run")
     assert done.exit_code == 2 and "values repeat" in done.output
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_a_sweep_quickly_with_its_points_kept(tmp_path):
+    """Finding 11: Ctrl-C during a sweep printed worker tracebacks, took 4–10 s and never said
+    'interrupted'. Now: exit 130 within a few seconds (the running points finish), one line,
+    every finished point in the journal, and the rerun resumes."""
+    import json
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "sweep"
+    grid = ["--vary", "controller.natural_frequency=3:10:400", "--plant", "massive"]
+    command = [sys.executable, "-m", "cdpr", "sweep", "paper-case1", *grid, "--out", str(out)]
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),  # as in a terminal
+    )
+    journal = out / "rows.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and (
+        not journal.exists() or journal.read_text().count("\n") < 3
+    ):
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    began = time.monotonic()
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130 and time.monotonic() - began < 5
+    assert "interrupted:" in stderr and "Traceback" not in stderr
+    rows = [json.loads(line) for line in journal.read_text().splitlines()]
+    assert 3 <= len(rows) < 400 and all(r["status"] == "ok" for r in rows)

@@ -499,6 +499,14 @@ def sweep(
             result = run_spec(spec, client, target, progress, workers, keep_series)
     except SweepError as exc:
         raise fail(str(exc)) from None
+    except KeyboardInterrupt:
+        labelled(
+            err,
+            "interrupted:",
+            "yellow",
+            f"the finished points are recorded in {target}; rerun the same command to resume",
+        )
+        raise typer.Exit(EXIT_INTERRUPTED) from None
     files = result.plot(target, metric)
     failed = [r for r in result.rows if r["status"] != "ok"]
     out.print(
