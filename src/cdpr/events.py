@@ -87,10 +87,11 @@ def _singular_ticks(robot, poses, candidates) -> np.ndarray:
     from .kernels.distribution import SINGULAR
 
     out = np.zeros(candidates.shape, dtype=bool)
-    for k in np.flatnonzero(candidates):
-        W = robot.structure_matrix(poses[k])
-        gram = W @ W.T
-        out[k] = np.linalg.det(gram) <= SINGULAR * (np.trace(gram) / 3) ** 3
+    ticks = np.flatnonzero(candidates)
+    W = robot.structure_matrices_along(poses[ticks])
+    gram = W @ np.swapaxes(W, 1, 2)
+    trace = np.trace(gram, axis1=1, axis2=2)
+    out[ticks] = np.linalg.det(gram) <= SINGULAR * (trace / 3) ** 3
     return out
 
 

@@ -95,6 +95,14 @@ class Robot:
         d = self.anchors - poses[:, None, :2] - self.attachment_vectors_along(poses)
         return np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1])
 
+    def structure_matrices_along(self, poses: np.ndarray) -> np.ndarray:
+        """``structure_matrix`` at each of the poses (k, 3), vectorised, shape (k, 3, n)."""
+        poses = np.asarray(poses, dtype=float)
+        r = self.attachment_vectors_along(poses)
+        d = self.anchors - poses[:, None, :2] - r
+        u = d / np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1])[..., None]
+        return np.concatenate([np.swapaxes(u, 1, 2), cross2(r, u)[:, None, :]], axis=1)
+
     def unit_vectors(self, pose: np.ndarray) -> np.ndarray:
         """Unit vectors u_i from attachment to anchor [-], shape (n, 2)."""
         v = self.cable_vectors(pose)

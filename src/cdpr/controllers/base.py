@@ -100,7 +100,10 @@ class CompiledController:
     def face(self) -> ControllerFace:
         """The compiled face with a fresh copy of the initial state."""
         self.reset()
-        step = first_class(self.step, controller_signature(self.params), f"controller {self.name}")
+        params = self.params
+        step = first_class(
+            self.step, lambda: controller_signature(params), f"controller {self.name}"
+        )
         return ControllerFace(step, self.params, self.current)
 
     def command(self, t, pose, velocity, reference) -> Command:

@@ -33,6 +33,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numba import typeof, types
+from numba.core.typing.templates import Signature
 from numba.extending import overload, typeof_impl
 
 from .status import Status
@@ -162,11 +163,14 @@ class PluginError(TypeError):
 def first_class(function, signature, role: str):
     """``function`` (a numba dispatcher) compiled for ``signature`` as what the loop calls:
     its marker if it is one of cdpr's kernels (``direct``), else a first-class function;
-    ``role`` names it in errors."""
+    ``role`` names it in errors. ``signature`` may be a function returning it: typing the
+    parameters costs milliseconds, and a marker needs no signature."""
     from numba.core.errors import NumbaError
 
     if function in _MARKERS:
         return _MARKERS[function]
+    if not isinstance(signature, Signature):
+        signature = signature()
     if not hasattr(function, "get_compile_result"):
         raise PluginError(
             f"{role}: {function!r} is not a numba-compiled function (decorate it with @njit)"

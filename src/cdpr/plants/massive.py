@@ -9,6 +9,9 @@ chord the reference path reaches. Its compiled face is ``cdpr.kernels.massive_pl
 
 from __future__ import annotations
 
+import functools
+import threading
+
 import numpy as np
 
 from ..cable import CableProperties
@@ -19,7 +22,7 @@ from ..kernels.protocol import PlantFace, first_class, new_failure, new_outputs,
 from ..kernels.status import Scheme, Status
 from ..robot import GRAVITY, Robot
 from .base import IntegrationInfo, PlantError, PlantOutputs
-from .equilibrium import Equilibrium, memoised_equilibrium
+from .equilibrium import MEMO_SIZE, Equilibrium, memoised_equilibrium
 from .galerkin import GalerkinBasis
 from .massive_model import CableInput, MassiveModel
 
@@ -50,6 +53,26 @@ _STATUS = {
     Status.STATE_NOT_FINITE: "the state became non-finite (the integration diverged)",
     Status.STRAIN_LIMIT: "the strain passed 1 (the cable doubled its length): a runaway",
 }
+
+
+_frequency_memo: dict[int, tuple[Equilibrium, tuple[float, float]]] = {}
+_frequency_lock = threading.Lock()
+
+
+def _remembered_frequencies(plant, eq: Equilibrium) -> tuple[float, float]:
+    """``plant.frequencies(eq)`` remembered for the remembered equilibria (one object per
+    model, pose and limits: ``memoised_equilibrium``); the entry holds ``eq``, so its id
+    stays its own."""
+    with _frequency_lock:
+        found = _frequency_memo.get(id(eq))
+    if found is not None and found[0] is eq:
+        return found[1]
+    value = plant.frequencies(eq)
+    with _frequency_lock:
+        _frequency_memo[id(eq)] = (eq, value)
+        while len(_frequency_memo) > MEMO_SIZE:
+            _frequency_memo.pop(next(iter(_frequency_memo)))
+    return value
 
 
 class MassivePlant:
@@ -143,7 +166,7 @@ class MassivePlant:
         resets the run's counters."""
         self._fallbacks = np.zeros(1, dtype=np.int64)
         self.start = self.equilibrium(pose)
-        omega, slow = self.frequencies(self.start)
+        omega, slow = _remembered_frequencies(self, self.start)
         shortest = float(self.start.unstretched_lengths.min())
         reach = shortest if self.path_chords is None else float(np.min(self.path_chords))
         factor = max(1.0, shortest / reach)  # frequencies grow like 1/L along the path
@@ -347,11 +370,12 @@ class MassivePlant:
     def compiled(self, sigma: np.ndarray) -> PlantFace:
         work = self._new_work(sigma)
         outputs, failure = new_outputs(self.model.n), new_failure()
-        step, evaluate, shapes = plant_signatures(self.tick, work, outputs, failure)
+        tick = self.tick
+        signatures = functools.cache(lambda: plant_signatures(tick, work, outputs, failure))
         return PlantFace(
-            first_class(face.advance, step, "massive advance"),
-            first_class(face.evaluate, evaluate, "massive evaluate"),
-            first_class(face.shapes, shapes, "massive shapes"),
+            first_class(face.advance, lambda: signatures()[0], "massive advance"),
+            first_class(face.evaluate, lambda: signatures()[1], "massive evaluate"),
+            first_class(face.shapes, lambda: signatures()[2], "massive shapes"),
             self.tick,
             work,
             outputs,

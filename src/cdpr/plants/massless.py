@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..kernels import massless as kernel
@@ -70,11 +72,12 @@ class MasslessPlant:
     def compiled(self, sigma: np.ndarray) -> PlantFace:
         work = kernel.MasslessWork(np.ascontiguousarray(sigma, dtype=float))
         outputs, failure = new_outputs(self.robot.n_cables), new_failure()
-        step, evaluate, shapes = plant_signatures(self.params, work, outputs, failure)
+        params = self.params
+        signatures = functools.cache(lambda: plant_signatures(params, work, outputs, failure))
         return PlantFace(
-            first_class(kernel.advance, step, "massless advance"),
-            first_class(kernel.evaluate, evaluate, "massless evaluate"),
-            first_class(kernel.shapes, shapes, "massless shapes"),
+            first_class(kernel.advance, lambda: signatures()[0], "massless advance"),
+            first_class(kernel.evaluate, lambda: signatures()[1], "massless evaluate"),
+            first_class(kernel.shapes, lambda: signatures()[2], "massless shapes"),
             self.params,
             work,
             outputs,
