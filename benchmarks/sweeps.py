@@ -54,7 +54,11 @@ def threaded_sweep(base, vary, plant, workers) -> float:
 
 def process_sweep(base, vary, plant, workers) -> float:
     """The previous design: a Dask cluster of worker processes, started for the sweep."""
+    import logging
+
     from distributed import Client, LocalCluster
+
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)  # teardown heartbeat noise
 
     from cdpr.workers import SINGLE_THREAD
 

@@ -167,6 +167,10 @@ class SimulationSection(Section):
     shape_every: Annotated[int, Field(ge=1)] = 20
 
 
+FRAMES_REMEMBERED = 1024
+"""Robot and trajectory sections whose path was found inside the frame, remembered [-]."""
+_FRAMES_INSIDE: set[str] = set()
+
 NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]{0,79}")
 """A scenario name: a label that is also a safe folder name (no path, no leading dot)."""
 
@@ -195,6 +199,26 @@ class ScenarioBase(Section):
 
     @model_validator(mode="after")
     def _inside_frame(self) -> ScenarioBase:
+        """The EE stays inside the frame along its path (remembered per robot and trajectory
+        section: a sweep over other keys checks its geometry once)."""
+        key = self.robot.model_dump_json() + self.trajectory.model_dump_json()
+        if key not in _FRAMES_INSIDE:
+            self._check_frame()
+            if len(_FRAMES_INSIDE) >= FRAMES_REMEMBERED:
+                _FRAMES_INSIDE.clear()
+            _FRAMES_INSIDE.add(key)
+        ticks = self.duration / self.controller.sample_time
+        if ticks > MAX_TICKS:
+            given = self.simulation.duration is not None
+            raise FieldProblem(
+                "simulation.duration" if given else "trajectory",
+                self.duration if given else MISSING,
+                ("" if given else f"the motion with its hold lasts {self.duration:.4g} s and ")
+                + f"needs {ticks:.3g} controller ticks; at most {MAX_TICKS:.0e} are allowed",
+            )
+        return self
+
+    def _check_frame(self) -> None:
         try:
             traj = self.make_trajectory()
         except ValueError as exc:
@@ -248,16 +272,6 @@ class ScenarioBase(Section):
                     else "it must stay inside the anchors' polygon"
                 ),
             )
-        ticks = self.duration / self.controller.sample_time
-        if ticks > MAX_TICKS:
-            given = self.simulation.duration is not None
-            raise FieldProblem(
-                "simulation.duration" if given else "trajectory",
-                self.duration if given else MISSING,
-                ("" if given else f"the motion with its hold lasts {self.duration:.4g} s and ")
-                + f"needs {ticks:.3g} controller ticks; at most {MAX_TICKS:.0e} are allowed",
-            )
-        return self
 
     # -- domain objects ---------------------------------------------------------------------
     def make_robot(self) -> Robot:
