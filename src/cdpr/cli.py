@@ -422,7 +422,7 @@ def sweep(
         str | None, typer.Option(help="Address of a running Dask scheduler, tcp://host:port.")
     ] = None,
     workers: Annotated[
-        int | None, typer.Option(help="Workers of the local cluster (default: cores).", min=1)
+        int | None, typer.Option(help="Threads that run the points (default: cores).", min=1)
     ] = None,
     dashboard: Annotated[
         bool,
