@@ -299,3 +299,15 @@ def test_ctrl_c_stops_a_sweep_quickly_with_its_points_kept(tmp_path):
     assert "interrupted:" in stderr and "Traceback" not in stderr
     rows = [json.loads(line) for line in journal.read_text().splitlines()]
     assert 3 <= len(rows) < 400 and all(r["status"] == "ok" for r in rows)
+
+
+def test_a_slow_run_is_announced_before_it_runs_and_once(tmp_path):
+    """Finding 12: "the run will be slow" was printed after the run it announced."""
+    done = invoke(
+        "run", "paper-case2", "--plant", "massive", "--duration", "0.02", "--no-check",
+        "--no-figures", "--set", "simulation.min_step=0.01", "--out", str(tmp_path),
+    )  # fmt: skip
+    assert done.exit_code == 0, done.output
+    warning = done.output.index("the run will be slow")
+    assert warning < done.output.index("simulated)")  # before the summary table
+    assert done.output.count("the run will be slow") == 1

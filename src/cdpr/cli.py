@@ -265,12 +265,18 @@ def run(
     if check:
         report = run_check(resolved)
         print_findings(report)
-    results, failures = {}, {}
+    results, failures, shown = {}, {}, set()
     for name in plants:
         bar = ProgressBar(f"{resolved.name} · {name}")
+
+        def show_now(message, category, *_, name=name) -> None:  # set-up warnings: before
+            shown.add((name, str(message)))  # the run, not after it
+            labelled(err, f"{name}:", "yellow", str(message))
+
         try:
-            with warnings.catch_warnings():  # they are printed below as the run's events
-                warnings.simplefilter("ignore", RuntimeWarning)
+            with warnings.catch_warnings():
+                warnings.simplefilter("always", RuntimeWarning)
+                warnings.showwarning = show_now
                 results[name] = simulate(resolved, name, progress=bar)
         except SimulationError as exc:  # keep going: the other plants and the figures
             results[name] = exc.result
@@ -301,7 +307,7 @@ def run(
         out.print(summary_table(drawn, title, failures))
     for name, result in results.items():
         for event in result.events:
-            if event["kind"] != "failure":
+            if event["kind"] != "failure" and (name, event["message"]) not in shown:
                 labelled(err, f"{name}:", "yellow", event["message"])
     written = "results and figures" if figures and drawn else "results"
     out.print(f"{written} in {target}/", highlight=False)
