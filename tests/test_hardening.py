@@ -311,3 +311,27 @@ def test_a_slow_run_is_announced_before_it_runs_and_once(tmp_path):
     warning = done.output.index("the run will be slow")
     assert warning < done.output.index("simulated)")  # before the summary table
     assert done.output.count("the run will be slow") == 1
+
+
+def test_local_sweeps_and_maps_start_no_dask_cluster(tmp_path):
+    """Finding 8: the embedded cluster served HTTP on 127.0.0.1:8787 without --dashboard and
+    ran any local client's code. A local sweep (threads) and a map (worker processes over
+    pipes) now never load Dask's distributed package, so nothing listens."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "local.py"
+    script.write_text(
+        "import sys\n"
+        "import cdpr\n"
+        "if __name__ == '__main__':\n"
+        "    s = cdpr.load('paper-case2').override({'simulation.duration': 0.05})\n"
+        "    cdpr.sweep(s, {'robot.scale': [0.25, 0.3]}, plant='massless', workers=2)\n"
+        "    cdpr.workspace(s, step=0.5, frequencies=False, workers=2)\n"
+        "    print('distributed' in sys.modules)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split()[-1] == "False"
