@@ -16,6 +16,7 @@ import time
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -94,9 +95,7 @@ def run_spec(
 ) -> SweepResult:
     """Run a validated sweep (``make_spec``); the arguments as in ``sweep``."""
     store = SweepStore(Path(out), spec, keep_series) if out is not None else None
-    if store is None:
-        return _run(spec, None, client, progress, workers, keep_series)
-    with store:
+    with store if store is not None else nullcontext():
         return _run(spec, store, client, progress, workers, keep_series)
 
 

@@ -209,17 +209,11 @@ class SweepStore:
             import zarr
 
             group = zarr.open_group(str(self.zarr_path), mode="r+")
-            where = tuple(
-                np.array(i) for i in zip(*map(self._grid_index, self._buffer), strict=True)
-            )
+            where = _cells(self.spec, self._buffer)
             for name, values in _columns(self._buffer).items():
                 group[name].vindex[where] = values
             self._buffer = []
         self._flushed = time.monotonic()
-
-    def _grid_index(self, row) -> tuple[int, ...]:
-        shape = tuple(len(a.values) for a in self.spec.axes)
-        return (*np.unravel_index(int(row["index"]), shape), self.spec.plants.index(row["plant"]))
 
     def rows(self) -> list[dict[str, Any]]:
         """The stored rows in grid order."""
@@ -262,17 +256,7 @@ def grid_dataset(spec: SweepSpec, rows: list[dict[str, Any]]):
     data["status"] = np.full(shape, PENDING, dtype=np.int8)
     data["error"] = np.full(shape, "", dtype=object)
     if rows:
-        axes = tuple(len(a.values) for a in spec.axes)
-        where = tuple(
-            np.array(i)
-            for i in zip(
-                *(
-                    (*np.unravel_index(int(r["index"]), axes), spec.plants.index(r["plant"]))
-                    for r in rows
-                ),
-                strict=True,
-            )
-        )
+        where = _cells(spec, rows)
         for name, values in _columns(rows).items():
             data[name][where] = values
     variables = {}
@@ -319,6 +303,13 @@ def make_row(point: Point, outcome: dict[str, Any]) -> dict[str, Any]:
     }
     row |= {m: summary.get(m, float("nan")) for m in METRICS}
     return row
+
+
+def _cells(spec: SweepSpec, rows) -> tuple[np.ndarray, ...]:
+    """The rows' cells in the grid: one index array per swept key, then the plant's."""
+    axes = tuple(len(a.values) for a in spec.axes)
+    index = np.unravel_index(np.array([int(r["index"]) for r in rows]), axes)
+    return (*index, np.array([spec.plants.index(r["plant"]) for r in rows]))
 
 
 def _columns(rows) -> dict[str, np.ndarray]:
