@@ -73,6 +73,7 @@ def test_run_writes_result_and_figures(tmp_path, monkeypatch):
     assert {
         "massless.nc",
         "massless.csv",
+        "massless.csv-metadata.json",
         "massless-path.png",
         "massless-error.png",
         "massless-tensions.png",

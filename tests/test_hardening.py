@@ -175,6 +175,31 @@ def test_a_hand_edited_stored_scenario_is_reported(tmp_path):
 def test_crafted_csv_results_are_one_line_errors(text, tmp_path):
     path = tmp_path / "crafted.csv"
     path.write_bytes(text)
+    _assert_refused(path, tmp_path)
+
+
+@pytest.mark.parametrize(
+    "sidecar",
+    [
+        None,
+        b"",
+        b"[1]",
+        b"{bad",
+        b'{"cdpr:format_version": 99}',
+        b'{"cdpr:format_version": 1}',
+        b'{"cdpr:format_version": 1, "cdpr:metadata": [1]}',
+        b"\xff\xfe",
+    ],
+)
+def test_csv_results_with_a_crafted_or_missing_sidecar_are_one_line_errors(sidecar, tmp_path):
+    path = tmp_path / "crafted.csv"
+    path.write_text("t,y\n1,2\n")
+    if sidecar is not None:
+        (tmp_path / "crafted.csv-metadata.json").write_bytes(sidecar)
+    _assert_refused(path, tmp_path)
+
+
+def _assert_refused(path, tmp_path):
     with pytest.raises(cdpr.ResultFileError, match="crafted.csv"):
         cdpr.Result.load(path)
     done = invoke("run", "--from", str(path), "--out", str(tmp_path / "o"))

@@ -33,6 +33,48 @@ def test_csv_round_trip_keeps_the_time_series(result, tmp_path):
     assert back.metadata["plant"] == "massless"
 
 
+def test_csv_reads_as_is_in_pandas_with_units_in_its_sidecar(result, tmp_path):
+    import json
+
+    import pandas as pd
+
+    path = result.to_csv(tmp_path / "r.csv")
+    table = pd.read_csv(path)
+    n = result.tensions_commanded.shape[1]
+    assert len(table.columns) == 1 + 3 * 3 + 2 + 5 * n and len(table) == len(result.t)
+    np.testing.assert_array_equal(table["t"], result.t)  # full precision through text
+    np.testing.assert_array_equal(table[["y", "z", "theta"]], result.pose)
+    np.testing.assert_array_equal(table["v_z"], result.velocity[:, 1])
+    np.testing.assert_array_equal(table[f"T_end_{n}"], result.tensions_end[:, -1])
+    assert table["feasible"].dtype.kind == "i"
+    sidecar = json.loads((tmp_path / "r.csv-metadata.json").read_text())
+    described = {c["name"]: c for c in sidecar["tableSchema"]["columns"]}
+    assert list(described) == list(table.columns)
+    assert described["t"]["unit"] == "s" and described["T_cmd_1"]["unit"] == "N"
+    assert described["theta"]["unit"] == "rad" and "unit" not in described["slack_1"]
+    assert sidecar["url"] == "r.csv" and sidecar["cdpr:metadata"]["plant"] == "massless"
+    np.testing.assert_array_equal(Result.load(path).velocity, result.velocity)
+
+
+def test_every_netcdf_variable_has_a_long_name_and_dimensional_ones_units(result, tmp_path):
+    import xarray as xr
+
+    with xr.open_dataset(result.to_netcdf(tmp_path / "r.nc"), engine="h5netcdf") as ds:
+        for name in list(ds.data_vars) + list(ds.coords):
+            assert ds[name].attrs.get("long_name"), name
+        dimensionless = {"feasible", "slack", "cable", "axis", "coord", "point"}
+        for name in set(ds.data_vars) | {"time", "shape_time"}:
+            assert (name in dimensionless) != ("units" in ds[name].attrs), name
+        assert ds["tensions_end"].attrs["units"] == "N" and ds.attrs["Conventions"]
+
+
+def test_dataframe_holds_every_recorded_tick(result):
+    frame = result.to_dataframe()
+    np.testing.assert_array_equal(frame["tracking_error"], result.tracking_error)
+    np.testing.assert_array_equal(frame[["y_ref", "z_ref", "theta_ref"]], result.reference)
+    assert frame["slack_1"].dtype == np.int8
+
+
 def test_other_format_versions_and_truncated_files_are_refused(result, tmp_path):
     ds = result.to_xarray()
     ds.attrs["format_version"] = FORMAT_VERSION + 1

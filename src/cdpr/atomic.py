@@ -32,3 +32,25 @@ def atomic_write(path: str | Path, write) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+class FolderError(ValueError):
+    """An output folder that cannot be used; the message names it and why."""
+
+
+def writable_folder(path: str | Path, label: str = "--out") -> Path:
+    """Create the folder ``path`` (and its parents) or raise ``FolderError`` saying why not:
+    it is a file, lies under one, cannot be created or is not writable."""
+    path = Path(path)
+    where = f"{label} {path}"
+    if path.exists() and not path.is_dir():
+        raise FolderError(f"{where}: exists and is not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except NotADirectoryError:
+        raise FolderError(f"{where}: lies under a file") from None
+    except OSError as exc:
+        raise FolderError(f"{where}: cannot create it ({exc.strerror})") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise FolderError(f"{where}: not writable")
+    return path

@@ -21,6 +21,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from .atomic import FolderError, writable_folder
 from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
 from .sweep.store import METRICS as METRIC_NAMES
@@ -54,20 +55,10 @@ def fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
 def output_folder(path: Path) -> Path:
     """Create the output folder ``path`` (and its parents) before any work, or fail with
     exit 2 naming why: it is a file, lies under one, or cannot be written."""
-    where = f"--out {path}"
     try:
-        if path.exists() and not path.is_dir():
-            raise BadInput(f"{where}: exists and is not a folder")
-        path.mkdir(parents=True, exist_ok=True)
-    except NotADirectoryError:
-        raise fail(f"{where}: lies under a file") from None
-    except BadInput as exc:
+        return writable_folder(path)
+    except FolderError as exc:
         raise fail(str(exc)) from None
-    except OSError as exc:
-        raise fail(f"{where}: cannot create it ({exc.strerror})") from None
-    if not os.access(path, os.W_OK | os.X_OK):
-        raise fail(f"{where}: not writable")
-    return path
 
 
 CONNECT_SECONDS = 10.0

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import csv
 import hashlib
-import io
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +21,56 @@ FORMAT_VERSION = 1
 """Version of the result file layout; loading refuses files of another version."""
 
 AXES = ("y", "z", "theta")
+
+
+VARIABLES = {
+    "time": ("s", "time since the start of the run"),
+    "pose": ("m, m, rad", "end-effector pose (y, z, theta)"),
+    "velocity": ("m/s, m/s, rad/s", "end-effector velocity (y, z, theta rates)"),
+    "reference": ("m, m, rad", "reference pose of the trajectory (y, z, theta)"),
+    "tracking_error": ("m", "position tracking error |p* - p|"),
+    "tensions_commanded": ("N", "cable tension commanded by the controller"),
+    "tensions_end": ("N", "cable tension at the end-effector end"),
+    "tensions_min": ("N", "smallest tension along the cable"),
+    "tensions_max": ("N", "largest tension along the cable"),
+    "feasible": (None, "force distribution feasible at the tick (1) or clamped (0)"),
+    "slack": (None, "some part of the cable carries no tension (1) or none (0)"),
+    "shapes": ("m", "cable shape: positions along the cable in the fixed frame"),
+    "shape_time": ("s", "time of the sampled cable shapes"),
+    "cable": (None, "cable number (from anchor 1)"),
+    "axis": (None, "pose coordinate"),
+    "coord": (None, "coordinate of a point of a cable"),
+    "point": (None, "sampled point along the cable, anchor (0) to end-effector"),
+}
+"""Units (None: dimensionless) and long names of the variables of a result's dataset."""
+
+
+def columns(n: int) -> list[tuple[str, str | None, str]]:
+    """The CSV's columns for ``n`` cables: (name, units, description)."""
+    cols = [("t", "s", "time since the start of the run [s]")]
+    pose = (("y", "m"), ("z", "m"), ("theta", "rad"))
+    cols += [(a, u, f"end-effector {a} [{u}]") for a, u in pose]
+    cols += [(f"v_{a}", f"{u}/s", f"end-effector {a} rate [{u}/s]") for a, u in pose]
+    cols += [(f"{a}_ref", u, f"reference {a} [{u}]") for a, u in pose]
+    cols += [("tracking_error", "m", "position tracking error |p* - p| [m]")]
+    cols += [("feasible", None, "force distribution feasible (1) or clamped (0)")]
+    for prefix, text in (
+        ("T_cmd", "tension commanded"),
+        ("T_end", "tension at the end-effector end"),
+        ("T_min", "smallest tension along"),
+        ("T_max", "largest tension along"),
+    ):
+        cols += [(f"{prefix}_{i + 1}", "N", f"{text} cable {i + 1} [N]") for i in range(n)]
+    cols += [
+        (f"slack_{i + 1}", None, f"cable {i + 1} partly slack (1) or taut (0)") for i in range(n)
+    ]
+    return cols
+
+
+def metadata_path(csv_path: str | Path) -> Path:
+    """The sidecar of a CSV result: ``<name>.csv-metadata.json`` beside it."""
+    csv_path = Path(csv_path)
+    return csv_path.with_name(csv_path.name + "-metadata.json")
 
 
 class ResultFileError(ValueError):
@@ -163,12 +212,13 @@ class Result:
 
         return plot_result(self, out_dir, **kwargs)
 
-    # -- xarray and files ------------------------------------------------------------------
+    # -- xarray, pandas and files -----------------------------------------------------------
     def to_xarray(self):
+        """The run as an ``xarray.Dataset``: every variable with CF ``units`` and ``long_name``,
+        the metadata as JSON in the ``metadata`` attribute."""
         import xarray as xr
 
         n = self.tensions_commanded.shape[1]
-        cable = np.arange(1, n + 1)
         ds = xr.Dataset(
             {
                 "pose": (("time", "axis"), self.pose),
@@ -186,20 +236,42 @@ class Result:
             coords={
                 "time": self.t,
                 "axis": list(AXES),
-                "cable": cable,
+                "cable": np.arange(1, n + 1),
                 "shape_time": self.shape_time,
                 "coord": ["y", "z"],
             },
         )
+        for name, (units, long_name) in VARIABLES.items():
+            ds[name].attrs.update({"long_name": long_name} | ({"units": units} if units else {}))
         ds.attrs["format_version"] = FORMAT_VERSION
+        ds.attrs["Conventions"] = "CF-1.10"
+        ds.attrs["title"] = f"cdpr run of {self.name} on the {self.plant} plant"
         ds.attrs["metadata"] = json.dumps(self.metadata, default=_jsonable)
-        ds["pose"].attrs["units"] = "m, m, rad"
-        ds["tensions_commanded"].attrs["units"] = "N"
-        ds["tensions_end"].attrs["units"] = "N"
-        ds["tensions_min"].attrs["units"] = "N"
-        ds["tensions_max"].attrs["units"] = "N"
-        ds["time"].attrs["units"] = "s"
         return ds
+
+    def to_dataframe(self):
+        """The recorded ticks as a ``pandas.DataFrame`` (one row per tick; the columns of
+        ``COLUMNS``: t [s], pose, velocity, reference, error, flags and tensions per cable)."""
+        import pandas as pd
+
+        n = self.tensions_commanded.shape[1]
+        blocks = [
+            self.t[:, None],
+            self.pose,
+            self.velocity,
+            self.reference,
+            self.tracking_error[:, None],
+            self.feasible[:, None].astype(np.int8),
+            self.tensions_commanded,
+            self.tensions_end,
+            self.tensions_min,
+            self.tensions_max,
+            self.slack.astype(np.int8),
+        ]
+        names = [name for name, _, _ in columns(n)]
+        frame = pd.DataFrame(np.column_stack(blocks), columns=names)
+        flags = ["feasible"] + [f"slack_{i + 1}" for i in range(n)]
+        return frame.astype(dict.fromkeys(flags, np.int8))
 
     def to_netcdf(self, path: str | Path) -> Path:
         """Write the result as NetCDF-4 (h5netcdf), atomically."""
@@ -207,44 +279,31 @@ class Result:
         return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write the time series as CSV (first line: '# ' + metadata JSON), atomically."""
+        """Write the recorded ticks as plain CSV (one header row, then numbers: what pandas
+        and spreadsheets read as-is) and, beside it, ``<name>.csv-metadata.json``: the
+        columns with their units (W3C CSV on the Web) and the run's metadata. Atomically."""
+        path = Path(path)
         n = self.tensions_commanded.shape[1]
-        header = [
-            "t",
-            "y",
-            "z",
-            "theta",
-            "y_ref",
-            "z_ref",
-            "theta_ref",
-            "tracking_error",
-            "feasible",
-        ]
-        header += [f"T_cmd_{i + 1}" for i in range(n)] + [f"T_end_{i + 1}" for i in range(n)]
-        header += [f"T_min_{i + 1}" for i in range(n)] + [f"T_max_{i + 1}" for i in range(n)]
-        header += [f"slack_{i + 1}" for i in range(n)]
-        buf = io.StringIO()
-        buf.write("# " + json.dumps(self.metadata, default=_jsonable) + "\n")
-        writer = csv.writer(buf, lineterminator="\n")
-        writer.writerow(header)
-        columns = np.column_stack(
-            [
-                self.t,
-                self.pose,
-                self.reference,
-                self.tracking_error,
-                self.feasible,
-                self.tensions_commanded,
-                self.tensions_end,
-                self.tensions_min,
-                self.tensions_max,
-                self.slack,
-            ]
+        sidecar = {
+            "@context": "http://www.w3.org/ns/csvw",
+            "url": path.name,
+            "dc:title": f"cdpr run of {self.name} on the {self.plant} plant",
+            "tableSchema": {
+                "columns": [
+                    {"name": name, "titles": name, "datatype": "double", "dc:description": text}
+                    | ({"unit": units} if units else {})
+                    for name, units, text in columns(n)
+                ]
+            },
+            "cdpr:format_version": FORMAT_VERSION,
+            "cdpr:metadata": self.metadata,
+        }
+        frame = self.to_dataframe()
+        atomic_write(
+            metadata_path(path),
+            lambda tmp: Path(tmp).write_text(json.dumps(sidecar, indent=1, default=_jsonable)),
         )
-        for row in columns:
-            writer.writerow([repr(float(x)) for x in row])
-        text = buf.getvalue()
-        return atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+        return atomic_write(path, lambda tmp: frame.to_csv(tmp, index=False))
 
     @classmethod
     def load(cls, path: str | Path) -> Result:
@@ -331,15 +390,34 @@ def _metadata(text: str) -> dict[str, Any]:
 
 def _load_csv(path: Path) -> Result:
     lines = path.read_text().splitlines()
-    if not lines or not lines[0].startswith("# "):
-        raise ResultFileError(f"{path}: not a cdpr CSV result (missing metadata line)")
-    metadata = _metadata(lines[0][2:])
-    rows = list(csv.reader(lines[1:]))
+    if lines and lines[0].startswith("# "):  # older files: metadata on the first line
+        metadata, lines = _metadata(lines[0][2:]), lines[1:]
+    else:
+        sidecar = metadata_path(path)
+        if not sidecar.is_file():
+            raise ResultFileError(f"{path}: not a cdpr CSV result (no {sidecar.name} beside it)")
+        described = json.loads(sidecar.read_text())
+        if not isinstance(described, dict):
+            raise ResultFileError(f"{sidecar}: a JSON {type(described).__name__}, not an object")
+        version = described.get("cdpr:format_version")
+        if version != FORMAT_VERSION:
+            raise ResultFileError(
+                f"{sidecar}: result format version {version!r}, this cdpr reads version "
+                f"{FORMAT_VERSION}"
+            )
+        metadata = _metadata(json.dumps(described.get("cdpr:metadata")))
+    rows = list(csv.reader(lines))
     if len(rows) < 2:
         raise ResultFileError(f"{path}: a CSV result without rows")
     header, data = rows[0], np.array(rows[1:], dtype=float).reshape(-1, len(rows[0]))
     col = {name: k for k, name in enumerate(header)}
     n = sum(name.startswith("T_cmd_") for name in header)
+    rates = [f"v_{a}" for a in AXES]
+    velocity = (
+        data[:, [col[c] for c in rates]]
+        if all(c in col for c in rates)
+        else np.full((len(data), 3), np.nan)
+    )
 
     def block(prefix: str) -> np.ndarray:
         return data[:, [col[f"{prefix}{i + 1}"] for i in range(n)]]
@@ -347,7 +425,7 @@ def _load_csv(path: Path) -> Result:
     return Result(
         t=data[:, col["t"]],
         pose=data[:, [col["y"], col["z"], col["theta"]]],
-        velocity=np.full((len(data), 3), np.nan),
+        velocity=velocity,
         reference=data[:, [col["y_ref"], col["z_ref"], col["theta_ref"]]],
         tensions_commanded=block("T_cmd_"),
         tensions_end=block("T_end_"),

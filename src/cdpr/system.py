@@ -51,6 +51,18 @@ class Recording:
     def shape_rows(self) -> int:
         return self.ticks // self.shape_every + 1
 
+    @classmethod
+    def of(cls, scenario, duration: float) -> Recording:
+        """What a run of ``scenario`` lasting ``duration`` [s] records."""
+        sim, ts = scenario.simulation, scenario.controller.sample_time
+        return cls(
+            sample_time=ts,
+            ticks=max(1, int(np.ceil(duration / ts - 1e-9))),
+            every=sim.record_every,
+            shape_every=sim.shape_every,
+            shape_points=sim.shape_points,
+        )
+
     @property
     def sigma(self) -> np.ndarray:
         """Positions of the sampled cable points along each cable, 0 (anchor) to 1 (EE) [-]."""
@@ -96,15 +108,8 @@ def build(
     model = make_plant(scenario, plant, robot, trajectory) if isinstance(plant, str) else plant
     if closed_loop and controller is None:
         controller = make_controller(scenario, robot, trajectory)
-    sim, ts = scenario.simulation, scenario.controller.sample_time
-    duration = sim.duration or trajectory.duration
-    recording = Recording(
-        sample_time=ts,
-        ticks=max(1, int(np.ceil(duration / ts - 1e-9))),
-        every=sim.record_every,
-        shape_every=sim.shape_every,
-        shape_points=sim.shape_points,
-    )
+    sim = scenario.simulation
+    recording = Recording.of(scenario, sim.duration or trajectory.duration)
     limits = Limits(scenario.cables.f_min, scenario.cables.f_max, frame_box(robot), sim.min_step)
     return System(
         scenario, robot, trajectory, controller if closed_loop else None, model, limits, recording

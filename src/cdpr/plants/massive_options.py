@@ -9,6 +9,7 @@ from pydantic import Field, model_validator
 from ..sections import FieldProblem, Section
 
 MAX_MODES = 64
+MAX_QUADRATURE = 1024
 
 
 class MassiveOptions(Section):
@@ -18,7 +19,7 @@ class MassiveOptions(Section):
     stops it as a runaway)."""
 
     modes: Annotated[int, Field(ge=1, le=MAX_MODES)] = 8
-    quadrature_points: Annotated[int, Field(ge=2)] | None = None
+    quadrature_points: Annotated[int, Field(ge=2, le=MAX_QUADRATURE)] | None = None
     tension_only: bool = True
     length_law: Literal["paper", "exact"] = "paper"
     end_force: Literal["consistent", "paper"] = "consistent"

@@ -14,6 +14,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field, create_model, field_validator, model_validator
 
+from .. import memory
 from ..controllers.options import ControllerSection
 from ..controllers.pid import ControllerSettings, InfeasiblePolicy
 from ..plants import option_sections
@@ -31,6 +32,7 @@ from ..sections import (
     Real,
     Section,
 )
+from ..system import Recording
 from ..trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
 
 MAX_CABLES = 64
@@ -164,7 +166,7 @@ class SimulationSection(Section):
     record_every: Annotated[int, Field(ge=1, le=1_000_000)] = 1
     min_step: Positive = 1e-6
     shape_points: Annotated[int, Field(ge=2, le=1000)] = 21
-    shape_every: Annotated[int, Field(ge=1)] = 20
+    shape_every: Annotated[int, Field(ge=1, le=MAX_TICKS)] = 20
 
 
 FRAMES_REMEMBERED = 1024
@@ -216,7 +218,39 @@ class ScenarioBase(Section):
                 ("" if given else f"the motion with its hold lasts {self.duration:.4g} s and ")
                 + f"needs {ticks:.3g} controller ticks; at most {MAX_TICKS:.0e} are allowed",
             )
+        self._check_memory()
         return self
+
+    def _check_memory(self) -> None:
+        """Refuse a run whose recording will not fit in the memory this machine has free."""
+        recording = Recording.of(self, self.duration)
+        need = memory.estimate(
+            len(self.robot.anchors),
+            recording.rows,
+            recording.shape_rows,
+            recording.shape_points,
+        )
+        if need.total <= memory.CHECK_ABOVE:
+            return
+        free = memory.available_bytes()
+        if free is None or need.total <= memory.USABLE_SHARE * free:
+            return
+        sim = self.simulation
+        field, value, change = (
+            (
+                "simulation.shape_every",
+                sim.shape_every,
+                "raise simulation.shape_every or lower simulation.shape_points",
+            )
+            if need.shapes > need.ticks
+            else ("simulation.record_every", sim.record_every, "raise simulation.record_every")
+        )
+        raise FieldProblem(
+            field,
+            value,
+            f"the run would need {need.describe()} of memory, more than the "
+            f"{memory.size_text(free)} this machine has free; {change}, or shorten the run",
+        )
 
     def _check_frame(self) -> None:
         try:

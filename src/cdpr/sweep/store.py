@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ..atomic import atomic_write
+from ..atomic import FolderError, atomic_write, writable_folder
 from ..results import Result
 from .grammar import Point, SweepError, SweepSpec
 
@@ -135,14 +135,10 @@ class SweepStore:
         self.close()
 
     def _check_directory(self) -> None:
-        if self.directory.exists() and not self.directory.is_dir():
-            raise SweepError(f"--out {self.directory}: exists and is not a directory")
         try:
-            self.directory.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise SweepError(f"--out {self.directory}: cannot create it ({exc.strerror})") from None
-        if not os.access(self.directory, os.W_OK | os.X_OK):
-            raise SweepError(f"--out {self.directory}: not writable")
+            writable_folder(self.directory)
+        except FolderError as exc:
+            raise SweepError(str(exc)) from None
 
     def _take_lock(self) -> None:
         lock = open(self.directory / "sweep.lock", "a")  # noqa: SIM115

@@ -1,0 +1,87 @@
+"""The memory a run will need, estimated before anything is allocated, and what is available.
+
+A run's memory grows with what it records: ``rows`` controller ticks of ``TICK_BYTES`` each
+(time, pose, velocity, reference, four tensions and two flags per cable) and ``shape_rows``
+cable shapes of ``shape_points`` points. Writing the result and its figures holds copies of
+them; ``RECORD_COPIES`` and ``SHAPE_COPIES`` bound those (measured: ``tests/test_memory.py``
+runs a large recording and checks that the peak stays within the estimate). Everything else a
+run allocates (plant tables, kernels, the interpreter) is bounded by the schema's limits and
+covered by ``FIXED_BYTES``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+RECORD_COPIES = 5
+"""Copies of the recorded ticks held at the peak: the recorder's arrays, the result's
+derived series, the CSV and NetCDF writers' buffers, and the figures' lines [-]."""
+SHAPE_COPIES = 3
+"""Copies of the recorded cable shapes held at the peak: recorder, NetCDF writer, figures [-]."""
+FIXED_BYTES = 512 * 2**20
+"""Memory a run needs whatever it records: plant tables and the compiled kernels [B]."""
+CHECK_ABOVE = 256 * 2**20
+"""Estimates below this are not compared with the machine's free memory [B]."""
+USABLE_SHARE = 0.8
+"""Share of the available memory a run may plan to use [-]."""
+
+
+def tick_bytes(cables: int) -> int:
+    """Bytes one recorded controller tick takes [B]: 10 floats, n × 4 floats, 1 + n flags."""
+    return 8 * (10 + 4 * cables) + 1 + cables
+
+
+@dataclass(frozen=True)
+class MemoryEstimate:
+    """Peak memory of a run [B], by part: recorded ticks, cable shapes, the fixed rest."""
+
+    ticks: int
+    shapes: int
+    fixed: int = FIXED_BYTES
+
+    @property
+    def total(self) -> int:
+        return self.ticks + self.shapes + self.fixed
+
+    def describe(self) -> str:
+        """'about 596 GiB (recorded ticks 4.2 GiB, cable shapes 592 GiB)'."""
+        return (
+            f"about {size_text(self.total)} (recorded ticks {size_text(self.ticks)}, "
+            f"cable shapes {size_text(self.shapes)})"
+        )
+
+
+def estimate(cables: int, rows: int, shape_rows: int, shape_points: int) -> MemoryEstimate:
+    """The estimate for a run that records ``rows`` ticks and ``shape_rows`` shapes of
+    ``cables`` cables at ``shape_points`` points each."""
+    return MemoryEstimate(
+        ticks=RECORD_COPIES * rows * tick_bytes(cables),
+        shapes=SHAPE_COPIES * shape_rows * (cables * shape_points * 2 * 8 + 8),
+    )
+
+
+def available_bytes() -> int | None:
+    """Memory the system can give a new allocation without swapping [B] (Linux's
+    MemAvailable; the free physical pages elsewhere; None when neither is known)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as file:
+            for line in file:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return None
+
+
+def size_text(nbytes: float) -> str:
+    """A byte count for people: '596 GiB', '4.2 MiB', '812 B'."""
+    value, unit = float(nbytes), "B"
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if value < 1024 or unit == "PiB":
+            break
+        value /= 1024
+    return f"{value:.0f} {unit}" if unit == "B" or value >= 10 else f"{value:.1f} {unit}"
