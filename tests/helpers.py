@@ -46,3 +46,12 @@ def permuted(scenario: cdpr.Scenario, order) -> cdpr.Scenario:
             "robot.attachments": [scenario.robot.attachments[i] for i in order],
         }
     )
+
+
+def invoke(*args: str):
+    """``cdpr ARGS`` in this process (Typer's runner; exceptions propagate)."""
+    from typer.testing import CliRunner
+
+    from cdpr.cli import app
+
+    return CliRunner().invoke(app, list(args), catch_exceptions=False)

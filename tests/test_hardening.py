@@ -4,17 +4,11 @@ import os
 import stat
 
 import pytest
-from typer.testing import CliRunner
+from helpers import invoke
 
 import cdpr
-from cdpr.cli import app
 
-runner = CliRunner()
 SHORT = ["--duration", "0.01", "--plant", "massless", "--no-check"]
-
-
-def invoke(*args, cwd=None):
-    return runner.invoke(app, list(args), catch_exceptions=False)
 
 
 @pytest.mark.parametrize("name", ["../../x", "..", "", "/tmp/abs", "a/b", "x" * 81, "nul\0x"])

@@ -249,6 +249,9 @@ def run(
             raise BadInput(f"--{exc}") from None
         if not (np.isfinite(exaggeration) and exaggeration > 0):
             raise BadInput(f"--exaggeration = {exaggeration}: must be a finite number > 0")
+        too_big = resolved.memory_problem(len(plants)) if len(plants) > 1 else None
+        if too_big is not None:
+            raise BadInput(str(too_big))
     except (ScenarioError, BadInput, ResultFileError) as exc:
         raise fail(str(exc)) from None
 

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 RECORD_COPIES = 5
 """Copies of the recorded ticks held at the peak: the recorder's arrays, the result's
 derived series, the CSV and NetCDF writers' buffers, and the figures' lines [-]."""
-SHAPE_COPIES = 3
-"""Copies of the recorded cable shapes held at the peak: recorder, NetCDF writer, figures [-]."""
+SHAPE_COPIES = 2
+"""Copies of the recorded cable shapes held at the peak: recorder, NetCDF writer [-]."""
 FIXED_BYTES = 512 * 2**20
 """Memory a run needs whatever it records: plant tables and the compiled kernels [B]."""
 CHECK_ABOVE = 256 * 2**20
@@ -39,6 +39,10 @@ class MemoryEstimate:
     ticks: int
     shapes: int
     fixed: int = FIXED_BYTES
+
+    def times(self, runs: int) -> MemoryEstimate:
+        """The estimate for ``runs`` such runs whose results are held at once."""
+        return MemoryEstimate(self.ticks * runs, self.shapes * runs, self.fixed)
 
     @property
     def total(self) -> int:

@@ -222,19 +222,22 @@ class ScenarioBase(Section):
         return self
 
     def _check_memory(self) -> None:
-        """Refuse a run whose recording will not fit in the memory this machine has free."""
+        problem = self.memory_problem()
+        if problem is not None:
+            raise problem
+
+    def memory_problem(self, plants: int = 1) -> FieldProblem | None:
+        """Why a run on ``plants`` plants held at once (``--plant both``: 2) will not fit in
+        the memory this machine has free, naming the key to change; None if it fits."""
         recording = Recording.of(self, self.duration)
         need = memory.estimate(
-            len(self.robot.anchors),
-            recording.rows,
-            recording.shape_rows,
-            recording.shape_points,
-        )
+            len(self.robot.anchors), recording.rows, recording.shape_rows, recording.shape_points
+        ).times(plants)
         if need.total <= memory.CHECK_ABOVE:
-            return
+            return None
         free = memory.available_bytes()
         if free is None or need.total <= memory.USABLE_SHARE * free:
-            return
+            return None
         sim = self.simulation
         field, value, change = (
             (
@@ -245,10 +248,11 @@ class ScenarioBase(Section):
             if need.shapes > need.ticks
             else ("simulation.record_every", sim.record_every, "raise simulation.record_every")
         )
-        raise FieldProblem(
+        held = f" on {plants} plants" if plants > 1 else ""
+        return FieldProblem(
             field,
             value,
-            f"the run would need {need.describe()} of memory, more than the "
+            f"the run{held} would need {need.describe()} of memory, more than the "
             f"{memory.size_text(free)} this machine has free; {change}, or shorten the run",
         )
 

@@ -1,0 +1,140 @@
+"""A run's memory: estimated before it allocates, refused when it will not fit, and the
+estimate an upper bound of what a run really takes (issue 16, finding 4)."""
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
+from helpers import invoke
+
+import cdpr
+from cdpr import memory
+from cdpr.scenario import ScenarioError
+
+GIB = 2**30
+
+
+@pytest.fixture
+def eight_gib_free(monkeypatch):
+    monkeypatch.setattr(memory, "available_bytes", lambda: 8 * GIB)
+
+
+@pytest.mark.parametrize(
+    ("changes", "key"),
+    [
+        (
+            {
+                "simulation.duration": 10_000.0,
+                "simulation.shape_points": 1000,
+                "simulation.shape_every": 1,
+            },
+            "simulation.shape_every = 1",
+        ),
+        (
+            {"simulation.duration": 9_000.0, "simulation.shape_every": 10_000_000},
+            "simulation.record_every = 1",
+        ),
+    ],
+)
+def test_a_run_that_will_not_fit_is_refused_naming_the_estimate_and_the_key(
+    changes, key, eight_gib_free
+):
+    with pytest.raises(ScenarioError, match="free") as caught:
+        cdpr.load("paper-case1").override(changes)
+    message = str(caught.value)
+    assert key in message and "8.0 GiB this machine has free" in message
+    if "shape_points" in str(changes):  # 2 copies of 1e7 shapes of 4 × 1000 points × 16 B
+        assert "cable shapes 1.2 TiB" in message
+
+
+def test_the_cli_refuses_it_with_exit_2_before_running(tmp_path, eight_gib_free):
+    done = invoke(
+        "run",
+        "paper-case1",
+        "--set",
+        "simulation.duration=9000",
+        "--set",
+        "simulation.shape_every=10000000",
+        "--out",
+        str(tmp_path / "o"),
+    )
+    assert done.exit_code == 2 and "simulation.record_every" in done.output
+    assert not (tmp_path / "o" / "massless.nc").exists()
+
+
+def test_both_plants_held_at_once_count_twice(tmp_path, monkeypatch):
+    scenario = cdpr.load("paper-case1").override(
+        {"simulation.duration": 20.0, "simulation.shape_points": 400, "simulation.shape_every": 1}
+    )
+    one = memory.estimate(4, 20_001, 20_001, 400)
+    monkeypatch.setattr(memory, "available_bytes", lambda: int(1.5 * one.total / 0.8))
+    assert scenario.memory_problem(1) is None
+    assert "on 2 plants" in str(scenario.memory_problem(2))
+
+
+def test_size_like_keys_are_bounded():
+    with pytest.raises(ScenarioError, match="quadrature_points = 1000000"):
+        cdpr.load("paper-case1").override({"massive.quadrature_points": 1_000_000})
+    with pytest.raises(ScenarioError, match="shape_every"):
+        cdpr.load("paper-case1").override({"simulation.shape_every": 10**12})
+
+
+PEAK = textwrap.dedent(
+    """
+    import resource, sys
+    from helpers import invoke
+    from cdpr import memory
+    from cdpr.system import Recording
+    import cdpr
+
+    def run(out, plant, changes):
+        args = ["run", "paper-case1", "--plant", plant, "--no-check", "--out", out]
+        for key, value in changes.items():
+            args += ["--set", f"{key}={value}"]
+        assert invoke(*args).exit_code == 0
+
+    plant, changes = sys.argv[1], eval(sys.argv[2])
+    run(sys.argv[3] + "/warm", plant, {"simulation.duration": 0.5})
+    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    run(sys.argv[3] + "/big", plant, changes)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    scenario = cdpr.load("paper-case1").override(changes)
+    rec = Recording.of(scenario, scenario.duration)
+    need = memory.estimate(4, rec.rows, rec.shape_rows, rec.shape_points)
+    need = need.times(2 if plant == "both" else 1)
+    print(peak - base, need.ticks + need.shapes)
+    """
+)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("plant", "changes"),
+    [
+        (
+            "both",
+            {
+                "simulation.duration": 20.0,
+                "simulation.shape_points": 150,
+                "simulation.shape_every": 1,
+            },
+        ),
+        ("massless", {"simulation.duration": 150.0, "simulation.shape_every": 1_000_000}),
+    ],
+)
+def test_a_run_takes_no_more_than_its_estimate(plant, changes, tmp_path):
+    """Peak resident memory of a large run (its figures and files included) above that of a
+    small one, against the estimate of what it records: at most the estimate (measured
+    0.5–0.7 of it), at least a third of it (the estimate is not vacuous)."""
+    done = subprocess.run(
+        [sys.executable, "-c", PEAK, plant, repr(changes), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+        cwd=str(__import__("pathlib").Path(__file__).parent),
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    growth, estimate = map(int, done.stdout.split()[-2:])
+    assert estimate / 3 < growth <= estimate, (growth, estimate)
