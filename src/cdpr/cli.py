@@ -160,6 +160,11 @@ class ProgressBar:
             self.progress.stop()
 
 
+def _seconds(metadata: dict, key: str) -> str:
+    value = metadata.get(key)
+    return f"{value:.2f}" if isinstance(value, int | float) else "–"
+
+
 def summary_table(results: dict, title: str, failures: dict | None = None) -> Table:
     table = Table(title=title, title_justify="left")
     table.add_column("quantity")
@@ -174,7 +179,7 @@ def summary_table(results: dict, title: str, failures: dict | None = None) -> Ta
             lambda r: f"{r.tensions_commanded.min():.0f} … {r.tensions_commanded.max():.0f}",
         ),
         ("end tension [N]", lambda r: f"{r.tensions_end.min():.0f} … {r.tensions_end.max():.0f}"),
-        ("infeasible ticks", lambda r: str(r.infeasible_ticks)),
+        ("infeasible ticks (tensions clamped)", lambda r: str(r.infeasible_ticks)),
         ("slack events", lambda r: str(r.slack_events)),
         (
             "plant steps per tick",
@@ -182,7 +187,8 @@ def summary_table(results: dict, title: str, failures: dict | None = None) -> Ta
                 f"{r.metadata['integration']['scheme']} × {r.metadata['integration']['substeps']}"
             ),
         ),
-        ("wall time [s]", lambda r: f"{r.metadata.get('wall_time', float('nan')):.2f}"),
+        ("set-up [s] (start state, compiling)", lambda r: _seconds(r.metadata, "setup_time")),
+        ("wall time [s] (the ticks)", lambda r: _seconds(r.metadata, "wall_time")),
     ]
     for label, cell in rows:
         table.add_row(label, *(cell(r) for r in results.values()))

@@ -88,6 +88,7 @@ def run(
     engine: str = "auto",
 ) -> Result:
     """Run a built System (see ``simulate`` for the arguments)."""
+    entered = _time.perf_counter()
     _check_open_loop(open_loop)
     if isinstance(open_loop, str) and not hasattr(system.plant, "advance_lengths"):
         raise ValueError(
@@ -152,6 +153,7 @@ def run(
     if prepared is not None:
         compiled.load_loop(prepared, state, recorder)
     began = _time.perf_counter()
+    metadata["setup_time"] = began - entered  # the start state and the kernels' compilation
     try:
         if use_compiled:
             compiled.run(system, prepared, state, recorder, progress)
