@@ -12,6 +12,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from helpers import invoke
+from pydantic import BaseModel
 from typer.testing import CliRunner
 
 import cdpr as package
@@ -167,3 +169,41 @@ def test_the_installed_command_runs_in_a_shell_with_its_exit_statuses(tmp_path):
     )
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
     assert bad.stderr.strip().startswith("error: cables.f_min = -1")
+
+
+@pytest.mark.parametrize("name", ["paper-case1", "examples/waypoints.toml"])
+def test_show_prints_every_key_set_or_unset_and_reads_back(name):
+    """Every field of every section appears, as a key or (unset) as a comment saying what it
+    resolves to; the output is the scenario as TOML."""
+    import tomllib
+
+    done = invoke("show", str(Path(__file__).parents[1] / name) if "/" in name else name)
+    assert done.exit_code == 0
+    scenario = package.load(str(Path(__file__).parents[1] / name) if "/" in name else name)
+    sections, current = {}, None
+    for line in done.stdout.splitlines():
+        if line.startswith("["):
+            current = sections.setdefault(line.strip("[]"), set())
+        elif current is not None and line:
+            current.add(line.lstrip("# ").split(" ")[0].rstrip(":"))
+    for section, fields in sections.items():
+        model = scenario
+        for part in section.split("."):
+            model = getattr(model, part)
+        expected = {
+            f for f in type(model).model_fields if not isinstance(getattr(model, f), BaseModel)
+        }
+        unused = (
+            {"start", "end", "points", "center", "radius"} if section == "trajectory" else set()
+        )
+        assert expected - unused <= fields, (section, expected - fields)
+    assert "duration: unset; the trajectory with its hold" in done.stdout
+    assert package.scenario.from_dict(tomllib.loads(done.stdout)) == scenario
+
+
+def test_version_and_plain_help():
+    done = invoke("--version")
+    assert done.exit_code == 0 and done.stdout.strip() == f"cdpr {package.__version__}"
+    for command in ("run", "sweep", "workspace", "check", "show", "reproduce", "validate"):
+        text = invoke(command, "--help").stdout
+        assert "<bool>" not in text and "<list" not in text, command

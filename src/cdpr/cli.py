@@ -33,7 +33,28 @@ app = typer.Typer(
     no_args_is_help=True,
     help="Planar cable-driven parallel robots with massive, elastic cables.",
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # click's plain help: no type tags such as <bool> on flags
 )
+
+
+def _version(shown: bool) -> None:
+    if shown:
+        from . import __version__
+
+        print(f"cdpr {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+    ] = False,
+) -> None:
+    """Planar cable-driven parallel robots with massive, elastic cables."""
+
+
 out = Console(markup=False)  # user text (names, keys, values, messages) is never markup
 err = Console(stderr=True, markup=False)
 
@@ -121,10 +142,18 @@ def resolve(name: str, assignments: list[str], duration: float | None = None) ->
 
 SetOption = Annotated[
     list[str] | None,
-    typer.Option("--set", "-s", help="Override a scenario value: section.key=value (repeatable)."),
+    typer.Option(
+        "--set",
+        "-s",
+        metavar="KEY=VALUE",
+        help="Override a scenario value: section.key=value (repeatable).",
+    ),
 ]
 ScenarioArgument = Annotated[
-    str, typer.Argument(help="Built-in scenario name or path to a TOML scenario file.")
+    str,
+    typer.Argument(
+        metavar="SCENARIO", help="Built-in scenario name or path to a TOML scenario file."
+    ),
 ]
 
 
@@ -204,22 +233,28 @@ def run(
     plant: Annotated[
         str | None,
         typer.Option(
+            metavar="PLANT",
             help=f"A plant, a group or a list a,b ({', '.join(choices())}; "
-            f"default {DEFAULT_PLANT})."
+            f"default {DEFAULT_PLANT}).",
         ),
     ] = None,
     set_: SetOption = None,
-    out_dir: Annotated[Path | None, typer.Option("--out", help="Output directory.")] = None,
+    out_dir: Annotated[
+        Path | None, typer.Option("--out", metavar="DIR", help="Output directory.")
+    ] = None,
     duration: Annotated[
-        float | None, typer.Option(help="Simulated time [s] (sets simulation.duration).")
+        float | None,
+        typer.Option(metavar="SECONDS", help="Simulated time [s] (sets simulation.duration)."),
     ] = None,
     figures: Annotated[bool, typer.Option(help="Write figures.")] = True,
     exaggeration: Annotated[
-        float, typer.Option(help="Sag exaggeration in cable-shape figures.")
+        float, typer.Option(metavar="FACTOR", help="Sag exaggeration in cable-shape figures.")
     ] = 1.0,
     from_result: Annotated[
         Path | None,
-        typer.Option("--from", help="Rerun the scenario and plant stored in a result file."),
+        typer.Option(
+            "--from", metavar="RESULT", help="Rerun the scenario and plant stored in a result file."
+        ),
     ] = None,
     check: Annotated[
         bool, typer.Option(help="Pre-flight check of the plan first (as cdpr check).")
@@ -345,7 +380,8 @@ def check(
     scenario: ScenarioArgument,
     set_: SetOption = None,
     duration: Annotated[
-        float | None, typer.Option(help="Simulated time [s] (sets simulation.duration).")
+        float | None,
+        typer.Option(metavar="SECONDS", help="Simulated time [s] (sets simulation.duration)."),
     ] = None,
 ) -> None:
     """Pre-flight check of a planned run: singular poses, tensions with massless and massive
@@ -370,12 +406,12 @@ def check(
 
 @app.command()
 def reproduce(
-    out_dir: Annotated[Path, typer.Option("--out", help="Output directory.")] = Path(
+    out_dir: Annotated[Path, typer.Option("--out", metavar="DIR", help="Output directory.")] = Path(
         "cdpr-out/reproduce"
     ),
     fast: Annotated[bool, typer.Option(help="Fewer modes, shorter hold, coarse scans.")] = False,
     workers: Annotated[
-        int | None, typer.Option(help="Worker processes (default: all cores).", min=1)
+        int | None, typer.Option(metavar="N", help="Worker processes (default: all cores).", min=1)
     ] = None,
 ) -> None:
     """Reproduce the paper: both case studies, both plants, sensitivity, figures and a report."""
@@ -413,22 +449,31 @@ def sweep(
         typer.Option(
             "--vary",
             "-v",
+            metavar="KEY=SPEC",
             help="KEY=SPEC: 2,3,5 or start:stop:count or "
             "log:start:stop:count (repeatable; the grid is every combination).",
         ),
     ],
     plant: Annotated[
-        str, typer.Option(help=f"A plant, a group or a list a,b ({', '.join(choices())}).")
+        str,
+        typer.Option(
+            metavar="PLANT", help=f"A plant, a group or a list a,b ({', '.join(choices())})."
+        ),
     ] = DEFAULT_COMPARISON,
     set_: SetOption = None,
     out_dir: Annotated[
-        Path | None, typer.Option("--out", help="Sweep directory (resumed if it exists).")
+        Path | None,
+        typer.Option("--out", metavar="DIR", help="Sweep directory (resumed if it exists)."),
     ] = None,
     scheduler: Annotated[
-        str | None, typer.Option(help="Address of a running Dask scheduler, tcp://host:port.")
+        str | None,
+        typer.Option(
+            metavar="ADDRESS", help="Address of a running Dask scheduler, tcp://host:port."
+        ),
     ] = None,
     workers: Annotated[
-        int | None, typer.Option(help="Threads that run the points (default: cores).", min=1)
+        int | None,
+        typer.Option(metavar="N", help="Threads that run the points (default: cores).", min=1),
     ] = None,
     dashboard: Annotated[
         bool,
@@ -444,7 +489,8 @@ def sweep(
         typer.Option(help="Print the grid size, the estimated wall time and storage; run nothing."),
     ] = False,
     metric: Annotated[
-        str, typer.Option(help=f"Metric of the figure: {', '.join(METRIC_NAMES)}.")
+        str,
+        typer.Option(metavar="METRIC", help=f"Metric of the figure: {', '.join(METRIC_NAMES)}."),
     ] = "max_tracking_error",
 ) -> None:
     """Sweep a scenario over a grid of values (this machine's cores, or a Dask cluster);
@@ -568,24 +614,37 @@ def workspace(
     scenario: ScenarioArgument,
     step: Annotated[
         float | None,
-        typer.Option(help="Grid step [m] (default: about 150 poses across the frame).", min=0),
+        typer.Option(
+            metavar="METRES",
+            help="Grid step [m] (default: about 150 poses across the frame).",
+            min=0,
+        ),
     ] = None,
     orientation: Annotated[
-        str, typer.Option(help="EE orientation [rad], or a range start:stop:count.")
+        str, typer.Option(metavar="RAD", help="EE orientation [rad], or a range start:stop:count.")
     ] = "0",
     region: Annotated[
-        str | None, typer.Option(help="Area to map, y0:y1,z0:z1 [m] (default: the frame).")
+        str | None,
+        typer.Option(
+            metavar="Y0:Y1,Z0:Z1", help="Area to map, y0:y1,z0:z1 [m] (default: the frame)."
+        ),
     ] = None,
     frequencies: Annotated[
         bool, typer.Option(help="Natural frequencies of the massive plant at every pose.")
     ] = True,
     set_: SetOption = None,
-    out_dir: Annotated[Path | None, typer.Option("--out", help="Output directory.")] = None,
+    out_dir: Annotated[
+        Path | None, typer.Option("--out", metavar="DIR", help="Output directory.")
+    ] = None,
     workers: Annotated[
-        int | None, typer.Option(help="Processes of the local cluster (default: cores).", min=1)
+        int | None,
+        typer.Option(metavar="N", help="Processes of the local cluster (default: cores).", min=1),
     ] = None,
     scheduler: Annotated[
-        str | None, typer.Option(help="Address of a running Dask scheduler, tcp://host:port.")
+        str | None,
+        typer.Option(
+            metavar="ADDRESS", help="Address of a running Dask scheduler, tcp://host:port."
+        ),
     ] = None,
 ) -> None:
     """Map where the robot holds its EE (massless and sagging cables), the tension margin and
@@ -664,7 +723,9 @@ def scenarios() -> None:
 
 @app.command()
 def validate(
-    file: Annotated[str, typer.Argument(help="Scenario file (or built-in name).")],
+    file: Annotated[
+        str, typer.Argument(metavar="SCENARIO", help="Scenario file (or built-in name).")
+    ],
 ) -> None:
     """Check a scenario file; print 'ok' or the first problem (exit status 2)."""
     try:
@@ -685,7 +746,9 @@ def show(scenario: ScenarioArgument, set_: SetOption = None) -> None:
         resolved = resolve(scenario, set_ or [])
     except ScenarioError as exc:
         raise fail(str(exc)) from None
-    sys.stdout.write(resolved.to_toml())
+    from .scenario.files import shown_toml
+
+    sys.stdout.write(shown_toml(resolved))
 
 
 def main() -> None:

@@ -21,6 +21,47 @@ def to_toml(scenario: Scenario) -> str:
     return tomli_w.dumps(scenario.to_dict())
 
 
+def shown_toml(scenario: Scenario) -> str:
+    """The scenario as TOML (``to_toml``) with every key left unset shown as a comment under
+    its section, with what it resolves to (``cdpr show``)."""
+    unset = _unset_keys(scenario)
+    lines = []
+    for line in to_toml(scenario).splitlines():
+        lines.append(line)
+        for key, meaning in unset.get(line, []):
+            lines.append(f"# {key}: unset; {meaning}")
+    return "\n".join(lines) + "\n"
+
+
+def _unset_keys(scenario: Scenario) -> dict[str, list[tuple[str, str]]]:
+    """{section header: [(key, what its absence means)]} for the optional keys left unset."""
+    c, unset = scenario.controller, {}
+    gains = c.gains()
+    if c.kp is None:
+        entries = [("natural_frequency", f"{c.bandwidth():g} rad/s")]
+        unset["[controller]"] = entries[: c.natural_frequency is None] + [
+            (name, f"from natural_frequency: {[round(v, 6) for v in getattr(gains, name)]}")
+            for name in ("kp", "kd", "ki")
+        ]
+    else:
+        unset["[controller]"] = [("natural_frequency", "the explicit gains kp, kd, ki are used")]
+    model = [
+        (key, f"the cables' own, {getattr(scenario.cables, key):g}")
+        for key in ("EA", "rhoA")
+        if getattr(c.model, key) is None
+    ]
+    if model:
+        unset["[controller.model]"] = model
+    if scenario.simulation.duration is None:
+        unset["[simulation]"] = [
+            ("duration", f"the trajectory with its hold, {scenario.duration:.6g} s")
+        ]
+    massive = getattr(scenario, "massive", None)
+    if massive is not None and massive.quadrature_points is None:
+        unset["[massive]"] = [("quadrature_points", f"2·modes + 4 = {massive.quadrature}")]
+    return unset
+
+
 def from_dict(data: dict[str, Any]) -> Scenario:
     """Validate a nested dict (as read from TOML) into a Scenario; raises ScenarioError."""
     if not isinstance(data, dict):

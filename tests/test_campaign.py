@@ -1,0 +1,18 @@
+"""A small hostile-input campaign in the suite (``tests/campaign.py``; the full one, 2 400
+inputs, is reported in docs/reliability.md): every surface, no violation."""
+
+import pytest
+from campaign import SURFACES, campaign
+
+PER_SURFACE = 10
+
+
+@pytest.mark.slow
+def test_hostile_input_on_every_surface_ends_in_an_exit_code_and_no_traceback():
+    outcomes = campaign(PER_SURFACE, seed=17)
+    assert outcomes.violations == []
+    assert outcomes.total() == PER_SURFACE * len(SURFACES)
+    for surface in SURFACES:  # each surface's generator reaches its refusals
+        assert outcomes.counts[(surface, "exit 2")] >= 1, (surface, outcomes.counts)
+    runs = sum(v for (_, kind), v in outcomes.counts.items() if kind == "exit 0")
+    assert runs >= 5, outcomes.counts  # and some inputs are sound enough to run
