@@ -157,18 +157,66 @@ ScenarioArgument = Annotated[
 ]
 
 
+class SetupNotice:
+    """Says so when a task's set-up (numba compiling the kernels on a first run) has taken
+    longer than ``AFTER`` seconds; ``cancel()`` once the task is under way."""
+
+    AFTER = 3.0
+
+    def __init__(self, description: str) -> None:
+        import threading
+
+        self.description = description
+        self.timer = threading.Timer(self.AFTER, self._say)
+        self.timer.daemon = True
+        self.timer.start()
+
+    def _say(self) -> None:
+        labelled(
+            err,
+            f"{self.description}:",
+            "cyan",
+            "setting up (numba compiles the kernels on a first run, a few minutes; "
+            "later runs load them from its cache)…",
+        )
+
+    def cancel(self) -> None:
+        self.timer.cancel()
+
+    def __enter__(self) -> SetupNotice:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.cancel()
+
+
 class ProgressBar:
-    """A rich progress bar that appears only once a run has taken longer than a second."""
+    """Progress of a long task: a rich bar on a terminal, plain lines ("name: 40 % after
+    12 s") every 10 % elsewhere; nothing for a task done within a second. A slow set-up
+    before the first tick is announced (``SetupNotice``)."""
+
+    QUIET = 1.0
+    """Tasks done within this time [s] show no progress."""
 
     def __init__(self, description: str) -> None:
         self.description = description
         self.began = time.perf_counter()
         self.progress = None
         self.task = None
+        self.shown = -1
+        self.notice = SetupNotice(description)
 
     def __call__(self, done: int, total: int) -> None:
+        self.notice.cancel()
+        elapsed = time.perf_counter() - self.began
+        if not err.is_terminal:
+            tenth = int(10 * done / max(total, 1))
+            if elapsed >= self.QUIET and tenth > self.shown:
+                self.shown = tenth
+                err.print(f"{self.description}: {10 * tenth} % after {elapsed:.0f} s")
+            return
         if self.progress is None:
-            if time.perf_counter() - self.began < 1.0:
+            if elapsed < self.QUIET:
                 return
             from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
@@ -185,6 +233,7 @@ class ProgressBar:
         self.progress.update(self.task, completed=done)
 
     def close(self) -> None:
+        self.notice.cancel()
         if self.progress is not None:
             self.progress.stop()
 
@@ -298,7 +347,8 @@ def run(
 
     target = output_folder(out_dir or Path("cdpr-out") / resolved.name)
     if check:
-        report = run_check(resolved)
+        with SetupNotice(f"{resolved.name} · pre-flight check"):
+            report = run_check(resolved)
         print_findings(report)
     results, failures, shown = {}, {}, set()
     for name in plants:
@@ -391,7 +441,8 @@ def check(
         resolved = resolve(scenario, set_ or [], duration)
     except ScenarioError as exc:
         raise fail(str(exc)) from None
-    report = run_check(resolved)
+    with SetupNotice(f"{resolved.name} · pre-flight check"):
+        report = run_check(resolved)
     table = Table(title=f"{resolved.name}: pre-flight check", title_justify="left")
     for column in ("quantity", "value", "where"):
         table.add_column(column, justify="right" if column == "value" else "left")
