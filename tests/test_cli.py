@@ -216,10 +216,10 @@ def test_without_a_terminal_progress_is_plain_lines_and_a_slow_set_up_is_announc
 
     monkeypatch.setattr(cli.ProgressBar, "QUIET", 0.0)
     monkeypatch.setattr(cli.SetupNotice, "AFTER", 0.0)
-    done = invoke("run", "paper-case2", "--duration", "60", "--out", str(tmp_path), "--no-figures")
+    done = invoke("run", "paper-case2", "--duration", "33", "--out", str(tmp_path), "--no-figures")
     assert done.exit_code == 0
-    lines = done.stderr.splitlines()  # 60 000 ticks: progress after each chunk of 8192
+    lines = done.stderr.splitlines()  # 33 000 ticks: progress after each chunk of 8192
     assert any(x.startswith("paper-case2 · massless: 100 % after ") for x in lines), lines
-    assert sum("massless: " in line and " % after " in line for line in lines) >= 5
+    assert sum("massless: " in line and " % after " in line for line in lines) == 5
     assert any("setting up (numba compiles the kernels on a first run" in x for x in lines)
     assert "\x1b[" not in done.stderr  # no terminal control sequences
