@@ -11,14 +11,16 @@ folder. ``python tests/campaign.py --per-surface 400`` runs a campaign and print
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import random
 import shutil
+import sys
 import tempfile
 import time
 from collections import Counter
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -522,11 +524,12 @@ SURFACES = {
 
 
 # -- running --------------------------------------------------------------------------------
-def cases(per_surface: int, seed: int) -> Iterator[Case]:
-    """``per_surface`` generated cases of every surface, interleaved."""
-    rngs = {name: random.Random(f"{seed}-{name}") for name in SURFACES}
+def cases(per_surface: int, seed: int, surfaces: Sequence[str] = ()) -> Iterator[Case]:
+    """``per_surface`` generated cases of every surface (or of those named), interleaved."""
+    chosen = {name: SURFACES[name] for name in surfaces or SURFACES}
+    rngs = {name: random.Random(f"{seed}-{name}") for name in chosen}
     for _ in range(per_surface):
-        for name, make in SURFACES.items():
+        for name, make in chosen.items():
             yield make(rngs[name])
 
 
@@ -543,9 +546,14 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
     cwd = os.getcwd()
     os.chdir(work)
     began = time.perf_counter()
+    unraisable: list[str] = []
+    previous = sys.unraisablehook
+    sys.unraisablehook = lambda info: unraisable.append(repr(info.exc_value))
     try:
         done = CliRunner().invoke(app, case.args)
+        gc.collect()  # an object that fails as it is collected prints a traceback
     finally:
+        sys.unraisablehook = previous
         os.chdir(cwd)
     outcomes.counts[(case.surface, "seconds")] += time.perf_counter() - began
     what = f"{case.surface}: cdpr {' '.join(map(repr, case.args))} {case.description}"
@@ -554,8 +562,9 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
         outcomes.violations.append(f"{what}\n  raised {type(exception).__name__}: {exception}")
     elif done.exit_code not in ALLOWED_EXITS:
         outcomes.violations.append(f"{what}\n  exit {done.exit_code}: {done.output[-300:]}")
-    elif "Traceback" in done.output:
-        outcomes.violations.append(f"{what}\n  printed a traceback: {done.output[-300:]}")
+    elif "Traceback" in done.output or unraisable:
+        printed = unraisable or [done.output[-300:]]
+        outcomes.violations.append(f"{what}\n  printed a traceback: {printed}")
     outside = {
         p
         for p in _listing(sandbox) - inputs
@@ -566,11 +575,14 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
     outcomes.counts[(case.surface, f"exit {done.exit_code}")] += 1
 
 
-def campaign(per_surface: int, seed: int = 0, progress: bool = False) -> Outcomes:
-    """Run ``per_surface`` cases of every surface; the outcomes and any violations."""
+def campaign(
+    per_surface: int, seed: int = 0, progress: bool = False, surfaces: Sequence[str] = ()
+) -> Outcomes:
+    """Run ``per_surface`` cases of every surface (or of those named); the outcomes and any
+    violations."""
     outcomes = Outcomes()
     with tempfile.TemporaryDirectory() as tmp:
-        for k, case in enumerate(cases(per_surface, seed)):
+        for k, case in enumerate(cases(per_surface, seed, surfaces)):
             sandbox = Path(tmp) / f"case{k}"
             sandbox.mkdir()
             run_case(case, sandbox, outcomes)
@@ -602,8 +614,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--per-surface", type=int, default=400)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--surface", action="append", choices=list(SURFACES), default=[])
     args = parser.parse_args()
-    print(report(campaign(args.per_surface, args.seed, progress=True)))
+    print(report(campaign(args.per_surface, args.seed, True, args.surface)))
 
 
 if __name__ == "__main__":

@@ -297,7 +297,11 @@ def run(
     ] = None,
     figures: Annotated[bool, typer.Option(help="Write figures.")] = True,
     exaggeration: Annotated[
-        float, typer.Option(metavar="FACTOR", help="Sag exaggeration in cable-shape figures.")
+        float,
+        typer.Option(
+            metavar="FACTOR",
+            help="Sag ×FACTOR in the true-scale row of the cable-shape figure (*-shapes.png).",
+        ),
     ] = 1.0,
     from_result: Annotated[
         Path | None,
@@ -373,20 +377,13 @@ def run(
 
     drawn = {name: r for name, r in results.items() if len(r.t) > 1}
     if figures and drawn:
-        from .plots import plot_cable_shapes, plot_comparison, plot_result
-        from .plots.results import sags
+        from .plots import plot_comparison, plot_result
 
         if len(drawn) > 1:
-            plot_comparison(drawn, target)
+            plot_comparison(drawn, target, exaggeration=exaggeration)
         else:
             (only,) = drawn.values()
-            plot_result(only, target)
-        if exaggeration != 1:
-            for name, result in drawn.items():
-                if sags(result):
-                    plot_cable_shapes(
-                        result, target, prefix=f"{name}-exaggerated-", exaggeration=exaggeration
-                    )
+            plot_result(only, target, exaggeration=exaggeration)
     if drawn:
         title = f"{resolved.name} ({resolved.duration:.3f} s simulated)"
         out.print(summary_table(drawn, title, failures))

@@ -351,8 +351,14 @@ def _jsonable(value: Any) -> Any:
 
 
 def _load_netcdf(path: Path) -> Result:
+    import h5py
     import xarray as xr
 
+    try:  # h5py first: h5netcdf, given a damaged file, fails half-built and prints a
+        with h5py.File(path, "r") as file:  # traceback when the object is collected
+            dict(file.attrs)
+    except Exception as exc:  # noqa: BLE001 - any reader failure means an unusable file
+        raise ResultFileError(f"{path}: not a readable NetCDF result ({exc})") from None
     try:
         with xr.open_dataset(path, engine="h5netcdf") as ds:
             ds = ds.load()

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..plants import style as registered_style
 from ..reproduce.plan import CASES, PLANTS, SPEC_ERROR, Reproduction
+from .results import cable_key, draw_shapes
 from .style import colors, exaggerate, figure, plain_ticks, save, styled
 
 FORMATS = ("png", "svg")
@@ -20,6 +21,15 @@ CASE_TITLE = {"paper-case1": "case 1 (40 × 10 m)", "paper-case2": "case 2 (10 �
 
 def _style(plant: str) -> dict:
     return registered_style(plant)
+
+
+def _both_anchors(rep: Reproduction) -> tuple[np.ndarray, list[str]]:
+    """Case 1's anchors and a key naming each cable's anchor in both cases."""
+    first, second = (rep.named(case, "massless").result.anchors for case in CASES)
+    return first, [
+        f"cable {i + 1}: anchor ({a[0]:g}, {a[1]:g}) m, case 2 ({b[0]:g}, {b[1]:g}) m"
+        for i, (a, b) in enumerate(zip(first, second, strict=True))
+    ]
 
 
 def figure_paths(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
@@ -69,9 +79,7 @@ def figure_tensions(rep: Reproduction, out: Path, formats: Sequence[str] = FORMA
             r = rep.named(case, plant).result
             palette = colors(r.tensions_commanded.shape[1])
             for i, color in enumerate(palette):
-                ax.plot(
-                    r.t, r.tensions_commanded[:, i], color=color, lw=1.0, label=f"cable {i + 1}"
-                )
+                ax.plot(r.t, r.tensions_commanded[:, i], color=color, lw=1.0)
                 if plant == "massive":
                     ax.plot(r.t, r.tensions_end[:, i], color=color, lw=0.7, ls=":")
             for limit in r.limits:
@@ -81,43 +89,28 @@ def figure_tensions(rep: Reproduction, out: Path, formats: Sequence[str] = FORMA
                 ax.set_ylabel("tension [N]")
             if row == 1:
                 ax.set_xlabel("t [s]")
-    axes[0, 0].legend(fontsize=6, ncol=2, loc="upper right")
-    axes[1, 0].text(
-        0.01,
-        0.02,
-        "solid: commanded; dotted: actual at the EE",
-        fontsize=6,
-        transform=axes[1, 0].transAxes,
-    )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    styles = [("-", "commanded"), (":", "actual, at the EE"), ("--", "tension limits")]
+    cable_key(fig, *_both_anchors(rep), styles)
     return save(fig, out / "fig4-tensions", formats)
 
 
 def figure_shapes(
-    rep: Reproduction,
-    out: Path,
-    formats: Sequence[str] = FORMATS,
-    instants: int = 4,
-    exaggeration: float = 50.0,
+    rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS, instants: int = 4
 ) -> list[Path]:
-    """Cable shapes of the massive plant at a few instants, sag exaggerated."""
-    fig = figure(figsize=(2.6 * instants, 4.6))
-    axes = fig.subplots(2, instants, squeeze=False)
+    """Fig. 5 equivalent: the massive plant's cables at a few instants, true to scale, and
+    their sag below the chord [mm] (the sag is too small to see at the frame's scale)."""
+    fig = figure(figsize=(2.9 * instants, 9.6))
+    axes = fig.subplots(4, instants, squeeze=False, height_ratios=(1.1, 1, 0.75, 1))
     for row, case in enumerate(CASES):
         r = rep.named(case, "massive").result
-        anchors = r.anchors
-        picks = np.unique(np.linspace(0, len(r.shape_time) - 1, instants).round().astype(int))
-        for ax, k in zip(axes[row], picks, strict=False):
-            for i, shape in enumerate(exaggerate(r.shapes[k], exaggeration)):
-                ax.plot(shape[:, 0], shape[:, 1], lw=0.9, label=f"cable {i + 1}")
-            ax.plot(anchors[:, 0], anchors[:, 1], "ks", ms=2.5)
-            ax.set_aspect("equal", adjustable="datalim")
-            ax.set_title(
-                f"{CASE_TITLE[case].split(' (')[0]}, t = {r.shape_time[k]:.2f} s", fontsize=7
-            )
-            ax.tick_params(labelsize=6)
-    fig.suptitle(f"massive cables, deviation from the chord ×{exaggeration:g}", fontsize=9)
-    fig.tight_layout()
+        label = f"{CASE_TITLE[case].split(' (')[0]}, "
+        draw_shapes(r, list(axes[2 * row]), list(axes[2 * row + 1]), label)
+        for ax in axes[2 * row : 2 * row + 2].ravel():
+            ax.tick_params(labelsize=7)
+    fig.suptitle("massive cables: shapes true to scale, and sag below the chord", fontsize=9)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    cable_key(fig, *_both_anchors(rep))
     return save(fig, out / "fig5-cable-shapes", formats)
 
 
@@ -175,10 +168,9 @@ def figure_sensitivity(
         yscale="log",
         xlabel="controller bandwidth ωn [rad/s]",
         ylabel="max tracking error [mm]",
-        title="bandwidth (dashed: no feed-forward)",
+        title="bandwidth",
     )
     plain_ticks(ax, sorted(set(s.bandwidths) | set(s.pid_bandwidths)))
-    ax.legend(fontsize=5.5)
     for ax, group, values, key, xlabel in (
         (axes[1], "damping", s.dampings, "cables.damping", "cable damping c [N·s/m²]"),
         (axes[2], "modes", s.mode_counts, "massive.modes", "modes m"),
@@ -204,14 +196,50 @@ def figure_sensitivity(
                 ls="-" if case == CASES[0] else "-.",
                 label=f"{case[-5:]}, massless",
             )
-        ax.set(yscale="log", xlabel=xlabel, title=f"at ωn = {s.natural_frequency:g} rad/s")
-        ax.legend(fontsize=6)
+        ax.set(
+            yscale="log",
+            xlabel=xlabel,
+            ylabel="max tracking error [mm]",
+            title=f"{group}, at ωn = {s.natural_frequency:g} rad/s",
+        )
     axes[1].set_xscale("symlog", linthresh=0.01)
     axes[1].set_xlim(left=0.0)
     plain_ticks(axes[1], s.dampings)
     plain_ticks(axes[2], s.mode_counts)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    _sensitivity_key(fig, markers)
     return save(fig, out / "fig6-sensitivity", formats)
+
+
+def _sensitivity_key(fig, markers: dict) -> None:
+    """fig6's legend below the panels: plant colours, case markers, line styles."""
+    from matplotlib.lines import Line2D
+
+    handles = [
+        Line2D([], [], color=_style(plant)["color"], lw=1.5, label=_style(plant)["label"])
+        for plant in PLANTS
+    ]
+    handles += [
+        Line2D([], [], color="0.3", marker=markers[case], ls="none", ms=4, label=CASE_TITLE[case])
+        for case in CASES
+    ]
+    handles += [
+        Line2D([], [], color="0.3", ls="-", label="PID with feed-forward"),
+        Line2D(
+            [],
+            [],
+            color="0.3",
+            ls="--",
+            mfc="none",
+            marker="o",
+            ms=4,
+            label="PID without feed-forward",
+        ),
+        Line2D([], [], color="0.3", ls="-.", label="massless, case 2 (its runs have no c or m)"),
+        Line2D([], [], color="k", ls=":", lw=0.7, label="10 mm"),
+        Line2D([], [], color="0.5", lw=0.7, label="ωn of the other panels"),
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=7, frameon=False)
 
 
 KIND_STYLE = {

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .style import colors, exaggerate, figure, plant_style, save, styled
+from .style import colors, exaggerate, figure, plant_style, sag_below_chord, save, styled
 
 
 def plot_paths(results: Mapping, ax) -> None:
@@ -76,10 +76,17 @@ def plot_tensions(result, ax, actual: bool = True) -> None:
 
 
 def plot_result(
-    result, out_dir: str | Path, formats: Sequence[str] = ("png",), prefix: str = ""
+    result,
+    out_dir: str | Path,
+    formats: Sequence[str] = ("png",),
+    prefix: str = "",
+    exaggeration: float = 1.0,
 ) -> list[Path]:
-    """The three standard figures of one run: path, tracking error, tensions."""
-    return plot_comparison({"": result}, out_dir, formats, prefix or f"{result.plant}-")
+    """The standard figures of one run: path, tracking error, tensions (and cable shapes,
+    their sag ×``exaggeration`` in the true-scale row, when the cables sag)."""
+    return plot_comparison(
+        {"": result}, out_dir, formats, prefix or f"{result.plant}-", exaggeration
+    )
 
 
 def plot_comparison(
@@ -87,8 +94,10 @@ def plot_comparison(
     out_dir: str | Path,
     formats: Sequence[str] = ("png",),
     prefix: str = "comparison-",
+    exaggeration: float = 1.0,
 ) -> list[Path]:
-    """Path, tracking-error and tension figures for runs of the same scenario."""
+    """Path, tracking-error and tension figures for runs of the same scenario, and the
+    cable shapes of the first run whose cables sag (``plot_cable_shapes``)."""
     out_dir = Path(out_dir)
     name = next(iter(results.values())).name
     files: list[Path] = []
@@ -115,8 +124,64 @@ def plot_comparison(
 
     sagging = [r for r in results.values() if sags(r)]
     if sagging:
-        files += plot_cable_shapes(sagging[0], out_dir, formats, prefix)
+        files += plot_cable_shapes(sagging[0], out_dir, formats, prefix, exaggeration=exaggeration)
     return files
+
+
+def draw_shapes(result, frames, sags, label: str = "", exaggeration: float = 1.0) -> None:
+    """Cable shapes of ``result`` at a few instants: in ``frames`` (one axes per instant) the
+    frame, anchors and cables true to scale (or their sag ×``exaggeration``); in ``sags``
+    (same instants) each cable's distance below its chord [mm] along the cable, anchor (0)
+    to EE (1)."""
+    picks = np.unique(np.linspace(0, len(result.shape_time) - 1, len(frames)).round().astype(int))
+    anchors = result.anchors
+    palette = colors(len(anchors))
+    sigma = np.linspace(0.0, 1.0, result.shapes.shape[2])
+    sagged = {k: 1e3 * sag_below_chord(result.shapes[k]) for k in picks}
+    low = min(0.0, min(v.min() for v in sagged.values()))
+    high = 1.05 * max(max(v.max() for v in sagged.values()), 1e-3)
+    for top, bottom, k in zip(frames, sags, picks, strict=False):
+        shapes = result.shapes[k]
+        for i, shape in enumerate(exaggerate(shapes, exaggeration)):
+            top.plot(shape[:, 0], shape[:, 1], lw=1.0, color=palette[i])
+        ends = shapes[:, -1, :]
+        top.fill(ends[:, 0], ends[:, 1], color="0.3", alpha=0.6)
+        top.plot(anchors[:, 0], anchors[:, 1], "ks", ms=3)
+        top.set_aspect("equal", adjustable="datalim")
+        scaled = f" (sag ×{exaggeration:g})" if exaggeration != 1 else ""
+        top.set_title(f"{label}t = {result.shape_time[k]:.2f} s{scaled}", fontsize=8)
+        top.set_xlabel("y [m]", fontsize=7)
+        for i, sag in enumerate(sagged[k]):
+            bottom.plot(sigma, sag, lw=1.0, color=palette[i])
+        bottom.set_ylim(low, high)
+        bottom.set_xlabel("along the cable, anchor → EE [-]", fontsize=7)
+    frames[0].set_ylabel("z [m]")
+    sags[0].set_ylabel("sag below the chord [mm]")
+
+
+def cable_key(
+    fig, anchors: np.ndarray, labels: Sequence[str] | None = None, styles: Sequence = ()
+) -> None:
+    """A legend below the figure from cable number to colour and anchor position (or the
+    given labels), then ``styles``: (line style, meaning) pairs drawn in black."""
+    from matplotlib.lines import Line2D
+
+    palette = colors(len(anchors))
+    labels = labels or [
+        f"cable {i + 1}: anchor ({y:g}, {z:g}) m" for i, (y, z) in enumerate(anchors)
+    ]
+    handles = [
+        Line2D([], [], color=palette[i], lw=1.5, label=text) for i, text in enumerate(labels)
+    ]
+    handles += [Line2D([], [], color="k", lw=1.0, ls=ls, label=text) for ls, text in styles]
+    fig.legend(
+        handles=handles,
+        loc="lower center",
+        ncol=min(len(handles), 4),
+        fontsize=7,
+        frameon=False,
+        bbox_to_anchor=(0.5, -0.02),
+    )
 
 
 def plot_cable_shapes(
@@ -127,26 +192,15 @@ def plot_cable_shapes(
     instants: int = 4,
     exaggeration: float = 1.0,
 ) -> list[Path]:
-    """Cable shapes at a few instants; sag (deviation from the chord) scaled by ``exaggeration``."""
-    picks = np.unique(np.linspace(0, len(result.shape_time) - 1, instants).round().astype(int))
-    anchors = result.anchors
+    """Cable shapes at a few instants, true to scale (or their sag ×``exaggeration``), and
+    each cable's sag below its chord."""
     with styled():
-        fig = figure(figsize=(3.2 * len(picks), 2.4))
-        axes = fig.subplots(1, len(picks), squeeze=False)
-        for ax, k in zip(axes[0], picks, strict=True):
-            shapes = exaggerate(result.shapes[k], exaggeration)
-            for i, shape in enumerate(shapes):
-                ax.plot(shape[:, 0], shape[:, 1], lw=1.0, label=f"cable {i + 1}")
-            ends = shapes[:, -1, :]
-            ax.fill(ends[:, 0], ends[:, 1], color="0.3", alpha=0.6)
-            ax.plot(anchors[:, 0], anchors[:, 1], "ks", ms=3)
-            ax.set_aspect("equal", adjustable="datalim")
-            ax.set_title(f"t = {result.shape_time[k]:.2f} s", fontsize=8)
-            ax.set_xlabel("y [m]")
-        axes[0, 0].set_ylabel("z [m]")
-        note = f" (sag ×{exaggeration:g})" if exaggeration != 1 else ""
-        fig.suptitle(f"{result.name}: cable shapes{note}", fontsize=9)
-        fig.tight_layout()
+        fig = figure(figsize=(3.2 * instants, 5.0))
+        axes = fig.subplots(2, instants, squeeze=False, height_ratios=(1.4, 1))
+        draw_shapes(result, list(axes[0]), list(axes[1]), exaggeration=exaggeration)
+        fig.suptitle(f"{result.name}: cable shapes, {result.plant_style.get('label')}", fontsize=9)
+        fig.tight_layout(rect=(0, 0.06, 1, 1))
+        cable_key(fig, result.anchors)
         return save(fig, Path(out_dir) / f"{prefix}shapes", formats)
 
 

@@ -75,6 +75,18 @@ def exaggerate(shapes: np.ndarray, factor: float) -> np.ndarray:
     return chord + factor * (shapes - chord)
 
 
+def sag_below_chord(shapes: np.ndarray) -> np.ndarray:
+    """Each sampled point's distance below its cable's chord [m], (n, points): the component
+    of its offset from the chord along the chord's downward normal (for a vertical chord,
+    the normal to its right seen from the anchor)."""
+    start, end = shapes[:, :1, :], shapes[:, -1:, :]
+    chord = end - start
+    unit = chord / np.maximum(np.linalg.norm(chord, axis=-1, keepdims=True), 1e-300)
+    normal = np.concatenate([unit[..., 1:], -unit[..., :1]], axis=-1)  # unit turned −90°
+    normal = np.where(normal[..., 1:] > 0, -normal, normal)  # pointing down
+    return np.sum((shapes - start) * normal, axis=-1)
+
+
 def plain_ticks(ax, values) -> None:
     """Ticks at the scanned values, labelled plainly (no 10^x minor labels)."""
     from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
@@ -83,4 +95,4 @@ def plain_ticks(ax, values) -> None:
     ax.xaxis.set_major_formatter(lambda x, _: f"{x:.3g}")
     ax.xaxis.set_minor_locator(NullLocator())
     ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.tick_params(axis="x", labelsize=6, rotation=45)
+    ax.tick_params(axis="x", labelsize=7, rotation=0 if len(list(values)) <= 8 else 45)
