@@ -16,6 +16,8 @@ from .results import cable_key, draw_shapes
 from .style import colors, exaggerate, figure, plain_ticks, save, styled
 
 FORMATS = ("png", "svg")
+ERROR_FLOOR_MM = 1e-2
+"""Lower end of the tracking-error axes [mm] (the error starts from 0 at t = 0)."""
 CASE_TITLE = {"paper-case1": "case 1 (40 × 10 m)", "paper-case2": "case 2 (10 × 2.5 m)"}
 
 
@@ -61,11 +63,13 @@ def figure_errors(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS
             ax.plot(r.t, 1e3 * r.tracking_error, lw=1.1, **_style(plant))
         ax.axhline(1e3 * SPEC_ERROR, color="k", lw=0.7, ls=":", label="10 mm")
         ax.set_yscale("log")
+        ax.set_ylim(bottom=ERROR_FLOOR_MM)  # the start, where the error grows from 0, is cut
         ax.set_title(CASE_TITLE[case])
         ax.set_xlabel("t [s]")
     axes[0].set_ylabel("tracking error |p* − p| [mm]")
-    axes[0].legend(fontsize=7)
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=7, frameon=False)
     return save(fig, out / "fig3-tracking-error", formats)
 
 
@@ -294,9 +298,11 @@ def animation(
     case: str = "paper-case1",
     fps: int = 20,
     exaggeration: float = 50.0,
-    size: float = 6.0,
+    size: float = 10.0,
+    dpi: int = 90,
 ) -> Path:
-    """GIF of the robot with its sagging cables (deviation from the chord exaggerated)."""
+    """GIF of the robot with its sagging cables (deviation from the chord exaggerated),
+    ``size`` inches × ``dpi`` wide (900 px by default)."""
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     from ..atomic import atomic_write
@@ -306,18 +312,31 @@ def animation(
     ee = np.array(r.metadata["attachments"])
     step = max(1, int(round(1.0 / fps / (r.shape_time[1] - r.shape_time[0]))))
     frames = np.arange(0, len(r.shape_time), step)
-    fig = figure(figsize=(size, size * 0.45))
+    drawn = np.concatenate([exaggerate(r.shapes[k], exaggeration) for k in frames], axis=0)
+    low = np.minimum(drawn.reshape(-1, 2).min(axis=0), anchors.min(axis=0))
+    high = np.maximum(drawn.reshape(-1, 2).max(axis=0), anchors.max(axis=0))
+    margin = 0.03 * (high - low).max()
+    low, high = low - margin, high + margin
+    width = 0.72 * size  # the rest for the legend
+    fig = figure(figsize=(size, width * (high[1] - low[1]) / (high[0] - low[0]) + 1.3))
     ax = fig.subplots()
-    ax.plot(*np.vstack([anchors, anchors[:1]]).T, color="0.6", lw=0.8)
-    ax.plot(r.reference[:, 0], r.reference[:, 1], "k--", lw=0.6)
-    lines = [ax.plot([], [], lw=1.0)[0] for _ in anchors]
-    (trace,) = ax.plot([], [], color="tab:red", lw=0.8)
+    ax.plot(*np.vstack([anchors, anchors[:1]]).T, color="0.6", lw=0.8, label="frame")
+    ax.plot(r.reference[:, 0], r.reference[:, 1], "k--", lw=0.6, label="reference path")
+    palette = colors(len(anchors))
+    lines = [
+        ax.plot([], [], lw=1.2, color=palette[i], label=f"cable {i + 1}")[0]
+        for i in range(len(anchors))
+    ]
+    (trace,) = ax.plot([], [], color="tab:red", lw=0.8, label="EE path so far")
     body = ax.fill([], [], color="0.25")[0]
-    stamp = ax.text(0.01, 0.93, "", transform=ax.transAxes, fontsize=7)
+    ax.plot(anchors[:, 0], anchors[:, 1], "ks", ms=4)
+    stamp = ax.text(0.5, 1.01, "", transform=ax.transAxes, fontsize=9, ha="center")
     ax.set_aspect("equal")
-    ax.set_xlim(anchors[:, 0].min() - 1, anchors[:, 0].max() + 1)
-    ax.set_ylim(anchors[:, 1].min() - 1, anchors[:, 1].max() + 1)
-    ax.set_title(f"{CASE_TITLE[case]}: massive cables (sag ×{exaggeration:g})", fontsize=8)
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(low[1], high[1])
+    ax.set(xlabel="y [m]", ylabel="z [m]")
+    ax.set_title(f"{CASE_TITLE[case]}: massive cables, sag ×{exaggeration:g}", fontsize=9, pad=16)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     times = r.t
 
     def draw(k):
@@ -337,7 +356,8 @@ def animation(
 
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
     target = out / f"animation-{case}.gif"
-    atomic_write(target, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps), dpi=80))
+    fig.tight_layout()
+    atomic_write(target, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi))
     return target
 
 

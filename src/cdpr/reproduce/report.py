@@ -237,7 +237,17 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
             figures["fig4-tensions"],
             "Fig. 4 equivalent: commanded (solid) and actual end (dotted) tensions; limits dashed.",
         ),
-        ("figure", figures["fig5-cable-shapes"], "Cable shapes of the massive plant."),
+        (
+            "figure",
+            figures["fig5-cable-shapes"],
+            "Cable shapes of the massive plant: true to scale (the sag cannot be seen at the "
+            "frame's scale) and each cable's sag below its chord.",
+        ),
+        *(
+            [("figure", figures["animation-paper-case1"], "Case 1 on massive cables, sag ×50.")]
+            if "animation-paper-case1" in figures
+            else []
+        ),
         ("h2", "Sensitivity"),
         (
             "figure",
@@ -252,6 +262,8 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
         _choices(rep),
         ("p", _choices_text(rep)),
         *compensation.section(rep, figures),
+        ("h2", "Terms"),
+        _terms(),
         ("h2", "How to rerun"),
         (
             "code",
@@ -262,7 +274,49 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
         ),
         ("p", "Versions: " + ", ".join(f"{k} {v}" for k, v in versions().items()) + "."),
     ]
+    blocks.insert(2, ("p", f"The model, its equations and its validation: {MODEL_DOCS}."))
+    blocks.insert(3, contents(blocks))
     return blocks
+
+
+TERMS = {
+    "MSC, MC": "the paper's massless-cable and massive-cable models; here the plants "
+    "`massless` and `massive`.",
+    "tracking error": "|p* − p|: the distance between the reference position p* and the "
+    "end-effector's position p [mm]; the orientation error is reported apart.",
+    "ωn": "the closed loop's natural frequency (its bandwidth): Kp = ωn², Kd = 2ζωn, "
+    "Ki = κωn³ per axis [rad/s].",
+    "infeasible tick": "a controller tick (1 ms) at which no cable tensions within "
+    "[f_min, f_max] produce the wrench the controller asks for; the force distribution "
+    "clamps them (policy `clamp`) and the EE does not get that wrench.",
+    "slack event": "a cable going from taut to partly slack (some point along it carries no "
+    "tension).",
+    "feed-forward": "the reference acceleration's share of the commanded wrench (M p̈*), "
+    "computed from the massless model as in the paper's Fig. 1.",
+    "sag below the chord": "a point of a cable's distance below the straight line from its "
+    "anchor to its attachment on the EE.",
+}
+"""Terms the report uses, defined once."""
+
+MODEL_DOCS = "docs/model.md and docs/control.md in the cdpr source"
+"""Where the equations behind every number are (the report may be read far from it)."""
+
+
+def _terms() -> Block:
+    return _table_block(["term", "meaning"], [[k, v] for k, v in TERMS.items()])
+
+
+def _slug(title: str) -> str:
+    """GitHub's anchor for a heading: lower case, spaces as '-', punctuation dropped."""
+    import re
+
+    return re.sub(r"[^\w\- ]", "", title.lower()).replace(" ", "-")
+
+
+def contents(blocks: list[Block]) -> Block:
+    """A table of contents of the document's sections (h2), linked to their anchors."""
+    lines = [f"- [{b[1]}](#{_slug(b[1])})" for b in blocks if b[0] == "h2"]
+    return ("p", "**Contents**\n\n" + "\n".join(lines))
 
 
 # -- rendering --------------------------------------------------------------------------------
@@ -306,9 +360,14 @@ def to_html(blocks: list[Block]) -> str:
     from markdown_it import MarkdownIt
 
     def embedded(path: Path) -> str:
-        return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode()
+        kind = "gif" if path.suffix == ".gif" else "png"
+        return f"data:image/{kind};base64," + base64.b64encode(path.read_bytes()).decode()
 
     body = MarkdownIt("commonmark").enable("table").render(to_markdown(blocks, embedded))
+    for block in blocks:  # anchors for the table of contents (GitHub adds them to report.md)
+        if block[0] == "h2":
+            title = MarkdownIt("commonmark").renderInline(block[1])
+            body = body.replace(f"<h2>{title}</h2>", f'<h2 id="{_slug(block[1])}">{title}</h2>', 1)
     return (
         "<!doctype html><html><head><meta charset='utf-8'><title>cdpr reproduction</title>"
         f"<style>{STYLE}</style></head><body>\n{body}</body></html>\n"
@@ -342,7 +401,7 @@ def results_json(rep: Reproduction) -> str:
 
 def write_report(rep: Reproduction, out: Path, figures: list[Path]) -> list[Path]:
     """report.md, report.html and results.json in ``out``."""
-    pngs = {p.stem: p for p in figures if p.suffix == ".png"}
+    pngs = {p.stem: p for p in figures if p.suffix in (".png", ".gif")}
     blocks = document(rep, pngs)
     md = to_markdown(blocks, lambda path: path.relative_to(out).as_posix())
     page, data = to_html(blocks), results_json(rep)
