@@ -19,6 +19,7 @@ import shutil
 import sys
 import tempfile
 import time
+import traceback
 from collections import Counter
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -559,7 +560,10 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
     what = f"{case.surface}: cdpr {' '.join(map(repr, case.args))} {case.description}"
     exception = done.exception
     if exception is not None and not isinstance(exception, SystemExit):
-        outcomes.violations.append(f"{what}\n  raised {type(exception).__name__}: {exception}")
+        trace = "".join(traceback.format_exception(*done.exc_info)[-6:])
+        outcomes.violations.append(
+            f"{what}\n  raised {type(exception).__name__}: {exception}\n{trace}"
+        )
     elif done.exit_code not in ALLOWED_EXITS:
         outcomes.violations.append(f"{what}\n  exit {done.exit_code}: {done.output[-300:]}")
     elif "Traceback" in done.output or unraisable:
