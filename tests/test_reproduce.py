@@ -63,6 +63,21 @@ def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
     assert "## Compensating cable mass" in md and "### Ablation" in md
 
 
+def test_report_has_contents_that_link_its_sections_terms_and_the_animation(fast_reproduction):
+    import re
+
+    from PIL import Image
+
+    html = (fast_reproduction / "report.html").read_text()
+    links = re.findall(r'<a href="#([^"]+)"', html)
+    ids = re.findall(r'<h2 id="([^"]+)"', html)
+    assert len(links) >= 8 and links == ids  # every section listed, every link lands
+    assert "data:image/gif;base64," in html  # the animation, embedded
+    assert "infeasible tick" in html and "docs/model.md" in html
+    with Image.open(fast_reproduction / "animation-paper-case1.gif") as gif:
+        assert gif.size[0] >= 800 and gif.n_frames > 20
+
+
 @pytest.mark.slow
 def test_a_report_value_equals_a_direct_simulate_result(fast_reproduction):
     data = json.loads((fast_reproduction / "results.json").read_text())

@@ -1,0 +1,80 @@
+"""docs/tutorial.md runs as written, in order, in an empty folder: its TOML blocks are saved
+under the name on their first line, its shell lines run as `cdpr` commands, its Python blocks
+run in one namespace; the numbers it quotes are the numbers the runs give."""
+
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+from helpers import invoke
+
+import cdpr
+
+TUTORIAL = Path(__file__).parents[1] / "docs" / "tutorial.md"
+MAY_FAIL_CHECK = {"check"}  # `cdpr check` exits 1 when it finds a problem, as the text says
+
+
+def steps() -> list[tuple[str, str]]:
+    return re.findall(r"```(toml|sh|python)\n(.*?)```", TUTORIAL.read_text(), flags=re.S)
+
+
+@pytest.fixture(scope="module")
+def walked(tmp_path_factory):
+    """The folder after every step of the tutorial."""
+    import os
+
+    folder = tmp_path_factory.mktemp("tutorial")
+    cwd = os.getcwd()
+    os.chdir(folder)
+    namespace: dict = {}
+    try:
+        for language, text in steps():
+            if language == "toml":
+                name = text.splitlines()[0].lstrip("# ").strip()
+                Path(name).write_text(text)
+            elif language == "sh":
+                for line in text.splitlines():
+                    args = shlex.split(line, comments=True)
+                    assert args[0] == "cdpr", line
+                    done = invoke(*args[1:])
+                    allowed = {0, 1} if args[1] in MAY_FAIL_CHECK else {0}
+                    assert done.exit_code in allowed, (line, done.output[-2000:])
+            else:
+                exec(compile(text, str(TUTORIAL), "exec"), namespace)
+    finally:
+        os.chdir(cwd)
+    return folder
+
+
+@pytest.mark.slow
+def test_the_tutorial_runs_and_writes_what_it_says(walked):
+    assert (walked / "three-cables-map" / "workspace-feasible.png").is_file()
+    for name in ("comparison-path.png", "comparison-shapes.png", "massive.csv-metadata.json"):
+        assert (walked / "cdpr-out" / "three-cables" / name).is_file(), name
+    assert (walked / "three-cables-error.png").is_file()
+    assert (walked / "rhoA" / "summary.csv").is_file()
+
+
+def _error_mm(path: Path) -> float:
+    return 1e3 * cdpr.Result.load(path).max_tracking_error
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("result", "quoted"),
+    [
+        ("cdpr-out/three-cables/massless.nc", "about 0.03 mm on massless cables"),
+        ("cdpr-out/three-cables/massive.nc", "29 mm\non massive ones"),
+        ("three-cables-mb/massive.nc", "about 0.06 mm"),
+        ("cdpr-out/six-cables/massless.nc", "0.23 mm massless"),
+        ("cdpr-out/six-cables/massive.nc", "6.7 mm massive"),
+        ("six-cables-compensated/massive.nc", "compensated controller's\n0.03 mm"),
+    ],
+)
+def test_the_numbers_the_tutorial_quotes(walked, result, quoted):
+    text = TUTORIAL.read_text()
+    assert quoted in text
+    value = float(re.search(r"(\d+(\.\d+)?) mm", quoted).group(1))
+    digits = len(quoted.split(" mm")[0].split(".")[-1]) if "." in quoted.split(" mm")[0] else 0
+    assert round(_error_mm(walked / result), digits) == pytest.approx(value)
