@@ -143,12 +143,12 @@ def _heat_map(result, out_dir, metric, formats):
         image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
         ax.set_xticks(
             range(len(second.values)),
-            [f"{v:g}" if isinstance(v, float) else str(v) for v in second.values],
+            [f"{v:.3g}" if isinstance(v, float) else str(v) for v in second.values],
             fontsize=7,
         )
         ax.set_yticks(
             range(len(first.values)),
-            [f"{v:g}" if isinstance(v, float) else str(v) for v in first.values],
+            [f"{v:.3g}" if isinstance(v, float) else str(v) for v in first.values],
             fontsize=7,
         )
         ax.set_xlabel(second.key)
