@@ -105,8 +105,8 @@ def test_run_both_plants_writes_comparison_figures(tmp_path, monkeypatch):
         "comparison-error.png",
         "comparison-tensions.png",
         "comparison-shapes.png",
-        "massive-exaggerated-shapes.png",
     } <= names
+    assert not any("exaggerated" in n for n in names)  # the factor goes into the shapes figure
     assert "massive" in done.stdout and "massless" in done.stdout
 
 

@@ -48,8 +48,9 @@ def figure_paths(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS)
         ax.set_title(CASE_TITLE[case])
         ax.set_xlabel("y [m]")
     axes[0].set_ylabel("z [m]")
-    axes[0].legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=7, frameon=False)
     return save(fig, out / "fig2-paths", formats)
 
 
@@ -277,7 +278,7 @@ def figure_controllers(rep: Reproduction, out: Path, formats: Sequence[str] = FO
             style = KIND_STYLE.get(kind, {"label": kind})
             errors = [kind_error(rep, case, kind, w) for w in wn]
             ax.plot(wn, 1e3 * np.array(errors), lw=1.1, ms=3, **style)
-        ax.axhline(1e3 * SPEC_ERROR, color="k", lw=0.7, ls=":")
+        ax.axhline(1e3 * SPEC_ERROR, color="k", lw=0.7, ls=":", label="10 mm")
         ax.set(
             xscale="log",
             yscale="log",

@@ -48,31 +48,17 @@ def sags(result) -> bool:
 
 
 def plot_tensions(result, ax, actual: bool = True) -> None:
-    """Commanded (and actual end) tensions per cable versus time, with the limits."""
-    n = result.tensions_commanded.shape[1]
-    palette = colors(n)
-    for i in range(n):
-        ax.plot(
-            result.t,
-            result.tensions_commanded[:, i],
-            color=palette[i],
-            lw=1.0,
-            label=f"cable {i + 1} commanded",
-        )
+    """Commanded (solid) and actual end (dotted) tensions per cable versus time, with the
+    limits (dashed); the key is the figure's (``cable_key``)."""
+    palette = colors(result.tensions_commanded.shape[1])
+    for i, color in enumerate(palette):
+        ax.plot(result.t, result.tensions_commanded[:, i], color=color, lw=1.0)
         if actual and reports_end_tensions(result):
-            ax.plot(
-                result.t,
-                result.tensions_end[:, i],
-                color=palette[i],
-                lw=0.8,
-                ls=":",
-                label=f"cable {i + 1} at the EE",
-            )
+            ax.plot(result.t, result.tensions_end[:, i], color=color, lw=0.8, ls=":")
     for limit in result.limits:
         ax.axhline(limit, color="k", lw=0.8, ls="--")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("tension [N]")
-    ax.legend(loc="upper right", fontsize=7, ncol=2)
 
 
 def plot_result(
@@ -105,7 +91,11 @@ def plot_comparison(
         fig = figure(figsize=(5, 4))
         ax = fig.subplots()
         plot_paths(results, ax)
-        ax.set_title(f"{name}: end-effector path")
+        largest = max(1e3 * r.max_tracking_error for r in results.values())
+        ax.set_title(
+            f"{name}: end-effector path\n(errors up to {largest:.3g} mm: see the error figure)",
+            fontsize=9,
+        )
         files += save(fig, out_dir / f"{prefix}path", formats)
 
         fig = figure(figsize=(6, 3.2))
@@ -114,12 +104,16 @@ def plot_comparison(
         ax.set_title(f"{name}: tracking error")
         files += save(fig, out_dir / f"{prefix}error", formats)
 
-        fig = figure(figsize=(6.5, 3.0 * len(results)))
+        fig = figure(figsize=(6.5, 3.0 * len(results) + 0.5))
         axes = fig.subplots(len(results), 1, squeeze=False)
         for ax, (key, r) in zip(axes[:, 0], results.items(), strict=True):
             plot_tensions(r, ax)
             ax.set_title(f"{name}: cable tensions, {plant_style(r, _own(key, r))['label']}")
-        fig.tight_layout()
+        styles = [("-", "commanded"), ("--", "tension limits")]
+        if any(reports_end_tensions(r) for r in results.values()):
+            styles.insert(1, (":", "actual, at the EE"))
+        fig.tight_layout(rect=(0, 0.45 / (3.0 * len(results) + 0.5), 1, 1))
+        cable_key(fig, next(iter(results.values())).anchors, styles=styles)
         files += save(fig, out_dir / f"{prefix}tensions", formats)
 
     sagging = [r for r in results.values() if sags(r)]
