@@ -220,6 +220,7 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
         ),
         ("h3", "Maximum tracking error [mm] versus ωn, with feed-forward"),
         _scan(rep, "bandwidth", s.bandwidths, "controller.natural_frequency"),
+        *_saturation_note(rep),
         ("h3", "Maximum tracking error [mm] versus ωn, PID without feed-forward"),
         _scan(
             rep,
@@ -277,6 +278,44 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
     blocks.insert(2, ("p", f"The model, its equations and its validation: {MODEL_DOCS}."))
     blocks.insert(3, contents(blocks))
     return blocks
+
+
+def _saturation_note(rep: Reproduction) -> list[Block]:
+    """Why the massive error is not monotonic in ωn where it is not: the runs at low
+    bandwidth spend many ticks with clamped tensions (a nonlinear regime; with other tension
+    limits the order of the errors changes, as a run with f_min = 1 N, f_max = 100 kN shows)."""
+    s, notes = rep.settings, []
+    for case in CASES:
+        rows = [
+            rep.summary("bandwidth", case, "massive", **{"controller.natural_frequency": w})
+            for w in s.bandwidths
+        ]
+        errors = [r["max_tracking_error"] for r in rows]
+        rises = [
+            k for k in range(1, len(errors)) if errors[k] > errors[k - 1] * 1.05
+        ]  # a larger error at a larger bandwidth
+        if rises:
+            k = rises[0]
+            notes.append(
+                f"case {case[-1]}: the massive error at ωn = "
+                f"{s.bandwidths[k]:g} rad/s ({1e3 * errors[k]:.0f} mm) exceeds the one at "
+                f"{s.bandwidths[k - 1]:g} rad/s ({1e3 * errors[k - 1]:.0f} mm); these runs "
+                f"clamp their tensions at a limit for {rows[k]['infeasible_ticks']} and "
+                f"{rows[k - 1]['infeasible_ticks']} ticks"
+            )
+    if not notes:
+        return []
+    return [
+        (
+            "p",
+            "Not monotonic: "
+            + "; ".join(notes)
+            + ". Where the controller asks for tensions beyond the limits the loop is no "
+            "longer linear and its error depends on when and how long the tensions stay "
+            "clamped (an infeasible tick, see Terms), not on ωn alone: with wider limits "
+            "(f_min = 1 N, f_max = 100 kN) the order of these errors changes again.",
+        )
+    ]
 
 
 TERMS = {
