@@ -91,3 +91,25 @@ def test_a_report_value_equals_a_direct_simulate_result(fast_reproduction):
     md = (fast_reproduction / "report.md").read_text()
     assert f"{1e3 * direct.max_tracking_error:.2f}" in md
     assert [f["verdict"] for f in data["findings"]][:4] == ["agrees"] * 4
+
+
+def test_a_bandwidth_scan_whose_error_rises_is_explained():
+    """The measured case-1 massive errors at ωn = 1, 1.5, 2 rad/s (629, 1297, 382 mm with
+    197, 266, 756 clamped ticks); case 2 falling: only case 1 is explained."""
+    from types import SimpleNamespace
+
+    from cdpr.reproduce.report import _saturation_note
+
+    measured = {1.0: (0.629, 197), 1.5: (1.297, 266), 2.0: (0.382, 756)}
+
+    def summary(group, case, plant, **changes):
+        wn = changes["controller.natural_frequency"]
+        error, ticks = measured[wn] if case == "paper-case1" else (0.1 / wn, 0)
+        return {"max_tracking_error": error, "infeasible_ticks": ticks}
+
+    rep = SimpleNamespace(settings=SimpleNamespace(bandwidths=(1.0, 1.5, 2.0)), summary=summary)
+    (note,) = _saturation_note(rep)
+    assert "case 1: the massive error at ωn = 1.5 rad/s (1297 mm) exceeds" in note[1]
+    assert "266 and 197 ticks" in note[1] and "case 2" not in note[1]
+    measured[1.5] = (0.5, 0)
+    assert _saturation_note(rep) == []
