@@ -552,7 +552,7 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
     sys.unraisablehook = lambda info: unraisable.append(repr(info.exc_value))
     try:
         done = CliRunner().invoke(app, case.args)
-        gc.collect()  # an object that fails as it is collected prints a traceback
+        gc.collect(1)  # an object that fails as it is collected prints a traceback
     finally:
         sys.unraisablehook = previous
         os.chdir(cwd)

@@ -356,28 +356,24 @@ def test_local_sweeps_and_maps_start_no_dask_cluster(tmp_path):
     assert done.stdout.split()[-1] == "False"
 
 
-def test_damaged_netcdf_results_print_no_traceback_when_collected(tmp_path):
+def test_damaged_netcdf_results_print_no_traceback_when_collected(tmp_path, monkeypatch):
     """h5netcdf, given a damaged file, fails half-built and prints 'Exception ignored …
     Traceback' when the object is collected; results are checked with h5py first."""
-    import subprocess
+    import gc
+    import random
     import sys
 
-    script = f"""
-import gc, random, cdpr
-from pathlib import Path
-scenario = cdpr.load("paper-case2").override({{"simulation.duration": 0.02}})
-data = cdpr.simulate(scenario, "massless").to_netcdf(r"{tmp_path}/x.nc").read_bytes()
-rng = random.Random(1)
-for _ in range(100):
-    damaged = bytearray(data)
-    for _ in range(20):
-        damaged[rng.randrange(len(damaged))] = rng.randrange(256)
-    Path(r"{tmp_path}/y.nc").write_bytes(bytes(damaged))
-    try:
-        cdpr.Result.load(r"{tmp_path}/y.nc")
-    except cdpr.ResultFileError:
-        pass
-    gc.collect()
-"""
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
-    assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr[-1000:]
+    collected = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda info: collected.append(info.exc_value))
+    scenario = cdpr.load("paper-case2").override({"simulation.duration": 0.02})
+    data = cdpr.simulate(scenario, "massless").to_netcdf(tmp_path / "x.nc").read_bytes()
+    rng = random.Random(1)
+    for _ in range(100):
+        damaged = bytearray(data)
+        for _ in range(20):
+            damaged[rng.randrange(len(damaged))] = rng.randrange(256)
+        (tmp_path / "y.nc").write_bytes(bytes(damaged))
+        with pytest.raises(cdpr.ResultFileError):
+            cdpr.Result.load(tmp_path / "y.nc")
+        gc.collect(1)  # the young generations hold it (a full collection here takes 0.3 s)
+    assert collected == []
