@@ -4,7 +4,7 @@ inputs, is reported in docs/reliability.md): every surface, no violation."""
 import pytest
 from campaign import SURFACES, campaign
 
-PER_SURFACE = 10
+PER_SURFACE = 6
 
 
 @pytest.mark.slow

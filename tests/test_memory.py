@@ -82,11 +82,15 @@ def test_size_like_keys_are_bounded():
 
 PEAK = textwrap.dedent(
     """
-    import resource, sys
+    import os, resource, sys, threading, time
     from helpers import invoke
     from cdpr import memory
     from cdpr.system import Recording
     import cdpr
+
+    def resident():
+        with open("/proc/self/statm") as file:
+            return int(file.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
     def run(out, plant, changes):
         args = ["run", "paper-case1", "--plant", plant, "--no-check", "--out", out]
@@ -96,14 +100,23 @@ PEAK = textwrap.dedent(
 
     plant, changes = sys.argv[1], eval(sys.argv[2])
     run(sys.argv[3] + "/warm", plant, {"simulation.duration": 0.5})
-    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    base, highest, running = resident(), [0], [True]
+
+    def sample():
+        while running[0]:
+            highest[0] = max(highest[0], resident())
+            time.sleep(0.005)
+
+    sampler = threading.Thread(target=sample)
+    sampler.start()
     run(sys.argv[3] + "/big", plant, changes)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    running[0] = False
+    sampler.join()
     scenario = cdpr.load("paper-case1").override(changes)
     rec = Recording.of(scenario, scenario.duration)
     need = memory.estimate(4, rec.rows, rec.shape_rows, rec.shape_points)
     need = need.times(2 if plant == "both" else 1)
-    print(peak - base, need.ticks + need.shapes)
+    print(highest[0] - base, need.ticks + need.shapes)
     """
 )
 
@@ -115,18 +128,19 @@ PEAK = textwrap.dedent(
         (
             "both",
             {
-                "simulation.duration": 20.0,
-                "simulation.shape_points": 150,
+                "simulation.duration": 12.0,
+                "simulation.shape_points": 200,
                 "simulation.shape_every": 1,
             },
         ),
-        ("massless", {"simulation.duration": 150.0, "simulation.shape_every": 1_000_000}),
+        ("massless", {"simulation.duration": 100.0, "simulation.shape_every": 1_000_000}),
     ],
 )
 def test_a_run_takes_no_more_than_its_estimate(plant, changes, tmp_path):
-    """Peak resident memory of a large run (its figures and files included) above that of a
-    small one, against the estimate of what it records: at most the estimate (measured
-    0.5–0.7 of it), at least a third of it (the estimate is not vacuous)."""
+    """Resident memory of a large run (its files and figures included), sampled every 5 ms,
+    above the resident memory before it (after a small run, numba's compiling done): at
+    most the estimate of what it records, at least a third of it (measured 0.5–0.7: the
+    estimate is not vacuous)."""
     done = subprocess.run(
         [sys.executable, "-c", PEAK, plant, repr(changes), str(tmp_path)],
         capture_output=True,

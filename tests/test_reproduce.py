@@ -69,7 +69,9 @@ def test_report_has_contents_that_link_its_sections_terms_and_the_animation(fast
     from PIL import Image
 
     html = (fast_reproduction / "report.html").read_text()
-    links = re.findall(r'<a href="#([^"]+)"', html)
+    from urllib.parse import unquote
+
+    links = [unquote(x) for x in re.findall(r'<a href="#([^"]+)"', html)]
     ids = re.findall(r'<h2 id="([^"]+)"', html)
     assert len(links) >= 8 and links == ids  # every section listed, every link lands
     assert "data:image/gif;base64," in html  # the animation, embedded
