@@ -104,12 +104,18 @@ def scheduler_address(text: str) -> str:
 def connect(text: str):
     """A Client of the scheduler at ``text``, or exit 2 within CONNECT_SECONDS: a refused,
     silent or garbling peer is one line, never a traceback or a hang."""
+    import socket
     import threading
 
     try:
         address = scheduler_address(text)
     except BadInput as exc:
         raise fail(str(exc)) from None
+    host, _, port = address.removeprefix("tcp://").rpartition(":")
+    try:  # a plain TCP probe first: a refused or unknown peer never starts Dask's machinery
+        socket.create_connection((host.strip("[]"), int(port)), CONNECT_SECONDS).close()
+    except (OSError, OverflowError, ValueError) as exc:
+        raise fail(f"--scheduler {text}: cannot connect ({type(exc).__name__}: {exc})") from None
     outcome: dict = {}
 
     def attempt() -> None:
