@@ -255,6 +255,16 @@ def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
             )  # fmt: skip
             assert done.returncode == 2 and "cannot connect" in done.stderr
             assert time.monotonic() - began < CONNECT_SECONDS + 5
+        # in this process: the failed connection leaves nothing that breaks a later command
+        # (it used to: Dask's client went on and raised a MemoryError in the next command)
+        garbled = f"tcp://127.0.0.1:{garbling.getsockname()[1]}"
+        grid = ["--vary", "robot.scale=0.25", "--plant", "massless", "--out", str(tmp_path)]
+        done = invoke("sweep", "paper-case2", *grid, "--scheduler", garbled)
+        assert done.exit_code == 2 and "cannot connect" in done.output
+        time.sleep(3.0)  # the time a leftover client took to retry
+        later = invoke("run", "paper-case2", "--duration", "0.02", "--no-check", "--no-figures",
+                       "--out", str(tmp_path / "later"))  # fmt: skip
+        assert later.exit_code == 0 and later.exception is None
     finally:
         stop.set()
 

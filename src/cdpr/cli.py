@@ -119,9 +119,17 @@ def connect(text: str):
     outcome: dict = {}
 
     def attempt() -> None:
+        import asyncio
+
         from distributed import Client
+        from distributed.comm import connect as handshake
+
+        async def probe() -> None:  # Dask's handshake on a loop of our own, closed after it:
+            comm = await handshake(address, timeout=CONNECT_SECONDS)  # a garbling peer fails
+            comm.abort()  # here, leaving no client machinery behind
 
         try:
+            asyncio.run(probe())
             outcome["client"] = Client(address, timeout=f"{CONNECT_SECONDS}s")
         except Exception as exc:  # noqa: BLE001 - whatever the peer did, one line
             outcome["error"] = exc
