@@ -251,7 +251,7 @@ class Result:
 
     def to_dataframe(self):
         """The recorded ticks as a ``pandas.DataFrame`` (one row per tick; the columns of
-        ``COLUMNS``: t [s], pose, velocity, reference, error, flags and tensions per cable)."""
+        ``columns``: t [s], pose, velocity, reference, error, flags and tensions per cable)."""
         import pandas as pd
 
         n = self.tensions_commanded.shape[1]
@@ -268,9 +268,9 @@ class Result:
             self.tensions_max,
             self.slack.astype(np.int8),
         ]
-        names = [name for name, _, _ in columns(n)]
-        frame = pd.DataFrame(np.column_stack(blocks), columns=names)
-        flags = ["feasible"] + [f"slack_{i + 1}" for i in range(n)]
+        described = columns(n)
+        frame = pd.DataFrame(np.column_stack(blocks), columns=[c[0] for c in described])
+        flags = [name for name, units, _ in described if units is None]  # 0/1 columns
         return frame.astype(dict.fromkeys(flags, np.int8))
 
     def to_netcdf(self, path: str | Path) -> Path:
@@ -364,11 +364,7 @@ def _load_netcdf(path: Path) -> Result:
             ds = ds.load()
     except Exception as exc:  # noqa: BLE001 - any reader failure means an unusable file
         raise ResultFileError(f"{path}: not a readable NetCDF result ({exc})") from None
-    version = ds.attrs.get("format_version")
-    if not isinstance(version, int | np.integer) or int(version) != FORMAT_VERSION:
-        raise ResultFileError(
-            f"{path}: result format version {version!r}, this cdpr reads version {FORMAT_VERSION}"
-        )
+    _check_version(ds.attrs.get("format_version"), path)
     return Result(
         t=ds["time"].values,
         pose=ds["pose"].values,
@@ -382,36 +378,36 @@ def _load_netcdf(path: Path) -> Result:
         slack=ds["slack"].values.astype(bool),
         shape_time=ds["shape_time"].values,
         shapes=ds["shapes"].values,
-        metadata=_metadata(ds.attrs["metadata"]),
+        metadata=_json_object(json.loads(ds.attrs["metadata"]), "metadata"),
     )
 
 
-def _metadata(text: str) -> dict[str, Any]:
-    """A result's metadata: a JSON object."""
-    metadata = json.loads(text)
-    if not isinstance(metadata, dict):
-        raise ResultFileError(f"metadata is a JSON {type(metadata).__name__}, not an object")
-    return metadata
+def _json_object(value: Any, what: str | Path) -> dict[str, Any]:
+    """``value`` (parsed JSON) if it is an object; else a ResultFileError naming ``what``."""
+    if not isinstance(value, dict):
+        raise ResultFileError(f"{what} is a JSON {type(value).__name__}, not an object")
+    return value
+
+
+def _check_version(version: Any, where: str | Path) -> None:
+    """A ResultFileError unless ``version`` is this cdpr's result format version."""
+    if not isinstance(version, int | np.integer) or int(version) != FORMAT_VERSION:
+        raise ResultFileError(
+            f"{where}: result format version {version!r}, this cdpr reads version {FORMAT_VERSION}"
+        )
 
 
 def _load_csv(path: Path) -> Result:
     lines = path.read_text().splitlines()
     if lines and lines[0].startswith("# "):  # older files: metadata on the first line
-        metadata, lines = _metadata(lines[0][2:]), lines[1:]
+        metadata, lines = _json_object(json.loads(lines[0][2:]), "metadata"), lines[1:]
     else:
         sidecar = metadata_path(path)
         if not sidecar.is_file():
             raise ResultFileError(f"{path}: not a cdpr CSV result (no {sidecar.name} beside it)")
-        described = json.loads(sidecar.read_text())
-        if not isinstance(described, dict):
-            raise ResultFileError(f"{sidecar}: a JSON {type(described).__name__}, not an object")
-        version = described.get("cdpr:format_version")
-        if version != FORMAT_VERSION:
-            raise ResultFileError(
-                f"{sidecar}: result format version {version!r}, this cdpr reads version "
-                f"{FORMAT_VERSION}"
-            )
-        metadata = _metadata(json.dumps(described.get("cdpr:metadata")))
+        described = _json_object(json.loads(sidecar.read_text()), sidecar)
+        _check_version(described.get("cdpr:format_version"), sidecar)
+        metadata = _json_object(described.get("cdpr:metadata"), "metadata")
     rows = list(csv.reader(lines))
     if len(rows) < 2:
         raise ResultFileError(f"{path}: a CSV result without rows")
