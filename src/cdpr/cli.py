@@ -357,7 +357,7 @@ def run(
             raise BadInput(f"--{exc}") from None
         if not (np.isfinite(exaggeration) and exaggeration > 0):
             raise BadInput(f"--exaggeration = {exaggeration}: must be a finite number > 0")
-        too_big = resolved.memory_problem(len(plants)) if len(plants) > 1 else None
+        too_big = resolved.memory_problem(len(plants))  # validation counted one plant
         if too_big is not None:
             raise BadInput(str(too_big))
     except (ScenarioError, BadInput, ResultFileError) as exc:
@@ -458,7 +458,7 @@ def check(
     for column in ("quantity", "value", "where"):
         table.add_column(column, justify="right" if column == "value" else "left")
     for row in report.table:
-        table.add_row(*(cell for cell in row))
+        table.add_row(*row)
     out.print(table)
     print_findings(report)
     verdict = "sound" if report.sound else "not sound"

@@ -38,11 +38,13 @@ def _unset_keys(scenario: Scenario) -> dict[str, list[tuple[str, str]]]:
     c, unset = scenario.controller, {}
     gains = c.gains()
     if c.kp is None:
-        entries = [("natural_frequency", f"{c.bandwidth():g} rad/s")]
-        unset["[controller]"] = entries[: c.natural_frequency is None] + [
+        entries = [
             (name, f"from natural_frequency: {[round(v, 6) for v in getattr(gains, name)]}")
             for name in ("kp", "kd", "ki")
         ]
+        if c.natural_frequency is None:
+            entries.insert(0, ("natural_frequency", f"{c.bandwidth():g} rad/s"))
+        unset["[controller]"] = entries
     else:
         unset["[controller]"] = [("natural_frequency", "the explicit gains kp, kd, ki are used")]
     model = [

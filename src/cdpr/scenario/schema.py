@@ -209,27 +209,26 @@ class ScenarioBase(Section):
             if len(_FRAMES_INSIDE) >= FRAMES_REMEMBERED:
                 _FRAMES_INSIDE.clear()
             _FRAMES_INSIDE.add(key)
-        ticks = self.duration / self.controller.sample_time
+        duration = self.duration  # builds the trajectory: once
+        ticks = duration / self.controller.sample_time
         if ticks > MAX_TICKS:
             given = self.simulation.duration is not None
             raise FieldProblem(
                 "simulation.duration" if given else "trajectory",
-                self.duration if given else MISSING,
-                ("" if given else f"the motion with its hold lasts {self.duration:.4g} s and ")
+                duration if given else MISSING,
+                ("" if given else f"the motion with its hold lasts {duration:.4g} s and ")
                 + f"needs {ticks:.3g} controller ticks; at most {MAX_TICKS:.0e} are allowed",
             )
-        self._check_memory()
-        return self
-
-    def _check_memory(self) -> None:
-        problem = self.memory_problem()
+        problem = self.memory_problem(duration=duration)
         if problem is not None:
             raise problem
+        return self
 
-    def memory_problem(self, plants: int = 1) -> FieldProblem | None:
+    def memory_problem(self, plants: int = 1, duration: float | None = None) -> FieldProblem | None:
         """Why a run on ``plants`` plants held at once (``--plant both``: 2) will not fit in
-        the memory this machine has free, naming the key to change; None if it fits."""
-        recording = Recording.of(self, self.duration)
+        the memory this machine has free, naming the key to change; None if it fits.
+        ``duration`` [s]: the run's, when already known."""
+        recording = Recording.of(self, self.duration if duration is None else duration)
         need = memory.estimate(
             len(self.robot.anchors), recording.rows, recording.shape_rows, recording.shape_points
         ).times(plants)
@@ -239,15 +238,12 @@ class ScenarioBase(Section):
         if free is None or need.total <= memory.USABLE_SHARE * free:
             return None
         sim = self.simulation
-        field, value, change = (
-            (
-                "simulation.shape_every",
-                sim.shape_every,
-                "raise simulation.shape_every or lower simulation.shape_points",
-            )
-            if need.shapes > need.ticks
-            else ("simulation.record_every", sim.record_every, "raise simulation.record_every")
-        )
+        if need.shapes > need.ticks:
+            field, value = "simulation.shape_every", sim.shape_every
+            change = "raise simulation.shape_every or lower simulation.shape_points"
+        else:
+            field, value = "simulation.record_every", sim.record_every
+            change = "raise simulation.record_every"
         held = f" on {plants} plants" if plants > 1 else ""
         return FieldProblem(
             field,
