@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
@@ -90,3 +91,18 @@ class Plant(Protocol):
 
     def notes(self) -> dict[str, float | str]:
         """Counters of the last run for the result's integration notes."""
+
+
+def compiled_face(kernels, params, work, outputs, failure, role: str):
+    """The ``PlantFace`` of a plant's kernels (advance, evaluate, shapes) with ``params`` and
+    ``work``; their signatures are typed only if one of them needs compiling (a built-in
+    kernel needs none). ``role`` ("massive") names them in errors."""
+    from ..kernels.protocol import PlantFace, first_class, plant_signatures
+
+    signatures = functools.cache(lambda: plant_signatures(params, work, outputs, failure))
+    names = ("advance", "evaluate", "shapes")
+    advance, evaluate, shapes = (
+        first_class(kernel, lambda k=k: signatures()[k], f"{role} {name}")
+        for k, (kernel, name) in enumerate(zip(kernels, names, strict=True))
+    )
+    return PlantFace(advance, evaluate, shapes, params, work, outputs, failure)

@@ -9,7 +9,6 @@ chord the reference path reaches. Its compiled face is ``cdpr.kernels.massive_pl
 
 from __future__ import annotations
 
-import functools
 import threading
 
 import numpy as np
@@ -18,10 +17,10 @@ from ..cable import CableProperties
 from ..integrate import RK4_STABILITY_LIMIT
 from ..kernels import massive as kernel
 from ..kernels import massive_plant as face
-from ..kernels.protocol import PlantFace, first_class, new_failure, new_outputs, plant_signatures
+from ..kernels.protocol import PlantFace, new_failure, new_outputs
 from ..kernels.status import Scheme, Status
 from ..robot import GRAVITY, Robot
-from .base import IntegrationInfo, PlantError, PlantOutputs
+from .base import IntegrationInfo, PlantError, PlantOutputs, compiled_face
 from .equilibrium import MEMO_SIZE, Equilibrium, memoised_equilibrium
 from .galerkin import GalerkinBasis
 from .massive_model import CableInput, MassiveModel
@@ -370,17 +369,8 @@ class MassivePlant:
     def compiled(self, sigma: np.ndarray) -> PlantFace:
         work = self._new_work(sigma)
         outputs, failure = new_outputs(self.model.n), new_failure()
-        tick = self.tick
-        signatures = functools.cache(lambda: plant_signatures(tick, work, outputs, failure))
-        return PlantFace(
-            first_class(face.advance, lambda: signatures()[0], "massive advance"),
-            first_class(face.evaluate, lambda: signatures()[1], "massive evaluate"),
-            first_class(face.shapes, lambda: signatures()[2], "massive shapes"),
-            self.tick,
-            work,
-            outputs,
-            failure,
-        )
+        kernels = (face.advance, face.evaluate, face.shapes)
+        return compiled_face(kernels, self.tick, work, outputs, failure, "massive")
 
     @property
     def fallback_ticks(self) -> int:

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
 from ..kernels import massless as kernel
-from ..kernels.protocol import PlantFace, first_class, new_failure, new_outputs, plant_signatures
+from ..kernels.protocol import PlantFace, new_failure, new_outputs
 from ..robot import GRAVITY, Robot
-from .base import IntegrationInfo, PlantError, PlantOutputs
+from .base import IntegrationInfo, PlantError, PlantOutputs, compiled_face
 
 
 def rhs_reference(state: np.ndarray, tensions: np.ndarray, robot: Robot, gravity: float):
@@ -72,17 +70,8 @@ class MasslessPlant:
     def compiled(self, sigma: np.ndarray) -> PlantFace:
         work = kernel.MasslessWork(np.ascontiguousarray(sigma, dtype=float))
         outputs, failure = new_outputs(self.robot.n_cables), new_failure()
-        params = self.params
-        signatures = functools.cache(lambda: plant_signatures(params, work, outputs, failure))
-        return PlantFace(
-            first_class(kernel.advance, lambda: signatures()[0], "massless advance"),
-            first_class(kernel.evaluate, lambda: signatures()[1], "massless evaluate"),
-            first_class(kernel.shapes, lambda: signatures()[2], "massless shapes"),
-            self.params,
-            work,
-            outputs,
-            failure,
-        )
+        kernels = (kernel.advance, kernel.evaluate, kernel.shapes)
+        return compiled_face(kernels, self.params, work, outputs, failure, "massless")
 
     def failure(self, status: int, where=None) -> PlantError:
         return PlantError(f"massless plant: kernel status {status}")
