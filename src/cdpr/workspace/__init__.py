@@ -65,39 +65,46 @@ def workspace(
             if progress:
                 progress(sum(len(p["margin_massless"]) for p in parts), len(poses))
     else:
-        parts = _on_dask(scenario, batches, statics_modes, frequencies, client, workers, progress)
+        parts = _on_workers(
+            scenario, batches, statics_modes, frequencies, client, workers, progress
+        )
     values = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
     return WorkspaceResult.assemble(
         scenario, grid, values, grid.step, statics_modes, time.perf_counter() - started
     )
 
 
-def _on_dask(scenario, batches, statics_modes, frequencies, client, workers, progress):
+def _on_workers(scenario, batches, statics_modes, frequencies, client, workers, progress):
     """The batches on ``client``'s cluster, or on spawned worker processes of this machine
-    (pipes only: no port, no HTTP server) when there is none."""
+    (pipes only: no port, no HTTP server) when there is none; the parts in batch order."""
+    from contextlib import ExitStack
+
     toml = scenario.to_toml()
-    arguments = [(toml, batch, statics_modes, frequencies) for batch in batches]
-    total = sum(len(b) for b in batches)
-    parts: dict[int, dict] = {}
-    if client is None:
-        from concurrent.futures import as_completed
+    total, done, parts = sum(len(b) for b in batches), 0, {}
+    with ExitStack() as stack:
+        if client is None:
+            from concurrent.futures import as_completed
 
-        from ..workers import process_pool
+            from ..workers import process_pool
 
-        with process_pool(workers or os.cpu_count() or 1) as pool:
-            futures = {pool.submit(_evaluate_toml, *a): k for k, a in enumerate(arguments)}
-            for future in as_completed(futures):
-                parts[futures[future]] = future.result()
-                if progress:
-                    progress(sum(len(batches[k]) for k in parts), total)
-        return [parts[k] for k in range(len(batches))]
-    from distributed import as_completed
+            pool = stack.enter_context(process_pool(workers or os.cpu_count() or 1))
+            submit = pool.submit
+        else:
+            from distributed import as_completed
 
-    futures = {client.submit(_evaluate_toml, *a, pure=False): k for k, a in enumerate(arguments)}
-    for future in as_completed(futures):
-        parts[futures[future]] = future.result()
-        if progress:
-            progress(sum(len(batches[k]) for k in parts), total)
+            def submit(*arguments):
+                return client.submit(*arguments, pure=False)
+
+        futures = {
+            submit(_evaluate_toml, toml, batch, statics_modes, frequencies): k
+            for k, batch in enumerate(batches)
+        }
+        for future in as_completed(futures):
+            k = futures[future]
+            parts[k] = future.result()
+            done += len(batches[k])
+            if progress:
+                progress(done, total)
     return [parts[k] for k in range(len(batches))]
 
 
