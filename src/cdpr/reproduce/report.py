@@ -291,11 +291,9 @@ def _saturation_note(rep: Reproduction) -> list[Block]:
             for w in s.bandwidths
         ]
         errors = [r["max_tracking_error"] for r in rows]
-        rises = [
-            k for k in range(1, len(errors)) if errors[k] > errors[k - 1] * 1.05
-        ]  # a larger error at a larger bandwidth
-        if rises:
-            k = rises[0]
+        rises = (k for k in range(1, len(errors)) if errors[k] > errors[k - 1] * 1.05)
+        k = next(rises, None)  # the first larger error at a larger bandwidth
+        if k is not None:
             notes.append(
                 f"case {case[-1]}: the massive error at ωn = "
                 f"{s.bandwidths[k]:g} rad/s ({1e3 * errors[k]:.0f} mm) exceeds the one at "
@@ -402,11 +400,12 @@ def to_html(blocks: list[Block]) -> str:
         kind = "gif" if path.suffix == ".gif" else "png"
         return f"data:image/{kind};base64," + base64.b64encode(path.read_bytes()).decode()
 
-    body = MarkdownIt("commonmark").enable("table").render(to_markdown(blocks, embedded))
-    for block in blocks:  # anchors for the table of contents (GitHub adds them to report.md)
-        if block[0] == "h2":
-            title = MarkdownIt("commonmark").renderInline(block[1])
-            body = body.replace(f"<h2>{title}</h2>", f'<h2 id="{_slug(block[1])}">{title}</h2>', 1)
+    md = MarkdownIt("commonmark").enable("table")
+    tokens = md.parse(to_markdown(blocks, embedded))
+    for opening, inline in zip(tokens, tokens[1:], strict=False):  # the contents' anchors
+        if opening.type == "heading_open" and opening.tag == "h2":  # (GitHub adds them to .md)
+            opening.attrSet("id", _slug(inline.content))
+    body = md.renderer.render(tokens, md.options, {})
     return (
         "<!doctype html><html><head><meta charset='utf-8'><title>cdpr reproduction</title>"
         f"<style>{STYLE}</style></head><body>\n{body}</body></html>\n"
@@ -440,8 +439,8 @@ def results_json(rep: Reproduction) -> str:
 
 def write_report(rep: Reproduction, out: Path, figures: list[Path]) -> list[Path]:
     """report.md, report.html and results.json in ``out``."""
-    pngs = {p.stem: p for p in figures if p.suffix in (".png", ".gif")}
-    blocks = document(rep, pngs)
+    images = {p.stem: p for p in figures if p.suffix in (".png", ".gif")}
+    blocks = document(rep, images)
     md = to_markdown(blocks, lambda path: path.relative_to(out).as_posix())
     page, data = to_html(blocks), results_json(rep)
     return [
