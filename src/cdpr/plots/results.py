@@ -85,7 +85,8 @@ def plot_comparison(
     """Path, tracking-error and tension figures for runs of the same scenario, and the
     cable shapes of the first run whose cables sag (``plot_cable_shapes``)."""
     out_dir = Path(out_dir)
-    name = next(iter(results.values())).name
+    first = next(iter(results.values()))
+    name = first.name
     files: list[Path] = []
     with styled():
         fig = figure(figsize=(5, 4))
@@ -104,7 +105,8 @@ def plot_comparison(
         ax.set_title(f"{name}: tracking error")
         files += save(fig, out_dir / f"{prefix}error", formats)
 
-        fig = figure(figsize=(6.5, 3.0 * len(results) + 0.5))
+        key_height, height = 0.5, 3.0 * len(results) + 0.5  # [in]: the cable key, the figure
+        fig = figure(figsize=(6.5, height))
         axes = fig.subplots(len(results), 1, squeeze=False)
         for ax, (key, r) in zip(axes[:, 0], results.items(), strict=True):
             plot_tensions(r, ax)
@@ -112,8 +114,8 @@ def plot_comparison(
         styles = [("-", "commanded"), ("--", "tension limits")]
         if any(reports_end_tensions(r) for r in results.values()):
             styles.insert(1, (":", "actual, at the EE"))
-        fig.tight_layout(rect=(0, 0.45 / (3.0 * len(results) + 0.5), 1, 1))
-        cable_key(fig, next(iter(results.values())).anchors, styles=styles)
+        fig.tight_layout(rect=(0, 0.9 * key_height / height, 1, 1))
+        cable_key(fig, first.anchors, styles=styles)
         files += save(fig, out_dir / f"{prefix}tensions", formats)
 
     sagging = [r for r in results.values() if sags(r)]
