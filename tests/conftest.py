@@ -1,7 +1,9 @@
 """Test session settings: NumPy raises on invalid operations instead of producing NaN silently;
 every built-in kernel is compiled once, in a process of its own, before any test: the session
 and every process it starts then load the same code from numba's cache (freshly compiled code
-can differ from cached code in the last bit)."""
+can differ from cached code in the last bit). With pytest-xdist (the default, ``-n auto``) the
+controller compiles before it starts the workers; the tests that read the session's
+reproduction share the group ``helpers.REPRODUCTION``, so that one worker runs it once."""
 
 import os
 import subprocess
@@ -17,6 +19,8 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 
 def pytest_sessionstart(session):
+    if hasattr(session.config, "workerinput"):  # a pytest-xdist worker: the controller did it
+        return
     began = time.perf_counter()
     subprocess.run([sys.executable, "-m", "cdpr.warmup"], check=True, capture_output=True)
     session.config.stash[WARM_UP] = time.perf_counter() - began

@@ -1,8 +1,13 @@
 """Scenario transformations shared by the tests."""
 
 import numpy as np
+import pytest
 
 import cdpr
+
+REPRODUCTION = pytest.mark.xdist_group("reproduction")
+"""Mark of the tests that read the session's ``fast_reproduction`` (conftest): under
+pytest-xdist one worker runs them all, and the reproduction once."""
 
 RESULT_ARRAYS = (
     "t",

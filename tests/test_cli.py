@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from helpers import invoke
+from helpers import REPRODUCTION, invoke
 from pydantic import BaseModel
 from typer.testing import CliRunner
 
@@ -47,11 +47,17 @@ def test_readme_shows_commands():
     assert any(c.startswith("cdpr run") for c in readme_commands())
 
 
-@pytest.mark.parametrize("command", readme_commands())
-def test_readme_command_runs(command, tmp_path, monkeypatch, fast_reproduction):
+@pytest.mark.parametrize(
+    "command",
+    [
+        pytest.param(c, marks=REPRODUCTION) if c.startswith("cdpr reproduce") else c
+        for c in readme_commands()
+    ],
+)
+def test_readme_command_runs(command, tmp_path, monkeypatch, request):
     args = shlex.split(command)[1:]
     if args[0] == "reproduce":  # the session's fast reproduction ran exactly this command
-        assert (fast_reproduction / "report.html").is_file()
+        assert (request.getfixturevalue("fast_reproduction") / "report.html").is_file()
         return
     if args[0] == "run" and "--duration" not in args:
         args += SHORT_RUN

@@ -3,9 +3,12 @@
 import json
 
 import pytest
+from helpers import REPRODUCTION
 
 import cdpr
 from cdpr.reproduce import Settings
+
+pytestmark = REPRODUCTION  # the module's named runs and the session's reproduction, once
 
 F_MIN = 500.0
 

@@ -102,6 +102,10 @@ GRID = [
 ]
 
 
+LOCAL_SWEEP = pytest.mark.xdist_group("local-sweep")
+"""Mark of the tests that read ``local_sweep`` (one pytest-xdist worker computes it once)."""
+
+
 @pytest.fixture(scope="module")
 def local_sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("local") / "sweep"
@@ -110,6 +114,7 @@ def local_sweep(tmp_path_factory):
     return out
 
 
+@LOCAL_SWEEP
 def test_local_sweep_writes_points_summary_and_figure(local_sweep):
     rows = summary(local_sweep)
     assert len(rows) == 4 and all(r["status"] == "ok" for r in rows)
@@ -138,6 +143,7 @@ def test_local_sweep_writes_points_summary_and_figure(local_sweep):
 
 
 @pytest.mark.slow
+@LOCAL_SWEEP
 def test_sweep_on_a_separate_scheduler_and_worker_gives_the_same_table(local_sweep, tmp_path):
     file = tmp_path / "scheduler.json"
     env = os.environ | {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
@@ -238,6 +244,7 @@ def test_a_killed_sweep_resumes_and_ends_with_the_same_table(tmp_path):
     assert summary(out) == summary(fresh)
 
 
+@LOCAL_SWEEP
 def test_a_different_sweep_refuses_the_directory(local_sweep, tmp_path):
     done = cdpr_cli(
         "sweep",

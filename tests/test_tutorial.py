@@ -11,6 +11,8 @@ from helpers import invoke
 
 import cdpr
 
+pytestmark = pytest.mark.xdist_group("tutorial")  # one worker walks it once
+
 TUTORIAL = Path(__file__).parents[1] / "docs" / "tutorial.md"
 MAY_FAIL_CHECK = {"check"}  # `cdpr check` exits 1 when it finds a problem, as the text says
 
