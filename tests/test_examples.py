@@ -68,13 +68,55 @@ def test_the_users_pd_controller_runs_compiled_and_in_python_alike(scenario):
     same(fast, cdpr.simulate(pid, "massive"), 1e-12)
 
 
+def loop_cache_entries() -> int:
+    """How many compiled loops numba's on-disk cache holds (its data files)."""
+    from cdpr.kernels.loop import run
+
+    return len(list(Path(run.stats.cache_path).glob("loop.run-*.nbc")))
+
+
 @pytest.mark.slow
-def test_the_pd_example_script_runs():
+def test_the_pd_example_script_runs_and_adds_nothing_to_the_cache():
+    """The script's classes live in ``__main__``: numba's cache could not find a loop
+    compiled for them again, and each run of the script used to add one (about 1 MB)."""
+    before = loop_cache_entries()
     done = subprocess.run(
         [sys.executable, str(EXAMPLES / "pd_gravity.py")], capture_output=True, text=True
     )
     assert done.returncode == 0, done.stderr
     assert "largest pose difference" in done.stdout
+    assert loop_cache_entries() == before
+
+
+def test_a_loop_for_a_scripts_classes_calls_every_step_through_pointers():
+    from cdpr.engine import compiled
+    from cdpr.kernels import loop
+    from cdpr.kernels.protocol import is_direct
+
+    s = cdpr.load("paper-case1").override({"simulation.duration": 0.01})
+    scripted = cdpr.build(s, "massive", example("pd_gravity").pd_controller(s, 100.0, 20.0))
+    builtin = cdpr.build(s, "massive")
+    for system in (scripted, builtin):
+        system.plant.initial_state(system.start)
+    prepared = compiled.prepare(scripted)
+    assert prepared.loop is loop.run_uncached
+    assert not any(map(is_direct, prepared.steps))
+    prepared = compiled.prepare(builtin)
+    assert prepared.loop is loop.run and all(map(is_direct, prepared.steps))
+
+
+def test_cache_stable_tells_importable_classes_from_a_scripts():
+    from collections import namedtuple
+
+    from cdpr.engine.compiled import cache_stable
+    from cdpr.kernels.pid import PIDParams
+
+    pid = cdpr.build(cdpr.load("paper-case1"), "massless").controller.compiled().params
+    assert isinstance(pid, PIDParams) and cache_stable(pid, (1.0, np.zeros(2)))
+    local = namedtuple("Local", "a b")(1.0, np.zeros(2))  # defined here: not importable
+    assert not cache_stable(local)
+    assert not cache_stable(example("pd_gravity").PDParams(*range(12)))  # loaded from a path
+    assert not cache_stable((pid, (local,)))  # found inside a tuple
 
 
 def test_the_waypoint_example_is_a_valid_scenario():

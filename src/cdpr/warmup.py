@@ -1,10 +1,11 @@
 """Compile every built-in kernel once (numba caches them on disk for later processes).
 
 A short run of each built-in controller and plant with each integrator, compiled loop and
-Python loop, and a pre-flight check (the controller replay, the massive plant's statics and
-Jacobian) cover the kernels a run can reach; processes started afterwards (sweep and
-reproduction workers, the CLI) load them from the cache instead of compiling them side by
-side.
+Python loop, a pre-flight check (the controller replay, the massive plant's statics and
+Jacobian), and the plants' steps as first-class functions (the loop of a script's controller
+calls them so: ``cdpr.engine.compiled.prepare``) cover the kernels a run can reach;
+processes started afterwards (sweep and reproduction workers, the CLI) load them from the
+cache instead of compiling them side by side.
 
 Run it in a process of its own (``python -m cdpr.warmup``): numba's freshly compiled code and
 the code it loads from its cache can differ in the last bit of a result (they are optimised
@@ -35,8 +36,23 @@ def warm_up() -> float:
                 for plant in ("massless", "massive"):
                     for engine in ("compiled", "python"):
                         simulate(scenario.override({"controller.kind": kind}), plant, engine=engine)
+            for plant in ("massless", "massive"):
+                _plant_pointers(scenario, plant)
         check(load("paper-case2").override(short))
     return time.perf_counter() - began
+
+
+def _plant_pointers(scenario, plant: str) -> None:
+    """Compile a built-in plant's three steps as first-class functions."""
+    from .kernels.protocol import as_pointer, plant_signatures
+    from .system import build
+
+    system = build(scenario, plant)
+    system.plant.initial_state(system.start)
+    face = system.plant.compiled(system.recording.sigma)
+    signatures = plant_signatures(face.params, face.work, face.outputs, face.failure)
+    for step, signature in zip((face.advance, face.evaluate, face.shapes), signatures, strict=True):
+        as_pointer(step, signature, f"{plant} plant")
 
 
 if __name__ == "__main__":

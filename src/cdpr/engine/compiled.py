@@ -3,6 +3,7 @@ runs it chunk by chunk (progress), and turns its status into the Python loop's e
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -10,6 +11,7 @@ import numpy as np
 
 from ..controllers import InfeasibleWrenchError
 from ..kernels import loop as kernel
+from ..kernels.protocol import as_pointer, controller_signature, is_direct, plant_signatures
 from ..kernels.status import Status
 from ..plants.base import PlantError
 from .reference import References
@@ -32,8 +34,9 @@ def supports(system) -> bool:
 @dataclass(frozen=True)
 class Prepared:
     """What the compiled loop runs: the controller, its face and the plant's, the loop's
-    functions and data, settings and counters, the reference stream. Preparing compiles what
-    is not cached yet."""
+    functions and data, settings and counters, the reference stream, and the loop kernel
+    itself (``kernel.run``, or ``kernel.run_uncached``: see ``prepare``). Preparing compiles
+    what is not cached yet."""
 
     controller: object
     controller_face: object
@@ -44,6 +47,7 @@ class Prepared:
     settings: kernel.LoopSettings
     state: kernel.LoopState
     references: References
+    loop: Callable = kernel.run
 
     def kernel_arguments(self, records) -> tuple:
         """The loop's arguments after (first, last, y, references)."""
@@ -79,16 +83,66 @@ def prepare(system) -> Prepared:
         system.trajectory, recording.sample_time, controller.reference_offsets, recording.ticks
     )
     control, plant = controller.face(), system.plant.compiled(recording.sigma)
+    steps = kernel.Steps(control.step, plant.advance, plant.evaluate, plant.shapes)
+    controller_data = kernel.ControllerData(control.params, control.state)
+    plant_data = kernel.PlantData(plant.params, plant.work, plant.outputs, plant.failure)
+    loop = kernel.run
+    if not all(map(is_direct, steps)) and not cache_stable(controller_data, plant_data):
+        steps, loop = _through_pointers(steps, control, plant), kernel.run_uncached
     return Prepared(
         controller,
         control,
         plant,
-        kernel.Steps(control.step, plant.advance, plant.evaluate, plant.shapes),
-        kernel.ControllerData(control.params, control.state),
-        kernel.PlantData(plant.params, plant.work, plant.outputs, plant.failure),
+        steps,
+        controller_data,
+        plant_data,
         settings,
         state,
         references,
+        loop,
+    )
+
+
+def cache_stable(*values) -> bool:
+    """Whether numba's on-disk cache finds a loop compiled for these values again in another
+    process. Its index keys hold the argument types, and a NamedTuple's type holds its class;
+    numba pickles a class that cannot be imported by its name (one defined in ``__main__``, in
+    a function, or in a module loaded from a file path, as a script's) by value, and such a
+    class comes back as another class, so the key never matches again: every process would
+    compile the loop anew and add an entry to the cache."""
+    for value in values:
+        if isinstance(value, tuple):
+            if hasattr(type(value), "_fields") and not _importable(type(value)):
+                return False
+            if not cache_stable(*value):
+                return False
+    return True
+
+
+def _importable(cls: type) -> bool:
+    """Whether ``cls`` is found again by its module and qualified name."""
+    module = sys.modules.get(cls.__module__)
+    if module is None or cls.__module__ == "__main__":
+        return False
+    found = module
+    for part in cls.__qualname__.split("."):
+        found = getattr(found, part, None)
+    return found is cls
+
+
+def _through_pointers(steps: kernel.Steps, control, plant) -> kernel.Steps:
+    """Every step as a first-class function, for a loop that is compiled in every process
+    (its types are a script's classes, which numba's cache cannot find again): calling cdpr's
+    own steps through pointers keeps that compilation small (about 5 s instead of 20 s with
+    the massive plant inlined; benchmarks/run.py measures what the pointers cost a run)."""
+    advance, evaluate, shapes = plant_signatures(
+        plant.params, plant.work, plant.outputs, plant.failure
+    )
+    return kernel.Steps(
+        as_pointer(steps.controller, controller_signature(control.params), "controller"),
+        as_pointer(steps.advance, advance, "plant advance"),
+        as_pointer(steps.evaluate, evaluate, "plant evaluate"),
+        as_pointer(steps.shapes, shapes, "plant shapes"),
     )
 
 
@@ -97,7 +151,7 @@ def load_loop(prepared: Prepared, state: np.ndarray, recorder) -> None:
     run's wall time measures the loop alone."""
     rows = prepared.references.chunk(0)[:0]
     y = np.array(state, dtype=float)
-    kernel.run(0, 0, y, rows, *prepared.kernel_arguments(recorder.arrays))
+    prepared.loop(0, 0, y, rows, *prepared.kernel_arguments(recorder.arrays))
 
 
 def run(
@@ -122,7 +176,7 @@ def run(
     first = 0
     while status == Status.OK:
         rows = references.chunk(first)
-        status = kernel.run(first, first + len(rows), y, rows, *arguments)
+        status = prepared.loop(first, first + len(rows), y, rows, *arguments)
         recorder.k, recorder.ks = int(loop_state.rows[0]), int(loop_state.shape_rows[0])
         first += len(rows)
         if progress is not None:

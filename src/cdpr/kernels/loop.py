@@ -171,3 +171,8 @@ def run(first, last, y, references, steps, controller, plant, settings, records,
         if shape_phase == settings.shape_every:
             shape_phase = 0
     return Status.OK
+
+
+run_uncached = njit(error_model="numpy", nogil=True, **NO_REFCOUNTS)(run.py_func)
+"""``run`` without numba's on-disk cache, for loops whose types that cache cannot find again
+(``protocol.cache_stable``): compiled once in each process that needs it, and not stored."""

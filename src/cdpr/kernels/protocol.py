@@ -160,14 +160,14 @@ class PluginError(TypeError):
     """A compiled step that does not compile for the protocol's signature."""
 
 
-def first_class(function, signature, role: str):
+def first_class(function, signature, role: str, direct: bool = True):
     """``function`` (a numba dispatcher) compiled for ``signature`` as what the loop calls:
-    its marker if it is one of cdpr's kernels (``direct``), else a first-class function;
-    ``role`` names it in errors. ``signature`` may be a function returning it: typing the
-    parameters costs milliseconds, and a marker needs no signature."""
+    its marker if it is one of cdpr's kernels (registered by ``direct``) and ``direct`` holds,
+    else a first-class function; ``role`` names it in errors. ``signature`` may be a function
+    returning it: typing the parameters costs milliseconds, and a marker needs no signature."""
     from numba.core.errors import NumbaError
 
-    if function in _MARKERS:
+    if direct and function in _MARKERS:
         return _MARKERS[function]
     if not isinstance(signature, Signature):
         signature = signature()
@@ -191,3 +191,15 @@ def first_class(function, signature, role: str):
             f"{signature}: {first[0] if first else type(exc).__name__}"
         ) from exc
     return StepPointer(result)
+
+
+def as_pointer(step, signature, role: str):
+    """A loop step (a marker of one of cdpr's kernels or a first-class function) as a
+    first-class function (``signature``: as in ``first_class``)."""
+    kernel = _DIRECT.get(type(step))
+    return step if kernel is None else first_class(kernel, signature, role, direct=False)
+
+
+def is_direct(step) -> bool:
+    """Whether the loop calls ``step`` directly (a marker of one of cdpr's kernels)."""
+    return type(step) in _DIRECT
