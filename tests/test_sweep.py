@@ -370,3 +370,38 @@ def test_dry_run_prints_size_time_and_storage_and_runs_nothing(tmp_path):
     assert "400 points (200 grid points × 2 plants)" in done.stdout
     assert "estimated wall time" in done.stdout and "storage: summary" in done.stdout
     assert not (tmp_path / "sweep").exists()
+
+
+def test_a_dask_sweep_keeps_few_tasks_at_the_scheduler_and_gives_the_threads_table(
+    monkeypatch,
+):
+    """One batch per point, one in flight per worker thread: twelve batches pass through a
+    scheduler that never holds more than a few of them."""
+    from distributed import Client, LocalCluster
+
+    from cdpr.sweep import execute
+
+    monkeypatch.setattr(execute, "MAX_BATCH", 1)
+    monkeypatch.setattr(execute, "IN_FLIGHT_PER_THREAD", 1)
+    base = cdpr.load("paper-case1").override({"simulation.duration": 0.05})
+    vary = {"controller.natural_frequency": list(np.linspace(3.0, 10.0, 12))}
+    threads = cdpr.sweep(base, vary, plant="massless", workers=1)
+    held = []
+    with (
+        LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        on_dask = cdpr.sweep(
+            base,
+            vary,
+            plant="massless",
+            client=client,
+            progress=lambda *_: held.append(len(cluster.scheduler.tasks)),
+        )
+    assert len(held) == 13 and max(held) <= 2
+    metrics = ["max_tracking_error", "tension_commanded_max"]
+    assert [[r[m] for m in metrics] for r in on_dask.rows] == [
+        [r[m] for m in metrics] for r in threads.rows
+    ]

@@ -11,6 +11,7 @@ sweep directory, as each point finishes.
 
 from __future__ import annotations
 
+import itertools
 import os
 import time
 import warnings
@@ -32,6 +33,8 @@ BATCH_TASKS_PER_WORKER = 8
 round trips to the scheduler, yet a balanced end) [-]."""
 MAX_BATCH = 64
 """Most points in one Dask task [-]."""
+IN_FLIGHT_PER_THREAD = 2
+"""Dask tasks submitted ahead per worker thread: one running, one waiting [-]."""
 
 
 def run_point(scenario: Scenario, changes: dict[str, Any], plant: str, keep: bool) -> dict:
@@ -173,29 +176,40 @@ def _submit(pool, spec, point, keep):
 
 
 def _on_dask(client, spec, todo, keep, started) -> Iterator[tuple[Point, dict]]:
-    """Batches of points as Dask tasks, yielded point by point as the batches finish."""
+    """Batches of points as Dask tasks, yielded point by point as the batches finish. At most
+    ``IN_FLIGHT_PER_THREAD`` batches per worker thread are at the scheduler at any time (the
+    next is submitted as one finishes), so that its memory does not grow with the grid."""
     from distributed import as_completed
 
     threads = max(1, sum(client.nthreads().values()))
     size = max(1, min(MAX_BATCH, len(todo) // (BATCH_TASKS_PER_WORKER * threads) or 1))
     toml = spec.scenario.to_toml()
-    batches = [todo[k : k + size] for k in range(0, len(todo), size)]
     began = time.time_ns()
-    futures = {
-        client.submit(
+    batches = enumerate(todo[k : k + size] for k in range(0, len(todo), size))
+    futures: dict[Any, list[Point]] = {}
+
+    def submit(k: int, batch: list[Point]):
+        future = client.submit(
             run_batch,
             toml,
             [(dict(p.changes), p.plant) for p in batch],
             keep,
             pure=False,
             key=f"cdpr-{spec.fingerprint}-{began}-{k}",
-        ): batch
-        for k, batch in enumerate(batches)
-    }
+        )
+        futures[future] = batch
+        return future
+
+    finished = as_completed(
+        [submit(k, batch) for k, batch in itertools.islice(batches, IN_FLIGHT_PER_THREAD * threads)]
+    )
     started()
     try:
-        for future in as_completed(futures):
+        for future in finished:
             batch = futures.pop(future)
+            following = next(batches, None)
+            if following is not None:
+                finished.add(submit(*following))
             try:
                 outcomes = future.result()
             except Exception as exc:  # noqa: BLE001 - a lost worker fails its batch only
