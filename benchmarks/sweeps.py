@@ -6,10 +6,12 @@
 
 Each round runs, interleaved (this machine's speed swings by up to 2× between minutes): the
 plain loop (``simulate`` on every point in one thread, nothing stored), ``cdpr.sweep`` into a
-fresh directory on 1 and on 2 threads, and for 64 points the previous design's Dask cluster of
-2 worker processes (started in the round). Reported: the plain loop's points/s, each variant's
-speed-up over the plain loop of the same round (median and range over the rounds), and the
-peak Python memory of a sweep (tracemalloc) per grid point.
+fresh directory on 1 and on 2 threads, the compiled loops alone of the same points on 1 and 2
+threads (built beforehand, untimed: what two cores give this code at best), and for 64 points
+the previous design's Dask cluster of 2 worker processes (started in the round). Reported:
+the plain loop's points/s, each variant's speed-up over the plain loop of the same round
+(median and range over the rounds), the peak Python memory of a sweep (tracemalloc) per grid
+point, and the resident memory of a separate Dask scheduler through sweeps of growing size.
 """
 
 from __future__ import annotations
@@ -52,6 +54,40 @@ def threaded_sweep(base, vary, plant, workers) -> float:
         return time.perf_counter() - began
 
 
+def compiled_alone(base, vary, plant, workers, block=64) -> float:
+    """Wall time of the compiled loops of every point on ``workers`` threads, without the
+    per-point Python around them (systems built ``block`` at a time, untimed)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from cdpr.engine import compiled
+    from cdpr.engine.recorder import Recorder
+
+    def prepared(changes):
+        system = cdpr.build(base.override(changes), plant)
+        state = system.plant.initial_state(system.start)
+        recorder = Recorder.for_system(system)
+        ready = compiled.prepare(system)
+        compiled.load_loop(ready, state, recorder)
+        return lambda: _quietly(compiled.run, system, ready, state, recorder, None)
+
+    points = [dict(zip(vary, values, strict=True)) for values in itertools.product(*vary.values())]
+    total = 0.0
+    with ThreadPoolExecutor(workers) as pool:
+        for k in range(0, len(points), block):
+            runs = [prepared(changes) for changes in points[k : k + block]]
+            began = time.perf_counter()
+            list(pool.map(lambda run: run(), runs))
+            total += time.perf_counter() - began
+    return total
+
+
+def _quietly(function, *args):
+    try:
+        function(*args)
+    except Exception:  # noqa: BLE001 - a failing point (tensions infeasible) ends its run
+        pass
+
+
 def process_sweep(base, vary, plant, workers) -> float:
     """The previous design: a Dask cluster of worker processes, started for the sweep."""
     import logging
@@ -81,12 +117,16 @@ def measure(count: int, plant: str, rounds: int, processes: bool) -> dict[str, n
     vary = grid(count)
     cdpr.simulate(base, plant)  # kernels loaded
     times: dict[str, list[float]] = {"plain": [], "1 thread": [], "2 threads": []}
+    times |= {"compiled loops alone, 1 thread": [], "compiled loops alone, 2 threads": []}
     if processes:
         times["2 processes (Dask)"] = []
     for _ in range(rounds):
         times["plain"].append(plain_loop(base, vary, plant))
         times["1 thread"].append(threaded_sweep(base, vary, plant, 1))
         times["2 threads"].append(threaded_sweep(base, vary, plant, 2))
+        for workers in (1, 2):
+            name = f"compiled loops alone, {workers} thread{'s' * (workers > 1)}"
+            times[name].append(compiled_alone(base, vary, plant, workers))
         if processes:
             times["2 processes (Dask)"].append(process_sweep(base, vary, plant, 2))
     return {name: np.array(values) for name, values in times.items()}
@@ -121,6 +161,66 @@ def big_massless(count: int) -> tuple[float, float]:
         return wall, time.perf_counter() - began
 
 
+def scheduler_memory(counts: list[int], at_once: bool) -> list[tuple[int, float, float]]:
+    """A separate Dask scheduler (and a worker of 2 threads) through massless sweeps of each
+    size: (points, scheduler RSS before and at its peak [MB]), sampled every 64 points.
+    at_once: submit every batch at the start (the previous design) instead of a few ahead."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    import psutil
+    from distributed import Client
+
+    from cdpr.sweep import execute
+
+    env = os.environ | {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "env": env}
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        file = f"{folder}/scheduler.json"
+        scheduler = subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1"]
+            + ["--port", "0", "--no-dashboard", "--scheduler-file", file],
+            **quiet,
+        )
+        worker = None
+        try:
+            while not (os.path.exists(file) and open(file).read().strip()):
+                time.sleep(0.1)
+            address = json.load(open(file))["address"]
+            worker = subprocess.Popen(
+                [sys.executable, "-m", "distributed.cli.dask_worker", address]
+                + ["--nthreads", "2", "--no-dashboard", "--host", "127.0.0.1"],
+                **quiet,
+            )
+            process = psutil.Process(scheduler.pid)
+            base = cdpr.load(CASE).override({"simulation.duration": 0.02})
+            window = execute.IN_FLIGHT_PER_THREAD
+            execute.IN_FLIGHT_PER_THREAD = 10**9 if at_once else window
+            with Client(address) as client:
+                client.wait_for_workers(1)
+                for count in counts:
+                    before = process.memory_info().rss
+                    peak = [before]
+
+                    def sample(done, failed, total, peak=peak):
+                        if done % 64 == 0:
+                            peak.append(process.memory_info().rss)
+
+                    vary = {"controller.natural_frequency": list(np.linspace(3.0, 10.0, count))}
+                    cdpr.sweep(base, vary, plant="massless", client=client, progress=sample)
+                    rows.append((count, before / 1e6, max(peak) / 1e6))
+            execute.IN_FLIGHT_PER_THREAD = window
+        finally:
+            for child in (worker, scheduler):
+                if child is not None:
+                    child.terminate()
+                    child.wait(timeout=30)
+    return rows
+
+
 def report(count: int, plant: str, times: dict[str, np.ndarray]) -> list[str]:
     plain = times["plain"]
     rows = [
@@ -151,6 +251,13 @@ def main() -> None:
     for count in (64, 1024):
         per_point = peak_memory(count, "massless") / 1e3
         print(f"peak Python memory of a {count}-point sweep: {per_point:.1f} kB per point")
+    for at_once in (False, True):
+        how = "every batch submitted at once" if at_once else "two batches per thread ahead"
+        for count, before, peak in scheduler_memory([64, 1024, 10240], at_once):
+            print(
+                f"separate Dask scheduler ({how}), {count}-point sweep: {before:.0f} MB "
+                f"before, {peak:.0f} MB at its peak"
+            )
     if args.massless:
         wall, opening = big_massless(args.massless)
         print(
