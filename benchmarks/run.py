@@ -403,64 +403,6 @@ def machine() -> str:
     )
 
 
-LIMITS = """## What limits speed, and what was tried
-
-- Reference counting was the largest single cost. numba counts references to every array it
-  unpacks from a tuple or slices, with atomic operations, and its pruning pass left about 46
-  of them per right-hand side and about 70 per plant tick in the closed loop. The hot kernels
-  (right-hand sides, RK4 and ETD steps, ICF, PID, the tick loop) are compiled without
-  reference counts (numba's `_nrt=False`, used only where numba declares it; they never
-  allocate, the driver allocates their scratch arrays): the right-hand side became 40 %
-  cheaper and the closed loops about twice as fast, with bit-identical results.
-- The loop knows neither the controller nor the plant (docs/architecture.md). cdpr's own steps
-  are called directly (a marker type resolved at compile time, so LLVM optimises across the
-  call); a user's step through a first-class function pointer, which costs about 25 ns a call
-  (measured on the built-in PID compiled both ways). The reference trajectory is sampled in
-  NumPy by the trajectory object, about 60 ns per tick of motion (the hold costs nothing); it
-  was computed inside the loop before. Each call of the compiled loop costs ~40 µs of argument
-  typing, so the loop runs chunks of 8192 ticks (one call for the paper's 3 s runs). Keeping
-  the step functions apart from their data lets numba type the data by its fast path; a
-  pointer inside a NamedTuple sent every call through Python (250 µs).
-- The massive right-hand side now costs about 0.8–1.7 µs at m = 8 and 4 cables (inside RK4),
-  about twice its arithmetic (640 multiply-adds per cable): 64 short loops (8 modes × 20
-  quadrature points). Helped earlier: inner loops over contiguous quadrature points,
-  precomputed kπ cos and w cos tables; numba's numpy error model, without which every float
-  division carried a ZeroDivisionError branch that kept the loops scalar; inlining the
-  right-hand side into the integrators. Did not help: constant trip counts (twice slower:
-  the loops were fully unrolled); one fused pass over the quadrature points (2–7 %); a
-  transposed projection table (11 % slower); one division instead of two per point (0 %).
-- Case 2's 5 m cables have axial modes up to ω h ≈ 11 per 1 ms tick: RK4 needs 4 substeps (16
-  right-hand sides per tick). The exponential integrator (ETDRK4) takes the axial and
-  transverse modal oscillators exactly and needs one step (4 right-hand sides) for the same
-  accuracy; measured alone, an ETD step costs 0.47 of the 4 RK4 substeps. Of the ETD step,
-  the coefficients take about 11 % and the modal combinations 18 % (upper bounds, measured by
-  leaving them out). Dropped: the four stages as one loop around a single inlined right-hand
-  side (no gain); a Lawson (integrating-factor) RK4, which mishandles slowly varying forcing
-  on stiff oscillators (1.2 % error on the case-2 maximum error). ETD calls the right-hand
-  side instead of inlining four copies: the same speed (18.6–19.0 against 18.9 ms for case 2)
-  and 20 s less cold compilation; RK4 keeps its inlined copies (2–8 % faster).
-- Cold start: compiling every kernel takes about 40 s on this machine (`python -m
-  cdpr.warmup`); a massless-only run compiles the massless plant, the PID and the loop only
-  (about 3 s).
-- The massless loop costs about 0.25–0.5 µs per tick, latency-bound: each tick's PID, ICF and
-  four RK4 stages form one dependent chain; two integer divisions per tick (which ticks to
-  record) were replaced by counters. Helped: the RK4 stages on scalars
-  with the accelerations inlined (a step 0.50 → 0.18 µs); the ICF's Gram matrix and
-  right-hand side in one pass over the cables with a scalar 3 × 3 solve (0.30 → 0.11 µs); the
-  Galerkin tables built once per size instead of per run (0.6 ms of set-up inside every run).
-  Dropped: the first RK4 stage from the structure matrix already computed for the ICF (5 %),
-  fastmath on the loop (1 %), stage angles by angle addition with a Taylor series (no gain).
-- Set-up per run (not in the table): the start equilibrium 8 ms (a compiled statics kernel and
-  one Newton iteration on modes and length per cable; it was 100 ms with NumPy statics and a
-  secant iteration) and the step choice 10 ms (per-cable eigenproblems).
-- Throughput on two processes needed one BLAS thread per worker: forked workers with
-  multithreaded BLAS gave 0.94× the throughput of one process.
-- Timings on this machine vary by up to 2× between runs (a shared virtual machine: the same
-  case-2 run took 22 to 49 ms within one minute): the table reports the best of several
-  interleaved runs and compares schemes within one run; single figures are ±40 %.
-"""
-
-
 def markdown(cases, plugins, controllers, scaling, slope, rates, first) -> str:
     def table(header, rows):
         return "\n".join(
@@ -524,7 +466,6 @@ def markdown(cases, plugins, controllers, scaling, slope, rates, first) -> str:
                 "process (a reference for what this machine gives).",
                 f"A new process reaches its first controller tick {first:.2f} s after start "
                 "(numba kernels loaded from the on-disk cache).",
-                LIMITS.strip(),
             ]
         )
         + "\n"
@@ -569,8 +510,9 @@ def main() -> None:
         from cdpr.atomic import atomic_write
 
         text = markdown(cases, plugins, controllers, scaling, slope, rates, first)
-        kept = keep_section(args.write, "## Sweeps") + keep_section(
-            args.write, "## Against another version"
+        kept = "".join(  # the prose and the other scripts' sections, as they are
+            keep_section(args.write, heading)
+            for heading in ("## What limits speed", "## Sweeps", "## Against another version")
         )
         atomic_write(args.write, lambda tmp: open(tmp, "w").write(text + kept))
 
