@@ -482,7 +482,7 @@ def keep_section(path: str, heading: str) -> str:
     if start < 0:
         return ""
     end = old.find("\n## ", start + len(heading))
-    return "\n" + (old[start : end + 1] if end >= 0 else old[start:])
+    return "\n" + (old[start : end + 1] if end >= 0 else old[start:]).strip("\n") + "\n"
 
 
 def main() -> None:

@@ -405,3 +405,25 @@ def test_a_dask_sweep_keeps_few_tasks_at_the_scheduler_and_gives_the_threads_tab
     assert [[r[m] for m in metrics] for r in on_dask.rows] == [
         [r[m] for m in metrics] for r in threads.rows
     ]
+
+
+@pytest.mark.parametrize("kept", [True, False])
+def test_each_point_is_validated_once_unless_the_grid_is_too_large_to_keep(monkeypatch, kept):
+    from cdpr.scenario.schema import ScenarioBase
+    from cdpr.sweep import grammar
+
+    if not kept:
+        monkeypatch.setattr(grammar, "KEEP_VALIDATED", 2)
+    calls = []
+    override = ScenarioBase.override
+    monkeypatch.setattr(
+        ScenarioBase,
+        "override",
+        lambda self, changes: calls.append(changes) or override(self, changes),
+    )
+    base = cdpr.load("paper-case1").override({"simulation.duration": 0.02})
+    calls.clear()
+    vary = {"controller.natural_frequency": [4.0, 6.0, 8.0]}
+    done = cdpr.sweep(base, vary, plant=["massless", "massive"], workers=2)
+    assert len(done.rows) == 6 and all(r["status"] == "ok" for r in done.rows)
+    assert len(calls) == (3 if kept else 3 + 6)

@@ -37,14 +37,22 @@ IN_FLIGHT_PER_THREAD = 2
 """Dask tasks submitted ahead per worker thread: one running, one waiting [-]."""
 
 
-def run_point(scenario: Scenario, changes: dict[str, Any], plant: str, keep: bool) -> dict:
-    """Simulate one point; never raises: failures come back as status 'failed' with the error.
-    The outcome holds the summary metrics, and the full result only when ``keep``."""
+def run_point(
+    scenario: Scenario,
+    changes: dict[str, Any],
+    plant: str,
+    keep: bool,
+    validated: Scenario | None = None,
+) -> dict:
+    """Simulate one point (``validated``: the scenario with the changes, if already made);
+    never raises: failures come back as status 'failed' with the error. The outcome holds the
+    summary metrics, and the full result only when ``keep``."""
     from ..simulate import SimulationError, simulate
 
     result = None
     try:
-        result = simulate(scenario.override(changes), plant)
+        point = scenario.override(changes) if validated is None else validated
+        result = simulate(point, plant)
         status, error = "ok", ""
     except SimulationError as exc:
         result, status, error = exc.result, "failed", str(exc)
@@ -170,7 +178,9 @@ def _on_threads(spec, todo, workers, keep, started) -> Iterator[tuple[Point, dic
 
 
 def _submit(pool, spec, point, keep):
-    future = pool.submit(run_point, spec.scenario, dict(point.changes), point.plant, keep)
+    future = pool.submit(
+        run_point, spec.scenario, dict(point.changes), point.plant, keep, spec.validated(point)
+    )
     future.point = point
     return future
 

@@ -6,7 +6,7 @@ import hashlib
 import itertools
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -106,13 +106,21 @@ class Point:
         return f"{self.index:04d}-{self.plant}"
 
 
+KEEP_VALIDATED = 10_000
+"""The validated scenarios of grids up to this many combinations are kept for the run (about
+10 kB each), so that a point is validated once; larger grids validate each point again as it
+runs [-]."""
+
+
 @dataclass(frozen=True)
 class SweepSpec:
-    """What a sweep runs: the base scenario, the axes of the grid, the plants."""
+    """What a sweep runs: the base scenario, the axes of the grid, the plants; after
+    ``validate``, the scenario of each combination (``validated``)."""
 
     scenario: Scenario
     axes: tuple[Axis, ...]
     plants: tuple[str, ...]
+    _validated: dict[int, Scenario] = field(default_factory=dict, compare=False, repr=False)
 
     def combinations(self) -> list[dict[str, Any]]:
         keys = [a.key for a in self.axes]
@@ -141,13 +149,22 @@ class SweepSpec:
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
     def validate(self) -> None:
-        """Every grid point must be a valid scenario; the first bad one is the error."""
-        for combination in self.combinations():
+        """Every grid point must be a valid scenario; the first bad one is the error. Keeps
+        the scenarios of a grid of at most ``KEEP_VALIDATED`` combinations."""
+        combinations = self.combinations()
+        keep = len(combinations) <= KEEP_VALIDATED
+        for index, combination in enumerate(combinations):
             try:
-                self.scenario.override(combination)
+                scenario = self.scenario.override(combination)
             except ScenarioError as exc:
                 shown = ", ".join(f"{k}={v!r}" for k, v in combination.items())
                 raise SweepError(f"grid point {shown}: {exc}") from None
+            if keep:
+                self._validated[index] = scenario
+
+    def validated(self, point: Point) -> Scenario | None:
+        """The scenario of ``point`` as ``validate`` made it, or None if it was not kept."""
+        return self._validated.get(point.index)
 
 
 def make_spec(
