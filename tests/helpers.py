@@ -1,9 +1,18 @@
 """Scenario transformations shared by the tests."""
 
+from typing import NamedTuple
+
 import numpy as np
 import pytest
 
 import cdpr
+
+
+class Importable(NamedTuple):
+    """A NamedTuple in an importable module that is not cdpr's (``test_examples``)."""
+
+    a: float
+
 
 REPRODUCTION = pytest.mark.xdist_group("reproduction")
 """Mark of the tests that read the session's ``fast_reproduction`` (conftest): under

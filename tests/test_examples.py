@@ -105,18 +105,22 @@ def test_a_loop_for_a_scripts_classes_calls_every_step_through_pointers():
     assert prepared.loop is loop.run and all(map(is_direct, prepared.steps))
 
 
-def test_cache_stable_tells_importable_classes_from_a_scripts():
+def test_only_cdprs_own_classes_go_into_the_loop_cache():
     from collections import namedtuple
 
-    from cdpr.engine.compiled import cache_stable
+    import helpers
+
+    from cdpr.engine.compiled import cacheable
     from cdpr.kernels.pid import PIDParams
 
     pid = cdpr.build(cdpr.load("paper-case1"), "massless").controller.compiled().params
-    assert isinstance(pid, PIDParams) and cache_stable(pid, (1.0, np.zeros(2)))
-    local = namedtuple("Local", "a b")(1.0, np.zeros(2))  # defined here: not importable
-    assert not cache_stable(local)
-    assert not cache_stable(example("pd_gravity").PDParams(*range(12)))  # loaded from a path
-    assert not cache_stable((pid, (local,)))  # found inside a tuple
+    assert isinstance(pid, PIDParams) and cacheable(pid, (1.0, np.zeros(2)))
+    local = namedtuple("Local", "a b")(1.0, np.zeros(2))  # defined here: pickled by value
+    assert not cacheable(local)
+    assert not cacheable(example("pd_gravity").PDParams(*range(12)))  # loaded from a path
+    importable = helpers.Importable(1.0)  # pickled by reference: breaks who cannot import it
+    assert not cacheable(importable)
+    assert not cacheable((pid, (local,)))  # found inside a tuple
 
 
 def test_the_waypoint_example_is_a_valid_scenario():

@@ -87,7 +87,7 @@ def prepare(system) -> Prepared:
     controller_data = kernel.ControllerData(control.params, control.state)
     plant_data = kernel.PlantData(plant.params, plant.work, plant.outputs, plant.failure)
     loop = kernel.run
-    if not all(map(is_direct, steps)) and not cache_stable(controller_data, plant_data):
+    if not all(map(is_direct, steps)) and not cacheable(controller_data, plant_data):
         steps, loop = _through_pointers(steps, control, plant), kernel.run_uncached
     return Prepared(
         controller,
@@ -103,37 +103,36 @@ def prepare(system) -> Prepared:
     )
 
 
-def cache_stable(*values) -> bool:
-    """Whether numba's on-disk cache finds a loop compiled for these values again in another
-    process. Its index keys hold the argument types, and a NamedTuple's type holds its class;
-    numba pickles a class that cannot be imported by its name (one defined in ``__main__``, in
-    a function, or in a module loaded from a file path, as a script's) by value, and such a
-    class comes back as another class, so the key never matches again: every process would
-    compile the loop anew and add an entry to the cache."""
+def cacheable(*values) -> bool:
+    """Whether a loop compiled for these values may go into numba's on-disk cache: only when
+    every NamedTuple class in them is cdpr's own. The cache's index keys hold the argument
+    types, and a NamedTuple's type holds its class. A class numba pickles by value (one defined
+    in ``__main__``, in a function, or in a module loaded from a path, as a script's) comes
+    back as another class, so its key never matches and every process would add an entry; a
+    class pickled by reference (a user's importable module) makes every later process that
+    cannot import that module fail while loading the index, whatever it runs."""
     for value in values:
         if isinstance(value, tuple):
-            if hasattr(type(value), "_fields") and not _importable(type(value)):
+            if hasattr(type(value), "_fields") and not _is_cdprs(type(value)):
                 return False
-            if not cache_stable(*value):
+            if not cacheable(*value):
                 return False
     return True
 
 
-def _importable(cls: type) -> bool:
-    """Whether ``cls`` is found again by its module and qualified name."""
-    module = sys.modules.get(cls.__module__)
-    if module is None or cls.__module__ == "__main__":
+def _is_cdprs(cls: type) -> bool:
+    """Whether ``cls`` is defined at the top of one of cdpr's modules."""
+    name = cls.__module__
+    module = sys.modules.get(name)
+    if module is None or not (name == "cdpr" or name.startswith("cdpr.")):
         return False
-    found = module
-    for part in cls.__qualname__.split("."):
-        found = getattr(found, part, None)
-    return found is cls
+    return getattr(module, cls.__qualname__, None) is cls
 
 
 def _through_pointers(steps: kernel.Steps, control, plant) -> kernel.Steps:
     """Every step as a first-class function, for a loop that is compiled in every process
-    (its types are a script's classes, which numba's cache cannot find again): calling cdpr's
-    own steps through pointers keeps that compilation small (about 5 s instead of 20 s with
+    (its types hold a user's classes, which stay out of numba's cache: ``cacheable``): calling
+    cdpr's own steps through pointers keeps that compilation small (about 5 s instead of 20 s with
     the massive plant inlined; benchmarks/run.py measures what the pointers cost a run)."""
     advance, evaluate, shapes = plant_signatures(
         plant.params, plant.work, plant.outputs, plant.failure

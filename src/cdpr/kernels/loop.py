@@ -174,5 +174,6 @@ def run(first, last, y, references, steps, controller, plant, settings, records,
 
 
 run_uncached = njit(error_model="numpy", nogil=True, **NO_REFCOUNTS)(run.py_func)
-"""``run`` without numba's on-disk cache, for loops whose types that cache cannot find again
-(``protocol.cache_stable``): compiled once in each process that needs it, and not stored."""
+"""``run`` without numba's on-disk cache, for loops whose types hold a user's classes
+(``cdpr.engine.compiled.cacheable``): compiled once in each process that needs it, and not
+stored."""
