@@ -427,3 +427,4 @@ def test_each_point_is_validated_once_unless_the_grid_is_too_large_to_keep(monke
     done = cdpr.sweep(base, vary, plant=["massless", "massive"], workers=2)
     assert len(done.rows) == 6 and all(r["status"] == "ok" for r in done.rows)
     assert len(calls) == (3 if kept else 3 + 6)
+    assert all(done.spec.validated(p) is None for p in done.spec.points())  # not held on to

@@ -143,6 +143,7 @@ def _run(spec, store, client, progress, workers, keep) -> SweepResult:
     else:
         all_rows = [rows[p.name] for p in points if p.name in rows]
     directory = store.directory if store else None
+    spec.forget_validated()  # the result keeps the spec: not the 10 kB per point
     return SweepResult(spec, all_rows, directory, len(todo), failed, series)
 
 

@@ -166,6 +166,10 @@ class SweepSpec:
         """The scenario of ``point`` as ``validate`` made it, or None if it was not kept."""
         return self._validated.get(point.index)
 
+    def forget_validated(self) -> None:
+        """Drop the kept scenarios (after a run; a later run makes them again)."""
+        self._validated.clear()
+
 
 def make_spec(
     scenario: Scenario,
