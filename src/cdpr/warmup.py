@@ -44,15 +44,12 @@ def warm_up() -> float:
 
 def _plant_pointers(scenario, plant: str) -> None:
     """Compile a built-in plant's three steps as first-class functions."""
-    from .kernels.protocol import as_pointer, plant_signatures
+    from .engine.compiled import plant_pointers
     from .system import build
 
     system = build(scenario, plant)
     system.plant.initial_state(system.start)
-    face = system.plant.compiled(system.recording.sigma)
-    signatures = plant_signatures(face.params, face.work, face.outputs, face.failure)
-    for step, signature in zip((face.advance, face.evaluate, face.shapes), signatures, strict=True):
-        as_pointer(step, signature, f"{plant} plant")
+    plant_pointers(system.plant.compiled(system.recording.sigma))
 
 
 if __name__ == "__main__":

@@ -134,14 +134,18 @@ def _through_pointers(steps: kernel.Steps, control, plant) -> kernel.Steps:
     (its types hold a user's classes, which stay out of numba's cache: ``cacheable``): calling
     cdpr's own steps through pointers keeps that compilation small (about 5 s instead of 20 s with
     the massive plant inlined; benchmarks/run.py measures what the pointers cost a run)."""
-    advance, evaluate, shapes = plant_signatures(
-        plant.params, plant.work, plant.outputs, plant.failure
-    )
-    return kernel.Steps(
-        as_pointer(steps.controller, controller_signature(control.params), "controller"),
-        as_pointer(steps.advance, advance, "plant advance"),
-        as_pointer(steps.evaluate, evaluate, "plant evaluate"),
-        as_pointer(steps.shapes, shapes, "plant shapes"),
+    controller = as_pointer(steps.controller, controller_signature(control.params), "controller")
+    return kernel.Steps(controller, *plant_pointers(plant))
+
+
+def plant_pointers(plant) -> tuple:
+    """A ``PlantFace``'s advance, evaluate and shapes as first-class functions (compiled for its
+    params and work where they are cdpr's kernels)."""
+    signatures = plant_signatures(plant.params, plant.work, plant.outputs, plant.failure)
+    steps = {"advance": plant.advance, "evaluate": plant.evaluate, "shapes": plant.shapes}
+    return tuple(
+        as_pointer(step, signature, f"plant {name}")
+        for (name, step), signature in zip(steps.items(), signatures, strict=True)
     )
 
 

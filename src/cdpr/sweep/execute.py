@@ -51,8 +51,8 @@ def run_point(
 
     result = None
     try:
-        point = scenario.override(changes) if validated is None else validated
-        result = simulate(point, plant)
+        resolved = scenario.override(changes) if validated is None else validated
+        result = simulate(resolved, plant)
         status, error = "ok", ""
     except SimulationError as exc:
         result, status, error = exc.result, "failed", str(exc)
