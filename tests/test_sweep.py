@@ -347,7 +347,7 @@ def test_failed_and_pending_points_are_marked_in_the_grid(tmp_path):
     """A point whose run fails (tension limits 500–600 N cannot hold the EE, and the
     controller's policy is to stop) is 'failed' with its error in the grid; a grid without
     rows marks every point 'pending'."""
-    from cdpr.sweep.store import grid_dataset
+    from cdpr.sweep.summary import grid_dataset
 
     s = cdpr.load("paper-case2").override(SHORT | {"controller.infeasible": "error"})
     vary = {"cables.f_max": [4000.0, 600.0]}
@@ -428,3 +428,73 @@ def test_each_point_is_validated_once_unless_the_grid_is_too_large_to_keep(monke
     assert len(done.rows) == 6 and all(r["status"] == "ok" for r in done.rows)
     assert len(calls) == (3 if kept else 3 + 6)
     assert all(done.spec.validated(p) is None for p in done.spec.points())  # not held on to
+
+
+def test_the_stored_summary_is_what_xarrays_writer_stores(tmp_path, monkeypatch):
+    """The gridded summary, written chunk by chunk as points finish, opens (xarray, lazily)
+    as the same dataset as xarray's own writer gives for the same rows: values, dtypes,
+    attributes and coordinates, for float, integer, string and boolean axes, mid-sweep
+    (pending cells) and at the end; chunks of 8 cells make the writes span several chunks."""
+    import xarray as xr
+
+    from cdpr.sweep import SweepStore, summary
+
+    vary = {
+        "robot.scale": [0.5, 1.0, 2.0],
+        "simulation.shape_every": [10, 20],
+        "controller.kind": ["pid", "compensated"],
+        "robot.suspended": [False, True],
+    }
+    spec = make_spec(cdpr.load("paper-case1"), vary, "both")
+    points = spec.points()
+    rng = np.random.default_rng(7)
+
+    def outcome(k):
+        failed = k % 5 == 3
+        values = {m: float(rng.normal()) for m in summary.METRICS}
+        return {
+            "status": "failed" if failed else "ok",
+            "error": f"point {k} failed: infeasible" if failed else "",
+            "summary": {} if failed else values,
+        }
+
+    def reference(rows):
+        ds = summary.grid_dataset(spec, rows)
+        ds.to_zarr(tmp_path / "xarray.zarr", mode="w", consolidated=False, zarr_format=3)
+        return xr.open_zarr(tmp_path / "xarray.zarr", consolidated=False, chunks=None)
+
+    def same(ours, theirs):
+        xr.testing.assert_identical(ours.load(), theirs.load())
+        for name, variable in theirs.variables.items():
+            assert ours[name].dtype == variable.dtype, name
+
+    monkeypatch.setattr(summary, "CHUNK_POINTS", 8)
+    with SweepStore(tmp_path / "sweep", spec) as store:
+        store.write_grid()
+        same(cdpr.open_sweep(tmp_path / "sweep"), reference([]))
+        for k, point in enumerate(points[:29]):
+            store.write(point, outcome(k))
+        store.flush()
+        mid = cdpr.open_sweep(tmp_path / "sweep")
+        assert (mid.status.values == summary.PENDING).sum() == len(points) - 29
+        same(mid, reference(store.rows()))
+        for point in points[29:]:
+            store.write(point, outcome(0))
+    same(cdpr.open_sweep(tmp_path / "sweep"), reference(store.rows()))
+
+
+def test_a_sweep_stores_its_summary_from_a_running_event_loop(tmp_path):
+    """In a notebook the calling thread runs an event loop: the summary is written all the
+    same (zarr's asynchronous writes then run on a thread of their own)."""
+    import asyncio
+
+    base = cdpr.load("paper-case2").override({"simulation.duration": 0.05})
+
+    async def notebook_cell():
+        vary = {"controller.natural_frequency": [4.0, 6.0]}
+        return cdpr.sweep(base, vary, plant="massless", out=tmp_path / "sweep", workers=1)
+
+    result = asyncio.run(notebook_cell())
+    grid = cdpr.open_sweep(tmp_path / "sweep").sel(plant="massless")
+    assert list(grid.status.values) == [1, 1]
+    assert list(grid.max_tracking_error.values) == [r["max_tracking_error"] for r in result.rows]

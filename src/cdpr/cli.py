@@ -24,7 +24,7 @@ from rich.text import Text
 from .atomic import FolderError, writable_folder
 from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
-from .sweep.store import METRICS as METRIC_NAMES
+from .sweep.summary import METRICS as METRIC_NAMES
 
 EXIT_OK, EXIT_NOT_SOUND, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 

@@ -18,7 +18,8 @@ from pathlib import Path
 
 from .execute import run_point
 from .grammar import SweepSpec
-from .store import METRICS, make_row
+from .store import make_row
+from .summary import METRICS
 
 PARALLEL_EFFICIENCY = 0.85
 """Throughput of the local thread pool per thread against one thread alone, measured on two

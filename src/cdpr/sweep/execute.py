@@ -25,7 +25,8 @@ from ..plants import DEFAULT_COMPARISON
 from ..scenario import Scenario, from_toml
 from .grammar import Axis, Point, SweepSpec, make_spec
 from .result import SweepResult
-from .store import METRICS, SweepStore, make_row
+from .store import SweepStore, make_row
+from .summary import METRICS
 
 Progress = Callable[[int, int, int], None]  # done, failed, total
 BATCH_TASKS_PER_WORKER = 8

@@ -46,7 +46,7 @@ class SweepResult:
 
     def to_xarray(self):
         """The sweep as an xarray Dataset: one dimension per swept key and ``plant``."""
-        from .store import grid_dataset
+        from .summary import grid_dataset
 
         return grid_dataset(self.spec, self.rows)
 

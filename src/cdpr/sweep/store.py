@@ -9,8 +9,9 @@ Layout:
   skipped and its point computed again). The journal is the record; everything else is
   derived from it;
 - ``summary.zarr``: the gridded dataset (one dimension per swept key and ``plant``, metrics as
-  variables, ``status`` pending / ok / failed), created at the start and written by region as
-  points finish; ``xarray.open_zarr`` (``cdpr.open_sweep``) opens it lazily, also mid-sweep;
+  variables, ``status`` pending / ok / failed; the ``summary`` module), created at the start
+  and written chunk by chunk as points finish; ``xarray.open_zarr`` (``cdpr.open_sweep``)
+  opens it lazily, also mid-sweep;
 - ``summary.csv``: one row per point and plant, for spreadsheets (at the end);
 - ``series/NNNN-PLANT.nc``: each point's full time series, only with ``keep_series``.
 """
@@ -31,37 +32,8 @@ import numpy as np
 from ..atomic import FolderError, atomic_write, writable_folder
 from ..results import Result
 from .grammar import Point, SweepError, SweepSpec
+from .summary import METRICS, GriddedSummary
 
-METRICS = (
-    "max_tracking_error",
-    "rms_tracking_error",
-    "max_orientation_error",
-    "tension_commanded_min",
-    "tension_commanded_max",
-    "tension_end_min",
-    "tension_end_max",
-    "tension_along_min",
-    "infeasible_ticks",
-    "slack_events",
-    "wall_time",
-)
-UNITS = {
-    "max_tracking_error": ("m", "largest distance of the EE from its reference"),
-    "rms_tracking_error": ("m", "RMS distance of the EE from its reference"),
-    "max_orientation_error": ("rad", "largest |θ − θ*|"),
-    "tension_commanded_min": ("N", "smallest commanded tension"),
-    "tension_commanded_max": ("N", "largest commanded tension"),
-    "tension_end_min": ("N", "smallest tension at the EE end"),
-    "tension_end_max": ("N", "largest tension at the EE end"),
-    "tension_along_min": ("N", "smallest tension along any cable"),
-    "infeasible_ticks": ("1", "ticks without feasible tensions"),
-    "slack_events": ("1", "slack events"),
-    "wall_time": ("s", "wall time of the run's loop"),
-}
-PENDING, OK, FAILED = 0, 1, 2
-"""Values of the summary's ``status`` variable."""
-CHUNK_POINTS = 8192
-"""Grid points per chunk of the gridded summary (along the trailing dimensions) [-]."""
 FLUSH_SECONDS = 2.0
 """Finished points are written into the gridded summary at most this often [s] (and at the end);
 the journal gets each at once."""
@@ -83,7 +55,7 @@ class SweepStore:
         self._buffer: list[dict[str, Any]] = []
         self._flushed = time.monotonic()
         self._rows: dict[str, dict[str, Any]] = {}
-        self._grid_written = False
+        self._summary: GriddedSummary | None = None
 
     # -- opening and closing --------------------------------------------------------------
     def open(self) -> SweepStore:
@@ -112,7 +84,7 @@ class SweepStore:
         self._journal = open(self.journal_path, "a", encoding="utf-8")  # noqa: SIM115
         if _ends_torn(self.journal_path):  # a killed writer's last line: end it, skip it
             self._journal.write("\n")
-        self._grid_written = False
+        self._summary = None
         return self
 
     def close(self) -> None:
@@ -196,19 +168,15 @@ class SweepStore:
         return row
 
     def flush(self) -> None:
-        """Write the buffered rows into the gridded summary, by region; sync the journal."""
+        """Write the buffered rows into the gridded summary, by chunk; sync the journal."""
         if self._journal is not None:
             os.fsync(self._journal.fileno())
-        if not self._grid_written:
+        if self._summary is None:
             self.write_grid()  # holds every row so far
-        elif self._buffer:
-            import zarr
-
-            group = zarr.open_group(str(self.zarr_path), mode="r+")
-            where = _cells(self.spec, self._buffer)
-            for name, values in _columns(self._buffer).items():
-                group[name].vindex[where] = values
-            self._buffer = []
+        else:
+            self._summary.add(self._buffer)
+            self._summary.write(self.zarr_path)
+        self._buffer = []
         self._flushed = time.monotonic()
 
     def rows(self) -> list[dict[str, Any]]:
@@ -217,13 +185,9 @@ class SweepStore:
 
     # -- derived tables -------------------------------------------------------------------
     def write_grid(self) -> None:
-        """The gridded summary of the rows so far (written whole, atomically renamed)."""
-        ds = grid_dataset(self.spec, self.rows())
-        encoding = {name: {"chunks": _chunks(ds[name].shape)} for name in ds.data_vars}
-        tmp = self.directory / f".summary.{os.getpid()}.tmp.zarr"
-        ds.to_zarr(tmp, mode="w", encoding=encoding, consolidated=False, zarr_format=3)
-        _replace_directory(tmp, self.zarr_path)
-        self._grid_written = True
+        """Create the gridded summary holding the rows so far (``summary`` module)."""
+        self._summary = GriddedSummary(self.spec, list(self._rows.values()))
+        self._summary.create(self.zarr_path)
         self._buffer = []
 
     def columns(self) -> list[str]:
@@ -241,52 +205,6 @@ class SweepStore:
         return atomic_write(self.directory / "summary.csv", lambda tmp: Path(tmp).write_text(text))
 
 
-def grid_dataset(spec: SweepSpec, rows: list[dict[str, Any]]):
-    """The sweep as an xarray Dataset: dimensions the swept keys and ``plant``, metrics as
-    variables (NaN where not computed), ``status`` (0 pending, 1 ok, 2 failed), ``error``."""
-    import xarray as xr
-
-    shape = (*(len(a.values) for a in spec.axes), len(spec.plants))
-    dims = (*(a.key for a in spec.axes), "plant")
-    data = {name: np.full(shape, np.nan) for name in METRICS}
-    data["status"] = np.full(shape, PENDING, dtype=np.int8)
-    data["error"] = np.full(shape, "", dtype=object)
-    if rows:
-        where = _cells(spec, rows)
-        for name, values in _columns(rows).items():
-            data[name][where] = values
-    variables = {}
-    for name in METRICS:
-        units, long_name = UNITS[name]
-        variables[name] = (dims, data[name], {"units": units, "long_name": long_name})
-    variables["status"] = (
-        dims,
-        data["status"],
-        {
-            "long_name": "state of the point",
-            "flag_values": np.array([PENDING, OK, FAILED], dtype=np.int8),
-            "flag_meanings": "pending ok failed",
-        },
-    )
-    variables["error"] = (dims, data["error"], {"long_name": "why the point failed"})
-    coords = {a.key: (a.key, _coordinate(a.values), {"long_name": a.key}) for a in spec.axes}
-    coords["plant"] = ("plant", np.array(spec.plants, dtype=object))
-    ds = xr.Dataset(variables, coords=coords)
-    ds.attrs["sweep"] = json.dumps(spec.describe(), default=str)
-    ds.attrs["fingerprint"] = spec.fingerprint
-    return ds
-
-
-def open_sweep(directory: str | Path):
-    """The gridded summary of a sweep directory, opened lazily (xarray on Zarr)."""
-    import xarray as xr
-
-    path = Path(directory) / "summary.zarr"
-    if not path.is_dir():
-        raise FileNotFoundError(f"{directory}: no summary.zarr (not a sweep directory)")
-    return xr.open_zarr(path, consolidated=False, chunks=None)  # lazy, without dask
-
-
 def make_row(point: Point, outcome: dict[str, Any]) -> dict[str, Any]:
     """The summary row of a finished point: index, plant, varied values, status, metrics."""
     summary = outcome.get("summary") or {}
@@ -299,50 +217,6 @@ def make_row(point: Point, outcome: dict[str, Any]) -> dict[str, Any]:
     }
     row |= {m: summary.get(m, float("nan")) for m in METRICS}
     return row
-
-
-def _cells(spec: SweepSpec, rows) -> tuple[np.ndarray, ...]:
-    """The rows' cells in the grid: one index array per swept key, then the plant's."""
-    axes = tuple(len(a.values) for a in spec.axes)
-    index = np.unravel_index(np.array([int(r["index"]) for r in rows]), axes)
-    return (*index, np.array([spec.plants.index(r["plant"]) for r in rows]))
-
-
-def _columns(rows) -> dict[str, np.ndarray]:
-    columns = {
-        name: np.array([_number(r.get(name)) for r in rows], dtype=float) for name in METRICS
-    }
-    columns["status"] = np.array([OK if r["status"] == "ok" else FAILED for r in rows], np.int8)
-    columns["error"] = np.array([str(r.get("error", "")) for r in rows], dtype=object)
-    return columns
-
-
-def _number(value) -> float:
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return float("nan")
-
-
-def _coordinate(values) -> np.ndarray:
-    if all(isinstance(v, bool) for v in values):
-        return np.array(values, dtype=bool)
-    if all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
-        return np.array(values)
-    return np.array([v if isinstance(v, str) else json.dumps(v) for v in values], dtype=object)
-
-
-def _chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
-    """Chunks of about CHUNK_POINTS cells: whole trailing dimensions, then part of one."""
-    chunks, size = [1] * len(shape), 1
-    for axis in range(len(shape) - 1, -1, -1):
-        if size * shape[axis] <= CHUNK_POINTS:
-            chunks[axis] = shape[axis]
-            size *= shape[axis]
-        else:
-            chunks[axis] = max(1, CHUNK_POINTS // size)
-            break
-    return tuple(chunks)
 
 
 def _ends_torn(path: Path) -> bool:
@@ -379,19 +253,6 @@ def _remove_leftovers(directory: Path) -> None:
                     shutil.rmtree(path, ignore_errors=True)
                 else:
                     path.unlink(missing_ok=True)
-
-
-def _replace_directory(new: Path, target: Path) -> None:
-    """Move directory ``new`` to ``target``, replacing it (old one renamed away first)."""
-    import shutil
-
-    if target.exists():
-        old = target.with_name(f".{target.name}.{os.getpid()}.tmp.old")
-        os.replace(target, old)
-        os.replace(new, target)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(new, target)
 
 
 def _plain(value):
