@@ -21,6 +21,7 @@ import itertools
 import tempfile
 import time
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
 
@@ -143,9 +144,9 @@ def peak_memory(count: int, plant: str) -> float:
     return peak / count
 
 
-def big_massless(count: int) -> tuple[float, float]:
+def big_massless(count: int) -> tuple[float, float, dict[str, int]]:
     """Wall time of a count-point massless sweep (validation included) and of opening its
-    summary and reading one metric [s]."""
+    summary and reading one metric [s]; the bytes on disk of its directory's parts."""
     side = int(round(count**0.5))
     vary = {
         "controller.natural_frequency": list(np.geomspace(1.0, 30.0, side)),
@@ -157,8 +158,18 @@ def big_massless(count: int) -> tuple[float, float]:
         wall = time.perf_counter() - began
         began = time.perf_counter()
         values = cdpr.open_sweep(f"{folder}/sweep").max_tracking_error.values
+        opening = time.perf_counter() - began
         assert np.isfinite(values).all()
-        return wall, time.perf_counter() - began
+        return wall, opening, disk_usage(Path(folder) / "sweep")
+
+
+def disk_usage(directory: Path) -> dict[str, int]:
+    """Bytes of each entry of a directory (a folder's files summed)."""
+    sizes = {}
+    for entry in sorted(directory.iterdir()):
+        files = entry.rglob("*") if entry.is_dir() else [entry]
+        sizes[entry.name] = sum(f.stat().st_size for f in files if f.is_file())
+    return sizes
 
 
 def scheduler_memory(counts: list[int], at_once: bool) -> list[tuple[int, float, float]]:
@@ -259,11 +270,13 @@ def main() -> None:
                 f"before, {peak:.0f} MB at its peak"
             )
     if args.massless:
-        wall, opening = big_massless(args.massless)
+        wall, opening, sizes = big_massless(args.massless)
         print(
             f"{args.massless}-point massless sweep: {wall:.1f} s; its summary opened and one "
             f"metric read in {opening:.2f} s"
         )
+        stored = ", ".join(f"{name} {size / 1e3:.0f} kB" for name, size in sizes.items())
+        print(f"  its directory on disk: {stored}")
 
 
 if __name__ == "__main__":

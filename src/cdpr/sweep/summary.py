@@ -4,8 +4,8 @@ The sweep keeps the grid in memory (a few bytes per cell beside the journal's ro
 writes it to ``summary.zarr``: the store is created at the start with every array (cells not
 computed read as their fill value: NaN, status pending, no error), and later writes replace
 whole chunks, only those that received points since the last write. Nothing is read back,
-and each write is one pass of zarr's asynchronous API over every array, which takes a fifth
-of the time of xarray's writer going array by array (``docs/performance.md``). What it
+and each write is one pass of zarr's asynchronous API over every array, which takes about
+half the time of xarray's writer going array by array (``docs/performance.md``). What it
 writes is what xarray writes for ``dataset()`` (tests/test_sweep.py compares the two), so
 ``xarray.open_zarr`` (``open_sweep``) opens it lazily, also mid-sweep.
 """
