@@ -8,7 +8,9 @@ Each round runs, interleaved (this machine's speed swings by up to 2× between m
 plain loop (``simulate`` on every point in one thread, nothing stored), ``cdpr.sweep`` into a
 fresh directory on 1 and on 2 threads, the compiled loops alone of the same points on 1 and 2
 threads (built beforehand, untimed: what two cores give this code at best), and for 64 points
-the previous design's Dask cluster of 2 worker processes (started in the round). Reported:
+the previous design's Dask cluster of 2 worker processes (started in the round). Then the
+plain loop and the 2-thread sweep of the 64 points each as the first work of a fresh process
+(alternating), as a script or ``cdpr sweep`` meets them. Reported:
 the plain loop's points/s, each variant's speed-up over the plain loop of the same round
 (median and range over the rounds), the peak Python memory of a sweep (tracemalloc) per grid
 point, and the resident memory of a separate Dask scheduler through sweeps of growing size.
@@ -133,6 +135,40 @@ def measure(count: int, plant: str, rounds: int, processes: bool) -> dict[str, n
     return {name: np.array(values) for name, values in times.items()}
 
 
+FRESH = """
+import sys, tempfile, time
+import cdpr
+sys.path.insert(0, sys.argv[2])
+from sweeps import CASE, grid, plain_loop
+base, vary = cdpr.load(CASE), grid(int(sys.argv[3]))
+cdpr.simulate(base, "massive")  # kernels loaded
+if sys.argv[1] == "plain":
+    print(plain_loop(base, vary, "massive"))
+else:
+    with tempfile.TemporaryDirectory() as folder:
+        began = time.perf_counter()
+        cdpr.sweep(base, vary, plant="massive", out=f"{folder}/sweep", workers=2)
+        print(time.perf_counter() - began)
+"""
+
+
+def fresh_processes(count: int, rounds: int) -> dict[str, np.ndarray]:
+    """The plain loop and the 2-thread sweep, each the first work of a fresh process after
+    ``import cdpr`` and its kernels loaded (as a script or ``cdpr sweep`` runs it: the sweep
+    pays zarr's import and the store's first use), in alternating processes."""
+    import subprocess
+    import sys
+
+    here = str(Path(__file__).parent)
+    times: dict[str, list[float]] = {"plain": [], "2 threads, fresh process": []}
+    for k in range(rounds):
+        for kind in ("plain", "sweep")[:: 1 if k % 2 == 0 else -1]:
+            run = [sys.executable, "-c", FRESH, kind, here, str(count)]
+            seconds = float(subprocess.run(run, capture_output=True, text=True).stdout)
+            times["plain" if kind == "plain" else "2 threads, fresh process"].append(seconds)
+    return {name: np.array(values) for name, values in times.items()}
+
+
 def peak_memory(count: int, plant: str) -> float:
     """Peak traced Python memory of a sweep [bytes per grid point]."""
     base = cdpr.load(CASE).override({"simulation.duration": 0.05})
@@ -144,9 +180,10 @@ def peak_memory(count: int, plant: str) -> float:
     return peak / count
 
 
-def big_massless(count: int) -> tuple[float, float, dict[str, int]]:
-    """Wall time of a count-point massless sweep (validation included) and of opening its
-    summary and reading one metric [s]; the bytes on disk of its directory's parts."""
+def big_massless(count: int) -> tuple[float, float, float, dict[str, int]]:
+    """Wall time of a count-point massless sweep (validation included), of importing xarray
+    where the process has not yet (the sweep does not need it), of opening its summary and
+    reading one metric [s]; the bytes on disk of its directory's parts."""
     side = int(round(count**0.5))
     vary = {
         "controller.natural_frequency": list(np.geomspace(1.0, 30.0, side)),
@@ -157,10 +194,14 @@ def big_massless(count: int) -> tuple[float, float, dict[str, int]]:
         cdpr.sweep(cdpr.load(CASE), vary, plant="massless", out=f"{folder}/sweep")
         wall = time.perf_counter() - began
         began = time.perf_counter()
+        import xarray  # noqa: F401 - timed apart: a fresh process pays it once
+
+        importing = time.perf_counter() - began
+        began = time.perf_counter()
         values = cdpr.open_sweep(f"{folder}/sweep").max_tracking_error.values
         opening = time.perf_counter() - began
         assert np.isfinite(values).all()
-        return wall, opening, disk_usage(Path(folder) / "sweep")
+        return wall, importing, opening, disk_usage(Path(folder) / "sweep")
 
 
 def disk_usage(directory: Path) -> dict[str, int]:
@@ -259,6 +300,8 @@ def main() -> None:
         rounds = args.rounds if count <= 64 else max(1, args.rounds // 2)
         for line in report(count, "massive", measure(count, "massive", rounds, processes)):
             print(line, flush=True)
+    for line in report(64, "massive", fresh_processes(64, args.rounds)):
+        print(line.replace("plain loop", "plain loop (fresh processes)", 1), flush=True)
     for count in (64, 1024):
         per_point = peak_memory(count, "massless") / 1e3
         print(f"peak Python memory of a {count}-point sweep: {per_point:.1f} kB per point")
@@ -270,10 +313,10 @@ def main() -> None:
                 f"before, {peak:.0f} MB at its peak"
             )
     if args.massless:
-        wall, opening, sizes = big_massless(args.massless)
+        wall, importing, opening, sizes = big_massless(args.massless)
         print(
             f"{args.massless}-point massless sweep: {wall:.1f} s; its summary opened and one "
-            f"metric read in {opening:.2f} s"
+            f"metric read in {opening:.2f} s (after importing xarray: {importing:.2f} s)"
         )
         stored = ", ".join(f"{name} {size / 1e3:.0f} kB" for name, size in sizes.items())
         print(f"  its directory on disk: {stored}")
