@@ -3,6 +3,7 @@
     python benchmarks/sweeps.py                  # 64 and 1024 massive points, a few minutes
     python benchmarks/sweeps.py --quick          # 64 points only
     python benchmarks/sweeps.py --massless 10000 # also the 10 000-point massless sweep
+    python benchmarks/sweeps.py --only-1024      # 1024 points alone (rounds / 2 of them)
 
 Each round runs, interleaved (this machine's speed swings by up to 2× between minutes): the
 plain loop (``simulate`` on every point in one thread, nothing stored), ``cdpr.sweep`` into a
@@ -292,14 +293,18 @@ def report(count: int, plant: str, times: dict[str, np.ndarray]) -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="64 points only")
-    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--rounds", type=int, default=5, help="rounds of 64 (half for 1024)")
     parser.add_argument("--massless", type=int, default=0, help="also a massless sweep of N")
+    parser.add_argument("--only-1024", action="store_true", help="the 1024 points alone")
     args = parser.parse_args()
-    plans = [(64, True)] + ([] if args.quick else [(1024, False)])
+    plans = [] if args.only_1024 else [(64, True)]
+    plans += [] if args.quick else [(1024, False)]
     for count, processes in plans:
         rounds = args.rounds if count <= 64 else max(1, args.rounds // 2)
         for line in report(count, "massive", measure(count, "massive", rounds, processes)):
             print(line, flush=True)
+    if args.only_1024:
+        return
     for line in report(64, "massive", fresh_processes(64, args.rounds)):
         print(line.replace("plain loop", "plain loop (fresh processes)", 1), flush=True)
     for count in (64, 1024):
