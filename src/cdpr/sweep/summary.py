@@ -128,6 +128,7 @@ class GriddedSummary:
         """Write the chunks that received rows since the last write into the store."""
         if self._dirty:
             _run(self._write(path))
+            self._dirty = set()  # kept if a write failed: the next one tries them again
 
     async def _create(self, path: Path) -> None:
         import zarr.api.asynchronous as za
@@ -146,6 +147,7 @@ class GriddedSummary:
         arrays = dict(zip(names, await asyncio.gather(*made), strict=True))
         coordinates = [arrays[key].setitem(..., v) for key, v in self.coordinates().items()]
         await asyncio.gather(*coordinates, *self._chunk_writes(arrays))
+        self._dirty = set()
 
     async def _array(self, group, name, values, dims, chunks, attrs):
         if values.dtype == object:
@@ -170,14 +172,14 @@ class GriddedSummary:
         await asyncio.gather(*self._chunk_writes(dict(zip(self.data, arrays, strict=True))))
 
     def _chunk_writes(self, arrays) -> list:
-        """Coroutines writing each dirty chunk of every variable (and clearing the set)."""
+        """Coroutines writing each dirty chunk of every variable (zarr ≥ 3.1.3 replaces each
+        chunk file atomically: a reader sees a chunk before or after a write)."""
         writes = []
         for corner in sorted(self._dirty):
             cells = tuple(
                 slice(c * size, (c + 1) * size) for c, size in zip(corner, self.chunks, strict=True)
             )
             writes += [arrays[name].setitem(cells, self.data[name][cells]) for name in self.data]
-        self._dirty = set()
         return writes
 
 
