@@ -24,19 +24,6 @@ import numpy as np
 
 from .grammar import SweepSpec
 
-METRICS = (
-    "max_tracking_error",
-    "rms_tracking_error",
-    "max_orientation_error",
-    "tension_commanded_min",
-    "tension_commanded_max",
-    "tension_end_min",
-    "tension_end_max",
-    "tension_along_min",
-    "infeasible_ticks",
-    "slack_events",
-    "wall_time",
-)
 UNITS = {
     "max_tracking_error": ("m", "largest distance of the EE from its reference"),
     "rms_tracking_error": ("m", "RMS distance of the EE from its reference"),
@@ -50,6 +37,8 @@ UNITS = {
     "slack_events": ("1", "slack events"),
     "wall_time": ("s", "wall time of the run's loop"),
 }
+METRICS = tuple(UNITS)
+"""The summary's metrics, in the order of its variables and of the CSV's columns."""
 PENDING, OK, FAILED = 0, 1, 2
 """Values of the summary's ``status`` variable."""
 STATUS_ATTRS = {
@@ -113,7 +102,8 @@ class GriddedSummary:
             name: (self.dims, values.copy(), self.variable_attrs(name))
             for name, values in self.data.items()
         }
-        variables["status"][2]["flag_values"] = np.array([PENDING, OK, FAILED], np.int8)
+        status = variables["status"][2]
+        status["flag_values"] = np.array(status["flag_values"], np.int8)  # the variable's dtype
         coords = {k: (k, v, self.coordinate_attrs(k)) for k, v in self.coordinates().items()}
         return xr.Dataset(variables, coords=coords, attrs=self.attrs())
 
@@ -135,18 +125,18 @@ class GriddedSummary:
 
         group = await za.open_group(store=str(path), mode="w", zarr_format=3)
         await group.update_attributes(self.attrs())
-        made = []
-        for key, values in self.coordinates().items():
-            attrs = self.coordinate_attrs(key)
-            made.append(self._array(group, key, values, (key,), values.shape, attrs))
-        for name, values in self.data.items():
-            made.append(
-                self._array(group, name, values, self.dims, self.chunks, self.variable_attrs(name))
-            )
-        names = [*self.coordinates(), *self.data]
-        arrays = dict(zip(names, await asyncio.gather(*made), strict=True))
-        coordinates = [arrays[key].setitem(..., v) for key, v in self.coordinates().items()]
-        await asyncio.gather(*coordinates, *self._chunk_writes(arrays))
+        coords = self.coordinates()
+        made = [
+            self._array(group, key, v, (key,), v.shape, self.coordinate_attrs(key))
+            for key, v in coords.items()
+        ]
+        made += [
+            self._array(group, name, v, self.dims, self.chunks, self.variable_attrs(name))
+            for name, v in self.data.items()
+        ]
+        arrays = dict(zip([*coords, *self.data], await asyncio.gather(*made), strict=True))
+        filled = [arrays[key].setitem(..., v) for key, v in coords.items()]
+        await asyncio.gather(*filled, *self._chunk_writes(arrays))
         self._dirty = set()
 
     async def _array(self, group, name, values, dims, chunks, attrs):
