@@ -38,16 +38,38 @@ TARGETS = [
 ]
 
 
+@pytest.mark.parametrize("law", ["paper", "exact"])
 @pytest.mark.parametrize("kind, case, wn, target, measured", TARGETS)
 def test_compensating_controllers_meet_their_targets_on_the_massive_plant(
-    kind, case, wn, target, measured
+    kind, case, wn, target, measured, law
 ):
-    result = run(case, kind, wn)
+    """Under either length law of the plant (``massive.length_law``): each controller inverts
+    the law the plant applies (measured with the exact law: 2.707, 0.869, 0.028, 0.0076 mm
+    compensated; 0.018, 0.022, 0.017, 0.014 mm model-based)."""
+    result = run(case, kind, wn, **{"massive.length_law": law})
     assert result.metadata["engine"] == "compiled"
     assert result.max_tracking_error <= target
     assert result.infeasible_ticks == 0
     # the PID, designed for massless cables, misses by far (the problem being solved)
-    assert run(case, "pid", wn).max_tracking_error > 20 * measured
+    pid = run(case, "pid", wn, **{"massive.length_law": law})
+    assert pid.max_tracking_error > 20 * measured
+
+
+@pytest.mark.parametrize("kind", ["compensated", "model-based"])
+@pytest.mark.parametrize("plant_law, controller_law", [("exact", "paper"), ("paper", "exact")])
+def test_a_controller_that_inverts_the_other_length_law_misses(kind, plant_law, controller_law):
+    """Why the controllers follow the plant's law: stated wrongly
+    (``controller.model.length_law``), the command is off by about T²/EA per cable and case 1
+    at ωn = 3 misses by 73 / 73 mm (an exact plant) and 159 / 347 mm (a paper plant), where
+    the right law gives 2.6–2.7 mm and 0.018 mm; an independent lumped-mass plant measured
+    73.5 and 75.0 mm for the first."""
+    wrong = run(
+        "paper-case1",
+        kind,
+        3.0,
+        **{"massive.length_law": plant_law, "controller.model.length_law": controller_law},
+    )
+    assert wrong.max_tracking_error > 50e-3
 
 
 @pytest.mark.parametrize("quantity", ["EA", "rhoA"])
@@ -70,10 +92,17 @@ def same(a, b, tol=1e-9):
 
 
 @pytest.mark.parametrize("kind", ["compensated", "model-based"])
-@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
-def test_the_compiled_steps_equal_their_readable_faces(kind, case):
+@pytest.mark.parametrize(
+    "case, law", [("paper-case1", "paper"), ("paper-case2", "paper"), ("paper-case1", "exact")]
+)
+def test_the_compiled_steps_equal_their_readable_faces(kind, case, law):
     s = cdpr.load(case).override(
-        {"controller.kind": kind, "controller.natural_frequency": 3.0, "simulation.duration": 0.6}
+        {
+            "controller.kind": kind,
+            "controller.natural_frequency": 3.0,
+            "simulation.duration": 0.6,
+            "massive.length_law": law,
+        }
     )
     fast, slow = cdpr.simulate(s, "massive"), cdpr.simulate(s, "massive", engine="python")
     assert (fast.metadata["engine"], slow.metadata["engine"]) == ("compiled", "python")
@@ -139,11 +168,13 @@ def test_on_the_massless_plant_the_model_error_costs_in_proportion(kind):
         ("model-based", 10.0, 0.05e-3),
     ],
 )
-def test_on_another_robot(kind, wn, target):
-    """Six cables, 30 × 15 m, a 2.5 m circle (examples/gallery/six-cables.toml): the PID misses by
-    205 mm (ωn = 3) and 24 mm (ωn = 10); measured 0.85 / 0.029 / 0.19 / 0.018 mm."""
+@pytest.mark.parametrize("law", ["paper", "exact"])
+def test_on_another_robot(kind, wn, target, law):
+    """Six cables, 30 × 15 m, a 2.5 m circle (examples/gallery/six-cables.toml), under either
+    length law: the PID misses by 205 mm (ωn = 3) and 24 mm (ωn = 10); measured 0.85 / 0.029 /
+    0.19 / 0.018 mm with the paper's law."""
     s = cdpr.load(SIX_CABLES).override(
-        {"controller.kind": kind, "controller.natural_frequency": wn}
+        {"controller.kind": kind, "controller.natural_frequency": wn, "massive.length_law": law}
     )
     result = cdpr.simulate(s, "massive")
     assert result.max_tracking_error <= target and result.infeasible_ticks == 0

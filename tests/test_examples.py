@@ -102,7 +102,9 @@ def test_a_loop_for_a_scripts_classes_calls_every_step_through_pointers():
     assert prepared.loop is loop.run_uncached
     assert not any(map(is_direct, prepared.steps))
     prepared = compiled.prepare(builtin)
-    assert prepared.loop is loop.run and all(map(is_direct, prepared.steps))
+    # the built-in PID is inlined; the massive plant's steps are called through pointers
+    assert prepared.loop is loop.run and is_direct(prepared.steps.controller)
+    assert not any(map(is_direct, prepared.steps[1:]))
 
 
 def test_only_cdprs_own_classes_go_into_the_loop_cache():

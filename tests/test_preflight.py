@@ -96,6 +96,21 @@ def test_cables_too_soft_for_their_tensions_are_a_problem_not_a_traceback():
     assert "stiffness" not in kinds(check(cdpr.load("paper-case1"), frequencies=False))
 
 
+@pytest.mark.parametrize("kind", ["compensated", "model-based"])
+def test_a_controller_inverting_another_length_law_than_the_plants_is_reported(kind):
+    """Stated apart (``controller.model.length_law``), the laws are named in a finding; left
+    unset, the controller follows the plant and nothing is reported."""
+    base = cdpr.load("paper-case1").override(
+        {"controller.kind": kind, "massive.length_law": "exact"}
+    )
+    apart = check(base.override({"controller.model.length_law": "paper"}), frequencies=False)
+    (law,) = [f for f in apart.findings if f.kind == "length-law"]
+    assert not law.problem and "paper length law" in law.message and "exact one" in law.message
+    assert "length-law" not in kinds(check(base, frequencies=False))
+    pid = base.override({"controller.kind": "pid", "controller.model.length_law": "paper"})
+    assert "length-law" not in kinds(check(pid, frequencies=False))
+
+
 def test_modes_near_the_bandwidth_are_reported():
     """Case 1: the EE's lowest mode, 1.62 Hz = 10.2 rad/s, within 3× of ωn = 10 rad/s; at
     ωn = 3 rad/s (9 < 10.2) it is not, but the cables' (18.8 rad/s, EE held) stays below 30."""

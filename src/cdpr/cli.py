@@ -331,6 +331,7 @@ def run(
     from .plants import expand
     from .results import Result, ResultFileError
     from .simulate import SimulationError, simulate
+    from .warmup import compile_ahead
 
     try:
         if from_result is not None:
@@ -364,10 +365,12 @@ def run(
         raise fail(str(exc)) from None
 
     target = output_folder(out_dir or Path("cdpr-out") / resolved.name)
-    if check:
-        with SetupNotice(f"{resolved.name} · pre-flight check"):
-            report = run_check(resolved)
-        print_findings(report)
+    if check:  # meanwhile a helper process compiles the run's kernels on the other core
+        with compile_ahead(resolved, plants) as ahead:
+            with SetupNotice(f"{resolved.name} · pre-flight check"):
+                report = run_check(resolved)
+            print_findings(report)
+            ahead.wait()
     results, failures, shown = {}, {}, set()
     for name in plants:
         bar = ProgressBar(f"{resolved.name} · {name}")

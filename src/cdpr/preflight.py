@@ -33,6 +33,8 @@ rule of thumb that keeps a flexible mode out of a loop's crossover."""
 ERROR_ADVICE = 1e-3
 """Estimated position error from ignoring the cables' mass above which another controller
 kind is suggested [m]."""
+COMPENSATING = ("compensated", "model-based")
+"""The controller kinds that invert a length law."""
 FREQUENCY_POSES = 9
 """Poses along the path where the natural frequencies are computed [-]."""
 MASSLESS_TICKS = 3000
@@ -87,6 +89,7 @@ def check(scenario, frequencies: bool = True) -> Preflight:
     report = Preflight(scenario.name)
     _geometry(report, robot, W, times)
     _stiffness(report, scenario)
+    _length_law(report, scenario)
     _massless(report, W, wrench, times, system.limits)
     _massive(report, scenario, W, times, reference)
     if frequencies:
@@ -109,6 +112,26 @@ def _stiffness(report, scenario) -> None:
                 "law L = l (1 − T/EA) holds for T ≪ EA only; raise cables.EA or lower "
                 "cables.f_max",
                 value=float(strain),
+            )
+        )
+
+
+def _length_law(report, scenario) -> None:
+    """The length law a compensating controller inverts against the one the plant applies."""
+    if scenario.controller.kind not in COMPENSATING:
+        return
+    plant, controller = scenario.massive.length_law, scenario.controller_length_law()
+    report.table.append(("length law, plant / controller", f"{plant} / {controller}", ""))
+    if plant != controller:
+        report.findings.append(
+            Finding(
+                "length-law",
+                False,
+                f"the {scenario.controller.kind} controller inverts the {controller} length "
+                f"law (controller.model.length_law) but the massive plant applies the "
+                f"{plant} one (massive.length_law): its commands are off by about T²/EA per "
+                "cable, tens of millimetres of error in the paper's cases; leave "
+                "controller.model.length_law unset to follow the plant",
             )
         )
 

@@ -1,45 +1,96 @@
-"""Compile every built-in kernel once (numba caches them on disk for later processes).
+"""Compile the built-in kernels ahead of their use (numba caches them on disk for later
+processes).
 
-A short run of each built-in controller and plant with each integrator, compiled loop and
-Python loop, a pre-flight check (the controller replay, the massive plant's statics and
-Jacobian), and the plants' steps as first-class functions (the loop of a script's controller
-calls them so: ``cdpr.engine.compiled.prepare``) cover the kernels a run can reach;
-processes started afterwards (sweep and reproduction workers, the CLI) load them from the
-cache instead of compiling them side by side.
+``python -m cdpr.warmup`` compiles every kernel a run can reach: a short run of each built-in
+controller and plant with each integrator, compiled loop and Python loop, a pre-flight check
+(the controller replay, the massive plant's statics and Jacobian), and the plants' steps as
+first-class functions (the loop of a script's controller calls them so:
+``cdpr.engine.compiled.prepare``). It splits the work into two parts that run in two
+processes at once where the machine has two cores (numba compiles one function at a time in
+a process; ``cdpr.kernels.cache`` makes their saves safe side by side).
 
-Run it in a process of its own (``python -m cdpr.warmup``): numba's freshly compiled code and
-the code it loads from its cache can differ in the last bit of a result (they are optimised
-apart, and the kernels allow reassociation), so a process that compiled a kernel would not
-reproduce, to the bit, the runs of the processes that load it.
+``compile_ahead(scenario, plants)`` starts a helper process that compiles one run's kernels
+while the caller does something else (``cdpr run`` checks the plan meanwhile); the caller
+then loads them from the cache. A stamp in numba's cache folder per controller kind and plant
+(with the kernels' digest) says that their run's kernels are compiled, so that later runs
+start no helper.
+
+Each part runs in a process of its own: numba's freshly compiled code and the code it loads
+from its cache can differ in the last bit of a result (they are optimised apart, and the
+kernels allow reassociation), so a process that compiled a kernel would not reproduce, to the
+bit, the runs of the processes that load it.
 """
 
 from __future__ import annotations
 
+import argparse
+import os
+import subprocess
+import sys
 import time
 import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+from .kernels.cache import cache_folder
+
+PARTS = ("massive", "rest")
+"""The warm-up's parts: the massive plant with every controller; the massless plant, the
+Python loop and the pre-flight check."""
+SHORT = {"simulation.duration": 0.003, "simulation.shape_every": 1}
+"""A run of three ticks that reaches every kernel of a full one (recording shapes too)."""
 
 
-def warm_up() -> float:
-    """Compile or load every built-in kernel; returns the time it took [s]."""
-    from .controllers import controller_kinds
+def warm_up(parallel: bool | None = None) -> float:
+    """Compile or load every built-in kernel, in two processes at once (``parallel``: by
+    default where this machine has two cores or more); returns the time it took [s]."""
+    began = time.perf_counter()
+    if parallel is None:
+        parallel = (os.cpu_count() or 1) >= 2
+    if not parallel:
+        for part in PARTS:
+            _run_part(part)
+        return time.perf_counter() - began
+    helpers = [_start(["--part", part]) for part in PARTS]
+    failed = [part for part, helper in zip(PARTS, helpers, strict=True) if helper.wait() != 0]
+    if failed:
+        raise RuntimeError(f"cdpr warm-up: the part(s) {', '.join(failed)} failed")
+    return time.perf_counter() - began
+
+
+def _run_part(part: str) -> None:
+    """One part of the warm-up. Each part takes first what the other does not need: "rest"
+    reaches the kernels the two share (the model-based controller's, the Python loop's of the
+    massive plant) last, when "massive" has usually cached them."""
     from .preflight import check
     from .scenario import load
     from .simulate import simulate
 
-    began = time.perf_counter()
-    short = {"simulation.duration": 0.003, "simulation.shape_every": 1}
+    cases = [
+        load(case).override(SHORT | {"massive.integrator": integrator})
+        for case, integrator in (("paper-case1", "rk4"), ("paper-case2", "etdrk4"))
+    ]
+    kinds = ("pid", "compensated", "model-based")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        for case, integrator in (("paper-case1", "rk4"), ("paper-case2", "etdrk4")):
-            scenario = load(case).override(short | {"massive.integrator": integrator})
-            for kind in controller_kinds():
-                for plant in ("massless", "massive"):
-                    for engine in ("compiled", "python"):
-                        simulate(scenario.override({"controller.kind": kind}), plant, engine=engine)
-            for plant in ("massless", "massive"):
-                _plant_pointers(scenario, plant)
-        check(load("paper-case2").override(short))
-    return time.perf_counter() - began
+        if part == "massive":
+            for scenario in cases:
+                for kind in kinds:
+                    simulate(scenario.override({"controller.kind": kind}), "massive")
+            _plant_pointers(cases[0], "massive")
+            _stamp(kinds, ["massive"])
+            return
+        for kind in kinds:
+            for scenario in cases:
+                simulate(scenario.override({"controller.kind": kind}), "massless")
+            if kind == "compensated":
+                _plant_pointers(cases[0], "massless")
+                check(load("paper-case2").override(SHORT))
+        _stamp(kinds, ["massless"])
+        for plant in ("massless", "massive"):
+            for kind in kinds:
+                for scenario in cases:
+                    simulate(scenario.override({"controller.kind": kind}), plant, engine="python")
 
 
 def _plant_pointers(scenario, plant: str) -> None:
@@ -52,5 +103,132 @@ def _plant_pointers(scenario, plant: str) -> None:
     plant_pointers(system.plant.compiled(system.recording.sigma))
 
 
+def _run_scenario(text: str, plants: Sequence[str]) -> None:
+    """Three ticks of the scenario (TOML text) on each plant: compiles what its run needs;
+    then the natural modes of the pre-flight check (the massive plant's statics and Jacobian),
+    which the check reaches last."""
+    from .plants import PlantError, make_plant
+    from .plants.equilibrium import EquilibriumError
+    from .scenario import from_toml
+    from .simulate import SimulationError, simulate
+    from .workspace.frequencies import natural_modes
+
+    scenario = from_toml(text).override(SHORT)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for plant in plants:
+            try:
+                simulate(scenario, plant)
+            except SimulationError:  # three ticks that fail still compiled the loop
+                pass
+            _stamp([scenario.controller.kind], [plant])
+        massive = make_plant(scenario, "massive")
+        try:
+            natural_modes(massive, massive.equilibrium(scenario.make_trajectory()(0.0)[0]))
+        except (EquilibriumError, PlantError):  # the check will say why
+            pass
+
+
+def _stamps(kinds: Sequence[str], plants: Sequence[str]) -> list[Path] | None:
+    """The stamps saying that the runs of these controller kinds and plants are compiled, or
+    None where numba's cache folder cannot be told."""
+    from .kernels import loop
+
+    folder = cache_folder(loop.run)
+    if folder is None:
+        return None
+    return [folder / f"cdpr-run-{kind}-{plant}.compiled" for kind in kinds for plant in plants]
+
+
+def _stamp(kinds: Sequence[str], plants: Sequence[str]) -> None:
+    from .kernels import SOURCES
+
+    for path in _stamps(kinds, plants) or []:
+        try:
+            path.write_text(SOURCES)
+        except OSError:  # no cache to write to: numba caches nothing there either
+            return
+
+
+def compiled_already(kind: str, plants: Sequence[str]) -> bool:
+    """Whether runs of the controller ``kind`` on ``plants`` find their kernels compiled."""
+    from .kernels import SOURCES
+
+    stamps = _stamps([kind], plants)
+    if stamps is None:
+        return False
+    try:
+        return all(path.read_text() == SOURCES for path in stamps)
+    except OSError:
+        return False
+
+
+def _start(arguments: list[str], piped: bool = False) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "cdpr.warmup", *arguments],
+        stdin=subprocess.PIPE if piped else subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
+
+
+class AheadOfTime:
+    """A helper process compiling a run's kernels; ``wait()`` before the run (``with``: ends
+    it on the way out, whatever happened)."""
+
+    def __init__(self, scenario, plants: Sequence[str]) -> None:
+        self.process = None
+        if (os.cpu_count() or 1) < 2:  # no second core: the run compiles in its own time
+            return
+        if compiled_already(scenario.controller.kind, plants):
+            return
+        try:
+            self.process = _start(["--scenario", "-", "--plant", *plants], piped=True)
+            self.process.stdin.write(scenario.to_toml())
+            self.process.stdin.close()
+        except OSError:  # no helper: the run compiles what it needs itself
+            self.stop()
+
+    def wait(self, timeout: float = 600.0) -> None:
+        """Wait until the helper is done (at most ``timeout`` [s]; then the run compiles)."""
+        if self.process is None:
+            return
+        try:
+            self.process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.stop()
+
+    def stop(self) -> None:
+        if self.process is not None and self.process.poll() is None:
+            self.process.kill()
+            self.process.wait()
+
+    def __enter__(self) -> AheadOfTime:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+def compile_ahead(scenario, plants: Sequence[str]) -> AheadOfTime:
+    """Start compiling, in a helper process, what running ``scenario`` on ``plants`` needs."""
+    return AheadOfTime(scenario, plants)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m cdpr.warmup", description=__doc__)
+    parser.add_argument("--part", choices=PARTS, help="compile one part of the kernels")
+    parser.add_argument("--scenario", help="'-': compile one run of the TOML on stdin")
+    parser.add_argument("--plant", nargs="+", default=["massless"])
+    args = parser.parse_args(argv)
+    if args.scenario == "-":
+        _run_scenario(sys.stdin.read(), args.plant)
+    elif args.part:
+        _run_part(args.part)
+    else:
+        print(f"cdpr kernels compiled or loaded in {warm_up():.1f} s")
+
+
 if __name__ == "__main__":
-    print(f"cdpr kernels compiled or loaded in {warm_up():.1f} s")
+    main()

@@ -2,8 +2,10 @@
 into account algebraically (no internal dynamics). Readable NumPy face; the compiled step is
 ``cdpr.kernels.compensated``. Terms (``controller.terms``), each switchable:
 
-- ``length-law``: the plant sets L = l (1 − T/EA), so the force a straight cable carries is
-  T/(1 − T/EA), not T; the command is the T that yields the wanted unstretched length.
+- ``length-law``: the command is the T that yields the wanted unstretched length under the
+  plant's length law (``length_law``). Under the paper's L = l (1 − T/EA) the force a straight
+  cable carries is T/(1 − T/EA), not T; under the exact L = l / (1 + T/EA) it is T, and the
+  term changes nothing.
 - ``end-force``: the force of a sagging cable at the EE is the static consistent end force
   F = EA q₀/L − EA ∫ t̂ dσ + ρA L g e_z/2: part of the cable's weight hangs on the EE and the
   end direction differs from the chord. The sag shape is the linearised Galerkin statics,
@@ -30,7 +32,7 @@ from .inversion import (
     midpoint_references,
     solve_lengths,
 )
-from .options import TERMS
+from .options import TERMS, check_length_law
 from .pid import ControllerSettings
 
 
@@ -66,7 +68,8 @@ class CompensatedController:
     """The compensated controller for one robot (see the module docstring).
 
     EA [N], rhoA [kg/m]: the controller's model of the cables; modes: Galerkin modes of its
-    static sag shape; terms: the corrections it applies (a subset of ``TERMS``)."""
+    static sag shape; terms: the corrections it applies (a subset of ``TERMS``); length_law:
+    the law ("paper" or "exact") by which the plant turns the command into a length."""
 
     name = "compensated"
 
@@ -82,6 +85,7 @@ class CompensatedController:
         terms=TERMS,
         modes: int = 8,
         gravity: float = GRAVITY,
+        length_law: str = "paper",
     ) -> None:
         from ..plants.galerkin import GalerkinBasis
 
@@ -92,7 +96,9 @@ class CompensatedController:
         self.f_min, self.f_max, self.EA, self.rhoA, self.gravity = f_min, f_max, EA, rhoA, gravity
         self.terms = tuple(t for t in TERMS if t in terms)
         self.basis = GalerkinBasis.build(modes)
-        self.limits = Limits(f_min, f_max, EA, "length-law" in self.terms)
+        self.length_law = check_length_law(length_law)
+        paper_law = "length-law" in self.terms and length_law == "paper"
+        self.limits = Limits(f_min, f_max, EA, paper_law)
         self.midpoint = "midpoint" in self.terms
         self.reference_offsets = (0.0, 0.5, 1.0) if self.midpoint else (0.0,)
         g = settings.gains
@@ -186,7 +192,7 @@ class CompensatedController:
         params = kernel.CompensatedParams(
             gains=FeedbackParams(fb.kp, fb.kd, fb.ki, fb.feedforward, fb.limit, fb.sample_time),
             limits=LimitParams(
-                float(self.f_min), float(self.f_max), float(self.EA), self.limits.length_law
+                float(self.f_min), float(self.f_max), float(self.EA), self.limits.paper_law
             ),
             anchors=robot.anchors,
             attachments=robot.attachments,
@@ -235,4 +241,5 @@ def make(scenario, robot: Robot, trajectory: Trajectory) -> CompensatedControlle
         scenario.controller.terms,
         scenario.massive.modes,
         scenario.simulation.gravity,
+        scenario.controller_length_law(),
     )

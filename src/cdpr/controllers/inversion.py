@@ -70,18 +70,19 @@ def attachment_acceleration(acceleration: np.ndarray, rate: float, r: np.ndarray
 
 @dataclass(frozen=True)
 class Limits:
-    """Tension limits [N] of the commanded force, EA [N] of the model, and whether the plant
-    turns the command into a length by the paper's law L = l (1 − T/EA) (else the command is
-    taken as the tension of a straight cable, as a massless design does)."""
+    """Tension limits [N] of the commanded force, EA [N] of the model, and the length law the
+    command is inverted through: ``paper_law``, the paper's L = l (1 − T/EA); else Hooke's
+    L = l / (1 + T/EA), under which the command is the tension of the straight cable (the
+    plant's exact law, and what a design for massless cables assumes)."""
 
     f_min: float
     f_max: float
     EA: float
-    length_law: bool
+    paper_law: bool
 
     def bounds(self, chord: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(s_lo, s_hi) = 1/L for T = f_min and T = f_max at the chords l [1/m]."""
-        if self.length_law:
+        if self.paper_law:
             return (
                 1.0 / (chord * (1.0 - self.f_min / self.EA)),
                 1.0 / (chord * (1.0 - self.f_max / self.EA)),
@@ -90,7 +91,7 @@ class Limits:
 
     def command(self, lengths: np.ndarray, chord: np.ndarray) -> np.ndarray:
         """The tension to command for the unstretched lengths at the chords [N]."""
-        if self.length_law:
+        if self.paper_law:
             return self.EA * (1.0 - lengths / chord)
         return self.EA * (chord / lengths - 1.0)
 

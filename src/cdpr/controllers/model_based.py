@@ -8,8 +8,9 @@ the model runs half a tick with the previous command (the prediction); the PID d
 acceleration at the middle of the tick (reference at t + dt/2, tick-average feed-forward); the
 consistent end force of the predicted state, G_i = P_i/L + Q_i + R_i L
 (``massive_reference.end_force_parts``) with the end mass ρA L (1/3 − 2 Σ b_k²), gives the
-lengths (``inversion.solve_lengths``) and the paper's length law the command at the mid-tick
-chord; then the model runs the whole tick with that command, from the measured state.
+lengths (``inversion.solve_lengths``) and the model's length law (the plant's, unless
+``[controller.model] length_law`` states another) the command at the mid-tick chord; then the
+model runs the whole tick with that command, from the measured state.
 """
 
 from __future__ import annotations
@@ -47,7 +48,8 @@ class ModelBasedController:
         self.f_min, self.f_max, self.gravity = f_min, f_max, gravity
         cable = model.model.cable
         self.EA, self.rhoA = cable.EA, cable.rhoA
-        self.limits = Limits(f_min, f_max, cable.EA, True)
+        self.length_law = model.length_law
+        self.limits = Limits(f_min, f_max, cable.EA, self.length_law == "paper")
         g = settings.gains
         self.feedback = Feedback(
             np.asarray(g.kp, float),
@@ -70,7 +72,7 @@ class ModelBasedController:
         self.state = self.model.initial_state(start)
         chord = np.linalg.norm(self.model.model.chords(start), axis=1)
         self.lengths = self.model.initial_lengths.copy()
-        self.tensions = self.EA * (1.0 - self.lengths / chord)
+        self.tensions = self.limits.command(self.lengths, chord)
         self.half = self.model.half_tick()
 
     def command(self, t, pose, velocity, reference) -> Command:
@@ -130,7 +132,9 @@ class ModelBasedController:
         size, n = self.state.size, robot.n_cables
         params = kernel.ModelBasedParams(
             gains=FeedbackParams(fb.kp, fb.kd, fb.ki, fb.feedforward, fb.limit, fb.sample_time),
-            limits=LimitParams(float(self.f_min), float(self.f_max), float(self.EA), True),
+            limits=LimitParams(
+                float(self.f_min), float(self.f_max), float(self.EA), self.limits.paper_law
+            ),
             anchors=robot.anchors,
             attachments=robot.attachments,
             mass=float(robot.mass),
@@ -174,6 +178,7 @@ def make(scenario, robot: Robot, trajectory: Trajectory) -> ModelBasedController
             "cables.rhoA": model.rhoA or c.rhoA,
             "massive.modes": model.modes,
             "massive.quadrature_points": None,
+            "massive.length_law": scenario.controller_length_law(),
         }
     )
     return ModelBasedController(

@@ -16,16 +16,29 @@ DEFAULT_NATURAL_FREQUENCY = 10.0
 TERMS = ("length-law", "end-force", "inertia", "midpoint")
 """The corrections of the compensated controller (docs/control.md)."""
 Term = Literal["length-law", "end-force", "inertia", "midpoint"]
+LENGTH_LAWS = ("paper", "exact")
+"""How a plant turns a commanded tension T into an unstretched length: the paper's
+L = l (1 − T/EA), or the exact L = l / (1 + T/EA) (``massive.length_law``)."""
+LengthLaw = Literal["paper", "exact"]
+
+
+def check_length_law(law: str) -> str:
+    """``law`` if it is one of ``LENGTH_LAWS``, else a one-line ValueError."""
+    if law not in LENGTH_LAWS:
+        raise ValueError(f"length_law = {law!r}: choose one of {', '.join(LENGTH_LAWS)}")
+    return law
 
 
 class ControllerModel(Section):
     """The compensating controllers' own model of the cables: EA [N] and rhoA [kg/m] (default:
-    the cables' own, i.e. a perfect model) and the modes per cable of the model-based
-    controller's internal Galerkin model."""
+    the cables' own, i.e. a perfect model), the modes per cable of the model-based
+    controller's internal Galerkin model, and the length law it inverts (default: the massive
+    plant's, ``massive.length_law``; the pre-flight says when the two differ)."""
 
     EA: Positive | None = None
     rhoA: Positive | None = None
     modes: Annotated[int, Field(ge=1, le=64)] = 4
+    length_law: LengthLaw | None = None
 
 
 class ControllerSection(Section):

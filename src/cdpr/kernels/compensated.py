@@ -108,7 +108,8 @@ def compensated_step(params, state, t, pose, velocity, reference, forces):
 
 
 class CompensatedStep(NamedTuple):
-    """Marker: the loop calls ``compensated_step`` directly."""
+    """Marker: the loop calls ``compensated_step`` directly (inlined: a loop with it compiles
+    in about 1 s more, where a call through a pointer cost 6 % of a massless run)."""
 
 
 direct(CompensatedStep, compensated_step)

@@ -34,7 +34,7 @@ class Limits(NamedTuple):
     f_min: float  # [N]
     f_max: float  # [N]
     EA: float  # [N]
-    length_law: bool  # the plant applies L = l (1 − T/EA) to the command
+    paper_law: bool  # the command is inverted through L = l (1 − T/EA), else L = l / (1 + T/EA)
 
 
 class Scratch(NamedTuple):
@@ -206,7 +206,7 @@ def solve_lengths(sc, end_mass_rate, lengths, mass, inertia, gravity, limits, fo
     n = lengths.shape[0]
     EA, f_min, f_max = limits.EA, limits.f_min, limits.f_max
     for i in range(n):
-        if limits.length_law:
+        if limits.paper_law:
             lo = 1.0 / (sc.chord[i] * (1.0 - f_min / EA))
             hi = 1.0 / (sc.chord[i] * (1.0 - f_max / EA))
         else:
@@ -237,7 +237,7 @@ def solve_lengths(sc, end_mass_rate, lengths, mass, inertia, gravity, limits, fo
         for i in range(n):
             lengths[i] = 1.0 / (sc.s_lo[i] + sc.span[i] * sc.x[i])
     for i in range(n):
-        if limits.length_law:
+        if limits.paper_law:
             forces[i] = EA * (1.0 - lengths[i] / sc.chord[i])
         else:
             forces[i] = EA * (sc.chord[i] / lengths[i] - 1.0)

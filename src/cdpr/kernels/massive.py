@@ -265,11 +265,11 @@ def jacobian(y, u, kind, params, out):
     for j in range(size):
         h = max(abs(y[j]), 1e-3) * 1e-7
         plus[j] = y[j] + h
-        status = massive_rhs(plus, u, kind, params, up, forces, lowest, slack, work, failure)
+        status = massive_rhs_call(plus, u, kind, params, up, forces, lowest, slack, work, failure)
         if status != Status.OK:
             return status
         plus[j] = y[j] - h
-        status = massive_rhs(plus, u, kind, params, down, forces, lowest, slack, work, failure)
+        status = massive_rhs_call(plus, u, kind, params, down, forces, lowest, slack, work, failure)
         if status != Status.OK:
             return status
         plus[j] = y[j]
@@ -280,5 +280,7 @@ def jacobian(y, u, kind, params, out):
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def massive_rhs_call(y, u, kind, params, out, forces, min_tension, slack, work, failure):
-    """``massive_rhs`` as a function of its own (not inlined into its callers)."""
+    """``massive_rhs`` as a function of its own, called rather than inlined: an inlined copy
+    costs its caller 2–4 s of compilation, a call about 0.1 µs (its arguments are some 160
+    machine words); RK4 inlines its one copy, the rest call this."""
     return massive_rhs(y, u, kind, params, out, forces, min_tension, slack, work, failure)

@@ -11,10 +11,9 @@ import numpy as np
 from numba import njit
 
 from .etd import EtdWork, etd_tick, make_etd_work
-from .massive import MassiveParams, massive_rhs
+from .massive import MassiveParams, massive_rhs_call
 from .massive_rk4 import StepWork, keep_first_stage, make_step_work, massive_step
 from .options import FAST, NO_REFCOUNTS
-from .protocol import direct
 from .status import Status
 
 
@@ -83,7 +82,7 @@ def evaluate(params, y, u, work, outputs, failure):
     """Outputs at y under the input u, without stepping (failure.substep = −1)."""
     step = work.step
     failure.substep[0] = -1
-    status = massive_rhs(
+    status = massive_rhs_call(
         y,
         u,
         params.law,
@@ -124,18 +123,6 @@ def shapes(params, y, work, out):
             out[i, p, 1] = pz
 
 
-class MassiveAdvance(NamedTuple):
-    """Marker: the loop calls ``advance`` directly."""
-
-
-class MassiveEvaluate(NamedTuple):
-    """Marker: the loop calls ``evaluate`` directly."""
-
-
-class MassiveShapes(NamedTuple):
-    """Marker: the loop calls ``shapes`` directly."""
-
-
-direct(MassiveAdvance, advance)
-direct(MassiveEvaluate, evaluate)
-direct(MassiveShapes, shapes)
+# No marker (``protocol.direct``): the loop calls these three through first-class pointers. A
+# tick costs microseconds and the pointer about 25 ns, while inlining them made every loop
+# that runs this plant recompile the whole plant (12–27 s cold, once per controller).

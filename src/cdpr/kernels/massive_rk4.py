@@ -52,9 +52,12 @@ def keep_first_stage(work, outputs):
 def massive_step(y, u, kind, h, steps, params, failure, work, outputs, record):
     """Classical RK4 in place over ``steps`` steps of h [s] with the input u held; returns a
     Status (failure.cable: cable, failure.substep: step of a failure). With ``record`` the
-    outputs of the first stage are kept in ``outputs``."""
+    outputs of the first stage are kept in ``outputs``.
+
+    The four stages are one loop around a single inlined right-hand side: four inlined copies
+    compiled for 14 s (of a cold start's 95 s) and ran no faster (benchmarks/compile.py)."""
     stages = work.stages
-    k1, k2, k3, k4, tmp = stages[0], stages[1], stages[2], stages[3], stages[4]
+    tmp = stages[4]
     forces, lowest, slack, rhs = work.forces, work.lowest, work.slack, work.rhs
     size = y.shape[0]
     if record:
@@ -62,26 +65,22 @@ def massive_step(y, u, kind, h, steps, params, failure, work, outputs, record):
     for step in range(steps):
         failure.substep[0] = step
         failure.scheme[0] = Scheme.RK4
-        status = massive_rhs(y, u, kind, params, k1, forces, lowest, slack, rhs, failure)
-        if status != Status.OK:
-            return status
-        if record and step == 0:
-            keep_first_stage(work, outputs)
-        for j in range(size):
-            tmp[j] = y[j] + 0.5 * h * k1[j]
-        status = massive_rhs(tmp, u, kind, params, k2, forces, lowest, slack, rhs, failure)
-        if status != Status.OK:
-            return status
-        for j in range(size):
-            tmp[j] = y[j] + 0.5 * h * k2[j]
-        status = massive_rhs(tmp, u, kind, params, k3, forces, lowest, slack, rhs, failure)
-        if status != Status.OK:
-            return status
-        for j in range(size):
-            tmp[j] = y[j] + h * k3[j]
-        status = massive_rhs(tmp, u, kind, params, k4, forces, lowest, slack, rhs, failure)
-        if status != Status.OK:
-            return status
+        for stage in range(4):
+            source = y
+            if stage > 0:
+                fraction = 1.0 if stage == 3 else 0.5
+                previous = stages[stage - 1]
+                for j in range(size):
+                    tmp[j] = y[j] + fraction * h * previous[j]
+                source = tmp
+            status = massive_rhs(
+                source, u, kind, params, stages[stage], forces, lowest, slack, rhs, failure
+            )
+            if status != Status.OK:
+                return status
+            if record and step == 0 and stage == 0:
+                keep_first_stage(work, outputs)
+        k1, k2, k3, k4 = stages[0], stages[1], stages[2], stages[3]
         finite = True
         for j in range(size):
             y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])

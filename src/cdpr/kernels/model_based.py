@@ -23,7 +23,7 @@ from .inversion import (
 )
 from .massive_plant import MassiveTick, MassiveWork, advance
 from .options import NO_REFCOUNTS
-from .protocol import Failure, Outputs, direct
+from .protocol import Failure, Outputs
 from .status import Status
 
 TENSIONS = 4
@@ -111,8 +111,6 @@ def model_based_step(params, state, t, pose, velocity, reference, forces):
     return feasible
 
 
-class ModelBasedStep(NamedTuple):
-    """Marker: the loop calls ``model_based_step`` directly."""
-
-
-direct(ModelBasedStep, model_based_step)
+# No marker (``protocol.direct``): the loop calls this step through a first-class pointer (a
+# step costs 5–12 µs with its own cable model, the pointer ~25 ns; inlined, every loop running
+# it recompiled that model).

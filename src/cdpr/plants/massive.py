@@ -125,6 +125,7 @@ class MassivePlant:
             tension_only,
             end_force == "consistent",
         )
+        self.length_law = length_law
         self.kind = CableInput.TENSION_PAPER if length_law == "paper" else CableInput.TENSION_EXACT
         self.sample_time = sample_time
         self.f_min, self.f_max = f_min, f_max
@@ -212,7 +213,7 @@ class MassivePlant:
                 "modes": self.model.m,
                 "quadrature_points": self.model.basis.quadrature,
                 "end_force": "consistent" if self.model.consistent else "paper",
-                "length_law": "paper" if self.kind is CableInput.TENSION_PAPER else "exact",
+                "length_law": self.length_law,
                 "tension_only": str(self.model.tension_only),
             },
         )

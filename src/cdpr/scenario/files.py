@@ -52,6 +52,8 @@ def _unset_keys(scenario: Scenario) -> dict[str, list[tuple[str, str]]]:
         for key in ("EA", "rhoA")
         if getattr(c.model, key) is None
     ]
+    if c.model.length_law is None:
+        model.append(("length_law", f"the massive plant's, {scenario.controller_length_law()!r}"))
     if model:
         unset["[controller.model]"] = model
     if scenario.simulation.duration is None:

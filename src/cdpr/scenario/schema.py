@@ -345,6 +345,11 @@ class ScenarioBase(Section):
             InfeasiblePolicy(c.infeasible),
         )
 
+    def controller_length_law(self) -> str:
+        """The length law the compensating controllers invert: ``controller.model.length_law``,
+        else the massive plant's (``massive.length_law``)."""
+        return self.controller.model.length_law or self.massive.length_law
+
     @property
     def duration(self) -> float:
         """Simulated time [s]: simulation.duration or the trajectory with its hold."""

@@ -1,0 +1,78 @@
+"""numba's on-disk cache of the kernels: kept fresh, and safe to fill from several processes.
+
+Freshness: numba invalidates a cached function only when its own source file changes, not
+when a kernel it calls (from another file) does; a stale cache then runs old code. ``clear_stale``
+hashes the sources of all kernels and clears their cache when the hash changes.
+
+Several processes: numba saves a cache entry by reading the function's index, naming the
+data file after the entries it found, and writing both. Two processes saving different
+variants of one function at once (two loops, say) pick the same data file, and the index can
+end up pointing a variant at the other's machine code. ``lock_saves`` makes every save hold an
+exclusive lock on a file beside the index (``fcntl.flock``; a platform without it saves as
+numba does), so that cdpr can compile in a helper process while the main one works
+(``cdpr.warmup``). Loading needs no lock: numba writes each file under a temporary name and
+renames it, and an entry whose data file is not there yet loads as missing (and compiles).
+``IndexDataCacheFile.save`` is numba API outside its public namespace; ``SAVES_LOCKED`` says
+whether this numba still has it (a test checks).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+try:
+    import fcntl
+except ImportError:  # not a POSIX platform
+    fcntl = None
+
+
+def clear_stale(here: Path) -> str:
+    """Clear the cache in ``here/__pycache__`` when the kernels' sources changed; returns the
+    digest of the sources."""
+    sources = sorted(here.glob("*.py"))
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()
+    cache = here / "__pycache__"
+    stamp = cache / "kernels.sha256"
+    try:
+        if stamp.is_file() and stamp.read_text() == digest:
+            return digest
+        cache.mkdir(exist_ok=True)
+        for stale in [*cache.glob("*.nbi"), *cache.glob("*.nbc")]:
+            stale.unlink(missing_ok=True)
+        stamp.write_text(digest)
+    except OSError:  # a read-only installation: numba cannot cache there either
+        pass
+    return digest
+
+
+def cache_folder(dispatcher) -> Path | None:
+    """The folder of numba's cache for a kernel (``_cache._cache_path``, numba API outside its
+    public namespace), or None where it cannot be told."""
+    path = getattr(getattr(dispatcher, "_cache", None), "_cache_path", None)
+    return Path(path) if isinstance(path, str) else None
+
+
+def lock_saves() -> bool:
+    """Make numba's cache saves hold a lock on ``INDEX.lock``; returns whether they do."""
+    try:
+        from numba.core.caching import IndexDataCacheFile
+    except ImportError:
+        return False
+    save = getattr(IndexDataCacheFile, "save", None)
+    if fcntl is None or save is None:
+        return False
+    if getattr(save, "cdpr_locked", False):
+        return True
+
+    def locked_save(self, key, data):
+        path = getattr(self, "_index_path", None)
+        if path is None:  # numba's layout changed: save as it does
+            return save(self, key, data)
+        with open(f"{path}.lock", "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            return save(self, key, data)
+
+    locked_save.cdpr_locked = True
+    IndexDataCacheFile.save = locked_save
+    return True
