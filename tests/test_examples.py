@@ -130,3 +130,13 @@ def test_the_waypoint_example_is_a_valid_scenario():
     assert s.trajectory.path == "waypoints" and s.trajectory.closed
     result = cdpr.simulate(s.override({"simulation.duration": 0.5}), "massless")
     assert result.max_tracking_error < 0.005
+
+
+def test_a_cdpr_controller_drives_a_plant_written_outside_cdpr():
+    """examples/external_plant.py: force-controlled winches of an independent NumPy plant,
+    driven through the step-wise face, reproduce cdpr's own massless run to 1e-9 m (case 1 at
+    ωn = 10: 1.324 mm); lengths held over the tick instead cost the PID 83 mm, far more."""
+    errors = example("external_plant").main()
+    force = errors["pid, force-controlled winches"]
+    assert abs(force - errors["pid, cdpr's massless plant"]) <= 1e-9
+    assert errors["pid, length-controlled winches"] > 20 * force

@@ -3,7 +3,14 @@
 The public API, re-exported explicitly.
 """
 
-from .controllers import CompiledController, InfeasiblePolicy, InfeasibleWrenchError
+from . import cable
+from .controllers import (
+    CompiledController,
+    InfeasiblePolicy,
+    InfeasibleWrenchError,
+    StepInputError,
+    make_controller,
+)
 from .controllers.pid import CartesianPID, ControllerSettings, PIDGains
 from .distribution import ForceDistribution, closed_form, improved_closed_form
 from .plants import make_plant, plant_names
@@ -36,6 +43,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SimulationError",
+    "StepInputError",
     "SweepResult",
     "System",
     "Trajectory",
@@ -43,10 +51,12 @@ __all__ = [
     "WorkspaceResult",
     "build",
     "builtin_names",
+    "cable",
     "closed_form",
     "improved_closed_form",
     "load",
     "load_workspace",
+    "make_controller",
     "make_plant",
     "plant_names",
     "open_sweep",

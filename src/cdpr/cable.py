@@ -20,6 +20,20 @@ from scipy.optimize import brentq
 
 from .robot import GRAVITY
 
+LENGTH_LAWS = ("paper", "exact")
+"""How a plant turns a commanded tension into an unstretched length (``commanded_length``)."""
+
+
+def commanded_length(tension, chord, EA: float, law: str = "paper") -> np.ndarray:
+    """The unstretched length L [m] a plant sets for the commanded tension T [N] at the chord
+    l [m] (arrays broadcast): the paper's law L = l (1 − T/EA) or the exact one
+    L = l / (1 + T/EA) (``massive.length_law``), EA [N]."""
+    if law not in LENGTH_LAWS:
+        raise ValueError(f"law = {law!r}: choose one of {', '.join(LENGTH_LAWS)}")
+    strain = np.asarray(tension, dtype=float) / EA
+    chord = np.asarray(chord, dtype=float)
+    return chord * (1.0 - strain) if law == "paper" else chord / (1.0 + strain)
+
 
 @dataclass(frozen=True)
 class CableProperties:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from ..step_inputs import StepInputError
 from . import compensated, model_based, pid
 from .base import (
     Command,
@@ -31,8 +32,11 @@ def controller_kinds() -> list[str]:
     return sorted(_REGISTRY)
 
 
-def make_controller(scenario, robot, trajectory) -> Controller:
-    """The controller of ``scenario.controller.kind``."""
+def make_controller(scenario, robot=None, trajectory=None) -> Controller:
+    """The controller of ``scenario.controller.kind`` for the scenario's robot and trajectory
+    (made from it unless given), ready to run: no plant is built (``controllers.stepwise``)."""
+    robot = scenario.make_robot() if robot is None else robot
+    trajectory = scenario.make_trajectory() if trajectory is None else trajectory
     return _REGISTRY[scenario.controller.kind](scenario, robot, trajectory)
 
 
@@ -46,6 +50,7 @@ __all__ = [
     "Controller",
     "InfeasiblePolicy",
     "InfeasibleWrenchError",
+    "StepInputError",
     "controller_kinds",
     "make_controller",
     "register",

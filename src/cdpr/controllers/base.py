@@ -72,7 +72,8 @@ class CompiledController:
     fractions at which the step wants the reference (the first must be 0); stop_on_infeasible:
     stop the run when the step reports infeasible forces; cables: how many forces the step
     writes (default: the rows of ``params.anchors``). Runs in the compiled loop and, step by
-    step from Python, in the Python loop.
+    step from Python, in the Python loop (``command``, which a loop outside cdpr can call too:
+    it has no trajectory of its own, so it takes the reference rows).
     """
 
     step: Any

@@ -34,6 +34,7 @@ from .inversion import (
 )
 from .options import TERMS, check_length_law
 from .pid import ControllerSettings
+from .stepwise import Stepwise
 
 
 def static_sag(EA, rhoA, gravity, k_pi, end_sign, q0, lengths, tension) -> np.ndarray:
@@ -64,7 +65,7 @@ def static_parts(EA, rhoA, gravity, basis, q0, lengths, tension, sag: bool):
     return P, -EA * np.einsum("q,nqc->nc", basis.weights, unit), R
 
 
-class CompensatedController:
+class CompensatedController(Stepwise):
     """The compensated controller for one robot (see the module docstring).
 
     EA [N], rhoA [kg/m]: the controller's model of the cables; modes: Galerkin modes of its
@@ -125,7 +126,11 @@ class CompensatedController:
         self.tension = np.full(n, 0.5 * (self.f_min + self.f_max))  # of the last tick [N]
         self.lengths = np.zeros(n)  # of the last tick [m]; zero: none yet
 
-    def command(self, t, pose, velocity, reference) -> Command:
+    def command(self, t, pose, velocity, reference=None) -> Command:
+        """Forces for the tick at t [s]; reference (offsets, 3, 3) as the loops sample it, or
+        None to sample the trajectory (``reference``)."""
+        if reference is None:
+            reference = self.reference(t)
         dt = self.settings.sample_time
         if self.midpoint:
             pose = pose + 0.5 * dt * velocity + 0.125 * dt * dt * self.acceleration

@@ -25,9 +25,10 @@ from ..trajectory import Trajectory
 from .base import Command, CompiledController, InfeasiblePolicy, InfeasibleWrenchError
 from .inversion import Feedback, Limits, attachment_acceleration, midpoint_references, solve_lengths
 from .pid import ControllerSettings
+from .stepwise import Stepwise
 
 
-class ModelBasedController:
+class ModelBasedController(Stepwise):
     """The model-based controller for one robot (see the module docstring); ``model`` is the
     controller's own massive plant (its parameters may differ from the real one's)."""
 
@@ -75,7 +76,14 @@ class ModelBasedController:
         self.tensions = self.limits.command(self.lengths, chord)
         self.half = self.model.half_tick()
 
-    def command(self, t, pose, velocity, reference) -> Command:
+    def command(self, t, pose, velocity, reference=None) -> Command:
+        """Forces for the tick at t [s]; reference (offsets, 3, 3) as the loops sample it, or
+        None to sample the trajectory (``reference``). The first command after construction
+        resets the controller (its model at rest in its start equilibrium)."""
+        if self.state is None:
+            self.reset()
+        if reference is None:
+            reference = self.reference(t)
         model = self.model.model
         measured = self.state.copy()
         measured[:3], measured[3:6] = pose, velocity

@@ -16,14 +16,16 @@ DEFAULT_NATURAL_FREQUENCY = 10.0
 TERMS = ("length-law", "end-force", "inertia", "midpoint")
 """The corrections of the compensated controller (docs/control.md)."""
 Term = Literal["length-law", "end-force", "inertia", "midpoint"]
-LENGTH_LAWS = ("paper", "exact")
-"""How a plant turns a commanded tension T into an unstretched length: the paper's
-L = l (1 − T/EA), or the exact L = l / (1 + T/EA) (``massive.length_law``)."""
 LengthLaw = Literal["paper", "exact"]
+"""How a plant turns a commanded tension T into an unstretched length: the paper's
+L = l (1 − T/EA), or the exact L = l / (1 + T/EA) (``massive.length_law``,
+``cdpr.cable.commanded_length``)."""
 
 
 def check_length_law(law: str) -> str:
-    """``law`` if it is one of ``LENGTH_LAWS``, else a one-line ValueError."""
+    """``law`` if it is one of ``cdpr.cable.LENGTH_LAWS``, else a one-line ValueError."""
+    from ..cable import LENGTH_LAWS
+
     if law not in LENGTH_LAWS:
         raise ValueError(f"length_law = {law!r}: choose one of {', '.join(LENGTH_LAWS)}")
     return law

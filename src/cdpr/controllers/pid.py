@@ -18,6 +18,7 @@ from ..kernels import pid as kernel
 from ..robot import GRAVITY, Robot
 from ..trajectory import Trajectory
 from .base import Command, CompiledController, InfeasiblePolicy, InfeasibleWrenchError
+from .stepwise import Stepwise
 
 
 @dataclass(frozen=True)
@@ -73,8 +74,9 @@ class CompiledPID(CompiledController):
         return infeasible_message(t, pose, wrench, self.params.f_min, self.params.f_max)
 
 
-class CartesianPID:
-    """The controller with its integral state; ``reset`` before a run, ``command`` every tick."""
+class CartesianPID(Stepwise):
+    """The controller with its integral state; ``reset`` before a run, ``command`` (or, with
+    checked inputs, ``step``) every tick."""
 
     name = "pid"
     reference_offsets = (0.0,)

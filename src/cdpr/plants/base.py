@@ -93,6 +93,21 @@ class Plant(Protocol):
         """Counters of the last run for the result's integration notes."""
 
 
+def checked_step(plant: str, state, size: int, u, n: int, what: str = "tensions [N]"):
+    """(state, u) of a plant's step as float arrays: a state of ``size`` entries (as
+    ``initial_state`` makes) and ``n`` finite inputs, else a one-line ``StepInputError`` (the
+    compiled kernels check no sizes)."""
+    from ..step_inputs import StepInputError, vector
+
+    state = np.asarray(state, dtype=float)
+    if state.shape != (size,):
+        raise StepInputError(
+            f"{plant} plant: the state has shape {state.shape}, not ({size},): pose, rate "
+            "and the plant's own entries, as initial_state(pose) makes it"
+        )
+    return state, vector(what.split(" ")[0], u, n, f"one per cable, {what}")
+
+
 def compiled_face(kernels, params, work, outputs, failure, role: str):
     """The ``PlantFace`` of a plant's kernels (advance, evaluate, shapes) with ``params`` and
     ``work``; their signatures are typed only if one of them needs compiling (a built-in

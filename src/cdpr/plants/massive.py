@@ -20,7 +20,7 @@ from ..kernels import massive_plant as face
 from ..kernels.protocol import PlantFace, new_failure, new_outputs
 from ..kernels.status import Scheme, Status
 from ..robot import GRAVITY, Robot
-from .base import IntegrationInfo, PlantError, PlantOutputs, compiled_face
+from .base import IntegrationInfo, PlantError, PlantOutputs, checked_step, compiled_face
 from .equilibrium import MEMO_SIZE, Equilibrium, memoised_equilibrium
 from .galerkin import GalerkinBasis
 from .massive_model import CableInput, MassiveModel
@@ -343,6 +343,15 @@ class MassivePlant:
         return f"{where}: step {h:.3g} s, |ω_max h| = {omega_h:.2f}, {side} RK4's limit {limit:.2f}"
 
     def _advance(self, state, u, kind):
+        if self.start is None:
+            from ..step_inputs import StepInputError
+
+            raise StepInputError(
+                "massive plant: call initial_state(pose) before advance (it finds the start "
+                "equilibrium and chooses the integrator's step)"
+            )
+        what = "lengths [m]" if kind is CableInput.LENGTH else "tensions [N]"
+        state, u = checked_step("massive", state, self.model.state_size, u, self.model.n, what)
         params = self.tick if kind == self.kind else self.tick._replace(law=int(kind))
         return self.step(state, u, params)
 
@@ -427,6 +436,14 @@ class MassivePlant:
 
     def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
         return self._advance(state, tensions, self.kind)
+
+    def commanded_lengths(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
+        """The unstretched lengths [m] this plant sets for the commanded ``tensions`` [N] at the
+        state's pose, by its length law (``cdpr.cable.commanded_length``)."""
+        state, tensions = checked_step(
+            "massive", state, self.model.state_size, tensions, self.model.n
+        )
+        return self.model.lengths(state[:3], tensions, self.kind)
 
     def advance_lengths(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """One tick with the unstretched lengths [m] held (direct dynamics, no controller)."""

@@ -7,7 +7,7 @@ import numpy as np
 from ..kernels import massless as kernel
 from ..kernels.protocol import PlantFace, new_failure, new_outputs
 from ..robot import GRAVITY, Robot
-from .base import IntegrationInfo, PlantError, PlantOutputs, compiled_face
+from .base import IntegrationInfo, PlantError, PlantOutputs, checked_step, compiled_face
 
 
 def rhs_reference(state: np.ndarray, tensions: np.ndarray, robot: Robot, gravity: float):
@@ -50,8 +50,10 @@ class MasslessPlant:
         return np.concatenate([np.asarray(pose, dtype=float), np.zeros(3)])
 
     def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
-        new = np.array(state, dtype=float)
-        kernel.massless_step(new, np.asarray(tensions, dtype=float), self.params)
+        """The state after one tick with the forces ``tensions`` [N] held."""
+        state, tensions = checked_step("massless", state, 6, tensions, self.robot.n_cables)
+        new = state.copy()
+        kernel.massless_step(new, tensions, self.params)
         return new
 
     def pose_velocity(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,58 @@
+"""The step-wise face of cdpr's controllers: driven tick by tick from outside cdpr (another
+simulator, a hardware loop), as the engines drive them.
+
+    controller = cdpr.make_controller(scenario)   # no plant is built
+    controller.reset()                             # the start of a run (a new one is ready)
+    command = controller.step(t, pose, velocity)   # command.forces [N]: hold for one tick
+
+``step`` checks its inputs (one-line ``StepInputError`` naming the argument, its value and
+what is allowed) and samples the reference itself from the controller's trajectory, at the
+fractions of the tick it wants (``reference_offsets``: the compensating controllers take the
+middle and the end of the tick too); ``reference(t)`` gives that block, (offsets, 3, 3):
+pose, rate and acceleration. ``command(t, pose, velocity, reference)`` is what the engines
+call, unchecked. A plant that sets unstretched lengths turns the forces into lengths by its
+length law: ``cdpr.cable.commanded_length``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..step_inputs import StepInputError, vector
+
+
+class Stepwise:
+    """``reset`` / ``step`` for a controller with ``name``, ``reference_offsets``,
+    ``trajectory`` (or None), ``settings.sample_time`` and ``command``."""
+
+    def reference(self, t: float) -> np.ndarray:
+        """The reference at the tick starting at t [s], at the controller's offsets:
+        (offsets, 3, 3) pose, rate and acceleration [m, rad and their rates]."""
+        trajectory = getattr(self, "trajectory", None)
+        if trajectory is None:
+            raise StepInputError(
+                f"controller {self.name}: it has no trajectory of its own; give step() the "
+                f"reference, shape ({len(self.reference_offsets)}, 3, 3)"
+            )
+        ts = self.settings.sample_time
+        return trajectory.sample(float(t) + ts * np.asarray(self.reference_offsets, float))
+
+    def step(self, t: float, pose, velocity, reference=None):
+        """The ``Command`` for the tick starting at t [s] at the measured pose [m, m, rad] and
+        velocity [m/s, m/s, rad/s]; reference (offsets, 3, 3), default ``reference(t)``."""
+        if not isinstance(t, int | float | np.floating | np.integer) or not np.isfinite(t):
+            raise StepInputError(f"t = {t!r}: give the tick's time in seconds, a finite number")
+        pose = vector("pose", pose, 3, "y, z [m], θ [rad]")
+        velocity = vector("velocity", velocity, 3, "their rates [m/s, m/s, rad/s]")
+        shape = (len(self.reference_offsets), 3, 3)
+        if reference is None:
+            reference = self.reference(t)
+        else:
+            reference = np.ascontiguousarray(reference, dtype=float)
+            if reference.shape != shape:
+                raise StepInputError(
+                    f"reference has shape {reference.shape}: controller {self.name} wants "
+                    f"{shape}, the pose, rate and acceleration at the tick fractions "
+                    f"{self.reference_offsets} (controller.reference(t) makes it)"
+                )
+        return self.command(float(t), pose, velocity, reference)

@@ -1,0 +1,123 @@
+"""The step-wise faces of controllers and plants, driven from outside cdpr: the same run as the
+engines, and a one-line error for each misuse."""
+
+import re
+
+import numpy as np
+import pytest
+
+import cdpr
+from cdpr.cable import commanded_length
+
+KINDS = ["pid", "compensated", "model-based"]
+
+
+def short(kind: str, **changes) -> cdpr.Scenario:
+    return cdpr.load("paper-case1").override(
+        {"controller.kind": kind, "controller.natural_frequency": 3.0, "simulation.duration": 0.2}
+        | changes
+    )
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_driving_a_controller_and_a_plant_step_by_step_is_the_python_loops_run(kind):
+    """make_controller (no plant), reset, step at the measured state with the reference the
+    controller samples itself, and the plant's initial_state / advance: the poses and commands
+    of cdpr's Python loop, to 1e-12."""
+    scenario = short(kind)
+    engine = cdpr.simulate(scenario, "massive", engine="python")
+    controller = cdpr.make_controller(scenario)
+    controller.reset()
+    plant = cdpr.make_plant(scenario, "massive")
+    state = plant.initial_state(scenario.make_trajectory()(0.0)[0])
+    dt = scenario.controller.sample_time
+    poses, commands = [], []
+    for k in range(len(engine.t)):
+        pose, velocity = plant.pose_velocity(state)
+        command = controller.step(k * dt, pose, velocity)
+        poses.append(pose)
+        commands.append(command.forces)
+        state = plant.advance(state, command.forces)
+    np.testing.assert_allclose(poses, engine.pose, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(commands, engine.tensions_commanded, rtol=0, atol=1e-9)
+
+
+def test_a_new_model_based_controller_takes_its_first_command_without_a_reset():
+    scenario = short("model-based")
+    pose = scenario.make_trajectory()(0.0)[0]
+    first = cdpr.make_controller(scenario).command(0.0, pose, np.zeros(3))
+    reset = cdpr.make_controller(scenario)
+    reset.reset()
+    np.testing.assert_array_equal(first.forces, reset.command(0.0, pose, np.zeros(3)).forces)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_every_kind_takes_what_the_pid_takes(kind):
+    """No reference (sampled from the controller's trajectory) or the block of its offsets."""
+    controller = cdpr.make_controller(short(kind))
+    pose = controller.trajectory(0.0)[0]
+    by_default = controller.command(0.0, pose, np.zeros(3)).forces
+    controller.reset()
+    given = controller.command(0.0, pose, np.zeros(3), controller.reference(0.0)).forces
+    np.testing.assert_array_equal(by_default, given)
+    assert controller.reference(0.0).shape == (len(controller.reference_offsets), 3, 3)
+
+
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        ((float("nan"), [20.0, 5.0, 0.0], [0, 0, 0]), "t = nan: give the tick's time"),
+        (("0", [20.0, 5.0, 0.0], [0, 0, 0]), "t = '0': give the tick's time"),
+        ((0.0, [20.0, 5.0], [0, 0, 0]), "pose has shape (2,): give 3 numbers"),
+        ((0.0, [20.0, 5.0, 0.0], [0, np.inf, 0]), "velocity = [0.0, inf, 0.0]: every entry"),
+        ((0.0, "up", [0, 0, 0]), "pose = 'up': give 3 numbers"),
+    ],
+)
+@pytest.mark.parametrize("kind", KINDS)
+def test_a_controllers_step_refuses_bad_input_in_one_line(kind, arguments, message):
+    controller = cdpr.make_controller(short(kind))
+    with pytest.raises(cdpr.StepInputError, match=re.escape(message)) as info:
+        controller.step(*arguments)
+    assert "\n" not in str(info.value)
+
+
+def test_a_reference_of_the_wrong_shape_names_the_shape_wanted():
+    controller = cdpr.make_controller(short("compensated"))
+    with pytest.raises(cdpr.StepInputError, match=r"wants \(3, 3, 3\)"):
+        controller.step(0.0, [20.0, 5.0, 0.0], np.zeros(3), reference=np.zeros((1, 3, 3)))
+
+
+def test_a_plants_advance_refuses_bad_input_in_one_line():
+    scenario = short("pid")
+    massive, massless = cdpr.make_plant(scenario, "massive"), cdpr.make_plant(scenario, "massless")
+    pose = scenario.make_trajectory()(0.0)[0]
+    with pytest.raises(cdpr.StepInputError, match="call initial_state"):
+        massive.advance(np.zeros(134), np.full(4, 1000.0))
+    state = massive.initial_state(pose)
+    cases = [
+        (massive, np.zeros(7), np.full(4, 1000.0), r"state has shape \(7,\), not \(134,\)"),
+        (massive, state, np.full(3, 1000.0), r"tensions has shape \(3,\): give 4 numbers"),
+        (massive, state, [1000.0, np.nan, 1000.0, 1000.0], "every entry must be finite"),
+        (massless, np.zeros(5), np.full(4, 1000.0), r"state has shape \(5,\), not \(6,\)"),
+    ]
+    for plant, state_, tensions, message in cases:
+        with pytest.raises(cdpr.StepInputError, match=message) as info:
+            plant.advance(state_, tensions)
+        assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("law", ["paper", "exact"])
+def test_the_commanded_length_is_the_plants_length_law(law):
+    """L = l (1 − T/EA) or l / (1 + T/EA) (written out here), as the massive plant sets it."""
+    scenario = short("pid", **{"massive.length_law": law})
+    plant = cdpr.make_plant(scenario, "massive")
+    pose = scenario.make_trajectory()(0.0)[0]
+    state = plant.initial_state(pose)
+    tensions = np.array([600.0, 1500.0, 2500.0, 3900.0])
+    chord = scenario.make_robot().chord_lengths(pose)
+    EA = scenario.cables.EA
+    expected = chord * (1 - tensions / EA) if law == "paper" else chord / (1 + tensions / EA)
+    np.testing.assert_allclose(commanded_length(tensions, chord, EA, law), expected, rtol=1e-15)
+    np.testing.assert_allclose(plant.commanded_lengths(state, tensions), expected, rtol=1e-14)
+    with pytest.raises(ValueError, match="law = 'hooke': choose one of paper, exact"):
+        commanded_length(tensions, chord, EA, "hooke")
