@@ -29,6 +29,10 @@ CASES = [
     ("paper-case2", "massless", {}),
     ("paper-case2", "massive", {}),
     ("paper-case2", "massive", {"massive.integrator": "rk4"}),
+    ("paper-case1", "massless", {"controller.kind": "compensated"}),
+    ("paper-case1", "massive", {"controller.kind": "compensated"}),
+    ("paper-case1", "massive", {"controller.kind": "model-based"}),
+    ("paper-case2", "massive", {"controller.kind": "model-based"}),
 ]
 PROBE = """
 import json, sys, warnings

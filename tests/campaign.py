@@ -175,17 +175,14 @@ def _number(rng: random.Random) -> str:
     )
 
 
-def _one_line_toml(data: dict) -> list[str]:
-    """A scenario as TOML with one key per line (JSON values are TOML values here)."""
+def one_line_toml(data: dict, prefix: str = "") -> list[str]:
+    """A scenario as TOML with one key per line (JSON values are TOML values here); nested
+    tables under dotted headers ([controller.model])."""
     lines = [f"{k} = {json.dumps(v)}" for k, v in data.items() if not isinstance(v, dict)]
     for name, table in data.items():
         if isinstance(table, dict):
-            lines.append(f"[{name}]")
-            lines += (
-                _one_line_toml(table)
-                if all(not isinstance(v, dict) for v in table.values())
-                else [f"{k} = {json.dumps(v)}" for k, v in table.items() if not isinstance(v, dict)]
-            )
+            lines.append(f"[{prefix}{name}]")
+            lines += one_line_toml(table, f"{prefix}{name}.")
     return lines
 
 
@@ -199,7 +196,7 @@ def _plausible(rng: random.Random, value: str) -> str:
 
 def scenario_text(rng: random.Random) -> Case:
     """A built-in scenario's TOML with one to three textual mutations."""
-    lines = _one_line_toml(cdpr.load(rng.choice(cdpr.builtin_names())).to_dict())
+    lines = one_line_toml(cdpr.load(rng.choice(cdpr.builtin_names())).to_dict())
     for _ in range(rng.randint(1, 3)):
         k = rng.randrange(len(lines))
         kind = rng.randrange(11)

@@ -2,7 +2,9 @@
 inputs, is reported in docs/reliability.md): every surface, no violation."""
 
 import pytest
-from campaign import SURFACES, campaign
+from campaign import SURFACES, campaign, one_line_toml
+
+import cdpr
 
 PER_SURFACE = 6
 
@@ -16,3 +18,11 @@ def test_hostile_input_on_every_surface_ends_in_an_exit_code_and_no_traceback():
         assert outcomes.counts[(surface, "exit 2")] >= 1, (surface, outcomes.counts)
     runs = sum(v for (_, kind), v in outcomes.counts.items() if kind == "exit 0")
     assert runs >= 5, outcomes.counts  # and some inputs are sound enough to run
+
+
+@pytest.mark.parametrize("name", cdpr.builtin_names())
+def test_the_campaigns_scenario_text_is_the_scenario_before_it_is_mutated(name):
+    """Nested tables ([controller.model]) included: a mutation changes what it says it does."""
+    scenario = cdpr.load(name).override({"controller.model.modes": 3})
+    text = "\n".join(one_line_toml(scenario.to_dict())) + "\n"
+    assert cdpr.scenario.from_toml(text) == scenario

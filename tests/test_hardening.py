@@ -210,7 +210,7 @@ def test_scheduler_addresses_other_than_tcp_are_refused(address):
 @pytest.mark.slow
 def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
     """Finding 7: a listener that accepts and never answers hung the sweep; one that sends
-    garbage gave a traceback. Both now end with exit 2 within the connection timeout."""
+    garbage gave a traceback. Both now end with exit 2 after the connection timeout."""
     import socket
     import subprocess
     import sys
@@ -254,7 +254,10 @@ def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
                  address, "--out", out], capture_output=True, text=True, timeout=120,
             )  # fmt: skip
             assert done.returncode == 2 and "cannot connect" in done.stderr
-            assert time.monotonic() - began < CONNECT_SECONDS + 5
+            # bounded, not hung: the connection timeout and a process's start (12-17 s
+            # measured) within a generous multiple of the timeout, which a busy machine
+            # cannot break (a hang runs to the 120 s of subprocess.run)
+            assert time.monotonic() - began < 4 * CONNECT_SECONDS
         # in this process: the failed connection leaves nothing that breaks a later command
         # (it used to: Dask's client went on and raised a MemoryError in the next command)
         garbled = f"tcp://127.0.0.1:{garbling.getsockname()[1]}"
@@ -324,7 +327,9 @@ def test_ctrl_c_stops_a_sweep_quickly_with_its_points_kept(tmp_path):
     process.send_signal(signal.SIGINT)
     began = time.monotonic()
     _, stderr = process.communicate(timeout=60)
-    assert process.returncode == 130 and time.monotonic() - began < 5
+    # quickly: the running points finish (1-3 s measured); the bound is a generous multiple
+    # of that, which a busy machine cannot break (before the fix a sweep went on to its end)
+    assert process.returncode == 130 and time.monotonic() - began < 30
     assert "interrupted:" in stderr and "Traceback" not in stderr
     rows = [json.loads(line) for line in journal.read_text().splitlines()]
     assert 3 <= len(rows) < 400 and all(r["status"] == "ok" for r in rows)
