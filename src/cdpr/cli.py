@@ -480,9 +480,9 @@ def reproduce(
     ] = None,
 ) -> None:
     """Reproduce the paper: both case studies, both plants, sensitivity, figures and a report."""
-    from .plots.paper import all_figures
     from .reproduce import Settings, findings, plan
     from .reproduce import reproduce as run_all
+    from .reproduce.figures import all_figures
     from .reproduce.report import write_report
 
     settings = Settings.fast() if fast else Settings()

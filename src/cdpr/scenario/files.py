@@ -7,18 +7,14 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import tomli_w
-from pydantic import ValidationError
-
-from ..sections import MISSING, FieldProblem
-from .errors import ScenarioError, scenario_error
-from .overrides import migrate
+from ..sections import MISSING
+from .errors import ScenarioError
 from .schema import Scenario
 
 
 def to_toml(scenario: Scenario) -> str:
     """The scenario as TOML text (every key, defaults included; None values left out)."""
-    return tomli_w.dumps(scenario.to_dict())
+    return scenario.to_toml()
 
 
 def shown_toml(scenario: Scenario) -> str:
@@ -68,15 +64,7 @@ def _unset_keys(scenario: Scenario) -> dict[str, list[tuple[str, str]]]:
 
 def from_dict(data: dict[str, Any]) -> Scenario:
     """Validate a nested dict (as read from TOML) into a Scenario; raises ScenarioError."""
-    if not isinstance(data, dict):
-        raise ScenarioError("scenario", data, "must be a table of sections")
-    data = migrate(data)
-    try:
-        return Scenario.model_validate(data)
-    except ValidationError as exc:
-        raise scenario_error(exc) from None
-    except FieldProblem as exc:  # raised by a domain constructor outside pydantic's wrapping
-        raise ScenarioError(exc.field, exc.value, exc.allowed) from None
+    return Scenario.from_data(data)
 
 
 def from_toml(text: str, source: str = "scenario") -> Scenario:

@@ -33,16 +33,15 @@ def migrate(data: dict[str, Any]) -> dict[str, Any]:
     return data
 
 
-def apply(data: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
-    """``data`` (a scenario as nested dicts) with dotted keys replaced."""
+def apply(data: dict[str, Any], changes: dict[str, Any], sections) -> dict[str, Any]:
+    """``data`` (a scenario as nested dicts) with dotted keys replaced; ``sections``: the
+    names of the scenario's sections (a change may open one that ``data`` leaves out)."""
     for key, value in changes.items():
-        _set_dotted(data, MOVED.get(key, key), value)
+        _set_dotted(data, MOVED.get(key, key), value, sections)
     return data
 
 
-def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
-    from .schema import Scenario
-
+def _set_dotted(data: dict[str, Any], key: str, value: Any, sections) -> None:
     parts = key.split(".")
     if not all(parts):
         raise ScenarioError(
@@ -51,7 +50,7 @@ def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
     node = data
     for depth, part in enumerate(parts[:-1]):
         child = node.get(part)
-        if child is None and part in Scenario.model_fields and depth == 0:
+        if child is None and part in sections and depth == 0:
             child = node.setdefault(part, {})
         if not isinstance(child, dict):
             prefix = ".".join(parts[: depth + 1])

@@ -12,12 +12,13 @@ import re
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import Field, create_model, field_validator, model_validator
+from pydantic import Field, ValidationError, create_model, field_validator, model_validator
 
 from .. import memory
 from ..controllers.options import ControllerSection
 from ..controllers.pid import ControllerSettings, InfeasiblePolicy
 from ..plants import option_sections
+from ..recording import Recording
 from ..robot import GRAVITY, Robot, polygon_contains
 from ..sections import (
     MISSING,
@@ -32,8 +33,9 @@ from ..sections import (
     Real,
     Section,
 )
-from ..system import Recording
 from ..trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
+from .errors import ScenarioError, scenario_error
+from .overrides import apply, migrate
 
 MAX_CABLES = 64
 MAX_TICKS = 10_000_000
@@ -360,16 +362,28 @@ class ScenarioBase(Section):
         return self.model_dump(exclude_none=True)
 
     def to_toml(self) -> str:
-        from .files import to_toml
+        """The scenario as TOML text (every key, defaults included; None values left out)."""
+        import tomli_w
 
-        return to_toml(self)
+        return tomli_w.dumps(self.to_dict())
 
     def override(self, changes: dict[str, Any]) -> ScenarioBase:
         """A new scenario with dotted keys replaced, e.g. ``{"controller.sample_time": 5e-4}``."""
-        from .files import from_dict
-        from .overrides import apply
+        data = apply(self.model_dump(exclude_none=True), changes, type(self).model_fields)
+        return type(self).from_data(data)
 
-        return from_dict(apply(self.model_dump(exclude_none=True), changes))
+    @classmethod
+    def from_data(cls, data: dict[str, Any]) -> ScenarioBase:
+        """Validate a nested dict (as read from TOML) into a scenario; raises ScenarioError."""
+        if not isinstance(data, dict):
+            raise ScenarioError("scenario", data, "must be a table of sections")
+        data = migrate(data)
+        try:
+            return cls.model_validate(data)
+        except ValidationError as exc:
+            raise scenario_error(exc) from None
+        except FieldProblem as exc:  # raised by a domain constructor outside pydantic's wrapping
+            raise ScenarioError(exc.field, exc.value, exc.allowed) from None
 
 
 Scenario = create_model(

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from ..plants import style as registered_style
-from ..reproduce.plan import CASES, PLANTS, SPEC_ERROR, Reproduction
-from .results import cable_key, draw_shapes
-from .style import colors, exaggerate, figure, plain_ticks, save, styled
+from ..plots.results import cable_key, draw_shapes
+from ..plots.style import colors, exaggerate, figure, plain_ticks, save, styled
+from .plan import CASES, PLANTS, SPEC_ERROR, Reproduction
 
 FORMATS = ("png", "svg")
 ERROR_FLOOR_MM = 1e-2
@@ -256,7 +256,7 @@ KIND_STYLE = {
 
 def figure_controllers(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS):
     """Maximum tracking error versus bandwidth for every controller kind, both cases."""
-    from ..reproduce.compensation import kind_error
+    from .compensation import kind_error
 
     s = rep.settings
     fig = figure(figsize=(8.5, 3.6))
