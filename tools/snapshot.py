@@ -4,8 +4,8 @@
     python tools/snapshot.py compare A.npz B.npz  # largest differences, per case and array
 
 Cases: both paper cases, both plants, at the default gains and at the reproduction setting,
-plant options, recording options, a line path, failures (their messages and partial results)
-and open-loop runs. Uses only the public API (``cdpr.load``, ``cdpr.simulate``), so that the
+plant options, recording options, a line path, failures (their messages and partial results),
+open-loop runs, and the compensating controllers on both plants. Uses only the public API (``cdpr.load``, ``cdpr.simulate``), so that the
 same script runs against the code before and after a change.
 """
 
@@ -128,6 +128,11 @@ def cases():
             {"open_loop": "lengths", "initial_offset": (0.05, 0.0, 0.0)},
         ),
     ]
+    for kind in ("compensated", "model-based"):
+        for case in ("paper-case1", "paper-case2"):
+            changes = {"controller.kind": kind, "controller.natural_frequency": 3.0}
+            out.append((f"{kind}-{case}", case, changes, "massive", {}))
+        out.append((f"{kind}-massless", one, {"controller.kind": kind}, "massless", {}))
     return out
 
 
@@ -162,7 +167,10 @@ def capture(path: str) -> None:
 def compare(a_path: str, b_path: str) -> int:
     a, b = np.load(a_path), np.load(b_path)
     worst = 0.0
-    labels = sorted({k.split("/")[0] for k in a.files if "/" in k})
+    found = [{k.split("/")[0] for k in z.files if "/" in k} for z in (a, b)]
+    for label in sorted(found[0] ^ found[1]):
+        print(f"{label}: in one snapshot only")
+    labels = sorted(found[0] & found[1])
     for label in labels:
         row = []
         for name in ARRAYS:

@@ -34,34 +34,37 @@ from pathlib import Path
 
 from .kernels.cache import cache_folder
 
-PARTS = ("massive", "rest")
-"""The warm-up's parts: the massive plant with every controller; the massless plant, the
-Python loop and the pre-flight check."""
+STAGES = (("plant", "controllers"), ("model-based", "rest"))
+"""The warm-up's parts, two stages of two run side by side; a stage starts when the one before
+has cached what it needs. Stage 1: the massive plant's kernels (with the PID), and the
+controllers on the massless plant with the pre-flight check's replay; stage 2: the
+model-based controller (it holds a massive model of its own), and the rest (the compensated
+controller on the massive plant, the check's natural modes, the Python loop)."""
+PARTS = tuple(part for stage in STAGES for part in stage)
 SHORT = {"simulation.duration": 0.003, "simulation.shape_every": 1}
 """A run of three ticks that reaches every kernel of a full one (recording shapes too)."""
 
 
 def warm_up(parallel: bool | None = None) -> float:
-    """Compile or load every built-in kernel, in two processes at once (``parallel``: by
-    default where this machine has two cores or more); returns the time it took [s]."""
+    """Compile or load every built-in kernel, two processes at once (``parallel``: by default
+    where this machine has two cores or more); returns the time it took [s]."""
     began = time.perf_counter()
     if parallel is None:
         parallel = (os.cpu_count() or 1) >= 2
-    if not parallel:
-        for part in PARTS:
-            _run_part(part)
-        return time.perf_counter() - began
-    helpers = [_start(["--part", part]) for part in PARTS]
-    failed = [part for part, helper in zip(PARTS, helpers, strict=True) if helper.wait() != 0]
-    if failed:
-        raise RuntimeError(f"cdpr warm-up: the part(s) {', '.join(failed)} failed")
+    for stage in STAGES:
+        if not parallel:
+            for part in stage:
+                _run_part(part)
+            continue
+        helpers = [_start(["--part", part]) for part in stage]
+        failed = [part for part, helper in zip(stage, helpers, strict=True) if helper.wait()]
+        if failed:
+            raise RuntimeError(f"cdpr warm-up: the part(s) {', '.join(failed)} failed")
     return time.perf_counter() - began
 
 
 def _run_part(part: str) -> None:
-    """One part of the warm-up. Each part takes first what the other does not need: "rest"
-    reaches the kernels the two share (the model-based controller's, the Python loop's of the
-    massive plant) last, when "massive" has usually cached them."""
+    """One part of the warm-up (``STAGES``)."""
     from .preflight import check
     from .scenario import load
     from .simulate import simulate
@@ -70,27 +73,32 @@ def _run_part(part: str) -> None:
         load(case).override(SHORT | {"massive.integrator": integrator})
         for case, integrator in (("paper-case1", "rk4"), ("paper-case2", "etdrk4"))
     ]
-    kinds = ("pid", "compensated", "model-based")
+
+    def run(kind: str, plant: str, engine: str = "compiled") -> None:
+        for scenario in cases:
+            simulate(scenario.override({"controller.kind": kind}), plant, engine=engine)
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        if part == "massive":
-            for scenario in cases:
-                for kind in kinds:
-                    simulate(scenario.override({"controller.kind": kind}), "massive")
+        if part == "plant":
+            run("pid", "massive")
             _plant_pointers(cases[0], "massive")
-            _stamp(kinds, ["massive"])
-            return
-        for kind in kinds:
-            for scenario in cases:
-                simulate(scenario.override({"controller.kind": kind}), "massless")
-            if kind == "compensated":
-                _plant_pointers(cases[0], "massless")
-                check(load("paper-case2").override(SHORT))
-        _stamp(kinds, ["massless"])
-        for plant in ("massless", "massive"):
-            for kind in kinds:
-                for scenario in cases:
-                    simulate(scenario.override({"controller.kind": kind}), plant, engine="python")
+        elif part == "controllers":
+            run("pid", "massless")
+            run("compensated", "massless")
+            _plant_pointers(cases[0], "massless")
+            check(load("paper-case2").override(SHORT), frequencies=False)
+        elif part == "model-based":
+            run("model-based", "massive")
+            run("model-based", "massless")
+            _stamp(["model-based"], ["massless", "massive"])
+        else:
+            run("compensated", "massive")
+            check(load("paper-case2").override(SHORT))
+            _stamp(["pid", "compensated"], ["massless", "massive"])
+            for plant in ("massless", "massive"):
+                for kind in ("pid", "compensated", "model-based"):
+                    run(kind, plant, engine="python")
 
 
 def _plant_pointers(scenario, plant: str) -> None:

@@ -168,19 +168,36 @@ def from_axes(modal, ee, axes, m, out):
             out[ks + j + 1] = modal[1, i, k, 0] * tz + modal[1, i, k, 1] * nz
 
 
+STAGE_A = np.array([[1.0, 0.0, 1.0], [2.0, 1.0, 1.0]])
+"""a = E½ y + Q Nn, as rows (coefficient, modal vector, scale) of ``combine``."""
+STAGE_B = np.array([[1.0, 0.0, 1.0], [2.0, 2.0, 1.0]])
+"""b = E½ y + Q Na."""
+STAGE_C = np.array([[1.0, 5.0, 1.0], [2.0, 3.0, 2.0], [2.0, 1.0, -1.0]])
+"""c = E½ a + Q (2 Nb − Nn)."""
+STEP = np.array(
+    [[0.0, 0.0, 1.0], [3.0, 1.0, 1.0], [4.0, 2.0, 2.0], [4.0, 3.0, 2.0], [5.0, 4.0, 1.0]]
+)
+"""y ← E y + f1 Nn + 2 f2 (Na + Nb) + f3 Nc."""
+
+
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
-def accumulate(out, coef, omega, modal, scale):
-    """out += scale · f(A) modal with f(A) = α I + β A on each (position, rate) pair;
-    coef (2, n, m, 2) holds α and β."""
+def combine(out, coef, omega, modal, terms):
+    """out = Σ scale · f_c(A) modal[j] over the rows (c, j, scale) of ``terms``, term after
+    term, with f_c(A) = α I + β A on each (position, rate) pair; coef (6, 2, n, m, 2) holds α
+    and β of E, E½, Q, f1, f2, f3. One loop over the terms: twelve inlined sums of one term
+    each compiled for 8 s of a cold start."""
     n, m = omega.shape[0], omega.shape[1]
-    for i in range(n):
-        for k in range(m):
-            for d in range(2):
-                w2 = omega[i, k, d] ** 2
-                alpha, beta = coef[0, i, k, d], coef[1, i, k, d]
-                x, v = modal[0, i, k, d], modal[1, i, k, d]
-                out[0, i, k, d] += scale * (alpha * x + beta * v)
-                out[1, i, k, d] += scale * (alpha * v - beta * w2 * x)
+    out[:] = 0.0
+    for row in range(terms.shape[0]):
+        c, j, scale = int(terms[row, 0]), int(terms[row, 1]), terms[row, 2]
+        for i in range(n):
+            for k in range(m):
+                for d in range(2):
+                    w2 = omega[i, k, d] ** 2
+                    alpha, beta = coef[c, 0, i, k, d], coef[c, 1, i, k, d]
+                    x, v = modal[j, 0, i, k, d], modal[j, 1, i, k, d]
+                    out[0, i, k, d] += scale * (alpha * x + beta * v)
+                    out[1, i, k, d] += scale * (alpha * v - beta * w2 * x)
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
@@ -239,19 +256,13 @@ def etd_step(y, u, kind, h, params, failure, work, etd, outputs, record):
     for i in range(slack.shape[0]):
         if slack[i]:
             return Status.SLACK
-    # a = E½ y + Q Nn
-    modal[5][:] = 0.0
-    accumulate(modal[5], coef[1], omega, modal[0], 1.0)
-    accumulate(modal[5], coef[2], omega, modal[1], 1.0)
+    combine(modal[5], coef, omega, modal, STAGE_A)
     for a in range(6):
         ee[4, a] = y[a] + 0.5 * h * ee[0, a]
     status = _stage(modal[5], ee[4], axes, omega, m, state, u, kind, params, rhs, modal[2], ee[1])
     if status != Status.OK:
         return status
-    # b = E½ y + Q Na
-    modal[6][:] = 0.0
-    accumulate(modal[6], coef[1], omega, modal[0], 1.0)
-    accumulate(modal[6], coef[2], omega, modal[2], 1.0)
+    combine(modal[6], coef, omega, modal, STAGE_B)
     for a in range(6):
         stage_ee[a] = y[a] + 0.5 * h * ee[1, a]
     status = _stage(
@@ -259,11 +270,7 @@ def etd_step(y, u, kind, h, params, failure, work, etd, outputs, record):
     )
     if status != Status.OK:
         return status
-    # c = E½ a + Q (2 Nb − Nn)
-    modal[6][:] = 0.0
-    accumulate(modal[6], coef[1], omega, modal[5], 1.0)
-    accumulate(modal[6], coef[2], omega, modal[3], 2.0)
-    accumulate(modal[6], coef[2], omega, modal[1], -1.0)
+    combine(modal[6], coef, omega, modal, STAGE_C)
     for a in range(6):
         stage_ee[a] = ee[4, a] + 0.5 * h * (2.0 * ee[2, a] - ee[0, a])
     status = _stage(
@@ -271,13 +278,7 @@ def etd_step(y, u, kind, h, params, failure, work, etd, outputs, record):
     )
     if status != Status.OK:
         return status
-    # y ← E y + f1 Nn + 2 f2 (Na + Nb) + f3 Nc
-    modal[6][:] = 0.0
-    accumulate(modal[6], coef[0], omega, modal[0], 1.0)
-    accumulate(modal[6], coef[3], omega, modal[1], 1.0)
-    accumulate(modal[6], coef[4], omega, modal[2], 2.0)
-    accumulate(modal[6], coef[4], omega, modal[3], 2.0)
-    accumulate(modal[6], coef[5], omega, modal[4], 1.0)
+    combine(modal[6], coef, omega, modal, STEP)
     for a in range(6):
         stage_ee[a] = y[a] + h / 6.0 * (ee[0, a] + 2.0 * ee[1, a] + 2.0 * ee[2, a] + ee[3, a])
     from_axes(modal[6], stage_ee, axes, m, y)
