@@ -5,8 +5,9 @@
 
 Cases: both paper cases, both plants, at the default gains and at the reproduction setting,
 plant options, recording options, a line path, failures (their messages and partial results),
-open-loop runs, and the compensating controllers on both plants. Uses only the public API (``cdpr.load``, ``cdpr.simulate``), so that the
-same script runs against the code before and after a change.
+open-loop runs, and the compensating controllers on both plants. Uses only the public API
+(``cdpr.load``, ``cdpr.simulate``), so that the same script runs against the code before and
+after a change.
 """
 
 from __future__ import annotations
