@@ -97,22 +97,22 @@ def main() -> None:
     text = "\n".join(lines) + "\n"
     print(text)
     if args.write:
-        write_section(Path(args.write), text)
+        write_section(Path(args.write), SECTION, text)
 
 
 SECTION = "## Against another version"
 
 
-def write_section(path: Path, text: str) -> None:
-    """Replace this script's section of a Markdown file (or append it)."""
+def write_section(path: Path, heading: str, text: str) -> None:
+    """Replace the section under ``heading`` of a Markdown file with ``text`` (or append it)."""
     from cdpr.atomic import atomic_write
 
     old = path.read_text() if path.exists() else ""
-    start = old.find(SECTION)
+    start = old.find(heading)
     if start < 0:
         new = old.rstrip() + "\n\n" + text
     else:
-        end = old.find("\n## ", start + len(SECTION))
+        end = old.find("\n## ", start + len(heading))
         new = old[:start] + text + (old[end + 1 :] if end >= 0 else "")
     atomic_write(path, lambda tmp: Path(tmp).write_text(new))
 

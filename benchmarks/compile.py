@@ -121,10 +121,10 @@ def start_up(versions: dict[str, str | None], rounds: int, reproduce: bool) -> d
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(rounds):
             for label, source in versions.items():
-                cache = Path(tmp) / f"cache-{label}-{r}"
                 out = Path(tmp) / f"out-{label}-{r}"
-                env = environment(source, cache)
-                for name, command in commands(out, reproduce).items():
+                for k, (name, command) in enumerate(commands(out, reproduce).items()):
+                    # an empty cache of its own for each command: cold, then warm on it
+                    env = environment(source, Path(tmp) / f"cache-{label}-{r}-{k}")
                     row = times.setdefault(name, {}).setdefault(label, {"cold": [], "warm": []})
                     row["cold"].append(timed(command, env))
                     row["warm"].append(timed(command, env))
@@ -193,6 +193,8 @@ def main() -> None:
     parser.add_argument("--against", metavar="SRC", help="another version's src/ folder")
     parser.add_argument("--reproduce", action="store_true", help="time cdpr reproduce too")
     parser.add_argument("--kernels-only", action="store_true")
+    parser.add_argument("--write", help="put the tables into this Markdown file (its section)")
+    parser.add_argument("--label", default="another version", help="what --against is")
     args = parser.parse_args()
     versions: dict[str, str | None] = {}
     if args.against:
@@ -200,7 +202,25 @@ def main() -> None:
     versions["this" if not args.against else "after"] = None
     tables = {label: kernels(source) for label, source in versions.items()}
     times = {} if args.kernels_only else start_up(versions, args.rounds, args.reproduce)
-    print(report(times, tables))
+    text = report(times, tables)
+    print(text)
+    if args.write:
+        from compare import write_section
+
+        rounds = f"{args.rounds} rounds" if times else "the per-kernel table only"
+        intro = (
+            f"Measured by `python benchmarks/compile.py` ({rounds}"
+            + (f", against {args.label}" if args.against else "")
+            + "): each command a fresh process, cold with an empty numba cache and warm "
+            "on the cache it filled; median [range] over the rounds, the versions "
+            "alternating within each round, ratios pair by pair. The kernel table: each "
+            "kernel's own compilation (the kernels it calls taken out), from a warm-up in one "
+            "process."
+        )
+        write_section(Path(args.write), SECTION, f"{SECTION}\n\n{intro}\n\n{text}\n")
+
+
+SECTION = "## Cold and warm start"
 
 
 if __name__ == "__main__":

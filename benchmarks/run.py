@@ -512,7 +512,12 @@ def main() -> None:
         text = markdown(cases, plugins, controllers, scaling, slope, rates, first)
         kept = "".join(  # the prose and the other scripts' sections, as they are
             keep_section(args.write, heading)
-            for heading in ("## What limits speed", "## Sweeps", "## Against another version")
+            for heading in (
+                "## Cold and warm start",
+                "## What limits speed",
+                "## Sweeps",
+                "## Against another version",
+            )
         )
         atomic_write(args.write, lambda tmp: open(tmp, "w").write(text + kept))
 

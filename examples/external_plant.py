@@ -90,7 +90,7 @@ def track(scenario: cdpr.Scenario, winch: str) -> float:
     plant = ElasticStrings(scenario, winch)
     trajectory = scenario.make_trajectory()
     dt = scenario.controller.sample_time
-    ticks = int(round(scenario.duration / dt))
+    ticks = int(np.ceil(scenario.duration / dt - 1e-9))  # as cdpr's runs
     state = np.concatenate([trajectory(0.0)[0], np.zeros(3)])
     worst = 0.0
     for k in range(ticks + 1):
@@ -103,9 +103,7 @@ def track(scenario: cdpr.Scenario, winch: str) -> float:
 
 
 def main() -> dict[str, float]:
-    base = cdpr.load("paper-case1").override(
-        {"massive.length_law": "exact", "controller.natural_frequency": 10.0}
-    )
+    base = cdpr.load("paper-case1").override({"controller.natural_frequency": 10.0})
     errors = {
         "pid, force-controlled winches": track(base, "force"),
         "pid, cdpr's massless plant": cdpr.simulate(base, "massless").max_tracking_error,

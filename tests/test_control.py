@@ -2,6 +2,7 @@
 the run, default plant, tension limits 500/4000 N), with model mismatch, on another robot, and
 their end-force models against the plant's own statics and dynamics."""
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -51,8 +52,13 @@ def test_compensating_controllers_meet_their_targets_on_the_massive_plant(
     assert result.max_tracking_error <= target
     assert result.infeasible_ticks == 0
     # the PID, designed for massless cables, misses by far (the problem being solved)
-    pid = run(case, "pid", wn, **{"massive.length_law": law})
-    assert pid.max_tracking_error > 20 * measured
+    assert pid_error(case, wn, law) > 20 * measured
+
+
+@functools.cache
+def pid_error(case: str, wn: float, law: str) -> float:
+    """The PID's maximum error on the massive plant [m] (once per worker for all kinds)."""
+    return run(case, "pid", wn, **{"massive.length_law": law}).max_tracking_error
 
 
 @pytest.mark.parametrize("kind", ["compensated", "model-based"])

@@ -102,3 +102,27 @@ def test_result_file_reruns_to_identical_numbers(tmp_path, monkeypatch):
     assert bad.exit_code == 2 and "--from reruns" in bad.stderr
     missing = runner.invoke(app, ["run", "--from", "nothing.nc"])
     assert missing.exit_code == 2 and "no such result file" in missing.stderr
+
+
+def test_a_result_made_before_the_controllers_followed_the_length_law_reruns_as_it_ran():
+    """A compensating controller on an exact-law plant inverted the paper's law until this
+    version; a stored run without the law it inverted is pinned to that and says so, one made
+    now reruns as it is."""
+    import dataclasses
+
+    scenario = cdpr.load("paper-case1").override(
+        {
+            "controller.kind": "compensated",
+            "massive.length_law": "exact",
+            "simulation.duration": 0.05,
+        }
+    )
+    result = cdpr.simulate(scenario, "massive")
+    assert result.metadata["controller_length_law"] == "exact"
+    now, plant, notes = result.stored_run("new.nc")
+    assert now == scenario and plant == "massive" and notes == []
+    old = dataclasses.replace(result, metadata=dict(result.metadata))
+    del old.metadata["controller_length_law"]
+    pinned, _, notes = old.stored_run("old.nc")
+    assert pinned.controller.model.length_law == "paper"
+    assert len(notes) == 1 and "always inverted the paper's length law" in notes[0]

@@ -85,7 +85,7 @@ PEAK = textwrap.dedent(
     import os, resource, sys, threading, time
     from helpers import invoke
     from cdpr import memory
-    from cdpr.system import Recording
+    from cdpr.recording import Recording
     import cdpr
 
     def resident():

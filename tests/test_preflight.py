@@ -111,6 +111,20 @@ def test_a_controller_inverting_another_length_law_than_the_plants_is_reported(k
     assert "length-law" not in kinds(check(pid, frequencies=False))
 
 
+def test_the_compensated_controller_without_its_length_law_term_inverts_the_exact_law():
+    """Without the term it sends T as a straight cable's tension: the exact law, whatever
+    controller.model.length_law says; on a paper-law plant the check says so."""
+    base = cdpr.load("paper-case1").override(
+        {"controller.kind": "compensated", "controller.terms": ["end-force", "inertia"]}
+    )
+    report = check(base, frequencies=False)
+    (law,) = [f for f in report.findings if f.kind == "length-law"]
+    assert "inverts the exact length law" in law.message and "the paper one" in law.message
+    assert ("length law, plant / controller", "paper / exact", "") in report.table
+    exact = base.override({"massive.length_law": "exact"})
+    assert "length-law" not in kinds(check(exact, frequencies=False))
+
+
 def test_modes_near_the_bandwidth_are_reported():
     """Case 1: the EE's lowest mode, 1.62 Hz = 10.2 rad/s, within 3× of ωn = 10 rad/s; at
     ωn = 3 rad/s (9 < 10.2) it is not, but the cables' (18.8 rad/s, EE held) stays below 30."""

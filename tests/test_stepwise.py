@@ -121,3 +121,45 @@ def test_the_commanded_length_is_the_plants_length_law(law):
     np.testing.assert_allclose(plant.commanded_lengths(state, tensions), expected, rtol=1e-14)
     with pytest.raises(ValueError, match="law = 'hooke': choose one of paper, exact"):
         commanded_length(tensions, chord, EA, "hooke")
+
+
+def test_a_python_controllers_non_finite_forces_end_the_run_with_its_partial_result():
+    """The Python loop hands a command the plant cannot take to the run's failure handling:
+    a SimulationError naming it, with the ticks before it kept."""
+    scenario = short("pid")
+
+    class Broken:
+        name, reference_offsets, stop_on_infeasible = "broken", (0.0,), False
+
+        def reset(self):
+            self.ticks = 0
+
+        def command(self, t, pose, velocity, reference):
+            self.ticks += 1
+            forces = np.full(4, 1500.0 if self.ticks < 50 else np.nan)
+            return cdpr.controllers.Command(forces, True)
+
+        def infeasible_message(self, t, pose, state=None):
+            return ""
+
+    with pytest.raises(cdpr.SimulationError, match="cannot take the command") as info:
+        cdpr.simulate(scenario, "massless", controller=Broken(), engine="python")
+    assert "every entry must be finite" in str(info.value)
+    assert 40 <= len(info.value.result.t) < 60
+
+
+@pytest.mark.parametrize("law", ["paper", "exact"])
+def test_the_inversion_commands_the_tension_whose_length_is_the_one_wanted(law):
+    """Limits.command turns lengths into commands, commanded_length (the plant's law, written
+    independently) turns them back: the round trip is the identity, over the whole range of
+    lengths the tension limits allow."""
+    from cdpr.controllers.inversion import Limits
+
+    EA, chord = 150360.0, np.array([12.0, 20.0, 25.0, 31.0])
+    limits = Limits(500.0, 4000.0, EA, law == "paper")
+    s_lo, s_hi = limits.bounds(chord)
+    for x in np.linspace(0.0, 1.0, 7):
+        lengths = 1.0 / (s_lo + x * (s_hi - s_lo))
+        command = limits.command(lengths, chord)
+        assert np.all((command >= 500.0 - 1e-9) & (command <= 4000.0 + 1e-9))
+        np.testing.assert_allclose(commanded_length(command, chord, EA, law), lengths, rtol=1e-14)

@@ -14,22 +14,31 @@ vertical plane (z up); L₀ is the unstretched length, w = ρA g the weight per 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal, get_args
 
 import numpy as np
 from scipy.optimize import brentq
 
 from .robot import GRAVITY
 
-LENGTH_LAWS = ("paper", "exact")
-"""How a plant turns a commanded tension into an unstretched length (``commanded_length``)."""
+LengthLaw = Literal["paper", "exact"]
+"""How a plant turns a commanded tension T into an unstretched length (``commanded_length``,
+``massive.length_law``): the paper's L = l (1 − T/EA), or the exact L = l / (1 + T/EA)."""
+LENGTH_LAWS: tuple[str, ...] = get_args(LengthLaw)
+
+
+def check_length_law(law: str, field: str = "length_law") -> str:
+    """``law`` if it is one of ``LENGTH_LAWS``, else a one-line ValueError naming ``field``."""
+    if law not in LENGTH_LAWS:
+        raise ValueError(f"{field} = {law!r}: choose one of {', '.join(LENGTH_LAWS)}")
+    return law
 
 
 def commanded_length(tension, chord, EA: float, law: str = "paper") -> np.ndarray:
     """The unstretched length L [m] a plant sets for the commanded tension T [N] at the chord
     l [m] (arrays broadcast): the paper's law L = l (1 − T/EA) or the exact one
     L = l / (1 + T/EA) (``massive.length_law``), EA [N]."""
-    if law not in LENGTH_LAWS:
-        raise ValueError(f"law = {law!r}: choose one of {', '.join(LENGTH_LAWS)}")
+    check_length_law(law, "law")
     strain = np.asarray(tension, dtype=float) / EA
     chord = np.asarray(chord, dtype=float)
     return chord * (1.0 - strain) if law == "paper" else chord / (1.0 + strain)

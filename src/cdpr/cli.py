@@ -190,7 +190,7 @@ class SetupNotice:
             err,
             f"{self.description}:",
             "cyan",
-            "setting up (numba compiles the kernels on a first run, a few minutes; "
+            "setting up (numba compiles the kernels on a first run, up to a minute; "
             "later runs load them from its cache)…",
         )
 
@@ -340,15 +340,9 @@ def run(
                     "--from reruns a stored run as it was: give no scenario, "
                     "--plant, --set or --duration with it"
                 )
-            resolved, plant, edited = Result.load(from_result).stored_run(str(from_result))
-            if edited:
-                labelled(
-                    err,
-                    "check:",
-                    "yellow",
-                    f"{from_result}: its stored scenario was edited since it ran (its digest "
-                    "does not match); rerunning it as it is now",
-                )
+            resolved, plant, notes = Result.load(from_result).stored_run(str(from_result))
+            for note in notes:
+                labelled(err, "check:", "yellow", note)
         else:
             resolved = resolve(scenario or "paper-case1", set_ or [], duration)
             plant = plant or DEFAULT_PLANT
@@ -370,7 +364,8 @@ def run(
             with SetupNotice(f"{resolved.name} · pre-flight check"):
                 report = run_check(resolved)
             print_findings(report)
-            ahead.wait()
+            with SetupNotice(f"{resolved.name} · the run's kernels"):
+                ahead.wait()
     results, failures, shown = {}, {}, set()
     for name in plants:
         bar = ProgressBar(f"{resolved.name} · {name}")

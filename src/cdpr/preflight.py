@@ -120,7 +120,7 @@ def _length_law(report, scenario) -> None:
     """The length law a compensating controller inverts against the one the plant applies."""
     if scenario.controller.kind not in COMPENSATING:
         return
-    plant, controller = scenario.massive.length_law, scenario.controller_length_law()
+    plant, controller = scenario.massive.length_law, inverted_law(scenario)
     report.table.append(("length law, plant / controller", f"{plant} / {controller}", ""))
     if plant != controller:
         report.findings.append(
@@ -128,12 +128,22 @@ def _length_law(report, scenario) -> None:
                 "length-law",
                 False,
                 f"the {scenario.controller.kind} controller inverts the {controller} length "
-                f"law (controller.model.length_law) but the massive plant applies the "
-                f"{plant} one (massive.length_law): its commands are off by about T²/EA per "
-                "cable, tens of millimetres of error in the paper's cases; leave "
-                "controller.model.length_law unset to follow the plant",
+                f"law but the massive plant applies the {plant} one (massive.length_law): "
+                "its commands are off by about T²/EA per cable, tens of millimetres of error "
+                "in the paper's cases; leave controller.model.length_law unset (and the "
+                "compensated controller's length-law term on) to follow the plant",
             )
         )
+
+
+def inverted_law(scenario) -> str:
+    """The length law a compensating controller of ``scenario`` inverts: its model's
+    (``Scenario.controller_length_law``), except that the compensated controller without its
+    length-law term sends T as the tension of a straight cable, which is the exact law."""
+    c = scenario.controller
+    if c.kind == "compensated" and "length-law" not in c.terms:
+        return "exact"
+    return scenario.controller_length_law()
 
 
 def _geometry(report, robot, W, times) -> None:

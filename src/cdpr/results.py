@@ -329,17 +329,38 @@ class Result:
         except (OSError, UnicodeDecodeError) as exc:
             raise ResultFileError(f"{path}: cannot be read ({exc})") from None
 
-    def stored_run(self, source: str) -> tuple[Any, str, bool]:
+    def stored_run(self, source: str) -> tuple[Any, str, list[str]]:
         """The scenario and plant stored with the result (what ``cdpr run --from`` reruns),
-        and whether the stored scenario differs from its digest (edited since it ran)."""
+        and notes on how the rerun may differ: the stored scenario edited since it ran (its
+        digest does not match), or a compensating controller made before the controllers
+        followed the plant's length law (pinned to the paper's law it then inverted)."""
         from .scenario import from_toml
 
         text, plant = self.metadata.get("scenario"), self.metadata.get("plant")
         if not isinstance(text, str) or not isinstance(plant, str):
             raise ResultFileError(f"{source}: holds no stored scenario and plant to rerun")
         digest = self.metadata.get("scenario_sha256")
-        edited = isinstance(digest, str) and digest != hashlib.sha256(text.encode()).hexdigest()
-        return from_toml(text, f"{source} (stored scenario)"), plant, edited
+        notes = []
+        if isinstance(digest, str) and digest != hashlib.sha256(text.encode()).hexdigest():
+            notes.append(
+                f"{source}: its stored scenario was edited since it ran (its digest does not "
+                "match); rerunning it as it is now"
+            )
+        scenario = from_toml(text, f"{source} (stored scenario)")
+        c = scenario.controller
+        if (
+            "controller_length_law" not in self.metadata
+            and c.kind in ("compensated", "model-based")
+            and c.model.length_law is None
+            and scenario.massive.length_law != "paper"
+        ):
+            scenario = scenario.override({"controller.model.length_law": "paper"})
+            notes.append(
+                f"{source}: made when the {c.kind} controller always inverted the paper's "
+                'length law; rerunning it as it ran (controller.model.length_law = "paper"; '
+                "leave it unset to follow the plant's law)"
+            )
+        return scenario, plant, notes
 
 
 def _jsonable(value: Any) -> Any:

@@ -117,6 +117,7 @@ def run(
         "engine": "compiled" if use_compiled else "python",
         "open_loop": _describe(open_loop),
         "controller": _controller_name(system.controller),
+        "controller_length_law": _inverted_law(system.controller),
         "initial_offset": list(initial_offset) if initial_offset is not None else None,
         "sample_time": system.recording.sample_time,
         "limits": [system.limits.f_min, system.limits.f_max],
@@ -227,6 +228,13 @@ def _check_open_loop(open_loop: OpenLoop) -> None:
             )
     elif open_loop is not None and not callable(open_loop):
         raise ValueError(f"open_loop = {open_loop!r}: must be None, 'lengths' or a callable")
+
+
+def _inverted_law(controller) -> str:
+    """The length law a compensating controller inverts ("paper" or "exact"), else ""."""
+    limits = getattr(controller, "limits", None)
+    paper = getattr(limits, "paper_law", None)
+    return "" if paper is None else ("paper" if paper else "exact")
 
 
 def _controller_name(controller) -> str | None:

@@ -17,7 +17,8 @@ def vector(name: str, value, size: int, meaning: str) -> np.ndarray:
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise StepInputError(f"{name} = {value!r}: give {size} numbers ({meaning})") from None
+        shown = repr(value) if len(repr(value)) <= 60 else f"a {type(value).__name__}"
+        raise StepInputError(f"{name} = {shown}: give {size} numbers ({meaning})") from None
     if array.shape != (size,):
         raise StepInputError(f"{name} has shape {array.shape}: give {size} numbers ({meaning})")
     if not np.all(np.isfinite(array)):

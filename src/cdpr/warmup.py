@@ -45,21 +45,43 @@ SHORT = {"simulation.duration": 0.003, "simulation.shape_every": 1}
 """A run of three ticks that reaches every kernel of a full one (recording shapes too)."""
 
 
+def side_by_side() -> bool:
+    """Whether compiling in two processes at once pays and is safe here: two cores for this
+    process, and numba's cache saves under a lock (``cdpr.kernels.SAVES_LOCKED``)."""
+    from .kernels import SAVES_LOCKED
+
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux: every core of the machine
+        cores = os.cpu_count() or 1
+    return SAVES_LOCKED and cores >= 2
+
+
 def warm_up(parallel: bool | None = None) -> float:
     """Compile or load every built-in kernel, two processes at once (``parallel``: by default
-    where this machine has two cores or more); returns the time it took [s]."""
+    where ``side_by_side()``); returns the time it took [s]. A part that fails raises a
+    RuntimeError with the end of what it printed."""
     began = time.perf_counter()
     if parallel is None:
-        parallel = (os.cpu_count() or 1) >= 2
+        parallel = side_by_side()
     for stage in STAGES:
         if not parallel:
             for part in stage:
                 _run_part(part)
             continue
-        helpers = [_start(["--part", part]) for part in stage]
-        failed = [part for part, helper in zip(stage, helpers, strict=True) if helper.wait()]
+        helpers = [_start(["--part", part], report=True) for part in stage]
+        try:
+            failed = {
+                part: helper.communicate()[1]
+                for part, helper in zip(stage, helpers, strict=True)
+                if helper.wait()
+            }
+        finally:
+            for helper in helpers:
+                _end(helper)
         if failed:
-            raise RuntimeError(f"cdpr warm-up: the part(s) {', '.join(failed)} failed")
+            told = "; ".join(f"{part}: {text.strip()[-2000:]}" for part, text in failed.items())
+            raise RuntimeError(f"cdpr warm-up: a part failed ({told})")
     return time.perf_counter() - began
 
 
@@ -80,9 +102,8 @@ def _run_part(part: str) -> None:
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        if part == "plant":
+        if part == "plant":  # (its steps are pointers already: its face compiles them)
             run("pid", "massive")
-            _plant_pointers(cases[0], "massive")
         elif part == "controllers":
             run("pid", "massless")
             run("compensated", "massless")
@@ -112,9 +133,9 @@ def _plant_pointers(scenario, plant: str) -> None:
 
 
 def _run_scenario(text: str, plants: Sequence[str]) -> None:
-    """Three ticks of the scenario (TOML text) on each plant: compiles what its run needs;
-    then the natural modes of the pre-flight check (the massive plant's statics and Jacobian),
-    which the check reaches last."""
+    """The natural modes of the pre-flight check first (the massive plant's statics and
+    Jacobian, which the check reaches last, while it compiles its own first parts), then three
+    ticks of the scenario (TOML text) on each plant: what its run needs."""
     from .plants import PlantError, make_plant
     from .plants.equilibrium import EquilibriumError
     from .scenario import from_toml
@@ -124,17 +145,17 @@ def _run_scenario(text: str, plants: Sequence[str]) -> None:
     scenario = from_toml(text).override(SHORT)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        for plant in plants:
-            try:
-                simulate(scenario, plant)
-            except SimulationError:  # three ticks that fail still compiled the loop
-                pass
-            _stamp([scenario.controller.kind], [plant])
         massive = make_plant(scenario, "massive")
         try:
             natural_modes(massive, massive.equilibrium(scenario.make_trajectory()(0.0)[0]))
         except (EquilibriumError, PlantError):  # the check will say why
             pass
+        for plant in plants:
+            try:
+                simulate(scenario, plant)
+            except SimulationError:  # a run that fails may have compiled nothing: no stamp
+                continue
+            _stamp([scenario.controller.kind], [plant])
 
 
 def _stamps(kinds: Sequence[str], plants: Sequence[str]) -> list[Path] | None:
@@ -149,56 +170,68 @@ def _stamps(kinds: Sequence[str], plants: Sequence[str]) -> list[Path] | None:
 
 
 def _stamp(kinds: Sequence[str], plants: Sequence[str]) -> None:
-    from .kernels import SOURCES
+    from .kernels import compiled_for
 
     for path in _stamps(kinds, plants) or []:
         try:
-            path.write_text(SOURCES)
+            path.write_text(compiled_for())
         except OSError:  # no cache to write to: numba caches nothing there either
             return
 
 
 def compiled_already(kind: str, plants: Sequence[str]) -> bool:
-    """Whether runs of the controller ``kind`` on ``plants`` find their kernels compiled."""
-    from .kernels import SOURCES
+    """Whether runs of the controller ``kind`` on ``plants`` find their kernels compiled: a
+    stamp for each, written for these sources, files, numba, Python and processor."""
+    from .kernels import compiled_for
 
     stamps = _stamps([kind], plants)
     if stamps is None:
         return False
     try:
-        return all(path.read_text() == SOURCES for path in stamps)
+        key = compiled_for()
+        return all(path.read_text() == key for path in stamps)
     except OSError:
         return False
 
 
-def _start(arguments: list[str], piped: bool = False) -> subprocess.Popen:
+def _start(arguments: list[str], piped: bool = False, report: bool = False) -> subprocess.Popen:
+    """``python -m cdpr.warmup ARGUMENTS``; ``piped``: its stdin takes bytes; ``report``: its
+    stderr is kept (text) for a failure's message."""
     return subprocess.Popen(
         [sys.executable, "-m", "cdpr.warmup", *arguments],
         stdin=subprocess.PIPE if piped else subprocess.DEVNULL,
         stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        text=True,
+        stderr=subprocess.PIPE if report else subprocess.DEVNULL,
+        text=report,
+        errors="replace" if report else None,
     )
+
+
+def _end(process: subprocess.Popen) -> None:
+    if process.poll() is None:
+        process.kill()
+        process.wait()
 
 
 class AheadOfTime:
     """A helper process compiling a run's kernels; ``wait()`` before the run (``with``: ends
-    it on the way out, whatever happened)."""
+    it on the way out, whatever happened). No helper where compiling side by side does not
+    pay or is not safe (``side_by_side``), where the run's kernels are compiled already, or
+    where one cannot be started: the run then compiles what it needs itself."""
 
     def __init__(self, scenario, plants: Sequence[str]) -> None:
         self.process = None
-        if (os.cpu_count() or 1) < 2:  # no second core: the run compiles in its own time
-            return
-        if compiled_already(scenario.controller.kind, plants):
+        if not side_by_side() or compiled_already(scenario.controller.kind, plants):
             return
         try:
+            text = scenario.to_toml().encode("utf-8")
             self.process = _start(["--scenario", "-", "--plant", *plants], piped=True)
-            self.process.stdin.write(scenario.to_toml())
+            self.process.stdin.write(text)
             self.process.stdin.close()
-        except OSError:  # no helper: the run compiles what it needs itself
+        except Exception:  # noqa: BLE001 - no helper at all is always a safe outcome
             self.stop()
 
-    def wait(self, timeout: float = 600.0) -> None:
+    def wait(self, timeout: float = 300.0) -> None:
         """Wait until the helper is done (at most ``timeout`` [s]; then the run compiles)."""
         if self.process is None:
             return
@@ -208,9 +241,8 @@ class AheadOfTime:
             self.stop()
 
     def stop(self) -> None:
-        if self.process is not None and self.process.poll() is None:
-            self.process.kill()
-            self.process.wait()
+        if self.process is not None:
+            _end(self.process)
 
     def __enter__(self) -> AheadOfTime:
         return self
@@ -231,7 +263,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--plant", nargs="+", default=["massless"])
     args = parser.parse_args(argv)
     if args.scenario == "-":
-        _run_scenario(sys.stdin.read(), args.plant)
+        _run_scenario(sys.stdin.buffer.read().decode("utf-8"), args.plant)
     elif args.part:
         _run_part(args.part)
     else:

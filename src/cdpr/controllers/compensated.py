@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..cable import check_length_law
 from ..robot import GRAVITY, Robot
 from ..trajectory import Trajectory
 from .base import Command, CompiledController
@@ -32,7 +33,7 @@ from .inversion import (
     midpoint_references,
     solve_lengths,
 )
-from .options import TERMS, check_length_law
+from .options import TERMS
 from .pid import ControllerSettings
 from .stepwise import Stepwise
 

@@ -8,6 +8,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from ..cable import LengthLaw
 from ..sections import FieldProblem, NonNegative, Positive, Section, Triple
 from .pid import PIDGains
 
@@ -16,19 +17,6 @@ DEFAULT_NATURAL_FREQUENCY = 10.0
 TERMS = ("length-law", "end-force", "inertia", "midpoint")
 """The corrections of the compensated controller (docs/control.md)."""
 Term = Literal["length-law", "end-force", "inertia", "midpoint"]
-LengthLaw = Literal["paper", "exact"]
-"""How a plant turns a commanded tension T into an unstretched length: the paper's
-L = l (1 − T/EA), or the exact L = l / (1 + T/EA) (``massive.length_law``,
-``cdpr.cable.commanded_length``)."""
-
-
-def check_length_law(law: str) -> str:
-    """``law`` if it is one of ``cdpr.cable.LENGTH_LAWS``, else a one-line ValueError."""
-    from ..cable import LENGTH_LAWS
-
-    if law not in LENGTH_LAWS:
-        raise ValueError(f"length_law = {law!r}: choose one of {', '.join(LENGTH_LAWS)}")
-    return law
 
 
 class ControllerModel(Section):

@@ -16,14 +16,16 @@ length law: ``cdpr.cable.commanded_length``.
 
 from __future__ import annotations
 
+from numbers import Real
+
 import numpy as np
 
 from ..step_inputs import StepInputError, vector
 
 
 class Stepwise:
-    """``reset`` / ``step`` for a controller with ``name``, ``reference_offsets``,
-    ``trajectory`` (or None), ``settings.sample_time`` and ``command``."""
+    """``step`` and ``reference`` for a controller with ``name``, ``reference_offsets``,
+    ``trajectory`` (or None), ``settings.sample_time``, ``command`` and its own ``reset``."""
 
     def reference(self, t: float) -> np.ndarray:
         """The reference at the tick starting at t [s], at the controller's offsets:
@@ -40,19 +42,25 @@ class Stepwise:
     def step(self, t: float, pose, velocity, reference=None):
         """The ``Command`` for the tick starting at t [s] at the measured pose [m, m, rad] and
         velocity [m/s, m/s, rad/s]; reference (offsets, 3, 3), default ``reference(t)``."""
-        if not isinstance(t, int | float | np.floating | np.integer) or not np.isfinite(t):
-            raise StepInputError(f"t = {t!r}: give the tick's time in seconds, a finite number")
+        given = t
+        number = np.asarray(t) if isinstance(t, Real | np.ndarray) else np.asarray(None)
+        t = float(number) if number.ndim == 0 and number.dtype.kind in "iuf" else np.nan
+        if not np.isfinite(t):
+            raise StepInputError(f"t = {given!r}: give the tick's time in seconds, a finite number")
         pose = vector("pose", pose, 3, "y, z [m], θ [rad]")
         velocity = vector("velocity", velocity, 3, "their rates [m/s, m/s, rad/s]")
         shape = (len(self.reference_offsets), 3, 3)
         if reference is None:
             reference = self.reference(t)
         else:
-            reference = np.ascontiguousarray(reference, dtype=float)
-            if reference.shape != shape:
+            try:
+                reference = np.ascontiguousarray(reference, dtype=float)
+            except (TypeError, ValueError):
+                reference = np.full((), np.nan)
+            if reference.shape != shape or not np.all(np.isfinite(reference)):
                 raise StepInputError(
                     f"reference has shape {reference.shape}: controller {self.name} wants "
-                    f"{shape}, the pose, rate and acceleration at the tick fractions "
-                    f"{self.reference_offsets} (controller.reference(t) makes it)"
+                    f"{shape} finite numbers, the pose, rate and acceleration at the tick "
+                    f"fractions {self.reference_offsets} (controller.reference(t) makes it)"
                 )
         return self.command(float(t), pose, velocity, reference)

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..controllers import InfeasibleWrenchError
 from ..plants.base import PlantError
+from ..step_inputs import StepInputError
 from .reference import References
 
 
@@ -61,11 +62,14 @@ class PythonLoop:
                 rec.add_shape(t, plant.cable_shapes(state, recording.shape_points))
             if k == ticks:
                 break
-            state = (
-                plant.advance_lengths(state, lengths)
-                if lengths is not None
-                else plant.advance(state, forces)
-            )
+            try:
+                state = (
+                    plant.advance_lengths(state, lengths)
+                    if lengths is not None
+                    else plant.advance(state, forces)
+                )
+            except StepInputError as exc:  # e.g. a controller's non-finite forces
+                raise PlantError(f"the plant cannot take the command: {exc}") from None
             if not np.all(np.isfinite(state[:6])):
                 raise PlantError("the end-effector state is not finite")
             if np.any(state[:2] < low) or np.any(state[:2] > high):

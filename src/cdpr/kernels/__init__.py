@@ -10,9 +10,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .cache import clear_stale, lock_saves
+from .cache import cache_key, clear_stale, lock_saves
 
-SOURCES = clear_stale(Path(__file__).resolve().parent)
+_HERE = Path(__file__).resolve().parent
+SOURCES = clear_stale(_HERE)
 """The digest of the kernels' sources (their cache is cleared when it changes)."""
 SAVES_LOCKED = lock_saves()
 """Whether numba's cache saves hold a lock, so that processes may compile side by side."""
+
+
+def compiled_for() -> str:
+    """What a filled cache of the kernels was filled for (``cache.cache_key``)."""
+    return cache_key(_HERE, SOURCES)

@@ -185,7 +185,8 @@ def combine(out, coef, omega, modal, terms):
     """out = Σ scale · f_c(A) modal[j] over the rows (c, j, scale) of ``terms``, term after
     term, with f_c(A) = α I + β A on each (position, rate) pair; coef (6, 2, n, m, 2) holds α
     and β of E, E½, Q, f1, f2, f3. One loop over the terms: twelve inlined sums of one term
-    each compiled for 8 s of a cold start."""
+    each compiled for 8 s of a cold start. ``out`` is zeroed first: no row may read it
+    (its modal slot is never one of the terms'; ``STAGE_C`` reads slot 5 into slot 6)."""
     n, m = omega.shape[0], omega.shape[1]
     out[:] = 0.0
     for row in range(terms.shape[0]):

@@ -124,5 +124,5 @@ def shapes(params, y, work, out):
 
 
 # No marker (``protocol.direct``): the loop calls these three through first-class pointers. A
-# tick costs microseconds and the pointer about 25 ns, while inlining them made every loop
-# that runs this plant recompile the whole plant (12–27 s cold, once per controller).
+# tick costs 4–8 µs and the pointer about 0.05–0.1 µs, while inlining them made every loop
+# that runs this plant compile the whole plant again (5–8 s more per loop, once per controller).

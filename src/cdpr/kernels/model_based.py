@@ -112,5 +112,5 @@ def model_based_step(params, state, t, pose, velocity, reference, forces):
 
 
 # No marker (``protocol.direct``): the loop calls this step through a first-class pointer (a
-# step costs 5–12 µs with its own cable model, the pointer ~25 ns; inlined, every loop running
+# step costs 5–12 µs with its own cable model, the pointer ~0.1 µs; inlined, every loop running
 # it recompiled that model).

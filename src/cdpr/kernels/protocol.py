@@ -18,11 +18,15 @@ Plant face (``PlantFace``): three compiled functions on the plant's params and w
 y: the plant state (pose, pose rate, then the plant's own entries), updated in place;
 outputs: the ``Outputs`` at the state where the tick started; failure: where it failed.
 
-How the loop calls a step (``call``): a user's step through a first-class function pointer
-(numba's ``FunctionType``): the loop is compiled once per combination of parameter types, not
-per function, and its cache stays valid when the user edits the step. cdpr's own steps are
-registered here with a marker (``direct``) and called directly, so that LLVM optimises across
-the call; their cache is cleared whenever a kernel source changes (``cdpr.kernels``).
+How the loop calls a step (``call``): through a first-class function pointer (numba's
+``FunctionType``), or directly where the step is one of cdpr's kernels registered here with
+a marker (``direct``), so that LLVM optimises across the call. A pointer's step is compiled
+once, not into every loop that calls it, and costs about 0.05–0.1 µs a call: cdpr's cheap
+steps (the PID, the compensated controller, the massless plant) are direct, its expensive
+ones (the massive plant, the model-based controller) and every user's step are pointers. A
+loop is compiled once per combination of parameter types, not per function, and its cache
+stays valid when a user edits a step; the cache of cdpr's kernels is cleared whenever a
+kernel source changes (``cdpr.kernels``).
 ``CompileResultWAP`` is numba API outside its top-level namespace; ``first_class`` is the one
 place that uses it.
 """

@@ -95,8 +95,9 @@ class Plant(Protocol):
 
 def checked_step(plant: str, state, size: int, u, n: int, what: str = "tensions [N]"):
     """(state, u) of a plant's step as float arrays: a state of ``size`` entries (as
-    ``initial_state`` makes) and ``n`` finite inputs, else a one-line ``StepInputError`` (the
-    compiled kernels check no sizes)."""
+    ``initial_state`` makes) and ``n`` finite inputs (``what``: their name and unit), else a
+    one-line ``StepInputError`` naming the plant (its name) and the argument (the compiled
+    kernels check no sizes)."""
     from ..step_inputs import StepInputError, vector
 
     state = np.asarray(state, dtype=float)
@@ -105,13 +106,15 @@ def checked_step(plant: str, state, size: int, u, n: int, what: str = "tensions 
             f"{plant} plant: the state has shape {state.shape}, not ({size},): pose, rate "
             "and the plant's own entries, as initial_state(pose) makes it"
         )
-    return state, vector(what.split(" ")[0], u, n, f"one per cable, {what}")
+    name, _, unit = what.partition(" ")
+    return state, vector(name, u, n, f"one per cable, {name} {unit}".strip())
 
 
 def compiled_face(kernels, params, work, outputs, failure, role: str):
     """The ``PlantFace`` of a plant's kernels (advance, evaluate, shapes) with ``params`` and
-    ``work``; their signatures are typed only if one of them needs compiling (a built-in
-    kernel needs none). ``role`` ("massive") names them in errors."""
+    ``work``; their signatures are typed (a few milliseconds) only where one of them goes
+    through a pointer (a kernel without a ``protocol.direct`` marker, as the massive plant's,
+    or a user's). ``role`` ("massive") names them in errors."""
     from ..kernels.protocol import PlantFace, first_class, plant_signatures
 
     signatures = functools.cache(lambda: plant_signatures(params, work, outputs, failure))

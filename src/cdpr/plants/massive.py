@@ -13,7 +13,7 @@ import threading
 
 import numpy as np
 
-from ..cable import CableProperties
+from ..cable import CableProperties, check_length_law
 from ..integrate import RK4_STABILITY_LIMIT
 from ..kernels import massive as kernel
 from ..kernels import massive_plant as face
@@ -106,8 +106,7 @@ class MassivePlant:
         gravity: float = GRAVITY,
         strain_limit: float = 0.05,
     ) -> None:
-        if length_law not in ("paper", "exact"):
-            raise ValueError(f"length_law = {length_law!r}: choose 'paper' or 'exact'")
+        check_length_law(length_law)
         if end_force not in ("paper", "consistent"):
             raise ValueError(f"end_force = {end_force!r}: choose 'paper' or 'consistent'")
         if integrator not in ("auto", "rk4", "etdrk4"):

@@ -12,7 +12,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..cable import CableProperties
+from ..cable import CableProperties, commanded_length
 from ..kernels.massive import MassiveParams
 from ..robot import GRAVITY, Robot
 from .galerkin import GalerkinBasis
@@ -76,10 +76,8 @@ class MassiveModel:
         if kind is CableInput.LENGTH:
             return np.asarray(u, dtype=float)
         chord = np.linalg.norm(self.chords(pose), axis=1)
-        strain = np.asarray(u, dtype=float) / self.cable.EA
-        if kind is CableInput.TENSION_PAPER:
-            return chord * (1 - strain)
-        return chord / (1 + strain)
+        law = "paper" if kind is CableInput.TENSION_PAPER else "exact"
+        return commanded_length(u, chord, self.cable.EA, law)
 
     def excess(self, pose: np.ndarray, u: np.ndarray, kind: CableInput) -> np.ndarray:
         """Chord minus unstretched length, l_i − L_i [m], formed without cancellation."""

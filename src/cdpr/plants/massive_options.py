@@ -6,6 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
+from ..cable import LengthLaw
 from ..sections import FieldProblem, Section
 
 MAX_MODES = 64
@@ -21,7 +22,7 @@ class MassiveOptions(Section):
     modes: Annotated[int, Field(ge=1, le=MAX_MODES)] = 8
     quadrature_points: Annotated[int, Field(ge=2, le=MAX_QUADRATURE)] | None = None
     tension_only: bool = True
-    length_law: Literal["paper", "exact"] = "paper"
+    length_law: LengthLaw = "paper"
     end_force: Literal["consistent", "paper"] = "consistent"
     integrator: Literal["auto", "rk4", "etdrk4"] = "auto"
     strain_limit: Annotated[float, Field(gt=0, le=0.5, allow_inf_nan=False)] = 0.05

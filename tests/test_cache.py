@@ -1,0 +1,83 @@
+"""numba's cache of the kernels filled from several processes: saves under a lock, and the
+stamps that say which runs find their kernels compiled."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+import cdpr
+from cdpr import kernels, warmup
+
+fcntl = pytest.importorskip("fcntl")
+
+
+def test_numbas_cache_saves_hold_a_lock_on_this_numba(tmp_path):
+    """While numba writes an entry's index (where two processes could pick the same data
+    file), the lock beside the index is taken: another descriptor cannot take it."""
+    from numba.core.caching import IndexDataCacheFile
+
+    assert kernels.SAVES_LOCKED
+    cache = IndexDataCacheFile(str(tmp_path), "probe-1.py311", ("stamp", 1))
+    seen = []
+    write_index = cache._save_index
+
+    def probing(overloads):
+        other = os.open(f"{cache._index_path}.lock", os.O_RDONLY)
+        try:
+            fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            seen.append("free")
+        except BlockingIOError:
+            seen.append("held")
+        finally:
+            os.close(other)
+        write_index(overloads)
+
+    cache._save_index = probing
+    cache.save("key", {"a": 1})
+    assert seen == ["held"]
+    assert cache.load("key") == {"a": 1}
+
+
+def test_a_lock_file_that_cannot_be_made_leaves_the_save_to_numba(tmp_path):
+    from numba.core.caching import IndexDataCacheFile
+
+    cache = IndexDataCacheFile(str(tmp_path), "probe-1.py311", ("stamp", 1))
+    os.mkdir(f"{cache._index_path}.lock")  # a folder where the lock file would go
+    cache.save("key", [1, 2])
+    assert cache.load("key") == [1, 2]
+
+
+def test_without_the_lock_nothing_compiles_side_by_side(monkeypatch):
+    monkeypatch.setattr(kernels, "SAVES_LOCKED", False)
+    assert not warmup.side_by_side()
+    ahead = warmup.compile_ahead(cdpr.load("paper-case1"), ["massless"])
+    assert ahead.process is None
+
+
+@pytest.mark.slow
+def test_cdpr_run_compiles_its_kernels_ahead_and_stamps_them(tmp_path):
+    """In an empty cache, cdpr run's helper compiles the run's kernels while the check runs
+    (its stamp, and the loop in numba's index, are there after the run); the stamp holds what
+    the cache was filled for, so another numba or processor would not trust it."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    done = subprocess.run(
+        [sys.executable, "-m", "cdpr", "run", "--no-figures", "--out", str(tmp_path / "o")],
+        env=env, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    probe = (
+        "import json, cdpr.warmup as w, cdpr.kernels as k\n"
+        "print(json.dumps([w.compiled_already('pid', ['massless']),\n"
+        "                  w.compiled_already('pid', ['massive']), k.compiled_for()]))\n"
+    )
+    found = subprocess.run(
+        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
+    )
+    massless, massive, key = json.loads(found.stdout)
+    assert massless and not massive
+    import numba
+
+    assert kernels.SOURCES in key.splitlines() and numba.__version__ in key.splitlines()
