@@ -133,22 +133,26 @@ def _plant_pointers(scenario, plant: str) -> None:
 
 
 def _run_scenario(text: str, plants: Sequence[str]) -> None:
-    """The natural modes of the pre-flight check first (the massive plant's statics and
-    Jacobian, which the check reaches last, while it compiles its own first parts), then three
-    ticks of the scenario (TOML text) on each plant: what its run needs."""
+    """The Jacobian of the pre-flight check's natural modes first (the check reaches it last,
+    while it compiles its first parts and the statics it needs itself), at a straight-cable
+    state of the massive plant (no equilibrium needed); then three ticks of the scenario
+    (TOML text) on each plant: what its run needs."""
+    import numpy as np
+
     from .plants import PlantError, make_plant
-    from .plants.equilibrium import EquilibriumError
     from .scenario import from_toml
     from .simulate import SimulationError, simulate
-    from .workspace.frequencies import natural_modes
 
     scenario = from_toml(text).override(SHORT)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         massive = make_plant(scenario, "massive")
+        model, pose = massive.model, scenario.make_trajectory()(0.0)[0]
+        modes = np.zeros((model.n, model.m, 2))
+        chords = np.linalg.norm(model.chords(pose), axis=1)
         try:
-            natural_modes(massive, massive.equilibrium(scenario.make_trajectory()(0.0)[0]))
-        except (EquilibriumError, PlantError):  # the check will say why
+            massive.jacobian(model.join(pose, np.zeros(3), modes, modes), 0.999 * chords)
+        except PlantError:  # the check will say why
             pass
         for plant in plants:
             try:
