@@ -70,15 +70,16 @@ def warm_up(parallel: bool | None = None) -> float:
                 _run_part(part)
             continue
         helpers = [_start(["--part", part], report=True) for part in stage]
-        try:
-            failed = {
-                part: helper.communicate()[1]
-                for part, helper in zip(stage, helpers, strict=True)
-                if helper.wait()
-            }
+        try:  # communicate reads stderr while it waits: a full pipe cannot stall a part
+            printed = [helper.communicate()[1] for helper in helpers]
         finally:
             for helper in helpers:
                 _end(helper)
+        failed = {
+            part: text
+            for part, helper, text in zip(stage, helpers, printed, strict=True)
+            if helper.returncode
+        }
         if failed:
             told = "; ".join(f"{part}: {text.strip()[-2000:]}" for part, text in failed.items())
             raise RuntimeError(f"cdpr warm-up: a part failed ({told})")
@@ -102,7 +103,7 @@ def _run_part(part: str) -> None:
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        if part == "plant":  # (its steps are pointers already: its face compiles them)
+        if part == "plant":  # its steps are pointers: making its face compiles them
             run("pid", "massive")
         elif part == "controllers":
             run("pid", "massless")
