@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import tomli_w
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
@@ -158,15 +158,10 @@ def one_line_error(result, fragments=()):
 
 
 EXAMPLES = 300
+SHARDS = 3  # the campaign in seeded shards of EXAMPLES / SHARDS, so that pytest-xdist spreads it
 
 
-@settings(
-    max_examples=EXAMPLES,
-    deadline=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
-@given(st.data())
-def mutated_scenario_ends_in_a_run_or_a_one_line_error(data):
+def one_mutated_scenario(data):
     scenario = copy.deepcopy(data.draw(st.sampled_from(BASES)))
     for _ in range(data.draw(st.integers(1, 3))):
         mutate(data.draw, scenario)
@@ -211,16 +206,29 @@ def mutated_scenario_ends_in_a_run_or_a_one_line_error(data):
         OUTCOMES[f"ran ({plant})"] += 1
 
 
+def campaign(shard: int):
+    """The shard's examples, each from its own seed: the same examples on every run."""
+    return seed(shard)(
+        settings(
+            max_examples=EXAMPLES // SHARDS,
+            deadline=None,
+            database=None,
+            suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+        )(given(st.data())(one_mutated_scenario))
+    )
+
+
 @pytest.mark.slow
-def test_random_scenario_mutations_end_in_a_run_or_a_one_line_error():
-    """Every example ends in one of the outcomes, and the campaign exercises all of them: most
+@pytest.mark.parametrize("shard", range(SHARDS))
+def test_random_scenario_mutations_end_in_a_run_or_a_one_line_error(shard):
+    """Every example ends in one of the outcomes, and each shard exercises all of them: most
     mutations are rejected by validate, some run on each plant (an earlier campaign of 3000
     examples: 88 % rejected, 7 % massless runs, 4 % massive runs, 1 % failed runs)."""
     OUTCOMES.clear()
-    mutated_scenario_ends_in_a_run_or_a_one_line_error()
+    campaign(shard)()
     counts = {k: v for k, v in OUTCOMES.items() if not k.startswith("why: ")}
     total = sum(counts.values())
-    assert total >= EXAMPLES, counts
+    assert total >= EXAMPLES // SHARDS, counts
     assert counts.get("rejected by validate", 0) >= 0.4 * total, counts
-    assert counts.get("ran (massless)", 0) >= 3, counts
-    assert counts.get("ran (massive)", 0) >= 2, counts
+    assert counts.get("ran (massless)", 0) >= 1, counts
+    assert counts.get("ran (massive)", 0) >= 1, counts
