@@ -392,3 +392,41 @@ def test_damaged_netcdf_results_print_no_traceback_when_collected(tmp_path, monk
             cdpr.Result.load(tmp_path / "y.nc")
         gc.collect(1)  # the young generations hold it (a full collection here takes 0.3 s)
     assert collected == []
+
+
+def test_a_dashboard_sweep_listens_on_loopback_only(tmp_path):
+    """Finding II.1: besides its dashboard on 127.0.0.1:8787, the in-process worker's HTTP
+    server listened on 0.0.0.0 and [::]. The sweep's process lists its own listening sockets
+    every 20 ms while `cdpr sweep --dashboard` runs."""
+    import json
+    import subprocess
+    import sys
+
+    script = tmp_path / "listen.py"
+    script.write_text(
+        "import json, threading, psutil\n"
+        "from typer.testing import CliRunner\n"
+        "from cdpr.cli import app\n"
+        "seen, done = set(), threading.Event()\n"
+        "def watch():\n"
+        "    while not done.is_set():\n"
+        "        for c in psutil.Process().net_connections(kind='inet'):\n"
+        "            if c.status == psutil.CONN_LISTEN:\n"
+        "                seen.add(c.laddr.ip)\n"
+        "        done.wait(0.02)\n"
+        "t = threading.Thread(target=watch)\n"
+        "t.start()\n"
+        "r = CliRunner().invoke(app, ['sweep', 'paper-case2', '--vary', 'robot.scale=0.25,0.3',\n"
+        "    '--plant', 'massless', '--set', 'simulation.duration=0.05', '--dashboard',\n"
+        f"    '--out', {str(tmp_path / 'out')!r}])\n"
+        "done.set()\n"
+        "t.join()\n"
+        "print(json.dumps([r.exit_code, sorted(seen)]))\n"
+    )
+    ran = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
+    assert ran.returncode == 0, ran.stderr
+    code, listening = json.loads(ran.stdout.splitlines()[-1])
+    assert code == 0, ran.stdout
+    assert listening and set(listening) <= {"127.0.0.1", "::1"}, listening

@@ -7,7 +7,8 @@ import os
 
 def threaded_cluster(workers: int | None = None):
     """One in-process Dask worker with a thread per core (in-process transport, no worker
-    port) and its dashboard on 127.0.0.1:8787."""
+    port) and its dashboard on 127.0.0.1:8787. Every listener is on loopback: the worker's
+    own HTTP server (``/health``, ``/sitemap.json``) on a free port of 127.0.0.1."""
     from distributed import LocalCluster
 
     return LocalCluster(
@@ -15,5 +16,6 @@ def threaded_cluster(workers: int | None = None):
         threads_per_worker=workers or os.cpu_count() or 1,
         processes=False,
         dashboard_address="127.0.0.1:8787",
+        worker_dashboard_address="127.0.0.1:0",
         silence_logs=40,
     )
