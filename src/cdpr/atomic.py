@@ -1,9 +1,18 @@
-"""Files written atomically: to a temporary name beside the target, then renamed into place."""
+"""Files written atomically: to a temporary name beside the target, then renamed into place.
+
+A write that fails (a full disk, a quota, an I/O error) removes its temporary file, leaves the
+target as it was, and raises ``OutputError`` naming the file: what was written before stays
+valid. Binary formats whose libraries handle a failed write badly (HDF5 can crash the process
+when the disk fills while it closes a file) are built in memory and written here as bytes.
+"""
 
 from __future__ import annotations
 
+import errno
 import os
+import sys
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -16,22 +25,67 @@ def _read_umask() -> int:
 _UMASK = _read_umask()  # once, at import: setting it later from a thread would race
 
 
+class OutputError(OSError):
+    """A file cdpr could not write (the disk is full, say); the message names the file."""
+
+    def __reduce__(self):
+        return type(self), (self.errno, self.strerror, self.filename)
+
+    def __str__(self) -> str:
+        return f"{self.filename}: cannot be written ({self.strerror})"
+
+
+WRITE_ERRORS = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO, errno.EROFS}
+"""Errors of a write itself (as opposed to a path that cannot be created)."""
+
+
 def atomic_write(path: str | Path, write) -> Path:
-    """Call ``write(tmp_path)`` on a temporary file next to ``path``, then rename it into place."""
+    """Call ``write(tmp_path)`` on a temporary file next to ``path``, then rename it into place;
+    a failed write raises ``OutputError`` (see the module docstring)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(
-        prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent
-    )
+    try:
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent
+        )
+    except OSError as exc:
+        raise OutputError(exc.errno, exc.strerror, str(path)) from None
     os.close(fd)
     try:
-        write(tmp)
-        os.chmod(tmp, 0o666 & ~_UMASK)  # as open() would create it, not mkstemp's 0600
-        os.replace(tmp, path)
+        with writing(path):
+            write(tmp)
+            os.chmod(tmp, 0o666 & ~_UMASK)  # as open() would create it, not mkstemp's 0600
+            os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+@contextmanager
+def writing(path: str | Path):
+    """Within the block, a failed write (``WRITE_ERRORS``) is an ``OutputError`` naming
+    ``path``: for files written in place (a journal) or by a library (a Zarr store)."""
+    try:
+        yield
+    except OutputError:
+        raise
+    except OSError as exc:
+        if exc.errno not in WRITE_ERRORS:
+            raise
+        raise OutputError(exc.errno, exc.strerror or os.strerror(exc.errno), str(path)) from None
+
+
+def write_bytes(path: str | Path, data: bytes | memoryview) -> Path:
+    """Write ``data`` to ``path`` atomically (``atomic_write``), synced before the rename."""
+
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as file:
+            file.write(data)
+            file.flush()
+            os.fsync(file.fileno())  # a full disk shows here at the latest, not after rename
+
+    return atomic_write(path, write)
 
 
 class FolderError(ValueError):
@@ -54,3 +108,16 @@ def writable_folder(path: str | Path, label: str = "--out") -> Path:
     if not os.access(path, os.W_OK | os.X_OK):
         raise FolderError(f"{where}: not writable")
     return path
+
+
+def netcdf_bytes(dataset) -> memoryview:
+    """The xarray ``dataset`` as the bytes of a NetCDF-4 file (h5netcdf), built in memory.
+    With Dask's distributed client active in this process, xarray would take a cluster lock
+    named after the target file, which a memory target has not: the lock is then a thread's
+    (the dataset holds NumPy arrays, nothing is computed on the cluster)."""
+    if "distributed" not in sys.modules:
+        return dataset.to_netcdf(engine="h5netcdf")
+    import dask
+
+    with dask.config.set(scheduler="synchronous"):
+        return dataset.to_netcdf(engine="h5netcdf")

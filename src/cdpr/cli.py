@@ -1,8 +1,8 @@
 """The ``cdpr`` command.
 
 Exit status: 0 success, 1 a pre-flight check found the plan unsound (``cdpr check``), 2 bad
-input (scenario, flag, file), 3 simulation failure (partial results are saved), 130
-interrupted.
+input (scenario, flag, file), 3 simulation failure (partial results are saved) or a file that
+could not be written (a full disk: the files written before it stay valid), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -17,18 +17,37 @@ from typing import Annotated
 
 import numpy as np
 import typer
+import typer.core
 from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from .atomic import FolderError, writable_folder
+from .atomic import FolderError, OutputError, writable_folder
 from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
 from .sweep.summary import METRICS as METRIC_NAMES
 
 EXIT_OK, EXIT_NOT_SOUND, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
+
+class Commands(typer.core.TyperGroup):
+    """cdpr's commands, with the errors any of them can meet reported as one line: a file
+    cdpr will not open (exit 2), a file it could not write (exit 3)."""
+
+    def invoke(self, ctx):
+        from .owned import FileRefusedError
+
+        try:
+            return super().invoke(ctx)
+        except FileRefusedError as exc:
+            raise fail(str(exc)) from None
+        except OutputError as exc:
+            written = f"{exc}; the files written before it are complete"
+            raise fail(written, EXIT_SIMULATION_FAILED) from None  # 3: the run failed
+
+
 app = typer.Typer(
+    cls=Commands,
     add_completion=False,
     no_args_is_help=True,
     help="Planar cable-driven parallel robots with massive, elastic cables.",
@@ -80,6 +99,17 @@ def output_folder(path: Path) -> Path:
         return writable_folder(path)
     except FolderError as exc:
         raise fail(str(exc)) from None
+
+
+def default_folder(*parts: str) -> Path:
+    """``cdpr-out/PART/…``, the folder cdpr names itself when no ``--out`` is given: none of
+    its parts a symbolic link (``cdpr-out`` itself may be one, to another disk, say)."""
+    from .owned import check_entry
+
+    path = Path("cdpr-out")
+    for part in parts:
+        path = check_entry(path / part, folder=True)
+    return path
 
 
 CONNECT_SECONDS = 10.0
@@ -358,7 +388,7 @@ def run(
     except (ScenarioError, BadInput, ResultFileError) as exc:
         raise fail(str(exc)) from None
 
-    target = output_folder(out_dir or Path("cdpr-out") / resolved.name)
+    target = output_folder(out_dir or default_folder(resolved.name))
     if check:  # meanwhile a helper process compiles the run's kernels on the other core
         with compile_ahead(resolved, plants) as ahead:
             with SetupNotice(f"{resolved.name} · pre-flight check"):
@@ -567,7 +597,7 @@ def sweep(
             scheduler_address(scheduler)
     except (ScenarioError, SweepError, BadInput) as exc:
         raise fail(str(exc)) from None
-    target = out_dir or Path("cdpr-out") / "sweeps" / f"{base.name}-{spec.fingerprint}"
+    target = out_dir or default_folder("sweeps", f"{base.name}-{spec.fingerprint}")
     if dry_run:
         from .sweep.estimate import estimate
 
@@ -719,7 +749,7 @@ def workspace(
         area = parse_region(region) if region else None
     except (ScenarioError, BadInput) as exc:
         raise fail(str(exc)) from None
-    target = output_folder(out_dir or Path("cdpr-out") / resolved.name / "workspace")
+    target = output_folder(out_dir or default_folder(resolved.name, "workspace"))
     bar = ProgressBar(f"{resolved.name} · workspace")
     try:
         with ExitStack() as stack:

@@ -15,7 +15,22 @@ from typing import Any
 
 import numpy as np
 
-from .atomic import atomic_write
+from .atomic import atomic_write, netcdf_bytes, write_bytes
+from .memory import available_bytes
+from .owned import FileRefusedError, check_regular, read_whole
+
+CSV_EXPANSION = 8
+"""A CSV result read whole takes up to this many times its size in memory (text, lines, cells,
+the array) [-]."""
+SIDECAR_BYTES = 64 * 2**20
+"""The largest metadata file read beside a CSV result [B]."""
+
+
+def csv_bytes() -> int:
+    """The largest CSV result read [B]: what fits in the free memory (1 GiB if unknown)."""
+    free = available_bytes()
+    return (free if free is not None else CSV_EXPANSION * 2**30) // CSV_EXPANSION
+
 
 FORMAT_VERSION = 1
 """Version of the result file layout; loading refuses files of another version."""
@@ -274,9 +289,9 @@ class Result:
         return frame.astype(dict.fromkeys(flags, np.int8))
 
     def to_netcdf(self, path: str | Path) -> Path:
-        """Write the result as NetCDF-4 (h5netcdf), atomically."""
-        ds = self.to_xarray()
-        return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+        """Write the result as NetCDF-4 (h5netcdf), atomically (built in memory: a full
+        disk is an ``OutputError``, see ``cdpr.atomic``)."""
+        return write_bytes(path, netcdf_bytes(self.to_xarray()))
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the recorded ticks as plain CSV (one header row, then numbers: what pandas
@@ -310,12 +325,14 @@ class Result:
         """Read a result written by ``to_netcdf`` (``.nc``) or ``to_csv`` (``.csv``); any
         file that is not one is a ``ResultFileError`` naming what is wrong."""
         path = Path(path)
-        if not path.is_file():
+        if not path.exists():
             raise ResultFileError(f"{path}: no such result file")
         try:
             if path.suffix == ".csv":
                 return _load_csv(path)
             return _load_netcdf(path)
+        except FileRefusedError as exc:
+            raise ResultFileError(str(exc)) from None
         except (KeyError, IndexError, ValueError, TypeError, RecursionError) as exc:
             if isinstance(exc, ResultFileError):
                 text = str(exc)
@@ -375,6 +392,7 @@ def _load_netcdf(path: Path) -> Result:
     import h5py
     import xarray as xr
 
+    check_regular(path)  # a FIFO would keep HDF5 waiting
     try:  # h5py first: h5netcdf, given a damaged file, fails half-built and prints a
         with h5py.File(path, "r") as file:  # traceback when the object is collected
             dict(file.attrs)
@@ -419,14 +437,16 @@ def _check_version(version: Any, where: str | Path) -> None:
 
 
 def _load_csv(path: Path) -> Result:
-    lines = path.read_text().splitlines()
+    lines = read_whole(path, csv_bytes(), "a CSV result read whole").decode().splitlines()
     if lines and lines[0].startswith("# "):  # older files: metadata on the first line
         metadata, lines = _json_object(json.loads(lines[0][2:]), "metadata"), lines[1:]
     else:
         sidecar = metadata_path(path)
         if not sidecar.is_file():
             raise ResultFileError(f"{path}: not a cdpr CSV result (no {sidecar.name} beside it)")
-        described = _json_object(json.loads(sidecar.read_text()), sidecar)
+        described = _json_object(
+            json.loads(read_whole(sidecar, SIDECAR_BYTES, "a result's metadata")), sidecar
+        )
         _check_version(described.get("cdpr:format_version"), sidecar)
         metadata = _json_object(described.get("cdpr:metadata"), "metadata")
     rows = list(csv.reader(lines))

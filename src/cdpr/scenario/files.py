@@ -7,9 +7,14 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ..owned import FileRefusedError, read_whole
 from ..sections import MISSING
 from .errors import ScenarioError
 from .schema import Scenario
+
+SCENARIO_BYTES = 4 * 2**20
+"""The largest scenario file read [B]: the schema's bounds (1000 waypoints, 64 cables) fit
+in a few hundred kilobytes."""
 
 
 def to_toml(scenario: Scenario) -> str:
@@ -96,12 +101,14 @@ def load(name_or_path: str | Path) -> Scenario:
         text = (resources.files("cdpr") / "scenarios" / f"{name}.toml").read_text()
         return from_toml(text, name)
     path = Path(name)
-    if not path.is_file():
+    if not path.exists():
         raise ScenarioError(
             "scenario", name, f"no such file and not a built-in ({', '.join(builtin_names())})"
         )
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_whole(path, SCENARIO_BYTES, "a scenario file").decode("utf-8")
+    except FileRefusedError as exc:
+        raise ScenarioError("scenario", name, str(exc).removeprefix(f"{path}: ")) from None
     except UnicodeDecodeError as exc:
         raise ScenarioError(
             "scenario", name, f"not UTF-8 text (byte {exc.start}); a scenario is a TOML file"

@@ -29,10 +29,21 @@ from typing import Any
 
 import numpy as np
 
-from ..atomic import FolderError, atomic_write, writable_folder
+from ..atomic import FolderError, atomic_write, writable_folder, writing
+from ..owned import FileRefusedError, check_entry, open_owned, owned_folder, read_whole
 from ..results import Result
 from .grammar import Point, SweepError, SweepSpec
 from .summary import METRICS, GriddedSummary
+
+ENTRIES = {"sweep.json": False, "sweep.lock": False, "rows.jsonl": False, "summary.csv": False,
+           "summary.zarr": True, "series": True}  # fmt: skip
+"""What cdpr keeps in a sweep directory: name → whether it is a folder. Each must be what cdpr
+made it (no links, no FIFOs: ``cdpr.owned``), or the sweep is refused before it writes."""
+ROW_BYTES = 64 * 2**10
+"""A bound on one journal row [B] (a row is a few hundred bytes); the journal of a sweep may
+hold at most two rows per point and plant (a failed point computed again)."""
+MARKER_BYTES = 16 * 2**20
+"""A bound on ``sweep.json`` [B]."""
 
 FLUSH_SECONDS = 2.0
 """Finished points are written into the gridded summary at most this often [s] (and at the end);
@@ -64,6 +75,8 @@ class SweepStore:
         sweep calls it while the first points compute)."""
         self._check_directory()
         marker = self.directory / "sweep.json"
+        if self.keep_series:
+            owned_folder(self.series_dir)
         description = self.spec.describe() | {"fingerprint": self.spec.fingerprint}
         if marker.exists():
             held = _read_marker(marker)
@@ -81,9 +94,10 @@ class SweepStore:
             )
         _remove_leftovers(self.directory)
         self._rows = self._read_journal()
-        self._journal = open(self.journal_path, "a", encoding="utf-8")  # noqa: SIM115
+        self._journal = open_owned(self.journal_path, "a")
         if _ends_torn(self.journal_path):  # a killed writer's last line: end it, skip it
-            self._journal.write("\n")
+            with writing(self.journal_path):
+                self._journal.write("\n")
         self._summary = None
         return self
 
@@ -109,11 +123,13 @@ class SweepStore:
     def _check_directory(self) -> None:
         try:
             writable_folder(self.directory)
+            for name, folder in ENTRIES.items():
+                check_entry(self.directory / name, folder)
         except FolderError as exc:
             raise SweepError(str(exc)) from None
 
     def _take_lock(self) -> None:
-        lock = open(self.directory / "sweep.lock", "a")  # noqa: SIM115
+        lock = open_owned(self.directory / "sweep.lock", "a")
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -130,7 +146,13 @@ class SweepStore:
         rows: dict[str, dict[str, Any]] = {}
         if not self.journal_path.exists():
             return rows
-        with open(self.journal_path, encoding="utf-8", errors="replace") as journal:
+        limit = 2 * len(names) * ROW_BYTES
+        if self.journal_path.stat().st_size > limit:
+            raise SweepError(
+                f"{self.journal_path}: larger than a journal of {len(names)} points can be "
+                f"({limit // 2**10} KiB); it is not this sweep's: remove it or choose another --out"
+            )
+        with open_owned(self.journal_path) as journal:
             for line in journal:
                 try:
                     row = json.loads(line)
@@ -159,8 +181,9 @@ class SweepStore:
         row = make_row(point, outcome)
         if self.keep_series and result is not None and len(result.t):
             result.to_netcdf(self.series_dir / f"{point.name}.nc")
-        self._journal.write(json.dumps(row, default=_plain) + "\n")
-        self._journal.flush()  # in the kernel's hands: survives a killed process
+        with writing(self.journal_path):
+            self._journal.write(json.dumps(row, default=_plain) + "\n")
+            self._journal.flush()  # in the kernel's hands: survives a killed process
         self._rows[point.name] = row
         self._buffer.append(row)
         if time.monotonic() - self._flushed > FLUSH_SECONDS:
@@ -170,7 +193,8 @@ class SweepStore:
     def flush(self) -> None:
         """Write the buffered rows into the gridded summary, by chunk; sync the journal."""
         if self._journal is not None:
-            os.fsync(self._journal.fileno())
+            with writing(self.journal_path):
+                os.fsync(self._journal.fileno())
         if self._summary is None:
             self.write_grid()  # holds every row so far
         else:
@@ -221,7 +245,8 @@ def make_row(point: Point, outcome: dict[str, Any]) -> dict[str, Any]:
 
 def _ends_torn(path: Path) -> bool:
     """Whether the file is non-empty and its last byte is not a newline."""
-    with open(path, "rb") as file:
+    with open_owned(path) as text:
+        file = text.buffer
         file.seek(0, os.SEEK_END)
         if file.tell() == 0:
             return False
@@ -231,7 +256,9 @@ def _ends_torn(path: Path) -> bool:
 
 def _read_marker(marker: Path) -> dict[str, Any]:
     try:
-        held = json.loads(marker.read_text(encoding="utf-8"))
+        held = json.loads(read_whole(marker, MARKER_BYTES, "a sweep description", follow=False))
+    except FileRefusedError as exc:
+        raise SweepError(str(exc)) from None
     except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
         raise SweepError(
             f"{marker} is not a sweep description ({type(exc).__name__}); delete it or choose "
@@ -247,7 +274,7 @@ def _remove_leftovers(directory: Path) -> None:
     import shutil
 
     for folder in (directory, directory / "series"):
-        if folder.is_dir():
+        if check_entry(folder, folder=True).is_dir():  # never through a link
             for path in folder.glob(".*.tmp*"):
                 if path.is_dir():
                     shutil.rmtree(path, ignore_errors=True)

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ..atomic import writing
 from .grammar import SweepSpec
 
 UNITS = {
@@ -111,13 +112,19 @@ class GriddedSummary:
         """Write a new store at ``path`` holding the grid (atomically renamed into place)."""
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
         shutil.rmtree(tmp, ignore_errors=True)
-        _run(self._create(tmp))
+        try:
+            with writing(path):
+                _run(self._create(tmp))
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
         _replace_directory(tmp, path)
 
     def write(self, path: Path) -> None:
         """Write the chunks that received rows since the last write into the store."""
         if self._dirty:
-            _run(self._write(path))
+            with writing(path):
+                _run(self._write(path))
             self._dirty = set()  # kept if a write failed: the next one tries them again
 
     async def _create(self, path: Path) -> None:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_write
+from ..atomic import netcdf_bytes, write_bytes
 
 FORMAT = "cdpr-workspace-1"
 """Layout of the workspace file; loading refuses another."""
@@ -121,13 +121,14 @@ class WorkspaceResult:
 
     # -- files ----------------------------------------------------------------------------
     def to_netcdf(self, path: str | Path) -> Path:
-        """Write the map as NetCDF-4 (h5netcdf), atomically."""
+        """Write the map as NetCDF-4 (h5netcdf), atomically (built in memory: a full disk is
+        an ``OutputError``, see ``cdpr.atomic``)."""
         ds = self.dataset.copy()
         for name in ds.data_vars:  # NetCDF has no booleans: store 0/1 bytes
             if ds[name].dtype == bool:
                 ds[name] = ds[name].astype("i1").assign_attrs(ds[name].attrs | {"boolean": 1})
         ds.attrs["wall_time"] = self.wall_time
-        return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+        return write_bytes(path, netcdf_bytes(ds))
 
     @classmethod
     def load(cls, path: str | Path) -> WorkspaceResult:
