@@ -11,24 +11,52 @@ import os
 import sys
 import time
 import warnings
-from contextlib import ExitStack
+from collections.abc import Iterator
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import Annotated
 
 import numpy as np
 import typer
 from rich.console import Console
+from rich.segment import Segment
 from rich.table import Table
-from rich.text import Text
+from rich.text import Span, Text
+from typer.core import TyperGroup
 
 from .atomic import FolderError, writable_folder
 from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
 from .sweep.summary import METRICS as METRIC_NAMES
+from .usertext import shown
 
 EXIT_OK, EXIT_NOT_SOUND, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
+USAGE_ERROR = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
+"""click's exception for a usage error (typer's copy of click, or click itself)."""
+
+
+class Commands(TyperGroup):
+    """cdpr's commands: click's own usage errors (an unknown option, an extra argument) show
+    the user's text as ``shown`` does (typer escapes C0 and C1 controls, not bidi)."""
+
+    def make_context(self, *args, **kwargs):
+        try:
+            return super().make_context(*args, **kwargs)
+        except USAGE_ERROR as exc:
+            exc.message = shown(str(exc.message))
+            raise
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except USAGE_ERROR as exc:
+            exc.message = shown(str(exc.message))
+            raise
+
+
 app = typer.Typer(
+    cls=Commands,
     add_completion=False,
     no_args_is_help=True,
     help="Planar cable-driven parallel robots with massive, elastic cables.",
@@ -37,8 +65,8 @@ app = typer.Typer(
 )
 
 
-def _version(shown: bool) -> None:
-    if shown:
+def _version(asked: bool) -> None:
+    if asked:
         from . import __version__
 
         print(f"cdpr {__version__}")
@@ -47,21 +75,79 @@ def _version(shown: bool) -> None:
 
 @app.callback()
 def _options(
+    ctx: typer.Context,
     version: Annotated[
         bool,
         typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
     ] = False,
 ) -> None:
     """Planar cable-driven parallel robots with massive, elastic cables."""
+    ctx.with_resource(printed_warnings())
 
 
-out = Console(markup=False)  # user text (names, keys, values, messages) is never markup
-err = Console(stderr=True, markup=False)
+@contextmanager
+def printed_warnings() -> Iterator[None]:
+    """Python warnings raised during a command are printed by ``err``: their text (which can
+    quote the user's, as matplotlib's missing-glyph warning does) shown escaped, above a
+    progress bar."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        text = warnings.formatwarning(message, category, filename, lineno, line)
+        err.print(text, end="", highlight=False, soft_wrap=True)
+
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        yield
+
+
+class Terminal(Console):
+    """A rich Console that is the one way cdpr's user text reaches a terminal: every string
+    and Text it prints shows control, bidi and format characters escaped
+    (``cdpr.usertext.shown``), before layout (so tables keep their widths), and every
+    segment it writes is checked again (rich's own control sequences pass)."""
+
+    def render_str(self, text: str, **kwargs) -> Text:
+        return super().render_str(shown(text), **kwargs)
+
+    def render(self, renderable, options=None):
+        if isinstance(renderable, Text):
+            renderable = shown_text(renderable)
+        for segment in super().render(renderable, options):
+            if segment.control or segment.text.isprintable():
+                yield segment
+            else:
+                yield Segment(shown(segment.text), segment.style)
+
+
+def shown_text(text: Text) -> Text:
+    """A Text with its characters as ``shown`` writes them, its styles kept on them."""
+    plain = text.plain
+    if shown(plain) == plain:
+        return text
+    starts, length = [], 0
+    for char in plain:
+        starts.append(length)
+        length += len(shown(char))
+    starts.append(length)
+    copy = text.copy()
+    copy.plain = shown(plain)
+    last = len(plain)
+    copy.spans = [
+        Span(starts[min(s.start, last)], starts[min(s.end, last)], s.style) for s in text.spans
+    ]
+    return copy
+
+
+out = Terminal(markup=False)  # user text (names, keys, values, messages) is never markup
+err = Terminal(stderr=True, markup=False)
 
 
 def labelled(console: Console, label: str, style: str, message: str) -> None:
-    """``label message`` with the label styled; nothing of the message is parsed."""
-    console.print(Text.assemble((label, style), " ", message), highlight=False, soft_wrap=True)
+    """``label message`` with the label styled; nothing of the message is parsed, and its
+    control characters are shown escaped (rich would drop some of them)."""
+    console.print(
+        Text.assemble((label, style), " ", shown(message)), highlight=False, soft_wrap=True
+    )
 
 
 class BadInput(Exception):
@@ -808,7 +894,7 @@ def show(scenario: ScenarioArgument, set_: SetOption = None) -> None:
         raise fail(str(exc)) from None
     from .scenario.files import shown_toml
 
-    sys.stdout.write(shown_toml(resolved))
+    sys.stdout.write(shown(shown_toml(resolved)))  # still TOML: its escapes are TOML's
 
 
 def main() -> None:

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import atomic_write
+from ..usertext import LITERAL_TEXT
 
 STYLE = {
     "figure.dpi": 110,
@@ -19,6 +20,7 @@ STYLE = {
     "grid.alpha": 0.3,
     "axes.spines.top": False,
     "axes.spines.right": False,
+    **LITERAL_TEXT,  # names, keys, values and descriptions are drawn as written: no mathtext
 }
 
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..atomic import FolderError, atomic_write, writable_folder
 from ..results import Result
+from ..usertext import spreadsheet_cell
 from .grammar import Point, SweepError, SweepSpec
 from .summary import METRICS, GriddedSummary
 
@@ -198,9 +199,9 @@ class SweepStore:
         columns = self.columns()
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
-        writer.writerow(columns)
+        writer.writerow([spreadsheet_cell(c) for c in columns])
         for row in self.rows():
-            writer.writerow([_cell(row.get(c, "")) for c in columns])
+            writer.writerow([spreadsheet_cell(row.get(c, "")) for c in columns])
         text = buffer.getvalue()
         return atomic_write(self.directory / "summary.csv", lambda tmp: Path(tmp).write_text(text))
 
@@ -259,8 +260,3 @@ def _plain(value):
     if isinstance(value, np.generic):
         return value.item()
     return str(value)
-
-
-def _cell(value) -> str:
-    """A summary value as CSV text (floats in full precision)."""
-    return repr(value) if isinstance(value, float) else str(value)
