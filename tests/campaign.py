@@ -2,15 +2,19 @@
 
 Surfaces: scenario text (mutated TOML files through ``validate`` and ``run``), ``--set``,
 ``--vary``, result files (``run --from`` on mutated NetCDF and CSV results), sweep directories
-(a finished sweep's files mutated, then resumed) and ``--scheduler`` addresses. Every input
-must end in exit 0, 2, 3 or 130 with no traceback, and write nothing outside its own output
-folder. ``python tests/campaign.py --per-surface 400`` runs a campaign and prints its counts;
-``tests/test_campaign.py`` runs a small one in the suite.
+(a finished sweep's files mutated, then resumed), ``--scheduler`` addresses, and user text
+(escape sequences, bidi characters, spreadsheet formulas and ``$`` in keys and values of
+every surface). Every input must end in exit 0, 2, 3 or 130 with no traceback, write nothing
+outside its own output folder, print no raw control or bidi character, and write no
+summary.csv cell that a spreadsheet would run as a formula. ``python tests/campaign.py
+--per-surface 400`` runs a campaign and prints its counts; ``tests/test_campaign.py`` runs a
+small one in the suite.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import gc
 import json
 import os
@@ -20,6 +24,7 @@ import sys
 import tempfile
 import time
 import traceback
+import unicodedata
 from collections import Counter
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -511,6 +516,123 @@ def scheduler_address(rng: random.Random) -> Case:
     return Case("scheduler addresses", args, description=repr(address))
 
 
+ESCAPES = [
+    "\x1b[2J",  # clear the screen
+    "\x1b[1A\x1b[2K",  # move up, erase the line (rewrites what was printed)
+    "\x1b]0;owned\x07",  # window title
+    "\x1b]8;;https://example.invalid\x1b\\click\x1b]8;;\x1b\\",  # an OSC 8 hyperlink
+    "\x1bc",  # reset the terminal
+    "\x1b[31m",
+    "\x9b2J",  # C1 CSI
+    "\x9d0;owned\x9c",  # C1 OSC
+    "\x07",
+    "\x08\x08",
+    "\r",
+    "\x7f",
+    "\x00",
+    "\x85",
+    "\u202e",  # right-to-left override
+    "\u202d",
+    "\u2066",  # isolates
+    "\u2069",
+    "\u200e",
+    "\u200f",
+    "\u061c",
+    "\u200b",
+    "\ufeff",
+    "\u2028",
+    "\U000e0041",  # a tag character
+]
+FORMULAS = ["=1+1", "@SUM(A1)", "-2+3", "+x", "\tx", "\rx", '=HYPERLINK("http://x","y")']
+DOLLARS = ["$x^2$ and $", "$\\frac$", "a $b$ c", "$", "\\$", "$$"]
+
+
+def _with_escape(rng: random.Random, text: str) -> str:
+    """``text`` with one or two escape sequences (or bidi characters) put into it."""
+    for _ in range(rng.randint(1, 2)):
+        pos = rng.randrange(len(text) + 1)
+        text = text[:pos] + rng.choice(ESCAPES) + text[pos:]
+    return text
+
+
+def _hostile_text(rng: random.Random) -> str:
+    """Text for a description, a name or a varied value: escapes, formulas, dollars."""
+    kind = rng.randrange(3)
+    if kind == 0:
+        return _with_escape(rng, rng.choice(["a description", "x", "", *DOLLARS, *FORMULAS]))
+    return rng.choice(FORMULAS if kind == 1 else DOLLARS)
+
+
+def user_text(rng: random.Random) -> Case:
+    """Escape sequences, bidi characters, spreadsheet formulas and ``$`` in keys and values of
+    every surface: scenario keys and text values, ``--set``, ``--vary``, ``--region``,
+    ``--orientation``, other options and extra arguments; a real sweep over hostile text
+    values writes its summary.csv and figure."""
+    kind = rng.randrange(8)
+    prepare = Case.prepare
+    key = _with_escape(rng, rng.choice(KEYS[:20] + ["robot", "x"]))
+    if kind in (0, 1):  # a scenario file with a hostile key, or a hostile text value
+        data = cdpr.load("paper-case2").to_dict()
+        if kind == 0:
+            section = rng.choice([None, "robot", "controller", "simulation"])
+            (data[section] if section else data)[key.split(".")[-1]] = 1
+        else:
+            data[rng.choice(["description"] * 3 + ["name"])] = _hostile_text(rng)
+        text = "\n".join(_quoted_keys(data)) + "\n"
+
+        def prepare(folder: Path) -> None:
+            (folder / "s.toml").write_text(text, encoding="utf-8")
+
+        commands = ["validate", "show"] + (["check"] if kind == 0 else [])  # check: refused
+        args = [rng.choice(commands), "s.toml"]
+    elif kind == 2:  # --set with a hostile key or text value
+        if rng.random() < 0.5:
+            assignment = f"{key}=" + rng.choice(["1", "2.5", '"x"'])
+        else:
+            assignment = f"description={json.dumps(_hostile_text(rng))}"
+            assignment = rng.choice([assignment, f"description={_hostile_text(rng)}"])
+        args = ["show", "paper-case2", "--set", assignment]
+    elif kind == 3:  # --vary with a hostile key or spec (a dry run)
+        spec = rng.choice(["1,2", "0.5:1:2", _with_escape(rng, "1,2"), _with_escape(rng, "1:2:2")])
+        args = ["sweep", "paper-case2", "--vary", f"{key}={spec}", "--dry-run", "--out", "out"]
+    elif kind == 4:  # a real sweep over hostile text values: summary.csv and the figure
+        texts = list(dict.fromkeys(_hostile_text(rng) for _ in range(rng.randint(2, 3))))
+        texts = [t for t in texts if not set("[],") & set(t)] or ["=1+1", "$x^2$ and $"]
+        args = [
+            *["sweep", "paper-case2", "--vary", "description=" + ",".join(map(json.dumps, texts))],
+            *["--plant", "massless", "--set", "simulation.duration=0.02", "--workers", "1"],
+            *["--out", "out"],
+        ]
+    elif kind == 5:  # --region and --orientation (a valid one maps a small area quickly)
+        option, value = rng.choice([("--region", "4:5,0.5:1.5"), ("--orientation", "0.1")])
+        args = ["workspace", "paper-case2", option, _with_escape(rng, value)]
+        args += ["--step", "0.5", "--no-frequencies", "--workers", "1", "--out", "out"]
+    elif kind == 6:  # other options that name what they refuse
+        option, value = rng.choice(
+            [("--plant", "massless"), ("--metric", "wall_time"), ("--scheduler", "127.0.0.1:1")]
+        )
+        command = "run" if option == "--plant" else "sweep"
+        args = [command, "paper-case2", option, _with_escape(rng, value), "--out", "out"]
+        args += ["--vary", "robot.scale=1", "--dry-run"] if command == "sweep" else []
+        args += SHORT if command == "run" else []
+    else:  # click's own usage errors: an unknown option, a command, an extra argument
+        word = _with_escape(rng, rng.choice(["x", "--x", "run", "-"]))
+        args = rng.choice([["show", "paper-case2", word], [word], ["run", word]])
+    return Case("user text", args, prepare, description=repr(args))
+
+
+def _quoted_keys(data: dict, prefix: str = "") -> list[str]:
+    """``one_line_toml`` with every key quoted (a key may hold any character)."""
+    lines = [
+        f"{json.dumps(k)} = {json.dumps(v)}" for k, v in data.items() if not isinstance(v, dict)
+    ]
+    for name, table in data.items():
+        if isinstance(table, dict):
+            lines.append(f"[{prefix}{json.dumps(name)}]")
+            lines += _quoted_keys(table, f"{prefix}{json.dumps(name)}.")
+    return lines
+
+
 SURFACES = {
     "scenario text": scenario_text,
     "--set": set_option,
@@ -518,6 +640,7 @@ SURFACES = {
     "result files": result_file,
     "sweep directories": sweep_directory,
     "scheduler addresses": scheduler_address,
+    "user text": user_text,
 }
 
 
@@ -541,6 +664,8 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
     work.mkdir()
     case.prepare(work)
     inputs = _listing(sandbox)
+    tables = [work / folder / "summary.csv" for folder in ("out", "sw")]
+    tables_before = {path: path.read_bytes() for path in tables if path.is_file()}
     cwd = os.getcwd()
     os.chdir(work)
     began = time.perf_counter()
@@ -573,7 +698,36 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
     }
     if outside:
         outcomes.violations.append(f"{what}\n  wrote outside its output: {sorted(outside)[:5]}")
+    raw = sorted({hex(ord(c)) for c in done.output if _acts_on_a_terminal(c)})
+    if raw:
+        outcomes.violations.append(f"{what}\n  printed raw control or bidi characters: {raw}")
+    for path in tables:
+        if path.is_file() and tables_before.get(path) != path.read_bytes():
+            formulas = _formula_cells(path)
+            if formulas:
+                outcomes.violations.append(f"{what}\n  {path.name} has formulas: {formulas[:3]}")
     outcomes.counts[(case.surface, f"exit {done.exit_code}")] += 1
+
+
+def _acts_on_a_terminal(char: str) -> bool:
+    """A control (C0, DEL, C1), format (bidi, zero-width), separator or surrogate character:
+    none may reach the output raw (newline and tab are layout)."""
+    return char not in "\n\t" and unicodedata.category(char) in ("Cc", "Cf", "Cs", "Zl", "Zp")
+
+
+def _formula_cells(path: Path) -> list[str]:
+    """The cells of a CSV file that a spreadsheet would run as formulas: starting with one of
+    = + - @ tab CR, and not a number."""
+    with open(path, newline="", encoding="utf-8", errors="replace") as file:
+        cells = [cell for row in csv.reader(file) for cell in row]
+    found = []
+    for cell in cells:
+        if cell[:1] in ("=", "+", "-", "@", "\t", "\r"):
+            try:
+                float(cell)
+            except ValueError:
+                found.append(cell)
+    return found
 
 
 def campaign(
