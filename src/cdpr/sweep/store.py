@@ -32,6 +32,7 @@ import numpy as np
 from ..atomic import FolderError, atomic_write, writable_folder, writing
 from ..owned import FileRefusedError, check_entry, open_owned, owned_folder, read_whole
 from ..results import Result
+from ..usertext import spreadsheet_cell
 from .grammar import Point, SweepError, SweepSpec
 from .summary import METRICS, GriddedSummary
 
@@ -222,9 +223,9 @@ class SweepStore:
         columns = self.columns()
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
-        writer.writerow(columns)
+        writer.writerow([spreadsheet_cell(c) for c in columns])
         for row in self.rows():
-            writer.writerow([_cell(row.get(c, "")) for c in columns])
+            writer.writerow([spreadsheet_cell(row.get(c, "")) for c in columns])
         text = buffer.getvalue()
         return atomic_write(self.directory / "summary.csv", lambda tmp: Path(tmp).write_text(text))
 
@@ -286,8 +287,3 @@ def _plain(value):
     if isinstance(value, np.generic):
         return value.item()
     return str(value)
-
-
-def _cell(value) -> str:
-    """A summary value as CSV text (floats in full precision)."""
-    return repr(value) if isinstance(value, float) else str(value)
