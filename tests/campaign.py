@@ -2,11 +2,13 @@
 
 Surfaces: scenario text (mutated TOML files through ``validate`` and ``run``), ``--set``,
 ``--vary``, result files (``run --from`` on mutated NetCDF and CSV results), sweep directories
-(a finished sweep's files mutated, then resumed), ``--scheduler`` addresses, and user text
+(a finished sweep's files mutated, then resumed), ``--scheduler`` addresses, user text
 (escape sequences, bidi characters, spreadsheet formulas and ``$`` in keys and values of
-every surface). Every input must end in exit 0, 2, 3 or 130 with no traceback, write nothing
-outside its own output folder, print no raw control or bidi character, and write no
-summary.csv cell that a spreadsheet would run as a formula. ``python tests/campaign.py
+every surface), and planted files (links, FIFOs, folders and huge sparse files where a sweep,
+a run or a reader expects its files). Every input must end in exit 0, 2, 3 or 130 with no
+traceback, write, change or delete nothing outside its own output folder, print no raw
+control or bidi character, and write no summary.csv cell that a spreadsheet would run as a
+formula. ``python tests/campaign.py
 --per-surface 400`` runs a campaign and prints its counts; ``tests/test_campaign.py`` runs a
 small one in the suite.
 """
@@ -485,6 +487,78 @@ def sweep_directory(rng: random.Random) -> Case:
     return Case("sweep directories", list(SWEEP_ARGS), prepare)
 
 
+PLANTED_ENTRIES = ["sweep.json", "sweep.lock", "rows.jsonl", "summary.csv", "summary.zarr",
+                   "series", "series/0000-massless.nc"]  # fmt: skip
+PLANTS = ["link to a file", "link to a folder", "dangling link", "FIFO", "folder", "huge file"]
+HUGE = 40 * 2**30  # a sparse file: no blocks on disk
+
+
+def _plant(path: Path, kind: str, outside: Path) -> None:
+    """Put a ``kind`` (one of ``PLANTS``) at ``path``, links pointing into ``outside``."""
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink(missing_ok=True)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if kind == "link to a file":
+        path.symlink_to(outside / "notes.txt")
+    elif kind == "link to a folder":
+        path.symlink_to(outside)
+    elif kind == "dangling link":
+        path.symlink_to(outside / "not-yet")
+    elif kind == "FIFO":
+        os.mkfifo(path)
+    elif kind == "folder":
+        path.mkdir()
+    else:
+        with open(path, "wb") as file:
+            file.truncate(HUGE)
+
+
+def planted_files(rng: random.Random) -> Case:
+    """Links, FIFOs, folders and huge sparse files planted where cdpr keeps or reads its
+    files: in a finished sweep's directory before a resume (with or without --keep-series),
+    in the default run folder, or given as a scenario or a result for --from. A folder
+    ``outside`` beside them, with files of its own, must stay exactly as it was."""
+    where = rng.choice(["sweep", "sweep", "run folder", "scenario", "result"])
+    kind = rng.choice(PLANTS)
+    entry = rng.choice(PLANTED_ENTRIES)
+    files = _finished_sweep() if where == "sweep" else {}
+    stored = _stored_results() if where == "result" else {}
+    result = rng.choice(sorted(stored)) if stored else ""
+    keep = rng.random() < 0.5
+
+    def prepare(folder: Path) -> None:
+        outside = folder / "outside"
+        outside.mkdir()
+        (outside / "notes.txt").write_text("mine\n")
+        (outside / ".keep.tmp.nc").write_text("mine too\n")
+        if where == "sweep":
+            root = folder / "sw"
+            for rel, data in files.items():
+                (root / rel).parent.mkdir(parents=True, exist_ok=True)
+                (root / rel).write_bytes(data)
+            _plant(root / entry, kind, outside)
+        elif where == "run folder":
+            _plant(folder / "cdpr-out" / "paper-case2", kind, outside)
+        elif where == "scenario":
+            _plant(folder / "s.toml", kind, outside)
+        else:
+            for rel, data in stored.items():
+                (folder / rel).write_bytes(data)
+            _plant(folder / result, kind, outside)
+
+    if where == "sweep":
+        args = list(SWEEP_ARGS) + (["--keep-series"] if keep else [])
+    elif where == "run folder":
+        args = ["run", "paper-case2", "--no-check", *SHORT]
+    elif where == "scenario":
+        args = [rng.choice(["validate", "show", "check"]), "s.toml"]
+    else:
+        args = ["run", "--from", result, "--out", "out", "--no-figures", "--no-check"]
+    return Case("planted files", args, prepare, f"({kind} as {where} {entry or result})")
+
+
 def scheduler_address(rng: random.Random) -> Case:
     """``sweep --scheduler`` with a malformed address (each well-formed one to a closed port
     waits for the connection timeout, so they are rare)."""
@@ -641,6 +715,7 @@ SURFACES = {
     "sweep directories": sweep_directory,
     "scheduler addresses": scheduler_address,
     "user text": user_text,
+    "planted files": planted_files,
 }
 
 
@@ -654,6 +729,25 @@ def cases(per_surface: int, seed: int, surfaces: Sequence[str] = ()) -> Iterator
             yield make(rngs[name])
 
 
+def _regular_files(root: Path) -> dict[str, bytes]:
+    """Relative path → bytes of the small regular files outside the output folders (no link
+    followed, no FIFO opened, sparse giants skipped)."""
+    found = {}
+    for path in root.rglob("*"):
+        rel = str(path.relative_to(root))
+        if rel.startswith(("work/out", "work/sw")) or path.is_symlink() or not path.is_file():
+            continue
+        if path.stat().st_size < 2**24:
+            found[rel] = path.read_bytes()
+    return found
+
+
+def _read_regular(path: Path) -> bytes | None:
+    if path.is_symlink() or not path.is_file():
+        return None
+    return path.read_bytes()
+
+
 def _listing(root: Path) -> set[str]:
     return {str(p.relative_to(root)) for p in root.rglob("*")}
 
@@ -664,6 +758,7 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
     work.mkdir()
     case.prepare(work)
     inputs = _listing(sandbox)
+    kept = _regular_files(sandbox)
     tables = [work / folder / "summary.csv" for folder in ("out", "sw")]
     tables_before = {path: path.read_bytes() for path in tables if path.is_file()}
     cwd = os.getcwd()
@@ -698,6 +793,9 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
     }
     if outside:
         outcomes.violations.append(f"{what}\n  wrote outside its output: {sorted(outside)[:5]}")
+    changed = [p for p, data in kept.items() if _read_regular(sandbox / p) != data]
+    if changed:
+        outcomes.violations.append(f"{what}\n  changed or removed: {sorted(changed)[:5]}")
     raw = sorted({hex(ord(c)) for c in done.output if _acts_on_a_terminal(c)})
     if raw:
         outcomes.violations.append(f"{what}\n  printed raw control or bidi characters: {raw}")
