@@ -29,6 +29,17 @@ def pytest_sessionstart(session):
 WARM_UP = pytest.StashKey[float]()
 
 
+def pytest_collection_modifyitems(items):
+    """The long tests first (marked slow, or in a group one worker runs, such as the session's
+    reproduction), so that pytest-xdist's workers do not end the session on a long test each
+    started last; the order within each part stays."""
+
+    def long(item) -> bool:
+        return any(item.get_closest_marker(m) for m in ("slow", "xdist_group"))
+
+    items.sort(key=lambda item: not long(item))
+
+
 def pytest_report_header(config):
     return "cdpr: kernels compiled or loaded before the tests"
 
