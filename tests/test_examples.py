@@ -68,6 +68,24 @@ def test_the_users_pd_controller_runs_compiled_and_in_python_alike(scenario):
     same(fast, cdpr.simulate(pid, "massive"), 1e-12)
 
 
+def test_checked_mode_changes_no_number_of_the_users_pd_controller():
+    """Checked mode (the default: bounds checks in the step, read-only inputs, the forces
+    checked every tick) against checked=False, in both engines: measured identical; the
+    bound is the agreement of freshly compiled and cached kernels (docs/reliability.md)."""
+    pd = example("pd_gravity")
+    s = cdpr.load("paper-case2").override({"simulation.duration": 0.5})
+    checked = pd.pd_controller(s, kp=100.0, kd=20.0)
+    unchecked = cdpr.CompiledController(
+        checked.step, checked.params, name=checked.name, checked=False
+    )
+    assert checked.checked and not unchecked.checked
+    for engine in ("compiled", "python"):
+        a = cdpr.simulate(s, "massive", controller=checked, engine=engine)
+        b = cdpr.simulate(s, "massive", controller=unchecked, engine=engine)
+        assert a.status == b.status == "ok"
+        same(a, b, 1e-12)
+
+
 def loop_cache_entries() -> int:
     """How many compiled loops numba's on-disk cache holds (its data files)."""
     from cdpr.kernels.loop import run

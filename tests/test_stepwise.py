@@ -124,8 +124,9 @@ def test_the_commanded_length_is_the_plants_length_law(law):
 
 
 def test_a_python_controllers_non_finite_forces_end_the_run_with_its_partial_result():
-    """The Python loop hands a command the plant cannot take to the run's failure handling:
-    a SimulationError naming it, with the ticks before it kept."""
+    """The Python loop checks a controller's forces before the plant takes them: a
+    SimulationError naming the controller, the tick and the cable, with the ticks before it
+    kept."""
     scenario = short("pid")
 
     class Broken:
@@ -142,9 +143,9 @@ def test_a_python_controllers_non_finite_forces_end_the_run_with_its_partial_res
         def infeasible_message(self, t, pose, state=None):
             return ""
 
-    with pytest.raises(cdpr.SimulationError, match="cannot take the command") as info:
+    with pytest.raises(cdpr.SimulationError, match="controller broken: it commanded") as info:
         cdpr.simulate(scenario, "massless", controller=Broken(), engine="python")
-    assert "every entry must be finite" in str(info.value)
+    assert "a non-finite force at t = 0.0490 s: cable 1 = nan N" in str(info.value)
     assert 40 <= len(info.value.result.t) < 60
 
 

@@ -330,7 +330,7 @@ def run(
     """Simulate a scenario: write the result (NetCDF, CSV), figures, and print a summary."""
     from .plants import expand
     from .results import Result, ResultFileError
-    from .simulate import SimulationError, simulate
+    from .simulate import SimulationError, SimulationInterrupted, simulate
     from .warmup import compile_ahead
 
     try:
@@ -382,6 +382,20 @@ def run(
         except SimulationError as exc:  # keep going: the other plants and the figures
             results[name] = exc.result
             failures[name] = exc
+        except SimulationInterrupted as exc:  # Ctrl-C: keep what was computed, then stop
+            bar.close()
+            partial = exc.result
+            partial.to_netcdf(target / f"{name}.nc")
+            partial.to_csv(target / f"{name}.csv")
+            reached = partial.t[-1] if len(partial.t) else 0.0
+            labelled(
+                err,
+                "interrupted:",
+                "yellow",
+                f"{name} stopped after t = {reached:.4f} s; its partial result is saved in "
+                f"{target / f'{name}.nc'} (and .csv)",
+            )
+            raise typer.Exit(EXIT_INTERRUPTED) from None
         finally:
             bar.close()
         results[name].to_netcdf(target / f"{name}.nc")

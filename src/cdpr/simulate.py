@@ -3,8 +3,9 @@
 The closed loop has a controller tick every sample time (zero-order hold) and the plant in
 between. ``simulate`` also runs the plants open loop (direct dynamics): prescribed cable
 forces, or, for plants that have them, unstretched lengths held at their initial values.
-Failures (infeasible wrench under the ``error`` policy, a diverging plant) raise
-``SimulationError`` carrying the partial result up to the failure.
+Failures (infeasible wrench under the ``error`` policy, a diverging plant, a controller's step
+that fails) raise ``SimulationError`` carrying the partial result up to the failure; a Ctrl-C
+raises ``SimulationInterrupted`` (a KeyboardInterrupt) carrying what was computed.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from . import events
-from .controllers import Controller, InfeasibleWrenchError
+from .controllers import Controller, ControllerError, InfeasibleWrenchError
 from .diagnosis import explain
 from .engine import compiled
 from .engine.python import PythonLoop
@@ -43,6 +44,18 @@ class SimulationError(RuntimeError):
     def __init__(self, message: str, result: Result) -> None:
         super().__init__(message)
         self.result = result
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """A run stopped by a Ctrl-C (a KeyboardInterrupt, so that it stops what called the run
+    too); ``result`` holds what was computed (status "interrupted")."""
+
+    def __init__(self, message: str, result: Result) -> None:
+        super().__init__(message)
+        self.result = result
+
+    def __reduce__(self):
+        return type(self), (str(self), self.result)
 
 
 def simulate(
@@ -103,6 +116,7 @@ def run(
             "runs and controllers or plants written in Python"
         )
     use_compiled = can_compile and engine != "python"
+    _check_cables(system)
     plant, scenario = system.plant, system.scenario
     toml = scenario.to_toml()
     metadata: dict[str, Any] = {
@@ -160,7 +174,16 @@ def run(
             compiled.run(system, prepared, state, recorder, progress)
         else:
             loop.run(state, open_loop)
-    except (InfeasibleWrenchError, PlantError) as exc:
+    except KeyboardInterrupt:  # Ctrl-C: between two calls of the compiled loop, or any tick
+        metadata["integration"]["notes"].update(_optional(plant, "notes"))
+        metadata.update(status="interrupted", wall_time=_time.perf_counter() - began)
+        partial = recorder.result(metadata)
+        reached = float(partial.t[-1]) if len(partial.t) else 0.0
+        message = f"interrupted (Ctrl-C) after t = {reached:.4f} s"
+        partial.metadata["message"] = message
+        partial.metadata["events"] = setup + _run_events(system, partial)
+        raise SimulationInterrupted(message, partial) from None
+    except (InfeasibleWrenchError, PlantError, ControllerError) as exc:
         metadata["integration"]["notes"].update(_optional(plant, "notes"))
         t = getattr(exc, "time", loop.t)
         message = str(exc)
@@ -217,6 +240,19 @@ def _check_controller(controller) -> None:
         ) from None
     except ValueError:  # no signature to inspect (e.g. a builtin): let the call decide
         pass
+
+
+def _check_cables(system: System) -> None:
+    """A compiled controller writes as many forces as the robot has cables."""
+    size = getattr(system.controller, "forces_size", None)
+    n = system.robot.n_cables
+    if callable(size) and size() != n:
+        from .kernels.protocol import PluginArgumentError
+
+        raise PluginArgumentError(
+            f"controller {_controller_name(system.controller)}: cables = {size()}: the "
+            f"scenario's robot has {n} cables; the step writes one force per cable"
+        )
 
 
 def _check_open_loop(open_loop: OpenLoop) -> None:

@@ -2,7 +2,8 @@
 
 A kind registers ``factory(scenario, robot, trajectory) -> Controller``. A user's own
 controller is passed to ``cdpr.simulate(controller=...)``: a ``CompiledController`` (a compiled
-step, runs in the compiled loop) or any object with ``command`` (the Python loop).
+step, runs in the compiled loop; checked by default: ``controllers.checked``) or any object
+with ``command`` (the Python loop).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from .base import (
     Command,
     CompiledController,
     Controller,
+    ControllerError,
     InfeasiblePolicy,
     InfeasibleWrenchError,
 )
@@ -48,6 +50,7 @@ __all__ = [
     "Command",
     "CompiledController",
     "Controller",
+    "ControllerError",
     "InfeasiblePolicy",
     "InfeasibleWrenchError",
     "StepInputError",

@@ -230,6 +230,7 @@ class CompensatedController(Stepwise):
             name=self.name,
             reference_offsets=self.reference_offsets,
             stop_on_infeasible=self.stop_on_infeasible,
+            checked=False,  # cdpr's own step: unchecked, at full speed
         )
 
 

@@ -178,6 +178,7 @@ class CartesianPID(Stepwise):
             kernel.initial_state(),
             name=self.name,
             stop_on_infeasible=self.stop_on_infeasible,
+            checked=False,  # cdpr's own step: unchecked, at full speed
         )
 
 

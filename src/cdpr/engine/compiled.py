@@ -1,20 +1,37 @@
 """Driver of the compiled loop: hands the System's compiled faces to ``cdpr.kernels.loop``,
-runs it chunk by chunk (progress), and turns its status into the Python loop's exceptions."""
+runs it a slice of ticks per call (progress, and a Ctrl-C between calls), and turns its status
+into the Python loop's exceptions.
+
+Slices: the reference comes in chunks of ``reference.CHUNK`` ticks, and a call runs at most
+the rest of a chunk and about ``SLICE`` seconds of ticks, by the time per tick the earlier
+calls took; the first call of a loop with a step not cdpr's own runs ``FIRST`` ticks (its
+cost is unknown). A KeyboardInterrupt (Ctrl-C) is raised between calls, as numba's compiled
+code does not look for signals: a step that never returns cannot be interrupted. How the ticks
+are sliced changes no number: each call carries the loop's state on (``kernels.loop``).
+"""
 
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..controllers import InfeasibleWrenchError
+from ..controllers import ControllerError, InfeasibleWrenchError
+from ..controllers.checked import NOT_FINITE, forces_message, raised_message
 from ..kernels import loop as kernel
 from ..kernels.protocol import as_pointer, controller_signature, is_direct, plant_signatures
 from ..kernels.status import Status
 from ..plants.base import PlantError
-from .reference import References
+from .reference import CHUNK, References
+
+SLICE = 0.2
+"""Wall time a call of the loop should take at most, once the time per tick is known [s]:
+the longest a Ctrl-C waits for a step that returns."""
+FIRST = 64
+"""Ticks in the first call of a loop whose steps are not all cdpr's own [-]."""
 
 
 def _has_face(plant) -> bool:
@@ -48,6 +65,9 @@ class Prepared:
     state: kernel.LoopState
     references: References
     loop: Callable = kernel.run
+    own: bool = True
+    """Whether every step is one of cdpr's kernels (known to be fast: the first call may run
+    a whole chunk)."""
 
     def kernel_arguments(self, records) -> tuple:
         """The loop's arguments after (first, last, y, references)."""
@@ -84,7 +104,7 @@ def prepare(system) -> Prepared:
     )
     control, plant = controller.face(), system.plant.compiled(recording.sigma)
     steps = kernel.Steps(control.step, plant.advance, plant.evaluate, plant.shapes)
-    controller_data = kernel.ControllerData(control.params, control.state)
+    controller_data = kernel.ControllerData(control.params, control.state, control.checks)
     plant_data = kernel.PlantData(plant.params, plant.work, plant.outputs, plant.failure)
     loop = kernel.run
     if not all(map(is_direct, steps)) and not cacheable(controller_data, plant_data):
@@ -100,7 +120,17 @@ def prepare(system) -> Prepared:
         state,
         references,
         loop,
+        own=all(map(_is_cdprs_kernel, steps)),
     )
+
+
+def _is_cdprs_kernel(step) -> bool:
+    """Whether a loop step (a marker or a first-class function) is one of cdpr's kernels."""
+    if is_direct(step):
+        return True
+    cres = getattr(step, "cres", None)  # a first-class function (protocol.StepPointer)
+    module = getattr(getattr(cres, "fndesc", None), "modname", "")
+    return module.startswith("cdpr.kernels.")
 
 
 def cacheable(*values) -> bool:
@@ -177,19 +207,43 @@ def run(
     arguments = prepared.kernel_arguments(recorder.arrays)
     status = Status.OK
     first = 0
-    while status == Status.OK:
-        rows = references.chunk(first)
-        status = prepared.loop(first, first + len(rows), y, rows, *arguments)
+    per_tick = 0.0 if prepared.own else None  # [s]; None: not known yet
+    try:
+        while status == Status.OK:
+            start = first - first % CHUNK
+            rows = references.chunk(start)
+            end = start + len(rows)
+            if per_tick is None:
+                last = min(end, first + FIRST)
+            elif per_tick * (end - first) <= SLICE:
+                last = end
+            else:
+                last = min(end, first + max(1, int(SLICE / per_tick)))
+            if first != start or last != end:
+                rows = rows[first - start : last - start]
+            began = time.perf_counter()
+            status = prepared.loop(first, last, y, rows, *arguments)
+            per_tick = (time.perf_counter() - began) / (last - first)
+            first = last
+            recorder.k, recorder.ks = int(loop_state.rows[0]), int(loop_state.shape_rows[0])
+            if progress is not None:
+                progress(min(first, ticks), ticks)
+    finally:  # a Ctrl-C between calls: what the loop recorded is kept
         recorder.k, recorder.ks = int(loop_state.rows[0]), int(loop_state.shape_rows[0])
-        first += len(rows)
-        if progress is not None:
-            progress(min(first, ticks), ticks)
     if status == Status.DONE:
         return y
     tick = int(loop_state.tick[0])
     t = tick * ts
     error: Exception
-    if status == Status.INFEASIBLE:
+    if status == Status.CONTROLLER_FAILED:
+        flags, forces = controller_face.checks, loop_state.forces
+        message = (
+            forces_message(controller.name, t, forces)
+            if flags[0] == NOT_FINITE
+            else raised_message(controller.name, t)
+        )
+        error = ControllerError(message)
+    elif status == Status.INFEASIBLE:
         error = InfeasibleWrenchError(
             controller.infeasible_message(t, y[:3].copy(), controller_face.state)
         )

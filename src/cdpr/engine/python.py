@@ -2,6 +2,9 @@
 
 It runs any system, including open-loop runs (held lengths or prescribed tensions) and
 controllers that have only a Python face; the compiled loop (``compiled``) is tested against it.
+A controller gets read-only views of the pose, velocity and reference (a write raises
+numpy's ValueError in the controller, and the state and the record stay true), and its forces
+are checked: not one finite force per cable ends the run (``ControllerError``).
 """
 
 from __future__ import annotations
@@ -10,7 +13,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..controllers import InfeasibleWrenchError
+from ..controllers import ControllerError, InfeasibleWrenchError
+from ..controllers.checked import forces_message
 from ..plants.base import PlantError
 from ..step_inputs import StepInputError
 from .reference import References
@@ -34,13 +38,18 @@ class PythonLoop:
         start = system.start
         low, high = system.limits.box[:2], system.limits.box[2:]
         stop_infeasible = getattr(controller, "stop_on_infeasible", False)
+        n = system.robot.n_cables
+        name = getattr(controller, "name", type(controller).__name__)
         for k in range(ticks + 1):  # the last pass records the final state only
             self.t = t = k * ts
-            pose, velocity = plant.pose_velocity(state)
+            pose, velocity = map(_read_only, plant.pose_velocity(state))
             if controller is not None:
                 row = references.row(k)
                 command = controller.command(t, pose, velocity, row)
-                forces, feasible = command.forces, command.feasible
+                forces, feasible = np.asarray(command.forces, dtype=float), command.feasible
+                wrong = forces_message(name, t, forces, n)
+                if wrong is not None:
+                    raise ControllerError(wrong)
                 if not feasible and stop_infeasible:
                     raise InfeasibleWrenchError(controller.infeasible_message(t, pose))
                 reference = row[0, 0]
@@ -80,3 +89,10 @@ class PythonLoop:
             if self.progress is not None and (k % 100 == 0 or k == ticks - 1):
                 self.progress(k + 1, ticks)
         return state
+
+
+def _read_only(array) -> np.ndarray:
+    """A read-only view of ``array`` (the array itself stays writable)."""
+    view = np.asarray(array, dtype=float).view()
+    view.flags.writeable = False
+    return view

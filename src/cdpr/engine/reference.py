@@ -37,6 +37,9 @@ class References:
         return self._rows
 
     def row(self, k: int) -> np.ndarray:
-        """The reference of tick k (offsets, 3, 3)."""
+        """The reference of tick k (offsets, 3, 3), a read-only view (a controller that
+        wrote into it would change the recorded reference and later ticks')."""
         first = k - k % CHUNK
-        return self.chunk(first)[k - first]
+        row = self.chunk(first)[k - first]
+        row.flags.writeable = False
+        return row

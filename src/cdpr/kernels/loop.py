@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from .options import NO_REFCOUNTS
-from .protocol import call
+from .protocol import call, failed
 from .status import Status
 
 
@@ -37,8 +37,12 @@ class Steps(NamedTuple):
 
 
 class ControllerData(NamedTuple):
+    """checks: the flags of a checked step (a user's, ``cdpr.controllers.checked``), which
+    the loop reads after each call; None for an unchecked one (cdpr's: no check compiled)."""
+
     params: object
     state: np.ndarray
+    checks: object = None
 
 
 class PlantData(NamedTuple):
@@ -110,6 +114,9 @@ def run(first, last, y, references, steps, controller, plant, settings, records,
             reference,
             forces,
         )
+        if failed(controller.checks):  # it raised or wrote a non-finite force
+            state.tick[0] = k
+            return Status.CONTROLLER_FAILED
         if not feasible and settings.stop_infeasible:
             state.tick[0] = k
             return Status.INFEASIBLE

@@ -8,6 +8,9 @@ params: the controller's own NamedTuple (gains, robot, scratch arrays); state (k
 its memory, updated in place; t [s]; pose, velocity (3,) [m, m, rad] and rates, measured;
 reference (offsets, 3, 3): pose, rate and acceleration references at the tick's reference
 offsets (the first at t); forces (n,) [N]: written. Returns whether the forces are feasible.
+pose, velocity and reference are inputs: a user's step in checked mode (the default of
+``cdpr.CompiledController``, ``cdpr.controllers.checked``) gets them typed read-only
+(``checked_signature``), and its failures reach the loop through ``failed``.
 
 Plant face (``PlantFace``): three compiled functions on the plant's params and work
 
@@ -78,6 +81,30 @@ def _call(function, *args):
     return None
 
 
+def failed(checks) -> bool:
+    """In compiled code: whether a checked controller step failed (``checks``: its flags, whose
+    first entry is set when it does; ``None`` for an unchecked step: always False, compiled
+    away)."""
+    raise NotImplementedError("failed is compiled code only")
+
+
+@overload(failed)
+def _failed(checks):
+    if isinstance(checks, types.NoneType):
+
+        def never(checks):
+            return False
+
+        return never
+    if isinstance(checks, types.Array):
+
+        def flagged(checks):
+            return checks[0] != 0
+
+        return flagged
+    return None
+
+
 class Outputs(NamedTuple):
     """What a plant reports at the start of a tick, per cable; ``ready`` once it is written."""
 
@@ -108,11 +135,13 @@ def new_failure() -> Failure:
 
 
 class ControllerFace(NamedTuple):
-    """A controller in the compiled loop: its step (first-class), parameters and state."""
+    """A controller in the compiled loop: its step (first-class), parameters and state; checks:
+    the flags of a checked step (``cdpr.controllers.checked``), None for an unchecked one."""
 
     step: Any
     params: Any
     state: np.ndarray
+    checks: np.ndarray | None = None
 
 
 class PlantFace(NamedTuple):
@@ -129,12 +158,29 @@ class PlantFace(NamedTuple):
 
 VECTOR = types.float64[::1]
 STATUS = typeof(Status.OK)
+READ_ONLY_VECTOR = types.Array(types.float64, 1, "C", readonly=True)
+READ_ONLY_REFERENCE = types.Array(types.float64, 3, "C", readonly=True)
 
 
 def controller_signature(params) -> types.Signature:
     """The signature of a controller step for parameters like ``params``."""
     return types.boolean(
         typeof(params), VECTOR, types.float64, VECTOR, VECTOR, types.float64[:, :, ::1], VECTOR
+    )
+
+
+def checked_signature(params) -> types.Signature:
+    """``controller_signature`` with pose, velocity and reference read-only: a step compiled
+    for it that writes into them does not compile. numba converts a writable array to its
+    read-only type where a call needs it, so such a step takes the loop's arrays."""
+    return types.boolean(
+        typeof(params),
+        VECTOR,
+        types.float64,
+        READ_ONLY_VECTOR,
+        READ_ONLY_VECTOR,
+        READ_ONLY_REFERENCE,
+        VECTOR,
     )
 
 
@@ -162,6 +208,11 @@ def _typeof_step_pointer(value, context):
 
 class PluginError(TypeError):
     """A compiled step that does not compile for the protocol's signature."""
+
+
+class PluginArgumentError(PluginError, ValueError):
+    """An argument of a plug-in's constructor that cdpr cannot take: one line naming the
+    field, its value and what is allowed."""
 
 
 def first_class(function, signature, role: str, direct: bool = True):

@@ -31,6 +31,8 @@ class Status(IntEnum):
     """Massive plant: the strain passed the runaway limit (a cable twice its length)."""
     SLACK = 10
     """Massive plant, internal: a cable is slack at the start of an ETD step (use RK4)."""
+    CONTROLLER_FAILED = 11
+    """A checked controller step raised or wrote a non-finite force (its flags say which)."""
 
 
 class Scheme(IntEnum):
