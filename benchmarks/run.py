@@ -195,9 +195,11 @@ def plugin_table() -> list[list[str]]:
             base = cdpr.load(case)
             gains = base.controller_settings().gains
             user = pd.pd_controller(base, kp=gains.kp[0], kd=gains.kd[0])
+            unchecked = cdpr.CompiledController(user.step, user.params, checked=False)
             variants = {
                 "PID on the circle": (base, None),
                 "user PD (examples/pd_gravity.py)": (base, user),
+                "the same, checked=False": (base, unchecked),
                 "PID on a 24-point waypoint spline": (circle_waypoints(base), None),
             }
             walls = {name: [] for name in variants}
@@ -441,7 +443,9 @@ def markdown(cases, plugins, controllers, scaling, slope, rates, first) -> str:
                 "## A user's controller and a waypoint path in the compiled loop",
                 "Each row's real-time factor relative to the built-in PID on the paper's circle "
                 f"(same plant), from {ROUNDS} interleaved rounds (each the best of 3 runs): the "
-                "median ratio and its range (1.00: as fast; below 1: slower).",
+                "median ratio and its range (1.00: as fast; below 1: slower). The user's PD "
+                "runs in checked mode, the default; `checked=False` as cdpr's own controllers "
+                "run (the section on checked mode below).",
                 table(["case", "plant", "run", "median wall [ms]", "RTF ratio", "range"], plugins),
                 "## Cost of each controller's step per tick",
                 "The compiled step alone, called on the recorded states of a massive run of "
@@ -513,6 +517,7 @@ def main() -> None:
         kept = "".join(  # the prose and the other scripts' sections, as they are
             keep_section(args.write, heading)
             for heading in (
+                "## A user's step in checked mode",
                 "## Cold and warm start",
                 "## What limits speed",
                 "## Sweeps",
