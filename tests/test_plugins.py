@@ -307,6 +307,33 @@ def test_a_compiled_controller_needs_a_compiled_step_and_its_cable_count():
             cdpr.simulate(short(), "massless", controller=three, engine=engine)
 
 
+@pytest.mark.parametrize(
+    ("register", "arguments", "fragment"),
+    [
+        ("plants", ("../elsewhere", Anchored), "plants.register: name = '../elsewhere': give"),
+        ("plants", ("a,b", Anchored), "name = 'a,b': give a label"),
+        ("plants", (".hidden", Anchored), "name = '.hidden': give a label"),
+        ("plants", (7, Anchored), "name = 7: give a label"),
+        ("plants", ("mine", "factory"), "factory = 'factory': give a function (scenario, robot"),
+        ("plants", ("mine", Anchored, "options"), "options = 'options': give the section class"),
+        ("plants", ("mine", Anchored, None, 3), "label = 3: give text or None"),
+        ("controllers", ("", Anchored), "controllers.register: kind = '': give a label"),
+        ("controllers", ("mine", None), "factory = None: give a function (scenario, robot"),
+    ],
+)
+def test_registering_a_plug_in_checks_its_name_and_factory(register, arguments, fragment):
+    """A plant's name names its result files (``NAME.nc``) and is a --plant choice: one with
+    a path in it wrote outside the output folder."""
+    from cdpr import controllers, plants
+
+    registry = plants if register == "plants" else controllers
+    before = dict(registry._REGISTRY)
+    with pytest.raises(PluginArgumentError) as info:
+        registry.register(*arguments)
+    assert fragment in str(info.value) and "\n" not in str(info.value)
+    assert registry._REGISTRY == before
+
+
 def test_cdprs_own_compiled_controllers_run_unchecked():
     """Checked mode is for a user's step; the built-in kinds keep their speed."""
     for kind in ("pid", "compensated", "model-based"):

@@ -26,7 +26,14 @@ _REGISTRY: dict[str, ControllerFactory] = {}
 
 
 def register(kind: str, factory: ControllerFactory) -> None:
-    """Make ``factory(scenario, robot, trajectory)`` available as ``controller.kind``."""
+    """Make ``factory(scenario, robot, trajectory)`` available as ``controller.kind`` (both
+    checked: ``cdpr.plugins``, one-line ``PluginArgumentError``)."""
+    from .. import plugins
+
+    plugins.label("controllers.register", "kind", kind)
+    plugins.function(
+        "controllers.register", "factory", factory, "(scenario, robot, trajectory) -> Controller"
+    )
     _REGISTRY[kind] = factory
 
 

@@ -44,7 +44,20 @@ def register(
     color: str | None = None,
 ) -> None:
     """Make ``factory(scenario, robot, trajectory)`` available as plant ``name``; ``options``
-    is the pydantic section of its ``[name]`` table, ``label`` and ``color`` its figure style."""
+    is the pydantic section of its ``[name]`` table, ``label`` and ``color`` its figure style.
+    Each argument is checked (``cdpr.plugins``: one-line ``PluginArgumentError``)."""
+    from .. import plugins
+
+    who = "plants.register"
+    plugins.label(who, "name", name)
+    plugins.function(who, "factory", factory, "(scenario, robot, trajectory) -> Plant")
+    if options is not None and not isinstance(options, type):
+        raise plugins.PluginArgumentError(
+            f"{who}: options = {plugins.shown(options)}: give the section class of the "
+            f"[{name}] table (a pydantic model) or None"
+        )
+    plugins.text_or_none(who, "label", label)
+    plugins.text_or_none(who, "color", color)
     _REGISTRY[name] = Entry(factory, options, label or name, color)
 
 
