@@ -2,7 +2,8 @@
 
 A kind registers ``factory(scenario, robot, trajectory) -> Controller``. A user's own
 controller is passed to ``cdpr.simulate(controller=...)``: a ``CompiledController`` (a compiled
-step, runs in the compiled loop) or any object with ``command`` (the Python loop).
+step, runs in the compiled loop; checked by default: ``controllers.checked``) or any object
+with ``command`` (the Python loop).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from .base import (
     Command,
     CompiledController,
     Controller,
+    ControllerError,
     InfeasiblePolicy,
     InfeasibleWrenchError,
 )
@@ -24,7 +26,14 @@ _REGISTRY: dict[str, ControllerFactory] = {}
 
 
 def register(kind: str, factory: ControllerFactory) -> None:
-    """Make ``factory(scenario, robot, trajectory)`` available as ``controller.kind``."""
+    """Make ``factory(scenario, robot, trajectory)`` available as ``controller.kind`` (both
+    checked: ``cdpr.plugins``, one-line ``PluginArgumentError``)."""
+    from .. import plugins
+
+    plugins.label("controllers.register", "kind", kind)
+    plugins.function(
+        "controllers.register", "factory", factory, "(scenario, robot, trajectory) -> Controller"
+    )
     _REGISTRY[kind] = factory
 
 
@@ -48,6 +57,7 @@ __all__ = [
     "Command",
     "CompiledController",
     "Controller",
+    "ControllerError",
     "InfeasiblePolicy",
     "InfeasibleWrenchError",
     "StepInputError",
