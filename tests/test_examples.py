@@ -86,24 +86,27 @@ def test_checked_mode_changes_no_number_of_the_users_pd_controller():
         same(a, b, 1e-12)
 
 
-def loop_cache_entries() -> int:
-    """How many compiled loops numba's on-disk cache holds (its data files)."""
+def loop_cache_entries_for(type_name: str) -> int:
+    """How many compiled loops in numba's on-disk cache have a type named ``type_name`` in
+    their signature (read from the cache's index: other tests running beside this one may add
+    loops of their own)."""
     from cdpr.kernels.loop import run
 
-    return len(list(Path(run.stats.cache_path).glob("loop.run-*.nbc")))
+    index = run._cache._cache_file._load_index()  # numba's private API: a test's probe only
+    return sum(f"{type_name}(" in str(key[0]) for key in index)
 
 
 @pytest.mark.slow
 def test_the_pd_example_script_runs_and_adds_nothing_to_the_cache():
     """The script's classes live in ``__main__``: numba's cache could not find a loop
     compiled for them again, and each run of the script used to add one (about 1 MB)."""
-    before = loop_cache_entries()
     done = subprocess.run(
         [sys.executable, str(EXAMPLES / "pd_gravity.py")], capture_output=True, text=True
     )
     assert done.returncode == 0, done.stderr
     assert "largest pose difference" in done.stdout
-    assert loop_cache_entries() == before
+    assert loop_cache_entries_for("PDParams") == 0
+    assert loop_cache_entries_for("PIDParams") >= 1  # the probe reads what the cache holds
 
 
 def test_a_loop_for_a_scripts_classes_calls_every_step_through_pointers():
