@@ -8,6 +8,8 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from .picklable import PicklableError
+
 LARGEST = 1e10
 """Bound on the magnitude of every number in a scenario (SI units): far beyond any robot, and
 far from floating-point overflow in the checks and the simulation."""
@@ -24,11 +26,22 @@ Length = Annotated[float, Field(ge=1e-3, le=LARGEST, allow_inf_nan=False)]
 Point = Annotated[list[Real], Field(min_length=2, max_length=2)]
 Triple = Annotated[list[Real], Field(min_length=3, max_length=3)]
 
-MISSING = object()
+
+class _Missing:
+    """The type of ``MISSING``: one object, also after pickling (by name)."""
+
+    def __repr__(self) -> str:
+        return "MISSING"
+
+    def __reduce__(self) -> str:
+        return "MISSING"
+
+
+MISSING = _Missing()
 """Marks an error without a value to show (a missing field, a count, a file)."""
 
 
-class FieldProblem(ValueError):
+class FieldProblem(PicklableError, ValueError):
     """Raised inside validators: the field (relative to its section) and the problem."""
 
     def __init__(self, field: str, value: Any, allowed: str) -> None:

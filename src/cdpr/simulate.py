@@ -25,6 +25,7 @@ from .diagnosis import explain
 from .engine import compiled
 from .engine.python import PythonLoop
 from .engine.recorder import Recorder
+from .picklable import PicklableError
 from .plants import DEFAULT_PLANT, Plant
 from .plants.base import PlantError
 from .plants.equilibrium import EquilibriumError
@@ -37,7 +38,7 @@ Progress = Callable[[int, int], None]
 ENGINES = ("auto", "compiled", "python")
 
 
-class SimulationError(RuntimeError):
+class SimulationError(PicklableError, RuntimeError):
     """A run that stopped early; ``result`` holds everything computed up to the failure."""
 
     def __init__(self, message: str, result: Result) -> None:

@@ -6,10 +6,11 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from ..picklable import PicklableError
 from ..sections import MISSING, FieldProblem
 
 
-class ScenarioError(ValueError):
+class ScenarioError(PicklableError, ValueError):
     """A scenario that cannot be used: names the field, the value and what is allowed."""
 
     def __init__(self, field: str, value: Any, allowed: str) -> None:

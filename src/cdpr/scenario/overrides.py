@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Mapping
 from typing import Any
 
 from .errors import ScenarioError
@@ -36,7 +37,13 @@ def migrate(data: dict[str, Any]) -> dict[str, Any]:
 def apply(data: dict[str, Any], changes: dict[str, Any], sections) -> dict[str, Any]:
     """``data`` (a scenario as nested dicts) with dotted keys replaced; ``sections``: the
     names of the scenario's sections (a change may open one that ``data`` leaves out)."""
+    if not isinstance(changes, Mapping):
+        raise ScenarioError("changes", changes, "give a dict of section.field keys and values")
     for key, value in changes.items():
+        if not isinstance(key, str):
+            raise ScenarioError(
+                f"key {key!r}", value, "keys are text, section.field, e.g. controller.sample_time"
+            )
         _set_dotted(data, MOVED.get(key, key), value, sections)
     return data
 
