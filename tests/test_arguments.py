@@ -112,3 +112,58 @@ def test_an_override_with_a_key_that_is_not_text_is_a_one_line_scenario_error(ch
     assert "\n" not in message and ("keys are text" in message or "give a dict" in message)
     if isinstance(changes, dict):
         assert repr(next(iter(changes))) in message
+
+
+def _many_cable_wrenches(count: int, cables: int = 64, seed: int = 3):
+    """Structure matrices of a robot with ``cables`` cables at ``count`` poses (unit cable
+    directions u and moments r × u, attachments within 0.1 m) and the EE's weight."""
+    rng = np.random.default_rng(seed)
+    angle = rng.uniform(0, 2 * np.pi, (count, cables))
+    u = np.stack([np.cos(angle), np.sin(angle)], axis=1)  # (count, 2, n)
+    r = rng.uniform(-0.1, 0.1, (count, 2, cables))
+    moment = r[:, 0] * u[:, 1] - r[:, 1] * u[:, 0]
+    return np.concatenate([u, moment[:, None]], axis=1), np.array([0.0, 196.2, 0.0])
+
+
+def test_the_tension_margin_of_64_cables_keeps_its_temporaries_bounded():
+    """Finding 4: cdpr check on a 64-cable robot built 9.4 GiB of temporaries in the tension
+    margin (2 081 facet normals × 64 cables per tick, every tick at once); the wrenches are now
+    taken in blocks of at most BLOCK_BYTES (100 wrenches: 316 MiB before, 3.6 MB each)."""
+    import tracemalloc
+
+    from cdpr.workspace.feasibility import BLOCK_BYTES, tension_margin
+
+    W, w = _many_cable_wrenches(100)
+    tracemalloc.start()
+    try:
+        margin = tension_margin(W, w, 50.0, 4000.0)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert margin.margin.shape == (100,) and margin.tensions.shape == (100, 64)
+    assert peak <= BLOCK_BYTES + 8 * 2**20, peak
+
+
+def test_the_margin_in_blocks_equals_the_margin_at_once(monkeypatch):
+    """Blocks change no result: the paper cases' grid and a 64-cable robot, bit for bit."""
+    from cdpr.workspace import feasibility
+    from cdpr.workspace.grid import make_grid
+
+    cases = []
+    for name in ("paper-case1", "paper-case2"):
+        scenario = cdpr.load(name)
+        robot = scenario.make_robot()
+        poses = make_grid(robot, None, [0.0, 0.2]).poses()[::7]
+        span = np.ptp(robot.anchors, axis=0).max()
+        poses = poses[robot.chord_lengths_along(poses).min(axis=1) >= 0.01 * span]
+        W = np.array([robot.structure_matrix(p) for p in poses])
+        wrench = [0.0, robot.mass * scenario.simulation.gravity, 0.0]
+        cases.append((W, wrench, scenario.cables.f_min, scenario.cables.f_max))
+    cases.append((*_many_cable_wrenches(30), 50.0, 4000.0))
+    at_once = [feasibility.tension_margin(*case) for case in cases]
+    monkeypatch.setattr(feasibility, "BLOCK_BYTES", 8 * 2**10)  # a few wrenches a block
+    assert feasibility.block_size(4) < 10 and feasibility.block_size(64) == 1
+    for case, whole in zip(cases, at_once, strict=True):
+        blocked = feasibility.tension_margin(*case)
+        for name in ("margin", "tensions", "singular"):
+            assert np.array_equal(getattr(blocked, name), getattr(whole, name), equal_nan=True)

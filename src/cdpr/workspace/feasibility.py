@@ -68,6 +68,18 @@ def _normals(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([cross, in_plane, plane[..., None, :]], axis=-2), singular
 
 
+BLOCK_BYTES = 64 * 2**20
+"""Bound on the temporaries of the wrenches evaluated at once [B]: the facet normals of n
+cables number K = n(n − 1)/2 + n + 1, and each wrench holds about three K × n arrays (2 081
+× 64 for 64 cables, 3.6 MB a wrench), so a long path or a large grid is taken in blocks."""
+
+
+def block_size(cables: int) -> int:
+    """Wrenches of ``cables`` cables whose temporaries fit in ``BLOCK_BYTES`` (≥ 1) [-]."""
+    normals = cables * (cables - 1) // 2 + cables + 1
+    return max(1, BLOCK_BYTES // (8 * normals * (3 * cables + 24)))
+
+
 def tension_margin(W, w, lower, upper, lower_rate=1.0, upper_rate=1.0) -> Margin:
     """The exact tension margin of wrench w [N, N, N·m] (..., 3) over W (..., 3, n) with
     per-cable limits lower, upper [N] (scalars or (..., n)).
@@ -76,14 +88,33 @@ def tension_margin(W, w, lower, upper, lower_rate=1.0, upper_rate=1.0) -> Margin
     W T = w, where α = lower_rate and β = upper_rate [-] (default 1: s is the distance of the
     tensions from their limits). For each facet normal c, with a = c·(w − W m),
     b = Σ_k c·g_k (α_k − β_k)/2, e = Σ_k |c·g_k| h_k and f = Σ_k |c·g_k| (α_k + β_k)/2, the
-    condition |a − b s| ≤ e − f s is s ≤ min((e − a)/(f − b), (e + a)/(f + b)) (f > |b|)."""
+    condition |a − b s| ≤ e − f s is s ≤ min((e − a)/(f − b), (e + a)/(f + b)) (f > |b|).
+    The wrenches are taken ``block_size`` at a time (each one's result is the same)."""
     W = np.asarray(W, dtype=float)
     w = np.broadcast_to(np.asarray(w, dtype=float), W.shape[:-2] + (3,))
-    shape = W.shape[:-2] + (W.shape[-1],)
+    n = W.shape[-1]
+    shape = W.shape[:-2] + (n,)
     lower, upper, alpha, beta = (
         np.broadcast_to(np.asarray(v, dtype=float), shape)
         for v in (lower, upper, lower_rate, upper_rate)
     )
+    count, block = int(np.prod(W.shape[:-2])), block_size(n)
+    if count <= block:
+        return _margin(W, w, lower, upper, alpha, beta)
+    flat = [
+        v.reshape((count,) + v.shape[-2:] if v is W else (count, v.shape[-1]))
+        for v in (W, w, lower, upper, alpha, beta)
+    ]
+    parts = [_margin(*(v[k : k + block] for v in flat)) for k in range(0, count, block)]
+    return Margin(
+        np.concatenate([p.margin for p in parts]).reshape(W.shape[:-2]),
+        np.concatenate([p.tensions for p in parts]).reshape(shape),
+        np.concatenate([p.singular for p in parts]).reshape(W.shape[:-2]),
+    )
+
+
+def _margin(W, w, lower, upper, alpha, beta) -> Margin:
+    """``tension_margin`` of arrays already broadcast to W's leading shape."""
     middle, half = (upper + lower) / 2, (upper - lower) / 2
     offset = w - np.einsum("...jk,...k->...j", W, middle)
     normals, singular = _normals(W)
