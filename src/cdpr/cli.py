@@ -2,16 +2,18 @@
 
 Exit status: 0 success, 1 a pre-flight check found the plan unsound (``cdpr check``), 2 bad
 input (scenario, flag, file), 3 simulation failure (partial results are saved), 130
-interrupted.
+interrupted (Ctrl-C), 143 terminated (SIGTERM, handled as Ctrl-C is).
 """
 
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import threading
 import time
 import warnings
-from contextlib import ExitStack
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import Annotated
 
@@ -20,15 +22,129 @@ import typer
 from rich.console import Console
 from rich.table import Table
 from rich.text import Text
+from typer.core import TyperGroup
 
 from .atomic import FolderError, writable_folder
 from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
+from .sections import FieldProblem
 from .sweep.summary import METRICS as METRIC_NAMES
+from .workers import check_workers
 
 EXIT_OK, EXIT_NOT_SOUND, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_TERMINATED = 128 + signal.SIGTERM
+"""143: a SIGTERM, handled as Ctrl-C is (what finished is kept), as shells report it."""
+
+
+class Terminated(KeyboardInterrupt):
+    """A SIGTERM during a command: a KeyboardInterrupt, so that everything that ends cleanly
+    on Ctrl-C (a sweep keeps its finished points) ends so on it too."""
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated
+
+
+_exceptions = sys.modules[typer.BadParameter.__module__]  # click's, or typer's own copy
+UsageError = _exceptions.UsageError
+NoArgsIsHelpError = getattr(_exceptions, "NoArgsIsHelpError", ())
+
+
+class OneLineUsageError(UsageError):
+    """A usage error (a bad option value, an unknown option, a missing argument) shown as
+    the one line ``error: FIELD = VALUE: what is allowed`` with exit status 2."""
+
+    def show(self, file=None) -> None:
+        labelled(err, "error:", "bold red", self.message)
+
+
+def usage_line(exc) -> str:
+    """One line for click's usage error ``exc``: the option, the value given where known,
+    and what is allowed."""
+    param = getattr(exc, "param", None)
+    missing = isinstance(exc, getattr(_exceptions, "MissingParameter", ()))
+    if not isinstance(exc, typer.BadParameter) or param is None or missing:
+        message = " ".join(exc.format_message().split())
+        if exc.ctx is not None:
+            message += f" (see {exc.ctx.command_path} --help)"
+        return message
+    names = [name for name in getattr(param, "opts", []) if name.startswith("--")]
+    hint = max(names, key=len) if names else (param.metavar or str(param.name).upper())
+    message = " ".join(str(exc.message).split()).rstrip(".")
+    if message.startswith("Input should be "):  # pydantic's wording (typer ≥ 0.2x)
+        message = "must be " + message.removeprefix("Input should be ")
+    if hint in ALLOWED:
+        message = ALLOWED[hint]()
+    try:  # the value given, kept by pydantic's validation error
+        value = exc.__cause__.errors()[0]["input"]
+    except (AttributeError, IndexError, KeyError, TypeError):
+        return f"{hint}: {message}"
+    return f"{hint} = {value!r}: {message}"
+
+
+def _step_allowed() -> str:
+    from .workspace.grid import STEP_ALLOWED
+
+    return STEP_ALLOWED
+
+
+def _workers_allowed() -> str:
+    try:
+        check_workers(0)
+    except FieldProblem as exc:
+        return exc.allowed
+    return "give a whole number"
+
+
+ALLOWED = {
+    "--step": _step_allowed,
+    "--workers": _workers_allowed,
+}
+"""What cdpr's own checks allow, for a value that is not even a number."""
+
+
+@contextmanager
+def one_line_usage():
+    """Click's usage errors raised inside as ``OneLineUsageError``; help stays help."""
+    try:
+        yield
+    except (OneLineUsageError, NoArgsIsHelpError):
+        raise
+    except UsageError as exc:
+        raise OneLineUsageError(usage_line(exc), exc.ctx) from None
+
+
+class Commands(TyperGroup):
+    """cdpr's commands: usage errors on one line, and a SIGTERM handled as Ctrl-C is (the
+    handler is installed while a command runs, in the main thread only)."""
+
+    def make_context(self, *args, **kwargs):
+        with one_line_usage():
+            return super().make_context(*args, **kwargs)
+
+    def invoke(self, ctx):
+        try:
+            with one_line_usage():
+                return super().invoke(ctx)
+        except KeyboardInterrupt as exc:  # a command that keeps partial work says so itself
+            if isinstance(exc, Terminated):
+                labelled(err, "terminated:", "yellow", "stopped by SIGTERM")
+                raise typer.Exit(EXIT_TERMINATED) from None
+            labelled(err, "interrupted:", "yellow", "stopped by Ctrl-C")
+            raise typer.Exit(EXIT_INTERRUPTED) from None
+
+    def main(self, *args, **kwargs):
+        main_thread = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
+        try:
+            return super().main(*args, **kwargs)
+        finally:
+            if main_thread:
+                signal.signal(signal.SIGTERM, previous)
+
 
 app = typer.Typer(
+    cls=Commands,
     add_completion=False,
     no_args_is_help=True,
     help="Planar cable-driven parallel robots with massive, elastic cables.",
@@ -355,6 +471,8 @@ def run(
         too_big = resolved.memory_problem(len(plants))  # validation counted one plant
         if too_big is not None:
             raise BadInput(str(too_big))
+        if check:
+            check_fits(resolved, "; or give --no-check")
     except (ScenarioError, BadInput, ResultFileError) as exc:
         raise fail(str(exc)) from None
 
@@ -419,6 +537,15 @@ def run(
         raise typer.Exit(EXIT_SIMULATION_FAILED)
 
 
+def check_fits(scenario, alternative: str = "") -> None:
+    """A BadInput if the pre-flight check of ``scenario`` will not fit in free memory."""
+    from .preflight import memory_problem
+
+    problem = memory_problem(scenario)
+    if problem is not None:
+        raise BadInput(f"{problem}{alternative}")
+
+
 def run_check(scenario):
     """The pre-flight check of ``scenario`` (``cdpr.preflight``)."""
     from .preflight import check
@@ -448,7 +575,8 @@ def check(
     it is not."""
     try:
         resolved = resolve(scenario, set_ or [], duration)
-    except ScenarioError as exc:
+        check_fits(resolved)
+    except (ScenarioError, BadInput) as exc:
         raise fail(str(exc)) from None
     with SetupNotice(f"{resolved.name} · pre-flight check"):
         report = run_check(resolved)
@@ -471,7 +599,7 @@ def reproduce(
     ),
     fast: Annotated[bool, typer.Option(help="Fewer modes, shorter hold, coarse scans.")] = False,
     workers: Annotated[
-        int | None, typer.Option(metavar="N", help="Worker processes (default: all cores).", min=1)
+        int | None, typer.Option(metavar="N", help="Worker processes (default: all cores).")
     ] = None,
 ) -> None:
     """Reproduce the paper: both case studies, both plants, sensitivity, figures and a report."""
@@ -480,6 +608,10 @@ def reproduce(
     from .reproduce.figures import all_figures
     from .reproduce.report import write_report
 
+    try:
+        check_workers(workers, "--workers")
+    except FieldProblem as exc:
+        raise fail(str(exc)) from None
     settings = Settings.fast() if fast else Settings()
     output_folder(out_dir)
     began = time.perf_counter()
@@ -533,7 +665,7 @@ def sweep(
     ] = None,
     workers: Annotated[
         int | None,
-        typer.Option(metavar="N", help="Threads that run the points (default: cores).", min=1),
+        typer.Option(metavar="N", help="Threads that run the points (default: cores)."),
     ] = None,
     dashboard: Annotated[
         bool,
@@ -565,7 +697,8 @@ def sweep(
             raise BadInput(f"--metric = {metric!r}: choose one of {', '.join(METRIC_NAMES)}")
         if scheduler is not None:
             scheduler_address(scheduler)
-    except (ScenarioError, SweepError, BadInput) as exc:
+        check_workers(workers, "--workers")
+    except (ScenarioError, SweepError, BadInput, FieldProblem) as exc:
         raise fail(str(exc)) from None
     target = out_dir or Path("cdpr-out") / "sweeps" / f"{base.name}-{spec.fingerprint}"
     if dry_run:
@@ -611,14 +744,16 @@ def sweep(
             result = run_spec(spec, client, target, progress, workers, keep_series)
     except SweepError as exc:
         raise fail(str(exc)) from None
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:  # Ctrl-C, or a SIGTERM (Terminated)
+        terminated = isinstance(exc, Terminated)
         labelled(
             err,
-            "interrupted:",
+            "terminated:" if terminated else "interrupted:",
             "yellow",
-            f"the finished points are recorded in {target}; rerun the same command to resume",
+            f"{'stopped by SIGTERM; ' if terminated else ''}the finished points are recorded "
+            f"in {target}; rerun the same command to resume",
         )
-        raise typer.Exit(EXIT_INTERRUPTED) from None
+        raise typer.Exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED) from None
     files = result.plot(target, metric)
     failed = [r for r in result.rows if r["status"] != "ok"]
     out.print(
@@ -639,7 +774,7 @@ def sweep(
 
 def parse_orientation(text: str) -> list[float]:
     """--orientation: one angle or a range start:stop:count [rad]."""
-    where = f"--orientation {text}"
+    where = f"--orientation = {text!r}"
     parts = text.split(":")
     try:
         if len(parts) == 1:
@@ -663,9 +798,9 @@ def parse_region(text: str) -> tuple[tuple[float, float], tuple[float, float]]:
     try:
         (y0, y1), (z0, z1) = ([float(v) for v in part.split(":")] for part in text.split(","))
     except ValueError:
-        raise BadInput(f"--region {text}: give y0:y1,z0:z1 in metres") from None
-    if not (y0 < y1 and z0 < z1):
-        raise BadInput(f"--region {text}: needs y0 < y1 and z0 < z1")
+        raise BadInput(f"--region = {text!r}: give y0:y1,z0:z1 in metres") from None
+    if not all(np.isfinite([y0, y1, z0, z1])) or not (y0 < y1 and z0 < z1):
+        raise BadInput(f"--region = {text!r}: needs finite y0 < y1 and z0 < z1 [m]")
     return (y0, y1), (z0, z1)
 
 
@@ -677,7 +812,6 @@ def workspace(
         typer.Option(
             metavar="METRES",
             help="Grid step [m] (default: about 150 poses across the frame).",
-            min=0,
         ),
     ] = None,
     orientation: Annotated[
@@ -698,7 +832,7 @@ def workspace(
     ] = None,
     workers: Annotated[
         int | None,
-        typer.Option(metavar="N", help="Processes of the local cluster (default: cores).", min=1),
+        typer.Option(metavar="N", help="Processes of the local cluster (default: cores)."),
     ] = None,
     scheduler: Annotated[
         str | None,
@@ -709,15 +843,23 @@ def workspace(
 ) -> None:
     """Map where the robot holds its EE (massless and sagging cables), the tension margin and
     the lowest natural frequencies; write workspace.nc and figures."""
+    from concurrent.futures.process import BrokenProcessPool
+
     from .workspace import workspace as run_map
+    from .workspace.grid import plan_grid
 
     try:
         resolved = resolve(scenario, set_ or [])
-        if step is not None and step <= 0:
-            raise BadInput(f"--step = {step}: must be > 0 [m]")
         angles = parse_orientation(orientation)
-        area = parse_region(region) if region else None
-    except (ScenarioError, BadInput) as exc:
+        area = parse_region(region) if region is not None else None
+        check_workers(workers, "--workers")
+        try:  # the grid's size, estimated and bounded before anything is allocated
+            plan_grid(resolved.make_robot(), step, angles, area)
+        except FieldProblem as exc:
+            given = {"step": step, "region": region}.get(exc.field)
+            option = f"--{exc.field}" + (f" = {given!r}" if given is not None else "")
+            raise BadInput(f"{option}: {exc.allowed}") from None
+    except (ScenarioError, BadInput, FieldProblem) as exc:
         raise fail(str(exc)) from None
     target = output_folder(out_dir or Path("cdpr-out") / resolved.name / "workspace")
     bar = ProgressBar(f"{resolved.name} · workspace")
@@ -736,8 +878,14 @@ def workspace(
                 workers=workers,
                 progress=bar,
             )
-    except ValueError as exc:
+    except ValueError as exc:  # also a worker's ScenarioError, which survives pickling
         raise fail(str(exc)) from None
+    except BrokenProcessPool:
+        raise fail(
+            "a worker process of the map ended abruptly (killed, or out of memory?); "
+            "try fewer --workers or a coarser --step",
+            EXIT_SIMULATION_FAILED,
+        ) from None
     finally:
         bar.close()
     result.to_netcdf(target / "workspace.nc")
@@ -814,6 +962,7 @@ def show(scenario: ScenarioArgument, set_: SetOption = None) -> None:
 def main() -> None:
     try:
         app()
-    except KeyboardInterrupt:
-        err.print("interrupted")
-        sys.exit(EXIT_INTERRUPTED)
+    except KeyboardInterrupt as exc:
+        terminated = isinstance(exc, Terminated)
+        err.print("terminated" if terminated else "interrupted")
+        sys.exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED)

@@ -65,6 +65,35 @@ def estimate(cables: int, rows: int, shape_rows: int, shape_points: int) -> Memo
     )
 
 
+CHECK_TICK_BYTES = 512
+"""Memory of one controller tick of a pre-flight check, besides its cables' [B]: the
+reference (pose, rate, acceleration), the wrench, the times and the flags."""
+CHECK_CABLE_BYTES = 40
+"""Memory of one cable at one tick of a pre-flight check [B]: its column of W, the
+compensated controller's force, the tensions at the margin (measured 2.2 kB a tick for 64
+cables, 0.6 kB for 16; ``tests/test_arguments.py``)."""
+TEMPORARY_BYTES = 64 * 2**20
+"""Bound on the temporaries of the exact tension margin, which takes its wrenches in blocks
+(``workspace.feasibility``) [B]."""
+
+
+def check_estimate(cables: int, ticks: int) -> int:
+    """Peak memory of a pre-flight check of ``ticks`` controller ticks of ``cables`` cables
+    [B]: per tick and cable, the margin's blocks, and the fixed rest."""
+    return FIXED_BYTES + TEMPORARY_BYTES + ticks * (CHECK_TICK_BYTES + CHECK_CABLE_BYTES * cables)
+
+
+def beyond_free(need: int) -> int | None:
+    """The free memory [B] if ``need`` [B] exceeds the share of it a task may plan to use
+    (``USABLE_SHARE``; estimates below ``CHECK_ABOVE`` always fit), else None."""
+    if need <= CHECK_ABOVE:
+        return None
+    free = available_bytes()
+    if free is None or need <= USABLE_SHARE * free:
+        return None
+    return free
+
+
 def available_bytes() -> int | None:
     """Memory the system can give a new allocation without swapping [B] (Linux's
     MemAvailable; the free physical pages elsewhere; None when neither is known)."""

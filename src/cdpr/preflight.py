@@ -68,9 +68,37 @@ class Preflight:
         return not any(f.problem for f in self.findings)
 
 
+def memory_problem(scenario):
+    """Why the check of ``scenario`` will not fit in the memory this machine has free (a
+    ``FieldProblem`` naming the key to change; the estimate is ``memory.check_estimate``),
+    or None."""
+    from . import memory
+    from .recording import Recording
+    from .sections import FieldProblem
+
+    ticks = Recording.of(scenario, scenario.duration).ticks + 1
+    cables = len(scenario.robot.anchors)
+    need = memory.check_estimate(cables, ticks)
+    free = memory.beyond_free(need)
+    if free is None:
+        return None
+    return FieldProblem(
+        "simulation.duration",
+        scenario.duration,
+        f"the pre-flight check of {ticks} ticks of {cables} cables would need about "
+        f"{memory.size_text(need)} of memory, more than the {memory.size_text(free)} this "
+        "machine has free; shorten the run or raise controller.sample_time",
+    )
+
+
 def check(scenario, frequencies: bool = True) -> Preflight:
-    """Check the run that ``scenario`` plans (its trajectory over its duration)."""
+    """Check the run that ``scenario`` plans (its trajectory over its duration); first, that
+    the check fits in memory (``memory_problem``, raised)."""
     from .system import build
+
+    problem = memory_problem(scenario)
+    if problem is not None:
+        raise problem
 
     system = build(scenario, "massless")
     robot, ts = system.robot, system.recording.sample_time

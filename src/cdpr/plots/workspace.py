@@ -23,6 +23,13 @@ from .style import colors, figure, save, styled
 
 MASSLESS = "#9ecae1"
 SINGULAR = "0.45"
+VECTOR_CELLS = 40_000
+"""Maps of more cells are drawn as images in vector files (SVG): a quadrilateral path per
+cell made a map of 150 000 poses take 6 minutes and 1.4 kB a pose to write [-]."""
+
+
+def _raster(values) -> bool:
+    return np.size(values) > VECTOR_CELLS
 
 
 def plot_workspace(result, out_dir: Path, formats: Sequence[str] = ("png", "svg"), path=None):
@@ -103,7 +110,15 @@ def _feasible(result, robot, path, target, formats):
     fig = _new_figure(robot)
     ax = fig.subplots()
     cmap = ListedColormap(["white", MASSLESS, "#fdae6b", "#3182bd", SINGULAR])
-    ax.pcolormesh(_edges(ds.y.values), _edges(ds.z.values), code, cmap=cmap, vmin=-0.5, vmax=4.5)
+    ax.pcolormesh(
+        _edges(ds.y.values),
+        _edges(ds.z.values),
+        code,
+        cmap=cmap,
+        vmin=-0.5,
+        vmax=4.5,
+        rasterized=_raster(code),
+    )
     _frame(ax, robot, path)
     summary = result.summary()
     handles = [
@@ -149,7 +164,11 @@ def _margin(result, robot, path, target, formats):
     fig = _new_figure(robot)
     ax = fig.subplots()
     mesh = ax.pcolormesh(
-        _edges(ds.y.values), _edges(ds.z.values), np.ma.masked_invalid(margin), cmap="viridis"
+        _edges(ds.y.values),
+        _edges(ds.z.values),
+        np.ma.masked_invalid(margin),
+        cmap="viridis",
+        rasterized=_raster(margin),
     )
     fig.colorbar(mesh, ax=ax, label="tension margin [N]", aspect=12)
     _frame(ax, robot, path)
@@ -173,6 +192,7 @@ def _frequency(result, robot, target, formats):
             _edges(ds.z.values),
             np.ma.masked_invalid(values.values),
             cmap="magma",
+            rasterized=_raster(values),
         )
         fig.colorbar(mesh, ax=ax, label="lowest frequency [Hz]", aspect=12)
         _frame(ax, robot, None)

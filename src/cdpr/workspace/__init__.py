@@ -54,7 +54,10 @@ def workspace(
     frequencies: also the natural modes;
     client: a ``distributed.Client``; workers: local worker processes (1: this process).
     """
-    grid = make_grid(scenario.make_robot(), step, orientation, region)
+    from ..workers import check_workers
+
+    check_workers(workers)
+    grid = make_grid(scenario.make_robot(), step, orientation, region)  # checked first
     poses = grid.poses()
     started = time.perf_counter()
     batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
@@ -99,12 +102,20 @@ def _on_workers(scenario, batches, statics_modes, frequencies, client, workers, 
             submit(_evaluate_toml, toml, batch, statics_modes, frequencies): k
             for k, batch in enumerate(batches)
         }
-        for future in as_completed(futures):
-            k = futures[future]
-            parts[k] = future.result()
-            done += len(batches[k])
-            if progress:
-                progress(done, total)
+        try:
+            for future in as_completed(futures):
+                k = futures[future]
+                parts[k] = future.result()  # a worker's error is raised here, as it was
+                done += len(batches[k])
+                if progress:
+                    progress(done, total)
+        except BaseException:  # an error, Ctrl-C or SIGTERM: the batches not started are
+            if client is None:  # dropped here (shutdown's cancel_futures can be undone by
+                for future in futures:  # the second shutdown of the pool's exit), the
+                    future.cancel()  # running ones finish
+            else:
+                client.cancel(list(futures))
+            raise
     return [parts[k] for k in range(len(batches))]
 
 

@@ -25,6 +25,8 @@ from itertools import combinations
 
 import numpy as np
 
+from ..memory import TEMPORARY_BYTES
+
 PARALLEL = 1e-12
 """|g_i × g_j| below PARALLEL |g_i||g_j|: the pair spans no facet [-]."""
 
@@ -68,7 +70,7 @@ def _normals(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([cross, in_plane, plane[..., None, :]], axis=-2), singular
 
 
-BLOCK_BYTES = 64 * 2**20
+BLOCK_BYTES = TEMPORARY_BYTES
 """Bound on the temporaries of the wrenches evaluated at once [B]: the facet normals of n
 cables number K = n(n − 1)/2 + n + 1, and each wrench holds about three K × n arrays (2 081
 × 64 for 64 cables, 3.6 MB a wrench), so a long path or a large grid is taken in blocks."""

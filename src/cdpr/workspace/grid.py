@@ -15,6 +15,7 @@ At each pose (y, z, θ), for the static wrench w = (0, M g, 0) the cables must s
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,23 +61,164 @@ def default_step(robot) -> float:
     return float(max(f * decade for f in (1.0, 2.0, 2.5, 5.0) if f * decade <= width * 1.000001))
 
 
+MAX_POSES = 1_000_000
+"""Most poses of one map [-]: 10 to 25 ms each on one core (the sagging cables' statics and
+the natural modes), hours on a few cores."""
+POSE_BYTES = 1024
+"""Memory of one pose of a map [B]: the 13 stored quantities (171 B) in the parts, the
+assembled dataset, the NetCDF writer and the figures (measured 390-660 B a pose for maps of
+0.15 to 0.6 million poses), and the pose itself."""
+STEP_ALLOWED = "give a grid step [m], a finite number > 0"
+MAP_BYTES = 256 * 2**20
+"""Memory of a map whatever its size: the figures, xarray, the plants' tables [B]."""
+
+
+@dataclass(frozen=True)
+class GridPlan:
+    """A grid before it is built: region ((y0, y1), (z0, z1)) [m], step [m], orientations
+    theta [rad] and the number of positions along y and z [-] (math.inf when beyond count)."""
+
+    region: tuple[tuple[float, float], tuple[float, float]]
+    step: float
+    theta: np.ndarray
+    counts: tuple[float, float]
+
+    @property
+    def poses(self) -> float:
+        return self.counts[0] * self.counts[1] * self.theta.size
+
+    @property
+    def memory(self) -> float:
+        """Estimated peak memory of the map [B] (``POSE_BYTES`` a pose and ``MAP_BYTES``)."""
+        return MAP_BYTES + POSE_BYTES * self.poses
+
+    def grid(self) -> Grid:
+        (y0, y1), (z0, z1) = self.region
+        return Grid(_axis(y0, y1, self.step), _axis(z0, z1, self.step), self.theta, self.step)
+
+
+def _count(start: float, stop: float, step: float) -> float:
+    """How many multiples of ``step`` ``_axis`` puts in [start, stop], without making them."""
+    if stop - start > 1e15 * step:
+        return math.inf
+    first, last = math.ceil(start / step - 1e-9), math.floor(stop / step + 1e-9)
+    return float(max(0, last - first + 1))
+
+
+def plan_grid(robot, step: float | None, theta, region=None) -> GridPlan:
+    """The grid ``make_grid`` would build, checked before anything is allocated: the step
+    finite and positive and no wider than the region, the region within the frame, and the
+    map within ``MAX_POSES`` and the memory this machine has free. Raises ``FieldProblem``
+    (field ``step``, ``region`` or ``orientation``) saying what is allowed."""
+    from ..memory import USABLE_SHARE, available_bytes, size_text
+    from ..sections import FieldProblem
+
+    low, high = robot.frame().min(axis=0), robot.frame().max(axis=0)
+    frame = f"y {low[0]:g} … {high[0]:g} m, z {low[1]:g} … {high[1]:g} m"
+    if region is None:
+        inset = np.abs(robot.attachments).max()
+        region = ((low[0] + inset, high[0] - inset), (low[1] + inset, high[1] - inset))
+    try:
+        (y0, y1), (z0, z1) = ((float(a), float(b)) for a, b in region)
+    except (TypeError, ValueError):
+        raise FieldProblem("region", region, "give ((y0, y1), (z0, z1)) in metres") from None
+    region = ((y0, y1), (z0, z1))
+    if not all(math.isfinite(v) for v in (y0, y1, z0, z1)) or not (y1 > y0 and z1 > z0):
+        raise FieldProblem("region", region, "needs finite y0 < y1 and z0 < z1 [m]")
+    slack = 1e-9 * float(np.ptp(robot.frame(), axis=0).max())
+    if y0 < low[0] - slack or y1 > high[0] + slack or z0 < low[1] - slack or z1 > high[1] + slack:
+        raise FieldProblem("region", region, f"must lie within the frame ({frame})")
+    theta = np.atleast_1d(np.asarray(theta, dtype=float)).ravel()
+    if theta.size == 0 or not np.all(np.isfinite(theta)):
+        raise FieldProblem("orientation", theta.tolist(), "give one or more finite angles [rad]")
+    given = step is not None
+    step = default_step(robot) if step is None else step
+    try:
+        step = float(step)
+    except (TypeError, ValueError):
+        raise FieldProblem("step", step, STEP_ALLOWED) from None
+    if not (math.isfinite(step) and step > 0):
+        raise FieldProblem("step", step, STEP_ALLOWED)
+    narrower = min(y1 - y0, z1 - z0)
+    if step > narrower:
+        if given:
+            raise FieldProblem(
+                "step",
+                step,
+                f"wider than the region ({_sides(region)}); give a step ≤ {narrower:.4g} m",
+            )
+        raise FieldProblem(
+            "region",
+            region,
+            f"narrower ({_sides(region)}) than the default step {step:g} m; give a step ≤ "
+            f"{narrower:.4g} m",
+        )
+    plan = GridPlan(region, step, theta, (_count(y0, y1, step), _count(z0, z1, step)))
+    free = available_bytes()
+    limit, bound = MAX_POSES, f"the {MAX_POSES:,} a map may have".replace(",", " ")
+    if free is not None:
+        fits = int((USABLE_SHARE * free - MAP_BYTES) // POSE_BYTES)
+        if fits < limit:
+            limit = max(fits, 0)
+            bound = f"the {size_text(free)} of memory this machine has free"
+    if plan.poses > limit:
+        need = f"{_number(plan.poses)} poses ({_shape(plan)})"
+        if bound.endswith("free"):
+            need += f", about {size_text(plan.memory)}"
+        smallest = _smallest_step(plan, limit)
+        fix = f"the smallest step that fits is {smallest:.2g} m" if smallest else "map fewer poses"
+        field = "step" if given else "region"
+        value = step if given else region
+        raise FieldProblem(
+            field,
+            value,
+            f"the map would have {need}, more than {bound}; {fix} (or a smaller region)",
+        )
+    return plan
+
+
+def _sides(region) -> str:
+    (y0, y1), (z0, z1) = region
+    return f"{y1 - y0:.4g} × {z1 - z0:.4g} m"
+
+
+def _number(count: float) -> str:
+    return f"{count:,.0f}".replace(",", " ") if count < 1e12 else f"{count:.2g}"
+
+
+def _shape(plan: GridPlan) -> str:
+    ny, nz = plan.counts
+    shape = f"{_number(ny)} × {_number(nz)}"
+    return shape + (f" × {plan.theta.size} orientations" if plan.theta.size > 1 else "")
+
+
+def _smallest_step(plan: GridPlan, limit: int) -> float | None:
+    """The smallest step of two significant digits whose grid has at most ``limit`` poses."""
+    if limit < plan.theta.size:
+        return None
+    (y0, y1), (z0, z1) = plan.region
+    width, height, per = y1 - y0, z1 - z0, limit / plan.theta.size
+    # (w/s + 1)(h/s + 1) = per: the root of (per − 1) s² − (w + h) s − w h = 0
+    a = max(per - 1.0, 1e-12)
+    step = ((width + height) + math.sqrt((width + height) ** 2 + 4 * a * width * height)) / (2 * a)
+    for _ in range(200):
+        decade = 10.0 ** (math.floor(math.log10(step)) - 1)
+        nice = math.ceil(step / decade * (1 - 1e-12)) * decade
+        if nice > min(width, height):
+            return None
+        count = _count(y0, y1, nice) * _count(z0, z1, nice) * plan.theta.size
+        if count <= limit:
+            return float(f"{nice:.2g}")
+        step = nice * 1.01
+    return None
+
+
 def make_grid(robot, step: float | None, theta, region=None) -> Grid:
     """Positions every ``step`` [m] (default ``default_step``) over ``region``
     ((y0, y1), (z0, z1)) [m], by default the frame's bounding box (``Robot.frame``: for a
     suspended robot it reaches a span width below the anchors) inset by the EE's size; theta
-    [rad], a value or a list."""
-    step = default_step(robot) if step is None else step
-    if not step > 0:
-        raise ValueError(f"step = {step}: must be > 0 [m]")
-    if region is None:
-        low, high = robot.frame().min(axis=0), robot.frame().max(axis=0)
-        inset = np.abs(robot.attachments).max()
-        region = ((low[0] + inset, high[0] - inset), (low[1] + inset, high[1] - inset))
-    (y0, y1), (z0, z1) = region
-    if not (y1 > y0 and z1 > z0):
-        raise ValueError(f"region = {region}: needs y0 < y1 and z0 < z1 [m]")
-    theta = np.atleast_1d(np.asarray(theta, dtype=float))
-    return Grid(_axis(y0, y1, step), _axis(z0, z1, step), theta, float(step))
+    [rad], a value or a list. Checked first (``plan_grid``)."""
+    return plan_grid(robot, step, theta, region).grid()
 
 
 def _axis(start: float, stop: float, step: float) -> np.ndarray:
