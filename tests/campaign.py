@@ -2,10 +2,11 @@
 
 Surfaces: scenario text (mutated TOML files through ``validate`` and ``run``), ``--set``,
 ``--vary``, result files (``run --from`` on mutated NetCDF and CSV results), sweep directories
-(a finished sweep's files mutated, then resumed) and ``--scheduler`` addresses. Every input
-must end in exit 0, 2, 3 or 130 with no traceback, and write nothing outside its own output
-folder. ``python tests/campaign.py --per-surface 400`` runs a campaign and prints its counts;
-``tests/test_campaign.py`` runs a small one in the suite.
+(a finished sweep's files mutated, then resumed), ``--scheduler`` addresses and the map's
+arguments (``workspace --step --region --orientation --workers``, ``--workers`` elsewhere).
+Every input must end in exit 0, 2, 3 or 130 with no traceback, and write nothing outside its
+own output folder. ``python tests/campaign.py --per-surface 400`` runs a campaign and prints
+its counts; ``tests/test_campaign.py`` runs a small one in the suite.
 """
 
 from __future__ import annotations
@@ -511,6 +512,38 @@ def scheduler_address(rng: random.Random) -> Case:
     return Case("scheduler addresses", args, description=repr(address))
 
 
+STEPS = ["0", "-1", "-0.0", "nan", "inf", "-inf", "1e309", "5e-324", "1e-9", "1e-3", "1e300"]
+STEPS += ["3", "abc", "", "0x10", "1_0", "1e", "--", "0.5", "0.25", "1"]
+REGIONS = ["", " ", ",", "1:2", "1:2,3", "a:b,c:d", "2:1,1:2", "1:1,1:2", "4:6,2:1", "[/],1:2"]
+REGIONS += ["100:200,100:200", "-5:20,-5:5", "-inf:1,0:1", "nan:1,0:1", "1e309:1,0:1"]
+REGIONS += ["4:6,1:2,3:4", "4.1:4.2,1:1.1", "9.9:10.5,1:2", "0:10,0:2.5", "4:6,1:2", "6:8,0.5:2"]
+WORKERS = ["0", "-1", "99999999999999999999", "100000", "1e3", "abc", "", "1.5", "1", "2"]
+ORIENTATIONS = ["x", "nan", "inf", "2", "-1.6", "0:0.1:0", "0:0.1:1000", "0:1:2:3", "0", "0:0.1:3"]
+
+
+def map_arguments(rng: random.Random) -> Case:
+    """``workspace`` with hostile ``--step``, ``--region``, ``--orientation`` and ``--workers``
+    values (the others those of a small map that runs in a second), or ``sweep --dry-run``
+    and ``reproduce`` with a ``--workers`` that is refused."""
+    if rng.random() < 0.15:
+        command = rng.choice(
+            [["sweep", "paper-case2", "--vary", "robot.scale=1,2", "--dry-run"], ["reproduce"]]
+        )
+        bad = [w for w in WORKERS if w not in ("1", "2")]  # reproduce would run for minutes
+        return Case("map arguments", [*command, "--workers", rng.choice(bad), "--out", "out"])
+    chosen = {"--step": "0.5", "--region": "4:6,1:2", "--orientation": "0", "--workers": "1"}
+    values = {"--step": STEPS, "--region": REGIONS, "--orientation": ORIENTATIONS}
+    values["--workers"] = WORKERS
+    for option in rng.sample(sorted(chosen), rng.randint(1, 2)):
+        chosen[option] = rng.choice(values[option] + [rng.choice(HOSTILE_TEXT)])
+    args = ["workspace", "paper-case2", "--no-frequencies", "--out", "out"]
+    for option, value in chosen.items():
+        if option != "--step" and rng.random() < 0.1:
+            continue  # left out: the default (the frame, θ = 0, every core)
+        args += [f"{option}={value}"] if rng.random() < 0.5 else [option, value]
+    return Case("map arguments", args)
+
+
 SURFACES = {
     "scenario text": scenario_text,
     "--set": set_option,
@@ -518,6 +551,7 @@ SURFACES = {
     "result files": result_file,
     "sweep directories": sweep_directory,
     "scheduler addresses": scheduler_address,
+    "map arguments": map_arguments,
 }
 
 
