@@ -461,9 +461,13 @@ def test_sigterm_stops_a_run_with_one_line_and_exit_143(tmp_path):
     command = [sys.executable, "-m", "cdpr", "run", "paper-case1", "--plant", "massive"]
     command += ["--duration", "600", "--no-check", "--no-figures", "--out", "r"]
     process = _started(command, tmp_path)
-    time.sleep(6)
+    for line in process.stderr:  # progress lines: the run is ticking
+        if "massive:" in line and "%" in line:
+            break
     process.send_signal(signal.SIGTERM)
     began = time.monotonic()
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 143 and time.monotonic() - began < 30, stderr
-    assert "terminated: stopped by SIGTERM" in stderr and "Traceback" not in stderr
+    assert "terminated: massive stopped by SIGTERM after t = " in stderr, stderr
+    assert "partial result is saved" in stderr and "Traceback" not in stderr
+    assert cdpr.Result.load(tmp_path / "r" / "massive.nc").status == "interrupted"

@@ -588,14 +588,15 @@ def run(
             partial.to_netcdf(target / f"{name}.nc")
             partial.to_csv(target / f"{name}.csv")
             reached = partial.t[-1] if len(partial.t) else 0.0
+            terminated = isinstance(exc.interrupt, Terminated)
             labelled(
                 err,
-                "interrupted:",
+                "terminated:" if terminated else "interrupted:",
                 "yellow",
-                f"{name} stopped after t = {reached:.4f} s; its partial result is saved in "
-                f"{target / f'{name}.nc'} (and .csv)",
+                f"{name} stopped{' by SIGTERM' if terminated else ''} after t = {reached:.4f} "
+                f"s; its partial result is saved in {target / f'{name}.nc'} (and .csv)",
             )
-            raise typer.Exit(EXIT_INTERRUPTED) from None
+            raise typer.Exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED) from None
         finally:
             bar.close()
         results[name].to_netcdf(target / f"{name}.nc")

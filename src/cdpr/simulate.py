@@ -49,14 +49,16 @@ class SimulationError(PicklableError, RuntimeError):
 
 class SimulationInterrupted(KeyboardInterrupt):
     """A run stopped by a Ctrl-C (a KeyboardInterrupt, so that it stops what called the run
-    too); ``result`` holds what was computed (status "interrupted")."""
+    too); ``result`` holds what was computed (status "interrupted"), ``interrupt`` the
+    KeyboardInterrupt that stopped it (a subclass for a SIGTERM, say)."""
 
-    def __init__(self, message: str, result: Result) -> None:
+    def __init__(self, message: str, result: Result, interrupt: BaseException | None = None):
         super().__init__(message)
         self.result = result
+        self.interrupt = interrupt
 
     def __reduce__(self):
-        return type(self), (str(self), self.result)
+        return type(self), (str(self), self.result, self.interrupt)
 
 
 def simulate(
@@ -175,15 +177,16 @@ def run(
             compiled.run(system, prepared, state, recorder, progress)
         else:
             loop.run(state, open_loop)
-    except KeyboardInterrupt:  # Ctrl-C: between two calls of the compiled loop, or any tick
+    except KeyboardInterrupt as interrupt:  # Ctrl-C: between two compiled slices, any tick
         metadata["integration"]["notes"].update(_optional(plant, "notes"))
         metadata.update(status="interrupted", wall_time=_time.perf_counter() - began)
         partial = recorder.result(metadata)
         reached = float(partial.t[-1]) if len(partial.t) else 0.0
-        message = f"interrupted (Ctrl-C) after t = {reached:.4f} s"
+        by = "Ctrl-C" if type(interrupt) is KeyboardInterrupt else type(interrupt).__name__
+        message = f"interrupted ({by}) after t = {reached:.4f} s"
         partial.metadata["message"] = message
         partial.metadata["events"] = setup + _run_events(system, partial)
-        raise SimulationInterrupted(message, partial) from None
+        raise SimulationInterrupted(message, partial, interrupt) from None
     except (InfeasibleWrenchError, PlantError, ControllerError) as exc:
         metadata["integration"]["notes"].update(_optional(plant, "notes"))
         t = getattr(exc, "time", loop.t)
