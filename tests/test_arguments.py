@@ -286,8 +286,8 @@ def test_a_map_beyond_the_free_memory_is_refused_in_bytes(monkeypatch, tmp_path)
 def test_the_map_estimate_bounds_what_a_large_map_holds(monkeypatch, tmp_path):
     """A map of 58 000 poses (each pose's evaluation replaced by constants: the evaluation
     works a batch at a time) assembled, written and drawn (PNG): its traced peak stays within
-    the estimate (measured 390-660 B a pose beyond the fixed part for 0.15-0.9 million poses,
-    with SVG figures too)."""
+    the estimate (measured for 0.15 to 0.94 million poses, SVG figures too, in
+    docs/reliability.md)."""
     import sys
     import tracemalloc
 
@@ -345,6 +345,27 @@ def test_an_error_in_a_map_worker_reaches_the_caller_as_itself_and_at_once(monke
     with pytest.raises(cdpr.ScenarioError, match="robot.mass = -1.0: must be > 0"):
         module._on_workers(cdpr.load("paper-case2"), batches, 4, False, None, 2, None)
     assert time.monotonic() - began < 40
+
+
+def _die(toml, poses, statics_modes, frequencies):
+    import os
+
+    os._exit(9)
+
+
+@pytest.mark.slow
+def test_a_map_worker_that_dies_is_a_one_line_error_with_exit_3(monkeypatch, tmp_path):
+    import sys
+
+    monkeypatch.setattr(sys.modules["cdpr.workspace"], "_evaluate_toml", _die)
+    done = invoke(*MAP[:2], "--step", "0.5", "--workers", "2", "--out", str(tmp_path / "m"))
+    assert done.exit_code == 3, done.output
+    errors = [line for line in done.stderr.splitlines() if line.startswith("error:")]
+    assert errors == [
+        "error: a worker process of the map ended abruptly (killed, or out of memory?); try "
+        "fewer --workers or a coarser --step"
+    ]
+    assert "Traceback" not in done.output
 
 
 def test_a_map_outside_the_frame_is_refused_at_once():

@@ -66,8 +66,8 @@ MAX_POSES = 1_000_000
 the natural modes), hours on a few cores."""
 POSE_BYTES = 1024
 """Memory of one pose of a map [B]: the 13 stored quantities (171 B) in the parts, the
-assembled dataset, the NetCDF writer and the figures (measured 390-660 B a pose for maps of
-0.15 to 0.6 million poses), and the pose itself."""
+assembled dataset, the NetCDF writer and the figures, and the pose itself (traced peaks of
+146, 224 and 485 MiB for 0.15, 0.60 and 0.94 million poses, docs/reliability.md)."""
 STEP_ALLOWED = "give a grid step [m], a finite number > 0"
 MAP_BYTES = 256 * 2**20
 """Memory of a map whatever its size: the figures, xarray, the plants' tables [B]."""
