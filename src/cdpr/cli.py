@@ -139,8 +139,8 @@ class Commands(TyperGroup):
         try:
             return super().main(*args, **kwargs)
         finally:
-            if main_thread:
-                signal.signal(signal.SIGTERM, previous)
+            if main_thread:  # None: a handler not set from Python, taken as the default
+                signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
 
 
 app = typer.Typer(
