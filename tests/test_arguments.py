@@ -473,18 +473,32 @@ def test_sigterm_stops_a_sweep_as_ctrl_c_does_with_exit_143(tmp_path):
 
 @pytest.mark.slow
 def test_sigterm_stops_a_run_with_one_line_and_exit_143(tmp_path):
-    """A run (600 s simulated: a minute or more of ticks) ends within seconds of a SIGTERM,
-    between two chunks of its compiled loop; the bound is generous (a busy machine)."""
+    """A run (600 s simulated: a minute or more of ticks) ends within seconds of a SIGTERM
+    sent once it reports progress, between two chunks of its compiled loop; the bound is
+    generous (a busy machine)."""
     import signal
     import sys
+    import threading
     import time
 
     command = [sys.executable, "-m", "cdpr", "run", "paper-case1", "--plant", "massive"]
     command += ["--duration", "600", "--no-check", "--no-figures", "--out", "r"]
     process = _started(command, tmp_path)
-    time.sleep(6)
+    lines, running = [], threading.Event()
+
+    def read() -> None:  # stderr line by line: the first progress line says it runs
+        for line in process.stderr:
+            lines.append(line)
+            if " % after " in line:
+                running.set()
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    assert running.wait(180), "".join(lines)
     process.send_signal(signal.SIGTERM)
     began = time.monotonic()
-    _, stderr = process.communicate(timeout=120)
+    process.wait(timeout=120)
+    reader.join(10)
+    stderr = "".join(lines)
     assert process.returncode == 143 and time.monotonic() - began < 30, stderr
     assert "terminated: stopped by SIGTERM" in stderr and "Traceback" not in stderr
