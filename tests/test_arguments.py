@@ -286,8 +286,8 @@ def test_a_map_beyond_the_free_memory_is_refused_in_bytes(monkeypatch, tmp_path)
 def test_the_map_estimate_bounds_what_a_large_map_holds(monkeypatch, tmp_path):
     """A map of 58 000 poses (each pose's evaluation replaced by constants: the evaluation
     works a batch at a time) assembled, written and drawn (PNG): its traced peak stays within
-    the estimate (measured 390-660 B a pose beyond the fixed part for 0.15-0.9 million poses,
-    with SVG figures too)."""
+    the estimate (measured for 0.15 to 0.94 million poses, SVG figures too, in
+    docs/reliability.md)."""
     import sys
     import tracemalloc
 
@@ -345,6 +345,27 @@ def test_an_error_in_a_map_worker_reaches_the_caller_as_itself_and_at_once(monke
     with pytest.raises(cdpr.ScenarioError, match="robot.mass = -1.0: must be > 0"):
         module._on_workers(cdpr.load("paper-case2"), batches, 4, False, None, 2, None)
     assert time.monotonic() - began < 40
+
+
+def _die(toml, poses, statics_modes, frequencies):
+    import os
+
+    os._exit(9)
+
+
+@pytest.mark.slow
+def test_a_map_worker_that_dies_is_a_one_line_error_with_exit_3(monkeypatch, tmp_path):
+    import sys
+
+    monkeypatch.setattr(sys.modules["cdpr.workspace"], "_evaluate_toml", _die)
+    done = invoke(*MAP[:2], "--step", "0.5", "--workers", "2", "--out", str(tmp_path / "m"))
+    assert done.exit_code == 3, done.output
+    errors = [line for line in done.stderr.splitlines() if line.startswith("error:")]
+    assert errors == [
+        "error: a worker process of the map ended abruptly (killed, or out of memory?); try "
+        "fewer --workers or a coarser --step"
+    ]
+    assert "Traceback" not in done.output
 
 
 def test_a_map_outside_the_frame_is_refused_at_once():
@@ -452,21 +473,33 @@ def test_sigterm_stops_a_sweep_as_ctrl_c_does_with_exit_143(tmp_path):
 
 @pytest.mark.slow
 def test_sigterm_stops_a_run_with_one_line_and_exit_143(tmp_path):
-    """A run (600 s simulated: a minute or more of ticks) ends within seconds of a SIGTERM,
-    between two chunks of its compiled loop; the bound is generous (a busy machine)."""
+    """A run (600 s simulated: a minute or more of ticks) ends within seconds of a SIGTERM
+    sent once it reports progress, between two chunks of its compiled loop; the bound is
+    generous (a busy machine)."""
     import signal
     import sys
+    import threading
     import time
 
     command = [sys.executable, "-m", "cdpr", "run", "paper-case1", "--plant", "massive"]
     command += ["--duration", "600", "--no-check", "--no-figures", "--out", "r"]
     process = _started(command, tmp_path)
-    for line in process.stderr:  # progress lines: the run is ticking
-        if "massive:" in line and "%" in line:
-            break
+    lines, running = [], threading.Event()
+
+    def read() -> None:  # stderr line by line: the first progress line says it runs
+        for line in process.stderr:
+            lines.append(line)
+            if " % after " in line:
+                running.set()
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    assert running.wait(180), "".join(lines)
     process.send_signal(signal.SIGTERM)
     began = time.monotonic()
-    _, stderr = process.communicate(timeout=120)
+    process.wait(timeout=120)
+    reader.join(10)
+    stderr = "".join(lines)
     assert process.returncode == 143 and time.monotonic() - began < 30, stderr
     assert "terminated: massive stopped by SIGTERM after t = " in stderr, stderr
     assert "partial result is saved" in stderr and "Traceback" not in stderr
