@@ -73,7 +73,7 @@ def hostile_key_file(tmp_path):
         (["show", "paper-case2", "--set", f"robot.mass{RLO}=1"], "robot.mass\\u202e"),
         (["sweep", "paper-case2", "--vary", f"{LINK}=1,2", "--dry-run"], "\\x1b]8;;https"),
         (["sweep", "paper-case2", "--vary", f"robot.{RLO}=1,2", "--dry-run"], "robot.\\u202e"),
-        (["workspace", "paper-case2", "--region", f"{CLEAR}0:1,0:1"], "--region \\x1b[2J0"),
+        (["workspace", "paper-case2", "--region", f"{CLEAR}0:1,0:1"], "--region = '\\x1b[2J0"),
         (["workspace", "paper-case2", "--region", f"0:1,{RLO}0:1"], "\\u202e0:1"),
         (["workspace", "paper-case2", "--orientation", TITLE], "\\x1b]0;owned\\x07"),
         (["run", "paper-case2", "--plant", f"massless{CLEAR}"], "massless\\x1b[2J"),

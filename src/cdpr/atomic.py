@@ -28,9 +28,6 @@ _UMASK = _read_umask()  # once, at import: setting it later from a thread would 
 class OutputError(OSError):
     """A file cdpr could not write (the disk is full, say); the message names the file."""
 
-    def __reduce__(self):
-        return type(self), (self.errno, self.strerror, self.filename)
-
     def __str__(self) -> str:
         return f"{self.filename}: cannot be written ({self.strerror})"
 
