@@ -768,7 +768,9 @@ def _regular_files(root: Path) -> dict[str, bytes]:
     found = {}
     for path in root.rglob("*"):
         rel = str(path.relative_to(root))
-        if rel.startswith(("work/out", "work/sw")) or path.is_symlink() or not path.is_file():
+        if rel.startswith(("work/out", "work/sw", "work/cdpr-out")) or path.is_symlink():
+            continue
+        if not path.is_file():
             continue
         if path.stat().st_size < 2**24:
             found[rel] = path.read_bytes()
@@ -822,7 +824,7 @@ def run_case(case: Case, sandbox: Path, outcomes: Outcomes) -> None:
     outside = {
         p
         for p in _listing(sandbox) - inputs
-        if not (p.startswith("work/out") or p.startswith("work/sw"))
+        if not p.startswith(("work/out", "work/sw", "work/cdpr-out/paper-case2"))
     }
     if outside:
         outcomes.violations.append(f"{what}\n  wrote outside its output: {sorted(outside)[:5]}")

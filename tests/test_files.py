@@ -57,6 +57,15 @@ def test_a_sweep_refuses_links_planted_in_its_folder_and_touches_nothing_outside
     assert (outside / "notes.txt").read_text() == "mine\n"
 
 
+def test_a_folder_where_a_series_file_goes_is_a_one_line_error(tmp_path):
+    """Found by the second campaign: a folder at `series/0000-massless.nc` ended a
+    --keep-series sweep in an IsADirectoryError traceback when the series was renamed."""
+    (tmp_path / "sw" / "series" / "0000-massless.nc").mkdir(parents=True)
+    done = sweep_into(tmp_path / "sw", "--keep-series")
+    assert done.exit_code == 2, done.output
+    assert "0000-massless.nc: is a folder, where cdpr keeps a regular file" in one_error_line(done)
+
+
 def test_a_default_run_folder_that_is_a_link_is_refused(tmp_path, monkeypatch):
     """`cdpr-out/NAME` is a folder cdpr names itself: a link planted there is refused before
     anything runs (an explicit --out, or `cdpr-out` itself, may be a link: the user's)."""

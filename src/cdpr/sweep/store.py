@@ -181,7 +181,12 @@ class SweepStore:
         result: Result | None = outcome.get("result")
         row = make_row(point, outcome)
         if self.keep_series and result is not None and len(result.t):
-            result.to_netcdf(self.series_dir / f"{point.name}.nc")
+            series = self.series_dir / f"{point.name}.nc"
+            try:
+                check_entry(series)  # a folder or a link planted there: refused, not replaced
+            except FileRefusedError as exc:
+                raise SweepError(str(exc)) from None
+            result.to_netcdf(series)
         with writing(self.journal_path):
             self._journal.write(json.dumps(row, default=_plain) + "\n")
             self._journal.flush()  # in the kernel's hands: survives a killed process
