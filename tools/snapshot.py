@@ -201,8 +201,21 @@ def compare(a_path: str, b_path: str) -> int:
     return 0 if worst <= 1e-9 else 1
 
 
+def main() -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    commands.add_parser("capture", help="run the cases, store their arrays").add_argument("out")
+    both = commands.add_parser("compare", help="largest differences of two snapshots")
+    both.add_argument("a")
+    both.add_argument("b")
+    args = parser.parse_args()
+    if args.command == "capture":
+        capture(args.out)
+        return 0
+    return compare(args.a, args.b)
+
+
 if __name__ == "__main__":
-    if sys.argv[1] == "capture":
-        capture(sys.argv[2])
-    else:
-        sys.exit(compare(sys.argv[2], sys.argv[3]))
+    sys.exit(main())
