@@ -12,9 +12,12 @@ are sliced changes no number: each call carries the loop's state on (``kernels.l
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -187,6 +190,42 @@ def load_loop(prepared: Prepared, state: np.ndarray, recorder) -> None:
     prepared.loop(0, 0, y, rows, *prepared.kernel_arguments(recorder.arrays))
 
 
+HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+"""Signals held while the loop is called and delivered between two calls."""
+
+
+@contextmanager
+def signals_between_calls() -> Iterator[Callable[[], None]]:
+    """Ctrl-C and SIGTERM held while a call of the compiled loop is dispatched and runs, and
+    delivered by the returned function between two calls: a KeyboardInterrupt raised inside
+    numba's dispatcher (between its type checks) leaves it broken ("_get_wrapper_address()
+    missing 1 required positional argument"). Only Python handlers are held (the default
+    Ctrl-C handler, the CLI's SIGTERM); a signal that came after the last delivery is raised
+    again once the handlers are back. In the main thread only (where handlers run)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: None
+        return
+    caught: list[int] = []
+    handlers = {sig: signal.getsignal(sig) for sig in HELD_SIGNALS}
+    handlers = {sig: h for sig, h in handlers.items() if callable(h)}
+
+    def deliver() -> None:
+        if caught:
+            sig = caught[0]
+            caught.clear()
+            handlers[sig](sig, None)
+
+    for sig in handlers:
+        signal.signal(sig, lambda sig, frame: caught.append(sig))
+    try:
+        yield deliver
+    finally:
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+        if caught:
+            signal.raise_signal(caught[0])
+
+
 def run(
     system,
     prepared: Prepared,
@@ -209,25 +248,27 @@ def run(
     first = 0
     per_tick = 0.0 if prepared.own else None  # [s]; None: not known yet
     try:
-        while status == Status.OK:
-            start = first - first % CHUNK
-            rows = references.chunk(start)
-            end = start + len(rows)
-            if per_tick is None:
-                last = min(end, first + FIRST)
-            elif per_tick * (end - first) <= SLICE:
-                last = end
-            else:
-                last = min(end, first + max(1, int(SLICE / per_tick)))
-            if first != start or last != end:
-                rows = rows[first - start : last - start]
-            began = time.perf_counter()
-            status = prepared.loop(first, last, y, rows, *arguments)
-            per_tick = (time.perf_counter() - began) / (last - first)
-            first = last
-            recorder.k, recorder.ks = int(loop_state.rows[0]), int(loop_state.shape_rows[0])
-            if progress is not None:
-                progress(min(first, ticks), ticks)
+        with signals_between_calls() as deliver:
+            while status == Status.OK:
+                start = first - first % CHUNK
+                rows = references.chunk(start)
+                end = start + len(rows)
+                if per_tick is None:
+                    last = min(end, first + FIRST)
+                elif per_tick * (end - first) <= SLICE:
+                    last = end
+                else:
+                    last = min(end, first + max(1, int(SLICE / per_tick)))
+                if first != start or last != end:
+                    rows = rows[first - start : last - start]
+                began = time.perf_counter()
+                status = prepared.loop(first, last, y, rows, *arguments)
+                per_tick = (time.perf_counter() - began) / (last - first)
+                first = last
+                recorder.k, recorder.ks = int(loop_state.rows[0]), int(loop_state.shape_rows[0])
+                if progress is not None:
+                    progress(min(first, ticks), ticks)
+                deliver()  # a Ctrl-C or SIGTERM held during the call
     finally:  # a Ctrl-C between calls: what the loop recorded is kept
         recorder.k, recorder.ks = int(loop_state.rows[0]), int(loop_state.shape_rows[0])
     if status == Status.DONE:
