@@ -49,6 +49,15 @@ def _terminate(signum, frame) -> None:
     raise Terminated
 
 
+def stopped(interrupt: BaseException | None, message: str) -> typer.Exit:
+    """Print ``message`` as the one line of a command stopped by Ctrl-C (``interrupted:``) or
+    a SIGTERM (``terminated:``, when ``interrupt`` is ``Terminated``); the Exit to raise
+    (130 or 143)."""
+    terminated = isinstance(interrupt, Terminated)
+    labelled(err, "terminated:" if terminated else "interrupted:", "yellow", message)
+    return typer.Exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED)
+
+
 _exceptions = sys.modules[typer.BadParameter.__module__]  # click's, or typer's own copy
 UsageError = _exceptions.UsageError
 NoArgsIsHelpError = getattr(_exceptions, "NoArgsIsHelpError", ())
@@ -140,11 +149,8 @@ class Commands(TyperGroup):
             written = f"{exc}; the files written before it are complete"
             raise fail(written, EXIT_SIMULATION_FAILED) from None  # 3: the run failed
         except KeyboardInterrupt as exc:  # a command that keeps partial work says so itself
-            if isinstance(exc, Terminated):
-                labelled(err, "terminated:", "yellow", "stopped by SIGTERM")
-                raise typer.Exit(EXIT_TERMINATED) from None
-            labelled(err, "interrupted:", "yellow", "stopped by Ctrl-C")
-            raise typer.Exit(EXIT_INTERRUPTED) from None
+            by = "stopped by SIGTERM" if isinstance(exc, Terminated) else "stopped by Ctrl-C"
+            raise stopped(exc, by) from None
 
     def main(self, *args, **kwargs):
         main_thread = threading.current_thread() is threading.main_thread()
@@ -588,15 +594,12 @@ def run(
             partial.to_netcdf(target / f"{name}.nc")
             partial.to_csv(target / f"{name}.csv")
             reached = partial.t[-1] if len(partial.t) else 0.0
-            terminated = isinstance(exc.interrupt, Terminated)
-            labelled(
-                err,
-                "terminated:" if terminated else "interrupted:",
-                "yellow",
-                f"{name} stopped{' by SIGTERM' if terminated else ''} after t = {reached:.4f} "
-                f"s; its partial result is saved in {target / f'{name}.nc'} (and .csv)",
-            )
-            raise typer.Exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED) from None
+            by = " by SIGTERM" if isinstance(exc.interrupt, Terminated) else ""
+            raise stopped(
+                exc.interrupt,
+                f"{name} stopped{by} after t = {reached:.4f} s; its partial result is saved "
+                f"in {target / f'{name}.nc'} (and .csv)",
+            ) from None
         finally:
             bar.close()
         results[name].to_netcdf(target / f"{name}.nc")
@@ -842,15 +845,11 @@ def sweep(
     except SweepError as exc:
         raise fail(str(exc)) from None
     except KeyboardInterrupt as exc:  # Ctrl-C, or a SIGTERM (Terminated)
-        terminated = isinstance(exc, Terminated)
-        labelled(
-            err,
-            "terminated:" if terminated else "interrupted:",
-            "yellow",
-            f"{'stopped by SIGTERM; ' if terminated else ''}the finished points are recorded "
-            f"in {target}; rerun the same command to resume",
-        )
-        raise typer.Exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED) from None
+        by = "stopped by SIGTERM; " if isinstance(exc, Terminated) else ""
+        raise stopped(
+            exc,
+            f"{by}the finished points are recorded in {target}; rerun the same command to resume",
+        ) from None
     files = result.plot(target, metric)
     failed = [r for r in result.rows if r["status"] != "ok"]
     out.print(

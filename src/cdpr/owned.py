@@ -62,7 +62,7 @@ def owned_folder(path: str | Path) -> Path:
     a link or not a folder (``check_entry``)."""
     path = check_entry(path, folder=True)
     path.mkdir(exist_ok=True)
-    return check_entry(path, folder=True)
+    return path
 
 
 def _open_regular(path: Path, flags: int, follow: bool) -> int:
