@@ -34,6 +34,23 @@ RESULT_ARRAYS = (
 )
 """The array fields of a cdpr.Result."""
 
+TENSION_SCALE = 4000.0
+"""The scale of a tension in ``assert_same_run``'s tolerance [N] (the paper's f_max)."""
+
+
+def assert_same_run(a, b, tol: float, pose_tol: float | None = None) -> None:
+    """Two results agree: every recorded array to ``tol`` in SI units (tensions to ``tol`` ×
+    ``TENSION_SCALE`` N), and the poses to ``pose_tol`` [m, rad] where given."""
+    for name in RESULT_ARRAYS:
+        x, y = np.asarray(getattr(a, name), float), np.asarray(getattr(b, name), float)
+        assert x.shape == y.shape, name
+        scale = TENSION_SCALE if name.startswith("tensions") else 1.0
+        worst = np.abs(x - y).max(initial=0.0)
+        assert worst <= tol * scale, f"{name}: {worst:.3g} > {tol * scale:.3g}"
+    if pose_tol is not None:
+        worst = np.abs(np.asarray(a.pose) - np.asarray(b.pose)).max(initial=0.0)
+        assert worst <= pose_tol, f"pose: {worst:.3g} > {pose_tol:.3g}"
+
 
 def mirrored(scenario: cdpr.Scenario, axis_y: float) -> cdpr.Scenario:
     """The scenario mirrored about the vertical line y = axis_y (cable order kept)."""

@@ -1,21 +1,13 @@
 """The compiled closed loop against the Python reference loop."""
 
-import numpy as np
 import pytest
-from helpers import RESULT_ARRAYS
+from helpers import assert_same_run
 
 import cdpr
 
-ARRAYS = RESULT_ARRAYS
-
-
-def assert_same(a, b, tol=1e-9):
-    for name in ARRAYS:
-        x, y = np.asarray(getattr(a, name), float), np.asarray(getattr(b, name), float)
-        assert x.shape == y.shape, name
-        if x.size:
-            scale = 4000.0 if name.startswith("tensions") else 1.0
-            assert np.abs(x - y).max() <= tol * scale, name
+LOOPS = {"tol": 1e-12, "pose_tol": 1e-13}
+"""The compiled loop against the Python loop: every recorded array to 1e-12 (tensions to
+4e-9 N), poses to 1e-13 m (measured at most 1.2e-13 (a velocity) and 3.6e-15 m)."""
 
 
 @pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
@@ -25,7 +17,7 @@ def test_compiled_loop_equals_python_loop(case, plant):
     python = cdpr.simulate(s, plant, engine="python")
     fast = cdpr.simulate(s, plant, engine="compiled")
     assert fast.metadata["engine"] == "compiled" and python.metadata["engine"] == "python"
-    assert_same(python, fast)
+    assert_same_run(python, fast, **LOOPS)
 
 
 @pytest.mark.parametrize(
@@ -49,8 +41,10 @@ def test_compiled_loop_equals_python_loop(case, plant):
 )
 def test_compiled_loop_equals_python_loop_for_options(changes):
     s = cdpr.load("paper-case1").override({"simulation.duration": 0.6} | changes)
-    assert_same(
-        cdpr.simulate(s, "massive", engine="python"), cdpr.simulate(s, "massive", engine="compiled")
+    assert_same_run(
+        cdpr.simulate(s, "massive", engine="python"),
+        cdpr.simulate(s, "massive", engine="compiled"),
+        **LOOPS,
     )
 
 
@@ -69,8 +63,9 @@ def test_failures_have_the_same_message_and_partial_result():
         assert str(errors["python"]) == str(errors["compiled"])
         # these runs saturate tensions at their limits, where ICF's clamping decisions are
         # discontinuous: round-off differences (NumPy's solve vs the compiled 3×3 adjugate)
-        # grow to ~3e-5 N by the failure, so the partial results agree to 1e-7 here
-        assert_same(errors["python"].result, errors["compiled"].result, tol=1e-7)
+        # grow to ~3e-5 N by the failure (measured 3.3e-5 N, poses 3.9e-15 m), so the partial
+        # results agree to 1e-7 here (4e-4 N), the poses to 1e-13 m
+        assert_same_run(errors["python"].result, errors["compiled"].result, 1e-7, 1e-13)
 
 
 def test_compiled_engine_refuses_what_it_cannot_run():
@@ -119,7 +114,7 @@ def test_a_user_controller_runs_on_the_python_loop():
     user = cdpr.simulate(s, "massive", controller=mine)
     assert user.metadata["engine"] == "python" and user.metadata["controller"] == "Logged"
     assert mine.calls == len(user.t)
-    assert_same(user, cdpr.simulate(s, "massive", engine="compiled"))
+    assert_same_run(user, cdpr.simulate(s, "massive", engine="compiled"), **LOOPS)
     with pytest.raises(ValueError, match="command"):
         cdpr.simulate(s, "massless", controller=object())
 

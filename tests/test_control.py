@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import RESULT_ARRAYS
+from helpers import assert_same_run
 from massive_helpers import model_for, random_state
 
 import cdpr
@@ -88,15 +88,6 @@ def test_the_model_based_controller_tolerates_one_percent_model_error(quantity, 
     assert result.max_tracking_error <= 1.5e-3
 
 
-def same(a, b, tol=1e-9):
-    for name in RESULT_ARRAYS:
-        x, y = np.asarray(getattr(a, name), float), np.asarray(getattr(b, name), float)
-        scale = 4000.0 if name.startswith("tensions") else 1.0
-        assert x.shape == y.shape, name
-        if x.size:
-            assert np.abs(x - y).max() <= tol * scale, name
-
-
 @pytest.mark.parametrize("kind", ["compensated", "model-based"])
 @pytest.mark.parametrize(
     "case, law", [("paper-case1", "paper"), ("paper-case2", "paper"), ("paper-case1", "exact")]
@@ -113,7 +104,8 @@ def test_the_compiled_steps_equal_their_readable_faces(kind, case, law):
     fast, slow = cdpr.simulate(s, "massive"), cdpr.simulate(s, "massive", engine="python")
     assert (fast.metadata["engine"], slow.metadata["engine"]) == ("compiled", "python")
     assert fast.metadata["controller"] == kind
-    same(fast, slow)
+    # measured at most 6.6e-13 (a velocity), tensions 4.2e-10 N, poses 7.3e-14 m
+    assert_same_run(fast, slow, 5e-12, pose_tol=5e-13)
 
 
 def test_the_compensated_controller_without_terms_is_the_pid():
@@ -121,7 +113,9 @@ def test_the_compensated_controller_without_terms_is_the_pid():
     none = cdpr.simulate(
         s.override({"controller.kind": "compensated", "controller.terms": []}), "massive"
     )
-    same(none, cdpr.simulate(s, "massive"))
+    # measured at most 4.8e-11 (a velocity), tensions 3.2e-8 N, poses 1.0e-12 m: the two
+    # controllers form the same demand in another order of operations
+    assert_same_run(none, cdpr.simulate(s, "massive"), 5e-10, pose_tol=1e-11)
 
 
 def test_on_massless_cables_the_midpoint_term_alone_removes_the_hold_error():

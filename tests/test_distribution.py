@@ -130,7 +130,10 @@ def test_compiled_icf_agrees_with_the_reference(n):
         assert feasible == reference.feasible
         np.testing.assert_allclose(forces, reference.forces, rtol=0, atol=1e-9 * F_MAX)
         verdicts.add((feasible, len(reference.clamped) > 0))
-    assert verdicts == {(True, False), (True, True), (False, True)} or n == 3
+    if n == 3:  # a square system: its one solution within the limits, or none; nothing clamps
+        assert verdicts == {(True, False), (False, False)}
+    else:  # feasible as it is, feasible after clamping, and infeasible all occur
+        assert verdicts == {(True, False), (True, True), (False, True)}
 
 
 def test_the_numpy_and_compiled_distributions_share_their_tolerances():

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import RESULT_ARRAYS
+from helpers import assert_same_run
 
 import cdpr
 
@@ -40,13 +40,6 @@ def six_cables() -> cdpr.Scenario:
     )
 
 
-def same(a, b, tol):
-    for name in RESULT_ARRAYS:
-        x, y = np.asarray(getattr(a, name), float), np.asarray(getattr(b, name), float)
-        scale = 4000.0 if name.startswith("tensions") else 1.0
-        assert x.shape == y.shape and np.abs(x - y).max(initial=0.0) <= tol * scale, name
-
-
 @pytest.mark.parametrize("scenario", ["paper-case2", "six-cables"])
 def test_the_users_pd_controller_runs_compiled_and_in_python_alike(scenario):
     pd = example("pd_gravity")
@@ -60,12 +53,12 @@ def test_the_users_pd_controller_runs_compiled_and_in_python_alike(scenario):
     slow = cdpr.simulate(s, "massive", controller=controller, engine="python")
     assert fast.metadata["engine"] == "compiled" and slow.metadata["engine"] == "python"
     assert fast.metadata["controller"] == "pd-gravity"
-    same(fast, slow, 1e-12)
+    assert_same_run(fast, slow, 1e-12)
     # written from scratch, it is the built-in PID with Ki = 0 (an independent implementation)
     pid = s.override(
         {"controller.kp": [100.0] * 3, "controller.kd": [20.0] * 3, "controller.ki": [0.0] * 3}
     )
-    same(fast, cdpr.simulate(pid, "massive"), 1e-12)
+    assert_same_run(fast, cdpr.simulate(pid, "massive"), 1e-12)
 
 
 def test_checked_mode_changes_no_number_of_the_users_pd_controller():
@@ -83,7 +76,7 @@ def test_checked_mode_changes_no_number_of_the_users_pd_controller():
         a = cdpr.simulate(s, "massive", controller=checked, engine=engine)
         b = cdpr.simulate(s, "massive", controller=unchecked, engine=engine)
         assert a.status == b.status == "ok"
-        same(a, b, 1e-12)
+        assert_same_run(a, b, 1e-12)
 
 
 def loop_cache_entries_for(type_name: str) -> int:

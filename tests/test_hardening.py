@@ -1,7 +1,9 @@
 """Faults found by an adversarial campaign (issue 16), each kept fixed by a test."""
 
+import errno
 import os
 import stat
+from pathlib import Path
 
 import pytest
 from helpers import invoke
@@ -59,17 +61,41 @@ def test_unreadable_scenario_files_are_one_line_errors(content, fragment, tmp_pa
     assert done.exit_code == 2 and fragment in done.output
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root reads and writes everything")
-def test_an_unreadable_file_and_a_read_only_folder_are_refused(tmp_path):
+def deny_as_root(monkeypatch, file: Path, folder: Path) -> None:
+    """What the system tells any user but root about a file of mode 0 and a folder of mode
+    0500: root reads and writes everything, so there (as in CI) the system's answer is
+    simulated, at the calls that get it (opening the file, creating an entry in the folder)."""
+    if os.geteuid() != 0:
+        return
+    real_open, real_mkdir = os.open, os.mkdir
+
+    def opened(path, *args, **kwargs):
+        if Path(path) == file:
+            raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
+        return real_open(path, *args, **kwargs)
+
+    def made(path, *args, **kwargs):
+        if Path(path).parent == folder:
+            raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
+        return real_mkdir(path, *args, **kwargs)
+
+    monkeypatch.setattr(os, "open", opened)
+    monkeypatch.setattr(os, "mkdir", made)
+
+
+def test_an_unreadable_file_and_a_read_only_folder_are_refused(tmp_path, monkeypatch):
     path = tmp_path / "locked.toml"
     path.write_text(cdpr.load("paper-case2").to_toml())
     path.chmod(0)
-    assert invoke("validate", str(path)).exit_code == 2
     folder = tmp_path / "ro"
     folder.mkdir()
     folder.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    deny_as_root(monkeypatch, path, folder)
+    done = invoke("validate", str(path))
+    assert done.exit_code == 2 and "Permission denied" in done.output, done.output
     done = invoke("run", "paper-case2", *SHORT, "--out", str(folder / "x"))
-    assert done.exit_code == 2 and "--out" in done.output
+    assert done.exit_code == 2 and "--out" in done.output and "wall time" not in done.output
+    assert not (folder / "x").exists()
 
 
 def test_an_output_folder_that_cannot_be_is_refused_before_the_run(tmp_path):

@@ -82,15 +82,17 @@ def test_size_like_keys_are_bounded():
 
 PEAK = textwrap.dedent(
     """
-    import os, resource, sys, threading, time
+    import os, sys
     from helpers import invoke
     from cdpr import memory
     from cdpr.recording import Recording
     import cdpr
 
-    def resident():
-        with open("/proc/self/statm") as file:
-            return int(file.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    def resident(field):
+        with open("/proc/self/status") as file:
+            for line in file:
+                if line.startswith(field + ":"):
+                    return int(line.split()[1]) * 1024
 
     def run(out, plant, changes):
         args = ["run", "paper-case1", "--plant", plant, "--no-check", "--out", out]
@@ -100,23 +102,16 @@ PEAK = textwrap.dedent(
 
     plant, changes = sys.argv[1], eval(sys.argv[2])
     run(sys.argv[3] + "/warm", plant, {"simulation.duration": 0.5})
-    base, highest, running = resident(), [0], [True]
-
-    def sample():
-        while running[0]:
-            highest[0] = max(highest[0], resident())
-            time.sleep(0.005)
-
-    sampler = threading.Thread(target=sample)
-    sampler.start()
+    with open("/proc/self/clear_refs", "w") as file:  # the peak restarts from the present
+        file.write("5")
+    base = resident("VmRSS")
     run(sys.argv[3] + "/big", plant, changes)
-    running[0] = False
-    sampler.join()
+    highest = resident("VmHWM")  # the kernel's own peak: exact, whatever the machine's load
     scenario = cdpr.load("paper-case1").override(changes)
     rec = Recording.of(scenario, scenario.duration)
     need = memory.estimate(4, rec.rows, rec.shape_rows, rec.shape_points)
     need = need.times(2 if plant == "both" else 1)
-    print(highest[0] - base, need.ticks + need.shapes)
+    print(highest - base, need.ticks + need.shapes)
     """
 )
 
@@ -137,10 +132,10 @@ PEAK = textwrap.dedent(
     ],
 )
 def test_a_run_takes_no_more_than_its_estimate(plant, changes, tmp_path):
-    """Resident memory of a large run (its files and figures included), sampled every 5 ms,
-    above the resident memory before it (after a small run, numba's compiling done): at
-    most the estimate of what it records, at least a third of it (measured 0.5–0.7: the
-    estimate is not vacuous)."""
+    """Peak resident memory of a large run (its files and figures included; the kernel's
+    high-water mark, reset before the run), above the resident memory before it (after a
+    small run, numba's compiling done): at most the estimate of what it records, at least a
+    third of it (measured 0.71–0.73: the estimate is not vacuous)."""
     done = subprocess.run(
         [sys.executable, "-c", PEAK, plant, repr(changes), str(tmp_path)],
         capture_output=True,

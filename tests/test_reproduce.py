@@ -92,6 +92,8 @@ def test_a_report_value_equals_a_direct_simulate_result(fast_reproduction):
         if r["group"] == "named" and r["case"] == "paper-case1" and r["plant"] == "massive"
     )
     direct = cdpr.simulate(cdpr.load("paper-case1").override(run["overrides"]), "massive")
+    # exact, across processes: each loads the kernels the session's warm-up
+    # cached (conftest), so the compile state is part of the set-up
     assert run["summary"]["max_tracking_error"] == direct.max_tracking_error
     md = (fast_reproduction / "report.md").read_text()
     assert f"{1e3 * direct.max_tracking_error:.2f}" in md

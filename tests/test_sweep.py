@@ -137,6 +137,8 @@ def test_local_sweep_writes_points_summary_and_figure(local_sweep):
         ),
         "massive",
     )
+    # exact, across processes: each loads the kernels the session's warm-up
+    # cached (conftest), so the compile state is part of the set-up
     assert point["max_tracking_error"] == direct.max_tracking_error
     stored = cdpr.Result.load(local_sweep / "series" / f"{point['index']:04d}-massive.nc")
     np.testing.assert_array_equal(stored.pose, direct.pose)
@@ -191,6 +193,8 @@ def test_sweep_on_a_separate_scheduler_and_worker_gives_the_same_table(local_swe
             "sweep", *GRID, "--keep-series", "--out", str(out), "--scheduler", address, cwd=tmp_path
         )
         assert done.returncode == 0, done.stderr
+        # exact, across processes: each loads the kernels the session's warm-up
+        # cached (conftest), so the compile state is part of the set-up
         assert summary(out) == summary(local_sweep)
     finally:
         for process in (worker, scheduler):
@@ -241,6 +245,8 @@ def test_a_killed_sweep_resumes_and_ends_with_the_same_table(tmp_path):
     fresh = tmp_path / "fresh"
     done = cdpr_cli("sweep", *grid, "--out", str(fresh), cwd=tmp_path)
     assert done.returncode == 0, done.stderr
+    # exact, across processes: each loads the kernels the session's warm-up
+    # cached (conftest), so the compile state is part of the set-up
     assert summary(out) == summary(fresh)
 
 

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from helpers import RESULT_ARRAYS
+from helpers import assert_same_run
 
 import cdpr
 from cdpr.scenario import ScenarioError
@@ -109,8 +109,5 @@ def test_a_waypoint_path_runs_in_the_compiled_loop_as_in_the_python_loop():
     fast = cdpr.simulate(s, "massive")
     slow = cdpr.simulate(s, "massive", engine="python")
     assert fast.metadata["engine"] == "compiled"
-    for name in RESULT_ARRAYS:
-        a, b = np.asarray(getattr(fast, name), float), np.asarray(getattr(slow, name), float)
-        scale = 4000.0 if name.startswith("tensions") else 1.0
-        assert np.abs(a - b).max() <= 1e-9 * scale, name
+    assert_same_run(fast, slow, 1e-12, pose_tol=1e-13)  # as the circle's (test_compiled)
     assert fast.max_tracking_error < 0.05
