@@ -29,7 +29,9 @@ def kernel(model, y, u, kind):
 @pytest.mark.parametrize("consistent", [True, False])
 @pytest.mark.parametrize("tension_only", [True, False])
 @pytest.mark.parametrize("kind", list(CableInput))
-def test_kernel_agrees_with_reference_to_1e12(consistent, tension_only, kind):
+def test_kernel_agrees_with_reference(consistent, tension_only, kind):
+    """To 1e-13 of the largest acceleration and 1e-14 of the largest end force (measured
+    1.7e-14 and 6.7e-16 over these states)."""
     model = model_for(modes=6, consistent=consistent, tension_only=tension_only, damping=0.4)
     rng = np.random.default_rng(3)
     for _ in range(10):
@@ -42,8 +44,8 @@ def test_kernel_agrees_with_reference_to_1e12(consistent, tension_only, kind):
         )
         ref, ref_forces = accelerations(model, y, u, kind)
         out, forces, lowest, slack = kernel(model, y, u, kind)
-        assert np.abs(out - ref).max() <= 1e-12 * np.abs(ref).max()
-        assert np.abs(forces - ref_forces).max() <= 1e-12 * np.abs(ref_forces).max()
+        assert np.abs(out - ref).max() <= 1e-13 * np.abs(ref).max()
+        assert np.abs(forces - ref_forces).max() <= 1e-14 * np.abs(ref_forces).max()
 
 
 @pytest.mark.parametrize("tension_only", [True, False])
@@ -78,7 +80,8 @@ def test_compiled_tick_matches_reference_rk4():
     )
     assert status == Status.OK
     slow = rk4(lambda t, s: rhs_reference(model, s, u, CableInput.TENSION_PAPER), y, 0.0, h, steps)
-    np.testing.assert_allclose(new, slow, rtol=1e-12, atol=1e-12 * np.abs(slow).max())
+    # to 1e-15 of the state's largest entry (measured 4.6e-17)
+    np.testing.assert_allclose(new, slow, rtol=0, atol=1e-15 * np.abs(slow).max())
 
 
 def test_static_jacobian_matches_finite_differences():
@@ -109,13 +112,16 @@ def test_compiled_statics_matches_reference_and_finite_differences(consistent, t
     length = 17.7
     residual, jacobian, d_length, force, d_force = compiled_statics(model, q0, q, length)
     ref = cable_statics(model, q0, q, length)
+    # to 1e-14 of each one's largest entry (measured 4.5e-16, 1.8e-16, 1.4e-16)
     np.testing.assert_allclose(
-        residual, ref.residual.ravel(), rtol=1e-11, atol=1e-11 * np.abs(ref.residual).max()
+        residual, ref.residual.ravel(), rtol=0, atol=1e-14 * np.abs(ref.residual).max()
     )
     np.testing.assert_allclose(
-        jacobian, ref.jacobian, rtol=1e-11, atol=1e-11 * np.abs(ref.jacobian).max()
+        jacobian, ref.jacobian, rtol=0, atol=1e-14 * np.abs(ref.jacobian).max()
     )
-    np.testing.assert_allclose(force, ref.end_force, rtol=1e-11)
+    np.testing.assert_allclose(
+        force, ref.end_force, rtol=0, atol=1e-14 * np.abs(ref.end_force).max()
+    )
     # derivatives with respect to L and of the end force by central differences
     h = 1e-7
     up, down = cable_statics(model, q0, q, length + h), cable_statics(model, q0, q, length - h)

@@ -56,12 +56,12 @@ def test_robot_equilibrium_is_static_and_matches_the_catenary(case, consistent):
     model = model_for(robot, modes=8, consistent=consistent)
     pose = scenario.make_trajectory()(0.0)[0]
     eq = static_equilibrium(model, pose, 500.0, 4000.0)
-    assert eq.residual < 1e-9
-    # EE balance: the cables carry the weight, no net moment
+    assert eq.residual < 1e-10  # measured 1.2e-11 to 3.3e-11 m/s² (docs/model.md, Round-off)
+    # EE balance: the cables carry the weight, no net moment (measured at most 1.9e-11 N)
     r = robot.attachment_vectors(pose)
     net = eq.end_forces.sum(axis=0) - np.array([0.0, robot.mass * 9.81])
     moment = np.sum(r[:, 0] * eq.end_forces[:, 1] - r[:, 1] * eq.end_forces[:, 0])
-    assert np.abs(net).max() < 1e-8 and abs(moment) < 1e-8
+    assert np.abs(net).max() < 1e-10 and abs(moment) < 1e-10
     # each cable is an elastic catenary between its anchor and attachment
     chords = model.chords(pose)
     tolerance = 1e-7 if consistent else 2e-4
@@ -83,7 +83,7 @@ def test_robot_equilibrium_is_static_and_matches_the_catenary(case, consistent):
 def test_light_stiff_cables_reach_their_equilibrium(case):
     """EA × 100 and ρA / 100 (near the massless limit): round-off in the axial force stalls
     Newton 1e4 times higher than for the paper's cables; the equilibrium is still the
-    catenary's (measured 1.1e-8 and 2.3e-8)."""
+    catenary's (measured 1.1e-8 and 2.3e-8; residuals 7.0e-10 and 2.9e-9 m/s²)."""
     scenario = cdpr.load(case)
     robot = scenario.make_robot()
     EA, rhoA = 150360.0 * 100, 4.19e-2 / 100
@@ -103,5 +103,6 @@ def test_more_quadrature_points_do_not_change_the_closed_loop():
     runs = [
         cdpr.simulate(base.override({"massive.quadrature_points": q}), "massive") for q in (20, 40)
     ]
-    assert abs(runs[0].max_tracking_error - runs[1].max_tracking_error) < 1e-9
-    assert np.abs(runs[0].tensions_end - runs[1].tensions_end).max() < 1e-6
+    # measured 7.1e-13 m and 6.9e-7 N (docs/model.md: "changes by 1e-12 m")
+    assert abs(runs[0].max_tracking_error - runs[1].max_tracking_error) < 5e-12
+    assert np.abs(runs[0].tensions_end - runs[1].tensions_end).max() < 5e-6
