@@ -53,6 +53,34 @@ def test_compensating_controllers_meet_their_targets_on_the_massive_plant(
     assert result.infeasible_ticks == 0
     # the PID, designed for massless cables, misses by far (the problem being solved)
     assert pid_error(case, wn, law) > 20 * measured
+    # and both are what docs/control.md's length-law table prints
+    assert_documented(result.max_tracking_error, documented_errors()[law, kind, case, wn])
+    assert_documented(pid_error(case, wn, law), documented_errors()[law, "pid", case, wn])
+
+
+CONTROL_MD = Path(__file__).parents[1] / "docs" / "control.md"
+COLUMNS = [("paper-case1", 3.0), ("paper-case1", 10.0), ("paper-case2", 3.0), ("paper-case2", 10.0)]
+
+
+@functools.cache
+def documented_errors() -> dict:
+    """docs/control.md's length-law table: {(law, kind, case, ωn): the figure as printed
+    [mm]}, for the rows of a plain controller kind (not the "told" ones)."""
+    figures = {}
+    for line in CONTROL_MD.read_text().splitlines():
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if len(cells) == 6 and cells[0] in ("paper", "exact") and cells[1].count("`") == 2:
+            if cells[1].startswith("`") and cells[1].endswith("`"):
+                for column, cell in zip(COLUMNS, cells[2:], strict=True):
+                    figures[(cells[0], cells[1].strip("`"), *column)] = cell.removesuffix(" mm")
+    assert len(figures) == 2 * 3 * 4, sorted(figures)  # both laws, three kinds, four columns
+    return figures
+
+
+def assert_documented(value: float, figure: str) -> None:
+    """``value`` [m] is the documented ``figure`` [mm] to one unit of its last digit."""
+    unit = 10.0 ** -len(figure.partition(".")[2])
+    assert abs(1e3 * value - float(figure)) <= unit, f"{1e3 * value:.6g} mm, documented {figure}"
 
 
 @functools.cache

@@ -63,14 +63,18 @@ def case1_result():
     return cdpr.simulate(cdpr.load("paper-case1"), "massless")
 
 
-def test_case1_massless_tracks_within_10_mm_and_the_limits(case1_result):
+def test_case1_massless_tracks_as_documented_and_within_the_limits(case1_result):
+    """docs/model.md: \"max error 1.32 mm with tensions 894–3141 N\" (to their last digit)."""
     r = case1_result
     assert r.status == "ok"
-    assert r.max_tracking_error < 0.010
+    assert abs(r.max_tracking_error - 1.32e-3) <= 0.01e-3
+    assert (
+        abs(r.tensions_commanded.min() - 894) <= 1 and abs(r.tensions_commanded.max() - 3141) <= 1
+    )
     assert r.tensions_commanded.min() >= 500.0 - 1e-9
     assert r.tensions_commanded.max() <= 4000.0 + 1e-9
     assert r.infeasible_ticks == 0
-    assert r.t[-1] == pytest.approx(np.ceil(cdpr.load("paper-case1").duration / 1e-3) * 1e-3)
+    assert r.t[-1] == pytest.approx(2.975, abs=1e-12)  # the first tick at or after 2.9748 s
 
 
 def test_mirrored_robot_gives_mirrored_results(case1_result):

@@ -19,7 +19,9 @@ def test_build_makes_every_part_once():
     assert system.controller.robot is system.robot and system.controller.trajectory is (
         system.trajectory
     )
-    assert system.recording.ticks == int(np.ceil(system.trajectory.duration / 1e-3 - 1e-9))
+    # the motion lasts 2.9748 s; the first 1 ms tick at or after its end is tick 2975
+    assert system.trajectory.duration == pytest.approx(2.97475, abs=1e-5)
+    assert system.recording.ticks == 2975
     assert (system.limits.f_min, system.limits.f_max) == (500.0, 4000.0)
     assert cdpr.build(cdpr.load("paper-case1"), closed_loop=False).controller is None
 
