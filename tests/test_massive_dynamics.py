@@ -86,13 +86,17 @@ def test_energy_error_of_the_paper_end_force_falls_with_modes():
 
 
 def test_reduced_cable_mass_recovers_the_massless_plant():
+    """ρA / 1000 with the exact length law: the massless plant's path to 0.031 mm, and with
+    the paper's law 14.571 mm off it (the law's own error; docs/model.md, departures)."""
     s = cdpr.load("paper-case1")
     massless = cdpr.simulate(s, "massless")
-    light = cdpr.simulate(
-        s.override({"cables.rhoA": 4.19e-5, "massive.modes": 2, "massive.length_law": "exact"}),
-        "massive",
-    )
-    assert np.abs(light.pose[:, :2] - massless.pose[:, :2]).max() < 0.5e-3
+    for law, documented in (("exact", 0.031e-3), ("paper", 14.571e-3)):
+        light = cdpr.simulate(
+            s.override({"cables.rhoA": 4.19e-5, "massive.modes": 2, "massive.length_law": law}),
+            "massive",
+        )
+        off = np.abs(light.pose[:, :2] - massless.pose[:, :2]).max()
+        assert off == pytest.approx(documented, rel=0.02)  # measured 0.0310, 14.5707 mm
 
 
 @pytest.fixture(scope="module")
