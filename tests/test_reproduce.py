@@ -97,7 +97,18 @@ def test_a_report_value_equals_a_direct_simulate_result(fast_reproduction):
     assert run["summary"]["max_tracking_error"] == direct.max_tracking_error
     md = (fast_reproduction / "report.md").read_text()
     assert f"{1e3 * direct.max_tracking_error:.2f}" in md
-    assert [f["verdict"] for f in data["findings"]][:4] == ["agrees"] * 4
+    # the fifth: a PID tuned by the paper's rule without feed-forward (ωn = 75 rad/s) loses
+    # only 3 % on massive cables (measured directly), where the paper's controller's error
+    # grows 17 times: the deterioration depends on the controller
+    assert [f["verdict"] for f in data["findings"]] == ["agrees"] * 4 + ["partly"]
+
+
+def test_the_implicit_findings_verdict_follows_the_growth_of_the_error():
+    from cdpr.reproduce.findings import generality_verdict
+
+    assert generality_verdict(16.0) == "agrees" and generality_verdict(1.0) == "agrees"
+    assert generality_verdict(0.035) == "partly" and generality_verdict(0.99) == "partly"
+    assert generality_verdict(0.0) == "differs" and generality_verdict(-0.2) == "differs"
 
 
 def test_a_bandwidth_scan_whose_error_rises_is_explained():

@@ -293,15 +293,30 @@ def test_the_coupled_modes_are_the_free_vibration_spectrum(case):
 
 
 def test_the_map_of_case_2_is_one_dataset_with_units():
-    """A coarse map (0.5 m) of case 2: one dataset, every variable with units, the same in a
-    process of its own as on a local cluster, and unchanged through its NetCDF file."""
-    scenario = cdpr.load("paper-case2")
+    """A coarse map (0.5 m) of case 2 with f_max = 1500 N (so that 33 of its 76 poses are
+    infeasible): one dataset, every variable with units, its massless feasibility and area
+    those of a linear program at each pose, the same in a process of its own as on a local
+    cluster."""
+    scenario = cdpr.load("paper-case2").override({"cables.f_max": 1500.0})
     serial = cdpr.workspace(scenario, step=0.5, workers=1)
     ds = serial.dataset
     assert ds.margin_massless.dims == ("theta", "z", "y")
     assert all("units" in ds[v].attrs and "long_name" in ds[v].attrs for v in ds.variables)
+    robot, weight = scenario.make_robot(), np.array([0.0, scenario.robot.mass * G, 0.0])
+    feasible = np.array(
+        [
+            [
+                lp_margin(robot.structure_matrix(np.array([y, z, 0.0])), weight, 500.0, 1500.0) > 0
+                for y in ds.y.values
+            ]
+            for z in ds.z.values
+        ]
+    )
+    np.testing.assert_array_equal(ds.feasible_massless.sel(theta=0.0).values, feasible)
     summary = serial.summary()
-    assert 0 < summary["area_massive"] <= 10 * 2.5 and summary["lowest_frequency"] > 0
+    assert 0 < feasible.sum() < feasible.size
+    assert summary["area_massless"] == pytest.approx(0.25 * feasible.sum(), rel=1e-12)
+    assert 0 < summary["area_massive"] and summary["lowest_frequency"] > 0
     assert summary["lowest_frequency"] <= summary["ee_frequency"] + 1e-12
     on_cluster = cdpr.workspace(scenario, step=0.5, workers=2)
     for name in ds.data_vars:

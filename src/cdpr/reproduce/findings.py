@@ -12,6 +12,20 @@ from .plan import CASES, PLANTS, SPEC_ERROR, Reproduction
 PAPER_CASE1_MASSIVE = 0.20
 """The paper's case-1 finding with massive cables: more than 20 cm of tracking error [m]."""
 
+GENERAL_GROWTH = 1.0
+"""The growth of the error from massless to massive cables [-] (b/a − 1) at which the
+paper's implicit finding holds for another controller designed for massless cables: its
+error at least doubles, as the paper's controller's grows from below 1 cm to above 20 cm."""
+
+
+def generality_verdict(growth: float) -> str:
+    """The implicit finding's verdict from another massless-designed controller's growth of
+    the error on massive cables [-]: "agrees" if it at least doubles, "differs" if it does not
+    grow, "partly" between (it depends on the controller)."""
+    if growth >= GENERAL_GROWTH:
+        return "agrees"
+    return "partly" if growth > 0 else "differs"
+
 
 @dataclass(frozen=True)
 class Finding:
@@ -123,7 +137,7 @@ def findings(rep: Reproduction) -> list[Finding]:
                 f"paper's rule "
                 f"(ωn = {wn:g} rad/s) gives {mm(a['max_tracking_error'])} massless and "
                 f"{mm(b['max_tracking_error'])} massive in case 1 ({100 * change:+.0f} %).",
-                "partly",
+                generality_verdict(change),
             )
         )
     return out
