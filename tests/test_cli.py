@@ -70,6 +70,62 @@ def test_readme_command_runs(command, tmp_path, monkeypatch, request):
     done = cdpr(*args, cwd=tmp_path, monkeypatch=monkeypatch)
     assert done.exit_code == 0, done.output + done.stderr
     assert done.exception is None or isinstance(done.exception, SystemExit)
+    keeps_its_promise(args, tmp_path, done.stdout)
+
+
+def option(args: list[str], name: str, default=None):
+    """The value of ``--name VALUE`` in args (the last one), or ``default``."""
+    values = [args[i + 1] for i, a in enumerate(args[:-1]) if a == name]
+    return values[-1] if values else default
+
+
+def keeps_its_promise(args: list[str], folder: Path, stdout: str) -> None:
+    """What the README says a command does, found in what it printed and wrote: a run's result
+    files for each plant (their stored scenario with the command's --set applied) and figures;
+    the scenarios listed; a shown scenario that loads as the one named; a validated file
+    named; a check's findings; a workspace map; a sweep's table with a row per point and
+    plant."""
+    command = args[0]
+    if command == "run":
+        source = next((a for a in args[1:2] if not a.startswith("-")), "paper-case1")
+        scenario = package.load(folder / source if source.endswith(".toml") else source)
+        out = folder / option(args, "--out", f"cdpr-out/{scenario.name}")
+        plant = option(args, "--plant", "massless")
+        plants = ["massless", "massive"] if plant == "both" else [plant]
+        for name in plants:
+            result = package.Result.load(out / f"{name}.nc")
+            assert result.metadata["plant"] == name
+            assert plant == "both" or (out / f"{name}-path.png").is_file()
+            stored = result._stored_scenario()
+            for i, a in enumerate(args[:-1]):
+                if a == "--set":
+                    key, value = args[i + 1].split("=")
+                    section, field = key.split(".")
+                    got = getattr(getattr(stored, section), field)
+                    assert got == (type(got)(value) if isinstance(got, int | float) else value), key
+        if plant == "both":  # the same controller on both plants, compared
+            assert (out / "comparison-error.png").is_file() and (out / "comparison-path.png")
+    elif command == "scenarios":
+        assert "paper-case1" in stdout and "paper-case2" in stdout
+    elif command == "show":
+        from cdpr.scenario import from_toml
+
+        assert from_toml(stdout, "shown") == package.load(args[1])
+    elif command == "validate":
+        assert stdout.startswith("ok: ") and package.load(folder / args[1]).name in stdout
+    elif command == "check":
+        assert args[1] in stdout and "singular" in stdout.lower()
+    elif command == "workspace":
+        maps = list((folder / "cdpr-out" / args[1] / "workspace").glob("*.nc"))
+        assert len(maps) == 1 and "m²" in stdout
+    elif command == "sweep":
+        (table,) = (folder / "cdpr-out" / "sweeps").glob("*/summary.csv")
+        points = 9 * (3 if "controller.kind=pid,compensated,model-based" in args else 1)
+        plant = option(args, "--plant", "massless")
+        rows = table.read_text().strip().splitlines()[1:]
+        assert len(rows) == points * (2 if plant == "both" else 1)
+    else:
+        raise AssertionError(f"the README shows `cdpr {command}`: say here what it promises")
 
 
 def test_run_writes_result_and_figures(tmp_path, monkeypatch):
