@@ -27,6 +27,14 @@ Point = Annotated[list[Real], Field(min_length=2, max_length=2)]
 Triple = Annotated[list[Real], Field(min_length=3, max_length=3)]
 
 
+def key(description: str, unit: str = "") -> Any:
+    """A scenario key's description and unit, kept on its field (``Annotated[T, key(...)]``):
+    unit "" for text, choices and flags, "-" for a number without one. ``cdpr show``'s
+    comments, the key reference (docs/scenario.md, ``cdpr.scenario.reference``) and the error
+    messages read them."""
+    return Field(description=description, json_schema_extra={"unit": unit})
+
+
 class _Missing:
     """The type of ``MISSING``: one object, also after pickling (by name)."""
 

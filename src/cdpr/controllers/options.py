@@ -9,7 +9,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ..cable import LengthLaw
-from ..sections import FieldProblem, NonNegative, Positive, Section, Triple
+from ..sections import FieldProblem, NonNegative, Positive, Section, Triple, key
 from .pid import PIDGains
 
 DEFAULT_NATURAL_FREQUENCY = 10.0
@@ -20,36 +20,77 @@ Term = Literal["length-law", "end-force", "inertia", "midpoint"]
 
 
 class ControllerModel(Section):
-    """The compensating controllers' own model of the cables: EA [N] and rhoA [kg/m] (default:
-    the cables' own, i.e. a perfect model), the modes per cable of the model-based
-    controller's internal Galerkin model, and the length law it inverts (default: the massive
-    plant's, ``massive.length_law``; the pre-flight says when the two differ)."""
+    """The compensating controllers' own model of the cables (unset keys: a perfect model;
+    the pre-flight says when it differs from the plant)."""
 
-    EA: Positive | None = None
-    rhoA: Positive | None = None
-    modes: Annotated[int, Field(ge=1, le=64)] = 4
-    length_law: LengthLaw | None = None
+    EA: Annotated[
+        Positive | None, key("the model's axial stiffness; unset: the cables' own, cables.EA", "N")
+    ] = None
+    rhoA: Annotated[
+        Positive | None,
+        key("the model's mass per unit length; unset: the cables' own, cables.rhoA", "kg/m"),
+    ] = None
+    modes: Annotated[
+        int,
+        Field(ge=1, le=64),
+        key("modes per cable of the model-based controller's internal Galerkin model", "-"),
+    ] = 4
+    length_law: Annotated[
+        LengthLaw | None,
+        key("the length law the controller inverts; unset: the plant's, massive.length_law"),
+    ] = None
 
 
 class ControllerSection(Section):
-    """The controller: its kind (``cdpr.controllers``: "pid", the Cartesian PID designed for
-    massless cables, by default; "compensated"; "model-based"), sample_time [s], and the gains
-    all kinds share: either natural_frequency [rad/s] (with damping_ratio, integral_factor) or
-    explicit per-axis gains kp [1/s²], kd [1/s], ki [1/s³]. terms: the corrections the
-    compensated controller applies; model: the compensating controllers' cable model."""
+    """The controller: its kind, its sample time, and the gains all kinds share, from
+    natural_frequency or explicit per axis."""
 
-    kind: str = "pid"
-    sample_time: Annotated[float, Field(ge=1e-6, le=1.0, allow_inf_nan=False)] = 1e-3
-    natural_frequency: Positive | None = None
-    damping_ratio: Positive = 1.0
-    integral_factor: NonNegative = 0.1
-    kp: Triple | None = None
-    kd: Triple | None = None
-    ki: Triple | None = None
-    feedforward: bool = True
-    integral_limit: Positive = 0.05
-    infeasible: Literal["clamp", "error"] = "clamp"
-    terms: list[Term] = list(TERMS)
+    kind: Annotated[
+        str,
+        key(
+            'a registered kind (cdpr.controllers): "pid", the Cartesian PID designed for '
+            'massless cables; "compensated" and "model-based" model the cables\' mass '
+            "(docs/control.md)"
+        ),
+    ] = "pid"
+    sample_time: Annotated[
+        float, Field(ge=1e-6, le=1.0, allow_inf_nan=False), key("the controller's tick", "s")
+    ] = 1e-3
+    natural_frequency: Annotated[
+        Positive | None,
+        key(
+            "ωn, the closed loop's bandwidth: Kp = ωn², Kd = 2ζωn, Ki = κωn³ on every axis; "
+            f"unset, with kp, kd, ki unset too: {DEFAULT_NATURAL_FREQUENCY:g} rad/s",
+            "rad/s",
+        ),
+    ] = None
+    damping_ratio: Annotated[Positive, key("ζ of the gains from natural_frequency", "-")] = 1.0
+    integral_factor: Annotated[NonNegative, key("κ of the gains from natural_frequency", "-")] = 0.1
+    kp: Annotated[
+        Triple | None,
+        key(
+            "explicit proportional gains on y, z, θ (with kd and ki; not with natural_frequency)",
+            "1/s²",
+        ),
+    ] = None
+    kd: Annotated[Triple | None, key("explicit derivative gains on y, z, θ", "1/s")] = None
+    ki: Annotated[Triple | None, key("explicit integral gains on y, z, θ", "1/s³")] = None
+    feedforward: Annotated[bool, key("add the reference's acceleration to the command")] = True
+    integral_limit: Annotated[
+        Positive,
+        key("bound on the integral of the pose error, each axis (anti-windup)", "m·s, rad·s"),
+    ] = 0.05
+    infeasible: Annotated[
+        Literal["clamp", "error"],
+        key(
+            "when no tensions within the limits produce the demanded wrench: clamp them "
+            "and go on, or stop the run"
+        ),
+    ] = "clamp"
+    terms: Annotated[
+        list[Term],
+        key("the corrections the compensated controller applies, each once (docs/control.md)"),
+    ] = list(TERMS)
     model: ControllerModel = ControllerModel()
 
     @model_validator(mode="after")

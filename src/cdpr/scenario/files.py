@@ -22,16 +22,31 @@ def to_toml(scenario: Scenario) -> str:
     return scenario.to_toml()
 
 
+SHOWN_HEADER = "# every key's unit, default, allowed values and meaning: docs/scenario.md"
+"""The first line of ``cdpr show``."""
+
+
 def shown_toml(scenario: Scenario) -> str:
-    """The scenario as TOML (``to_toml``) with every key left unset shown as a comment under
-    its section, with what it resolves to (``cdpr show``)."""
-    unset = _unset_keys(scenario)
-    lines = []
-    for line in to_toml(scenario).splitlines():
-        lines.append(line)
-        for key, meaning in unset.get(line, []):
-            lines.append(f"# {key}: unset; {meaning}")
-    return "\n".join(lines) + "\n"
+    """The scenario as TOML for people (``cdpr show``): every key, an array on one line (a
+    long one a row per line), its unit (or its choices) as a comment, and every key left unset
+    as a comment under its section, with what it resolves to. It reads back as ``scenario``."""
+    from .reference import by_name
+    from .toml_text import document
+
+    keys, unset = by_name(), _unset_keys(scenario)
+
+    def comment(name: str) -> str:
+        key = keys.get(name)
+        if key is None:
+            return ""
+        if key.unit:
+            return f"[{key.unit}]"
+        return " | ".join(key.choices)
+
+    def unset_lines(header: str) -> list[str]:
+        return [f"# {key}: unset; {meaning}" for key, meaning in unset.get(header, [])]
+
+    return SHOWN_HEADER + "\n" + document(scenario.to_dict(), comment, unset_lines)
 
 
 def _unset_keys(scenario: Scenario) -> dict[str, list[tuple[str, str]]]:

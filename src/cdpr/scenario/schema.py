@@ -32,6 +32,7 @@ from ..sections import (
     Positive,
     Real,
     Section,
+    key,
 )
 from ..trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
 from .errors import ScenarioError, scenario_error
@@ -43,19 +44,35 @@ MAX_WAYPOINTS = 1000
 
 
 class RobotSection(Section):
-    """anchors [m] on the frame; attachments [m] in the EE frame; mass [kg]; inertia [kg·m²].
+    """The robot: its frame, its end-effector (EE) and their scale."""
 
-    scale [-] multiplies every length of the robot and its trajectory (frame, EE geometry,
-    path) and the trajectory's limits v, a, j, so that the motion keeps its angular velocity
-    on the circle (the paper's case 2 is case 1 at scale 1/4); mass and inertia are kept.
-    """
-
-    anchors: list[Point]
-    attachments: list[Point]
-    mass: Mass
-    inertia: Inertia
-    scale: Annotated[float, Field(ge=1e-3, le=1000, allow_inf_nan=False)] = 1.0
-    suspended: bool = False
+    anchors: Annotated[
+        list[Point],
+        key("the cables' exits on the frame, one [y, z] per cable (3 to 64 cables)", "m"),
+    ]
+    attachments: Annotated[
+        list[Point],
+        key("where the cables hold the EE, in the EE's frame, one [y, z] per anchor", "m"),
+    ]
+    mass: Annotated[Mass, key("the EE's mass", "kg")]
+    inertia: Annotated[Inertia, key("the EE's moment of inertia about its centre", "kg·m²")]
+    scale: Annotated[
+        float,
+        Field(ge=1e-3, le=1000, allow_inf_nan=False),
+        key(
+            "multiplies every length of the robot and its trajectory (frame, EE, path) and "
+            "the limits v_max, a_max, j_max, so that the motion keeps its angular velocity "
+            "(the paper's case 2 is case 1 at scale 1/4); mass and inertia are kept",
+            "-",
+        ),
+    ] = 1.0
+    suspended: Annotated[
+        bool,
+        key(
+            "the EE hangs below the anchors and gravity pulls it down (three cables, or "
+            "anchors on one line); else the anchors' polygon must enclose the path"
+        ),
+    ] = False
 
     @model_validator(mode="after")
     def _geometry(self) -> RobotSection:
@@ -97,13 +114,18 @@ class RobotSection(Section):
 
 
 class CablesSection(Section):
-    """EA [N]; rhoA [kg/m]; damping c [N·s/m²]; tension limits f_min, f_max [N]."""
+    """The cables, all alike: stiffness, mass, damping and tension limits."""
 
-    EA: Positive
-    rhoA: Positive
-    damping: NonNegative = 0.0
-    f_min: NonNegative
-    f_max: Positive
+    EA: Annotated[Positive, key("axial stiffness: Young's modulus times cross-section", "N")]
+    rhoA: Annotated[Positive, key("mass per unit length", "kg/m")]
+    damping: Annotated[
+        NonNegative,
+        key("viscous damping per unit length, on the cable's absolute velocity", "N·s/m²"),
+    ] = 0.0
+    f_min: Annotated[NonNegative, key("the least tension the controller commands", "N")]
+    f_max: Annotated[
+        Positive, key("the most tension the controller commands (greater than f_min)", "N")
+    ]
 
     @model_validator(mode="after")
     def _limits(self) -> CablesSection:
@@ -113,29 +135,47 @@ class CablesSection(Section):
 
 
 class TrajectorySection(Section):
-    """A path travelled with a double-S law (v_max [m/s], a_max [m/s²], j_max [m/s³]).
+    """A path travelled by arc length with a double-S law (bounded velocity, acceleration and
+    jerk), the orientation held, then a rest."""
 
-    circle: center [m], radius [m], start_angle [rad], direction, revolutions.
-    line: start [m], end [m]. waypoints: points [m] (a smooth spline through them, travelled
-    by arc length), closed (back to the first point). orientation [rad] is held; hold [s]
-    follows the motion.
-    """
-
-    path: Literal["circle", "line", "waypoints"] = "circle"
-    center: Point | None = None
-    radius: Length | None = None
-    start_angle: Real = 0.0
-    direction: Literal["ccw", "cw"] = "ccw"
-    revolutions: Positive = 1.0
-    start: Point | None = None
-    end: Point | None = None
-    points: Annotated[list[Point], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None = None
-    closed: bool = False
-    orientation: Real = 0.0
-    v_max: Limit
-    a_max: Limit
-    j_max: Limit
-    hold: NonNegative = 1.0
+    path: Annotated[
+        Literal["circle", "line", "waypoints"],
+        key(
+            "the path's kind; each needs its own keys (circle: center, radius; line: start, "
+            "end; waypoints: points) and refuses the others'"
+        ),
+    ] = "circle"
+    center: Annotated[
+        Point | None, key('the circle\'s centre [y, z]; required by path = "circle"', "m")
+    ] = None
+    radius: Annotated[
+        Length | None, key('the circle\'s radius; required by path = "circle"', "m")
+    ] = None
+    start_angle: Annotated[
+        Real, key("where on the circle the motion starts, from the +y axis", "rad")
+    ] = 0.0
+    direction: Annotated[Literal["ccw", "cw"], key("the sense of travel on the circle")] = "ccw"
+    revolutions: Annotated[Positive, key("turns travelled on the circle", "-")] = 1.0
+    start: Annotated[
+        Point | None, key('the line\'s first point [y, z]; required by path = "line"', "m")
+    ] = None
+    end: Annotated[
+        Point | None, key('the line\'s last point [y, z]; required by path = "line"', "m")
+    ] = None
+    points: Annotated[
+        Annotated[list[Point], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None,
+        key(
+            'the points [y, z] a smooth spline passes through; required by path = "waypoints"', "m"
+        ),
+    ] = None
+    closed: Annotated[
+        bool, key('the spline returns to the first point (path = "waypoints" only)')
+    ] = False
+    orientation: Annotated[Real, key("the EE's orientation, held along the path", "rad")] = 0.0
+    v_max: Annotated[Limit, key("the double-S law's speed limit along the path", "m/s")]
+    a_max: Annotated[Limit, key("the double-S law's acceleration limit", "m/s²")]
+    j_max: Annotated[Limit, key("the double-S law's jerk limit", "m/s³")]
+    hold: Annotated[NonNegative, key("rest at the end point after the motion", "s")] = 1.0
 
     @model_validator(mode="after")
     def _path_fields(self) -> TrajectorySection:
@@ -157,18 +197,45 @@ class TrajectorySection(Section):
 
 
 class SimulationSection(Section):
-    """duration [s] (default: trajectory plus hold); substeps per tick ("auto" or ≥ 1);
-    gravity [m/s²]; record_every: keep one controller tick in this many; min_step [s]: a plant
-    step below it is reported (the run gets slow, or the cables are too stiff for it);
-    shape_points, shape_every: cable shapes sampled at so many points every so many ticks."""
+    """How long and how finely a run is simulated and recorded."""
 
-    duration: Positive | None = None
-    substeps: Literal["auto"] | Annotated[int, Field(ge=1, le=10_000)] = "auto"
-    gravity: Annotated[float, Field(ge=0, le=1000, allow_inf_nan=False)] = GRAVITY
-    record_every: Annotated[int, Field(ge=1, le=1_000_000)] = 1
-    min_step: Positive = 1e-6
-    shape_points: Annotated[int, Field(ge=2, le=1000)] = 21
-    shape_every: Annotated[int, Field(ge=1, le=MAX_TICKS)] = 20
+    duration: Annotated[
+        Positive | None, key("simulated time; unset: the trajectory with its hold", "s")
+    ] = None
+    substeps: Annotated[
+        Literal["auto"] | Annotated[int, Field(ge=1, le=10_000)],
+        key(
+            'the plant\'s integration steps per controller tick; "auto": chosen from the '
+            "plant's fastest dynamics",
+            "-",
+        ),
+    ] = "auto"
+    gravity: Annotated[
+        float,
+        Field(ge=0, le=1000, allow_inf_nan=False),
+        key("gravitational acceleration, along −z", "m/s²"),
+    ] = GRAVITY
+    record_every: Annotated[
+        int,
+        Field(ge=1, le=1_000_000),
+        key("keep one controller tick in this many in the result", "ticks"),
+    ] = 1
+    min_step: Annotated[
+        Positive,
+        key(
+            "a plant step below it is reported (the run gets slow, or the cables are too "
+            "stiff for it)",
+            "s",
+        ),
+    ] = 1e-6
+    shape_points: Annotated[
+        int, Field(ge=2, le=1000), key("points along each cable of a recorded shape", "-")
+    ] = 21
+    shape_every: Annotated[
+        int,
+        Field(ge=1, le=MAX_TICKS),
+        key("record the cables' shapes every so many ticks", "ticks"),
+    ] = 20
 
 
 FRAMES_REMEMBERED = 1024
@@ -182,8 +249,16 @@ NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]{0,79}")
 class ScenarioBase(Section):
     """A complete, validated simulation setup (immutable, SI units)."""
 
-    name: str = "custom"
-    description: Annotated[str, Field(max_length=10_000)] = ""
+    name: Annotated[
+        str,
+        key(
+            "a label of 1 to 80 letters, digits, '.', '_', '+' or '-', starting with a letter "
+            "or digit; it names the output folder"
+        ),
+    ] = "custom"
+    description: Annotated[
+        str, Field(max_length=10_000), key("free text, shown by `cdpr scenarios`")
+    ] = ""
 
     @field_validator("name")
     @classmethod
