@@ -207,6 +207,106 @@ def test_show_prints_every_key_set_or_unset_and_reads_back(name):
     assert package.scenario.from_dict(tomllib.loads(done.stdout)) == scenario
 
 
+def shown_section(text: str, header: str) -> list[str]:
+    """The lines of ``cdpr show``'s table ``header`` (without it), up to the next table."""
+    lines = text.splitlines()
+    start = lines.index(header) + 1
+    end = next((k for k in range(start, len(lines)) if lines[k].startswith("[")), len(lines))
+    return [line for line in lines[start:end] if line]
+
+
+def test_show_writes_arrays_on_one_line_with_units_as_comments():
+    """A template to copy: a pair list on one line, each number's unit after it (units as
+    in the schema's docstrings before: anchors [m], mass [kg], inertia [kg·m²], EA [N], …)."""
+    text = invoke("show", "paper-case1").stdout
+    assert shown_section(text, "[robot]") == [
+        "anchors = [[0.0, 0.0], [40.0, 0.0], [40.0, 10.0], [0.0, 10.0]]  # [m]",
+        "attachments = [[-0.25, -0.25], [0.25, -0.25], [0.25, 0.25], [-0.25, 0.25]]  # [m]",
+        "mass = 20.0      # [kg]",
+        "inertia = 0.833  # [kg·m²]",
+        "scale = 1.0      # [-]",
+        "suspended = false",
+    ]
+    units = {
+        "EA": "N",
+        "rhoA": "kg/m",
+        "damping": "N·s/m²",
+        "center": "m",
+        "start_angle": "rad",
+        "v_max": "m/s",
+        "a_max": "m/s²",
+        "j_max": "m/s³",
+        "hold": "s",
+        "sample_time": "s",
+        "integral_limit": "m·s, rad·s",
+        "gravity": "m/s²",
+        "min_step": "s",
+    }
+    found = dict(re.findall(r"^(\w+) = .*  # \[(.*)\]$", text, flags=re.M))
+    assert {k: found.get(k) for k in units} == units
+    assert 'path = "circle"       # "circle" | "line" | "waypoints"' in text
+    assert 'terms = ["length-law", "end-force", "inertia", "midpoint"]' in text
+
+
+def test_show_writes_a_long_array_a_row_per_line():
+    """The figure eight's 8 waypoints do not fit on one line of 100 characters: one per line,
+    as the file gives them."""
+    path = Path(__file__).parents[1] / "examples" / "waypoints.toml"
+    text = invoke("show", str(path)).stdout
+    lines = shown_section(text, "[trajectory]")
+    start = lines.index("points = [          # [m]")
+    points = package.load(str(path)).trajectory.points
+    assert lines[start + 1 : start + 2 + len(points)] == [
+        *(f"    [{y!r}, {z!r}]," for y, z in points),
+        "]",
+    ]
+
+
+EXAMPLES = Path(__file__).parents[1] / "examples"
+
+
+def line_path(scenario):
+    """``scenario`` on a line from 1 m left of its circle's centre to 1 m right of it."""
+    data = scenario.to_dict()
+    (y, z), trajectory = data["trajectory"]["center"], data["trajectory"]
+    for key in ("center", "radius", "start_angle", "direction", "revolutions"):
+        del trajectory[key]
+    trajectory |= {"path": "line", "start": [y - 1.0, z], "end": [y + 1.0, z + 0.25]}
+    return package.scenario.from_dict(data)
+
+
+SHOWN = {
+    **{name: lambda name=name: package.load(name) for name in package.scenario.builtin_names()},
+    **{
+        path.name: lambda path=path: package.load(path)
+        for path in [EXAMPLES / "waypoints.toml", *sorted((EXAMPLES / "gallery").glob("*.toml"))]
+    },
+    "explicit gains": lambda: package.load("paper-case1").override(
+        {"controller.kp": [1e3, 2.5e-3, 7.0], "controller.kd": [1.0, 2.0, 3.0]}
+        | {"controller.ki": [0.0, 0.0, 1e-12]}
+    ),
+    "text and options": lambda: package.load("paper-case2").override(
+        {"description": 'quotes " and \\ and π', "massive.quadrature_points": 40}
+        | {"controller.model.length_law": "exact", "simulation.duration": 0.1}
+    ),
+    "line": lambda: line_path(package.load("paper-case2")),
+}
+
+
+@pytest.mark.parametrize("case", SHOWN)
+def test_show_output_validates_to_the_same_scenario(case, tmp_path):
+    """``cdpr show f.toml > g.toml; cdpr validate g.toml``: g is the scenario of f (f written
+    by the plain TOML writer, tomli_w)."""
+    scenario = SHOWN[case]()
+    source, shown = tmp_path / "source.toml", tmp_path / "shown.toml"
+    source.write_text(scenario.to_toml(), encoding="utf-8")
+    done = invoke("show", str(source))
+    assert done.exit_code == 0, done.output
+    shown.write_text(done.stdout, encoding="utf-8")
+    assert invoke("validate", str(shown)).exit_code == 0
+    assert package.load(shown) == scenario
+
+
 def test_version_and_plain_help():
     done = invoke("--version")
     assert done.exit_code == 0 and done.stdout.strip() == f"cdpr {package.__version__}"

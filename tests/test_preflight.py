@@ -126,12 +126,13 @@ def test_the_compensated_controller_without_its_length_law_term_inverts_the_exac
 
 
 def test_modes_near_the_bandwidth_are_reported():
-    """Case 1: the EE's lowest mode, 1.62 Hz = 10.2 rad/s, within 3× of ωn = 10 rad/s; at
-    ωn = 3 rad/s (9 < 10.2) it is not, but the cables' (18.8 rad/s, EE held) stays below 30."""
+    """Case 1 at ωn = 10 rad/s (1.59 Hz): the EE's lowest mode, 1.62 Hz (docs/workspace.md's
+    map: 1.57 Hz at the centre), and the cables' with the EE held, 2.99 Hz, are below
+    3 × 1.59 = 4.77 Hz; at ωn = 3 rad/s (3 × 0.477 = 1.43 Hz) neither is."""
     fast = check(cdpr.load("paper-case1"))
     slow = check(cdpr.load("paper-case1").override({"controller.natural_frequency": 3.0}))
     resonances = [f for f in fast.findings if f.kind == "resonance"]
-    assert {round(f.value, 1) for f in resonances} == {10.2, 18.8}
+    assert {round(f.value, 2) for f in resonances} == {1.62, 2.99}
     assert "resonance" not in kinds(slow)
 
 

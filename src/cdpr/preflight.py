@@ -378,26 +378,26 @@ def _frequencies(report, scenario, poses, times) -> None:
             modes = natural_modes(plant, plant.equilibrium(poses[k]))
         except (EquilibriumError, PlantError):
             continue  # no static equilibrium, or one the plant cannot evaluate
-        ee.append((2 * np.pi * modes.ee_frequencies[0], times[k]))
+        ee.append((modes.ee_frequencies[0], times[k]))
         lowest = int(np.argmin(modes.cable_frequencies[:, 0]))
-        cable.append((2 * np.pi * modes.cable_frequencies[lowest, 0], times[k], lowest + 1))
+        cable.append((modes.cable_frequencies[lowest, 0], times[k], lowest + 1))
     if not ee:
         return
-    bandwidth = scenario.controller.bandwidth()
+    bandwidth = scenario.controller.bandwidth() / (2 * np.pi)  # [Hz]
     for label, values in (("EE on quasi-static cables", ee), ("cables, EE held", cable)):
-        omega, t, *which = min(values)
+        hertz, t, *which = min(values)
         where = f"t = {t:.3f} s" + (f", cable {which[0]}" if which else "")
-        report.table.append((f"lowest natural frequency, {label} [rad/s]", f"{omega:.3g}", where))
-        if omega < RESONANCE * bandwidth:
+        report.table.append((f"lowest natural frequency, {label} [Hz]", f"{hertz:.3g}", where))
+        if hertz < RESONANCE * bandwidth:
             report.findings.append(
                 Finding(
                     "resonance",
                     False,
-                    f"the lowest mode of the {label} ({omega:.3g} rad/s, {omega / 2 / np.pi:.3g}"
-                    f" Hz at {where}) is within {RESONANCE:g}× the controller's bandwidth "
-                    f"ωn = {bandwidth:g} rad/s: the loop will excite it",
+                    f"the lowest mode of the {label} ({hertz:.3g} Hz at {where}) is within "
+                    f"{RESONANCE:g}× the controller's bandwidth "
+                    f"{scenario.controller.bandwidth_text()}: the loop will excite it",
                     float(t),
                     which[0] if which else None,
-                    float(omega),
+                    float(hertz),
                 )
             )

@@ -121,6 +121,12 @@ class ControllerSection(Section):
             return float(np.sqrt(min(self.kp[:2])))
         return float(self.natural_frequency or DEFAULT_NATURAL_FREQUENCY)
 
+    def bandwidth_text(self) -> str:
+        """The bandwidth as cdpr prints it beside natural frequencies: in Hz, and ωn in the
+        key's unit in brackets, e.g. "1.59 Hz (ωn = 10 rad/s)"."""
+        omega = self.bandwidth()
+        return f"{omega / (2 * np.pi):.3g} Hz (ωn = {omega:g} rad/s)"
+
     def gains(self) -> PIDGains:
         if self.kp is not None:
             return PIDGains(tuple(self.kp), tuple(self.kd), tuple(self.ki))

@@ -191,8 +191,8 @@ class MassivePlant:
             steps = etd_steps if scheme == "etdrk4" else rk4_steps
             if steps > MAX_SUBSTEPS:
                 raise PlantError(
-                    f"the highest modal frequency {omega * factor:.3g} rad/s needs {steps} "
-                    f"{scheme} steps per tick (at most {MAX_SUBSTEPS}): reduce massive.modes or "
+                    f"the highest modal frequency {omega * factor / (2 * np.pi):.3g} Hz needs "
+                    f"{steps} {scheme} steps per tick (at most {MAX_SUBSTEPS}): reduce massive.modes or "
                     "check cables.EA and cables.rhoA"
                 )
         self.tick = self._tick(scheme, steps, rk4_steps)

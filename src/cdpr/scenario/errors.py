@@ -53,7 +53,7 @@ def scenario_error(exc: ValidationError) -> ScenarioError:
         if _format_location(err["loc"]) != location:
             continue
         if err["type"] == "extra_forbidden":
-            message = "unknown key; compare with `cdpr show paper-case1`"
+            message = "unknown key; compare with `cdpr show paper-case1` or docs/scenario.md"
         elif err["type"] == "missing":
             message = "required field is missing"
         elif err["type"] in ("model_type", "dict_type"):
