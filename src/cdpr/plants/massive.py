@@ -192,8 +192,8 @@ class MassivePlant:
             if steps > MAX_SUBSTEPS:
                 raise PlantError(
                     f"the highest modal frequency {omega * factor / (2 * np.pi):.3g} Hz needs "
-                    f"{steps} {scheme} steps per tick (at most {MAX_SUBSTEPS}): reduce massive.modes or "
-                    "check cables.EA and cables.rhoA"
+                    f"{steps} {scheme} steps per tick (at most {MAX_SUBSTEPS}): reduce "
+                    "massive.modes or check cables.EA and cables.rhoA"
                 )
         self.tick = self._tick(scheme, steps, rk4_steps)
         self._work = self._new_work(np.linspace(0.0, 1.0, 2))
