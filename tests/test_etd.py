@@ -149,3 +149,22 @@ def test_several_etd_steps_per_tick_record_the_outputs_at_the_tick_start():
     for steps in (1, 4):
         run = cdpr.simulate(s.override({"simulation.substeps": steps}), "massive")
         assert np.abs(run.tensions_end - reference.tensions_end).max() < 0.02  # N
+
+
+def test_too_many_steps_per_tick_are_refused_naming_the_highest_frequency_in_hz():
+    """Case 2 with 64 modes per cable and a 1 s tick on RK4: the highest mode is the shortest
+    cable's 64th axial one, 64 π √(EA/ρA) / L rad/s = 32 √(EA/ρA) / L Hz (L ≈ 4.47 m from
+    (10, 0) to the EE's nearest corner at the start, (5.6875, 1.1875)); the estimate adds
+    1 % for the coupling to the EE and a little for the shorter chords along the circle."""
+    from cdpr.plants import PlantError, make_plant
+
+    scenario = cdpr.load("paper-case2").override(
+        {"controller.sample_time": 1.0, "massive.modes": 64, "massive.integrator": "rk4"}
+    )
+    plant = make_plant(scenario, "massive")
+    with pytest.raises(PlantError, match="Hz needs") as info:
+        plant.initial_state(scenario.make_trajectory()(0.0)[0])
+    shown = float(str(info.value).split("frequency ")[1].split(" Hz")[0])
+    length = np.hypot(10.0 - 5.6875, 1.1875)
+    axial = 32 * np.sqrt(scenario.cables.EA / scenario.cables.rhoA) / length
+    assert 1.0 <= shown / axial <= 1.05

@@ -136,6 +136,19 @@ def test_modes_near_the_bandwidth_are_reported():
     assert "resonance" not in kinds(slow)
 
 
+def test_the_check_gives_natural_frequencies_in_hz_and_the_bandwidth_in_both_units():
+    """One unit for frequencies (Hz, as ``cdpr workspace``), the controller's ωn in rad/s
+    beside its value in Hz: ωn = 10 rad/s is 10 / 2π = 1.59 Hz."""
+    report = check(cdpr.load("paper-case1"))
+    (ee,) = [row for row in report.table if row[0].startswith("lowest natural frequency, EE")]
+    assert ee[:2] == ("lowest natural frequency, EE on quasi-static cables [Hz]", "1.62")
+    messages = [f.message for f in report.findings if f.kind == "resonance"]
+    assert messages[0].startswith("the lowest mode of the EE on quasi-static cables (1.62 Hz at")
+    for message in messages:
+        assert "the controller's bandwidth 1.59 Hz (ωn = 10 rad/s)" in message
+        assert message.count("rad/s") == 1
+
+
 def test_a_failure_is_explained_physically():
     """The robot of issue 13 with massive cables: the message names the singular crossings,
     the infeasible ticks, the first slack cable and the growth of the error, and clears the
