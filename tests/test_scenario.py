@@ -109,3 +109,38 @@ def test_controller_kind_is_a_registered_one():
         ScenarioError, match="controller.kind = 'lqr': choose one of compensated, model-based, pid"
     ):
         cdpr.load("paper-case1").override({"controller.kind": "lqr"})
+
+
+def test_errors_give_a_missing_keys_meaning_and_a_bounds_unit():
+    """The message reads the key's field (sections.key): a missing EA says what EA is and
+    its unit; a value out of bounds gets its unit; a unitless one [-] none."""
+    data = cdpr.load("paper-case1").to_dict()
+    del data["cables"]["EA"]
+    with pytest.raises(ScenarioError) as info:
+        cdpr.scenario.from_dict(data)
+    assert str(info.value) == (
+        "cables.EA: required field is missing: axial stiffness: Young's modulus times "
+        "cross-section [N]"
+    )
+    base = cdpr.load("paper-case1")
+    for key, value, expected in [
+        (
+            "cables.f_min",
+            -1.0,
+            "cables.f_min = -1.0: Input should be greater than or equal to 0 [N]",
+        ),
+        ("controller.sample_time", 2.0, "less than or equal to 1 [s]"),
+        (
+            "controller.model.rhoA",
+            0.0,
+            "controller.model.rhoA = 0.0: Input should be greater than 0 [kg/m]",
+        ),
+        (
+            "massive.strain_limit",
+            0.9,
+            "massive.strain_limit = 0.9: Input should be less than or equal to 0.5",
+        ),
+    ]:
+        with pytest.raises(ScenarioError) as info:
+            base.override({key: value})
+        assert str(info.value).endswith(expected), key

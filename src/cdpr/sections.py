@@ -35,6 +35,20 @@ def key(description: str, unit: str = "") -> Any:
     return Field(description=description, json_schema_extra={"unit": unit})
 
 
+def field_of(model: type[BaseModel], dotted: str) -> Any:
+    """The pydantic field of ``model`` at a dotted key ("controller.model.EA"; list indices
+    such as "robot.anchors[2]" name the list's field), or None when there is none."""
+    field = None
+    for part in dotted.split("."):
+        if not (isinstance(model, type) and issubclass(model, BaseModel)):
+            return None
+        field = model.model_fields.get(part.split("[")[0])
+        if field is None:
+            return None
+        model = field.annotation
+    return field
+
+
 class _Missing:
     """The type of ``MISSING``: one object, also after pickling (by name)."""
 

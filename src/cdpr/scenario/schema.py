@@ -456,7 +456,7 @@ class ScenarioBase(Section):
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
-            raise scenario_error(exc) from None
+            raise scenario_error(exc, cls) from None
         except FieldProblem as exc:  # raised by a domain constructor outside pydantic's wrapping
             raise ScenarioError(exc.field, exc.value, exc.allowed) from None
 
