@@ -1045,7 +1045,8 @@ def validate(
 
 @app.command()
 def show(scenario: ScenarioArgument, set_: SetOption = None) -> None:
-    """Print the resolved scenario (defaults filled in, overrides applied) as TOML."""
+    """Print the resolved scenario (defaults filled in, overrides applied) as TOML, each
+    key's unit as a comment: a template to copy (every key: docs/scenario.md)."""
     try:
         resolved = resolve(scenario, set_ or [])
     except ScenarioError as exc:

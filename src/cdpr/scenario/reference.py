@@ -159,6 +159,7 @@ def _is_section(annotation: Any) -> bool:
 
 def markdown() -> str:
     """docs/scenario.md: a table of keys per section."""
+    largest = f"{LARGEST:.0e}".replace("e+", "e")
     out = [
         "# Scenario keys",
         "",
@@ -167,7 +168,7 @@ def markdown() -> str:
         "",
         "A scenario file is TOML: a few keys at the top, then one table per section. Every "
         "value is in SI units (the unit column); a number's magnitude is at most "
-        f"{_number(LARGEST)} besides the bounds shown. A key left out takes its default; "
+        f"{largest} besides the bounds shown. A key left out takes its default; "
         '"required" keys must be given, and an "unset" key means what its description says. '
         "`cdpr show NAME` prints a whole scenario with every key, and `cdpr validate FILE` "
         "checks one: an error names the key, the value and what is allowed.",
