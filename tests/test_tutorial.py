@@ -2,6 +2,7 @@
 under the name on their first line, its shell lines run as `cdpr` commands, its Python blocks
 run in one namespace; the numbers it quotes are the numbers the runs give."""
 
+import math
 import re
 import shlex
 from pathlib import Path
@@ -80,3 +81,16 @@ def test_the_numbers_the_tutorial_quotes(walked, result, quoted):
     value = float(re.search(r"(\d+(\.\d+)?) mm", quoted).group(1))
     digits = len(quoted.split(" mm")[0].split(".")[-1]) if "." in quoted.split(" mm")[0] else 0
     assert round(_error_mm(walked / result), digits) == pytest.approx(value)
+
+
+def test_what_the_tutorial_says_of_the_checks_frequencies():
+    """Section 1: both lowest natural frequencies [Hz] of the three-cable robot are above 3×
+    its loop's bandwidth, ωn = 3 rad/s = 3 / 2π = 0.477 Hz, and the check does not warn."""
+    from cdpr.preflight import check
+
+    block = next(text for language, text in steps() if language == "toml")
+    report = check(cdpr.scenario.from_toml(block))
+    assert "3× the loop's bandwidth, 0.477 Hz (ωn = 3 rad/s)" in TUTORIAL.read_text()
+    rows = {row[0]: float(row[1]) for row in report.table if "[Hz]" in row[0]}
+    assert len(rows) == 2 and min(rows.values()) > 3 * 3 / (2 * math.pi)
+    assert all(f.kind != "resonance" for f in report.findings)
