@@ -181,6 +181,7 @@ def circle_waypoints(scenario: cdpr.Scenario, count: int = 24) -> cdpr.Scenario:
             "trajectory.radius": None,
             "trajectory.points": points.tolist(),
             "trajectory.closed": True,
+            "trajectory.interpolation": "spline",
         }
     )
 

@@ -235,7 +235,7 @@ def waypoints() -> str:
     for n in (16, 32, 64, 128):
         angles = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
         points = centre + radius * np.column_stack([np.cos(angles), np.sin(angles)])
-        path = WaypointPath(tuple(map(tuple, points)), closed=True)
+        path = WaypointPath(tuple(map(tuple, points)), closed=True, interpolation="spline")
         s = np.linspace(0.0, path.length, 4000)
         position, _, curvature = path.evaluate(s, np.ones_like(s), np.zeros_like(s))
         inverse = np.abs(path.arc_length(path.parameter(s)) - s).max() / path.length

@@ -1,4 +1,5 @@
-"""Waypoint paths: a spline through points travelled by arc length, in scenarios and both loops."""
+"""Waypoint paths: a spline through points travelled by arc length, in scenarios and both loops
+(the polyline with rounded corners: tests/test_polyline.py)."""
 
 import numpy as np
 import pytest
@@ -9,9 +10,11 @@ from cdpr.scenario import ScenarioError
 from cdpr.trajectory import DoubleS, LinePath, Trajectory, WaypointPath
 
 
-def test_points_on_a_line_give_the_line():
+@pytest.mark.parametrize("interpolation", ["spline", "polyline"])
+def test_points_on_a_line_give_the_line(interpolation):
     line = LinePath((18.0, 4.0), (23.0, 6.0))
-    path = WaypointPath(((18.0, 4.0), (19.0, 4.4), (21.5, 5.4), (23.0, 6.0)))
+    points = ((18.0, 4.0), (19.0, 4.4), (21.5, 5.4), (23.0, 6.0))
+    path = WaypointPath(points, interpolation=interpolation)
     assert path.length == pytest.approx(line.length, rel=1e-14)
     s = np.linspace(0.0, line.length, 101)
     v, a = np.linspace(0.0, 3.0, 101), np.linspace(-2.0, 2.0, 101)
@@ -19,9 +22,11 @@ def test_points_on_a_line_give_the_line():
         np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
 
 
-def test_arc_length_parametrisation_is_exact():
+@pytest.mark.parametrize("interpolation", ["spline", "polyline"])
+def test_arc_length_parametrisation_is_exact(interpolation):
     """|dp/ds| = 1, and p_s, p_ss agree with central differences of the position in s."""
-    path = WaypointPath(((2.0, 1.0), (4.0, 3.0), (7.0, 2.5), (8.0, 5.0), (6.0, 7.0)))
+    points = ((2.0, 1.0), (4.0, 3.0), (7.0, 2.5), (8.0, 5.0), (6.0, 7.0))
+    path = WaypointPath(points, interpolation=interpolation)
     s = np.linspace(0.05, path.length - 0.05, 40)
     one, zero = np.ones_like(s), np.zeros_like(s)
     position, tangent, _ = path.evaluate(s, one, zero)
@@ -37,10 +42,10 @@ def test_arc_length_parametrisation_is_exact():
     np.testing.assert_allclose(
         path.arc_length(path.parameter(s_fine)), s_fine, rtol=0, atol=1e-12 * path.length
     )
-    # the arc length from a fine polyline of the spline (an independent quadrature)
+    # the arc length from fine chords of the curve (an independent quadrature)
     u = np.linspace(0.0, path.knots[-1], 400_001)
-    polyline = np.linalg.norm(np.diff(path.spline(u), axis=0), axis=1).sum()
-    assert path.length == pytest.approx(polyline, rel=1e-9)
+    chords = np.linalg.norm(np.diff(path.curve(u), axis=0), axis=1).sum()
+    assert path.length == pytest.approx(chords, rel=1e-9)
 
 
 def test_closed_splines_through_circle_points_converge_to_the_circle():
@@ -52,7 +57,7 @@ def test_closed_splines_through_circle_points_converge_to_the_circle():
     for n in counts:
         angles = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
         points = centre + radius * np.column_stack([np.cos(angles), np.sin(angles)])
-        path = WaypointPath(tuple(map(tuple, points)), closed=True)
+        path = WaypointPath(tuple(map(tuple, points)), closed=True, interpolation="spline")
         s = np.linspace(0.0, path.length, 4000)
         position, _, curvature = path.evaluate(s, np.ones_like(s), np.zeros_like(s))
         errors.append(
@@ -104,8 +109,11 @@ def test_scenarios_take_waypoints_and_name_their_problems():
         cdpr.load("paper-case1").override(WAYPOINTS | {"trajectory.points": [[20, 5], [20, 5]]})
 
 
-def test_a_waypoint_path_runs_in_the_compiled_loop_as_in_the_python_loop():
-    s = cdpr.load("paper-case1").override(WAYPOINTS | {"simulation.duration": 0.8})
+@pytest.mark.parametrize("interpolation", ["spline", "polyline"])
+def test_a_waypoint_path_runs_in_the_compiled_loop_as_in_the_python_loop(interpolation):
+    s = cdpr.load("paper-case1").override(
+        WAYPOINTS | {"simulation.duration": 0.8, "trajectory.interpolation": interpolation}
+    )
     fast = cdpr.simulate(s, "massive")
     slow = cdpr.simulate(s, "massive", engine="python")
     assert fast.metadata["engine"] == "compiled"
@@ -113,4 +121,4 @@ def test_a_waypoint_path_runs_in_the_compiled_loop_as_in_the_python_loop():
         a, b = np.asarray(getattr(fast, name), float), np.asarray(getattr(slow, name), float)
         scale = 4000.0 if name.startswith("tensions") else 1.0
         assert np.abs(a - b).max() <= 1e-9 * scale, name
-    assert fast.max_tracking_error < 0.05
+    assert fast.max_tracking_error < 0.06  # [m]: the loop follows the corners

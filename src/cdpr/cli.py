@@ -1031,11 +1031,17 @@ def validate(
         str, typer.Argument(metavar="SCENARIO", help="Scenario file (or built-in name).")
     ],
 ) -> None:
-    """Check a scenario file; print 'ok' or the first problem (exit status 2)."""
+    """Check a scenario file; print 'ok' or the first problem (exit status 2), and whether a
+    waypoint path leaves its waypoints' hull."""
     try:
         scenario = load(file)
     except ScenarioError as exc:
         raise fail(str(exc)) from None
+    from .waypoints import hull_warning
+
+    advice = hull_warning(scenario.make_trajectory().path)
+    if advice:
+        labelled(err, "check:", "yellow", advice)
     out.print(
         f"ok: {scenario.name} ({scenario.robot and len(scenario.robot.anchors)} cables, "
         f"{scenario.duration:.3f} s)",

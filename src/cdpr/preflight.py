@@ -120,6 +120,7 @@ def check(scenario, frequencies: bool = True) -> Preflight:
     _length_law(report, scenario)
     _massless(report, W, wrench, times, system.limits)
     _massive(report, scenario, W, times, reference)
+    _path_hull(report, system.trajectory.path, poses, times)
     if frequencies:
         _frequencies(report, scenario, poses, times)
     return report
@@ -363,6 +364,35 @@ def compensated_tensions(system, times) -> tuple[np.ndarray, np.ndarray]:
     state = face.state
     replay(face.step, face.params, state, times, poses, velocities, references, forces, feasible)
     return forces, ~feasible
+
+
+def _path_hull(report, path, poses, times) -> None:
+    """A waypoint path outside its waypoints' convex hull (a spline's overshoot), and whether
+    the infeasible tensions found start there."""
+    from .hull import outside_hull
+    from .waypoints import WaypointPath, hull_advice
+
+    if not isinstance(path, WaypointPath):
+        return
+    distance = outside_hull(np.array(path.points), poses[:, :2])
+    worst = int(np.argmax(distance))
+    if distance[worst] <= path.hull_tolerance:
+        return
+    message = f"{hull_advice(distance[worst], poses[worst])} (t = {times[worst]:.3f} s)"
+    outside = distance > path.hull_tolerance
+    starts = [
+        f.time
+        for f in report.findings
+        if f.kind.startswith("infeasible") and outside[np.searchsorted(times, f.time)]
+    ]
+    if starts:
+        message += (
+            f"; the tensions outside the limits from t = {min(starts):.3f} s come where the "
+            "path is outside the hull"
+        )
+    report.findings.append(
+        Finding("path-hull", False, message, float(times[worst]), value=float(distance[worst]))
+    )
 
 
 def _frequencies(report, scenario, poses, times) -> None:

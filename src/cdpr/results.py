@@ -200,6 +200,20 @@ class Result:
         return self._stored_scenario().make_robot().anchors
 
     @property
+    def waypoints(self) -> np.ndarray:
+        """The waypoints of the run's path [m] (k, 2), robot.scale applied; (0, 2) for a
+        path of another kind."""
+        if "waypoints" in self.metadata:
+            stored = self.metadata["waypoints"]
+            points = [] if stored is None else stored["points"]
+        else:
+            scenario = self._stored_scenario()
+            trajectory = scenario.trajectory
+            points = trajectory.points if trajectory.path == "waypoints" else []
+            points = [[scenario.robot.scale * y, scenario.robot.scale * z] for y, z in points]
+        return np.asarray(points, dtype=float).reshape(-1, 2)
+
+    @property
     def name(self) -> str:
         """The scenario's name."""
         return self.metadata.get("scenario_name", "run")
@@ -350,7 +364,8 @@ class Result:
         """The scenario and plant stored with the result (what ``cdpr run --from`` reruns),
         and notes on how the rerun may differ: the stored scenario edited since it ran (its
         digest does not match), or a compensating controller made before the controllers
-        followed the plant's length law (pinned to the paper's law it then inverted)."""
+        followed the plant's length law (pinned to the paper's law it then inverted), or a
+        waypoint path made when waypoints were always joined by a spline (pinned to it)."""
         from .scenario import from_toml
 
         text, plant = self.metadata.get("scenario"), self.metadata.get("plant")
@@ -376,6 +391,14 @@ class Result:
                 f"{source}: made when the {c.kind} controller always inverted the paper's "
                 'length law; rerunning it as it ran (controller.model.length_law = "paper"; '
                 "leave it unset to follow the plant's law)"
+            )
+        tr = scenario.trajectory
+        if "waypoints" not in self.metadata and tr.path == "waypoints" and not tr.interpolation:
+            scenario = scenario.override({"trajectory.interpolation": "spline"})
+            notes.append(
+                f"{source}: made when waypoints were always joined by a cubic spline; "
+                'rerunning it as it ran (trajectory.interpolation = "spline"; the default '
+                'is now "polyline", which stays inside the waypoints\' hull)'
             )
         return scenario, plant, notes
 

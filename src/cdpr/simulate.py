@@ -33,6 +33,7 @@ from .plants.equilibrium import EquilibriumError
 from .provenance import versions
 from .results import Result
 from .system import System, build
+from .waypoints import WaypointPath
 
 OpenLoop = str | Callable[[float], np.ndarray] | None
 Progress = Callable[[int, int], None]
@@ -135,6 +136,7 @@ def run(
         "open_loop": _describe(open_loop),
         "controller": _controller_name(system.controller),
         "controller_length_law": _inverted_law(system.controller),
+        "waypoints": _waypoints(system.trajectory.path),
         "initial_offset": list(initial_offset) if initial_offset is not None else None,
         "sample_time": system.recording.sample_time,
         "limits": [system.limits.f_min, system.limits.f_max],
@@ -275,6 +277,14 @@ def _inverted_law(controller) -> str:
     limits = getattr(controller, "limits", None)
     paper = getattr(limits, "paper_law", None)
     return "" if paper is None else ("paper" if paper else "exact")
+
+
+def _waypoints(path) -> dict[str, Any] | None:
+    """A waypoint path's points [m] (robot.scale applied) and how they were joined, else
+    None (``Result.waypoints``; a result without the key predates the polyline)."""
+    if not isinstance(path, WaypointPath):
+        return None
+    return {"points": [list(p) for p in path.points], "interpolation": path.interpolation}
 
 
 def _controller_name(controller) -> str | None:

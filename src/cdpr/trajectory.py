@@ -12,6 +12,8 @@ from functools import cached_property
 
 import numpy as np
 
+from .waypoints import WaypointPath
+
 
 @dataclass(frozen=True)
 class DoubleS:
@@ -202,135 +204,6 @@ class LinePath:
             out[..., 0, axis] = start[axis] + s * tangent[axis]
             out[..., 1, axis] = v * tangent[axis]
             out[..., 2, axis] = a * tangent[axis]
-
-
-@dataclass(frozen=True)
-class WaypointPath:
-    """A smooth path through given points: a cubic spline p(u) in the chord-length parameter u,
-    travelled by arc length s.
-
-    points [m]: (k, 2) waypoints, k ≥ 2, consecutive points distinct; closed: the path returns
-    to its first point with continuous tangent and curvature (a periodic spline, k ≥ 3).
-    Straight points give a straight segment; the double-S law limits ṡ, s̈, s⃛ along the
-    path, not the curvature's centripetal acceleration ṡ² κ.
-
-    u(s): a cubic Hermite table of u over s (nodes refined until its error is below
-    ``TABLE_ERROR`` of the path), then one Newton step on the exact arc length
-    S(u) = ∫ |p'| du (4-point Gauss–Legendre from the nearest table node, within one piece of
-    the spline), which leaves an error of
-    order (table error)² κ: far below round-off of the positions.
-    """
-
-    points: tuple[tuple[float, float], ...]
-    closed: bool = False
-    knots: np.ndarray = field(init=False, repr=False, compare=False)
-    spline: object = field(init=False, repr=False, compare=False)
-    arc: np.ndarray = field(init=False, repr=False, compare=False)
-    table: tuple = field(init=False, repr=False, compare=False)
-
-    TABLE_ERROR = 1e-8
-    """Largest error of the table's u(s) relative to the path's parameter range [-]."""
-    _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
-    _LOCAL_NODES, _LOCAL_WEIGHTS = np.polynomial.legendre.leggauss(4)
-
-    def __post_init__(self) -> None:
-        from scipy.interpolate import CubicHermiteSpline, CubicSpline
-
-        points = np.array(self.points, dtype=float)
-        if points.ndim != 2 or points.shape[1] != 2 or len(points) < (3 if self.closed else 2):
-            need = 3 if self.closed else 2
-            raise ValueError(f"points must be at least {need} [y, z] pairs, got {points.shape}")
-        if self.closed and np.array_equal(points[0], points[-1]):
-            points = points[:-1]  # the closing point is implied
-        if self.closed:
-            points = np.vstack([points, points[:1]])
-        gaps = np.linalg.norm(np.diff(points, axis=0), axis=1)
-        if not np.all(gaps > 1e-9 * max(gaps.max(), 1e-300)):
-            k = int(np.argmin(gaps))
-            raise ValueError(f"points[{k}] and points[{k + 1}] coincide; consecutive points differ")
-        knots = np.concatenate([[0.0], np.cumsum(gaps)])
-        spline = CubicSpline(knots, points, bc_type="periodic" if self.closed else "not-a-knot")
-        object.__setattr__(self, "knots", knots)
-        object.__setattr__(self, "spline", spline)
-        ends = self._arc_from(knots[:-1], knots[1:], self._NODES, self._WEIGHTS)
-        object.__setattr__(self, "arc", np.concatenate([[0.0], np.cumsum(ends)]))
-        per_segment = 16
-        while True:
-            fractions = np.linspace(0.0, 1.0, per_segment + 1)[:-1]  # nodes on every knot
-            u = np.append(
-                (knots[:-1, None] + np.outer(np.diff(knots), fractions)).ravel(), knots[-1]
-            )
-            arc = self.arc_length(u)
-            table = CubicHermiteSpline(arc, u, 1.0 / self._speed(u))
-            middle = 0.5 * (u[:-1] + u[1:])
-            error = np.abs(table(self.arc_length(middle)) - middle).max()
-            if error <= self.TABLE_ERROR * knots[-1] or per_segment >= 4096:
-                break
-            per_segment *= 2
-        object.__setattr__(self, "table", (u, arc, table))
-
-    def _derivatives(self, u: np.ndarray):
-        """(p, p', p'') at u from the spline's cubic pieces (one search for all three)."""
-        breaks, c = self.spline.x, self.spline.c  # c: (4, pieces, 2), highest power first
-        piece = np.clip(np.searchsorted(breaks, u, side="right") - 1, 0, len(breaks) - 2)
-        x = (u - breaks[piece])[..., None]
-        c3, c2, c1, c0 = c[0, piece], c[1, piece], c[2, piece], c[3, piece]
-        return (
-            ((c3 * x + c2) * x + c1) * x + c0,
-            (3.0 * c3 * x + 2.0 * c2) * x + c1,
-            (6.0 * c3 * x + 2.0 * c2),
-        )
-
-    def _speed(self, u: np.ndarray) -> np.ndarray:
-        """|dp/du| [-]."""
-        d1 = self._derivatives(u)[1]
-        return np.sqrt(d1[..., 0] ** 2 + d1[..., 1] ** 2)
-
-    def _arc_from(self, start, end, nodes, weights) -> np.ndarray:
-        """∫ |p'(u)| du from ``start`` to ``end`` (arrays) by Gauss–Legendre [m]."""
-        half = 0.5 * (end - start)
-        xi = start[..., None] + half[..., None] * (nodes + 1.0)
-        return half * (self._speed(xi) @ weights)
-
-    def arc_length(self, u: np.ndarray) -> np.ndarray:
-        """Arc length S(u) from the start [m] (16-point Gauss–Legendre from the last knot)."""
-        u = np.asarray(u, dtype=float)
-        segment = np.clip(np.searchsorted(self.knots, u, side="right") - 1, 0, len(self.knots) - 2)
-        start = self.knots[segment]
-        return self.arc[segment] + self._arc_from(start, u, self._NODES, self._WEIGHTS)
-
-    def parameter(self, s: np.ndarray) -> np.ndarray:
-        """Spline parameter u at arc length s [m]: the table's guess and one Newton step."""
-        nodes, arcs, table = self.table
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
-        guess = np.clip(table(s), 0.0, self.knots[-1])
-        node = np.clip(np.searchsorted(nodes, guess, side="right") - 1, 0, len(nodes) - 2)
-        arc = arcs[node] + self._arc_from(
-            nodes[node], guess, self._LOCAL_NODES, self._LOCAL_WEIGHTS
-        )
-        return np.clip(guess - (arc - s) / self._speed(guess), 0.0, self.knots[-1])
-
-    @property
-    def length(self) -> float:
-        """Arc length of the whole path [m]."""
-        return float(self.arc[-1])
-
-    def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., 2):
-        ṗ = ṡ p_s, p̈ = s̈ p_s + ṡ² p_ss with p_s = p'/|p'| and
-        p_ss = (p'' − (p'·p''/|p'|²) p')/|p'|² (primes: derivatives in u)."""
-        position, d1, d2 = self._derivatives(self.parameter(s))
-        speed2 = (d1[..., 0] ** 2 + d1[..., 1] ** 2)[..., None]
-        tangent = d1 / np.sqrt(speed2)
-        along = (d1[..., 0] * d2[..., 0] + d1[..., 1] * d2[..., 1])[..., None]
-        curve = (d2 - (along / speed2) * d1) / speed2
-        v, a = np.asarray(v)[..., None], np.asarray(a)[..., None]
-        return position, v * tangent, a * tangent + v * v * curve
-
-    def evaluate_into(self, s, v, a, out: np.ndarray) -> None:
-        """``evaluate`` written into out (..., 3, 2): rows position, velocity, acceleration."""
-        for row, value in enumerate(self.evaluate(s, v, a)):
-            out[..., row, :] = value
 
 
 Path = CirclePath | LinePath | WaypointPath

@@ -15,9 +15,12 @@ from .style import colors, exaggerate, figure, plant_style, sag_below_chord, sav
 
 
 def plot_paths(results: Mapping, ax) -> None:
-    """Desired and actual EE paths on one axis."""
+    """Desired and actual EE paths on one axis, and the waypoints of a waypoint path."""
     first = next(iter(results.values()))
     ax.plot(first.reference[:, 0], first.reference[:, 1], "k--", lw=1, label="desired")
+    points = first.waypoints
+    if len(points):
+        ax.plot(points[:, 0], points[:, 1], "ko", ms=4, mfc="none", label="waypoints")
     for name, r in results.items():
         ax.plot(r.pose[:, 0], r.pose[:, 1], lw=1.2, **plant_style(r, _own(name, r)))
     ax.set_aspect("equal", adjustable="datalim")

@@ -34,6 +34,7 @@ from ..sections import (
     Section,
 )
 from ..trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
+from ..waypoints import DEFAULT_INTERPOLATION
 from .errors import ScenarioError, scenario_error
 from .overrides import apply, migrate
 
@@ -116,9 +117,13 @@ class TrajectorySection(Section):
     """A path travelled with a double-S law (v_max [m/s], a_max [m/s²], j_max [m/s³]).
 
     circle: center [m], radius [m], start_angle [rad], direction, revolutions.
-    line: start [m], end [m]. waypoints: points [m] (a smooth spline through them, travelled
-    by arc length), closed (back to the first point). orientation [rad] is held; hold [s]
-    follows the motion.
+    line: start [m], end [m]. waypoints: points [m], travelled by arc length; closed (back to
+    the first point); interpolation: "polyline" (the default: straight segments, their corners
+    rounded with continuous curvature, never outside the points' convex hull) or "spline" (a
+    cubic spline through every point, which overshoots them); corner_radius [m]: the
+    polyline's smallest radius of curvature at a corner (default: as round as the segments
+    allow, each blend taking up to half of each segment beside it). orientation [rad] is
+    held; hold [s] follows the motion.
     """
 
     path: Literal["circle", "line", "waypoints"] = "circle"
@@ -131,6 +136,8 @@ class TrajectorySection(Section):
     end: Point | None = None
     points: Annotated[list[Point], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None = None
     closed: bool = False
+    interpolation: Literal["polyline", "spline"] | None = None
+    corner_radius: Length | None = None
     orientation: Real = 0.0
     v_max: Limit
     a_max: Limit
@@ -153,7 +160,25 @@ class TrajectorySection(Section):
                     raise FieldProblem(name, value, f"not used by path = {self.path!r}; remove it")
         if self.closed and self.path != "waypoints":
             raise FieldProblem("closed", True, f"not used by path = {self.path!r}; remove it")
+        if self.interpolation is not None and self.path != "waypoints":
+            raise FieldProblem(
+                "interpolation", self.interpolation, f"not used by path = {self.path!r}; remove it"
+            )
+        if self.corner_radius is not None and self.joined_by != "polyline":
+            kind = self.joined_by
+            used = f"interpolation = {kind!r}" if kind else f"path = {self.path!r}"
+            raise FieldProblem(
+                "corner_radius", self.corner_radius, f"not used by {used}; remove it"
+            )
         return self
+
+    @property
+    def joined_by(self) -> str | None:
+        """How a waypoint path joins its points: ``interpolation``, else the polyline; None
+        for the other paths."""
+        if self.path != "waypoints":
+            return None
+        return self.interpolation or DEFAULT_INTERPOLATION
 
 
 class SimulationSection(Section):
@@ -331,7 +356,9 @@ class ScenarioBase(Section):
                 tr.revolutions,
             )
         elif tr.path == "waypoints":
-            path = WaypointPath(tuple((k * y, k * z) for y, z in tr.points), tr.closed)
+            radius = None if tr.corner_radius is None else k * tr.corner_radius
+            points = tuple((k * y, k * z) for y, z in tr.points)
+            path = WaypointPath(points, tr.closed, tr.joined_by, radius)
         else:
             path = LinePath((k * tr.start[0], k * tr.start[1]), (k * tr.end[0], k * tr.end[1]))
         law = DoubleS(path.length, k * tr.v_max, k * tr.a_max, k * tr.j_max)
