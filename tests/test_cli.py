@@ -199,9 +199,8 @@ def test_show_prints_every_key_set_or_unset_and_reads_back(name):
         expected = {
             f for f in type(model).model_fields if not isinstance(getattr(model, f), BaseModel)
         }
-        unused = (
-            {"start", "end", "points", "center", "radius"} if section == "trajectory" else set()
-        )
+        path_keys = {"start", "end", "points", "center", "radius", "interpolation", "corner_radius"}
+        unused = path_keys if section == "trajectory" else set()
         assert expected - unused <= fields, (section, expected - fields)
     assert "duration: unset; the trajectory with its hold" in done.stdout
     assert package.scenario.from_dict(tomllib.loads(done.stdout)) == scenario

@@ -93,9 +93,9 @@ def test_the_tutorials_square_loop_stays_in_its_square_and_the_spline_does_not()
 def test_the_corners_radius_of_curvature_is_the_one_asked_for(radius, expected):
     """Measured from second differences of the positions: the smallest radius of curvature is
     corner_radius (0.5 m fits the square's corners); unset, the blends take half of the 4 m
-    sides, d = 2 m, and the radius is d cos²(45°) / (1.5 sin 45°). The curvature is
-    continuous: its largest jump between samples halves when the samples are twice as
-    dense."""
+    sides, d = 2 m, and the radius is d cos²(45°) / (1.5 sin 45°). The path passes
+    (3/8) d sin 45° inside the corner (the Bézier's midpoint). The curvature is continuous:
+    its largest jump between samples halves when the samples are twice as dense."""
     path = WaypointPath(SQUARE, True, "polyline", radius)
     jumps = []
     for count in (20001, 40001):
@@ -105,6 +105,9 @@ def test_the_corners_radius_of_curvature_is_the_one_asked_for(radius, expected):
         curvature = np.linalg.norm(second, axis=1)
         jumps.append(np.abs(np.diff(curvature)).max())
     assert 1 / curvature.max() == pytest.approx(expected, rel=1e-4)
+    d = 1.5 * expected * np.sin(np.pi / 4) / np.cos(np.pi / 4) ** 2  # the blend's length
+    inside = np.linalg.norm(position - SQUARE[1], axis=1).min()
+    assert inside == pytest.approx(3 / 8 * d * np.sin(np.pi / 4), rel=1e-6)  # tutorial: 0.53
     assert jumps[1] == pytest.approx(jumps[0] / 2, rel=0.05)
     assert jumps[1] < 0.01 * curvature.max()  # an arc's would be all of it
 
@@ -233,3 +236,37 @@ def test_a_blend_is_the_quartic_bezier_of_its_control_points():
     x = np.linspace(0.0, 2.0, 101)
     np.testing.assert_allclose(path.curve(1.0 + x), bezier(x), rtol=0, atol=1e-14)
     np.testing.assert_array_equal(path.knots, [0.0, 1.0, 3.0, 5.0])
+
+
+def test_tensions_out_of_limits_are_traced_to_the_splines_overshoot(tmp_path):
+    """A spline round [18, 22] × [1.2, 3] on case 1's robot dips to z = 0.33 m, where the
+    motion needs tensions outside the limits: ``cdpr run`` (its pre-flight check) says that
+    they come where the path leaves its waypoints' hull; the polyline through the same
+    points needs none."""
+    from cdpr.preflight import check
+
+    low = {
+        "trajectory.points": [[18.0, 1.2], [22.0, 1.2], [22.0, 3.0], [18.0, 3.0]],
+        "trajectory.v_max": 3.0,
+        "trajectory.a_max": 6.0,
+        "simulation.duration": 1.2,
+    }
+    spline = cdpr.load("paper-case1").override(
+        WAYPOINTS | low | {"trajectory.interpolation": "spline"}
+    )
+    (tmp_path / "low.toml").write_text(spline.to_toml())
+    done = invoke(
+        "run",
+        str(tmp_path / "low.toml"),
+        "--plant",
+        "massless",
+        "--no-figures",
+        "--out",
+        str(tmp_path / "out"),
+    )
+    assert "even with massless cables the motion needs tensions outside" in done.stderr
+    assert "leaves their convex hull by 0.87 m at (y, z) = (20, 0.33" in done.stderr
+    assert "come where the path is outside the hull" in done.stderr
+    polyline = spline.override({"trajectory.interpolation": None})
+    kinds = {f.kind for f in check(polyline, frequencies=False).findings}
+    assert not kinds & {"infeasible-massless", "infeasible-massive", "path-hull"}

@@ -69,7 +69,7 @@ def _error_mm(path: Path) -> float:
         ("cdpr-out/three-cables/massless.nc", "about 0.03 mm on massless cables"),
         ("cdpr-out/three-cables/massive.nc", "29 mm\non massive ones"),
         ("three-cables-mb/massive.nc", "about 0.06 mm"),
-        ("cdpr-out/six-cables/massless.nc", "0.23 mm massless"),
+        ("cdpr-out/six-cables/massless.nc", "0.16 mm massless"),
         ("cdpr-out/six-cables/massive.nc", "6.7 mm massive"),
         ("six-cables-compensated/massive.nc", "compensated controller's\n0.03 mm"),
     ],

@@ -3,6 +3,7 @@
 The double-S law (seven segments: jerk +j, 0, −j, 0, −j, 0, +j) moves a distance h from rest
 to rest with |ṡ| ≤ v, |s̈| ≤ a, |s⃛| ≤ j, covering the cases where v or a are not reached
 (Biagiotti & Melchiorri, *Trajectory Planning for Automatic Machines and Robots*, §3.4).
+Paths: circle and line here, through waypoints in ``waypoints.py``.
 """
 
 from __future__ import annotations

@@ -28,6 +28,9 @@ DEFAULT_INTERPOLATION = "polyline"
 HULL_TOLERANCE = 1e-3
 """A path further than this share of its waypoints' extent outside their convex hull is
 reported (``WaypointPath.hull_excursion``) [-]."""
+STRAIGHT = 1e-9
+"""A blend shorter than this share of the room it has is left out: the turn is negligible,
+of order STRAIGHT · room / corner_radius [rad] [-]."""
 REVERSAL = 1e-9
 """|a + b| below which a corner counts as turning back on itself (a, b unit directions) [-]."""
 
@@ -72,12 +75,12 @@ def polyline_curve(points: np.ndarray, corner_radius: float | None):
             )
         room = min(lengths[k - 1], lengths[k]) / 2
         wanted = room if corner_radius is None else corner_length(sin_half, cos_half, corner_radius)
-        cuts[k] = min(wanted, room)
+        cuts[k] = min(wanted, room) if wanted > STRAIGHT * room else 0.0
     zero = np.zeros(2)
     pieces, spans = [], []  # power coefficients (x⁴ … x⁰) of each piece, its span in x [m]
     for k, (a, length) in enumerate(zip(units, lengths, strict=True)):
         straight = length - cuts[k] - cuts[k + 1]
-        if straight > 1e-12 * length:
+        if straight > 1e-12 * length:  # else the blends meet (round-off apart)
             pieces.append([zero, zero, zero, a, points[k] + cuts[k] * a])
             spans.append(straight)
         d = cuts[k + 1]

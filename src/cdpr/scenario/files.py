@@ -57,6 +57,20 @@ def _unset_keys(scenario: Scenario) -> dict[str, list[tuple[str, str]]]:
         model.append(("length_law", f"the massive plant's, {scenario.controller_length_law()!r}"))
     if model:
         unset["[controller.model]"] = model
+    trajectory = scenario.trajectory
+    if trajectory.path == "waypoints":
+        joined = []
+        if trajectory.interpolation is None:
+            joined.append(("interpolation", f"{trajectory.joined_by!r}"))
+        if trajectory.joined_by == "polyline" and trajectory.corner_radius is None:
+            joined.append(
+                (
+                    "corner_radius",
+                    "as round as the segments allow (half of each corner's shorter segment)",
+                )
+            )
+        if joined:
+            unset["[trajectory]"] = joined
     if scenario.simulation.duration is None:
         unset["[simulation]"] = [
             ("duration", f"the trajectory with its hold, {scenario.duration:.6g} s")
