@@ -270,3 +270,31 @@ def test_tensions_out_of_limits_are_traced_to_the_splines_overshoot(tmp_path):
     polyline = spline.override({"trajectory.interpolation": None})
     kinds = {f.kind for f in check(polyline, frequencies=False).findings}
     assert not kinds & {"infeasible-massless", "infeasible-massive", "path-hull"}
+
+
+def test_a_spline_out_of_the_frame_is_told_its_overshoot():
+    """A rectangle [3, 9] × [1.5, 4.5] on the tutorial's six-cable robot: the spline dips to
+    z = 1.5 − 9/7 m, out of the frame, and the error says so; the polyline fits."""
+    anchors = [[0.0, 0.0], [12.0, 0.0], [24.0, 0.0], [24.0, 12.0], [12.0, 12.0], [0.0, 12.0]]
+    six = cdpr.load("paper-case1").override(
+        WAYPOINTS
+        | {
+            "robot.anchors": anchors,
+            "robot.attachments": [
+                [-0.3, -0.3],
+                [0, -0.3],
+                [0.3, -0.3],
+                [0.3, 0.3],
+                [0, 0.3],
+                [-0.3, 0.3],
+            ],
+            "trajectory.points": [[3.0, 1.5], [9.0, 1.5], [9.0, 4.5], [3.0, 4.5]],
+        }
+    )
+    assert six.make_trajectory().path.interpolation == "polyline"
+    with pytest.raises(
+        ScenarioError,
+        match=r"leaves the frame .* by 1.29 m at \(y, z\) = \(6, "
+        r"0.2143\) m",
+    ):
+        six.override({"trajectory.interpolation": "spline"})

@@ -34,7 +34,7 @@ from ..sections import (
     Section,
 )
 from ..trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
-from ..waypoints import DEFAULT_INTERPOLATION
+from ..waypoints import DEFAULT_INTERPOLATION, hull_warning
 from .errors import ScenarioError, scenario_error
 from .overrides import apply, migrate
 
@@ -314,6 +314,7 @@ class ScenarioBase(Section):
             ) from None
         if not inside.all():
             bad = corners[np.argmin(inside)]
+            overshoot = hull_warning(traj.path)  # a spline's, out of its points' hull
             if self.trajectory.path == "circle":
                 centre = np.array([self.trajectory.center]) * self.robot.scale
                 centre_in = polygon_contains(robot.frame(), centre)[0]
@@ -331,7 +332,8 @@ class ScenarioBase(Section):
                     "a suspended robot's EE must stay below its anchors, within their span"
                     if robot.suspended
                     else "it must stay inside the anchors' polygon"
-                ),
+                )
+                + (f"; {overshoot}" if overshoot else ""),
             )
 
     # -- domain objects ---------------------------------------------------------------------
