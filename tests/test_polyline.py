@@ -2,6 +2,7 @@
 default), the report of a spline leaving its waypoints' hull, stored runs made before it."""
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -298,3 +299,19 @@ def test_a_spline_out_of_the_frame_is_told_its_overshoot():
         r"0.2143\) m",
     ):
         six.override({"trajectory.interpolation": "spline"})
+
+
+def test_a_result_stored_before_the_polyline_reruns_the_path_it_ran():
+    """tests/data/square-loop-spline-0.1.0.nc: 0.3 s of the tutorial's loop on the massless
+    plant, written by cdpr before waypoints had an interpolation (its scenario has no such
+    key). Rerun from the file, the reference is the stored one to the last bit; the polyline
+    would have run another."""
+    stored = cdpr.Result.load(Path(__file__).parent / "data" / "square-loop-spline-0.1.0.nc")
+    assert "interpolation" not in stored.metadata["scenario"]
+    scenario, plant, notes = stored.stored_run("old.nc")
+    assert len(notes) == 1 and "always joined by a cubic spline" in notes[0]
+    rerun = cdpr.simulate(scenario, plant)
+    np.testing.assert_array_equal(rerun.reference, stored.reference)
+    np.testing.assert_array_equal(rerun.pose, stored.pose)
+    polyline = cdpr.simulate(scenario.override({"trajectory.interpolation": None}), plant)
+    assert np.abs(polyline.reference - stored.reference).max() > 1e-5
