@@ -35,6 +35,7 @@ from ..sections import (
     key,
 )
 from ..trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
+from ..waypoints import DEFAULT_INTERPOLATION, hull_warning
 from .errors import ScenarioError, scenario_error
 from .overrides import apply, migrate
 
@@ -164,13 +165,28 @@ class TrajectorySection(Section):
     ] = None
     points: Annotated[
         Annotated[list[Point], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None,
-        key(
-            'the points [y, z] a smooth spline passes through; required by path = "waypoints"', "m"
-        ),
+        key('the points [y, z] the path passes through; required by path = "waypoints"', "m"),
     ] = None
     closed: Annotated[
-        bool, key('the spline returns to the first point (path = "waypoints" only)')
+        bool, key('the path returns to the first point (path = "waypoints" only)')
     ] = False
+    interpolation: Annotated[
+        Literal["polyline", "spline"] | None,
+        key(
+            'how the waypoints are joined (path = "waypoints" only); unset: "polyline", straight '
+            "segments whose corners are rounded with continuous curvature, never outside the "
+            'points\' convex hull; "spline": a cubic spline through every point, which '
+            "overshoots them"
+        ),
+    ] = None
+    corner_radius: Annotated[
+        Length | None,
+        key(
+            "the polyline's smallest radius of curvature at a corner; unset: as round as the "
+            "segments allow (each blend takes up to half of each segment beside it)",
+            "m",
+        ),
+    ] = None
     orientation: Annotated[Real, key("the EE's orientation, held along the path", "rad")] = 0.0
     v_max: Annotated[Limit, key("the double-S law's speed limit along the path", "m/s")]
     a_max: Annotated[Limit, key("the double-S law's acceleration limit", "m/s²")]
@@ -193,7 +209,25 @@ class TrajectorySection(Section):
                     raise FieldProblem(name, value, f"not used by path = {self.path!r}; remove it")
         if self.closed and self.path != "waypoints":
             raise FieldProblem("closed", True, f"not used by path = {self.path!r}; remove it")
+        if self.interpolation is not None and self.path != "waypoints":
+            raise FieldProblem(
+                "interpolation", self.interpolation, f"not used by path = {self.path!r}; remove it"
+            )
+        if self.corner_radius is not None and self.joined_by != "polyline":
+            kind = self.joined_by
+            used = f"interpolation = {kind!r}" if kind else f"path = {self.path!r}"
+            raise FieldProblem(
+                "corner_radius", self.corner_radius, f"not used by {used}; remove it"
+            )
         return self
+
+    @property
+    def joined_by(self) -> str | None:
+        """How a waypoint path joins its points: ``interpolation``, else the polyline; None
+        for the other paths."""
+        if self.path != "waypoints":
+            return None
+        return self.interpolation or DEFAULT_INTERPOLATION
 
 
 class SimulationSection(Section):
@@ -364,6 +398,7 @@ class ScenarioBase(Section):
             ) from None
         if not inside.all():
             bad = corners[np.argmin(inside)]
+            overshoot = hull_warning(traj.path)  # a spline's, out of its points' hull
             if self.trajectory.path == "circle":
                 centre = np.array([self.trajectory.center]) * self.robot.scale
                 centre_in = polygon_contains(robot.frame(), centre)[0]
@@ -381,7 +416,8 @@ class ScenarioBase(Section):
                     "a suspended robot's EE must stay below its anchors, within their span"
                     if robot.suspended
                     else "it must stay inside the anchors' polygon"
-                ),
+                )
+                + (f"; {overshoot}" if overshoot else ""),
             )
 
     # -- domain objects ---------------------------------------------------------------------
@@ -406,7 +442,9 @@ class ScenarioBase(Section):
                 tr.revolutions,
             )
         elif tr.path == "waypoints":
-            path = WaypointPath(tuple((k * y, k * z) for y, z in tr.points), tr.closed)
+            radius = None if tr.corner_radius is None else k * tr.corner_radius
+            points = tuple((k * y, k * z) for y, z in tr.points)
+            path = WaypointPath(points, tr.closed, tr.joined_by, radius)
         else:
             path = LinePath((k * tr.start[0], k * tr.start[1]), (k * tr.end[0], k * tr.end[1]))
         law = DoubleS(path.length, k * tr.v_max, k * tr.a_max, k * tr.j_max)
