@@ -309,7 +309,7 @@ def test_show_writes_a_long_array_a_row_per_line():
     path = Path(__file__).parents[1] / "examples" / "waypoints.toml"
     text = invoke("show", str(path)).stdout
     lines = shown_section(text, "[trajectory]")
-    start = lines.index("points = [          # [m]")
+    start = next(i for i, line in enumerate(lines) if re.fullmatch(r"points = \[ +# \[m\]", line))
     points = package.load(str(path)).trajectory.points
     assert lines[start + 1 : start + 2 + len(points)] == [
         *(f"    [{y!r}, {z!r}]," for y, z in points),
