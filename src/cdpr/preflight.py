@@ -1,4 +1,5 @@
-"""Pre-flight check of a planned run: what the trajectory asks of the robot, before simulating.
+"""Pre-flight check of a planned run: what the trajectory asks of the robot and of the
+scenario's own controller, before simulating.
 
 Along the reference, at every controller tick of the run:
 
@@ -7,14 +8,16 @@ Along the reference, at every controller tick of the run:
   EE's radius of gyration √(J/M));
 - with massless cables, the exact tension margin of the wrench the motion needs,
   w = (M p̈*_y, M (p̈*_z + g), J θ̈*) (``workspace.feasibility``);
-- with massive cables, the tensions the compensated controller computes on the reference
-  (perfect tracking: the length law, the sagging cables' end force, their inertia; all terms),
-  whether they stay within the limits, and how far they are from the massless ones: a PID
-  meets that difference as a disturbance, of order |ΔF| / (M ωn²) in position;
+- with massive cables, the commands that make the massive plant follow the reference (its own
+  model inverted tick by tick: ``needed_commands``) and whether they stay within the limits;
+  for a controller other than the PID, its own commands on the reference (``replayed_commands``);
+  for the PID, the error it makes by meeting the force those commands add as a disturbance
+  (``disturbance.pid_error``);
 - at poses along the path, the lowest natural frequencies of the massive plant (the EE on its
   quasi-static cables and the cables with the EE held) against the controller's bandwidth.
 
-A finding is a problem (the plan is not sound: ``cdpr check`` exits 1) or advice.
+A finding is a problem (the plan is not sound: ``cdpr check`` exits 1) or advice; each names
+the controller it judges.
 """
 
 from __future__ import annotations
@@ -37,9 +40,6 @@ COMPENSATING = ("compensated", "model-based")
 """The controller kinds that invert a length law."""
 FREQUENCY_POSES = 9
 """Poses along the path where the natural frequencies are computed [-]."""
-MASSLESS_TICKS = 3000
-"""Most ticks at which the massless tensions are compared with the massive ones (every k-th
-tick of a longer run) [-]."""
 
 
 @dataclass(frozen=True)
@@ -115,11 +115,11 @@ def check(scenario, frequencies: bool = True) -> Preflight:
     )
     W = np.array([robot.structure_matrix(p) for p in poses])
     report = Preflight(scenario.name)
-    _geometry(report, robot, W, times)
+    _geometry(report, scenario, robot, W, times)
     _stiffness(report, scenario)
     _length_law(report, scenario)
-    _massless(report, W, wrench, times, system.limits)
-    _massive(report, scenario, W, times, reference)
+    _massless(report, scenario, W, wrench, times, system.limits)
+    _massive(report, scenario, W, wrench, times)
     if frequencies:
         _frequencies(report, scenario, poses, times)
     return report
@@ -137,8 +137,8 @@ def _stiffness(report, scenario) -> None:
                 True,
                 f"at f_max = {cables.f_max:g} N the cables stretch by {100 * strain:.3g} % "
                 f"(EA = {cables.EA:g} N), past massive.strain_limit = {limit:g}: the length "
-                "law L = l (1 − T/EA) holds for T ≪ EA only; raise cables.EA or lower "
-                "cables.f_max",
+                f"law L = l (1 − T/EA) that turns the commands of {_named(scenario)} into "
+                "lengths holds for T ≪ EA only; raise cables.EA or lower cables.f_max",
                 value=float(strain),
             )
         )
@@ -174,7 +174,7 @@ def inverted_law(scenario) -> str:
     return scenario.controller_length_law()
 
 
-def _geometry(report, robot, W, times) -> None:
+def _geometry(report, scenario, robot, W, times) -> None:
     from .robot import condition_number
 
     condition = condition_number(robot, W)
@@ -199,7 +199,7 @@ def _geometry(report, robot, W, times) -> None:
                 True,
                 f"the path crosses singular poses of the structure matrix at t = {listed} s "
                 "(the cable lines meet in a point: no tensions can resist a moment about it, "
-                "and the controller loses authority nearby)",
+                f"and {_named(scenario)} loses authority nearby)",
                 float(crossings[0]),
             )
         )
@@ -210,7 +210,7 @@ def _geometry(report, robot, W, times) -> None:
                 False,
                 f"the structure matrix is ill-conditioned at t = {times[worst]:.3f} s "
                 f"(condition {condition[worst]:.3g} > {CONDITION_ADVICE:g}): wrench errors "
-                "there cost that many times more tension",
+                f"of {_named(scenario)} there cost that many times more tension",
                 float(times[worst]),
                 value=float(condition[worst]),
             )
@@ -229,7 +229,7 @@ def _times(values) -> str:
     return f"t = {shown}{' …' if len(values) > 4 else ''} s"
 
 
-def _massless(report, W, wrench, times, limits) -> None:
+def _massless(report, scenario, W, wrench, times, limits) -> None:
     from .workspace.feasibility import tension_margin
 
     margin = tension_margin(W, wrench, limits.f_min, limits.f_max)
@@ -258,110 +258,209 @@ def _massless(report, W, wrench, times, limits) -> None:
             f"even with massless cables the motion needs tensions outside "
             f"[{limits.f_min:g}, {limits.f_max:g}] N from t = {times[first]:.3f} s "
             f"({_ticks(int(short.sum()))}); at t = {times[worst]:.3f} s the best tensions miss "
-            f"the limits by {-margin.margin[worst]:.0f} N ({', '.join(outside) or 'singular'})",
+            f"the limits by {-margin.margin[worst]:.0f} N ({', '.join(outside) or 'singular'}): "
+            f"no controller, {_named(scenario)} included, can follow there",
             float(times[first]),
             value=float(margin.margin[worst]),
         )
     )
 
 
-def _massive(report, scenario, W, times, reference) -> None:
-    """The compensated controller's tensions on the reference (perfect tracking)."""
-    from .controllers.options import TERMS
-    from .distribution import improved_closed_form
-    from .system import build
-
-    compensated = scenario.override(
-        {"controller.kind": "compensated", "controller.terms": list(TERMS)}
-    )
-    system = build(compensated, "massive")
-    robot, limits = system.robot, system.limits
-    needed, infeasible = compensated_tensions(system, times)
-    gravity = scenario.simulation.gravity
-    stride = -(-len(times) // MASSLESS_TICKS)
-    change = []
-    for k in range(0, len(times), stride):
-        accel = reference[k, 2]
-        w = np.array(
-            [robot.mass * accel[0], robot.mass * (accel[1] + gravity), robot.inertia * accel[2]]
-        )
-        massless = improved_closed_form(W[k], w, limits.f_min, limits.f_max)
-        change.append(W[k][:2] @ (needed[k] - massless.forces))
-    force = np.linalg.norm(np.array(change), axis=1)
-    outside = int(infeasible.sum())
-    counted = _ticks(outside)
-    worst = int(np.argmax(force))
-    when = times[stride * worst]
+def _massive(report, scenario, W, wrench, times) -> None:
+    """The commands that make the massive plant follow the reference, those of the scenario's
+    own controller there, and (for the PID) the error it will make by ignoring the cables' mass."""
+    limits, kind = scenario.cables, scenario.controller.kind
+    needed, short = needed_commands(scenario, times)
+    bounds = f"[{limits.f_min:g}, {limits.f_max:g}]"
     report.table.append(
         (
-            "tensions needed, massive cables [N]",
-            f"{needed.min():.0f} … {needed.max():.0f}",
-            f"{counted} outside [{limits.f_min:g}, {limits.f_max:g}]",
+            "commands the motion needs, massive cables [N]",
+            _range(needed),
+            f"{_ticks(int(short.sum()))} outside {bounds}",
         )
     )
-    report.table.append(
-        (
-            "force the cables' mass adds [N]",
-            f"{force[worst]:.3g}",
-            f"t = {when:.3f} s",
-        )
-    )
-    if infeasible.any():
-        first = int(np.argmax(infeasible))
+    if short.any():
+        first = int(np.argmax(short))
         report.findings.append(
             Finding(
                 "infeasible-massive",
                 True,
-                f"with massive cables the motion needs tensions outside "
-                f"[{limits.f_min:g}, {limits.f_max:g}] N from t = {times[first]:.3f} s "
-                f"({counted}; the cables' weight, sag and inertia included)",
+                f"with massive cables, following the reference needs commands outside {bounds} N "
+                f"from t = {times[first]:.3f} s ({_ticks(int(short.sum()))}; {_range(needed)} N: "
+                f"the massive plant's own model inverted, the cables' weight, sag, inertia and "
+                f"length law included): {_named(scenario)} cannot follow there",
                 float(times[first]),
+                value=float(_farthest(needed, limits)),
             )
         )
-    bandwidth = scenario.controller.bandwidth()
-    estimate = force[worst] / (robot.mass * bandwidth**2)
+    if kind != "pid":
+        _own_commands(report, scenario, times, needed, short)
+    disturbance = np.einsum("kij,kj->ki", W, needed) - wrench
+    force = np.linalg.norm(disturbance[:, :2], axis=1)
+    worst = int(np.argmax(force))
+    report.table.append(
+        ("force the cables' mass adds [N]", f"{force[worst]:.3g}", f"t = {times[worst]:.3f} s")
+    )
+    if kind == "pid":
+        _pid_error(report, scenario, disturbance, force, times)
+
+
+def _pid_error(report, scenario, disturbance, force, times) -> None:
+    """The PID's error under the force the cables' mass adds (``disturbance.pid_error``)."""
+    from .disturbance import pid_error
+    from .robot import Robot
+
+    robot: Robot = scenario.make_robot()
+    errors = pid_error(disturbance, robot.mass, robot.inertia, scenario.controller_settings())
+    position = np.linalg.norm(errors[:, :2], axis=1)
+    worst = int(np.argmax(position))
+    estimate = float(position[worst])
     report.table.append(
         (
-            "PID error from ignoring the cables' mass, estimate [mm]",
+            "pid error from the cables' mass, estimate [mm]",
             f"{1e3 * estimate:.3g}",
-            f"|ΔF| / (M ωn²), ωn = {bandwidth:g} rad/s",
+            f"t = {times[worst]:.3f} s; its loop on a rigid EE under that force",
         )
     )
-    feasible = not any(f.kind.startswith("infeasible") for f in report.findings)
-    if scenario.controller.kind == "pid" and estimate > ERROR_ADVICE and feasible:
+    sound = report.sound
+    if estimate > ERROR_ADVICE and sound:
+        push = int(np.argmax(force))
         report.findings.append(
             Finding(
                 "controller",
                 False,
                 f"the cables' mass changes the force the motion needs by up to "
-                f"{force[worst]:.3g} N (t = {when:.3f} s); the PID, designed for "
-                f"massless cables, meets it as a disturbance: expect errors of order "
-                f"{1e3 * estimate:.3g} mm at ωn = {bandwidth:g} rad/s. controller.kind = "
-                '"compensated" or "model-based" model it (docs/control.md)',
-                float(when),
-                value=float(estimate),
+                f"{force[push]:.3g} N (t = {times[push]:.3f} s); the pid controller, designed "
+                f"for massless cables, meets it as a disturbance: expect an error of about "
+                f"{1e3 * estimate:.3g} mm (t = {times[worst]:.3f} s; its loop on a rigid EE "
+                'under that force, docs/workspace.md). controller.kind = "compensated" or '
+                '"model-based" model it (docs/control.md)',
+                float(times[worst]),
+                value=estimate,
             )
         )
 
 
-def compensated_tensions(system, times) -> tuple[np.ndarray, np.ndarray]:
-    """Forces [N] (ticks, n) and feasibility flags (ticks,) of ``system``'s controller when the
-    EE follows the reference exactly, by its compiled step (``kernels.replay``)."""
+def _own_commands(report, scenario, times, needed, short) -> None:
+    """What the scenario's own controller (not the PID) commands on the reference."""
+    from .system import build
+
+    limits, kind = scenario.cables, scenario.controller.kind
+    own, clamped = replayed_commands(build(scenario, "massive"), times)
+    bounds = f"[{limits.f_min:g}, {limits.f_max:g}]"
+    report.table.append(
+        (
+            f"commands of the {kind} controller on the reference [N]",
+            _range(own),
+            f"{_ticks(int(clamped.sum()))} clamped to {bounds}",
+        )
+    )
+    if not clamped.any():
+        return
+    first = int(np.argmax(clamped))
+    why = (
+        "as the plant needs"
+        if short.any()
+        else "although the massive plant's own model needs commands within them "
+        f"({_range(needed)} N): the {kind} controller's model of the cables does not fit "
+        "this robot (docs/workspace.md)"
+    )
+    report.findings.append(
+        Finding(
+            "infeasible-controller",
+            True,
+            f"the {kind} controller, replayed on the reference, finds no commands within "
+            f"{bounds} N from t = {times[first]:.3f} s ({_ticks(int(clamped.sum()))}, clamped "
+            f"there), {why}",
+            float(times[first]),
+        )
+    )
+
+
+def _named(scenario) -> str:
+    return f"the {scenario.controller.kind} controller"
+
+
+def _range(commands) -> str:
+    return f"{commands.min():.0f} … {commands.max():.0f}"
+
+
+def _farthest(commands, limits) -> float:
+    """The command farthest outside [f_min, f_max] [N]."""
+    low, high = commands.min(), commands.max()
+    return low if limits.f_min - low >= high - limits.f_max else high
+
+
+WIDENED = 1.0
+"""Where the plant's needs leave the limits, the inversion is repeated with the limits
+widened by WIDENED × (f_max − f_min) on each side (their mean kept), to show the commands
+unclamped [-]."""
+
+
+def needed_scenario(scenario):
+    """The scenario whose controller inverts the massive plant's own model: the model-based
+    controller with the plant's cables, modes and length law."""
+    return scenario.override(
+        {
+            "controller.kind": "model-based",
+            "controller.model.EA": None,
+            "controller.model.rhoA": None,
+            "controller.model.length_law": None,
+            "controller.model.modes": scenario.massive.modes,
+        }
+    )
+
+
+def needed_commands(scenario, times) -> tuple[np.ndarray, np.ndarray]:
+    """The commands [N] (ticks, n) that make the massive plant follow the reference of
+    ``scenario`` at ``times`` [s] (``needed_scenario``, replayed), and the ticks (ticks,) where
+    they leave [f_min, f_max]; there the commands are those of the limits widened
+    (``WIDENED``): unclamped."""
+    from .system import build
+
+    system = build(needed_scenario(scenario), "massive")
+    commands, short = replayed_commands(system, times)
+    if short.any():
+        spread = WIDENED * (scenario.cables.f_max - scenario.cables.f_min)
+        wide, _ = replayed_commands(system, times, widen=spread)
+        commands = np.where(short[:, None], wide, commands)
+    return commands, short
+
+
+def replayed_commands(system, times, widen: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Forces [N] (ticks, n) and infeasibility flags (ticks,) of ``system``'s controller when
+    the EE follows the reference exactly: its compiled step (``kernels.replay``), or its
+    Python ``command`` where it has no compiled face. ``widen`` [N]: the tension limits of a
+    compensating controller's inversion widened by that on each side."""
     from .engine.reference import CHUNK, References
     from .kernels.replay import replay
 
-    controller = system.controller.compiled()
-    face = controller.face()
-    ts, ticks = system.recording.sample_time, len(times) - 1
+    controller = system.controller
+    ts, ticks, n = system.recording.sample_time, len(times) - 1, system.robot.n_cables
     rows = References(system.trajectory, ts, controller.reference_offsets, ticks)
     references = np.concatenate([rows.chunk(k) for k in range(0, ticks + 1, CHUNK)])
+    forces = np.zeros((len(times), n))
+    feasible = np.zeros(len(times), dtype=np.bool_)
+    if not hasattr(controller, "compiled"):
+        controller.reset()
+        for k, t in enumerate(times):
+            row = references[k]
+            command = controller.command(float(t), row[0, 0], row[0, 1], row)
+            forces[k], feasible[k] = command.forces, command.feasible
+        return forces, ~feasible
+    face = controller.compiled().face()
+    params = face.params
+    if widen:
+        from .kernels.inversion import Limits
+
+        lim = params.limits
+        params = params._replace(
+            limits=Limits(lim.f_min - widen, lim.f_max + widen, lim.EA, lim.paper_law)
+        )
     poses = np.ascontiguousarray(references[:, 0, 0])
     velocities = np.ascontiguousarray(references[:, 0, 1])
-    forces = np.zeros((len(times), system.robot.n_cables))
-    feasible = np.zeros(len(times), dtype=np.bool_)
     times = np.ascontiguousarray(times, dtype=float)
-    state = face.state
-    replay(face.step, face.params, state, times, poses, velocities, references, forces, feasible)
+    replay(face.step, params, face.state, times, poses, velocities, references, forces, feasible)
     return forces, ~feasible
 
 
@@ -394,8 +493,8 @@ def _frequencies(report, scenario, poses, times) -> None:
                     "resonance",
                     False,
                     f"the lowest mode of the {label} ({omega:.3g} rad/s, {omega / 2 / np.pi:.3g}"
-                    f" Hz at {where}) is within {RESONANCE:g}× the controller's bandwidth "
-                    f"ωn = {bandwidth:g} rad/s: the loop will excite it",
+                    f" Hz at {where}) is within {RESONANCE:g}× the bandwidth of "
+                    f"{_named(scenario)}, ωn = {bandwidth:g} rad/s: the loop will excite it",
                     float(t),
                     which[0] if which else None,
                     float(omega),
