@@ -13,6 +13,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
 
 from test_massive_dynamics import irvine_symmetric_roots  # noqa: E402
+from test_preflight import estimate_and_run  # noqa: E402
 from test_workspace import (  # noqa: E402
     CROSS,
     lp_margin,
@@ -23,7 +24,6 @@ from test_workspace import (  # noqa: E402
 
 import cdpr  # noqa: E402
 from cdpr.cable import catenary  # noqa: E402
-from cdpr.preflight import check  # noqa: E402
 from cdpr.scenario import from_toml  # noqa: E402
 from cdpr.workspace import tension_margin  # noqa: E402
 from cdpr.workspace.frequencies import natural_modes  # noqa: E402
@@ -31,7 +31,6 @@ from cdpr.workspace.grid import _statics_model  # noqa: E402
 from cdpr.workspace.sag import sagging_margin  # noqa: E402
 
 G = 9.81
-GALLERY = Path(__file__).parents[1] / "examples" / "gallery"
 
 
 def table(header: list[str], rows: list[list[str]]) -> str:
@@ -190,25 +189,13 @@ def limits_and_spectrum() -> str:
 
 
 def estimates() -> str:
-    cases = [
-        ("paper-case1", 10.0),
-        ("paper-case1", 3.0),
-        ("paper-case2", 10.0),
-        ("paper-case2", 3.0),
-        (GALLERY / "six-cables.toml", 10.0),
-        (GALLERY / "eight-cables.toml", 10.0),
-        (GALLERY / "three-cables-suspended.toml", 4.0),
-    ]
     rows = []
-    for case, wn in cases:
-        scenario = cdpr.load(case).override({"controller.natural_frequency": wn})
-        report = check(scenario, frequencies=False)
-        estimate = next(f.value for f in report.findings if f.kind == "controller")
-        measured = cdpr.simulate(scenario, "massive").max_tracking_error
-        name = case if isinstance(case, str) else case.stem
+    for robot, wn in ESTIMATES:
+        estimate, _, run = estimate_and_run(robot, wn)
+        measured = run.max_tracking_error
         rows.append(
             [
-                name,
+                robot,
                 f"{wn:g}",
                 f"{1e3 * estimate:.3g}",
                 f"{1e3 * measured:.3g}",
@@ -218,6 +205,20 @@ def estimates() -> str:
     return table(
         ["robot", "ωn [rad/s]", "estimate [mm]", "PID on massive cables [mm]", "ratio"], rows
     )
+
+
+ESTIMATES = [
+    ("paper-case1", 10.0),
+    ("paper-case1", 3.0),
+    ("paper-case2", 10.0),
+    ("paper-case2", 3.0),
+    ("six-cables", 10.0),
+    ("eight-cables", 10.0),
+    ("three-cables-suspended", 4.0),
+    ("three-cables (tutorial)", 3.0),
+    ("six-cables (tutorial)", 10.0),
+]
+"""The robots (``test_preflight.ROBOTS``) and bandwidths [rad/s] of the estimate's table."""
 
 
 if __name__ == "__main__":

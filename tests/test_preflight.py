@@ -1,6 +1,7 @@
 """The pre-flight check (cdpr check) and failures explained: the robot of issue 13, whose path
 crosses a pose where its three cable lines meet, and the paper's cases."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,19 @@ from cdpr.cli import app
 from cdpr.preflight import check
 
 SINGULAR = Path(__file__).parent / "data" / "three-cables-singular.toml"
+ROOT = Path(__file__).parents[1]
+GALLERY = ROOT / "examples" / "gallery"
+TUTORIAL = ROOT / "docs" / "tutorial.md"
+
+
+def tutorial_robot(name: str) -> cdpr.Scenario:
+    """The scenario file the tutorial saves as ``name`` (its TOML block of that first line)."""
+    from cdpr.scenario import from_toml
+
+    for text in re.findall(r"```toml\n(.*?)```", TUTORIAL.read_text(), flags=re.S):
+        if text.splitlines()[0].lstrip("# ").strip() == name:
+            return from_toml(text)
+    raise LookupError(name)
 
 
 def kinds(report) -> set[str]:
@@ -46,36 +60,16 @@ def test_the_papers_plans_are_sound(case):
     assert report.sound, [f.message for f in report.findings if f.problem]
 
 
-@pytest.mark.parametrize(
-    "case, wn, measured",
-    [
-        ("paper-case1", 10.0, 22.1e-3),
-        ("paper-case1", 3.0, 247.7e-3),
-        ("paper-case2", 10.0, 4.59e-3),
-    ],
-)
-def test_the_pid_error_estimate_is_of_the_order_of_the_run(case, wn, measured):
-    """|ΔF| / (M ωn²), with ΔF the force the cables' mass adds, against the PID's measured
-    maximum error on the massive plant (docs/control.md): within a factor 1.5 (measured
-    1.21, 1.20 and 0.87)."""
-    scenario = cdpr.load(case).override({"controller.natural_frequency": wn})
-    report = check(scenario, frequencies=False)
-    (advice,) = [f for f in report.findings if f.kind == "controller"]
-    assert 1 / 1.5 < advice.value / measured < 1.5
-    compensated = check(scenario.override({"controller.kind": "compensated"}), False)
-    assert "controller" not in kinds(compensated)  # no advice to a compensating controller
-
-
 def test_the_compiled_replay_is_the_controllers_python_command():
     """The pre-flight's compiled replay of the compensated controller on the reference against
     its Python ``command`` tick by tick (the reference implementation): equal to 1e-9 N."""
     from cdpr.engine.reference import References
-    from cdpr.preflight import compensated_tensions
+    from cdpr.preflight import replayed_commands
 
     scenario = cdpr.load("paper-case2").override({"controller.kind": "compensated"})
     system = cdpr.build(scenario, "massive")
     times = np.arange(301) * 1e-3
-    forces, infeasible = compensated_tensions(system, times)
+    forces, infeasible = replayed_commands(system, times)
     controller = system.controller
     controller.reset()
     rows = References(system.trajectory, 1e-3, controller.reference_offsets, 300)
@@ -87,12 +81,98 @@ def test_the_compiled_replay_is_the_controllers_python_command():
     assert not infeasible.any()
 
 
+def test_the_check_judges_the_scenarios_own_controller():
+    """The tutorial's suspended robot: its PID runs with 0 clamped ticks, and its check finds
+    the plan sound (it used to judge the compensated controller in its place); with
+    controller.kind = compensated the check finds that controller's commands clamped on the
+    reference and says why, and that controller's run clamps too."""
+    scenario = tutorial_robot("three-cables.toml")
+    pid = check(scenario, frequencies=False)
+    assert pid.sound, [f.message for f in pid.findings]
+    assert not any("compensated controller" in row[0] for row in pid.table)
+    compensated = scenario.override({"controller.kind": "compensated"})
+    report = check(compensated, frequencies=False)
+    (own,) = [f for f in report.findings if f.kind == "infeasible-controller"]
+    assert own.problem and "the compensated controller, replayed on the reference" in own.message
+    assert "the massive plant's own model needs commands within them" in own.message
+    assert "infeasible-massive" not in kinds(report)
+    assert cdpr.simulate(compensated, "massive").infeasible_ticks > 0
+
+
+@pytest.mark.parametrize(
+    "case, kind, changes",
+    [
+        ("singular", "pid", {}),
+        ("paper-case1", "compensated", {"cables.EA": 1000.0}),
+        ("paper-case1", "model-based", {"massive.length_law": "exact"}),
+        ("paper-case1", "pid", {}),
+        ("steel", "pid", {}),
+    ],
+)
+def test_every_finding_names_the_controller_it_judges(case, kind, changes):
+    """Singular crossings and massless tensions outside the limits (the robot of issue 13),
+    soft cables, another length law, the PID's error and modes near the bandwidth (case 1),
+    the massive plant's needs outside the limits (the steel rig): each finding names the
+    scenario's controller."""
+    if case == "singular":
+        base = cdpr.load(SINGULAR)
+    elif case == "steel":
+        base = steel_rig()
+    else:
+        base = cdpr.load(case)
+    if kind == "model-based":
+        changes = changes | {"controller.model.length_law": "paper"}
+    scenario = base.override({"controller.kind": kind, **changes})
+    report = check(scenario, frequencies=case == "paper-case1" and kind == "pid")
+    assert report.findings
+    for finding in report.findings:
+        assert f"the {kind} controller" in finding.message, finding.message
+
+
+def steel_rig(f_min: float = 100.0) -> cdpr.Scenario:
+    """The gallery's suspended rig made of 8 mm steel wire (its README), 0.5 s of its run."""
+    return cdpr.load(GALLERY / "three-cables-suspended.toml").override(
+        {"cables.EA": 4e6, "cables.rhoA": 0.25, "cables.f_min": f_min, "simulation.duration": 0.5}
+    )
+
+
+def test_commands_the_plant_needs_outside_the_limits_are_shown_unclamped():
+    """The steel rig with f_min = 150 N: at rest at its start pose its middle rope needs a
+    command of 106 N (the paper's length law through the plant's own static equilibrium,
+    found by Newton's method: T = EA (1 − L/l)). The check's first commands agree to 0.3 N
+    (they are for the middle of the first tick, where the jerk-limited start has accelerated
+    the 200 kg rig by j_max dt / 2: 0.2 N), its table and finding show them below f_min (not
+    clamped to it), and the PID's run clamps."""
+    from cdpr.plants import make_plant
+    from cdpr.preflight import needed_commands
+
+    scenario = steel_rig(f_min=150.0)
+    pose = scenario.make_trajectory()(0.0)[0]
+    rest = make_plant(scenario, "massive").equilibrium(pose)
+    chords = np.linalg.norm(scenario.make_robot().cable_vectors(pose), axis=1)
+    expected = scenario.cables.EA * (1.0 - rest.unstretched_lengths / chords)
+    assert expected[1] < 150.0 < expected[[0, 2]].min()
+    times = np.arange(11) * 1e-3
+    needed, short = needed_commands(scenario, times)
+    np.testing.assert_allclose(needed[0], expected, rtol=0, atol=0.3)
+    assert short.all()
+    report = check(scenario, frequencies=False)
+    (row,) = [r for r in report.table if r[0].startswith("commands the motion needs")]
+    assert row[1].split(" … ")[0] == f"{expected[1]:.0f}" and "outside [150, 20000]" in row[2]
+    (finding,) = [f for f in report.findings if f.kind == "infeasible-massive"]
+    assert finding.problem and finding.value == pytest.approx(expected[1], abs=0.1)
+    assert cdpr.simulate(scenario, "massive").infeasible_ticks > 0
+
+
 def test_cables_too_soft_for_their_tensions_are_a_problem_not_a_traceback():
     """EA = 1000 N with f_max = 4000 N: 400 % strain, past the 5 % overstretch limit; the
-    massive plant cannot even be linearised there (tension ≥ EA), which the check survives."""
+    massive plant cannot even be linearised there (tension ≥ EA), which the check survives;
+    nor does it invert the massive model there."""
     report = check(cdpr.load("paper-case1").override({"cables.EA": 1000.0}))
     (soft,) = [f for f in report.findings if f.kind == "stiffness"]
     assert soft.problem and soft.value == pytest.approx(4.0, rel=1e-12)
+    assert kinds(report) == {"stiffness"}
+    assert ("commands the motion needs, massive cables [N]", "not computed", "") in report.table
     assert "stiffness" not in kinds(check(cdpr.load("paper-case1"), frequencies=False))
 
 
@@ -202,3 +282,62 @@ def test_a_run_that_fails_on_one_plant_still_reports_the_other(tmp_path, monkeyp
     for name in ("massless.nc", "massive.nc", "comparison-error.png", "comparison-path.png"):
         assert (tmp_path / "out" / name).is_file(), name
     assert cdpr.Result.load(tmp_path / "out" / "massive.nc").status == "failed"
+
+
+ROBOTS = {
+    "paper-case1": lambda: cdpr.load("paper-case1"),
+    "paper-case2": lambda: cdpr.load("paper-case2"),
+    **{p.stem: (lambda p=p: cdpr.load(p)) for p in sorted(GALLERY.glob("*.toml"))},
+    "three-cables (tutorial)": lambda: tutorial_robot("three-cables.toml"),
+    "six-cables (tutorial)": lambda: tutorial_robot("six-cables.toml"),
+}
+"""The robots whose PID runs measure the check's error estimate (docs/workspace.md)."""
+ACCURACY = 0.10
+"""The estimate's stated accuracy on those runs, inside the loop's linear range [-]."""
+BEYOND_LINEAR = {("paper-case1", 3.0)}
+"""The runs that leave the loop's linear range (docs/workspace.md says which and why)."""
+
+
+def estimate_and_run(robot: str, wn: float):
+    """The check's PID error estimate [m] for ``robot`` at ωn [rad/s], its report, and the
+    PID's run on the massive plant."""
+    scenario = ROBOTS[robot]().override({"controller.natural_frequency": wn})
+    report = check(scenario, frequencies=False)
+    (advice,) = [f for f in report.findings if f.kind == "controller"]
+    return advice.value, report, cdpr.simulate(scenario, "massive")
+
+
+def documented_estimates() -> list[list[str]]:
+    """The rows of docs/workspace.md's table of the estimate against the runs."""
+    text = (ROOT / "docs" / "workspace.md").read_text()
+    table = text.split("| robot | ωn [rad/s] | estimate [mm] |")[1].split("\n\n")[0]
+    return [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines()[2:]]
+
+
+def test_the_estimates_table_covers_the_gallery_the_papers_cases_and_the_tutorial():
+    rows = documented_estimates()
+    assert {row[0] for row in rows} == set(ROBOTS)
+    assert f"within {100 * ACCURACY:.0f} % of the runs" in (ROOT / "README.md").read_text()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("row", documented_estimates(), ids=lambda row: f"{row[0]}-{row[1]}")
+def test_the_pid_error_estimate_is_what_the_docs_say_against_a_live_run(row):
+    """Each row of docs/workspace.md recomputed: the estimate and the PID's maximum error on
+    the massive plant (a live run) to the digits shown, their ratio within ACCURACY of 1
+    except where the docs say the run leaves the loop's linear range (there the estimate is
+    low); and the plan is sound, as every such run has no infeasible tick or the check says
+    why."""
+    robot, wn = row[0], float(row[1])
+    estimate, report, run = estimate_and_run(robot, wn)
+    measured = run.max_tracking_error
+    assert [row[2], row[3], row[4]] == [
+        f"{1e3 * estimate:.3g}",
+        f"{1e3 * measured:.3g}",
+        f"{estimate / measured:.2f}",
+    ]
+    if (robot, wn) in BEYOND_LINEAR:
+        assert estimate < measured and run.infeasible_ticks > 0
+    else:
+        assert abs(estimate / measured - 1) <= ACCURACY
+        assert report.sound and run.infeasible_ticks == 0

@@ -119,7 +119,10 @@ def check(scenario, frequencies: bool = True) -> Preflight:
     _stiffness(report, scenario)
     _length_law(report, scenario)
     _massless(report, scenario, W, wrench, times, system.limits)
-    _massive(report, scenario, W, wrench, times)
+    if "stiffness" in {f.kind for f in report.findings}:  # the massive model does not hold
+        report.table.append(("commands the motion needs, massive cables [N]", "not computed", ""))
+    else:
+        _massive(report, scenario, W, wrench, times)
     if frequencies:
         _frequencies(report, scenario, poses, times)
     return report

@@ -37,9 +37,10 @@ from .kernels.cache import cache_folder
 STAGES = (("plant", "controllers"), ("model-based", "rest"))
 """The warm-up's parts, two stages of two run side by side; a stage starts when the one before
 has cached what it needs. Stage 1: the massive plant's kernels (with the PID), and the
-controllers on the massless plant with the pre-flight check's replay; stage 2: the
-model-based controller (it holds a massive model of its own), and the rest (the compensated
-controller on the massive plant, the check's natural modes, the Python loop)."""
+controllers on the massless plant; stage 2: the model-based controller (it holds a massive
+model of its own) with the pre-flight check (its replays of the model-based step and of
+another controller, its natural modes), and the rest (the compensated controller on the
+massive plant, the Python loop)."""
 PARTS = tuple(part for stage in STAGES for part in stage)
 SHORT = {"simulation.duration": 0.003, "simulation.shape_every": 1}
 """A run of three ticks that reaches every kernel of a full one (recording shapes too)."""
@@ -109,14 +110,15 @@ def _run_part(part: str) -> None:
             run("pid", "massless")
             run("compensated", "massless")
             _plant_pointers(cases[0], "massless")
-            check(load("paper-case2").override(SHORT), frequencies=False)
         elif part == "model-based":
             run("model-based", "massive")
             run("model-based", "massless")
             _stamp(["model-based"], ["massless", "massive"])
+            # the check inverts the plant's model by the model-based step and replays the
+            # scenario's own controller: both replays, and the natural modes
+            check(load("paper-case2").override(SHORT | {"controller.kind": "compensated"}))
         else:
             run("compensated", "massive")
-            check(load("paper-case2").override(SHORT))
             _stamp(["pid", "compensated"], ["massless", "massive"])
             for plant in ("massless", "massive"):
                 for kind in ("pid", "compensated", "model-based"):
