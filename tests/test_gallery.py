@@ -3,6 +3,7 @@ runs against both plants; a suspended robot may hang below its anchors."""
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import cdpr
@@ -24,8 +25,14 @@ def test_the_gallery_has_its_three_robots_and_their_figures():
 
 @pytest.mark.parametrize("path", ROBOTS, ids=lambda p: p.stem)
 def test_a_gallery_robot_is_sound_and_runs(path):
+    """Sound, with the PID error its README section says the check estimates (to its
+    digits); and 0.3 s of each plant."""
     scenario = cdpr.load(path)
-    assert check(scenario, frequencies=False).sound
+    report = check(scenario, frequencies=False)
+    assert report.sound
+    (advice,) = [f for f in report.findings if f.kind == "controller"]
+    section = (GALLERY / "README.md").read_text().split(f"## `{path.name}`")[1].split("\n## ")[0]
+    assert f"the check estimates {1e3 * advice.value:.2g} mm" in section
     short = scenario.override({"simulation.duration": 0.3})
     for plant in ("massless", "massive"):
         result = cdpr.simulate(short, plant)
@@ -42,3 +49,29 @@ def test_a_suspended_robot_hangs_below_its_anchors_and_only_if_it_says_so():
     assert line.make_robot().frame()[:, 1].min() == 0.0  # down to the ground
     with pytest.raises(ScenarioError, match="collinear.*robot.suspended"):
         line.override({"robot.suspended": False})
+
+
+@pytest.mark.slow
+def test_the_steel_rig_needs_commands_below_f_min_as_its_readme_says():
+    """The suspended rig made of steel wire: the ticks where the commands its massive plant
+    needs leave the limits, the lowest of them, and the PID run's clamped ticks, as
+    examples/gallery/README.md and docs/workspace.md quote them."""
+    import re
+
+    from cdpr.preflight import needed_commands
+    from cdpr.recording import Recording
+
+    rig = cdpr.load(GALLERY / "three-cables-suspended.toml").override(
+        {"cables.EA": 4e6, "cables.rhoA": 0.25}
+    )
+    ticks = Recording.of(rig, rig.duration).ticks + 1
+    needed, short = needed_commands(rig, np.arange(ticks) * rig.controller.sample_time)
+    clamped = cdpr.simulate(rig, "massive").infeasible_ticks
+    readme = " ".join((GALLERY / "README.md").read_text().split())
+    workspace = " ".join((GALLERY.parents[1] / "docs" / "workspace.md").read_text().split())
+    numbers = f"{short.sum()} of the run's {ticks} ticks (down to {needed.min():.0f} N"
+    assert numbers.replace("-", "−") in readme
+    assert f"{short.sum()} of the {ticks} ticks" in workspace
+    assert f"down to {needed.min():.0f} N".replace("-", "−") in workspace
+    for text in (readme, workspace):
+        assert re.search(rf"the PID.s run clamps on {clamped} ticks", text)

@@ -96,7 +96,29 @@ def test_the_check_judges_the_scenarios_own_controller():
     assert own.problem and "the compensated controller, replayed on the reference" in own.message
     assert "the massive plant's own model needs commands within them" in own.message
     assert "infeasible-massive" not in kinds(report)
-    assert cdpr.simulate(compensated, "massive").infeasible_ticks > 0
+    clamped = cdpr.simulate(compensated, "massive").infeasible_ticks
+    quoted = re.search(r"its commands clamp at f_min on\s+(\d+) ticks", TUTORIAL.read_text())
+    assert clamped == int(quoted.group(1)) > 0
+
+
+def test_the_tutorial_says_what_the_check_prints():
+    """Its suspended robot: sound, no mode near the bandwidth (the EE's lowest, quoted in Hz,
+    to its digits), the PID's error estimate to the millimetre; its six-cable robot: sound,
+    the estimate to its digits."""
+    text = " ".join(TUTORIAL.read_text().split())
+    three = check(tutorial_robot("three-cables.toml"))
+    assert three.sound and "resonance" not in kinds(three)
+    (row,) = [r for r in three.table if r[0].startswith("lowest natural frequency, EE")]
+    hertz = float(row[1]) / (1.0 if "[Hz]" in row[0] else 2 * np.pi)
+    assert f"the lowest mode of the EE on its cables, {hertz:.2g} Hz, is well above" in text
+    (advice,) = [f for f in three.findings if f.kind == "controller"]
+    assert f"will miss by about {1e3 * advice.value:.0f} mm" in text
+    six = check(tutorial_robot("six-cables.toml"), frequencies=False)
+    (advice,) = [f for f in six.findings if f.kind == "controller"]
+    assert six.sound
+    assert (
+        f"finds the plan sound and estimates an error of about {1e3 * advice.value:.2g} mm" in text
+    )
 
 
 @pytest.mark.parametrize(
