@@ -186,6 +186,18 @@ def test_commands_the_plant_needs_outside_the_limits_are_shown_unclamped():
     assert cdpr.simulate(scenario, "massive").infeasible_ticks > 0
 
 
+def test_a_massive_plant_that_cannot_start_is_a_problem_not_a_traceback():
+    """Case 2 with a 400 kg EE: no static equilibrium within the limits at the start pose.
+    The check says that the massive plant cannot start, for the reason the run then gives."""
+    scenario = cdpr.load("paper-case2").override({"robot.mass": 400.0, "simulation.duration": 0.05})
+    report = check(scenario, frequencies=False)
+    (start,) = [f for f in report.findings if f.kind == "massive-start"]
+    assert start.problem and "the pid controller" in start.message
+    with pytest.raises(cdpr.SimulationError, match="cannot start") as info:
+        cdpr.simulate(scenario, "massive")
+    assert start.message.split(": ", 1)[1] in str(info.value)
+
+
 def test_cables_too_soft_for_their_tensions_are_a_problem_not_a_traceback():
     """EA = 1000 N with f_max = 4000 N: 400 % strain, past the 5 % overstretch limit; the
     massive plant cannot even be linearised there (tension ≥ EA), which the check survives;

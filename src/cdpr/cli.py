@@ -670,9 +670,10 @@ def check(
         typer.Option(metavar="SECONDS", help="Simulated time [s] (sets simulation.duration)."),
     ] = None,
 ) -> None:
-    """Pre-flight check of a planned run: singular poses, tensions with massless and massive
-    cables, natural frequencies against the bandwidth. Exit 0 when the plan is sound, 1 when
-    it is not."""
+    """Pre-flight check of a planned run, for the scenario's own controller: singular poses,
+    tensions with massless cables, the commands the massive plant needs and those the
+    controller gives, the PID's error from the cables' mass, natural frequencies against the
+    bandwidth. Exit 0 when the plan is sound, 1 when it is not."""
     try:
         resolved = resolve(scenario, set_ or [], duration)
         check_fits(resolved)
@@ -680,7 +681,10 @@ def check(
         raise fail(str(exc)) from None
     with SetupNotice(f"{resolved.name} · pre-flight check"):
         report = run_check(resolved)
-    table = Table(title=f"{resolved.name}: pre-flight check", title_justify="left")
+    table = Table(
+        title=f"{resolved.name}: pre-flight check of the {resolved.controller.kind} controller",
+        title_justify="left",
+    )
     for column in ("quantity", "value", "where"):
         table.add_column(column, justify="right" if column == "value" else "left")
     for row in report.table:

@@ -272,8 +272,23 @@ def _massless(report, scenario, W, wrench, times, limits) -> None:
 def _massive(report, scenario, W, wrench, times) -> None:
     """The commands that make the massive plant follow the reference, those of the scenario's
     own controller there, and (for the PID) the error it will make by ignoring the cables' mass."""
+    from .plants import PlantError
+    from .plants.equilibrium import EquilibriumError
+
     limits, kind = scenario.cables, scenario.controller.kind
-    needed, short = needed_commands(scenario, times)
+    try:
+        needed, short = needed_commands(scenario, times)
+    except (EquilibriumError, PlantError) as exc:  # no start: the massive run fails there
+        report.table.append(("commands the motion needs, massive cables [N]", "not computed", ""))
+        report.findings.append(
+            Finding(
+                "massive-start",
+                True,
+                f"the massive plant cannot start the run of {_named(scenario)}: {exc}",
+                0.0,
+            )
+        )
+        return
     bounds = f"[{limits.f_min:g}, {limits.f_max:g}]"
     report.table.append(
         (
