@@ -40,6 +40,10 @@ COMPENSATING = ("compensated", "model-based")
 """The controller kinds that invert a length law."""
 FREQUENCY_POSES = 9
 """Poses along the path where the natural frequencies are computed [-]."""
+WIDENED = 1.0
+"""Where the plant's needs leave the limits, the inversion is repeated with the limits
+widened by WIDENED × (f_max − f_min) on each side (their mean kept), to show the commands
+unclamped [-]."""
 
 
 @dataclass(frozen=True)
@@ -326,9 +330,8 @@ def _massive(report, scenario, W, wrench, times) -> None:
 def _pid_error(report, scenario, disturbance, force, times) -> None:
     """The PID's error under the force the cables' mass adds (``disturbance.pid_error``)."""
     from .disturbance import pid_error
-    from .robot import Robot
 
-    robot: Robot = scenario.make_robot()
+    robot = scenario.make_robot()
     errors = pid_error(disturbance, robot.mass, robot.inertia, scenario.controller_settings())
     position = np.linalg.norm(errors[:, :2], axis=1)
     worst = int(np.argmax(position))
@@ -340,8 +343,7 @@ def _pid_error(report, scenario, disturbance, force, times) -> None:
             f"t = {times[worst]:.3f} s; its loop on a rigid EE under that force",
         )
     )
-    sound = report.sound
-    if estimate > ERROR_ADVICE and sound:
+    if estimate > ERROR_ADVICE and report.sound:
         push = int(np.argmax(force))
         report.findings.append(
             Finding(
@@ -361,18 +363,22 @@ def _pid_error(report, scenario, disturbance, force, times) -> None:
 
 def _own_commands(report, scenario, times, needed, short) -> None:
     """What the scenario's own controller (not the PID) commands on the reference."""
+    from .plants import PlantError
+    from .plants.equilibrium import EquilibriumError
     from .system import build
 
     limits, kind = scenario.cables, scenario.controller.kind
-    own, clamped = replayed_commands(build(scenario, "massive"), times)
-    bounds = f"[{limits.f_min:g}, {limits.f_max:g}]"
-    report.table.append(
-        (
-            f"commands of the {kind} controller on the reference [N]",
-            _range(own),
-            f"{_ticks(int(clamped.sum()))} clamped to {bounds}",
+    label = f"commands of the {kind} controller on the reference [N]"
+    try:
+        own, clamped = replayed_commands(build(scenario, "massive"), times)
+    except (EquilibriumError, PlantError) as exc:  # its own massive model has no start
+        report.table.append((label, "not computed", ""))
+        report.findings.append(
+            Finding("controller-start", True, f"the {kind} controller cannot start: {exc}", 0.0)
         )
-    )
+        return
+    bounds = f"[{limits.f_min:g}, {limits.f_max:g}]"
+    report.table.append((label, _range(own), f"{_ticks(int(clamped.sum()))} clamped to {bounds}"))
     if not clamped.any():
         return
     first = int(np.argmax(clamped))
@@ -407,12 +413,6 @@ def _farthest(commands, limits) -> float:
     """The command farthest outside [f_min, f_max] [N]."""
     low, high = commands.min(), commands.max()
     return low if limits.f_min - low >= high - limits.f_max else high
-
-
-WIDENED = 1.0
-"""Where the plant's needs leave the limits, the inversion is repeated with the limits
-widened by WIDENED × (f_max − f_min) on each side (their mean kept), to show the commands
-unclamped [-]."""
 
 
 def needed_scenario(scenario):
