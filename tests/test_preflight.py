@@ -99,6 +99,12 @@ def test_the_check_judges_the_scenarios_own_controller():
     clamped = cdpr.simulate(compensated, "massive").infeasible_ticks
     quoted = re.search(r"its commands clamp at f_min on\s+(\d+) ticks", TUTORIAL.read_text())
     assert clamped == int(quoted.group(1)) > 0
+    (needs,) = [r for r in report.table if r[0].startswith("commands the motion needs")]
+    told = " ".join((ROOT / "docs" / "workspace.md").read_text().split())
+    assert (
+        f"from t = {own.time:.2f} s on, although the plant needs {needs[1].split(' … ')[0]} N "
+        f"or more: its run clamps on {clamped} ticks"
+    ) in told
 
 
 def test_the_tutorial_says_what_the_check_prints():
