@@ -25,11 +25,12 @@ STYLE = {
 
 
 @contextmanager
-def styled() -> Iterator[None]:
-    """The project's figure style for what is drawn and saved inside the block."""
+def styled(changes: dict | None = None) -> Iterator[None]:
+    """The project's figure style (with ``changes`` to it) for what is drawn and saved inside
+    the block."""
     import matplotlib
 
-    with matplotlib.rc_context(STYLE):
+    with matplotlib.rc_context(STYLE | (changes or {})):
         yield
 
 
@@ -51,7 +52,9 @@ def colors(n: int) -> np.ndarray:
 
 
 def save(fig, path: Path, formats: Sequence[str]) -> list[Path]:
-    """Save ``fig`` as ``path`` with each suffix in ``formats``, atomically."""
+    """Save ``fig`` as ``path`` with each suffix in ``formats``, atomically (its log axes
+    labelled plainly first: ``plain_log_labels``)."""
+    plain_log_labels(fig)
     out = []
     for fmt in formats:
         target = Path(path).with_suffix(f".{fmt}")
@@ -59,6 +62,41 @@ def save(fig, path: Path, formats: Sequence[str]) -> list[Path]:
             atomic_write(target, lambda tmp, f=fmt: fig.savefig(tmp, format=f, bbox_inches="tight"))
         )
     return out
+
+
+def log_scale(ax, which: str = "y") -> None:
+    """A log ``which`` axis ("x" or "y") of ``ax`` labelled with plain numbers (0.01, 1,
+    100): matplotlib's own labels are mathtext (10^x), which the style's literal text would
+    show as its source. Set it before the figure's layout, which measures the labels."""
+    getattr(ax, f"set_{which}scale")("log")
+    axis = getattr(ax, f"{which}axis")
+    axis.set_major_formatter(_plain_log_formatter(labelOnlyBase=True))
+    axis.set_minor_formatter(_plain_log_formatter(labelOnlyBase=False))
+
+
+def plain_log_labels(fig) -> None:
+    """Every log axis of ``fig`` still labelled by matplotlib's mathtext formatter given
+    ``log_scale``'s plain labels (a last resort: the layout measured the other labels)."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            if isinstance(axis.get_major_formatter(), LogFormatterSciNotation):
+                axis.set_major_formatter(_plain_log_formatter(labelOnlyBase=True))
+            if isinstance(axis.get_minor_formatter(), LogFormatterSciNotation):
+                axis.set_minor_formatter(_plain_log_formatter(labelOnlyBase=False))
+
+
+def _plain_log_formatter(labelOnlyBase: bool):
+    """matplotlib's LogFormatter (labels at decades, and between them on short axes) with
+    numbers written as %g."""
+    from matplotlib.ticker import LogFormatter
+
+    class PlainLogFormatter(LogFormatter):
+        def _num_to_string(self, x, vmin, vmax):
+            return f"{x:g}"
+
+    return PlainLogFormatter(labelOnlyBase=labelOnlyBase)
 
 
 def plant_style(result, label: str = "") -> dict:
@@ -75,6 +113,22 @@ def exaggerate(shapes: np.ndarray, factor: float) -> np.ndarray:
     frac = np.linspace(0.0, 1.0, shapes.shape[1])[None, :, None]
     chord = start + frac * (end - start)
     return chord + factor * (shapes - chord)
+
+
+VISIBLE_SAG = 0.04
+"""The largest sag drawn as this share of the frame's size [-] (``visible_exaggeration``)."""
+
+
+def visible_exaggeration(shapes: np.ndarray, anchors: np.ndarray) -> float:
+    """A round factor (1, 2, 5, 10, 20, …) [-] that draws the largest sag below the chord in
+    ``shapes`` (..., n, points, 2) [m] at about ``VISIBLE_SAG`` of the frame spanned by
+    ``anchors`` [m]; 1 when it shows true to scale."""
+    sag = np.abs(sag_below_chord(shapes.reshape(-1, *shapes.shape[-2:]))).max()
+    wanted = VISIBLE_SAG * np.ptp(anchors, axis=0).max() / max(sag, 1e-300)
+    if wanted <= 1:
+        return 1.0
+    decade = 10.0 ** np.floor(np.log10(wanted))
+    return float(max(m for m in (1, 2, 5) if m * decade <= wanted) * decade)
 
 
 def sag_below_chord(shapes: np.ndarray) -> np.ndarray:

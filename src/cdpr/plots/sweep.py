@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from ..plants import style as plant_style
-from .style import figure, plain_ticks, save, styled
+from .keys import axis_label, wants_log_axis
+from .style import figure, log_scale, plain_ticks, save, styled
 
 LABELS = {
     "max_tracking_error": ("maximum tracking error", 1e3, "mm"),
@@ -49,6 +50,11 @@ def _numeric(values) -> bool:
     return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
 
 
+def _log(axis) -> bool:
+    """A log x axis: a log range, or values geometric or spanning more than a decade."""
+    return axis.log or wants_log_axis(axis.values)
+
+
 def _line(result, out_dir, metric, formats):
     axis = result.spec.axes[0]
     title, factor, unit = _label(metric)
@@ -66,16 +72,16 @@ def _line(result, out_dir, metric, formats):
             color=style["color"],
             label=style["label"],
         )
-    if axis.log:
-        ax.set_xscale("log")
+    if numeric and _log(axis):
+        log_scale(ax, "x")
     if numeric:
         plain_ticks(ax, x)
     else:
         ax.set_xticks(x, [str(v) for v in axis.values])
     drawn = np.concatenate([factor * result.values(metric, p) for p in result.spec.plants])
     if metric in ("max_tracking_error", "rms_tracking_error") and np.any(drawn > 0):
-        ax.set_yscale("log")
-    ax.set_xlabel(axis.key)
+        log_scale(ax, "y")
+    ax.set_xlabel(axis_label(axis.key))
     ax.set_ylabel(f"{title} [{unit}]")
     ax.set_title(f"{result.spec.scenario.name}: {title} versus {axis.key}")
     ax.legend(fontsize=8)
@@ -120,12 +126,12 @@ def _lines_by_name(result, out_dir, metric, formats):
             ms=3,
             label=f"{style['label']}, {name}",
         )
-    if axis.log:
-        ax.set_xscale("log")
+    if _log(axis):
+        log_scale(ax, "x")
     plain_ticks(ax, x)
     if metric in ("max_tracking_error", "rms_tracking_error") and np.isfinite(ax.dataLim.y0):
-        ax.set_yscale("log")
-    ax.set_xlabel(axis.key)
+        log_scale(ax, "y")
+    ax.set_xlabel(axis_label(axis.key))
     ax.set_ylabel(f"{title} [{unit}]")
     ax.set_title(f"{result.spec.scenario.name}: {title} versus {axis.key}, by {names.key}")
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
@@ -151,8 +157,8 @@ def _heat_map(result, out_dir, metric, formats):
             [f"{v:.3g}" if isinstance(v, float) else str(v) for v in first.values],
             fontsize=7,
         )
-        ax.set_xlabel(second.key)
-        ax.set_ylabel(first.key)
+        ax.set_xlabel(axis_label(second.key))
+        ax.set_ylabel(axis_label(first.key))
         ax.set_title(plant_style(plant)["label"], fontsize=9)
         fig.colorbar(image, ax=ax, label=f"{title} [{unit}]")
     fig.suptitle(f"{result.spec.scenario.name}: {title}", fontsize=9)

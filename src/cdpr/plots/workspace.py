@@ -22,7 +22,8 @@ import numpy as np
 from .style import colors, figure, save, styled
 
 MASSLESS = "#9ecae1"
-SINGULAR = "0.45"
+SINGULAR_MARK = {"marker": "o", "ms": 1.6, "mew": 0, "color": "0.2"}
+"""Singular poses: a dot each, a thin line along a singular curve whatever the grid step."""
 VECTOR_CELLS = 40_000
 """Maps of more cells are drawn as images in vector files (SVG): a quadrilateral path per
 cell made a map of 150 000 poses take 6 minutes and 1.4 kB a pose to write [-]."""
@@ -99,26 +100,28 @@ def _edges(values: np.ndarray) -> np.ndarray:
 
 def _feasible(result, robot, path, target, formats):
     from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     ds = result.dataset
     massless = ds.feasible_massless.all("theta").values
     massive = ds.feasible_massive.all("theta").values
-    singular = ds.singular.any("theta").values
     code = np.where(massless & massive, 3, np.where(massless, 1, np.where(massive, 2, 0)))
-    code = np.where(singular, 4, code)
     fig = _new_figure(robot)
     ax = fig.subplots()
-    cmap = ListedColormap(["white", MASSLESS, "#fdae6b", "#3182bd", SINGULAR])
+    cmap = ListedColormap(["white", MASSLESS, "#fdae6b", "#3182bd"])
     ax.pcolormesh(
         _edges(ds.y.values),
         _edges(ds.z.values),
         code,
         cmap=cmap,
         vmin=-0.5,
-        vmax=4.5,
+        vmax=3.5,
         rasterized=_raster(code),
     )
+    singular = singular_to_draw(ds)
+    rows, cols = np.nonzero(singular)
+    ax.plot(ds.y.values[cols], ds.z.values[rows], ls="none", **SINGULAR_MARK)
     _frame(ax, robot, path)
     summary = result.summary()
     handles = [
@@ -134,7 +137,7 @@ def _feasible(result, robot, path, target, formats):
         ),
     ]
     if singular.any():
-        handles.append(Patch(color=SINGULAR, label="W singular"))
+        handles.append(Line2D([], [], ls="none", **SINGULAR_MARK | {"ms": 4}, label="W singular"))
     if path is not None:
         handles += ax.get_legend_handles_labels()[0]
     fig.legend(
@@ -145,6 +148,21 @@ def _feasible(result, robot, path, target, formats):
         f"[{ds.attrs['f_min']:g}, {ds.attrs['f_max']:g}] N{_orientations(ds)}"
     )
     return save(fig, target, formats)
+
+
+def singular_to_draw(ds) -> np.ndarray:
+    """(z, y) poses where W is singular for some orientation and that border a pose feasible
+    with either cable model: where a singularity splits the region (elsewhere, past the
+    anchors say, it bounds nothing the robot can do)."""
+    singular = ds.singular.any("theta").values
+    feasible = (ds.feasible_massless | ds.feasible_massive).any("theta").values
+    padded = np.pad(feasible, 1)
+    rows, cols = feasible.shape
+    near = np.zeros_like(feasible)
+    for dz in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            near |= padded[1 + dz : 1 + dz + rows, 1 + dy : 1 + dy + cols]
+    return singular & near
 
 
 def _area(value: float) -> str:
