@@ -137,6 +137,18 @@ class Commands(TyperGroup):
         with one_line_usage():
             return super().make_context(*args, **kwargs)
 
+    def format_commands(self, ctx, formatter) -> None:
+        """The command list with each command's first sentence whole (click cuts it with
+        "..." to fit one line; here it wraps)."""
+        rows = []
+        for name in self.list_commands(ctx):
+            command = self.get_command(ctx, name)
+            if command is not None and not command.hidden:
+                rows.append((name, command.get_short_help_str(limit=len(command.help or ""))))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
+
     def invoke(self, ctx):
         from .owned import FileRefusedError
 
@@ -408,6 +420,12 @@ class SetupNotice:
         self.cancel()
 
 
+def live_display(console: Console) -> bool:
+    """Whether ``console`` can show a live bar: a terminal that moves its cursor (not one
+    with TERM=dumb, where rich draws nothing but still ends the bar with an empty line)."""
+    return console.is_terminal and not console.is_dumb_terminal
+
+
 class ProgressBar:
     """Progress of a long task: a rich bar on a terminal, plain lines ("name: 40 % after
     12 s") every 10 % elsewhere; nothing for a task done within a second. A slow set-up
@@ -427,7 +445,7 @@ class ProgressBar:
     def __call__(self, done: int, total: int) -> None:
         self.notice.cancel()
         elapsed = time.perf_counter() - self.began
-        if not err.is_terminal:
+        if not live_display(err):
             tenth = int(10 * done / max(total, 1))
             if elapsed >= self.QUIET and tenth > self.shown:
                 self.shown = tenth
@@ -515,12 +533,13 @@ def run(
     ] = None,
     figures: Annotated[bool, typer.Option(help="Write figures.")] = True,
     exaggeration: Annotated[
-        float,
+        float | None,
         typer.Option(
             metavar="FACTOR",
-            help="Sag ×FACTOR in the true-scale row of the cable-shape figure (*-shapes.png).",
+            help="Sag ×FACTOR in the frame row of the cable-shape figure (*-shapes.png; "
+            "default: a round factor that makes the sag visible).",
         ),
-    ] = 1.0,
+    ] = None,
     from_result: Annotated[
         Path | None,
         typer.Option(
@@ -554,7 +573,7 @@ def run(
             plants = expand(plant)
         except ValueError as exc:
             raise BadInput(f"--{exc}") from None
-        if not (np.isfinite(exaggeration) and exaggeration > 0):
+        if exaggeration is not None and not (np.isfinite(exaggeration) and exaggeration > 0):
             raise BadInput(f"--exaggeration = {exaggeration}: must be a finite number > 0")
         too_big = resolved.memory_problem(len(plants))  # validation counted one plant
         if too_big is not None:
@@ -622,7 +641,7 @@ def run(
             if event["kind"] != "failure" and (name, event["message"]) not in shown:
                 labelled(err, f"{name}:", "yellow", event["message"])
     written = "results and figures" if figures and drawn else "results"
-    out.print(f"{written} in {target}/", highlight=False)
+    out.print(f"{written} in {target}/", highlight=False, soft_wrap=True)
     if failures:
         for name, exc in failures.items():
             partial = exc.result
@@ -729,7 +748,9 @@ def reproduce(
         table.add_row(f.paper, f.verdict)
     out.print(table)
     out.print(
-        f"report: {out_dir / 'report.html'} ({time.perf_counter() - began:.0f} s)", highlight=False
+        f"report: {out_dir / 'report.html'} ({time.perf_counter() - began:.0f} s)",
+        highlight=False,
+        soft_wrap=True,
     )
 
 
@@ -807,7 +828,7 @@ def sweep(
         threads = workers or os.cpu_count() or 1
         for line in estimate(spec, threads, keep_series).lines():
             out.print(line, highlight=False)
-        out.print(f"would write: {target}", highlight=False)
+        out.print(f"would write: {target}", highlight=False, soft_wrap=True)
         return
     total = len(spec.points())
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -819,6 +840,7 @@ def sweep(
         TimeElapsedColumn(),
         console=err,
         transient=True,
+        disable=not live_display(err),
     )
     task = bar.add_task("", total=total)
 
@@ -857,9 +879,10 @@ def sweep(
         f" in {time.perf_counter() - began:.1f} s; summary: {target / 'summary.zarr'} "
         f"(and summary.csv)",
         highlight=False,
+        soft_wrap=True,
     )
     if files:
-        out.print(f"figure: {files[0]}", highlight=False)
+        out.print(f"figure: {files[0]}", highlight=False, soft_wrap=True)
     for row in failed[:5]:
         err.print(
             f"point {row['index']} ({row['plant']}) failed: {row['error']}",
@@ -907,7 +930,7 @@ def workspace(
         float | None,
         typer.Option(
             metavar="METRES",
-            help="Grid step [m] (default: about 150 poses across the frame).",
+            help="Grid step [m], a number > 0 (default: about 150 poses across the frame).",
         ),
     ] = None,
     orientation: Annotated[
@@ -987,7 +1010,7 @@ def workspace(
     result.to_netcdf(target / "workspace.nc")
     files = result.plot(target)
     out.print(workspace_table(result, resolved.name))
-    out.print(f"map and figures in {target}/ ({len(files)} files)", highlight=False)
+    out.print(f"map and figures in {target}/ ({len(files)} files)", highlight=False, soft_wrap=True)
 
 
 def workspace_table(result, name: str) -> Table:
