@@ -89,4 +89,4 @@ def wants_log_axis(values: Sequence) -> bool:
     if x[-1] / x[0] > 10:
         return True
     ratios = x[1:] / x[:-1]
-    return x.size >= 3 and bool(np.all(ratios > 1)) and np.ptp(ratios) <= 1e-6 * ratios.mean()
+    return bool(x.size >= 3 and np.all(ratios > 1) and np.ptp(ratios) <= 1e-6 * ratios.mean())

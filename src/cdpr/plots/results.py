@@ -23,7 +23,7 @@ from .style import (
     visible_exaggeration,
 )
 
-ERROR_LOG_RATIO = 10.0
+ERROR_LOG_RATIO = 5.0
 """Tracking errors go on a log axis when one run's largest is this many times another's [-]:
 on a linear axis the smaller would lie flat on zero."""
 LIMIT_REACH = 0.5
