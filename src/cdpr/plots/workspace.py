@@ -1,8 +1,8 @@
 """Figures of a workspace map (``cdpr.workspace``), drawn true to scale in the frame.
 
 - ``workspace-feasible``: where the static wrench is feasible with massless cables, with
-  sagging cables, and where only one of them holds it; anchors numbered by cable, the
-  reference path when the scenario has one.
+  sagging cables, and where only one of them holds it; the singular poses that border it
+  (dots); anchors numbered by cable, the reference path when the scenario has one.
 - ``workspace-margin``: the tension margin with sagging cables [N] where it is ≥ 0.
 - ``workspace-frequency``: the lowest natural frequency [Hz] of the EE on its quasi-static
   cables and of the cables with the EE held (the massive plant, winches locked), with the

@@ -236,13 +236,15 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
         (
             "figure",
             figures["fig4-tensions"],
-            "Fig. 4 equivalent: commanded (solid) and actual end (dotted) tensions; limits dashed.",
+            "Fig. 4 equivalent: commanded (wide, pale) and actual end (thin, dashed) tensions; "
+            "grey beyond the tension limits.",
         ),
         (
             "figure",
             figures["fig5-cable-shapes"],
-            "Cable shapes of the massive plant: true to scale (the sag cannot be seen at the "
-            "frame's scale) and each cable's sag below its chord.",
+            "Cable shapes of the massive plant: their sag exaggerated (the factor under each "
+            "frame; true to scale it cannot be seen at the frame's scale) and each cable's sag "
+            "below its chord, true to scale.",
         ),
         *(
             [("figure", figures["animation-paper-case1"], "Case 1 on massive cables, sag ×50.")]
@@ -253,7 +255,8 @@ def document(rep: Reproduction, figures: dict[str, Path]) -> list[Block]:
         (
             "figure",
             figures["fig6-sensitivity"],
-            "Maximum tracking error versus controller bandwidth, cable damping and modes.",
+            "Maximum tracking error versus controller bandwidth, cable damping and modes: a "
+            "row per case.",
         ),
         ("h3", f"Cable damping c [N·s/m²], massive plant, ωn = {s.natural_frequency:g}"),
         _scan(rep, "damping", s.dampings, "cables.damping", plants=("massive",)),
