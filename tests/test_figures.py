@@ -254,23 +254,34 @@ def test_fig4_keys_cables_by_place_with_the_styles_off_the_data(reproduction, tm
     assert len({ax.get_ylim() for ax in fig.axes}) == 1  # one tension axis for all panels
 
 
+def drawn_sag(ax) -> float:
+    """The largest distance of a drawn cable from its chord [m] in a frame axes."""
+    cables = [  # the cables' lines (not the anchors' markers)
+        line.get_xydata()
+        for line in ax.lines
+        if len(line.get_xydata()) > 2 and line.get_linestyle() != "None"
+    ]
+    assert len(cables) == 4
+    largest = 0.0
+    for c in cables:
+        chord = (c[-1] - c[0]) / np.linalg.norm(c[-1] - c[0])
+        offset = c - c[0]
+        largest = max(largest, np.abs(chord[0] * offset[:, 1] - chord[1] * offset[:, 0]).max())
+    return largest
+
+
 def test_fig5_frames_show_the_sag(reproduction, tmp_path, saved):
     """True to scale, millimetres of sag on a 40 m frame drew straight lines."""
     paper.figure_shapes(reproduction, tmp_path, ("png",))
     fig = saved[-1]
     frames = [ax for ax in fig.axes if ax.get_xlabel().startswith("y [m]")]
     assert len(frames) == 8
-    for ax in frames:
-        cables = [line.get_xydata() for line in ax.lines if len(line.get_xydata()) > 2]
-        start, end = np.array([c[0] for c in cables]), np.array([c[-1] for c in cables])
-        chord = (end - start) / np.linalg.norm(end - start, axis=1)[:, None]
-        off = [  # each cable's largest distance from its chord, as drawn [m]
-            np.abs(chord[i, 0] * (c - start[i])[:, 1] - chord[i, 1] * (c - start[i])[:, 0]).max()
-            for i, c in enumerate(cables)
-        ]
-        size = np.ptp(ax.get_xlim())
-        assert max(off) >= 0.01 * size, (ax.get_title(), max(off), size)
-        assert "sag ×" in ax.get_xlabel()
+    for row in (frames[:4], frames[4:]):  # a case: one factor for its instants
+        largest = max(drawn_sag(ax) for ax in row)
+        size = np.ptp(row[0].get_xlim())
+        # the factor brings the largest sag to 4 % of the frame, rounded down to 1, 2, 5 × 10^k
+        assert largest >= 0.04 / 2.5 * 40 / 44 * size, (row[0].get_title(), largest, size)
+        assert all("sag ×" in ax.get_xlabel() for ax in row)
     assert_key_off_the_axes(fig)
     assert_printed(fig)
 
