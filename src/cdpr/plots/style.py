@@ -123,8 +123,11 @@ def visible_exaggeration(shapes: np.ndarray, anchors: np.ndarray) -> float:
     """A round factor (1, 2, 5, 10, 20, …) [-] that draws the largest sag below the chord in
     ``shapes`` (..., n, points, 2) [m] at about ``VISIBLE_SAG`` of the frame spanned by
     ``anchors`` [m]; 1 when it shows true to scale."""
-    sag = np.abs(sag_below_chord(shapes.reshape(-1, *shapes.shape[-2:]))).max()
-    wanted = VISIBLE_SAG * np.ptp(anchors, axis=0).max() / max(sag, 1e-300)
+    sag = np.abs(sag_below_chord(shapes.reshape(-1, *shapes.shape[-2:])))
+    largest = float(sag.max()) if sag.size else 0.0
+    if not (np.isfinite(largest) and largest > 0):  # straight cables: nothing to exaggerate
+        return 1.0
+    wanted = VISIBLE_SAG * np.ptp(anchors, axis=0).max() / largest
     if wanted <= 1:
         return 1.0
     decade = 10.0 ** np.floor(np.log10(wanted))
