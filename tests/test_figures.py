@@ -164,11 +164,13 @@ def test_a_swept_key_is_labelled_with_its_unit():
     assert axis_label("massive.integrator") == "massive.integrator"  # no unit known: the key
 
 
-def test_a_unit_declared_by_the_schema_wins(monkeypatch):
+def test_the_unit_is_the_schemas_and_a_short_description_names_a_key(monkeypatch):
     info = cdpr.Scenario.model_fields["cables"].annotation.model_fields["EA"]
     monkeypatch.setattr(info, "json_schema_extra", {"unit": "kN"})
-    monkeypatch.setattr(info, "description", "stiffness")
-    assert axis_label("cables.EA") == "cables.EA: stiffness [kN]"
+    assert axis_label("cables.EA") == "cables.EA: axial stiffness [kN]"
+    info = cdpr.Scenario.model_fields["trajectory"].annotation.model_fields["start_angle"]
+    monkeypatch.setattr(info, "description", "start angle")
+    assert axis_label("trajectory.start_angle") == "trajectory.start_angle: start angle [rad]"
 
 
 @pytest.mark.parametrize(

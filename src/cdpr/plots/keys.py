@@ -1,9 +1,10 @@
 """Axis labels of scenario keys (``cables.rhoA`` → "cables.rhoA: mass per length [kg/m]") and
 whether a key's values belong on a log axis.
 
-The unit and description of a key come from its field in the scenario schema when the field
-declares them (``Field(description=..., json_schema_extra={"unit": ...})``), otherwise from
-``KEY_UNITS``, the keys a sweep commonly varies.
+The unit of a key is its field's in the scenario schema (``sections.key``: the one source of
+units, as for ``cdpr show`` and docs/scenario.md); the name in the label is a short one from
+``AXIS_NAMES`` for the keys a sweep commonly varies, else the field's description when it is
+short enough for an axis.
 """
 
 from __future__ import annotations
@@ -12,71 +13,57 @@ from collections.abc import Sequence
 
 import numpy as np
 
-KEY_UNITS = {
-    "robot.mass": ("EE mass", "kg"),
-    "robot.inertia": ("EE inertia", "kg·m²"),
-    "robot.scale": ("robot scale", "-"),
-    "cables.EA": ("axial stiffness", "N"),
-    "cables.rhoA": ("mass per length", "kg/m"),
-    "cables.damping": ("cable damping", "N·s/m²"),
-    "cables.f_min": ("lowest tension", "N"),
-    "cables.f_max": ("highest tension", "N"),
-    "trajectory.radius": ("circle radius", "m"),
-    "trajectory.v_max": ("largest speed", "m/s"),
-    "trajectory.a_max": ("largest acceleration", "m/s²"),
-    "trajectory.j_max": ("largest jerk", "m/s³"),
-    "trajectory.hold": ("hold after the motion", "s"),
-    "trajectory.revolutions": ("revolutions", "-"),
-    "controller.sample_time": ("controller sample time", "s"),
-    "controller.natural_frequency": ("controller bandwidth ωn", "rad/s"),
-    "controller.damping_ratio": ("damping ratio", "-"),
-    "controller.integral_factor": ("integral factor", "-"),
-    "controller.integral_limit": ("integral limit", "m·s"),
-    "controller.model.EA": ("model's axial stiffness", "N"),
-    "controller.model.rhoA": ("model's mass per length", "kg/m"),
-    "controller.model.modes": ("model's modes per cable", "-"),
-    "massive.modes": ("modes per cable", "-"),
-    "simulation.duration": ("simulated time", "s"),
-    "simulation.gravity": ("gravity", "m/s²"),
+AXIS_NAMES = {
+    "robot.mass": "EE mass",
+    "robot.inertia": "EE inertia",
+    "robot.scale": "robot scale",
+    "cables.EA": "axial stiffness",
+    "cables.rhoA": "mass per length",
+    "cables.damping": "cable damping",
+    "cables.f_min": "lowest tension",
+    "cables.f_max": "highest tension",
+    "trajectory.radius": "circle radius",
+    "trajectory.v_max": "largest speed",
+    "trajectory.a_max": "largest acceleration",
+    "trajectory.j_max": "largest jerk",
+    "trajectory.hold": "hold after the motion",
+    "trajectory.revolutions": "revolutions",
+    "controller.sample_time": "controller sample time",
+    "controller.natural_frequency": "controller bandwidth ωn",
+    "controller.damping_ratio": "damping ratio",
+    "controller.integral_factor": "integral factor",
+    "controller.integral_limit": "integral limit",
+    "controller.model.EA": "model's axial stiffness",
+    "controller.model.rhoA": "model's mass per length",
+    "controller.model.modes": "model's modes per cable",
+    "massive.modes": "modes per cable",
+    "simulation.duration": "simulated time",
+    "simulation.gravity": "gravity",
 }
-"""(description, unit) of the keys a sweep commonly varies, for fields of the schema that do
-not declare their own."""
-
+"""Short names for the axis labels of the keys a sweep commonly varies (their fields'
+descriptions are sentences)."""
 
 LONGEST_DESCRIPTION = 40
 """A field's description longer than this [characters] stays out of its axis label."""
 
 
 def field_unit(key: str) -> tuple[str, str] | None:
-    """(description, unit) declared by the scenario schema's field for ``key``, if any."""
-    from pydantic import BaseModel
-
+    """(description, unit) that the scenario schema's field for ``key`` declares, or None."""
     from ..scenario import Scenario
+    from ..sections import field_of
 
-    model, info = Scenario, None
-    for part in key.split("."):
-        fields = model.model_fields if isinstance(model, type) else {}
-        if part not in fields:
-            return None
-        info = fields[part]
-        model = next(
-            (
-                t
-                for t in (info.annotation, *getattr(info.annotation, "__args__", ()))
-                if isinstance(t, type) and issubclass(t, BaseModel)
-            ),
-            None,
-        )
-    extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
-    unit = extra.get("unit")
-    return (info.description or "", str(unit)) if unit is not None else None
+    info = field_of(Scenario, key)
+    extra = getattr(info, "json_schema_extra", None)
+    if not isinstance(extra, dict) or extra.get("unit") is None:
+        return None
+    return info.description or "", str(extra["unit"])
 
 
 def axis_label(key: str) -> str:
     """An axis label for a scenario key: the key, what it is and its unit in brackets."""
-    description, unit = field_unit(key) or KEY_UNITS.get(key, ("", ""))
-    short = description and len(description) <= LONGEST_DESCRIPTION
-    text = f"{key}: {description}" if short else key
+    description, unit = field_unit(key) or ("", "")
+    name = AXIS_NAMES.get(key) or (description if len(description) <= LONGEST_DESCRIPTION else "")
+    text = f"{key}: {name}" if name else key
     return f"{text} [{unit}]" if unit else text
 
 
