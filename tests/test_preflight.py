@@ -265,7 +265,7 @@ def test_the_check_gives_natural_frequencies_in_hz_and_the_bandwidth_in_both_uni
     messages = [f.message for f in report.findings if f.kind == "resonance"]
     assert messages[0].startswith("the lowest mode of the EE on quasi-static cables (1.62 Hz at")
     for message in messages:
-        assert "the controller's bandwidth 1.59 Hz (ωn = 10 rad/s)" in message
+        assert "the bandwidth of the pid controller, 1.59 Hz (ωn = 10 rad/s)" in message
         assert message.count("rad/s") == 1
 
 

@@ -85,12 +85,15 @@ def test_the_numbers_the_tutorial_quotes(walked, result, quoted):
 
 def test_what_the_tutorial_says_of_the_checks_frequencies():
     """Section 1: both lowest natural frequencies [Hz] of the three-cable robot are above 3×
-    its loop's bandwidth, ωn = 3 rad/s = 3 / 2π = 0.477 Hz, and the check does not warn."""
+    its loop's bandwidth, ωn = 3 rad/s = 3 / 2π = 0.477 Hz, the EE's is the 2.2 Hz the
+    tutorial quotes, and the check does not warn."""
     from cdpr.preflight import check
 
     block = next(text for language, text in steps() if language == "toml")
     report = check(cdpr.scenario.from_toml(block))
-    assert "3× the loop's bandwidth, 0.477 Hz (ωn = 3 rad/s)" in TUTORIAL.read_text()
+    text = " ".join(TUTORIAL.read_text().split())
+    assert "2.2 Hz, is well above the loop's bandwidth (ωn = 3 rad/s, 0.48 Hz)" in text
     rows = {row[0]: float(row[1]) for row in report.table if "[Hz]" in row[0]}
     assert len(rows) == 2 and min(rows.values()) > 3 * 3 / (2 * math.pi)
+    assert round(rows["lowest natural frequency, EE on quasi-static cables [Hz]"], 1) == 2.2
     assert all(f.kind != "resonance" for f in report.findings)
