@@ -1,12 +1,15 @@
 """A user's own controller: PD with gravity compensation, written from scratch and compiled.
 
     python examples/pd_gravity.py
+    cdpr run paper-case2 --controller examples.pd_gravity:make --plant massive
 
 The step below follows cdpr's controller protocol (``cdpr.kernels.protocol``): it gets the
 measured pose and velocity and the reference, writes one force per cable and says whether they
 are feasible. ``cdpr.CompiledController`` wraps it; ``cdpr.simulate(controller=...)`` runs it in
 the compiled loop (as fast as the built-in PID) or, with ``engine="python"``, step by step from
-Python. The script runs both on the massive plant and prints how far apart they are.
+Python. The script runs both on the massive plant and prints how far apart they are. ``make``
+is its factory for ``controller.kind = "python:examples.pd_gravity:make"``, the form the
+command line, sweeps and ``cdpr run --from`` take.
 """
 
 from typing import NamedTuple
@@ -75,6 +78,14 @@ def pd_controller(scenario: cdpr.Scenario, kp: float, kd: float) -> cdpr.Compile
         wrench=np.empty(3),
     )
     return cdpr.CompiledController(pd_step, params, name="pd-gravity")
+
+
+def make(scenario: cdpr.Scenario, robot, trajectory) -> cdpr.CompiledController:
+    """The factory of ``controller.kind = "python:examples.pd_gravity:make"``: the PD with the
+    scenario's gains, Kp = ωn² [1/s²] and Kd = 2ζωn [1/s] of ``controller.natural_frequency``
+    and ``damping_ratio`` (or of the y axis of explicit kp, kd)."""
+    gains = scenario.controller.gains()
+    return pd_controller(scenario, kp=gains.kp[0], kd=gains.kd[0])
 
 
 def main() -> None:

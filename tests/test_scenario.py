@@ -23,11 +23,12 @@ def test_corpus_is_large_enough():
 
 @pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
 def test_bad_scenario_gives_one_line_error_naming_the_field(path):
+    """One line a problem, the expected one first (not-a-table.toml has two)."""
     with pytest.raises(ScenarioError) as info:
         cdpr.load(path)
-    message = str(info.value)
-    assert expected_fragment(path) in message
-    assert "\n" not in message
+    lines = str(info.value).splitlines()
+    assert expected_fragment(path) in lines[0]
+    assert len(lines) == (2 if path.stem == "not-a-table" else 1)
 
 
 def test_builtin_case1_is_the_papers():

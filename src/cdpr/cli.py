@@ -262,7 +262,10 @@ class BadInput(Exception):
 
 
 def fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
-    labelled(err, "error:", "bold red", message)
+    """Print ``message`` as ``error:`` lines, one a problem (a scenario's, say: all found at
+    once); the Exit to raise (status ``code``)."""
+    for line in message.splitlines() or [message]:
+        labelled(err, "error:", "bold red", line)
     return typer.Exit(code)
 
 
@@ -349,13 +352,36 @@ def connect(text: str):
     raise fail(f"--scheduler {text}: cannot connect ({reason})")
 
 
-def resolve(name: str, assignments: list[str], duration: float | None = None) -> Scenario:
-    """The scenario ``name`` (built-in or file) with ``--set`` and ``--duration`` applied."""
+def resolve(
+    name: str,
+    assignments: list[str],
+    duration: float | None = None,
+    unset: list[str] | None = None,
+    controller: str | None = None,
+) -> Scenario:
+    """The scenario ``name`` (built-in or file) with ``--unset``, then ``--set``,
+    ``--duration`` and ``--controller`` applied."""
+    from .controllers.user import kind_of
+
     scenario = load(name)
     changes = dict(parse_assignment(a) for a in assignments)
     if duration is not None:
         changes["simulation.duration"] = duration
-    return scenario.override(changes) if changes else scenario
+    if controller is not None:
+        if "controller.kind" in changes:
+            raise BadInput("--controller sets controller.kind: give it once, not also with --set")
+        changes["controller.kind"] = kind_of(controller)
+    return scenario.override(changes, unset or ()) if changes or unset else scenario
+
+
+def controller_ready(scenario: Scenario) -> None:
+    """A user's controller (``controller.kind = "python:MODULE:FACTORY"``) imported and made
+    once before any work, so that a missing module or a failing factory is a one-line
+    ScenarioError here; nothing for cdpr's own kinds."""
+    from .controllers import make_controller, user
+
+    if user.is_user_kind(scenario.controller.kind):
+        make_controller(scenario)
 
 
 SetOption = Annotated[
@@ -365,6 +391,25 @@ SetOption = Annotated[
         "-s",
         metavar="KEY=VALUE",
         help="Override a scenario value: section.key=value (repeatable).",
+    ),
+]
+UnsetOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--unset",
+        metavar="KEY",
+        help="Remove a scenario key, section.key, so that it takes its default (repeatable; "
+        "before --set): e.g. trajectory.points to switch a path to a circle.",
+    ),
+]
+ControllerOption = Annotated[
+    str | None,
+    typer.Option(
+        "--controller",
+        metavar="MODULE:FACTORY",
+        help="A controller of your own: FACTORY(scenario, robot, trajectory) in the Python "
+        "module MODULE (the current folder first, then the Python path); or a built-in kind. "
+        "Sets controller.kind (python:MODULE:FACTORY).",
     ),
 ]
 ScenarioArgument = Annotated[
@@ -506,6 +551,8 @@ def run(
         ),
     ] = None,
     set_: SetOption = None,
+    unset: UnsetOption = None,
+    controller: ControllerOption = None,
     out_dir: Annotated[
         Path | None, typer.Option("--out", metavar="DIR", help="Output directory.")
     ] = None,
@@ -524,7 +571,10 @@ def run(
     from_result: Annotated[
         Path | None,
         typer.Option(
-            "--from", metavar="RESULT", help="Rerun the scenario and plant stored in a result file."
+            "--from",
+            metavar="RESULT",
+            help="Rerun the scenario and plant stored in a result file (a controller of your "
+            "own: only the code that made it, from the current folder or named by --controller).",
         ),
     ] = None,
     check: Annotated[
@@ -532,6 +582,7 @@ def run(
     ] = True,
 ) -> None:
     """Simulate a scenario: write the result (NetCDF, CSV), figures, and print a summary."""
+    from .controllers.user import kind_of
     from .plants import expand
     from .results import Result, ResultFileError
     from .simulate import SimulationError, SimulationInterrupted, simulate
@@ -539,17 +590,21 @@ def run(
 
     try:
         if from_result is not None:
-            if scenario is not None or set_ or duration is not None or plant is not None:
+            given = (scenario, duration, plant)
+            if any(v is not None for v in given) or set_ or unset:
                 raise BadInput(
                     "--from reruns a stored run as it was: give no scenario, "
-                    "--plant, --set or --duration with it"
+                    "--plant, --set, --unset or --duration with it"
                 )
-            resolved, plant, notes = Result.load(from_result).stored_run(str(from_result))
+            named = None if controller is None else kind_of(controller)
+            stored = Result.load(from_result).stored_run(str(from_result), named)
+            resolved, plant, notes = stored
             for note in notes:
                 labelled(err, "check:", "yellow", note)
         else:
-            resolved = resolve(scenario or "paper-case1", set_ or [], duration)
+            resolved = resolve(scenario or "paper-case1", set_ or [], duration, unset, controller)
             plant = plant or DEFAULT_PLANT
+        controller_ready(resolved)
         try:
             plants = expand(plant)
         except ValueError as exc:
@@ -665,6 +720,8 @@ def print_findings(report) -> None:
 def check(
     scenario: ScenarioArgument,
     set_: SetOption = None,
+    unset: UnsetOption = None,
+    controller: ControllerOption = None,
     duration: Annotated[
         float | None,
         typer.Option(metavar="SECONDS", help="Simulated time [s] (sets simulation.duration)."),
@@ -674,7 +731,8 @@ def check(
     cables, natural frequencies against the bandwidth. Exit 0 when the plan is sound, 1 when
     it is not."""
     try:
-        resolved = resolve(scenario, set_ or [], duration)
+        resolved = resolve(scenario, set_ or [], duration, unset, controller)
+        controller_ready(resolved)
         check_fits(resolved)
     except (ScenarioError, BadInput) as exc:
         raise fail(str(exc)) from None
@@ -753,6 +811,8 @@ def sweep(
         ),
     ] = DEFAULT_COMPARISON,
     set_: SetOption = None,
+    unset: UnsetOption = None,
+    controller: ControllerOption = None,
     out_dir: Annotated[
         Path | None,
         typer.Option("--out", metavar="DIR", help="Sweep directory (resumed if it exists)."),
@@ -790,9 +850,10 @@ def sweep(
     from .sweep import SweepError, make_spec, parse_vary, run_spec, threaded_cluster
 
     try:
-        base = resolve(scenario, set_ or [])
+        base = resolve(scenario, set_ or [], None, unset, controller)
         axes = [parse_vary(v) for v in vary]
         spec = make_spec(base, axes, plant)
+        sweep_controllers_ready(spec)
         if metric not in METRIC_NAMES:
             raise BadInput(f"--metric = {metric!r}: choose one of {', '.join(METRIC_NAMES)}")
         if scheduler is not None:
@@ -868,6 +929,21 @@ def sweep(
         )
 
 
+def sweep_controllers_ready(spec) -> None:
+    """The users' controllers a sweep's grid names (its scenario's, or the values of a
+    ``--vary controller.kind``) imported before any point runs: a missing module is a
+    one-line ScenarioError here (a factory that fails fails its points)."""
+    from .controllers import user
+
+    kinds = {spec.scenario.controller.kind}
+    for axis in spec.axes:
+        if axis.key == "controller.kind":
+            kinds = set(axis.values)
+    for kind in sorted(kinds):
+        if user.is_user_kind(kind):
+            user.load(kind)
+
+
 def parse_orientation(text: str) -> list[float]:
     """--orientation: one angle or a range start:stop:count [rad]."""
     where = f"--orientation = {text!r}"
@@ -923,6 +999,7 @@ def workspace(
         bool, typer.Option(help="Natural frequencies of the massive plant at every pose.")
     ] = True,
     set_: SetOption = None,
+    unset: UnsetOption = None,
     out_dir: Annotated[
         Path | None, typer.Option("--out", metavar="DIR", help="Output directory.")
     ] = None,
@@ -945,7 +1022,7 @@ def workspace(
     from .workspace.grid import plan_grid
 
     try:
-        resolved = resolve(scenario, set_ or [])
+        resolved = resolve(scenario, set_ or [], None, unset)
         angles = parse_orientation(orientation)
         area = parse_region(region) if region is not None else None
         check_workers(workers, "--workers")
@@ -1030,10 +1107,13 @@ def validate(
     file: Annotated[
         str, typer.Argument(metavar="SCENARIO", help="Scenario file (or built-in name).")
     ],
+    set_: SetOption = None,
+    unset: UnsetOption = None,
 ) -> None:
-    """Check a scenario file; print 'ok' or the first problem (exit status 2)."""
+    """Check a scenario file (with --set and --unset applied); print 'ok' or every problem
+    found, one a line (exit status 2). Imports no controller of your own."""
     try:
-        scenario = load(file)
+        scenario = resolve(file, set_ or [], None, unset)
     except ScenarioError as exc:
         raise fail(str(exc)) from None
     out.print(
@@ -1044,10 +1124,10 @@ def validate(
 
 
 @app.command()
-def show(scenario: ScenarioArgument, set_: SetOption = None) -> None:
+def show(scenario: ScenarioArgument, set_: SetOption = None, unset: UnsetOption = None) -> None:
     """Print the resolved scenario (defaults filled in, overrides applied) as TOML."""
     try:
-        resolved = resolve(scenario, set_ or [])
+        resolved = resolve(scenario, set_ or [], None, unset)
     except ScenarioError as exc:
         raise fail(str(exc)) from None
     from .scenario.files import shown_toml

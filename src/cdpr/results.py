@@ -346,11 +346,15 @@ class Result:
         except (OSError, UnicodeDecodeError) as exc:
             raise ResultFileError(f"{path}: cannot be read ({exc})") from None
 
-    def stored_run(self, source: str) -> tuple[Any, str, list[str]]:
+    def stored_run(self, source: str, named: str | None = None) -> tuple[Any, str, list[str]]:
         """The scenario and plant stored with the result (what ``cdpr run --from`` reruns),
         and notes on how the rerun may differ: the stored scenario edited since it ran (its
         digest does not match), or a compensating controller made before the controllers
-        followed the plant's length law (pinned to the paper's law it then inverted)."""
+        followed the plant's length law (pinned to the paper's law it then inverted). A run
+        that the stored scenario and plant alone would not repeat (an open-loop run, a start
+        offset, a controller handed to ``cdpr.simulate``, a user's controller whose code is
+        not the one that ran or not in the current folder, unless ``named``: the kind of
+        ``--controller``) is a ResultFileError saying why."""
         from .scenario import from_toml
 
         text, plant = self.metadata.get("scenario"), self.metadata.get("plant")
@@ -364,6 +368,7 @@ class Result:
                 "match); rerunning it as it is now"
             )
         scenario = from_toml(text, f"{source} (stored scenario)")
+        self._check_rerun(source, scenario.controller.kind, named)
         c = scenario.controller
         if (
             "controller_length_law" not in self.metadata
@@ -378,6 +383,43 @@ class Result:
                 "leave it unset to follow the plant's law)"
             )
         return scenario, plant, notes
+
+    def _check_rerun(self, source: str, kind: str, named: str | None) -> None:
+        """A ResultFileError if the stored scenario of controller ``kind`` and its plant
+        alone would not repeat this run (``stored_run``)."""
+        from .controllers import user
+
+        meta = self.metadata
+        open_loop = meta.get("open_loop", "closed loop")
+        if open_loop != "closed loop":
+            raise ResultFileError(
+                f"{source}: an open-loop run ({open_loop}); --from reruns closed-loop runs "
+                "(rerun it from Python with cdpr.simulate(open_loop=...))"
+            )
+        if meta.get("initial_offset") is not None:
+            raise ResultFileError(
+                f"{source}: started {meta['initial_offset']} off the reference, which --from "
+                "cannot repeat (rerun it from Python with cdpr.simulate(initial_offset=...))"
+            )
+        name = meta.get("controller")
+        given = meta["controller_kind"] is None if "controller_kind" in meta else name != kind
+        if given:
+            raise ResultFileError(
+                f"{source}: made by a controller handed to cdpr.simulate ({name}), which the "
+                "result cannot name; rerun it from Python, or name its factory as controller."
+                'kind = "python:MODULE:FACTORY" (--controller) to make results --from reruns'
+            )
+        if named is not None and named != kind:
+            raise ResultFileError(
+                f"--controller {named.removeprefix(user.PREFIX)}: {source} was made by the "
+                f"controller {kind}; --from reruns a stored run as it was"
+            )
+        if user.is_user_kind(kind):
+            problem = user.rerun_problem(
+                kind, meta.get("controller_source"), named is not None, source
+            )
+            if problem is not None:
+                raise ResultFileError(problem)
 
 
 def _jsonable(value: Any) -> Any:

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from . import events
-from .controllers import Controller, ControllerError, InfeasibleWrenchError
+from .controllers import Controller, ControllerError, InfeasibleWrenchError, user
 from .diagnosis import explain
 from .engine import compiled
 from .engine.python import PythonLoop
@@ -134,6 +134,8 @@ def run(
         "engine": "compiled" if use_compiled else "python",
         "open_loop": _describe(open_loop),
         "controller": _controller_name(system.controller),
+        "controller_kind": system.controller_kind,
+        "controller_source": user.source(system.controller_kind or ""),
         "controller_length_law": _inverted_law(system.controller),
         "initial_offset": list(initial_offset) if initial_offset is not None else None,
         "sample_time": system.recording.sample_time,

@@ -33,7 +33,9 @@ class Limits:
 
 @dataclass(frozen=True)
 class System:
-    """A run's parts, built once. controller None: an open-loop run."""
+    """A run's parts, built once. controller None: an open-loop run. controller_kind: the
+    scenario's ``controller.kind`` the controller was made from; None for a controller handed
+    to ``build`` (and for an open-loop run)."""
 
     scenario: Any
     robot: Robot
@@ -42,6 +44,7 @@ class System:
     plant: Plant
     limits: Limits
     recording: Recording
+    controller_kind: str | None = None
 
     @property
     def start(self) -> np.ndarray:
@@ -68,11 +71,19 @@ def build(
     robot = scenario.make_robot()
     trajectory = scenario.make_trajectory()
     model = make_plant(scenario, plant, robot, trajectory) if isinstance(plant, str) else plant
-    if closed_loop and controller is None:
+    made = closed_loop and controller is None
+    if made:
         controller = make_controller(scenario, robot, trajectory)
     sim = scenario.simulation
     recording = Recording.of(scenario, sim.duration or trajectory.duration)
     limits = Limits(scenario.cables.f_min, scenario.cables.f_max, frame_box(robot), sim.min_step)
     return System(
-        scenario, robot, trajectory, controller if closed_loop else None, model, limits, recording
+        scenario,
+        robot,
+        trajectory,
+        controller if closed_loop else None,
+        model,
+        limits,
+        recording,
+        scenario.controller.kind if made else None,
     )

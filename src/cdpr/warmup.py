@@ -221,12 +221,17 @@ def _end(process: subprocess.Popen) -> None:
 class AheadOfTime:
     """A helper process compiling a run's kernels; ``wait()`` before the run (``with``: ends
     it on the way out, whatever happened). No helper where compiling side by side does not
-    pay or is not safe (``side_by_side``), where the run's kernels are compiled already, or
-    where one cannot be started: the run then compiles what it needs itself."""
+    pay or is not safe (``side_by_side``), where the run's kernels are compiled already, for
+    a user's controller (``python:`` kinds: a loop that holds one is compiled in each process,
+    and the helper would import its code again), or where one cannot be started: the run then
+    compiles what it needs itself."""
 
     def __init__(self, scenario, plants: Sequence[str]) -> None:
+        from .controllers.user import is_user_kind
+
         self.process = None
-        if not side_by_side() or compiled_already(scenario.controller.kind, plants):
+        kind = scenario.controller.kind
+        if is_user_kind(kind) or not side_by_side() or compiled_already(kind, plants):
             return
         try:
             text = scenario.to_toml().encode("utf-8")

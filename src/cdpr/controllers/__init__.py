@@ -1,9 +1,10 @@
 """Controllers, chosen by ``controller.kind`` from one registry; the protocol is in ``base``.
 
 A kind registers ``factory(scenario, robot, trajectory) -> Controller``. A user's own
-controller is passed to ``cdpr.simulate(controller=...)``: a ``CompiledController`` (a compiled
-step, runs in the compiled loop; checked by default: ``controllers.checked``) or any object
-with ``command`` (the Python loop).
+controller is passed to ``cdpr.simulate(controller=...)``, or named by its factory as
+``controller.kind = "python:MODULE:FACTORY"`` (``controllers.user``): a ``CompiledController``
+(a compiled step, runs in the compiled loop; checked by default: ``controllers.checked``) or
+any object with ``command`` (the Python loop).
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ..step_inputs import StepInputError
-from . import compensated, model_based, pid
+from . import compensated, model_based, pid, user
 from .base import (
     Command,
     CompiledController,
@@ -46,7 +47,9 @@ def make_controller(scenario, robot=None, trajectory=None) -> Controller:
     (made from it unless given), ready to run: no plant is built (``controllers.stepwise``)."""
     robot = scenario.make_robot() if robot is None else robot
     trajectory = scenario.make_trajectory() if trajectory is None else trajectory
-    return _REGISTRY[scenario.controller.kind](scenario, robot, trajectory)
+    kind = scenario.controller.kind
+    factory = user.make if user.is_user_kind(kind) else _REGISTRY[kind]
+    return factory(scenario, robot, trajectory)
 
 
 register("pid", pid.make)

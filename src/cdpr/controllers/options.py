@@ -33,7 +33,8 @@ class ControllerModel(Section):
 
 class ControllerSection(Section):
     """The controller: its kind (``cdpr.controllers``: "pid", the Cartesian PID designed for
-    massless cables, by default; "compensated"; "model-based"), sample_time [s], and the gains
+    massless cables, by default; "compensated"; "model-based"; "python:MODULE:FACTORY", a
+    user's own, ``controllers.user``), sample_time [s], and the gains
     all kinds share: either natural_frequency [rad/s] (with damping_ratio, integral_factor) or
     explicit per-axis gains kp [1/s²], kd [1/s], ki [1/s³]. terms: the corrections the
     compensated controller applies; model: the compensating controllers' cable model."""
@@ -54,10 +55,19 @@ class ControllerSection(Section):
 
     @model_validator(mode="after")
     def _gains(self) -> ControllerSection:
-        from . import controller_kinds
+        from . import controller_kinds, user
 
-        if self.kind not in controller_kinds():
-            raise FieldProblem("kind", self.kind, f"choose one of {', '.join(controller_kinds())}")
+        if user.is_user_kind(self.kind):
+            problem = user.check_kind(self.kind)
+            if problem is not None:
+                raise FieldProblem("kind", self.kind, problem)
+        elif self.kind not in controller_kinds():
+            raise FieldProblem(
+                "kind",
+                self.kind,
+                f"choose one of {', '.join(controller_kinds())}, or a controller of your own "
+                "as python:MODULE:FACTORY",
+            )
         explicit = [name for name in ("kp", "kd", "ki") if getattr(self, name) is not None]
         if explicit and self.natural_frequency is not None:
             raise FieldProblem(

@@ -1,20 +1,27 @@
-"""ScenarioError, and pydantic's validation errors rewritten as one line naming the field."""
+"""ScenarioError, and pydantic's validation errors rewritten as one line per problem, each
+naming the field (a misspelt key with the known key it is closest to)."""
 
 from __future__ import annotations
 
+import difflib
+import typing
+from collections.abc import Iterable
 from typing import Any
 
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from ..picklable import PicklableError
 from ..sections import MISSING, FieldProblem
 
 
 class ScenarioError(PicklableError, ValueError):
-    """A scenario that cannot be used: names the field, the value and what is allowed."""
+    """A scenario that cannot be used: names the field, the value and what is allowed (the
+    first problem found); ``others``: the problems found beside it, each a ScenarioError and a
+    line of the message (``problems``: all of them)."""
 
     def __init__(self, field: str, value: Any, allowed: str) -> None:
         self.field, self.value, self.allowed = field, value, allowed
+        self.others: tuple[ScenarioError, ...] = ()
         if value is MISSING:
             super().__init__(f"{field}: {allowed}")
             return
@@ -22,6 +29,28 @@ class ScenarioError(PicklableError, ValueError):
         if len(shown) > 60:
             shown = shown[:57] + "..."
         super().__init__(f"{field} = {shown}: {allowed}")
+
+    @property
+    def problems(self) -> tuple[ScenarioError, ...]:
+        return (self, *self.others)
+
+    @classmethod
+    def of(cls, problems: Iterable[ScenarioError]) -> ScenarioError:
+        """One error for ``problems`` (at least one): the first, with the others beside it,
+        and one line of the message for each."""
+        first, *others = problems
+        if not others:
+            return first
+        error = cls(first.field, first.value, first.allowed)
+        error.others = tuple(others)
+        error.args = ("\n".join(str(p) for p in error.problems),)
+        return error
+
+
+def close_key(key: str, known: Iterable[str]) -> str:
+    """The "; did you mean `KEY`?" of the known key closest to a misspelt ``key``, or ""."""
+    close = difflib.get_close_matches(str(key), list(known), n=1, cutoff=0.6)
+    return f"; did you mean `{close[0]}`?" if close else ""
 
 
 _UNION_TAGS = ("int", "float", "str", "bool", "list[float]", "list[list[float]]")
@@ -39,10 +68,19 @@ def _format_location(loc: tuple[Any, ...]) -> str:
     return out or "scenario"
 
 
-def scenario_error(exc: ValidationError) -> ScenarioError:
-    """One ScenarioError for the first failing field (alternatives of a union joined by 'or')."""
+def scenario_error(exc: ValidationError, model: type[BaseModel] | None = None) -> ScenarioError:
+    """A ScenarioError for every failing field, in pydantic's order (the alternatives of a
+    union joined by 'or'); ``model``: the model validated, whose keys a misspelt one is
+    compared with."""
     errors = exc.errors(include_url=False)
-    location = _format_location(errors[0]["loc"])
+    fields: dict[str, list[dict]] = {}
+    for err in errors:
+        fields.setdefault(_format_location(err["loc"]), []).append(err)
+    return ScenarioError.of(_problem(location, group, model) for location, group in fields.items())
+
+
+def _problem(location: str, errors: list[dict], model) -> ScenarioError:
+    """The ScenarioError of the pydantic errors at one location."""
     problem = (errors[0].get("ctx") or {}).get("error")
     if isinstance(problem, FieldProblem):
         field = problem.field if location == "scenario" else f"{location}.{problem.field}"
@@ -50,10 +88,12 @@ def scenario_error(exc: ValidationError) -> ScenarioError:
     value = MISSING if errors[0]["type"] == "missing" else errors[0].get("input")
     messages: list[str] = []
     for err in errors:
-        if _format_location(err["loc"]) != location:
-            continue
         if err["type"] == "extra_forbidden":
-            message = "unknown key; compare with `cdpr show paper-case1`"
+            loc = err["loc"]
+            message = "unknown key" + (
+                close_key(loc[-1], _known_keys(model, loc[:-1]))
+                or "; compare with `cdpr show paper-case1`"
+            )
         elif err["type"] == "missing":
             message = "required field is missing"
         elif err["type"] in ("model_type", "dict_type"):
@@ -65,3 +105,20 @@ def scenario_error(exc: ValidationError) -> ScenarioError:
         if message not in messages:
             messages.append(message)
     return ScenarioError(location, value, " or ".join(messages))
+
+
+def _known_keys(model, loc: tuple[Any, ...]) -> list[str]:
+    """The keys of the section at ``loc`` in ``model`` (none where it is not a section)."""
+    for part in loc:
+        fields = getattr(model, "model_fields", None)
+        if fields is None or part not in fields:
+            return []
+        model = section_type(fields[part].annotation)
+    return list(getattr(model, "model_fields", []))
+
+
+def section_type(annotation) -> type[BaseModel] | None:
+    """The section class in a field's annotation (``X`` of ``X | None``), else None."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    return next((a for a in typing.get_args(annotation) if section_type(a)), None)

@@ -1,4 +1,5 @@
-"""Dotted overrides (``section.key = value``): from Python, from ``--set``, and old key names."""
+"""Dotted overrides (``section.key = value``, or a key unset to its default): from Python, from
+``--set`` and ``--unset``, and old key names."""
 
 from __future__ import annotations
 
@@ -6,7 +7,8 @@ import tomllib
 from collections.abc import Mapping
 from typing import Any
 
-from .errors import ScenarioError
+from ..sections import MISSING
+from .errors import ScenarioError, close_key, section_type
 
 MOVED = {
     "massive.shape_points": "simulation.shape_points",
@@ -48,6 +50,52 @@ def apply(data: dict[str, Any], changes: dict[str, Any], sections) -> dict[str, 
     return data
 
 
+def remove_keys(data: dict[str, Any], keys, model) -> dict[str, Any]:
+    """``data`` (a scenario as nested dicts) with the dotted ``keys`` removed, so that they
+    take their defaults; ``model``: the scenario's class. A key it does not know or requires
+    is a ScenarioError (every such key at once, a close known key suggested)."""
+    problems = []
+    for key in keys:
+        if not isinstance(key, str):
+            problems.append(
+                ScenarioError(f"unset {key!r}", MISSING, "keys are text, section.field")
+            )
+            continue
+        key = MOVED.get(key, key)
+        problem = _unset_problem(key, model)
+        if problem is not None:
+            problems.append(ScenarioError(key, MISSING, problem))
+            continue
+        *sections, name = key.split(".")
+        node = data
+        for part in sections:
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict):
+            node.pop(name, None)
+    if problems:
+        raise ScenarioError.of(problems)
+    return data
+
+
+def _unset_problem(key: str, model) -> str | None:
+    """Why the dotted ``key`` cannot be unset in ``model``, or None."""
+    parts = key.split(".")
+    if not all(parts):
+        return "keys look like section.field, e.g. trajectory.points"
+    section, field = model, None
+    for depth, part in enumerate(parts):
+        if section is None:
+            return f"{'.'.join(parts[:depth])} is a value, not a section"
+        fields = section.model_fields
+        if part not in fields:
+            return "unknown key" + close_key(part, fields)
+        field = fields[part]
+        section = section_type(field.annotation)
+    if field.is_required():
+        return "required: it cannot be unset (give it another value with --set)"
+    return None
+
+
 def _set_dotted(data: dict[str, Any], key: str, value: Any, sections) -> None:
     parts = key.split(".")
     if not all(parts):
@@ -61,7 +109,9 @@ def _set_dotted(data: dict[str, Any], key: str, value: Any, sections) -> None:
             child = node.setdefault(part, {})
         if not isinstance(child, dict):
             prefix = ".".join(parts[: depth + 1])
-            raise ScenarioError(key, value, f"unknown section {prefix!r}")
+            known = [k for k, v in node.items() if isinstance(v, dict)]
+            known += list(sections) if depth == 0 else []
+            raise ScenarioError(key, value, f"unknown section {prefix!r}{close_key(part, known)}")
         node = child
     if parts[-1] in ("natural_frequency",):
         for name in ("kp", "kd", "ki"):

@@ -9,6 +9,7 @@ physically meaningless values are errors that name the field, the value and what
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from typing import Annotated, Any, Literal
 
 import numpy as np
@@ -35,7 +36,7 @@ from ..sections import (
 )
 from ..trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
 from .errors import ScenarioError, scenario_error
-from .overrides import apply, migrate
+from .overrides import apply, migrate, remove_keys
 
 MAX_CABLES = 64
 MAX_TICKS = 10_000_000
@@ -144,15 +145,16 @@ class TrajectorySection(Section):
             "line": ("start", "end"),
             "waypoints": ("points",),
         }
+        unused = f"not used by path = {self.path!r}"
         for kind, fields in needed.items():
             for name in fields:
                 value = getattr(self, name)
                 if kind == self.path and value is None:
                     raise FieldProblem(name, None, f"required for path = {kind!r}")
                 if kind != self.path and value is not None:
-                    raise FieldProblem(name, value, f"not used by path = {self.path!r}; remove it")
+                    raise FieldProblem(name, value, f"{unused}; remove it (or --unset it)")
         if self.closed and self.path != "waypoints":
-            raise FieldProblem("closed", True, f"not used by path = {self.path!r}; remove it")
+            raise FieldProblem("closed", True, f"{unused}; remove it (or --unset it)")
         return self
 
 
@@ -367,10 +369,19 @@ class ScenarioBase(Section):
 
         return tomli_w.dumps(self.to_dict())
 
-    def override(self, changes: dict[str, Any]) -> ScenarioBase:
-        """A new scenario with dotted keys replaced, e.g. ``{"controller.sample_time": 5e-4}``."""
-        data = apply(self.model_dump(exclude_none=True), changes, type(self).model_fields)
-        return type(self).from_data(data)
+    def override(self, changes: dict[str, Any], unset: Sequence[str] = ()) -> ScenarioBase:
+        """A new scenario with dotted keys replaced, e.g. ``{"controller.sample_time": 5e-4}``,
+        and the keys ``unset`` removed (so that they take their defaults: unset
+        ``trajectory.points`` to switch a waypoint path to a circle), before the changes."""
+        unset = (unset,) if isinstance(unset, str) else tuple(unset)
+        keys = {k for k in unset if isinstance(k, str)}
+        both = keys.intersection(changes) if isinstance(changes, dict) else set()
+        if both:
+            key = sorted(both, key=str)[0]
+            raise ScenarioError(key, MISSING, "both set and unset; give it once")
+        cls = type(self)
+        data = remove_keys(self.model_dump(exclude_none=True), unset, cls)
+        return cls.from_data(apply(data, changes, cls.model_fields))
 
     @classmethod
     def from_data(cls, data: dict[str, Any]) -> ScenarioBase:
@@ -381,7 +392,7 @@ class ScenarioBase(Section):
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
-            raise scenario_error(exc) from None
+            raise scenario_error(exc, cls) from None
         except FieldProblem as exc:  # raised by a domain constructor outside pydantic's wrapping
             raise ScenarioError(exc.field, exc.value, exc.allowed) from None
 
