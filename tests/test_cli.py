@@ -63,7 +63,9 @@ def test_readme_command_runs(command, tmp_path, monkeypatch, request):
         args += SHORT_RUN
     if args[0] == "sweep":
         args += ["--set", "simulation.duration=0.3"]
-    for name in re.findall(r"(examples/\S+\.toml)", command):
+    files = re.findall(r"(examples/\S+\.toml)", command)
+    files += [f"examples/{m}.py" for m in re.findall(r"examples\.(\w+):", command)]  # --controller
+    for name in files:
         target = tmp_path / name
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(Path(__file__).parents[1] / name, target)
