@@ -232,12 +232,19 @@ def test_a_sweep_runs_a_factory_named_by_the_scenario_or_the_command_line(module
     result = cdpr.sweep(base, {"controller.natural_frequency": [8.0, 12.0]}, "massless", workers=2)
     expected = [reference(4.0).max_tracking_error, reference(6.0).max_tracking_error]
     assert result.values("max_tracking_error", "massless").tolist() == expected
-    done = invoke("sweep", "paper-case2", "--controller", f"{module}:make", "--plant", "massless",
-                  "--vary", "controller.natural_frequency=8,12", "--set", "simulation.duration=0.1",
-                  "--out", "s")  # fmt: skip
+    command = ["sweep", "paper-case2", "--controller", f"{module}:make", "--plant", "massless",
+               "--vary", "controller.natural_frequency=8,12", "--set", "simulation.duration=0.1",
+               "--out", "s"]  # fmt: skip
+    done = invoke(*command)
     assert done.exit_code == 0, done.stderr
     stored = cdpr.open_sweep(tmp_path / "s").max_tracking_error.sel(plant="massless")
     assert stored.values.tolist() == expected
+    file = tmp_path / f"{module}.py"
+    file.write_text(FACTORY + "\n# edited\n")  # other code: not resumed in its directory
+    assert "holds a different sweep" in one_error_line(invoke(*command))
+    file.write_text(FACTORY)
+    resumed = invoke(*command)
+    assert resumed.exit_code == 0 and "(0 computed now, 0 failed)" in resumed.stdout
 
 
 def test_a_controllers_of_its_own_form_is_checked_without_importing():

@@ -935,11 +935,7 @@ def sweep_controllers_ready(spec) -> None:
     one-line ScenarioError here (a factory that fails fails its points)."""
     from .controllers import user
 
-    kinds = {spec.scenario.controller.kind}
-    for axis in spec.axes:
-        if axis.key == "controller.kind":
-            kinds = set(axis.values)
-    for kind in sorted(kinds):
+    for kind in sorted(spec.controller_kinds(), key=str):
         if user.is_user_kind(kind):
             user.load(kind)
 

@@ -136,12 +136,30 @@ class SweepSpec:
             for plant in self.plants
         ]
 
+    def controller_kinds(self) -> set[str]:
+        """The controller kinds the points run: a ``controller.kind`` axis's, else the
+        scenario's."""
+        for axis in self.axes:
+            if axis.key == "controller.kind":
+                return set(axis.values)
+        return {self.scenario.controller.kind}
+
     def describe(self) -> dict[str, Any]:
-        return {
+        """What the sweep is (its fingerprint's text): with the sha256 of the module of each
+        user's controller it runs, so that a directory is not resumed with other code."""
+        from ..controllers import user
+
+        described = {
             "scenario": self.scenario.to_toml(),
             "axes": [{"key": a.key, "values": list(a.values), "log": a.log} for a in self.axes],
             "plants": list(self.plants),
         }
+        code = {
+            kind: user.digest(user.locate(kind)[2])
+            for kind in sorted(self.controller_kinds(), key=str)
+            if user.is_user_kind(kind)
+        }
+        return described | ({"controller_code": code} if code else {})
 
     @property
     def fingerprint(self) -> str:
