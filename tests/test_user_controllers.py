@@ -267,3 +267,49 @@ def test_the_factory_of_the_pd_example_is_the_pd_of_the_scenarios_gains():
     scenario = cdpr.load("paper-case2").override({"controller.natural_frequency": 7.0})
     made = pd.make(scenario, scenario.make_robot(), scenario.make_trajectory())
     assert (made.params.kp, made.params.kd) == (49.0, 14.0)  # ωn², 2ζωn with ζ = 1
+
+
+@pytest.mark.slow
+def test_a_dask_worker_process_imports_the_factory_from_its_folder(module, tmp_path):
+    """On a Dask cluster each point's worker process imports the module itself (only the
+    scenario travels): a worker started in the module's folder gives the threads' numbers."""
+    import json
+    import os
+    import subprocess
+    import time
+
+    from distributed import Client
+
+    file = tmp_path / "scheduler.json"
+    env = os.environ | {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    cli = [sys.executable, "-m"]
+    scheduler = subprocess.Popen(
+        [*cli, "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+         "--no-dashboard", "--scheduler-file", str(file)], **quiet
+    )  # fmt: skip
+    worker = None
+    try:
+        for _ in range(300):
+            if file.exists() and file.read_text().strip():
+                break
+            time.sleep(0.1)
+        address = json.loads(file.read_text())["address"]
+        worker = subprocess.Popen(
+            [*cli, "distributed.cli.dask_worker", address, "--nthreads", "1",
+             "--no-dashboard", "--host", "127.0.0.1"], cwd=tmp_path, **quiet
+        )  # fmt: skip
+        base = cdpr.load("paper-case2").override(
+            SHORT | {"controller.kind": f"python:{module}:make"}
+        )
+        with Client(address, timeout="60s") as client:
+            client.wait_for_workers(1, timeout=120)
+            result = cdpr.sweep(base, {"controller.natural_frequency": [8.0]}, "massless", client)
+        assert [r["status"] for r in result.rows] == ["ok"], result.rows
+        expected = reference(4.0).max_tracking_error
+        assert result.values("max_tracking_error", "massless").tolist() == [expected]
+    finally:
+        for process in (worker, scheduler):
+            if process is not None:
+                process.terminate()
+                process.wait(timeout=30)

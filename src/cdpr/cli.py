@@ -262,8 +262,8 @@ class BadInput(Exception):
 
 
 def fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
-    """Print ``message`` as ``error:`` lines, one a problem (a scenario's, say: all found at
-    once); the Exit to raise (status ``code``)."""
+    """Print each line of ``message`` (each problem of a scenario, say) as an ``error:``
+    line; the Exit to raise (status ``code``)."""
     for line in message.splitlines() or [message]:
         labelled(err, "error:", "bold red", line)
     return typer.Exit(code)
@@ -590,15 +590,14 @@ def run(
 
     try:
         if from_result is not None:
-            given = (scenario, duration, plant)
-            if any(v is not None for v in given) or set_ or unset:
+            if scenario is not None or set_ or unset or duration is not None or plant is not None:
                 raise BadInput(
                     "--from reruns a stored run as it was: give no scenario, "
                     "--plant, --set, --unset or --duration with it"
                 )
             named = None if controller is None else kind_of(controller)
-            stored = Result.load(from_result).stored_run(str(from_result), named)
-            resolved, plant, notes = stored
+            run_of = Result.load(from_result).stored_run
+            resolved, plant, notes = run_of(str(from_result), named)
             for note in notes:
                 labelled(err, "check:", "yellow", note)
         else:
