@@ -155,14 +155,18 @@ def _imported(kind: str, name: str, file: Path, root: Path, reload: bool):
         elif reload or _file(module) != file:
             module = importlib.reload(module)
     except Exception as exc:  # noqa: BLE001 - the user's code may raise anything: one line
-        first = str(exc).strip().splitlines()
-        detail = f": {first[0]}" if first else ""
-        raise _problem(kind, f"importing {name} raised {type(exc).__name__}{detail}") from exc
+        raise _problem(kind, f"importing {name} raised {_first_line(exc)}") from exc
     finally:
         sys.path.remove(str(root))  # the first occurrence: the one put there above
     if _file(module) != file:
         raise _problem(kind, f"module {name} imported from {_file(module)}, not from {file}")
     return module
+
+
+def _first_line(exc: BaseException) -> str:
+    """The exception's class and the first line of its message."""
+    lines = str(exc).strip().splitlines()
+    return type(exc).__name__ + (f": {lines[0]}" if lines else "")
 
 
 def _file(module) -> Path | None:
@@ -175,14 +179,12 @@ def make(scenario, robot, trajectory):
     trajectory; a ScenarioError when the factory raises or returns no controller."""
     kind = scenario.controller.kind
     loaded = load(kind)
-    name = f"{loaded.module}.{getattr(loaded.factory, '__name__', 'factory')}"
+    name = kind.removeprefix(PREFIX).replace(":", ".")
     try:
         controller = loaded.factory(scenario, robot, trajectory)
     except Exception as exc:  # noqa: BLE001 - the user's code may raise anything: one line
-        first = str(exc).strip().splitlines()
-        detail = f": {first[0]}" if first else ""
         raise _problem(
-            kind, f"{name}(scenario, robot, trajectory) raised {type(exc).__name__}{detail}"
+            kind, f"{name}(scenario, robot, trajectory) raised {_first_line(exc)}"
         ) from exc
     if not callable(getattr(controller, "command", None)):
         raise _problem(
