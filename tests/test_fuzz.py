@@ -143,13 +143,13 @@ FIELD_ERROR = re.compile(r"^error: (?P<field>[\w./\[\]-]+)( = .+)?: .+")
 
 
 def one_line_error(result, fragments=()):
-    """Bad input (no fragments): one line 'error: FIELD[ = VALUE]: WHAT IS ALLOWED'.
+    """Bad input (no fragments): one line 'error: FIELD[ = VALUE]: WHAT IS ALLOWED' a problem
+    (a scenario's are all reported at once, each mutation may make one).
     A failed simulation: after the run's findings and events, one 'error: ...' line with one
     of the fragments (time or start), then only its explanation ('  why: …', '  (partial …')."""
     lines = result.stderr.strip().splitlines()
     if not fragments:
-        assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
-        assert FIELD_ERROR.match(lines[0]), lines[0]
+        assert lines and all(FIELD_ERROR.match(line) for line in lines), result.stderr
         return
     errors = [k for k, line in enumerate(lines) if line.startswith("error: ")]
     assert len(errors) == 1, result.stderr

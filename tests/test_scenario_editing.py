@@ -37,10 +37,11 @@ def test_unset_switches_a_waypoint_path_to_a_circle():
         2.0,
         False,
     )
-    left = invoke("show", WAYPOINTS, *TO_CIRCLE[:6])  # the waypoints kept: named, with the way out
-    (line,) = error_lines(left)
-    assert line.startswith("trajectory.points = ") and "not used by path = 'circle'" in line
-    assert line.endswith("remove it (or --unset it)")
+    left = invoke("show", WAYPOINTS, *TO_CIRCLE[:6])  # the waypoints' keys kept: each named
+    points, closed = error_lines(left)
+    assert points.startswith("trajectory.points = [[") and closed.startswith("trajectory.closed")
+    for line in (points, closed):
+        assert line.endswith(": not used by path = 'circle'; remove it (or --unset it)")
     same = cdpr.load(WAYPOINTS).override(
         {"trajectory.path": "circle", "trajectory.center": [20.0, 5.0], "trajectory.radius": 2.0},
         unset=["trajectory.points", "trajectory.closed"],

@@ -42,11 +42,20 @@ MISSING = _Missing()
 
 
 class FieldProblem(PicklableError, ValueError):
-    """Raised inside validators: the field (relative to its section) and the problem."""
+    """Raised inside validators: the field (relative to its section) and the problem;
+    ``others``: more problems of the same section, found beside it (``of``)."""
 
     def __init__(self, field: str, value: Any, allowed: str) -> None:
         self.field, self.value, self.allowed = field, value, allowed
+        self.others: tuple[FieldProblem, ...] = ()
         super().__init__(f"{field} = {value!r}: {allowed}")
+
+    @classmethod
+    def of(cls, problems: list[FieldProblem]) -> FieldProblem:
+        """One FieldProblem for ``problems`` (at least one): the first, the others beside it."""
+        first, *others = problems
+        first.others = tuple(others)
+        return first
 
 
 class Section(BaseModel):

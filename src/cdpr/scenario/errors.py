@@ -76,15 +76,29 @@ def scenario_error(exc: ValidationError, model: type[BaseModel] | None = None) -
     fields: dict[str, list[dict]] = {}
     for err in errors:
         fields.setdefault(_format_location(err["loc"]), []).append(err)
-    return ScenarioError.of(_problem(location, group, model) for location, group in fields.items())
+    return ScenarioError.of(
+        problem
+        for location, group in fields.items()
+        for problem in _problems(location, group, model)
+    )
 
 
-def _problem(location: str, errors: list[dict], model) -> ScenarioError:
-    """The ScenarioError of the pydantic errors at one location."""
+def field_problems(problem: FieldProblem, section: str = "scenario") -> list[ScenarioError]:
+    """The ScenarioErrors of a validator's FieldProblem (and those found beside it) in the
+    section at ``section``."""
+    return [
+        ScenarioError(
+            p.field if section == "scenario" else f"{section}.{p.field}", p.value, p.allowed
+        )
+        for p in (problem, *problem.others)
+    ]
+
+
+def _problems(location: str, errors: list[dict], model) -> list[ScenarioError]:
+    """The ScenarioErrors of the pydantic errors at one location."""
     problem = (errors[0].get("ctx") or {}).get("error")
     if isinstance(problem, FieldProblem):
-        field = problem.field if location == "scenario" else f"{location}.{problem.field}"
-        return ScenarioError(field, problem.value, problem.allowed)
+        return field_problems(problem, location)
     value = MISSING if errors[0]["type"] == "missing" else errors[0].get("input")
     messages: list[str] = []
     for err in errors:
@@ -104,7 +118,7 @@ def _problem(location: str, errors: list[dict], model) -> ScenarioError:
             message = message.removeprefix("Input should be ")
         if message not in messages:
             messages.append(message)
-    return ScenarioError(location, value, " or ".join(messages))
+    return [ScenarioError(location, value, " or ".join(messages))]
 
 
 def _known_keys(model, loc: tuple[Any, ...]) -> list[str]:

@@ -35,7 +35,7 @@ from ..sections import (
     Section,
 )
 from ..trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
-from .errors import ScenarioError, scenario_error
+from .errors import ScenarioError, field_problems, scenario_error
 from .overrides import apply, migrate, remove_keys
 
 MAX_CABLES = 64
@@ -145,16 +145,19 @@ class TrajectorySection(Section):
             "line": ("start", "end"),
             "waypoints": ("points",),
         }
-        unused = f"not used by path = {self.path!r}"
+        unused = f"not used by path = {self.path!r}; remove it (or --unset it)"
+        problems = []
         for kind, fields in needed.items():
             for name in fields:
                 value = getattr(self, name)
                 if kind == self.path and value is None:
-                    raise FieldProblem(name, None, f"required for path = {kind!r}")
+                    problems.append(FieldProblem(name, None, f"required for path = {kind!r}"))
                 if kind != self.path and value is not None:
-                    raise FieldProblem(name, value, f"{unused}; remove it (or --unset it)")
+                    problems.append(FieldProblem(name, value, unused))
         if self.closed and self.path != "waypoints":
-            raise FieldProblem("closed", True, f"{unused}; remove it (or --unset it)")
+            problems.append(FieldProblem("closed", True, unused))
+        if problems:  # each at once: switching the path kind from the command line
+            raise FieldProblem.of(problems)
         return self
 
 
@@ -394,7 +397,7 @@ class ScenarioBase(Section):
         except ValidationError as exc:
             raise scenario_error(exc, cls) from None
         except FieldProblem as exc:  # raised by a domain constructor outside pydantic's wrapping
-            raise ScenarioError(exc.field, exc.value, exc.allowed) from None
+            raise ScenarioError.of(field_problems(exc)) from None
 
 
 Scenario = create_model(
