@@ -1106,7 +1106,7 @@ def validate(
     unset: UnsetOption = None,
 ) -> None:
     """Check a scenario file (with --set and --unset applied); print 'ok' or every problem
-    found, one a line (exit status 2). Imports no controller of your own."""
+    found, one line each (exit status 2). Imports no controller of your own."""
     try:
         scenario = resolve(file, set_ or [], None, unset)
     except ScenarioError as exc:
