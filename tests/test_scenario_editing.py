@@ -165,3 +165,18 @@ def test_validate_takes_set_and_unset(tmp_path):
     duration = cdpr.load("paper-case2").make_trajectory().duration  # the motion and its hold
     assert abs(duration - 2.5) > 0.01  # the key's default differs from the value removed
     assert unset.exit_code == 0 and unset.stdout.strip().endswith(f"{duration:.3f} s)")
+
+
+def test_a_key_with_control_characters_is_shown_escaped_in_every_line(tmp_path):
+    """The user's text in the lines (a key, a value) reaches the terminal escaped, as all
+    user text does (``cdpr.usertext.shown``)."""
+    path = tmp_path / "odd.toml"
+    text = cdpr.load("paper-case2").to_toml()
+    path.write_text(text.replace("[controller]\n", '[controller]\n"natu\\u001b[2Jral" = 1\n', 1))
+    done = invoke("validate", "paper-case2", "--unset", "robot.ma\x07ss")
+    assert "\x1b" not in done.stderr and "\x07" not in done.stderr
+    (line,) = error_lines(done)
+    assert line == "robot.ma\\x07ss: unknown key; did you mean `mass`?"
+    done = invoke("validate", str(path))
+    (line,) = error_lines(done)
+    assert "\x1b" not in line and line.startswith("controller.natu\\x1b[2Jral = 1: unknown key")

@@ -53,6 +53,11 @@ def close_key(key: str, known: Iterable[str]) -> str:
     return f"; did you mean `{close[0]}`?" if close else ""
 
 
+def unknown_key(key: str, known: Iterable[str]) -> str:
+    """What is allowed instead of the unknown ``key`` of a section whose keys are ``known``."""
+    return "unknown key" + (close_key(key, known) or "; compare with `cdpr show paper-case1`")
+
+
 _UNION_TAGS = ("int", "float", "str", "bool", "list[float]", "list[list[float]]")
 
 
@@ -104,10 +109,7 @@ def _problems(location: str, errors: list[dict], model) -> list[ScenarioError]:
     for err in errors:
         if err["type"] == "extra_forbidden":
             loc = err["loc"]
-            message = "unknown key" + (
-                close_key(loc[-1], _known_keys(model, loc[:-1]))
-                or "; compare with `cdpr show paper-case1`"
-            )
+            message = unknown_key(loc[-1], _known_keys(model, loc[:-1]))
         elif err["type"] == "missing":
             message = "required field is missing"
         elif err["type"] in ("model_type", "dict_type"):

@@ -8,7 +8,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..sections import MISSING
-from .errors import ScenarioError, close_key, section_type
+from .errors import ScenarioError, close_key, section_type, unknown_key
 
 MOVED = {
     "massive.shape_points": "simulation.shape_points",
@@ -88,7 +88,7 @@ def _unset_problem(key: str, model) -> str | None:
             return f"{'.'.join(parts[:depth])} is a value, not a section"
         fields = section.model_fields
         if part not in fields:
-            return "unknown key" + close_key(part, fields)
+            return unknown_key(part, fields)
         field = fields[part]
         section = section_type(field.annotation)
     if field.is_required():
