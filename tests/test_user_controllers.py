@@ -118,20 +118,30 @@ def test_from_refuses_a_controller_whose_code_changed_or_is_gone(module, tmp_pat
     assert f"no module {module} in the current folder or on the Python path" in refused
 
 
+@pytest.mark.parametrize("where", ["beside", "below"])
 def test_from_imports_code_outside_the_current_folder_only_when_named(
-    module, tmp_path, monkeypatch
+    where, module, tmp_path, monkeypatch
 ):
+    """Found through the Python path (beside the current folder, or in a folder of the path
+    below it, as an installed package in a virtual environment there), a module is imported
+    only when the user names it."""
     _made(module)
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    monkeypatch.syspath_prepend(str(tmp_path))  # importable from there, yet outside it
-    monkeypatch.chdir(elsewhere)
     result = str(tmp_path / "a" / "massless.nc")
+    if where == "beside":
+        run_in = tmp_path / "elsewhere"
+        run_in.mkdir()
+        monkeypatch.syspath_prepend(str(tmp_path))
+    else:
+        run_in, lib = tmp_path, tmp_path / "lib"
+        lib.mkdir()
+        (tmp_path / f"{module}.py").rename(lib / f"{module}.py")
+        monkeypatch.syspath_prepend(str(lib))
+    monkeypatch.chdir(run_in)
     refused = one_error_line(invoke("run", "--from", result, *QUICK, "--out", "b"))
-    assert "outside the current folder" in refused and f"--controller {module}:make" in refused
+    assert "not from the current folder" in refused and f"--controller {module}:make" in refused
     named = invoke("run", "--from", result, "--controller", f"{module}:make", *QUICK, "--out", "b")
     assert named.exit_code == 0, named.stderr
-    np.testing.assert_array_equal(cdpr.Result.load(elsewhere / "b" / "massless.nc").pose,
+    np.testing.assert_array_equal(cdpr.Result.load(run_in / "b" / "massless.nc").pose,
                                   cdpr.Result.load(result).pose)  # fmt: skip
     other = invoke("run", "--from", result, "--controller", "pid", *QUICK, "--out", "c")
     assert "--from reruns a stored run as it was" in one_error_line(other)

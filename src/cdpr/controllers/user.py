@@ -97,7 +97,7 @@ def locate(kind: str) -> tuple[str, str, Path, Path]:
                 where = f"in package {'.'.join(parts[:depth])}"
             raise _problem(kind, f"no module {name} {where}")
         if depth == 0:
-            root = next((p for p in search if _within(spec, p)), search[0])
+            root = _root(spec)
         if depth < len(parts) - 1:
             path = list(spec.submodule_search_locations or [])
             if not path:
@@ -105,14 +105,15 @@ def locate(kind: str) -> tuple[str, str, Path, Path]:
     origin = spec.origin if spec.has_location else None
     if origin is None or not origin.endswith(".py"):
         raise _problem(kind, f"module {module} has no Python source file (.py) to import")
-    return module, factory, Path(origin).resolve(), Path(root).resolve()
+    return module, factory, Path(origin).resolve(), root
 
 
-def _within(spec, folder: str) -> bool:
-    """Whether the module or package of ``spec`` lies in ``folder``."""
-    places = [spec.origin] if spec.has_location else list(spec.submodule_search_locations or [])
-    inside = Path(folder).resolve()
-    return any(place and Path(place).resolve().is_relative_to(inside) for place in places)
+def _root(spec) -> Path:
+    """The folder of the path in which the top-level module or package of ``spec`` was found
+    (a namespace package's first portion's)."""
+    if spec.submodule_search_locations:  # a package: its folder, in that folder
+        return Path(list(spec.submodule_search_locations)[0]).resolve().parent
+    return Path(spec.origin).resolve().parent
 
 
 def digest(file: Path) -> str:
@@ -204,20 +205,21 @@ def source(kind: str) -> dict[str, str] | None:
 
 def rerun_problem(kind: str, stored: Any, named: bool, where: str) -> str | None:
     """Why ``cdpr run --from`` may not import the code of ``kind`` to rerun the result
-    ``where`` (one line), or None. Importing code named by a file is running it: the module's
-    file must have the sha256 the result stored (the code that made it), and lie in the
-    current folder or below it, unless the user named the controller (``named``:
-    ``--controller``)."""
+    ``where`` (one line), or None. Importing code named by a file is running it: the module
+    must be found in the current folder itself (not through the Python path, which reaches
+    every installed package), unless the user named the controller (``named``:
+    ``--controller``), and its file must have the sha256 the result stored (the code that
+    made it)."""
     if not isinstance(stored, dict) or not isinstance(stored.get("sha256"), str):
         return f"{where}: holds no record of the code of its controller {kind}"
     try:
-        module, _, file, _ = locate(kind)
+        module, _, file, root = locate(kind)
     except ValueError as exc:
         return f"{where}: cannot rerun its controller: {exc}"
-    if not named and not file.is_relative_to(Path.cwd().resolve()):
+    if not named and root != Path.cwd().resolve():
         return (
-            f"{where}: its controller {kind} would import {file}, outside the current folder; "
-            f"give --controller {kind.removeprefix(PREFIX)} to run that code"
+            f"{where}: its controller {kind} would import {file}, not from the current "
+            f"folder; give --controller {kind.removeprefix(PREFIX)} to run that code"
         )
     if digest(file) != stored["sha256"]:
         return (
