@@ -137,4 +137,5 @@ def section_type(annotation) -> type[BaseModel] | None:
     """The section class in a field's annotation (``X`` of ``X | None``), else None."""
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return annotation
-    return next((a for a in typing.get_args(annotation) if section_type(a)), None)
+    found = (section_type(a) for a in typing.get_args(annotation))
+    return next((section for section in found if section is not None), None)
