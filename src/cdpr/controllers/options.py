@@ -42,15 +42,18 @@ class ControllerModel(Section):
 
 
 class ControllerSection(Section):
-    """The controller: its kind, its sample time, and the gains all kinds share, from
-    natural_frequency or explicit per axis."""
+    """The controller: its kind (``cdpr.controllers``: "pid", the Cartesian PID designed for
+    massless cables, by default; "compensated"; "model-based"; "python:MODULE:FACTORY", a
+    user's own, ``controllers.user``), its sample time, and the gains all kinds share, from
+    natural_frequency or explicit per axis (every key's unit: docs/scenario.md)."""
 
     kind: Annotated[
         str,
         key(
             'a registered kind (cdpr.controllers): "pid", the Cartesian PID designed for '
             'massless cables; "compensated" and "model-based" model the cables\' mass '
-            "(docs/control.md)"
+            '(docs/control.md); "python:MODULE:FACTORY", a controller of your own, '
+            "FACTORY(scenario, robot, trajectory) in MODULE (imported when the run starts)"
         ),
     ] = "pid"
     sample_time: Annotated[
@@ -95,10 +98,19 @@ class ControllerSection(Section):
 
     @model_validator(mode="after")
     def _gains(self) -> ControllerSection:
-        from . import controller_kinds
+        from . import controller_kinds, user
 
-        if self.kind not in controller_kinds():
-            raise FieldProblem("kind", self.kind, f"choose one of {', '.join(controller_kinds())}")
+        if user.is_user_kind(self.kind):
+            problem = user.check_kind(self.kind)
+            if problem is not None:
+                raise FieldProblem("kind", self.kind, problem)
+        elif self.kind not in controller_kinds():
+            raise FieldProblem(
+                "kind",
+                self.kind,
+                f"choose one of {', '.join(controller_kinds())}, or a controller of your own "
+                "as python:MODULE:FACTORY",
+            )
         explicit = [name for name in ("kp", "kd", "ki") if getattr(self, name) is not None]
         if explicit and self.natural_frequency is not None:
             raise FieldProblem(
