@@ -219,7 +219,9 @@ class TrajectorySection(Section):
             used = f"interpolation = {kind!r}" if kind else f"path = {self.path!r}"
             problems.append(
                 FieldProblem(
-                    "corner_radius", self.corner_radius, f"not used by {used}; remove it (or --unset it)"
+                    "corner_radius",
+                    self.corner_radius,
+                    f"not used by {used}; remove it (or --unset it)",
                 )
             )
         if problems:  # each at once: switching the path kind from the command line
