@@ -73,6 +73,37 @@ def test_both_plants_held_at_once_count_twice(tmp_path, monkeypatch):
     assert "on 2 plants" in str(scenario.memory_problem(2))
 
 
+MIB = 2**20
+
+
+@pytest.fixture
+def six_hundred_mib_free(monkeypatch):
+    """A small machine (or a busy one): 600 MiB available, whatever this one has."""
+    monkeypatch.setattr(memory, "available_bytes", lambda: 600 * MIB)
+
+
+def test_a_default_scenario_loads_and_runs_with_600_mib_free(tmp_path, six_hundred_mib_free):
+    """Its recording is a few MiB (2 976 ticks × 5 copies × 213 B, 149 shapes): the 512 MiB
+    fixed part alone was compared with 80 % of the free memory (480 MiB) and refused it."""
+    scenario = cdpr.load("paper-case1")
+    assert scenario.memory_problem(2) is None
+    done = invoke("run", "paper-case1", "--no-figures", "--out", str(tmp_path / "o"))
+    assert done.exit_code == 0, done.output
+    assert (tmp_path / "o" / "massless.nc").is_file()
+
+
+def test_with_600_mib_free_the_key_named_lets_the_run_load(six_hundred_mib_free):
+    """300 001 ticks of 4 cables: 5 copies × 213 B = 305 MiB recorded, beyond the 256 MiB
+    that is never refused, and 817 MiB in all against 480 MiB usable: refused, naming
+    simulation.record_every; keeping one tick in two (152 MiB recorded) loads."""
+    long = {"simulation.duration": 300.0, "simulation.shape_every": 10_000_000}
+    with pytest.raises(ScenarioError, match=r"simulation\.record_every = 1") as caught:
+        cdpr.load("paper-case1").override(long)
+    assert "recorded ticks 305 MiB" in str(caught.value)
+    assert "600 MiB this machine has free" in str(caught.value)
+    cdpr.load("paper-case1").override(long | {"simulation.record_every": 2})
+
+
 def test_size_like_keys_are_bounded():
     with pytest.raises(ScenarioError, match="quadrature_points = 1000000"):
         cdpr.load("paper-case1").override({"massive.quadrature_points": 1_000_000})

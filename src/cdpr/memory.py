@@ -7,6 +7,10 @@ them; ``RECORD_COPIES`` and ``SHAPE_COPIES`` bound those (measured: ``tests/test
 runs a large recording and checks that the peak stays within the estimate). Everything else a
 run allocates (plant tables, kernels, the interpreter) is bounded by the schema's limits and
 covered by ``FIXED_BYTES``.
+
+Only an estimate whose recorded part (what the scenario's keys control) exceeds
+``CHECK_ABOVE`` is compared with the free memory: the fixed part alone is not a reason to
+refuse a scenario, and a refusal names a key whose change lets the run load.
 """
 
 from __future__ import annotations
@@ -22,7 +26,8 @@ SHAPE_COPIES = 2
 FIXED_BYTES = 512 * 2**20
 """Memory a run needs whatever it records: plant tables and the compiled kernels [B]."""
 CHECK_ABOVE = 256 * 2**20
-"""Estimates below this are not compared with the machine's free memory [B]."""
+"""Estimates whose recorded part (beyond their fixed part) stays below this are not compared
+with the machine's free memory [B]."""
 USABLE_SHARE = 0.8
 """Share of the available memory a run may plan to use [-]."""
 
@@ -45,8 +50,13 @@ class MemoryEstimate:
         return MemoryEstimate(self.ticks * runs, self.shapes * runs, self.fixed)
 
     @property
+    def recorded(self) -> int:
+        """The part that grows with what the run records [B]."""
+        return self.ticks + self.shapes
+
+    @property
     def total(self) -> int:
-        return self.ticks + self.shapes + self.fixed
+        return self.recorded + self.fixed
 
     def describe(self) -> str:
         """'about 596 GiB (recorded ticks 4.2 GiB, cable shapes 592 GiB)'."""
@@ -75,18 +85,22 @@ cables, 0.6 kB for 16; ``tests/test_arguments.py``)."""
 TEMPORARY_BYTES = 64 * 2**20
 """Bound on the temporaries of the exact tension margin, which takes its wrenches in blocks
 (``workspace.feasibility``) [B]."""
+CHECK_FIXED_BYTES = FIXED_BYTES + TEMPORARY_BYTES
+"""Memory a pre-flight check needs whatever its length: the fixed rest and the margin's
+blocks [B]."""
 
 
 def check_estimate(cables: int, ticks: int) -> int:
     """Peak memory of a pre-flight check of ``ticks`` controller ticks of ``cables`` cables
     [B]: per tick and cable, the margin's blocks, and the fixed rest."""
-    return FIXED_BYTES + TEMPORARY_BYTES + ticks * (CHECK_TICK_BYTES + CHECK_CABLE_BYTES * cables)
+    return CHECK_FIXED_BYTES + ticks * (CHECK_TICK_BYTES + CHECK_CABLE_BYTES * cables)
 
 
-def beyond_free(need: int) -> int | None:
+def beyond_free(need: int, fixed: int = FIXED_BYTES) -> int | None:
     """The free memory [B] if ``need`` [B] exceeds the share of it a task may plan to use
-    (``USABLE_SHARE``; estimates below ``CHECK_ABOVE`` always fit), else None."""
-    if need <= CHECK_ABOVE:
+    (``USABLE_SHARE``), else None. A need whose part beyond ``fixed`` [B] stays within
+    ``CHECK_ABOVE`` always fits: the free memory is then not even read."""
+    if need - fixed <= CHECK_ABOVE:
         return None
     free = available_bytes()
     if free is None or need <= USABLE_SHARE * free:

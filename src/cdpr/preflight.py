@@ -79,7 +79,7 @@ def memory_problem(scenario):
     ticks = Recording.of(scenario, scenario.duration).ticks + 1
     cables = len(scenario.robot.anchors)
     need = memory.check_estimate(cables, ticks)
-    free = memory.beyond_free(need)
+    free = memory.beyond_free(need, memory.CHECK_FIXED_BYTES)
     if free is None:
         return None
     return FieldProblem(

@@ -234,10 +234,8 @@ class ScenarioBase(Section):
         need = memory.estimate(
             len(self.robot.anchors), recording.rows, recording.shape_rows, recording.shape_points
         ).times(plants)
-        if need.total <= memory.CHECK_ABOVE:
-            return None
-        free = memory.available_bytes()
-        if free is None or need.total <= memory.USABLE_SHARE * free:
+        free = memory.beyond_free(need.total, need.fixed)
+        if free is None:
             return None
         sim = self.simulation
         if need.shapes > need.ticks:
