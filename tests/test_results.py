@@ -100,3 +100,41 @@ def test_atomic_write_leaves_nothing_behind_on_failure(tmp_path):
         atomic_write(target, broken)
     assert target.read_text() == "old"
     assert list(tmp_path.iterdir()) == [target]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGKILL"])
+def test_a_run_stopped_while_it_writes_its_csv_leaves_no_temporary(sig, tmp_path):
+    """Issue 24: a run's hidden '.massless.*.tmp.csv' stayed after it was stopped. The
+    temporary now has no name while it is written (O_TMPFILE): nothing stays, even after a
+    SIGKILL, which no handler sees (before, a SIGKILL left the named temporary). The signal
+    is sent once the CSV's metadata file, written just before the CSV, is in place; the CSV
+    itself must then be missing (the signal did land during its write)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from cdpr.atomic import _unnamed
+
+    if _unnamed(tmp_path) is None:
+        pytest.skip("this file system has no unnamed temporary files (O_TMPFILE)")
+    out = tmp_path / "r"
+    command = [sys.executable, "-m", "cdpr", "run", "paper-case1", "--duration", "300"]
+    process = subprocess.Popen(
+        [*command, "--no-check", "--no-figures", "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    sidecar = out / "massless.csv-metadata.json"
+    deadline = time.monotonic() + 300
+    while not sidecar.exists() and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.01)
+    time.sleep(0.2)
+    process.send_signal(getattr(signal, sig))
+    _, stderr = process.communicate(timeout=120)
+    expected = 128 + signal.SIGTERM if sig == "SIGTERM" else -signal.SIGKILL
+    assert process.returncode == expected, stderr
+    assert (out / "massless.nc").is_file() and not (out / "massless.csv").exists()
+    assert sorted(p.name for p in out.iterdir()) == ["massless.csv-metadata.json", "massless.nc"]

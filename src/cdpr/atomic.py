@@ -1,9 +1,14 @@
-"""Files written atomically: to a temporary name beside the target, then renamed into place.
+"""Files written atomically: to a temporary file beside the target, then moved into place.
 
-A write that fails (a full disk, a quota, an I/O error) removes its temporary file, leaves the
-target as it was, and raises ``OutputError`` naming the file: what was written before stays
-valid. Binary formats whose libraries handle a failed write badly (HDF5 can crash the process
-when the disk fills while it closes a file) are built in memory and written here as bytes.
+Where the system can (Linux's ``O_TMPFILE``), the temporary file has no name while it is
+written: a process that ends in the middle, however (SIGTERM, SIGKILL, a crash, the machine
+stopping), leaves nothing behind, the kernel frees it. It is given a name only once written,
+and at once renamed onto the target. Elsewhere it is a hidden ``.NAME.*.tmp.SUFFIX`` removed
+when the write raises (Ctrl-C or SIGTERM included). A write that fails (a full disk, a quota,
+an I/O error) leaves the target as it was and raises ``OutputError`` naming the file: what was
+written before stays valid. Binary formats whose libraries handle a failed write badly (HDF5
+can crash the process when the disk fills while it closes a file) are built in memory and
+written here as bytes.
 """
 
 from __future__ import annotations
@@ -36,11 +41,23 @@ WRITE_ERRORS = {errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO, errno.EROFS}
 """Errors of a write itself (as opposed to a path that cannot be created)."""
 
 
-def atomic_write(path: str | Path, write) -> Path:
+def atomic_write(path: str | Path, write, named: bool = False) -> Path:
     """Call ``write(tmp_path)`` on a temporary file next to ``path``, then rename it into place;
-    a failed write raises ``OutputError`` (see the module docstring)."""
+    a failed write raises ``OutputError`` (see the module docstring). ``named``: the writer
+    needs a temporary path with ``path``'s suffix (it infers the format from it), which an
+    unnamed file's path (``/proc/self/fd/N``) has not."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    fd = None if named else _unnamed(path.parent)
+    if fd is not None:
+        try:
+            with writing(path):
+                write(f"/proc/self/fd/{fd}")
+                os.fchmod(fd, 0o666 & ~_UMASK)
+                _name(fd, path)
+        finally:
+            os.close(fd)
+        return path
     try:
         fd, tmp = tempfile.mkstemp(
             prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent
@@ -57,6 +74,34 @@ def atomic_write(path: str | Path, write) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def _unnamed(folder: Path) -> int | None:
+    """A descriptor of a new file without a name in ``folder`` (``O_TMPFILE``), or None where
+    the system or the file system has none (the caller then names its temporary file)."""
+    flag = getattr(os, "O_TMPFILE", None)
+    if flag is None or not os.path.isdir("/proc/self/fd"):
+        return None
+    try:
+        return os.open(folder, flag | os.O_RDWR, 0o600)
+    except OSError:  # EOPNOTSUPP, EISDIR (a kernel without it), EINVAL
+        return None
+
+
+def _name(fd: int, path: Path) -> None:
+    """Give the unnamed file ``fd`` a temporary name beside ``path``, then rename it onto
+    ``path`` (a link cannot replace a file); the name is removed if the rename fails."""
+    tmp = path.with_name(f".{path.stem}.{os.urandom(6).hex()}.tmp{path.suffix}")
+    folder = os.open(path.parent, os.O_RDONLY | os.O_DIRECTORY)
+    try:  # with a folder's descriptor os.link calls linkat, which can follow the magic link
+        os.link(f"/proc/self/fd/{fd}", tmp.name, dst_dir_fd=folder, follow_symlinks=True)
+    finally:
+        os.close(folder)
+    try:
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 @contextmanager

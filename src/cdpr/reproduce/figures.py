@@ -358,7 +358,9 @@ def animation(
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
     target = out / f"animation-{case}.gif"
     fig.tight_layout()
-    atomic_write(target, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi))
+    atomic_write(  # Pillow infers the format from the name
+        target, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi), named=True
+    )
     return target
 
 
