@@ -565,7 +565,13 @@ def run(
         raise fail(str(exc)) from None
 
     target = output_folder(out_dir or default_folder(resolved.name))
+    from .plausibility import check_plan, plan
+
+    no_room = plan(resolved, target, len(plants)).disk_problem()
+    if no_room is not None:
+        raise fail(no_room)
     if check:  # meanwhile a helper process compiles the run's kernels on the other core
+        labelled(err, f"{resolved.name} · pre-flight check:", "cyan", check_plan(resolved))
         with compile_ahead(resolved, plants) as ahead:
             with SetupNotice(f"{resolved.name} · pre-flight check"):
                 report = run_check(resolved)
@@ -678,6 +684,10 @@ def check(
         check_fits(resolved)
     except (ScenarioError, BadInput) as exc:
         raise fail(str(exc)) from None
+    from .plausibility import check_plan
+
+    print_plausibility(resolved)
+    labelled(err, f"{resolved.name} · pre-flight check:", "cyan", check_plan(resolved))
     with SetupNotice(f"{resolved.name} · pre-flight check"):
         report = run_check(resolved)
     table = Table(title=f"{resolved.name}: pre-flight check", title_justify="left")
@@ -1041,6 +1051,22 @@ def validate(
         f"{scenario.duration:.3f} s)",
         highlight=False,
     )
+    print_plausibility(scenario)
+
+
+def print_plausibility(scenario, plants: int = 1) -> None:
+    """Print what the run of ``scenario`` will take (into its default folder) and its
+    implausible scales (``cdpr.plausibility``); exit 2 if its files will not fit there."""
+    from .plausibility import plan, unlikely
+
+    planned = plan(scenario, default_folder(scenario.name), plants)
+    for label, text in planned.lines():
+        labelled(out, label, "cyan", text)
+    for flag in unlikely(scenario):
+        labelled(err, "warning:", "yellow", f"{flag.key}: {flag.message}")
+    problem = planned.disk_problem()
+    if problem is not None:
+        raise fail(problem)
 
 
 @app.command()

@@ -73,10 +73,11 @@ def memory_problem(scenario):
     ``FieldProblem`` naming the key to change; the estimate is ``memory.check_estimate``),
     or None."""
     from . import memory
+    from .plausibility import checked
     from .recording import Recording
     from .sections import FieldProblem
 
-    ticks = Recording.of(scenario, scenario.duration).ticks + 1
+    ticks = Recording.of(checked(scenario), scenario.duration).ticks + 1
     cables = len(scenario.robot.anchors)
     need = memory.check_estimate(cables, ticks)
     free = memory.beyond_free(need, memory.CHECK_FIXED_BYTES)
@@ -93,9 +94,12 @@ def memory_problem(scenario):
 
 def check(scenario, frequencies: bool = True) -> Preflight:
     """Check the run that ``scenario`` plans (its trajectory over its duration); first, that
-    the check fits in memory (``memory_problem``, raised)."""
+    the check fits in memory (``memory_problem``, raised). A long run is checked at every
+    k-th tick (``plausibility.checked``), so that the check takes bounded time."""
+    from .plausibility import checked
     from .system import build
 
+    scenario = checked(scenario)
     problem = memory_problem(scenario)
     if problem is not None:
         raise problem

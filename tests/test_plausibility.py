@@ -1,0 +1,196 @@
+"""Plausibility before work (issue 24): what a run will take, printed by validate and check
+against the free memory and disk; scales that point to a unit slip flagged with the slip
+named; the pre-flight check bounded in time and saying how long it takes."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+from helpers import invoke
+
+import cdpr
+from cdpr import memory, plausibility
+from cdpr.robot import GRAVITY
+
+GIB = 2**30
+
+FACADE_MM = """
+name = "facade-mm"
+description = "a facade robot of 12 × 8 m, written in millimetres"
+
+[robot]
+anchors = [[0.0, 0.0], [12000.0, 0.0], [12000.0, 8000.0], [0.0, 8000.0]]
+attachments = [[-250.0, -250.0], [250.0, -250.0], [250.0, 250.0], [-250.0, 250.0]]
+mass = 20.0
+inertia = 0.833
+
+[cables]
+EA = 150360.0
+rhoA = 4.19e-2
+f_min = 500.0
+f_max = 4000.0
+
+[trajectory]
+path = "line"
+start = [3000.0, 2000.0]
+end = [9000.0, 6000.0]
+v_max = 1.2
+a_max = 2.0
+j_max = 10.0
+"""
+
+
+@pytest.fixture
+def facade_mm(tmp_path):
+    path = tmp_path / "facade-mm.toml"
+    path.write_text(FACADE_MM)
+    return path
+
+
+@pytest.fixture
+def eight_gib_free(monkeypatch):
+    monkeypatch.setattr(memory, "available_bytes", lambda: 8 * GIB)
+
+
+def warnings_of(output: str) -> list[str]:
+    return [line for line in output.splitlines() if line.startswith("warning: ")]
+
+
+@pytest.mark.parametrize("free_gib", [16, 8])
+def test_the_millimetre_frame_is_flagged_or_refused_at_validate_within_a_second(
+    facade_mm, free_gib, monkeypatch
+):
+    """The longest cable at the start pose runs from (3250, 2250) to the anchor (12000, 8000):
+    10 469 m; it sags w l / (8 f_max) = 0.0419 · 9.81 · 10 469 / 32 000 = 13.4 % of itself.
+    The EE's inertia is that of a plate √(6 · 0.833 / 20) = 0.5 m across, the attachments
+    span 500 m: a factor 1000, millimetres."""
+    monkeypatch.setattr(memory, "available_bytes", lambda: free_gib * GIB)
+    began = time.perf_counter()
+    done = invoke("validate", str(facade_mm))
+    elapsed = time.perf_counter() - began
+    assert elapsed < 1.0, (elapsed, done.output)
+    if free_gib == 8:  # 6 011 054 ticks × 5 copies × 213 B = 6.0 GiB, 7.2 GiB in all
+        assert done.exit_code == 2 and "recorded ticks 6.0 GiB" in done.output
+        assert "more than the 8.0 GiB this machine has free" in done.output
+        return
+    assert done.exit_code == 0, done.output
+    (frame, motion) = warnings_of(done.output)
+    longest = math.hypot(12000 - 3250, 8000 - 2250)
+    sag = 4.19e-2 * GRAVITY * longest / (8 * 4000)
+    assert frame.startswith("warning: robot.anchors: the frame spans 12000 × 8000 m")
+    assert f"sags {100 * sag:.3g} % of its length" in frame
+    assert "lengths in millimetres? cdpr reads metres (12 × 8 m if so" in frame
+    assert "0.5 m plate's" in frame and "robot.scale = 0.001" in frame
+    assert "lengths in millimetres?" in motion and "1.67 h" in motion
+
+
+def test_the_same_robot_in_metres_raises_no_flag(facade_mm):
+    mm = cdpr.load(str(facade_mm))
+    metres = {
+        "robot.anchors": (np.array(mm.robot.anchors) / 1000).tolist(),
+        "robot.attachments": (np.array(mm.robot.attachments) / 1000).tolist(),
+        "trajectory.start": [3.0, 2.0],
+        "trajectory.end": [9.0, 6.0],
+    }
+    assert plausibility.unlikely(mm.override(metres)) == []
+    for name in ("paper-case1", "paper-case2", "examples/waypoints.toml"):
+        assert plausibility.unlikely(cdpr.load(name)) == [], name
+
+
+@pytest.mark.parametrize(
+    ("changes", "key", "slip"),
+    [
+        ({"trajectory.hold": 4000.0}, "trajectory.hold", "hold in milliseconds?"),
+        ({"simulation.duration": 5000.0}, "simulation.duration", "in milliseconds?"),
+        (
+            {"trajectory.v_max": 0.004},
+            "trajectory.v_max",
+            "15.71 m path at trajectory.v_max = 0.004 m/s: v_max too low?",
+        ),
+    ],
+)
+def test_a_motion_of_hours_is_flagged_naming_its_cause(changes, key, slip, eight_gib_free):
+    """Paper case 1's circle is 2π · 2.5 = 15.71 m long; each change makes the run last
+    more than an hour (3 600 s)."""
+    (flag,) = plausibility.unlikely(cdpr.load("paper-case1").override(changes))
+    assert flag.key == key and slip in flag.message, flag
+
+
+def test_a_motion_of_just_under_an_hour_is_not_flagged(eight_gib_free):
+    """The circle takes 1.975 s: with 3 598.5 s of hold the run lasts 3 600.475 s, with
+    3 597.5 s 3 599.475 s."""
+    case1 = cdpr.load("paper-case1")
+    assert plausibility.unlikely(case1.override({"trajectory.hold": 3598.5}))
+    assert not plausibility.unlikely(case1.override({"trajectory.hold": 3597.5}))
+
+
+@pytest.mark.parametrize(("f_max", "flagged"), [(400.0, True), (500.0, False)])
+def test_tensions_that_cannot_hold_the_ee_are_flagged(f_max, flagged):
+    """Paper case 1 at its start pose (22.5, 5): the upper cables leave (22.75, 5.25) and
+    (22.25, 5.25) for (40, 10) and (0, 10), with vertical shares 4.75/17.89 and 4.75/22.75;
+    the lower ones point down by as much. At most (f_max − f_min) · 0.4743 N lift the EE:
+    187.8 N for f_max = 400 N, f_min = 4 N, below its 196.2 N weight; 235 N for 500 N."""
+    lift = (f_max - 4.0) * (4.75 / math.hypot(17.25, 4.75) + 4.75 / math.hypot(22.25, 4.75))
+    scenario = cdpr.load("paper-case1").override({"cables.f_max": f_max, "cables.f_min": 4.0})
+    flags = plausibility.unlikely(scenario)
+    assert bool(flags) is flagged
+    if flagged:
+        (flag,) = flags
+        assert flag.key == "cables.f_max"
+        assert f"lift at most {lift:.4g} N" in flag.message, flag.message
+        assert "weight 196.2 N" in flag.message and "in kN?" in flag.message
+
+
+def test_validate_prints_ticks_memory_and_files_against_what_is_free(tmp_path, monkeypatch):
+    """Paper case 1: 2.975 s at 1 ms, 2 975 ticks; the estimates bound the files a run
+    writes (measured here: the CSV is about 75 % of its bound)."""
+    monkeypatch.setattr(memory, "available_bytes", lambda: 8 * GIB)
+    monkeypatch.setattr(plausibility, "free_disk", lambda folder: 50 * GIB)
+    done = invoke("validate", "paper-case1")
+    assert done.exit_code == 0 and not warnings_of(done.output), done.output
+    lines = done.output.splitlines()
+    assert lines[1] == "ticks: 2,975 (2.975 s simulated, 2,976 recorded)"
+    assert lines[2].startswith("memory: about 515 MiB") and lines[2].endswith("of 8.0 GiB free")
+    assert lines[3].startswith("files: up to ") and "of 50 GiB free in cdpr-out" in lines[3]
+    scenario = cdpr.load("paper-case1")
+    planned = plausibility.plan(scenario, tmp_path)
+    result = cdpr.simulate(scenario)
+    netcdf = result.to_netcdf(tmp_path / "r.nc").stat().st_size
+    csv = result.to_csv(tmp_path / "r.csv").stat().st_size
+    assert 0.5 * planned.netcdf < netcdf <= planned.netcdf
+    assert 0.5 * planned.csv < csv <= planned.csv
+
+
+def test_files_that_will_not_fit_the_disk_are_refused_with_the_estimate(tmp_path, monkeypatch):
+    monkeypatch.setattr(plausibility, "free_disk", lambda folder: 2**20)
+    done = invoke("validate", "paper-case1")
+    assert done.exit_code == 2
+    assert "the run's files would take up to " in done.output and "1.0 MiB free" in done.output
+    out = tmp_path / "o"
+    done = invoke("run", "paper-case1", "--no-check", "--out", str(out))
+    assert done.exit_code == 2 and "--out on another disk" in done.output
+    assert not (out / "massless.nc").exists()
+
+
+def test_a_long_check_replays_a_bounded_number_of_ticks_and_says_so(monkeypatch, eight_gib_free):
+    """3 000 s at 1 ms: 3 000 001 ticks; ⌈3 000 000 / 20 000⌉ = 150, so one tick in 150 is
+    checked: 20 001 ticks at 0.15 s (the check of all ticks took about 17 minutes here)."""
+    from cdpr.workspace import feasibility
+
+    seen = []
+    margin = feasibility.tension_margin
+
+    def counted(W, *args, **kwargs):
+        seen.append(len(W))
+        return margin(W, *args, **kwargs)
+
+    monkeypatch.setattr(feasibility, "tension_margin", counted)
+    began = time.perf_counter()
+    done = invoke("check", "paper-case1", "--duration", "3000")
+    elapsed = time.perf_counter() - began
+    assert done.exit_code in (0, 1), done.output
+    assert "checks one tick in 150 of 3,000,001 (20,001 ticks" in done.output
+    assert "controller.sample_time = 0.15 s): about " in done.output
+    assert seen == [20_001]
+    assert elapsed < 120, elapsed  # measured 15 s on two busy cores
