@@ -73,6 +73,8 @@ def test_the_millimetre_frame_is_flagged_or_refused_at_validate_within_a_second(
     if free_gib == 8:  # 6 011 054 ticks × 5 copies × 213 B = 6.0 GiB, 7.2 GiB in all
         assert done.exit_code == 2 and "recorded ticks 6.0 GiB" in done.output
         assert "more than the 8.0 GiB this machine has free" in done.output
+        assert "; first see robot.anchors: the frame spans 12000 × 8000 m" in done.output
+        assert "lengths in millimetres?" in done.output
         return
     assert done.exit_code == 0, done.output
     (frame, motion) = warnings_of(done.output)
@@ -83,6 +85,12 @@ def test_the_millimetre_frame_is_flagged_or_refused_at_validate_within_a_second(
     assert "lengths in millimetres? cdpr reads metres (12 × 8 m if so" in frame
     assert "0.5 m plate's" in frame and "robot.scale = 0.001" in frame
     assert "lengths in millimetres?" in motion and "1.67 h" in motion
+
+
+def test_too_many_ticks_name_the_slip_too(facade_mm):
+    """At v_max = 0.5 m/s the 7 211 m path takes 14 422 s: 1.4e7 ticks, beyond 1e7."""
+    with pytest.raises(cdpr.ScenarioError, match="at most 1e[+]07 are allowed; first see robot"):
+        cdpr.load(str(facade_mm)).override({"trajectory.v_max": 0.5})
 
 
 def test_the_same_robot_in_metres_raises_no_flag(facade_mm):

@@ -215,16 +215,30 @@ class ScenarioBase(Section):
         ticks = duration / self.controller.sample_time
         if ticks > MAX_TICKS:
             given = self.simulation.duration is not None
-            raise FieldProblem(
-                "simulation.duration" if given else "trajectory",
-                duration if given else MISSING,
-                ("" if given else f"the motion with its hold lasts {duration:.4g} s and ")
-                + f"needs {ticks:.3g} controller ticks; at most {MAX_TICKS:.0e} are allowed",
+            raise self._with_slip(
+                FieldProblem(
+                    "simulation.duration" if given else "trajectory",
+                    duration if given else MISSING,
+                    ("" if given else f"the motion with its hold lasts {duration:.4g} s and ")
+                    + f"needs {ticks:.3g} controller ticks; at most {MAX_TICKS:.0e} are allowed",
+                )
             )
         problem = self.memory_problem(duration=duration)
         if problem is not None:
-            raise problem
+            raise self._with_slip(problem)
         return self
+
+    def _with_slip(self, problem: FieldProblem) -> FieldProblem:
+        """``problem`` (a run too long or too large), followed by the first implausible scale
+        that may have caused it (``plausibility.unlikely``: a frame in millimetres, say)."""
+        from ..plausibility import unlikely
+
+        flags = unlikely(self)
+        if not flags:
+            return problem
+        first = flags[0]
+        cause = f"; first see {first.key}: {first.message}"
+        return FieldProblem(problem.field, problem.value, problem.allowed + cause)
 
     def memory_problem(self, plants: int = 1, duration: float | None = None) -> FieldProblem | None:
         """Why a run on ``plants`` plants held at once (``--plant both``: 2) will not fit in
