@@ -87,6 +87,16 @@ def test_the_millimetre_frame_is_flagged_or_refused_at_validate_within_a_second(
     assert "lengths in millimetres?" in motion and "1.67 h" in motion
 
 
+def test_a_run_warns_of_the_same_slips_before_it_starts(facade_mm, tmp_path, monkeypatch):
+    """A run of 1 s of the millimetre frame (the warning is the frame's, not the motion's)."""
+    monkeypatch.setattr(memory, "available_bytes", lambda: 16 * GIB)
+    out = tmp_path / "o"
+    done = invoke("run", str(facade_mm), "--duration", "1", "--no-check", "--out", str(out))
+    assert done.exit_code == 0, done.output
+    (frame,) = warnings_of(done.output)
+    assert frame.startswith("warning: robot.anchors: the frame spans 12000 × 8000 m")
+
+
 def test_too_many_ticks_name_the_slip_too(facade_mm):
     """At v_max = 0.5 m/s the 7 211 m path takes 14 422 s: 1.4e7 ticks, beyond 1e7."""
     with pytest.raises(cdpr.ScenarioError, match="at most 1e[+]07 are allowed; first see robot"):

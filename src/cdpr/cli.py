@@ -570,6 +570,7 @@ def run(
     no_room = plan(resolved, target, len(plants)).disk_problem()
     if no_room is not None:
         raise fail(no_room)
+    print_unlikely(resolved)
     if check:  # meanwhile a helper process compiles the run's kernels on the other core
         labelled(err, f"{resolved.name} · pre-flight check:", "cyan", check_plan(resolved))
         with compile_ahead(resolved, plants) as ahead:
@@ -1057,16 +1058,23 @@ def validate(
 def print_plausibility(scenario, plants: int = 1) -> None:
     """Print what the run of ``scenario`` will take (into its default folder) and its
     implausible scales (``cdpr.plausibility``); exit 2 if its files will not fit there."""
-    from .plausibility import plan, unlikely
+    from .plausibility import plan
 
     planned = plan(scenario, default_folder(scenario.name), plants)
     for label, text in planned.lines():
         labelled(out, label, "cyan", text)
-    for flag in unlikely(scenario):
-        labelled(err, "warning:", "yellow", f"{flag.key}: {flag.message}")
+    print_unlikely(scenario)
     problem = planned.disk_problem()
     if problem is not None:
         raise fail(problem)
+
+
+def print_unlikely(scenario) -> None:
+    """A warning for each implausible scale of ``scenario`` (``plausibility.unlikely``)."""
+    from .plausibility import unlikely
+
+    for flag in unlikely(scenario):
+        labelled(err, "warning:", "yellow", f"{flag.key}: {flag.message}")
 
 
 @app.command()
