@@ -119,6 +119,31 @@ def test_the_same_robot_in_metres_raises_no_flag(facade_mm):
 @pytest.mark.parametrize(
     ("changes", "key", "slip"),
     [
+        (  # 4 cables of about 20.6 m at 41.9 kg/m: 3 450 kg, 172 times the 20 kg EE
+            {"cables.rhoA": 41.9},
+            "cables.rhoA",
+            "cables.rhoA = 41.9 kg/m in g/m?",
+        ),
+        (  # √(6 · 833 000 / 20) = 500 m, for an EE of 0.5 m
+            {"robot.inertia": 833_000.0},
+            "robot.inertia",
+            "is a 500 m plate's: robot.inertia in other units?",
+        ),
+        (  # a frame of 4 000 × 1 000 m and an EE of 50 m, 100 times its plate: centimetres
+            {"robot.scale": 100.0},
+            "robot.anchors",
+            "lengths in centimetres? cdpr reads metres (40 × 10 m if so; robot.scale = 0.01",
+        ),
+    ],
+)
+def test_a_frame_slip_is_named_by_what_disagrees(changes, key, slip):
+    (flag,) = plausibility.unlikely(cdpr.load("paper-case1").override(changes))
+    assert flag.key == key and slip in flag.message, flag
+
+
+@pytest.mark.parametrize(
+    ("changes", "key", "slip"),
+    [
         ({"trajectory.hold": 4000.0}, "trajectory.hold", "hold in milliseconds?"),
         ({"simulation.duration": 5000.0}, "simulation.duration", "in milliseconds?"),
         (

@@ -54,9 +54,10 @@ CHECK_SECONDS = 8.0
 frequencies at 9 poses (measured on two busy cores: 9 s for 2 976 ticks of 4 cables)."""
 CHECK_TICK_SECONDS = 0.35e-3
 """Wall time of the pre-flight check per tick of 4 cables [s] (measured on two busy cores:
-18 s for 30 001 ticks); scaled by the number of cables over 4."""
-UNITS = ((300.0, "millimetres"), (30.0, "centimetres"))
-"""Factors by which lengths given in these units exceed metres, for naming a slip [-]."""
+9 s for 2 976 ticks, 18 s for 30 001); scaled by the number of cables over 4."""
+UNITS = ((300.0, "millimetres", 1e-3), (30.0, "centimetres", 1e-2))
+"""(ratio, unit, metres per unit): lengths that exceed plausible ones by more than the ratio
+are taken for lengths in that unit [-, -, m]."""
 
 
 @dataclass(frozen=True)
@@ -158,10 +159,11 @@ def unlikely(scenario) -> list[Flag]:
     return [flag for flag in flags if flag is not None]
 
 
-def _slip(factor: float) -> str | None:
-    for bound, unit in UNITS:
-        if factor >= bound:
-            return unit
+def _slip(ratio: float) -> tuple[str, float] | None:
+    """The unit and its length [m] that lengths ``ratio`` times too large were given in."""
+    for bound, unit, metres in UNITS:
+        if ratio >= bound:
+            return unit, metres
     return None
 
 
@@ -191,15 +193,15 @@ def _frame(scenario, robot, start) -> Flag | None:
     if not seen:
         return None
     frame = f"the frame spans {span[0]:.6g} × {span[1]:.6g} m"
-    unit = _slip(size_ratio if odd_size else float(span.max()) / 10.0)
-    if unit is not None:
-        factor = 1000.0 if unit == "millimetres" else 100.0
-        slip = (
-            f"lengths in {unit}? cdpr reads metres ({span[0] / factor:.4g} × "
-            f"{span[1] / factor:.4g} m if so; robot.scale = {1 / factor:g} converts the "
+    slip = _slip(size_ratio if odd_size else float(span.max()) / 10.0)
+    if slip is not None:
+        unit, metres = slip
+        named = (
+            f"lengths in {unit}? cdpr reads metres ({span[0] * metres:.4g} × "
+            f"{span[1] * metres:.4g} m if so; robot.scale = {metres:g} converts the "
             "lengths and v_max, a_max, j_max at once)"
         )
-        return Flag("robot.anchors", f"{frame}; {'; '.join(seen)}: {slip}")
+        return Flag("robot.anchors", f"{frame}; {'; '.join(seen)}: {named}")
     if odd_size:
         return Flag("robot.inertia", f"{'; '.join(seen)}: robot.inertia in other units?")
     return Flag(
@@ -222,12 +224,12 @@ def _motion(scenario, trajectory) -> Flag | None:
         return Flag("trajectory.hold", f"{lasts}, {hold:g} s of it held: hold in milliseconds?")
     length, v_max = trajectory.law.distance, trajectory.law.v_max
     span = float(np.ptp(scenario.make_robot().anchors, axis=0).max())
-    unit = _slip(span / 10.0)
-    if unit is not None:
+    slip = _slip(span / 10.0)
+    if slip is not None:
         return Flag(
             "robot.anchors",
             f"{lasts}: its path is {length:.6g} m long, in a frame of {span:.6g} m: lengths "
-            f"in {unit}?",
+            f"in {slip[0]}?",
         )
     return Flag(
         "trajectory.v_max",
