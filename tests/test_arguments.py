@@ -377,9 +377,9 @@ def test_a_map_outside_the_frame_is_refused_at_once():
 
 # -- the pre-flight check's size --------------------------------------------------------------
 def test_a_check_beyond_the_free_memory_is_refused_before_it_starts(monkeypatch, tmp_path):
-    """A check replays at most ``plausibility.CHECK_TICKS`` ticks (its memory is then bounded
-    too: 20 001 ticks of 64 cables take 61 MiB); with that bound lifted, a check of 1 000 001
-    ticks is estimated and refused before it starts."""
+    """A check replays at most ``plausibility.CHECK_TICKS`` ticks of 4 cables (its memory is
+    then bounded too: 3 126 ticks of 64 cables take 9 MiB); with that bound lifted, a check of
+    1 000 001 ticks is estimated and refused before it starts."""
     from cdpr import memory, plausibility
 
     monkeypatch.setattr(memory, "available_bytes", lambda: 2**30)
@@ -392,7 +392,7 @@ def test_a_check_beyond_the_free_memory_is_refused_before_it_starts(monkeypatch,
             "simulation.shape_every": 100_000,
         }
     )
-    assert plausibility.check_stride(scenario) == 50  # ⌈1 000 000 / 20 000⌉
+    assert plausibility.check_stride(scenario) == 20  # ⌈1 000 000 / 50 000⌉
     monkeypatch.setattr(plausibility, "CHECK_TICKS", 10**7)
     done = invoke("check", "paper-case2", *long)
     _one_line_error(done, "simulation.duration = 1000.0", "1000001 ticks of 4 cables", "1.2 GiB")

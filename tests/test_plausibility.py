@@ -217,8 +217,8 @@ def test_files_that_will_not_fit_the_disk_are_refused_with_the_estimate(tmp_path
 
 
 def test_a_long_check_replays_a_bounded_number_of_ticks_and_says_so(monkeypatch, eight_gib_free):
-    """3 000 s at 1 ms: 3 000 001 ticks; ⌈3 000 000 / 20 000⌉ = 150, so one tick in 150 is
-    checked: 20 001 ticks at 0.15 s (the check of all ticks took about 17 minutes here)."""
+    """3 000 s at 1 ms: 3 000 001 ticks; ⌈3 000 000 / 50 000⌉ = 60, so one tick in 60 is
+    checked: 50 001 ticks at 0.06 s (the check of all ticks took about 17 minutes here)."""
     from cdpr.workspace import feasibility
 
     seen = []
@@ -233,7 +233,18 @@ def test_a_long_check_replays_a_bounded_number_of_ticks_and_says_so(monkeypatch,
     done = invoke("check", "paper-case1", "--duration", "3000")
     elapsed = time.perf_counter() - began
     assert done.exit_code in (0, 1), done.output
-    assert "checks one tick in 150 of 3,000,001 (20,001 ticks" in done.output
-    assert "controller.sample_time = 0.15 s): about " in done.output
-    assert seen == [20_001]
-    assert elapsed < 120, elapsed  # measured 15 s on two busy cores
+    assert "checks one tick in 60 of 3,000,001 (50,001 ticks" in done.output
+    assert "controller.sample_time = 0.06 s): about " in done.output
+    assert seen == [50_001]
+    assert elapsed < 180, elapsed  # measured 30 s on two busy cores
+
+
+def test_the_check_of_more_cables_replays_fewer_ticks():
+    """A tick's work grows with the cables: 50 000 ticks of 4 cables, 25 000 of 8. For
+    120 000 ticks: one in ⌈120 000 / 50 000⌉ = 3 for paper case 1, ⌈120 000 / 25 000⌉ = 5
+    for the gallery's eight cables."""
+    for name, stride in (("paper-case1", 3), ("examples/gallery/eight-cables.toml", 5)):
+        scenario = cdpr.load(name)
+        seconds = 120_000 * scenario.controller.sample_time
+        longer = scenario.override({"simulation.duration": seconds})
+        assert plausibility.check_stride(longer) == stride

@@ -46,9 +46,11 @@ NETCDF_HEADER_BYTES = 64 * 2**10
 CSV_FLOAT_BYTES = 25
 """Bound on one number of the CSV with its comma [B]: a float64's longest shortest repr,
 '-1.2345678901234567e-100' (19 characters measured on the paper's case 1)."""
-CHECK_TICKS = 20_000
-"""Most controller ticks the pre-flight check replays [-]; a longer run is checked at every
-k-th tick."""
+CHECK_TICKS = 50_000
+"""Most controller ticks of four cables the pre-flight check replays [-] (of n > 4 cables,
+4/n of it: a tick's work grows with n, 1.6 ms a tick for 16 cables against 0.35 ms for 4);
+a longer run is checked at every k-th tick. About 25 s; the examples' runs (22 100 ticks at
+most) are checked at every tick."""
 CHECK_SECONDS = 8.0
 """Wall time of a pre-flight check whatever its length [s]: kernels loaded, the natural
 frequencies at 9 poses (measured on two busy cores: 9 s for 2 976 ticks of 4 cables)."""
@@ -261,9 +263,11 @@ def _tensions(scenario, robot, start) -> Flag | None:
 
 def check_stride(scenario) -> int:
     """Every how many controller ticks the pre-flight check of ``scenario`` replays [-]: 1, or
-    enough that at most ``CHECK_TICKS`` remain (within controller.sample_time's 1 s)."""
+    enough that at most ``CHECK_TICKS`` remain, 4/n of it for n > 4 cables (within
+    controller.sample_time's 1 s)."""
     ticks = Recording.of(scenario, scenario.duration).ticks
-    wanted = -(-ticks // CHECK_TICKS)
+    budget = max(1, CHECK_TICKS * 4 // max(4, len(scenario.robot.anchors)))
+    wanted = -(-ticks // budget)
     return max(1, min(wanted, int(1.0 / scenario.controller.sample_time + 1e-9)))
 
 
