@@ -211,15 +211,16 @@ def tmpfs(folder: Path, size: str) -> bool:
 @pytest.mark.parametrize(
     "command",
     [
-        ("run", "paper-case2", "--plant", "both", "--no-check", "--duration", "1",
-         "--no-figures"),
+        ("run", "paper-case2", "--no-check", "--duration", "0.15"),
         ("workspace", "paper-case2", "--step", "0.25"),
     ],
     ids=["run", "workspace"],
 )  # fmt: skip
 def test_a_full_disk_is_one_line_with_exit_3(tmp_path, command):
     """The same on a real full disk: a 256 KiB file system (tmpfs; mounting it needs root,
-    which CI has, so this runs there; skipped where mounting is not allowed)."""
+    which CI has, so this runs there; skipped where mounting is not allowed). The run's
+    result files fit their estimate (208 KiB; results that would not are refused before the
+    run, ``test_plausibility``); its figures fill the disk."""
     disk = tmp_path / "disk"
     if not tmpfs(disk, "256k"):
         pytest.skip("cannot mount a tmpfs here (not root)")
