@@ -638,7 +638,14 @@ def run(
         raise fail(str(exc)) from None
 
     target = output_folder(out_dir or default_folder(resolved.name))
+    from .plausibility import check_plan, plan
+
+    no_room = plan(resolved, target, len(plants)).disk_problem()
+    if no_room is not None:
+        raise fail(no_room)
+    print_unlikely(resolved)
     if check:  # meanwhile a helper process compiles the run's kernels on the other core
+        labelled(err, f"{resolved.name} · pre-flight check:", "cyan", check_plan(resolved))
         with compile_ahead(resolved, plants) as ahead:
             with SetupNotice(f"{resolved.name} · pre-flight check"):
                 report = run_check(resolved)
@@ -755,6 +762,10 @@ def check(
         check_fits(resolved)
     except (ScenarioError, BadInput) as exc:
         raise fail(str(exc)) from None
+    from .plausibility import check_plan
+
+    print_plausibility(resolved)
+    labelled(err, f"{resolved.name} · pre-flight check:", "cyan", check_plan(resolved))
     with SetupNotice(f"{resolved.name} · pre-flight check"):
         report = run_check(resolved)
     table = Table(
@@ -1149,6 +1160,29 @@ def validate(
         f"{scenario.duration:.3f} s)",
         highlight=False,
     )
+    print_plausibility(scenario)
+
+
+def print_plausibility(scenario, plants: int = 1) -> None:
+    """Print what the run of ``scenario`` will take (into its default folder) and its
+    implausible scales (``cdpr.plausibility``); exit 2 if its files will not fit there."""
+    from .plausibility import plan
+
+    planned = plan(scenario, default_folder(scenario.name), plants)
+    for label, text in planned.lines():
+        labelled(out, label, "cyan", text)
+    print_unlikely(scenario)
+    problem = planned.disk_problem()
+    if problem is not None:
+        raise fail(problem)
+
+
+def print_unlikely(scenario) -> None:
+    """A warning for each implausible scale of ``scenario`` (``plausibility.unlikely``)."""
+    from .plausibility import unlikely
+
+    for flag in unlikely(scenario):
+        labelled(err, "warning:", "yellow", f"{flag.key}: {flag.message}")
 
 
 @app.command()
