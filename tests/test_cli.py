@@ -4,6 +4,7 @@ The commands run in-process (``typer``'s CliRunner); one test runs the installed
 in a subprocess, as a user's shell does.
 """
 
+import json
 import re
 import shlex
 import shutil
@@ -69,9 +70,16 @@ def test_readme_command_runs(command, tmp_path, monkeypatch, request):
         target = tmp_path / name
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(Path(__file__).parents[1] / name, target)
-    done = cdpr(*args, cwd=tmp_path, monkeypatch=monkeypatch)
-    assert done.exit_code == 0, done.output + done.stderr
-    assert done.exception is None or isinstance(done.exception, SystemExit)
+    if "--controller" in args:  # a user's classes in a process of their own (numba's
+        # first-class functions refuse a class redefined in a process: other tests load it)
+        done = subprocess.run(
+            [sys.executable, "-m", "cdpr", *args], cwd=tmp_path, capture_output=True, text=True
+        )
+        assert done.returncode == 0, done.stdout + done.stderr
+    else:
+        done = cdpr(*args, cwd=tmp_path, monkeypatch=monkeypatch)
+        assert done.exit_code == 0, done.output + done.stderr
+        assert done.exception is None or isinstance(done.exception, SystemExit)
     keeps_its_promise(args, tmp_path, done.stdout)
 
 
@@ -79,6 +87,21 @@ def option(args: list[str], name: str, default=None):
     """The value of ``--name VALUE`` in args (the last one), or ``default``."""
     values = [args[i + 1] for i, a in enumerate(args[:-1]) if a == name]
     return values[-1] if values else default
+
+
+def assert_changes_applied(args: list[str], scenario) -> None:
+    """Each ``--set section.key=value`` of ``args`` holds in ``scenario``."""
+    for i, a in enumerate(args[:-1]):
+        if a == "--set":
+            key, value = args[i + 1].split("=", 1)
+            section, field = key.split(".")
+            got = getattr(getattr(scenario, section), field)
+            if isinstance(got, int | float):
+                assert got == type(got)(value), key
+            elif isinstance(got, list):
+                assert got == json.loads(value), key
+            else:
+                assert got == value, key
 
 
 def keeps_its_promise(args: list[str], folder: Path, stdout: str) -> None:
@@ -98,13 +121,10 @@ def keeps_its_promise(args: list[str], folder: Path, stdout: str) -> None:
             result = package.Result.load(out / f"{name}.nc")
             assert result.metadata["plant"] == name
             assert plant == "both" or (out / f"{name}-path.png").is_file()
-            stored = result._stored_scenario()
-            for i, a in enumerate(args[:-1]):
-                if a == "--set":
-                    key, value = args[i + 1].split("=")
-                    section, field = key.split(".")
-                    got = getattr(getattr(stored, section), field)
-                    assert got == (type(got)(value) if isinstance(got, int | float) else value), key
+            assert_changes_applied(args, result._stored_scenario())
+            controller = option(args, "--controller")
+            if controller is not None:
+                assert result.metadata["controller_kind"] == f"python:{controller}"
         if plant == "both":  # the same controller on both plants, compared
             assert (out / "comparison-error.png").is_file() and (out / "comparison-path.png")
     elif command == "scenarios":
@@ -112,11 +132,19 @@ def keeps_its_promise(args: list[str], folder: Path, stdout: str) -> None:
     elif command == "show":
         from cdpr.scenario import from_toml
 
-        assert from_toml(stdout, "shown") == package.load(args[1])
+        shown = from_toml(stdout, "shown")
+        assert_changes_applied(args, shown)
+        unset = [args[i + 1] for i, a in enumerate(args[:-1]) if a == "--unset"]
+        for key in unset:
+            section, field = key.split(".")
+            default = type(getattr(shown, section)).model_fields[field].default
+            assert getattr(getattr(shown, section), field) == default, key
+        if not unset and "--set" not in args:
+            assert shown == package.load(folder / args[1] if ".toml" in args[1] else args[1])
     elif command == "validate":
         assert stdout.startswith("ok: ") and package.load(folder / args[1]).name in stdout
-    elif command == "check":
-        assert args[1] in stdout and "singular" in stdout.lower()
+    elif command == "check":  # "is the planned motion sound?": the paper's case 1 is
+        assert stdout.strip().endswith(f"{args[1]}: the plan is sound")
     elif command == "workspace":
         maps = list((folder / "cdpr-out" / args[1] / "workspace").glob("*.nc"))
         assert len(maps) == 1 and "m²" in stdout

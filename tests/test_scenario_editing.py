@@ -18,6 +18,7 @@ TO_CIRCLE = [
     "--set", "trajectory.path=circle", "--set", "trajectory.center=[20.0, 5.0]",
     "--set", "trajectory.radius=2.0",
     "--unset", "trajectory.points", "--unset", "trajectory.closed",
+    "--unset", "trajectory.interpolation",
 ]  # fmt: skip
 
 
@@ -38,13 +39,14 @@ def test_unset_switches_a_waypoint_path_to_a_circle():
         False,
     )
     left = invoke("show", WAYPOINTS, *TO_CIRCLE[:6])  # the waypoints' keys kept: each named
-    points, closed = error_lines(left)
+    points, closed, interpolation = error_lines(left)
     assert points.startswith("trajectory.points = [[") and closed.startswith("trajectory.closed")
-    for line in (points, closed):
+    assert interpolation.startswith("trajectory.interpolation = 'spline'")
+    for line in (points, closed, interpolation):
         assert line.endswith(": not used by path = 'circle'; remove it (or --unset it)")
     same = cdpr.load(WAYPOINTS).override(
         {"trajectory.path": "circle", "trajectory.center": [20.0, 5.0], "trajectory.radius": 2.0},
-        unset=["trajectory.points", "trajectory.closed"],
+        unset=["trajectory.points", "trajectory.closed", "trajectory.interpolation"],
     )
     assert same.trajectory.path == "circle" and same.trajectory.points is None
     assert same.make_trajectory().path.length == pytest.approx(
@@ -126,7 +128,7 @@ def test_validate_lists_every_problem_on_its_own_line_with_did_you_mean(tmp_path
     done = invoke("validate", str(path))
     assert error_lines(done) == [  # pydantic's order: the sections as the schema lists them
         "robot.inertia = 'heavy': Input should be a valid number",
-        "cables.f_min = -5.0: Input should be greater than or equal to 0",
+        "cables.f_min = -5.0: Input should be greater than or equal to 0 [N]",
         "controller.natual_frequency = 5.0: unknown key; did you mean `natural_frequency`?",
         "simulaton = {…}: unknown key; did you mean `simulation`?",
     ]
@@ -145,16 +147,19 @@ def test_validate_lists_every_problem_on_its_own_line_with_did_you_mean(tmp_path
 
 def test_one_problem_keeps_its_one_line_and_a_key_far_from_any_keeps_the_old_hint():
     (line,) = error_lines(invoke("validate", "paper-case2", "--set", "controller.zzz=1"))
-    assert line == "controller.zzz = 1: unknown key; compare with `cdpr show paper-case1`"
+    assert line == (
+        "controller.zzz = 1: unknown key; compare with `cdpr show paper-case1` or docs/scenario.md"
+    )
 
 
 def test_validate_takes_set_and_unset(tmp_path):
     done = invoke("validate", "paper-case2", "--set", "simulation.duration=2.5")
-    assert done.exit_code == 0 and done.stdout.strip() == "ok: paper-case2 (4 cables, 2.500 s)"
+    assert done.exit_code == 0
+    assert done.stdout.splitlines()[0] == "ok: paper-case2 (4 cables, 2.500 s)"
     bad = invoke("validate", "paper-case2", "--set", "cables.f_min=-1", "--set", "robot.mass=0")
     assert error_lines(bad) == [
-        "robot.mass = 0: Input should be greater than or equal to 0.001",
-        "cables.f_min = -1: Input should be greater than or equal to 0",
+        "robot.mass = 0: Input should be greater than or equal to 0.001 [kg]",
+        "cables.f_min = -1: Input should be greater than or equal to 0 [N]",
     ]
     back = invoke("validate", "paper-case2", "--set", "simulation.duration=2.5",
                   "--unset", "simulation.duration")  # fmt: skip
@@ -164,7 +169,7 @@ def test_validate_takes_set_and_unset(tmp_path):
     unset = invoke("validate", str(timed), "--unset", "simulation.duration")
     duration = cdpr.load("paper-case2").make_trajectory().duration  # the motion and its hold
     assert abs(duration - 2.5) > 0.01  # the key's default differs from the value removed
-    assert unset.exit_code == 0 and unset.stdout.strip().endswith(f"{duration:.3f} s)")
+    assert unset.exit_code == 0 and unset.stdout.splitlines()[0].endswith(f"{duration:.3f} s)")
 
 
 def test_a_key_with_control_characters_is_shown_escaped_in_every_line(tmp_path):
