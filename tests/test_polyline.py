@@ -129,9 +129,23 @@ def test_the_feedforward_acceleration_is_continuous_round_the_corners():
     assert np.linalg.norm(acceleration, axis=1).max() == pytest.approx(2.0**2 / 0.5, rel=1e-4)
 
 
-def test_a_polyline_that_turns_back_on_itself_is_refused():
-    with pytest.raises(ValueError, match=r"points\[1\]: the path turns back on itself"):
-        WaypointPath(((0.0, 0.0), (2.0, 0.0), (1.0, 0.0)))
+@pytest.mark.parametrize("turn", [180.0, 179.999, 179.9, 179.0])
+def test_a_polyline_that_turns_back_on_itself_is_refused(turn):
+    """Beyond 178.85° (cos(θ/2) = 1e-2) a corner is refused with one line naming it; 179.7°
+    and more broke the arc-length table with scipy's own message."""
+    back = np.radians(180.0 - turn)
+    third = (2.0 - np.cos(back), np.sin(back))
+    with pytest.raises(
+        ValueError, match=r"points\[1\]: the path turns back on itself .* at most 178.85°"
+    ):
+        WaypointPath(((0.0, 0.0), (2.0, 0.0), third))
+
+
+def test_a_sharp_corner_within_the_limit_is_rounded():
+    back = np.radians(180.0 - 178.0)
+    path = WaypointPath(((0.0, 0.0), (2.0, 0.0), (2.0 - np.cos(back), np.sin(back))))
+    # the legs (2 m and 1 m) less the blend's 0.5 m on each, at least; the legs, at most
+    assert 3.0 - 2 * 0.5 < path.length < 3.0
 
 
 def test_the_hull_distance_against_a_hand_count():

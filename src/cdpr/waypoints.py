@@ -31,8 +31,11 @@ reported (``WaypointPath.hull_excursion``) [-]."""
 STRAIGHT = 1e-9
 """A blend shorter than this share of the room it has is left out: the turn is negligible,
 of order STRAIGHT · room / corner_radius [rad] [-]."""
-REVERSAL = 1e-9
-"""|a + b| below which a corner counts as turning back on itself (a, b unit directions) [-]."""
+REVERSAL = 1e-2
+"""|a + b| / 2 = cos(θ/2) below which a corner of deflection θ counts as turning back on
+itself (a, b unit directions) [-]: θ above 178.85°. The blend's speed |p'| at its middle is
+cos(θ/2), and the arc-length table fails below about 3e-3 (179.7°); its acceleration at unit
+speed is already 9000 m/s² at 179°."""
 
 
 def corner_length(sin_half: float, cos_half: float, radius: float) -> float:
@@ -69,9 +72,11 @@ def polyline_curve(points: np.ndarray, corner_radius: float | None):
         a, b = units[k - 1], units[k]
         sin_half, cos_half = np.linalg.norm(b - a) / 2, np.linalg.norm(a + b) / 2
         if cos_half <= REVERSAL:
+            turn = 180 - 2 * np.degrees(np.arcsin(min(cos_half, 1.0)))
+            limit = 180 - 2 * np.degrees(np.arcsin(REVERSAL))
             raise ValueError(
-                f"points[{k}]: the path turns back on itself there; a rounded corner needs a "
-                "turn of less than 180°"
+                f"points[{k}]: the path turns back on itself there (by {turn:.2f}°); a rounded "
+                f"corner needs a turn of at most {limit:.2f}°: add a point beside it"
             )
         room = min(lengths[k - 1], lengths[k]) / 2
         wanted = room if corner_radius is None else corner_length(sin_half, cos_half, corner_radius)
