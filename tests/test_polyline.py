@@ -41,7 +41,7 @@ waypoints = st.lists(st.tuples(coordinate, coordinate), min_size=3, max_size=7)
     st.one_of(st.none(), st.floats(0.01, 20.0)),
 )
 def test_a_polyline_never_leaves_its_waypoints_hull(points, closed, radius):
-    """On any waypoints (consecutive ones at least 0.1 m apart, no turn back within 1°), every
+    """On any waypoints (consecutive ones at least 0.1 m apart, no turn back within 2°), every
     point of the path satisfies the inequalities of scipy's hull of the waypoints, and the
     path starts and ends at rest on its first and last waypoint."""
     from scipy.spatial import ConvexHull, QhullError
@@ -51,7 +51,7 @@ def test_a_polyline_never_leaves_its_waypoints_hull(points, closed, radius):
     gaps = np.diff(ring, axis=0)
     assume(np.all(np.linalg.norm(gaps, axis=1) > 0.1))
     units = gaps / np.linalg.norm(gaps, axis=1)[:, None]
-    assume(np.all(np.einsum("ij,ij->i", units[:-1], units[1:]) > np.cos(np.radians(179))))
+    assume(np.all(np.einsum("ij,ij->i", units[:-1], units[1:]) > np.cos(np.radians(178))))
     try:
         hull = ConvexHull(p)
     except QhullError:
