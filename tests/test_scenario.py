@@ -145,3 +145,25 @@ def test_errors_give_a_missing_keys_meaning_and_a_bounds_unit():
         with pytest.raises(ScenarioError) as info:
             base.override({key: value})
         assert str(info.value).endswith(expected), key
+
+
+@pytest.mark.parametrize(
+    "key, message",
+    [
+        (
+            "trajectory.points[1]",
+            "trajectory.points[1]: an item of a list cannot be unset; unset the whole key "
+            "trajectory.points, or --set it",
+        ),
+        (
+            "robot.anchors[0]",
+            "robot.anchors[0]: an item of a list cannot be unset; --set robot.anchors (the "
+            "whole list)",
+        ),
+    ],
+)
+def test_an_item_of_a_list_cannot_be_unset(key, message):
+    """Not "unknown key; did you mean `anchors`?": the key is known, its item is not a key."""
+    with pytest.raises(ScenarioError) as raised:
+        cdpr.load("paper-case2").override({}, unset=[key])
+    assert str(raised.value) == message

@@ -87,6 +87,12 @@ def _unset_problem(key: str, model) -> str | None:
         if section is None:
             return f"{'.'.join(parts[:depth])} is a value, not a section"
         fields = section.model_fields
+        name, bracket, _ = part.partition("[")
+        if bracket and name in fields:
+            whole = ".".join([*parts[:depth], name])
+            if fields[name].is_required():
+                return f"an item of a list cannot be unset; --set {whole} (the whole list)"
+            return f"an item of a list cannot be unset; unset the whole key {whole}, or --set it"
         if part not in fields:
             return unknown_key(part, fields)
         field = fields[part]
