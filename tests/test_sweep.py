@@ -27,6 +27,13 @@ def test_specs_parse_lists_ranges_and_log_ranges():
     assert parse_vary("trajectory.center=[20, 5],[21, 5]").values == ([20, 5], [21, 5])
 
 
+def test_a_list_of_values_holding_colons_is_a_list_not_a_range():
+    kinds = ("pid", "python:my_controller:make")
+    assert parse_vary("controller.kind=pid,python:my_controller:make").values == kinds
+    assert parse_vary('controller.kind="pid","python:my_controller:make"').values == kinds
+    assert parse_vary("controller.kind=python:a.b:make").values == ("python:a.b:make",)
+
+
 @pytest.mark.parametrize(
     "text, fragment",
     [
@@ -34,6 +41,10 @@ def test_specs_parse_lists_ranges_and_log_ranges():
         ("robot.scale=", "give values"),
         ("robot.scale=log:0:1:3", "log range needs start > 0"),
         ("robot.scale=1:2", "start:stop:count"),
+        ("robot.scale=log:1:2", "start:stop:count"),
+        ("robot.scale=1:2:3:4", "start:stop:count"),
+        ("robot.scale=0.5:2:x", "count an integer"),
+        ("robot.scale=log:a:2:3", "start and stop must be numbers"),
         ("robot.scale=1:2:0", "count must be between 1"),
         ("robot.scale=1,,2", "empty value"),
         ("robot.scale=1,1", "values repeat"),

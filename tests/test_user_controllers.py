@@ -257,6 +257,85 @@ def test_a_sweep_runs_a_factory_named_by_the_scenario_or_the_command_line(module
     assert resumed.exit_code == 0 and "(0 computed now, 0 failed)" in resumed.stdout
 
 
+def test_a_sweep_varies_the_controller_kind_over_built_in_and_users_kinds(module, tmp_path):
+    kinds = ["pid", f"python:{module}:make"]
+    done = invoke("sweep", "paper-case2", "--plant", "massless", "--vary",
+                  f"controller.kind={','.join(kinds)}", "--set", "simulation.duration=0.1",
+                  "--out", "s")  # fmt: skip
+    assert done.exit_code == 0, done.stderr
+    stored = cdpr.open_sweep(tmp_path / "s").max_tracking_error.sel(plant="massless")
+    assert stored["controller.kind"].values.tolist() == kinds
+    expected = [reference(10.0).max_tracking_error, reference(5.0).max_tracking_error]
+    assert stored.values.tolist() == expected
+
+
+def test_a_sweeps_fingerprint_reads_the_users_module_once_a_run(module, tmp_path, monkeypatch):
+    """Not once per batch of points or file written: once, until the run ends."""
+    import hashlib
+
+    from cdpr.controllers import user
+    from cdpr.sweep import make_spec
+
+    kind = f"python:{module}:make"
+    base = cdpr.load("paper-case2").override(SHORT | {"controller.kind": kind})
+    spec = make_spec(base, {"controller.natural_frequency": [8.0, 12.0]}, "massless")
+    read, digest = [], user.digest
+    monkeypatch.setattr(user, "digest", lambda file: read.append(file) or digest(file))
+    file = (tmp_path / f"{module}.py").resolve()
+    first = spec.fingerprint
+    assert [spec.fingerprint for _ in range(3)] == [first] * 3
+    sha = hashlib.sha256(FACTORY.encode()).hexdigest()
+    assert spec.describe()["controller_code"] == {kind: sha}
+    assert read == [file]
+    spec.forget_run()  # as a run ends: the next one reads the module again
+    file.write_text(FACTORY + "\n# edited\n")
+    assert spec.fingerprint != first and read == [file, file]
+
+
+def test_a_module_edited_after_its_import_runs_its_new_code_for_any_factory(module, tmp_path):
+    """Imported for one factory, then edited, a module is imported again for another (its
+    old code ran, stored with the new file's sha256)."""
+    import hashlib
+
+    from cdpr.controllers import user
+
+    user.load(f"python:{module}:broken")
+    file = tmp_path / f"{module}.py"
+    file.write_text(FACTORY.replace("0.5 *", "0.25 *"))
+    scenario = cdpr.load("paper-case2").override(
+        SHORT | {"controller.kind": f"python:{module}:make"}
+    )
+    result = cdpr.simulate(scenario, "massless")
+    np.testing.assert_array_equal(result.pose, reference(2.5).pose)
+    stored = result.metadata["controller_source"]["sha256"]
+    assert stored == hashlib.sha256(file.read_bytes()).hexdigest()
+
+
+def test_a_module_named_as_one_imported_from_another_file_is_refused_not_run(tmp_path, monkeypatch):
+    """./json.py named by python:json:make: the standard library's json, imported already,
+    was reloaded from it, for the whole process."""
+    import json
+    from pathlib import Path
+
+    (tmp_path / "json.py").write_text(
+        "import pathlib\npathlib.Path('ran').write_text('yes')\n\n\n"
+        "def make(scenario, robot, trajectory):\n    raise RuntimeError('mine')\n"
+    )
+    monkeypatch.chdir(tmp_path)
+    dumps = json.dumps
+    line = one_error_line(invoke("run", "paper-case2", "--controller", "json:make", *QUICK))
+    held = Path(json.__file__).resolve()
+    assert line.endswith(
+        f"controller.kind = 'python:json:make': module json is imported already from {held}; "
+        "rename yours"
+    )
+    scenario = cdpr.load("paper-case2").override({"controller.kind": "python:json:make"})
+    with pytest.raises(cdpr.ScenarioError, match="module json is imported already from"):
+        cdpr.simulate(scenario, "massless")
+    assert not (tmp_path / "ran").exists()
+    assert sys.modules["json"] is json and json.dumps is dumps
+
+
 def test_a_controllers_of_its_own_form_is_checked_without_importing():
     with pytest.raises(cdpr.ScenarioError, match="controller.kind = 'python:a:b:c': give python"):
         cdpr.load("paper-case2").override({"controller.kind": "python:a:b:c"})

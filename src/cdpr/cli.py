@@ -390,10 +390,11 @@ def controller_ready(scenario: Scenario) -> None:
     """A user's controller (``controller.kind = "python:MODULE:FACTORY"``) imported and made
     once before any work, so that a missing module or a failing factory is a one-line
     ScenarioError here; nothing for cdpr's own kinds."""
-    from .controllers import make_controller, user
+    from .controllers import user
+    from .system import scenario_controller
 
     if user.is_user_kind(scenario.controller.kind):
-        make_controller(scenario)
+        scenario_controller(scenario)
 
 
 SetOption = Annotated[
@@ -835,8 +836,8 @@ def sweep(
             "--vary",
             "-v",
             metavar="KEY=SPEC",
-            help="KEY=SPEC: 2,3,5 or start:stop:count or "
-            "log:start:stop:count (repeatable; the grid is every combination).",
+            help="KEY=SPEC: a list 2,3,5 (or pid,python:MODULE:FACTORY) or start:stop:count "
+            "or log:start:stop:count (repeatable; the grid is every combination).",
         ),
     ],
     plant: Annotated[
@@ -969,7 +970,8 @@ def sweep(
 def sweep_controllers_ready(spec) -> None:
     """The users' controllers a sweep's grid names (its scenario's, or the values of a
     ``--vary controller.kind``) imported before any point runs: a missing module is a
-    one-line ScenarioError here (a factory that fails fails its points)."""
+    one-line FieldProblem of ``controller.kind`` here (a factory that fails fails its
+    points)."""
     from .controllers import user
 
     for kind in sorted(spec.controller_kinds(), key=str):

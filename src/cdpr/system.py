@@ -16,6 +16,8 @@ from .controllers import Controller, make_controller
 from .plants import DEFAULT_PLANT, Plant, make_plant
 from .recording import Recording
 from .robot import Robot
+from .scenario.errors import ScenarioError, field_problems
+from .sections import FieldProblem
 from .trajectory import Trajectory
 
 
@@ -59,6 +61,15 @@ def frame_box(robot: Robot) -> np.ndarray:
     return np.concatenate([frame.min(axis=0) - 0.5 * span, frame.max(axis=0) + 0.5 * span])
 
 
+def scenario_controller(scenario, robot=None, trajectory=None) -> Controller:
+    """``make_controller``'s controller of the scenario; a user's controller that cannot be
+    had (``controllers.user``) is a ScenarioError naming ``controller.kind``."""
+    try:
+        return make_controller(scenario, robot, trajectory)
+    except FieldProblem as exc:
+        raise ScenarioError.of(field_problems(exc)) from exc
+
+
 def build(
     scenario,
     plant: str | Plant = DEFAULT_PLANT,
@@ -73,7 +84,7 @@ def build(
     model = make_plant(scenario, plant, robot, trajectory) if isinstance(plant, str) else plant
     made = closed_loop and controller is None
     if made:
-        controller = make_controller(scenario, robot, trajectory)
+        controller = scenario_controller(scenario, robot, trajectory)
     sim = scenario.simulation
     recording = Recording.of(scenario, sim.duration or trajectory.duration)
     limits = Limits(scenario.cables.f_min, scenario.cables.f_max, frame_box(robot), sim.min_step)

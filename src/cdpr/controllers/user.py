@@ -6,9 +6,12 @@ MODULE is a dotted module name, looked for in the current folder first, then on 
 are (``controllers.register``): ``factory(scenario, robot, trajectory) -> Controller``, a
 ``cdpr.CompiledController`` or an object with ``command``. A scenario naming one is validated
 without running any of its code (``check_kind``); the module is imported when a controller is
-made (``make``), once per process and again when its file changes. A run stores the sha256 of
-the module's file with its result (``source``), so that ``cdpr run --from`` reruns exactly the
-code that made it, or refuses (``rerun_check``).
+made (``make``), once per process and again when its file changes (a module of that name that
+other code imported is used as it is if it came from the same file, and refused if from
+another). A run stores the sha256 of the module's file with its result (``source``), so that
+``cdpr run --from`` reruns exactly the code that made it, or refuses (``rerun_problem``). What
+cannot be had is a ``FieldProblem`` of ``controller.kind``, which the layers that build a
+System from a scenario turn into a ScenarioError.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from ..sections import FieldProblem
 
 PREFIX = "python:"
 _NAME = r"[A-Za-z_][A-Za-z0-9_]*"
@@ -67,19 +72,20 @@ class Loaded:
 
 
 _LOADED: dict[str, Loaded] = {}
+_IMPORTED: dict[str, tuple[Any, str]] = {}
+"""The modules this loader imported (or reloaded) by name: the module and the sha256 of its
+file's bytes, which were the code it ran."""
 _LOCK = threading.Lock()  # a sweep's threads make controllers side by side
 
 
-def _problem(kind: str, why: str) -> Exception:
-    from ..scenario.errors import ScenarioError  # here: the scenario package imports this one
-
-    return ScenarioError("controller.kind", kind, why)
+def _problem(kind: str, why: str) -> FieldProblem:
+    return FieldProblem("controller.kind", kind, why)
 
 
 def locate(kind: str) -> tuple[str, str, Path, Path]:
     """(module, factory, the module's file, the search folder it was found in) of ``kind``,
     found as the import system finds it, without running any code (parent packages are not
-    imported); a ScenarioError says why not."""
+    imported); a FieldProblem says why not."""
     from importlib.machinery import PathFinder
 
     match = KIND.fullmatch(kind)
@@ -125,14 +131,15 @@ def digest(file: Path) -> str:
 
 def load(kind: str) -> Loaded:
     """The factory of the ``python:`` kind ``kind``, imported (again, when its file has
-    changed since); a ScenarioError names the kind and why it cannot be had."""
+    changed since this loader imported it); a FieldProblem names the kind and why it cannot
+    be had."""
     module_name, factory_name, file, root = locate(kind)
-    sha = digest(file)
     with _LOCK:
+        sha = digest(file)
         loaded = _LOADED.get(kind)
         if loaded is not None and loaded.file == file and loaded.sha256 == sha:
             return loaded
-        module = _imported(kind, module_name, file, root, reload=loaded is not None)
+        module, sha = _imported(kind, module_name, file, root, sha)
         factory = getattr(module, factory_name, None)
         if factory is None:
             raise _problem(kind, f"module {module_name} ({file}) has no {factory_name}")
@@ -144,24 +151,34 @@ def load(kind: str) -> Loaded:
         return loaded
 
 
-def _imported(kind: str, name: str, file: Path, root: Path, reload: bool):
-    """The module ``name`` imported from ``file`` (``root`` first on the path while it
-    imports); a module of that name imported already is reloaded if it came from another file
-    or, with ``reload``, if its file has changed."""
+def _imported(kind: str, name: str, file: Path, root: Path, sha: str) -> tuple[Any, str]:
+    """The module ``name`` as ``file`` holds it (``sha``: its bytes' sha256), and the sha256 of
+    the code it runs: imported (``root`` first on the path while it imports), or reloaded if
+    this loader imported it from other bytes. A module of that name that other code imported
+    is used as it is if it came from ``file``, and refused if from another file: reloading it
+    would run ``file`` in its place for the whole process."""
+    present = sys.modules.get(name)
+    ours = _IMPORTED.get(name)
+    if present is not None and (ours is None or ours[0] is not present):
+        if _file(present) != file:
+            held = _file(present) or "built into Python"
+            raise _problem(kind, f"module {name} is imported already from {held}; rename yours")
+        return present, sha
+    if present is not None and ours[1] == sha and _file(present) == file:
+        return present, sha
     sys.path.insert(0, str(root))
     try:
-        module = sys.modules.get(name)
-        if module is None:
-            module = importlib.import_module(name)
-        elif reload or _file(module) != file:
-            module = importlib.reload(module)
+        module = importlib.import_module(name) if present is None else importlib.reload(present)
     except Exception as exc:  # noqa: BLE001 - the user's code may raise anything: one line
         raise _problem(kind, f"importing {name} raised {_first_line(exc)}") from exc
     finally:
         sys.path.remove(str(root))  # the first occurrence: the one put there above
     if _file(module) != file:
         raise _problem(kind, f"module {name} imported from {_file(module)}, not from {file}")
-    return module
+    if digest(file) != sha:
+        raise _problem(kind, f"{file} changed while it was imported; run again")
+    _IMPORTED[name] = (module, sha)
+    return module, sha
 
 
 def _first_line(exc: BaseException) -> str:
@@ -177,7 +194,7 @@ def _file(module) -> Path | None:
 
 def make(scenario, robot, trajectory):
     """The controller the scenario's ``python:`` kind's factory makes for this robot and
-    trajectory; a ScenarioError when the factory raises or returns no controller."""
+    trajectory; a FieldProblem when the factory raises or returns no controller."""
     kind = scenario.controller.kind
     loaded = load(kind)
     name = kind.removeprefix(PREFIX).replace(":", ".")

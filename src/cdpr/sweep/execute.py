@@ -107,8 +107,11 @@ def run_spec(
 ) -> SweepResult:
     """Run a validated sweep (``make_spec``); the arguments as in ``sweep``."""
     store = SweepStore(Path(out), spec, keep_series) if out is not None else None
-    with store if store is not None else nullcontext():
-        return _run(spec, store, client, progress, workers, keep_series)
+    try:
+        with store if store is not None else nullcontext():
+            return _run(spec, store, client, progress, workers, keep_series)
+    finally:
+        spec.forget_run()  # the result keeps the spec: not the 10 kB per point
 
 
 def _run(spec, store, client, progress, workers, keep) -> SweepResult:
@@ -144,7 +147,6 @@ def _run(spec, store, client, progress, workers, keep) -> SweepResult:
     else:
         all_rows = [rows[p.name] for p in points if p.name in rows]
     directory = store.directory if store else None
-    spec.forget_validated()  # the result keeps the spec: not the 10 kB per point
     return SweepResult(spec, all_rows, directory, len(todo), failed, series)
 
 

@@ -29,36 +29,52 @@ class Axis:
 
 
 def parse_spec(key: str, spec: str) -> Axis:
-    """KEY=SPEC values: a list ``2,3,5``, a range ``a:b:n`` (n values) or ``log:a:b:n``."""
+    """KEY=SPEC values: a range ``a:b:n`` (n values) or ``log:a:b:n``, else a list ``2,3,5``
+    (a TOML value each, e.g. ``pid,python:my_controller:make`` or ``[1, 2],[3, 4]``). A text
+    that begins with ``log:`` or with a number and a colon is a range; any other text is a
+    list, so that a value holding colons (``python:MODULE:FACTORY``) is one item."""
     text = spec.strip()
     where = f"--vary {key}={spec}"
     if not text:
         raise SweepError(f"{where}: give values, e.g. 2,3,5 or 0.5:2:4 or log:0.125:2:9")
-    if ":" in text and not text.startswith("["):
-        parts = text.split(":")
-        log = parts[0] == "log"
-        numbers = parts[1:] if log else parts
-        if len(numbers) != 3:
-            raise SweepError(f"{where}: a range is start:stop:count or log:start:stop:count")
-        try:
-            start, stop = float(numbers[0]), float(numbers[1])
-            count = int(numbers[2])
-        except ValueError:
-            raise SweepError(f"{where}: start and stop must be numbers, count an integer") from None
-        if count < 1 or count > 10_000:
-            raise SweepError(f"{where}: count must be between 1 and 10000, got {count}")
-        if not (np.isfinite(start) and np.isfinite(stop)):
-            raise SweepError(f"{where}: start and stop must be finite")
-        if log and (start <= 0 or stop <= 0):
-            raise SweepError(f"{where}: a log range needs start > 0 and stop > 0")
-        values = np.geomspace(start, stop, count) if log else np.linspace(start, stop, count)
-        return Axis(key, tuple(float(f"{v:.12g}") for v in values), log)  # 0.25, not 0.25000…6
+    if text.startswith("log:") or (_number(text.partition(":")[0]) and ":" in text):
+        return _parse_range(key, where, text)
     values = []
     for item in _split_list(text):
         values.append(parse_assignment(f"{key}={item}")[1])
     if len(set(map(_same, values))) != len(values):
         raise SweepError(f"{where}: values repeat")
     return Axis(key, tuple(values))
+
+
+def _number(text: str) -> bool:
+    """Whether ``text`` reads as a number (a range's first field)."""
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _parse_range(key: str, where: str, text: str) -> Axis:
+    """The values of a range ``[log:]START:STOP:COUNT``: COUNT numbers from START to STOP."""
+    log = text.startswith("log:")
+    fields = text.removeprefix("log:").split(":")
+    if len(fields) != 3:
+        raise SweepError(f"{where}: a range is start:stop:count or log:start:stop:count")
+    try:
+        start, stop = float(fields[0]), float(fields[1])
+        count = int(fields[2])
+    except ValueError:
+        raise SweepError(f"{where}: start and stop must be numbers, count an integer") from None
+    if count < 1 or count > 10_000:
+        raise SweepError(f"{where}: count must be between 1 and 10000, got {count}")
+    if not (np.isfinite(start) and np.isfinite(stop)):
+        raise SweepError(f"{where}: start and stop must be finite")
+    if log and (start <= 0 or stop <= 0):
+        raise SweepError(f"{where}: a log range needs start > 0 and stop > 0")
+    values = np.geomspace(start, stop, count) if log else np.linspace(start, stop, count)
+    return Axis(key, tuple(float(f"{v:.12g}") for v in values), log)  # 0.25, not 0.25000…6
 
 
 def _same(value) -> str:
@@ -121,6 +137,7 @@ class SweepSpec:
     axes: tuple[Axis, ...]
     plants: tuple[str, ...]
     _validated: dict[int, Scenario] = field(default_factory=dict, compare=False, repr=False)
+    _code: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 
     def combinations(self) -> list[dict[str, Any]]:
         keys = [a.key for a in self.axes]
@@ -147,19 +164,26 @@ class SweepSpec:
     def describe(self) -> dict[str, Any]:
         """What the sweep is (its fingerprint's text): with the sha256 of the module of each
         user's controller it runs, so that a directory is not resumed with other code."""
-        from ..controllers import user
-
         described = {
             "scenario": self.scenario.to_toml(),
             "axes": [{"key": a.key, "values": list(a.values), "log": a.log} for a in self.axes],
             "plants": list(self.plants),
         }
-        code = {
-            kind: user.digest(user.locate(kind)[2])
-            for kind in sorted(self.controller_kinds(), key=str)
-            if user.is_user_kind(kind)
-        }
+        code = self.controller_code()
         return described | ({"controller_code": code} if code else {})
+
+    def controller_code(self) -> dict[str, str]:
+        """The sha256 of the module of each user's controller the points run, by kind: read
+        once, until the run ends (``forget_run``), not for every batch or file written."""
+        from ..controllers import user
+
+        if not self._code:
+            self._code.update(
+                (kind, user.digest(user.locate(kind)[2]))
+                for kind in sorted(self.controller_kinds(), key=str)
+                if user.is_user_kind(kind)
+            )
+        return dict(self._code)
 
     @property
     def fingerprint(self) -> str:
@@ -184,9 +208,11 @@ class SweepSpec:
         """The scenario of ``point`` as ``validate`` made it, or None if it was not kept."""
         return self._validated.get(point.index)
 
-    def forget_validated(self) -> None:
-        """Drop the kept scenarios (after a run; a later run makes them again)."""
+    def forget_run(self) -> None:
+        """Drop what a run kept: the validated scenarios and the sha256 of the users' modules
+        (a later run takes them again)."""
         self._validated.clear()
+        self._code.clear()
 
 
 def make_spec(
