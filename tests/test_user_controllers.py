@@ -311,6 +311,18 @@ def test_a_module_edited_after_its_import_runs_its_new_code_for_any_factory(modu
     assert stored == hashlib.sha256(file.read_bytes()).hexdigest()
 
 
+def test_a_module_other_code_imported_from_its_file_is_used_as_it_is(module, tmp_path, monkeypatch):
+    """Not reloaded (run again in place): only the modules the loader imported are."""
+    import importlib
+
+    from cdpr.controllers import user
+
+    monkeypatch.syspath_prepend(str(tmp_path))
+    imported = importlib.import_module(module)
+    assert user.load(f"python:{module}:make").factory is imported.make
+    assert sys.modules[module] is imported
+
+
 def test_a_module_named_as_one_imported_from_another_file_is_refused_not_run(tmp_path, monkeypatch):
     """./json.py named by python:json:make: the standard library's json, imported already,
     was reloaded from it, for the whole process."""

@@ -139,7 +139,7 @@ def load(kind: str) -> Loaded:
         loaded = _LOADED.get(kind)
         if loaded is not None and loaded.file == file and loaded.sha256 == sha:
             return loaded
-        module, sha = _imported(kind, module_name, file, root, sha)
+        module = _imported(kind, module_name, file, root, sha)
         factory = getattr(module, factory_name, None)
         if factory is None:
             raise _problem(kind, f"module {module_name} ({file}) has no {factory_name}")
@@ -151,10 +151,10 @@ def load(kind: str) -> Loaded:
         return loaded
 
 
-def _imported(kind: str, name: str, file: Path, root: Path, sha: str) -> tuple[Any, str]:
-    """The module ``name`` as ``file`` holds it (``sha``: its bytes' sha256), and the sha256 of
-    the code it runs: imported (``root`` first on the path while it imports), or reloaded if
-    this loader imported it from other bytes. A module of that name that other code imported
+def _imported(kind: str, name: str, file: Path, root: Path, sha: str):
+    """The module ``name`` running the code ``file`` holds (``sha``: its bytes' sha256):
+    imported (``root`` first on the path while it imports), or reloaded if this loader
+    imported it from other bytes. A module of that name that other code imported
     is used as it is if it came from ``file``, and refused if from another file: reloading it
     would run ``file`` in its place for the whole process."""
     present = sys.modules.get(name)
@@ -163,9 +163,9 @@ def _imported(kind: str, name: str, file: Path, root: Path, sha: str) -> tuple[A
         if _file(present) != file:
             held = _file(present) or "built into Python"
             raise _problem(kind, f"module {name} is imported already from {held}; rename yours")
-        return present, sha
+        return present
     if present is not None and ours[1] == sha and _file(present) == file:
-        return present, sha
+        return present
     sys.path.insert(0, str(root))
     try:
         module = importlib.import_module(name) if present is None else importlib.reload(present)
@@ -178,7 +178,7 @@ def _imported(kind: str, name: str, file: Path, root: Path, sha: str) -> tuple[A
     if digest(file) != sha:
         raise _problem(kind, f"{file} changed while it was imported; run again")
     _IMPORTED[name] = (module, sha)
-    return module, sha
+    return module
 
 
 def _first_line(exc: BaseException) -> str:
