@@ -1,11 +1,15 @@
 """The pre-flight check (cdpr check) and failures explained: the robot of issue 13, whose path
 crosses a pose where its three cable lines meet, and the paper's cases."""
 
+import itertools
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import invoke
 from scipy.optimize import brentq
 from typer.testing import CliRunner
 
@@ -95,6 +99,7 @@ def test_the_check_judges_the_scenarios_own_controller():
     (own,) = [f for f in report.findings if f.kind == "infeasible-controller"]
     assert own.problem and "the compensated controller, replayed on the reference" in own.message
     assert "the massive plant's own model needs commands within them" in own.message
+    assert "the compensated controller's model of the cables does not fit" in own.message
     assert "infeasible-massive" not in kinds(report)
     clamped = cdpr.simulate(compensated, "massive").infeasible_ticks
     quoted = re.search(r"its commands clamp at f_min on\s+(\d+) ticks", TUTORIAL.read_text())
@@ -395,3 +400,222 @@ def test_the_pid_error_estimate_is_what_the_docs_say_against_a_live_run(row):
     else:
         assert abs(estimate / measured - 1) <= ACCURACY
         assert report.sound and run.infeasible_ticks == 0
+
+
+OWN_CONTROLLERS = '''
+"""A user's controllers for the check: a compiled step and a Python object, each holding one
+force per cable, that fail (raise, or command a non-finite force) after a given time [s]."""
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+import cdpr
+from cdpr.controllers import Command
+
+
+class HoldParams(NamedTuple):
+    force: float  # [N]
+    after: float  # [s]
+    failure: int  # 0: none, 1: an index out of range, 2: a non-finite force
+    scratch: np.ndarray  # (n,)
+
+
+@njit
+def hold_step(params, state, t, pose, velocity, reference, forces):
+    for i in range(forces.shape[0]):
+        forces[i] = params.force
+    if t > params.after:
+        if params.failure == 1:
+            params.scratch[forces.shape[0]] = 1.0
+        elif params.failure == 2:
+            forces[0] = np.nan
+    return True
+
+
+def hold(scenario, failure):
+    n = len(scenario.robot.anchors)
+    params = HoldParams(mean(scenario), 0.0495, failure, np.zeros(n))
+    return cdpr.CompiledController(hold_step, params, name="hold", cables=n)
+
+
+def compiled(scenario, robot, trajectory):
+    return hold(scenario, 0)
+
+
+def compiled_raising(scenario, robot, trajectory):
+    return hold(scenario, 1)
+
+
+def compiled_not_finite(scenario, robot, trajectory):
+    return hold(scenario, 2)
+
+
+def mean(scenario):
+    return 0.5 * (scenario.cables.f_min + scenario.cables.f_max)
+
+
+class Hold:
+    """Only command: no reset, no compiled face."""
+
+    name = "hold-python"
+    reference_offsets = (0.0,)
+    stop_on_infeasible = False
+
+    def __init__(self, scenario, raising=False, feasible=True):
+        self.forces = np.full(len(scenario.robot.anchors), mean(scenario))
+        self.raising, self.feasible = raising, feasible
+
+    def command(self, t, pose, velocity, reference):
+        if self.raising and t > 0.0495:
+            raise RuntimeError("no tension for this pose")
+        return Command(self.forces.copy(), self.feasible)
+
+
+def python(scenario, robot, trajectory):
+    return Hold(scenario)
+
+
+def python_raising(scenario, robot, trajectory):
+    return Hold(scenario, raising=True)
+
+
+def python_infeasible(scenario, robot, trajectory):
+    return Hold(scenario, feasible=False)
+'''
+OWN_NUMBERS = itertools.count()
+
+
+@pytest.fixture
+def own(tmp_path, monkeypatch):
+    """The name of a module holding OWN_CONTROLLERS in tmp_path (the current folder), a name
+    of its own per test, and so is its params class's (numba tells first-class functions apart
+    by their types' names, and refuses one class name for two classes in a process). Should a
+    test leave the module named in the replay kernel's cache index (the fault
+    ``test_checking_a_users_compiled_controller_leaves_numbas_cache_usable_elsewhere`` checks),
+    the index's bytes from before are put back: later processes would fail loading it."""
+    number = next(OWN_NUMBERS)
+    name = f"own_check_{number}"
+    (tmp_path / f"{name}.py").write_text(OWN_CONTROLLERS.replace("HoldParams", f"Hold{number}"))
+    monkeypatch.chdir(tmp_path)
+    index = replay_index()
+    before = index.read_bytes() if index.exists() else None
+    yield name
+    sys.modules.pop(name, None)
+    if index.exists() and name.encode() in index.read_bytes():
+        if before is None:
+            index.unlink()
+        else:
+            index.write_bytes(before)
+
+
+def replay_index() -> Path:
+    """The file of numba's cache index of the replay kernel."""
+    from cdpr.kernels.replay import replay
+
+    return Path(replay._cache._cache_file._index_path)
+
+
+def own_check(module: str, factory: str, case: str = "paper-case2", **options):
+    scenario = cdpr.load(case).override(
+        {"simulation.duration": 0.3, "controller.kind": f"python:{module}:{factory}"}
+    )
+    return check(scenario, **options)
+
+
+@pytest.mark.parametrize("factory", ["compiled", "python"])
+def test_cdpr_check_runs_on_a_users_compiled_or_python_controller(factory, own):
+    """Both faces of a user's controller, the Python one with only ``command`` (``reset`` is
+    optional, as in ``cdpr.simulate``): the plan is sound, and the check shows the commands,
+    the mean of the limits on every tick (no tick clamped)."""
+    done = invoke("check", "paper-case2", "--controller", f"{own}:{factory}", "--duration", "0.3")
+    assert done.exit_code == 0 and "the plan is sound" in done.stdout, done.stderr
+    limits = cdpr.load("paper-case2").cables
+    (row,) = [r for r in own_check(own, factory).table if r[0].startswith("commands of the")]
+    middle = f"{0.5 * (limits.f_min + limits.f_max):.0f}"
+    assert row == (
+        f"commands of the python:{own}:{factory} controller on the reference [N]",
+        f"{middle} … {middle}",
+        f"0 ticks clamped to [{limits.f_min:g}, {limits.f_max:g}]",
+    )
+
+
+def test_checking_a_users_compiled_controller_leaves_numbas_cache_usable_elsewhere(own, tmp_path):
+    """The replay of a user's step holds the user's NamedTuple class, which numba would pickle
+    by reference into the replay kernel's cache index: every later process that cannot import
+    the user's module would fail loading it. Replayed uncached, the index never names it, and
+    a check in another folder (the module out of reach) runs."""
+    done = invoke("check", "paper-case2", "--controller", f"{own}:compiled", "--duration", "0.3")
+    assert done.exit_code == 0, done.stderr
+    index = replay_index()
+    assert not index.exists() or own.encode() not in index.read_bytes()
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    later = subprocess.run(
+        [sys.executable, "-m", "cdpr", "check", "paper-case2", "--duration", "0.3"],
+        cwd=elsewhere,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert later.returncode == 0 and "the plan is sound" in later.stdout, later.stderr
+
+
+@pytest.mark.parametrize(
+    "factory, what",
+    [
+        ("compiled_raising", "controller hold: its step raised IndexError at t = 0.0500 s"),
+        (
+            "compiled_not_finite",
+            "controller hold: it commanded a non-finite force at t = 0.0500 s: cable 1 = nan N",
+        ),
+        (
+            "python_raising",
+            "controller hold-python: its command raised RuntimeError at "
+            "t = 0.0500 s: no tension for this pose",
+        ),
+    ],
+)
+def test_a_user_controller_that_fails_on_the_reference_is_a_problem_at_its_time(factory, what, own):
+    """Each fails at the first tick after 0.0495 s: tick 50 of 1 ms, t = 0.050 s. The check
+    says so (what it raised: the compiled step's exception found from Python), and reports no
+    clamped commands in its place."""
+    report = own_check(own, factory, frequencies=False)
+    (failed,) = [f for f in report.findings if f.kind == "controller-failed"]
+    assert failed.problem and failed.time == pytest.approx(0.050, abs=1e-12)
+    assert failed.message.startswith(
+        f"the python:{own}:{factory} controller failed at t = 0.050 s, replayed on the reference"
+    )
+    assert what in failed.message
+    assert "infeasible-controller" not in kinds(report)
+    done = invoke("check", "paper-case2", "--controller", f"{own}:{factory}", "--duration", "0.3")
+    assert done.exit_code == 1 and "Traceback" not in done.stderr + done.stdout
+    assert "problem:" in done.stderr and "controller failed at t = 0.050 s" in done.stderr
+
+
+def test_only_a_compensating_controller_is_told_its_model_of_the_cables_does_not_fit(own):
+    """A user's controller that reports every tick infeasible, its forces within the limits:
+    clamped, but it has no model of the cables to blame (the compensated one is told so:
+    ``test_the_check_judges_the_scenarios_own_controller``)."""
+    report = own_check(own, "python_infeasible", frequencies=False)
+    (clamped,) = [f for f in report.findings if f.kind == "infeasible-controller"]
+    assert clamped.problem and clamped.time == 0.0
+    assert "model of the cables" not in clamped.message
+    assert "controller's own commands leave them where the motion need not" in clamped.message
+
+
+def test_a_users_controller_is_held_against_the_scenarios_natural_frequency_if_it_follows_it(
+    own,
+):
+    """Case 1's lowest modes, the EE's and the cables' (as for its PID:
+    ``test_modes_near_the_bandwidth_are_reported``), are within 3 × 1.59 Hz of the scenario's
+    ωn = 10 rad/s, which a user's controller may ignore: the finding says whose it is."""
+    report = own_check(own, "python", case="paper-case1")
+    messages = [f.message for f in report.findings if f.kind == "resonance"]
+    assert len(messages) == 2
+    for message in messages:
+        assert (
+            "within 3× the scenario's controller.natural_frequency, 1.59 Hz (ωn = 10 rad/s), "
+            f"if the python:{own}:python controller follows it: the loop" in message
+        )
+        assert "the bandwidth of" not in message

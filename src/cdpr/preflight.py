@@ -368,6 +368,7 @@ def _pid_error(report, scenario, disturbance, force, times) -> None:
 
 def _own_commands(report, scenario, times, needed, short) -> None:
     """What the scenario's own controller (not the PID) commands on the reference."""
+    from .controllers import ControllerError
     from .plants import PlantError
     from .plants.equilibrium import EquilibriumError
     from .system import build
@@ -382,18 +383,35 @@ def _own_commands(report, scenario, times, needed, short) -> None:
             Finding("controller-start", True, f"the {kind} controller cannot start: {exc}", 0.0)
         )
         return
+    except ControllerError as exc:  # a user's step raised, or its forces are not finite
+        report.table.append((label, "not computed", f"it failed at t = {exc.time:.3f} s"))
+        report.findings.append(
+            Finding(
+                "controller-failed",
+                True,
+                f"the {kind} controller failed at t = {exc.time:.3f} s, replayed on the "
+                f"reference: {exc}",
+                exc.time,
+            )
+        )
+        return
     bounds = f"[{limits.f_min:g}, {limits.f_max:g}]"
     report.table.append((label, _range(own), f"{_ticks(int(clamped.sum()))} clamped to {bounds}"))
     if not clamped.any():
         return
     first = int(np.argmax(clamped))
-    why = (
-        "as the plant needs"
-        if short.any()
-        else "although the massive plant's own model needs commands within them "
-        f"({_range(needed)} N): the {kind} controller's model of the cables does not fit "
-        "this robot (docs/workspace.md)"
-    )
+    why = "as the plant needs"
+    if not short.any():
+        why = (
+            f"although the massive plant's own model needs commands within them "
+            f"({_range(needed)} N): "
+        )
+        why += (
+            f"the {kind} controller's model of the cables does not fit this robot "
+            "(docs/workspace.md)"
+            if kind in COMPENSATING
+            else f"the {kind} controller's own commands leave them where the motion need not"
+        )
     report.findings.append(
         Finding(
             "infeasible-controller",
@@ -452,25 +470,24 @@ def needed_commands(scenario, times) -> tuple[np.ndarray, np.ndarray]:
 
 def replayed_commands(system, times, widen: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Forces [N] (ticks, n) and infeasibility flags (ticks,) of ``system``'s controller when
-    the EE follows the reference exactly: its compiled step (``kernels.replay``), or its
-    Python ``command`` where it has no compiled face. ``widen`` [N]: the tension limits of a
-    compensating controller's inversion widened by that on each side."""
+    the EE follows the reference exactly: its compiled step (``kernels.replay``; on an uncached
+    copy when its types hold a user's classes, as the loop's: ``engine.compiled.cacheable``),
+    or its Python ``command`` where it has no compiled face. ``widen`` [N]: the tension limits
+    of a compensating controller's inversion widened by that on each side. A controller that
+    fails on the reference (its step raises, or commands not one finite force per cable)
+    raises ``ControllerError``, its ``time`` the tick's [s]."""
+    from .engine.compiled import cacheable
     from .engine.reference import CHUNK, References
-    from .kernels.replay import replay
+    from .kernels.replay import replay, replay_uncached
 
     controller = system.controller
     ts, ticks, n = system.recording.sample_time, len(times) - 1, system.robot.n_cables
     rows = References(system.trajectory, ts, controller.reference_offsets, ticks)
     references = np.concatenate([rows.chunk(k) for k in range(0, ticks + 1, CHUNK)])
+    if not hasattr(controller, "compiled"):
+        return _python_commands(controller, times, references, n)
     forces = np.zeros((len(times), n))
     feasible = np.zeros(len(times), dtype=np.bool_)
-    if not hasattr(controller, "compiled"):
-        controller.reset()
-        for k, t in enumerate(times):
-            row = references[k]
-            command = controller.command(float(t), row[0, 0], row[0, 1], row)
-            forces[k], feasible[k] = command.forces, command.feasible
-        return forces, ~feasible
     face = controller.compiled().face()
     params = face.params
     if widen:
@@ -483,8 +500,74 @@ def replayed_commands(system, times, widen: float = 0.0) -> tuple[np.ndarray, np
     poses = np.ascontiguousarray(references[:, 0, 0])
     velocities = np.ascontiguousarray(references[:, 0, 1])
     times = np.ascontiguousarray(times, dtype=float)
-    replay(face.step, params, face.state, times, poses, velocities, references, forces, feasible)
+    kernel = replay if cacheable(params) else replay_uncached
+    arguments = (times, poses, velocities, references, forces, feasible)
+    failed = kernel(face.step, params, face.state, face.checks, *arguments)
+    if failed >= 0:
+        raise _step_failure(controller.compiled(), face.checks, times, references, forces, failed)
     return forces, ~feasible
+
+
+def _python_commands(controller, times, references, n) -> tuple[np.ndarray, np.ndarray]:
+    """``replayed_commands`` of a controller with only a Python face: its ``command`` tick by
+    tick, on read-only copies of the pose, velocity and reference (as the Python loop gives
+    them); ``reset`` first where it has one (it is optional, as in ``cdpr.simulate``)."""
+    from .controllers import ControllerError
+    from .controllers.checked import forces_message, read_only
+
+    name = getattr(controller, "name", type(controller).__name__)
+    forces = np.zeros((len(times), n))
+    feasible = np.zeros(len(times), dtype=np.bool_)
+    if hasattr(controller, "reset"):
+        controller.reset()
+    for k, t in enumerate(times):
+        row = read_only(references[k])
+        try:
+            command = controller.command(float(t), row[0, 0], row[0, 1], row)
+            commanded = np.asarray(command.forces, dtype=float)
+            feasible[k] = bool(command.feasible)
+            wrong = forces_message(name, float(t), commanded, n)
+        except Exception as exc:  # noqa: BLE001 - a user's code may raise anything: a finding
+            failure = ControllerError(_raised(name, float(t), exc))
+            failure.time = float(t)
+            raise failure from exc
+        if wrong is not None:
+            failure = ControllerError(wrong)
+            failure.time = float(t)
+            raise failure
+        forces[k] = commanded
+    return forces, ~feasible
+
+
+def _raised(name: str, t: float, exc: BaseException) -> str:
+    """Why a controller's Python ``command`` failed at t [s]: what it raised, one line."""
+    lines = str(exc).strip().splitlines()
+    detail = f": {lines[0]}" if lines else ""
+    return f"controller {name}: its command raised {type(exc).__name__} at t = {t:.4f} s{detail}"
+
+
+def _step_failure(controller, flags, times, references, forces, tick: int) -> Exception:
+    """The ``ControllerError`` of a checked compiled step that failed at ``tick`` of the
+    replay: a non-finite force, or what the step raised, found by calling it from Python
+    (``CompiledController.command``, which keeps the exception) from the first tick to that
+    one; the compiled wrapper cannot tell which exception it caught."""
+    from .controllers import ControllerError
+    from .controllers.checked import NOT_FINITE, forces_message, raised_message
+
+    t = float(times[tick])
+    if flags[0] == NOT_FINITE:
+        failure = ControllerError(forces_message(controller.name, t, forces[tick]))
+    else:
+        failure = ControllerError(raised_message(controller.name, t))
+        controller.reset()
+        try:
+            for k in range(tick + 1):
+                row = references[k]
+                controller.command(float(times[k]), row[0, 0], row[0, 1], row)
+        except ControllerError as raised:
+            failure = raised
+    failure.time = t
+    return failure
 
 
 def _path_hull(report, path, poses, times) -> None:
@@ -535,6 +618,7 @@ def _frequencies(report, scenario, poses, times) -> None:
     if not ee:
         return
     bandwidth = scenario.controller.bandwidth() / (2 * np.pi)  # [Hz]
+    against = _bandwidth_named(scenario)
     for label, values in (("EE on quasi-static cables", ee), ("cables, EE held", cable)):
         hertz, t, *which = min(values)
         where = f"t = {t:.3f} s" + (f", cable {which[0]}" if which else "")
@@ -545,10 +629,21 @@ def _frequencies(report, scenario, poses, times) -> None:
                     "resonance",
                     False,
                     f"the lowest mode of the {label} ({hertz:.3g} Hz at {where}) is within "
-                    f"{RESONANCE:g}× the bandwidth of {_named(scenario)}, "
-                    f"{scenario.controller.bandwidth_text()}: the loop will excite it",
+                    f"{RESONANCE:g}× {against}: the loop will excite it",
                     float(t),
                     which[0] if which else None,
                     float(hertz),
                 )
             )
+
+
+def _bandwidth_named(scenario) -> str:
+    """The bandwidth the modes are held against, named: a built-in controller's, or for a
+    user's (``python:``) the scenario's key, which the user's code may or may not follow."""
+    from .controllers.user import is_user_kind
+
+    c = scenario.controller
+    if not is_user_kind(c.kind):
+        return f"the bandwidth of {_named(scenario)}, {c.bandwidth_text()}"
+    key = "controller.kp" if c.kp is not None else "controller.natural_frequency"
+    return f"the scenario's {key}, {c.bandwidth_text()}, if {_named(scenario)} follows it"
