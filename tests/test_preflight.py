@@ -404,7 +404,8 @@ def test_the_pid_error_estimate_is_what_the_docs_say_against_a_live_run(row):
 
 OWN_CONTROLLERS = '''
 """A user's controllers for the check: a compiled step and a Python object, each holding one
-force per cable, that fail (raise, or command a non-finite force) after a given time [s]."""
+force per cable (the mean of the limits), that may fail (raise, or command a non-finite force)
+after 0.0495 s."""
 from typing import NamedTuple
 
 import numpy as np
@@ -462,14 +463,18 @@ class Hold:
     reference_offsets = (0.0,)
     stop_on_infeasible = False
 
-    def __init__(self, scenario, raising=False, feasible=True):
+    def __init__(self, scenario, failure=0, feasible=True):
         self.forces = np.full(len(scenario.robot.anchors), mean(scenario))
-        self.raising, self.feasible = raising, feasible
+        self.failure, self.feasible = failure, feasible
 
     def command(self, t, pose, velocity, reference):
-        if self.raising and t > 0.0495:
-            raise RuntimeError("no tension for this pose")
-        return Command(self.forces.copy(), self.feasible)
+        forces = self.forces.copy()
+        if t > 0.0495:
+            if self.failure == 1:
+                raise RuntimeError("no tension for this pose")
+            if self.failure == 2:
+                forces[0] = np.nan
+        return Command(forces, self.feasible)
 
 
 def python(scenario, robot, trajectory):
@@ -477,7 +482,11 @@ def python(scenario, robot, trajectory):
 
 
 def python_raising(scenario, robot, trajectory):
-    return Hold(scenario, raising=True)
+    return Hold(scenario, failure=1)
+
+
+def python_not_finite(scenario, robot, trajectory):
+    return Hold(scenario, failure=2)
 
 
 def python_infeasible(scenario, robot, trajectory):
@@ -573,6 +582,11 @@ def test_checking_a_users_compiled_controller_leaves_numbas_cache_usable_elsewhe
             "python_raising",
             "controller hold-python: its command raised RuntimeError at "
             "t = 0.0500 s: no tension for this pose",
+        ),
+        (
+            "python_not_finite",
+            "controller hold-python: it commanded a non-finite force at t = 0.0500 s: cable 1 = "
+            "nan N",
         ),
     ],
 )
