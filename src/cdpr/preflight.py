@@ -10,7 +10,8 @@ Along the reference, at every controller tick of the run:
   w = (M p̈*_y, M (p̈*_z + g), J θ̈*) (``workspace.feasibility``);
 - with massive cables, the commands that make the massive plant follow the reference (its own
   model inverted tick by tick: ``needed_commands``) and whether they stay within the limits;
-  for a controller other than the PID, its own commands on the reference (``replayed_commands``);
+  for a controller other than the PID, its own commands on the reference (``replayed_commands``;
+  a user's controller that fails there is a problem naming the time and what it raised);
   for the PID, the error it makes by meeting the force those commands add as a disturbance
   (``disturbance.pid_error``);
 - at poses along the path, the lowest natural frequencies of the massive plant (the EE on its
