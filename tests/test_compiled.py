@@ -68,6 +68,30 @@ def test_failures_have_the_same_message_and_partial_result():
         assert_same_run(errors["python"].result, errors["compiled"].result, 1e-7, 1e-13)
 
 
+def test_a_user_controller_that_raises_ends_the_run_as_failed_with_the_partial_result():
+    """Its exception, at the tick it raised (t = 0.050 s: the 51st tick of 1 ms), is the
+    run's failure, as a checked compiled step's is: a SimulationError naming the controller,
+    what it raised and when, with the ticks before it kept."""
+    s = cdpr.load("paper-case2").override({"simulation.duration": 0.2})
+
+    class Breaks:
+        def __init__(self):
+            self.pid = cdpr.make_controller(s)
+
+        def command(self, t, pose, velocity, reference):
+            if t >= 0.0495:
+                raise RuntimeError("lost the encoder")
+            return self.pid.command(t, pose, velocity, reference)
+
+    with pytest.raises(cdpr.SimulationError) as info:
+        cdpr.simulate(s, "massless", controller=Breaks())
+    assert "controller Breaks: its step raised RuntimeError at t = 0.0500 s: lost the encoder" in (
+        str(info.value)
+    )
+    partial = info.value.result
+    assert partial.status == "failed" and len(partial.t) == 50 and partial.t[-1] == 0.049
+
+
 def test_compiled_engine_refuses_what_it_cannot_run():
     s = cdpr.load("paper-case1").override({"simulation.duration": 0.1})
     with pytest.raises(ValueError, match="engine = 'compiled'"):

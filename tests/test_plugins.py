@@ -224,9 +224,10 @@ class Meddling:
 def test_a_python_controller_cannot_write_into_the_state_it_is_handed(how):
     """Before: NaN written into the pose was recorded and the result was marked ok. Now the
     controller gets read-only views: the write raises in the controller's own code (numpy's
-    ValueError), and no result is marked ok."""
-    with pytest.raises(ValueError, match="read-only"):
+    ValueError), which ends the run as failed, with the partial result."""
+    with pytest.raises(cdpr.SimulationError, match="raised ValueError at .*read-only") as info:
         cdpr.simulate(short(), "massless", controller=Meddling(how), engine="python")
+    assert info.value.result.status == "failed"
 
 
 @pytest.mark.parametrize(

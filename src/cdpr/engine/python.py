@@ -4,7 +4,8 @@ It runs any system, including open-loop runs (held lengths or prescribed tension
 controllers that have only a Python face; the compiled loop (``compiled``) is tested against it.
 A controller gets read-only views of the pose, velocity and reference (a write raises
 numpy's ValueError in the controller, and the state and the record stay true), and its forces
-are checked: not one finite force per cable ends the run (``ControllerError``).
+are checked: not one finite force per cable, or an exception from a user's controller, ends
+the run (``ControllerError``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..controllers import ControllerError, InfeasibleWrenchError
-from ..controllers.checked import forces_message
+from ..controllers.checked import forces_message, raised_message
 from ..plants.base import PlantError
 from ..step_inputs import StepInputError
 from .reference import References
@@ -40,12 +41,18 @@ class PythonLoop:
         stop_infeasible = getattr(controller, "stop_on_infeasible", False)
         n = system.robot.n_cables
         name = getattr(controller, "name", type(controller).__name__)
+        users = controller is not None and not type(controller).__module__.startswith("cdpr.")
         for k in range(ticks + 1):  # the last pass records the final state only
             self.t = t = k * ts
             pose, velocity = map(_read_only, plant.pose_velocity(state))
             if controller is not None:
                 row = references.row(k)
-                command = controller.command(t, pose, velocity, row)
+                try:
+                    command = controller.command(t, pose, velocity, row)
+                except Exception as exc:
+                    if not users:  # cdpr's own controllers raise what simulate handles
+                        raise
+                    raise ControllerError(raised_message(name, t, exc)) from exc
                 forces, feasible = np.asarray(command.forces, dtype=float), command.feasible
                 wrong = forces_message(name, t, forces, n)
                 if wrong is not None:
