@@ -35,6 +35,12 @@ def key(description: str, unit: str = "") -> Any:
     return Field(description=description, json_schema_extra={"unit": unit})
 
 
+def unit_of(field) -> str:
+    """The unit a field's ``key`` declares ("" for none, and for a field without ``key``)."""
+    extra = getattr(field, "json_schema_extra", None)
+    return str(extra.get("unit", "")) if isinstance(extra, dict) else ""
+
+
 def field_of(model: type[BaseModel], dotted: str) -> Any:
     """The pydantic field of ``model`` at a dotted key ("controller.model.EA"; list indices
     such as "robot.anchors[2]" name the list's field), or None when there is none."""

@@ -47,21 +47,13 @@ LONGEST_DESCRIPTION = 40
 """A field's description longer than this [characters] stays out of its axis label."""
 
 
-def field_unit(key: str) -> tuple[str, str] | None:
-    """(description, unit) that the scenario schema's field for ``key`` declares, or None."""
-    from ..scenario import Scenario
-    from ..sections import field_of
-
-    info = field_of(Scenario, key)
-    extra = getattr(info, "json_schema_extra", None)
-    if not isinstance(extra, dict) or extra.get("unit") is None:
-        return None
-    return info.description or "", str(extra["unit"])
-
-
 def axis_label(key: str) -> str:
     """An axis label for a scenario key: the key, what it is and its unit in brackets."""
-    description, unit = field_unit(key) or ("", "")
+    from ..scenario import Scenario
+    from ..sections import field_of, unit_of
+
+    field = field_of(Scenario, key)
+    description, unit = getattr(field, "description", None) or "", unit_of(field)
     name = AXIS_NAMES.get(key) or (description if len(description) <= LONGEST_DESCRIPTION else "")
     text = f"{key}: {name}" if name else key
     return f"{text} [{unit}]" if unit else text

@@ -11,7 +11,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from ..picklable import PicklableError
-from ..sections import MISSING, FieldProblem, field_of
+from ..sections import MISSING, FieldProblem, field_of, unit_of
 
 
 class ScenarioError(PicklableError, ValueError):
@@ -160,6 +160,5 @@ def _meaning(model: type | None, location: str) -> str:
 
 def _unit(model: type | None, location: str) -> str:
     """ " [kg]" for a key with a unit, else ""."""
-    field = field_of(model, location) if model is not None else None
-    unit = ((field.json_schema_extra or {}).get("unit") if field is not None else "") or ""
+    unit = unit_of(field_of(model, location)) if model is not None else ""
     return f" [{unit}]" if unit not in ("", "-") else ""

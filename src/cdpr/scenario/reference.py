@@ -15,7 +15,7 @@ from typing import Any
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
-from ..sections import LARGEST
+from ..sections import LARGEST, unit_of
 from .schema import Scenario
 from .toml_text import value_text
 
@@ -53,7 +53,7 @@ def keys(section: type[BaseModel], prefix: str = "") -> list[Key]:
     return [
         Key(
             prefix + name,
-            (field.json_schema_extra or {}).get("unit", ""),
+            unit_of(field),
             _default(field.default),
             allowed(schema[name]),
             field.description or "",
