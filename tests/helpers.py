@@ -1,5 +1,12 @@
 """Scenario transformations shared by the tests."""
 
+import contextlib
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -86,3 +93,35 @@ def invoke(*args: str):
     from cdpr.cli import app
 
     return CliRunner().invoke(app, list(args), catch_exceptions=False)
+
+
+@contextlib.contextmanager
+def dask_cluster(folder: Path, worker_folder: Path | None = None):
+    """A Dask scheduler and one single-threaded worker, each a process of its own on
+    127.0.0.1 (the worker started in ``worker_folder``, default the current one): yields the
+    scheduler's address; both are stopped after the block."""
+    file = folder / "scheduler.json"
+    env = os.environ | {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    cli = [sys.executable, "-m"]
+    scheduler = subprocess.Popen(
+        [*cli, "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+         "--no-dashboard", "--scheduler-file", str(file)], **quiet
+    )  # fmt: skip
+    worker = None
+    try:
+        for _ in range(300):
+            if file.exists() and file.read_text().strip():
+                break
+            time.sleep(0.1)
+        address = json.loads(file.read_text())["address"]
+        worker = subprocess.Popen(
+            [*cli, "distributed.cli.dask_worker", address, "--nthreads", "1",
+             "--no-dashboard", "--host", "127.0.0.1"], cwd=worker_folder, **quiet
+        )  # fmt: skip
+        yield address
+    finally:
+        for process in (worker, scheduler):
+            if process is not None:
+                process.terminate()
+                process.wait(timeout=30)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import dask_cluster
 
 import cdpr
 from cdpr.plots.sweep import plot_sweep, series_by_name
@@ -158,47 +159,7 @@ def test_local_sweep_writes_points_summary_and_figure(local_sweep):
 @pytest.mark.slow
 @LOCAL_SWEEP
 def test_sweep_on_a_separate_scheduler_and_worker_gives_the_same_table(local_sweep, tmp_path):
-    file = tmp_path / "scheduler.json"
-    env = os.environ | {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    scheduler = subprocess.Popen(
-        [
-            *dask,
-            "--host",
-            "127.0.0.1",
-            "--port",
-            "0",
-            "--no-dashboard",
-            "--scheduler-file",
-            str(file),
-        ],
-        env=env,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    worker = None
-    try:
-        for _ in range(300):
-            if file.exists() and file.read_text().strip():
-                break
-            time.sleep(0.1)
-        address = json.loads(file.read_text())["address"]
-        worker = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "distributed.cli.dask_worker",
-                address,
-                "--nthreads",
-                "1",
-                "--no-dashboard",
-                "--host",
-                "127.0.0.1",
-            ],
-            env=env,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
+    with dask_cluster(tmp_path) as address:
         out = tmp_path / "remote"
         done = cdpr_cli(
             "sweep", *GRID, "--keep-series", "--out", str(out), "--scheduler", address, cwd=tmp_path
@@ -207,11 +168,6 @@ def test_sweep_on_a_separate_scheduler_and_worker_gives_the_same_table(local_swe
         # exact, across processes: each loads the kernels the session's warm-up
         # cached (conftest), so the compile state is part of the set-up
         assert summary(out) == summary(local_sweep)
-    finally:
-        for process in (worker, scheduler):
-            if process is not None:
-                process.terminate()
-                process.wait(timeout=30)
 
 
 @pytest.mark.slow

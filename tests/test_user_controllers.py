@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import invoke
+from helpers import dask_cluster, invoke
 
 import cdpr
 
@@ -374,32 +374,9 @@ def test_the_factory_of_the_pd_example_is_the_pd_of_the_scenarios_gains():
 def test_a_dask_worker_process_imports_the_factory_from_its_folder(module, tmp_path):
     """On a Dask cluster each point's worker process imports the module itself (only the
     scenario travels): a worker started in the module's folder gives the threads' numbers."""
-    import json
-    import os
-    import subprocess
-    import time
-
     from distributed import Client
 
-    file = tmp_path / "scheduler.json"
-    env = os.environ | {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
-    cli = [sys.executable, "-m"]
-    scheduler = subprocess.Popen(
-        [*cli, "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
-         "--no-dashboard", "--scheduler-file", str(file)], **quiet
-    )  # fmt: skip
-    worker = None
-    try:
-        for _ in range(300):
-            if file.exists() and file.read_text().strip():
-                break
-            time.sleep(0.1)
-        address = json.loads(file.read_text())["address"]
-        worker = subprocess.Popen(
-            [*cli, "distributed.cli.dask_worker", address, "--nthreads", "1",
-             "--no-dashboard", "--host", "127.0.0.1"], cwd=tmp_path, **quiet
-        )  # fmt: skip
+    with dask_cluster(tmp_path, worker_folder=tmp_path) as address:
         base = cdpr.load("paper-case2").override(
             SHORT | {"controller.kind": f"python:{module}:make"}
         )
@@ -409,8 +386,3 @@ def test_a_dask_worker_process_imports_the_factory_from_its_folder(module, tmp_p
         assert [r["status"] for r in result.rows] == ["ok"], result.rows
         expected = reference(4.0).max_tracking_error
         assert result.values("max_tracking_error", "massless").tolist() == [expected]
-    finally:
-        for process in (worker, scheduler):
-            if process is not None:
-                process.terminate()
-                process.wait(timeout=30)
