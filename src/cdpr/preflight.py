@@ -514,7 +514,7 @@ def _python_commands(controller, times, references, n) -> tuple[np.ndarray, np.n
     tick, on read-only copies of the pose, velocity and reference (as the Python loop gives
     them); ``reset`` first where it has one (it is optional, as in ``cdpr.simulate``)."""
     from .controllers import ControllerError
-    from .controllers.checked import forces_message, read_only
+    from .controllers.checked import forces_message, raised_message, read_only
 
     name = getattr(controller, "name", type(controller).__name__)
     forces = np.zeros((len(times), n))
@@ -529,7 +529,7 @@ def _python_commands(controller, times, references, n) -> tuple[np.ndarray, np.n
             feasible[k] = bool(command.feasible)
             wrong = forces_message(name, float(t), commanded, n)
         except Exception as exc:  # noqa: BLE001 - a user's code may raise anything: a finding
-            failure = ControllerError(_raised(name, float(t), exc))
+            failure = ControllerError(raised_message(name, float(t), exc, part="command"))
             failure.time = float(t)
             raise failure from exc
         if wrong is not None:
@@ -538,13 +538,6 @@ def _python_commands(controller, times, references, n) -> tuple[np.ndarray, np.n
             raise failure
         forces[k] = commanded
     return forces, ~feasible
-
-
-def _raised(name: str, t: float, exc: BaseException) -> str:
-    """Why a controller's Python ``command`` failed at t [s]: what it raised, one line."""
-    lines = str(exc).strip().splitlines()
-    detail = f": {lines[0]}" if lines else ""
-    return f"controller {name}: its command raised {type(exc).__name__} at t = {t:.4f} s{detail}"
 
 
 def _step_failure(controller, flags, times, references, forces, tick: int) -> Exception:

@@ -129,9 +129,12 @@ def new_flags() -> np.ndarray:
     return np.zeros(2, dtype=np.int64)
 
 
-def raised_message(name: str, t: float, exc: BaseException | None = None) -> str:
+def raised_message(
+    name: str, t: float, exc: BaseException | None = None, part: str = "step"
+) -> str:
     """Why a run stopped when a checked step raised at the tick starting at t [s]; exc: what
-    it raised (known in the Python loop only)."""
+    it raised (known in the Python loop only); part: what of the controller raised ("step",
+    or "command" for a Python controller's)."""
     if exc is None:
         return (
             f"controller {name}: its step raised an exception at t = {t:.4f} s (in checked mode "
@@ -140,7 +143,7 @@ def raised_message(name: str, t: float, exc: BaseException | None = None) -> str
         )
     what = str(exc).strip().splitlines()
     detail = f": {what[0]}" if what else ""
-    return f"controller {name}: its step raised {type(exc).__name__} at t = {t:.4f} s{detail}"
+    return f"controller {name}: its {part} raised {type(exc).__name__} at t = {t:.4f} s{detail}"
 
 
 def forces_message(name: str, t: float, forces: np.ndarray, n: int | None = None) -> str | None:
