@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -86,6 +87,47 @@ def metadata_path(csv_path: str | Path) -> Path:
     """The sidecar of a CSV result: ``<name>.csv-metadata.json`` beside it."""
     csv_path = Path(csv_path)
     return csv_path.with_name(csv_path.name + "-metadata.json")
+
+
+@dataclass(frozen=True)
+class Pin:
+    """A default that changed: a result stored before its metadata held ``marker`` ran with
+    ``changes`` where ``applies(scenario)``, and reruns with them (``Result.stored_run``),
+    saying so (``note(scenario)``)."""
+
+    marker: str
+    applies: Callable[[Any], bool]
+    changes: dict[str, Any]
+    note: Callable[[Any], str]
+
+
+PINS = (
+    Pin(
+        "controller_length_law",
+        lambda s: (
+            s.controller.kind in ("compensated", "model-based")
+            and s.controller.model.length_law is None
+            and s.massive.length_law != "paper"
+        ),
+        {"controller.model.length_law": "paper"},
+        lambda s: (
+            f"made when the {s.controller.kind} controller always inverted the paper's "
+            'length law; rerunning it as it ran (controller.model.length_law = "paper"; leave it '
+            "unset to follow the plant's law)"
+        ),
+    ),
+    Pin(
+        "waypoints",
+        lambda s: s.trajectory.path == "waypoints" and not s.trajectory.interpolation,
+        {"trajectory.interpolation": "spline"},
+        lambda s: (
+            "made when waypoints were always joined by a cubic spline; rerunning it as it "
+            'ran (trajectory.interpolation = "spline"; the default is now "polyline", which stays '
+            "inside the waypoints' hull)"
+        ),
+    ),
+)
+"""The changed defaults a stored run is pinned to."""
 
 
 class ResultFileError(ValueError):
@@ -384,27 +426,10 @@ class Result:
             )
         scenario = from_toml(text, f"{source} (stored scenario)")
         self._check_rerun(source, scenario.controller.kind, named)
-        c = scenario.controller
-        if (
-            "controller_length_law" not in self.metadata
-            and c.kind in ("compensated", "model-based")
-            and c.model.length_law is None
-            and scenario.massive.length_law != "paper"
-        ):
-            scenario = scenario.override({"controller.model.length_law": "paper"})
-            notes.append(
-                f"{source}: made when the {c.kind} controller always inverted the paper's "
-                'length law; rerunning it as it ran (controller.model.length_law = "paper"; '
-                "leave it unset to follow the plant's law)"
-            )
-        tr = scenario.trajectory
-        if "waypoints" not in self.metadata and tr.path == "waypoints" and not tr.interpolation:
-            scenario = scenario.override({"trajectory.interpolation": "spline"})
-            notes.append(
-                f"{source}: made when waypoints were always joined by a cubic spline; "
-                'rerunning it as it ran (trajectory.interpolation = "spline"; the default '
-                'is now "polyline", which stays inside the waypoints\' hull)'
-            )
+        for pin in PINS:
+            if pin.marker not in self.metadata and pin.applies(scenario):
+                notes.append(f"{source}: {pin.note(scenario)}")
+                scenario = scenario.override(pin.changes)
         return scenario, plant, notes
 
     def _check_rerun(self, source: str, kind: str, named: str | None) -> None:
