@@ -233,6 +233,16 @@ def test_scheduler_addresses_other_than_tcp_are_refused(address):
     assert done.exit_code == 2 and "tcp://host:port" in done.output
 
 
+@pytest.mark.parametrize("command", ["sweep", "workspace"])
+@pytest.mark.parametrize("seconds", ["0", "-1", "nan", "inf", "3601"])
+def test_a_connect_timeout_out_of_range_is_one_line(command, seconds):
+    grid = ["--vary", "robot.scale=0.25"] if command == "sweep" else ["--step", "1"]
+    done = invoke(command, "paper-case2", *grid, "--scheduler", "tcp://127.0.0.1:1",
+                  "--connect-timeout", seconds)  # fmt: skip
+    assert done.exit_code == 2
+    assert f"--connect-timeout = {float(seconds)}" in done.output and "at most 3600" in done.output
+
+
 @pytest.mark.slow
 def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
     """Finding 7: a listener that accepts and never answers hung the sweep; one that sends
@@ -243,7 +253,7 @@ def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
     import threading
     import time
 
-    from cdpr.cli import CONNECT_SECONDS
+    timeout = 2.0  # [s] --connect-timeout (the default, 10 s, would make this test 20 s)
 
     silent, garbling = socket.socket(), socket.socket()
     for sock in (silent, garbling):
@@ -277,13 +287,14 @@ def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
             grid = ["--vary", "robot.scale=0.25", "--plant", "massless"]
             done = subprocess.run(  # a process of its own: a failed Client leaves global state
                 [sys.executable, "-m", "cdpr", "sweep", "paper-case2", *grid, "--scheduler",
-                 address, "--out", out], capture_output=True, text=True, timeout=120,
+                 address, "--connect-timeout", str(timeout), "--out", out],
+                capture_output=True, text=True, timeout=120,
             )  # fmt: skip
             assert done.returncode == 2 and "cannot connect" in done.stderr
-            # bounded, not hung: the connection timeout and a process's start (12-17 s
-            # measured) within a generous multiple of the timeout, which a busy machine
-            # cannot break (a hang runs to the 120 s of subprocess.run)
-            assert time.monotonic() - began < 4 * CONNECT_SECONDS
+            # bounded, not hung: the timeout and a process's start (4-7 s measured) within
+            # 15 times the timeout, which a busy machine cannot break (a hang runs to the
+            # 120 s of subprocess.run)
+            assert time.monotonic() - began < 15 * timeout
         # in this process: the failed connection leaves nothing that breaks a later command
         # (it used to: Dask's client went on and raised a MemoryError in the next command)
         garbled = f"tcp://127.0.0.1:{garbling.getsockname()[1]}"

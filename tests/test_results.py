@@ -56,6 +56,30 @@ def test_csv_reads_as_is_in_pandas_with_units_in_its_sidecar(result, tmp_path):
     np.testing.assert_array_equal(Result.load(path).velocity, result.velocity)
 
 
+def test_the_csv_is_the_bytes_pandas_writes_of_the_same_table(result, tmp_path, monkeypatch):
+    """The CSV writer's own formatting against pandas' (an independent writer), with a NaN,
+    an infinity, a negative zero and extreme magnitudes planted in the table; and in blocks
+    smaller than the table."""
+    import dataclasses
+
+    from cdpr import results
+
+    planted = dataclasses.replace(
+        result,
+        pose=result.pose.copy(),
+        velocity=result.velocity.copy(),
+        tensions_end=result.tensions_end.copy(),
+    )
+    planted.pose[3, 1], planted.tensions_end[5, 0] = np.nan, np.inf
+    planted.velocity[7, 2], planted.velocity[8, 0], planted.velocity[9, 1] = -0.0, 1e-300, 1e17
+    for each in (result, planted):
+        written = each.to_csv(tmp_path / "ours.csv").read_bytes()
+        each.to_dataframe().to_csv(tmp_path / "pandas.csv", index=False, lineterminator="\n")
+        assert written == (tmp_path / "pandas.csv").read_bytes()
+    monkeypatch.setattr(results, "CSV_ROWS", 7)
+    assert planted.to_csv(tmp_path / "blocks.csv").read_bytes() == written
+
+
 def test_every_netcdf_variable_has_a_long_name_and_dimensional_ones_units(result, tmp_path):
     import xarray as xr
 

@@ -8,6 +8,7 @@ could not be written (a full disk: the files written before it stay valid), 130 
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import sys
@@ -302,7 +303,22 @@ def default_folder(*parts: str) -> Path:
 
 
 CONNECT_SECONDS = 10.0
-"""How long ``--scheduler`` waits for the scheduler to answer [s]."""
+"""How long ``--scheduler`` waits for the scheduler to answer by default [s]."""
+
+MAX_CONNECT_SECONDS = 3600.0
+"""The longest ``--connect-timeout`` [s]."""
+
+SchedulerOption = Annotated[
+    str | None,
+    typer.Option(metavar="ADDRESS", help="Address of a running Dask scheduler, tcp://host:port."),
+]
+ConnectTimeoutOption = Annotated[
+    float,
+    typer.Option(
+        metavar="SECONDS",
+        help="How long to wait for the --scheduler to answer before giving up.",
+    ),
+]
 
 
 def scheduler_address(text: str) -> str:
@@ -320,19 +336,31 @@ def scheduler_address(text: str) -> str:
     return address if address.startswith("tcp://") else f"tcp://{address}"
 
 
-def connect(text: str):
-    """A Client of the scheduler at ``text``, or exit 2 within CONNECT_SECONDS: a refused,
-    silent or garbling peer is one line, never a traceback or a hang."""
+def checked_timeout(seconds: float) -> float:
+    """``--connect-timeout``: a finite number of seconds > 0, else a BadInput."""
+    if not (math.isfinite(seconds) and 0 < seconds <= MAX_CONNECT_SECONDS):
+        raise BadInput(
+            f"--connect-timeout = {seconds}: give a number of seconds > 0 and at most "
+            f"{MAX_CONNECT_SECONDS:g}"
+        )
+    return seconds
+
+
+def connect(text: str, seconds: float = CONNECT_SECONDS):
+    """A Client of the scheduler at ``text``, or exit 2 within about ``seconds`` [s] (as
+    ``--connect-timeout``: finite and > 0): a refused, silent or garbling peer is one line,
+    never a traceback or a hang."""
     import socket
     import threading
 
     try:
         address = scheduler_address(text)
+        checked_timeout(seconds)
     except BadInput as exc:
         raise fail(str(exc)) from None
     host, _, port = address.removeprefix("tcp://").rpartition(":")
     try:  # a plain TCP probe first: a refused or unknown peer never starts Dask's machinery
-        socket.create_connection((host.strip("[]"), int(port)), CONNECT_SECONDS).close()
+        socket.create_connection((host.strip("[]"), int(port)), seconds).close()
     except (OSError, OverflowError, ValueError) as exc:
         raise fail(f"--scheduler {text}: cannot connect ({type(exc).__name__}: {exc})") from None
     outcome: dict = {}
@@ -344,18 +372,18 @@ def connect(text: str):
         from distributed.comm import connect as handshake
 
         async def probe() -> None:  # Dask's handshake on a loop of our own, closed after it:
-            comm = await handshake(address, timeout=CONNECT_SECONDS)  # a garbling peer fails
+            comm = await handshake(address, timeout=seconds)  # a garbling peer fails
             comm.abort()  # here, leaving no client machinery behind
 
         try:
             asyncio.run(probe())
-            outcome["client"] = Client(address, timeout=f"{CONNECT_SECONDS}s")
+            outcome["client"] = Client(address, timeout=f"{seconds}s")
         except Exception as exc:  # noqa: BLE001 - whatever the peer did, one line
             outcome["error"] = exc
 
     thread = threading.Thread(target=attempt, daemon=True)  # a hung peer cannot hold the exit
     thread.start()
-    waited = CONNECT_SECONDS + 2.0
+    waited = seconds + 2.0
     thread.join(waited)
     if "client" in outcome:
         return outcome["client"]
@@ -853,12 +881,8 @@ def sweep(
         Path | None,
         typer.Option("--out", metavar="DIR", help="Sweep directory (resumed if it exists)."),
     ] = None,
-    scheduler: Annotated[
-        str | None,
-        typer.Option(
-            metavar="ADDRESS", help="Address of a running Dask scheduler, tcp://host:port."
-        ),
-    ] = None,
+    scheduler: SchedulerOption = None,
+    connect_timeout: ConnectTimeoutOption = CONNECT_SECONDS,
     workers: Annotated[
         int | None,
         typer.Option(metavar="N", help="Threads that run the points (default: cores)."),
@@ -894,6 +918,7 @@ def sweep(
             raise BadInput(f"--metric = {metric!r}: choose one of {', '.join(METRIC_NAMES)}")
         if scheduler is not None:
             scheduler_address(scheduler)
+            checked_timeout(connect_timeout)
         check_workers(workers, "--workers")
     except (ScenarioError, SweepError, BadInput, FieldProblem) as exc:
         raise fail(str(exc)) from None
@@ -932,7 +957,7 @@ def sweep(
         with bar, ExitStack() as stack:
             client = None  # run_spec runs on this process's threads
             if scheduler:
-                client = stack.enter_context(connect(scheduler))
+                client = stack.enter_context(connect(scheduler, connect_timeout))
             elif dashboard:
                 from distributed import Client
 
@@ -1042,12 +1067,8 @@ def workspace(
         int | None,
         typer.Option(metavar="N", help="Processes of the local cluster (default: cores)."),
     ] = None,
-    scheduler: Annotated[
-        str | None,
-        typer.Option(
-            metavar="ADDRESS", help="Address of a running Dask scheduler, tcp://host:port."
-        ),
-    ] = None,
+    scheduler: SchedulerOption = None,
+    connect_timeout: ConnectTimeoutOption = CONNECT_SECONDS,
 ) -> None:
     """Map where the robot holds its EE (massless and sagging cables), the tension margin and
     the lowest natural frequencies; write workspace.nc and figures."""
@@ -1061,6 +1082,8 @@ def workspace(
         angles = parse_orientation(orientation)
         area = parse_region(region) if region is not None else None
         check_workers(workers, "--workers")
+        if scheduler is not None:
+            checked_timeout(connect_timeout)
         try:  # the grid's size, estimated and bounded before anything is allocated
             plan_grid(resolved.make_robot(), step, angles, area)
         except FieldProblem as exc:
@@ -1075,7 +1098,7 @@ def workspace(
         with ExitStack() as stack:
             client = None
             if scheduler:
-                client = stack.enter_context(connect(scheduler))
+                client = stack.enter_context(connect(scheduler, connect_timeout))
             result = run_map(
                 resolved,
                 step,

@@ -75,7 +75,7 @@ def _singular_crossings(system, result) -> list[float]:
     robot = system.robot
     if not len(result.t):
         return []
-    W = np.array([robot.structure_matrix(p) for p in result.reference[:, :3]])
+    W = robot.structure_matrices_along(result.reference[:, :3])
     if robot.n_cables == 3:
         sign = np.sign(np.linalg.det(W))
         return [float(result.t[k + 1]) for k in np.flatnonzero(sign[1:] != sign[:-1])]

@@ -122,7 +122,7 @@ def check(scenario, frequencies: bool = True) -> Preflight:
             robot.inertia * accelerations[:, 2],
         ]
     )
-    W = np.array([robot.structure_matrix(p) for p in poses])
+    W = robot.structure_matrices_along(poses)
     report = Preflight(scenario.name)
     _geometry(report, scenario, robot, W, times)
     _stiffness(report, scenario)

@@ -325,8 +325,14 @@ class Result:
         ``columns``: t [s], pose, velocity, reference, error, flags and tensions per cable)."""
         import pandas as pd
 
-        n = self.tensions_commanded.shape[1]
-        blocks = [
+        described = columns(self.tensions_commanded.shape[1])
+        frame = pd.DataFrame(np.column_stack(self._blocks()), columns=[c[0] for c in described])
+        flags = [name for name, units, _ in described if units is None]  # 0/1 columns
+        return frame.astype(dict.fromkeys(flags, np.int8))
+
+    def _blocks(self) -> list[np.ndarray]:
+        """The columns of ``columns`` as 2-D blocks, one row per tick."""
+        return [
             self.t[:, None],
             self.pose,
             self.velocity,
@@ -339,10 +345,6 @@ class Result:
             self.tensions_max,
             self.slack.astype(np.int8),
         ]
-        described = columns(n)
-        frame = pd.DataFrame(np.column_stack(blocks), columns=[c[0] for c in described])
-        flags = [name for name, units, _ in described if units is None]  # 0/1 columns
-        return frame.astype(dict.fromkeys(flags, np.int8))
 
     def to_netcdf(self, path: str | Path) -> Path:
         """Write the result as NetCDF-4 (h5netcdf), atomically (built in memory: a full
@@ -369,12 +371,14 @@ class Result:
             "cdpr:format_version": FORMAT_VERSION,
             "cdpr:metadata": self.metadata,
         }
-        frame = self.to_dataframe()
+        names = [name for name, _, _ in columns(n)]
+        flags = [units is None for _, units, _ in columns(n)]
+        table = np.column_stack(self._blocks())
         atomic_write(
             metadata_path(path),
             lambda tmp: Path(tmp).write_text(json.dumps(sidecar, indent=1, default=_jsonable)),
         )
-        return atomic_write(path, lambda tmp: frame.to_csv(tmp, index=False))
+        return atomic_write(path, lambda tmp: _write_csv(tmp, names, flags, table))
 
     @classmethod
     def load(cls, path: str | Path) -> Result:
@@ -524,6 +528,29 @@ def _check_version(version: Any, where: str | Path) -> None:
         raise ResultFileError(
             f"{where}: result format version {version!r}, this cdpr reads version {FORMAT_VERSION}"
         )
+
+
+CSV_ROWS = 10_000
+"""Rows ``_write_csv`` formats at a time [-]."""
+
+
+def _write_csv(path, names: list[str], flags: list[bool], table: np.ndarray) -> None:
+    """``table`` (rows, columns) as CSV under a header of ``names``: each number the shortest
+    text that reads back as the same float (Python's repr, as pandas writes them), the 0/1
+    flag columns as integers, a missing value as an empty field: the bytes pandas' writer
+    gives (a test compares), in a third to a half of its time. ``CSV_ROWS`` at a time."""
+    row = ",".join("%d" if flag else "%r" for flag in flags) + "\n"
+    with open(path, "w", newline="") as out:
+        out.write(",".join(names) + "\n")
+        for start in range(0, len(table), CSV_ROWS):
+            block = table[start : start + CSV_ROWS]
+            rows = [row % values for values in map(tuple, block.tolist())]
+            if not np.isfinite(block).all():  # pandas' empty field for NaN; inf as it is
+                rows = [
+                    ",".join("" if text == "nan" else text for text in line[:-1].split(",")) + "\n"
+                    for line in rows
+                ]
+            out.writelines(rows)
 
 
 def _load_csv(path: Path) -> Result:

@@ -169,8 +169,9 @@ def _tensions_in_box(W, w, low, high, which, tensions):
 
 def _tensions_at(W, w, low, high, normals, binding, side):
     """Tensions on the binding facet of the zonotope of [low, high]: the cables off the
-    facet's plane at a limit, the others from W T = w (exactly for the two that span the
-    facet; by bounded least squares, scipy's BVLS, when more lie in its plane)."""
+    facet's plane at a limit, the others from W T = w (exactly, by least squares on the
+    columns in the plane, for the one or two that span the facet: all such wrenches at once;
+    by bounded least squares, scipy's BVLS, where more lie in its plane)."""
     from scipy.optimize import lsq_linear
 
     n = W.shape[-1]
@@ -180,19 +181,21 @@ def _tensions_at(W, w, low, high, normals, binding, side):
     normals = normals.reshape(count, -1, 3)
     binding, side = binding.reshape(count), side.reshape(count)
     out = np.full((count, n), np.nan)
-    for p in range(count):
-        if not np.all(np.isfinite(low[p]) & np.isfinite(high[p])):
-            continue
-        along = normals[p, binding[p]] @ flat_W[p]
-        on_plane = np.abs(along) <= 1e-9 * np.abs(along).max()
-        t = np.where(side[p] * along > 0, high[p], low[p])
-        if on_plane.any():
-            rest = w[p] - flat_W[p][:, ~on_plane] @ t[~on_plane]
-            A = flat_W[p][:, on_plane]
-            if on_plane.sum() <= 2:
-                t[on_plane] = np.linalg.lstsq(A, rest, rcond=None)[0]
-            else:
-                box = (low[p][on_plane], np.maximum(high[p][on_plane], low[p][on_plane]))
-                t[on_plane] = lsq_linear(A, rest, bounds=box, method="bvls").x
-        out[p] = t
+    ok = np.flatnonzero(np.all(np.isfinite(low) & np.isfinite(high), axis=-1))
+    W_ok, low, high = flat_W[ok], low[ok], high[ok]
+    along = np.einsum("pj,pjk->pk", normals[ok, binding[ok]], W_ok)
+    on_plane = np.abs(along) <= 1e-9 * np.abs(along).max(axis=-1, keepdims=True)
+    t = np.where(side[ok, None] * along > 0, high, low)
+    rest = w[ok] - np.einsum("pjk,pk->pj", W_ok, np.where(on_plane, 0.0, t))
+    planar = on_plane.sum(axis=-1)
+    few = np.flatnonzero((planar > 0) & (planar <= 2))
+    if few.size:  # the least-squares solution on the plane's columns, zero elsewhere
+        columns = np.where(on_plane[few, None, :], W_ok[few], 0.0)
+        solved = np.einsum("pkj,pj->pk", np.linalg.pinv(columns), rest[few])
+        t[few] = np.where(on_plane[few], solved, t[few])
+    for p in np.flatnonzero(planar > 2):
+        plane = on_plane[p]
+        box = (low[p][plane], np.maximum(high[p][plane], low[p][plane]))
+        t[p, plane] = lsq_linear(W_ok[p][:, plane], rest[p], bounds=box, method="bvls").x
+    out[ok] = t
     return out.reshape(W.shape[:-2] + (n,))
