@@ -34,14 +34,19 @@ from pathlib import Path
 
 from .kernels.cache import cache_folder
 
-STAGES = (("plant", "controllers"), ("model-based", "rest"))
-"""The warm-up's parts, two stages of two run side by side; a stage starts when the one before
-has cached what it needs. Stage 1: the massive plant's kernels (with the PID), and the
-controllers on the massless plant; stage 2: the model-based controller (it holds a massive
-model of its own) with the pre-flight check (its replays of the model-based step and of
-another controller, its natural modes), and the rest (the compensated controller on the
-massive plant, the Python loop)."""
-PARTS = tuple(part for stage in STAGES for part in stage)
+STAGES = ((("etdrk4",), ("rk4", "controllers")), (("plant", "rest", "check"), ("model-based",)))
+"""The warm-up's parts, in stages of two processes run side by side (each process runs its
+parts in turn); a stage starts when the one before has cached what it needs. Stage 1: the
+massive plant's two integrators alone (ETDRK4's tick in one process; RK4's, then the
+controllers on the massless plant, in the other): compiled in one process they took ~21 s,
+and the plant's tick then links their cached code in ~3 s. Stage 2: the massive plant's run
+(with the PID), the rest (the compensated controller on the massive plant, the Python loop)
+and the pre-flight check (its replays of the model-based step and of another controller, its
+natural modes); beside them the model-based controller's runs (it holds a massive model of
+its own). Each part alone, in this order on an empty cache: stage 1 27 s beside 3 + 16 s,
+stage 2 10 + 6 + 9 s beside 19 s; the whole warm-up side by side 42 s (60 s in two stages of
+whole runs, the plant's integrators compiled in one process)."""
+PARTS = tuple(part for stage in STAGES for process in stage for part in process)
 SHORT = {"simulation.duration": 0.003, "simulation.shape_every": 1}
 """A run of three ticks that reaches every kernel of a full one (recording shapes too)."""
 
@@ -67,18 +72,19 @@ def warm_up(parallel: bool | None = None) -> float:
         parallel = side_by_side()
     for stage in STAGES:
         if not parallel:
-            for part in stage:
-                _run_part(part)
+            for process in stage:
+                for part in process:
+                    _run_part(part)
             continue
-        helpers = [_start(["--part", part], report=True) for part in stage]
+        helpers = [_start([f"--part={part}" for part in process], report=True) for process in stage]
         try:  # communicate reads stderr while it waits: a full pipe cannot stall a part
             printed = [helper.communicate()[1] for helper in helpers]
         finally:
             for helper in helpers:
                 _end(helper)
         failed = {
-            part: text
-            for part, helper, text in zip(stage, helpers, printed, strict=True)
+            "+".join(process): text
+            for process, helper, text in zip(stage, helpers, printed, strict=True)
             if helper.returncode
         }
         if failed:
@@ -104,7 +110,9 @@ def _run_part(part: str) -> None:
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        if part == "plant":  # its steps are pointers: making its face compiles them
+        if part in ("rk4", "etdrk4"):
+            _integrator(cases[0], part)
+        elif part == "plant":  # its steps are pointers: making its face compiles them
             run("pid", "massive")
         elif part == "controllers":
             run("pid", "massless")
@@ -114,8 +122,8 @@ def _run_part(part: str) -> None:
             run("model-based", "massive")
             run("model-based", "massless")
             _stamp(["model-based"], ["massless", "massive"])
-            # the check inverts the plant's model by the model-based step and replays the
-            # scenario's own controller: both replays, and the natural modes
+        elif part == "check":  # it inverts the plant's model by the model-based step and
+            # replays the scenario's own controller: both replays, and the natural modes
             check(load("paper-case2").override(SHORT | {"controller.kind": "compensated"}))
         else:
             run("compensated", "massive")
@@ -123,6 +131,22 @@ def _run_part(part: str) -> None:
             for plant in ("massless", "massive"):
                 for kind in ("pid", "compensated", "model-based"):
                     run(kind, plant, engine="python")
+
+
+def _integrator(scenario, scheme: str) -> None:
+    """One tick of the massive plant's ``scheme`` ("rk4" or "etdrk4") kernel alone, from its
+    start equilibrium with its tensions held."""
+    import numpy as np
+
+    from .kernels import massive_plant
+    from .plants import make_plant
+
+    plant = make_plant(scenario, "massive")
+    state = plant.initial_state(scenario.make_trajectory()(0.0)[0])
+    params, work, outputs, failure = plant.face_arguments(np.linspace(0.0, 1.0, 2))
+    tick = getattr(massive_plant, f"{scheme}_tick")
+    held = np.array(plant.start.tensions)  # writable, as the loop's: the signature the face types
+    tick(params, state, held, work, outputs, failure)
 
 
 def _plant_pointers(scenario, plant: str) -> None:
@@ -270,14 +294,20 @@ def compile_ahead(scenario, plants: Sequence[str]) -> AheadOfTime:
 
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m cdpr.warmup", description=__doc__)
-    parser.add_argument("--part", choices=PARTS, help="compile one part of the kernels")
+    parser.add_argument(
+        "--part",
+        action="append",
+        choices=PARTS,
+        help="compile one part of the kernels (repeat: in turn)",
+    )
     parser.add_argument("--scenario", help="'-': compile one run of the TOML on stdin")
     parser.add_argument("--plant", nargs="+", default=["massless"])
     args = parser.parse_args(argv)
     if args.scenario == "-":
         _run_scenario(sys.stdin.buffer.read().decode("utf-8"), args.plant)
     elif args.part:
-        _run_part(args.part)
+        for part in args.part:
+            _run_part(part)
     else:
         print(f"cdpr kernels compiled or loaded in {warm_up():.1f} s")
 

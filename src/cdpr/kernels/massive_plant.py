@@ -56,24 +56,38 @@ def make_massive_work(params: MassiveTick, size: int, sigma: np.ndarray) -> Mass
 def advance(params, y, u, work, outputs, failure):
     """One controller tick in place with the input u held; outputs at the tick's start."""
     if params.use_etd:
-        return etd_tick(
-            y,
-            u,
-            params.law,
-            params.tick,
-            params.steps,
-            params.rk4_steps,
-            params.model,
-            failure,
-            work.step,
-            work.etd,
-            outputs,
-            work.fallbacks,
-        )
+        return etdrk4_tick(params, y, u, work, outputs, failure)
+    return rk4_tick(params, y, u, work, outputs, failure)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def rk4_tick(params, y, u, work, outputs, failure):
+    """``advance`` by RK4 substeps. The two schemes' ticks are kernels of their own, with
+    ``advance``'s arguments, so that they compile apart (``cdpr.warmup`` compiles them in
+    two processes at once; ``advance`` then links their cached code in seconds)."""
     h = params.tick / params.steps
     record = params.steps > 0  # True, but not a literal: one massive_step for both callers
     return massive_step(
         y, u, params.law, h, params.steps, params.model, failure, work.step, outputs, record
+    )
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def etdrk4_tick(params, y, u, work, outputs, failure):
+    """``advance`` by ETDRK4 steps (a tick with a slack cable by RK4 substeps)."""
+    return etd_tick(
+        y,
+        u,
+        params.law,
+        params.tick,
+        params.steps,
+        params.rk4_steps,
+        params.model,
+        failure,
+        work.step,
+        work.etd,
+        outputs,
+        work.fallbacks,
     )
 
 

@@ -375,11 +375,14 @@ class MassivePlant:
             rk4_steps=max(1, -(-t.rk4_steps // 2)),
         )
 
+    def face_arguments(self, sigma: np.ndarray) -> tuple:
+        """(params, work, outputs, failure) of the compiled face's kernels, the work fresh and
+        for cable points at σ [-]: what ``compiled`` holds, without compiling anything."""
+        return self.tick, self._new_work(sigma), new_outputs(self.model.n), new_failure()
+
     def compiled(self, sigma: np.ndarray) -> PlantFace:
-        work = self._new_work(sigma)
-        outputs, failure = new_outputs(self.model.n), new_failure()
         kernels = (face.advance, face.evaluate, face.shapes)
-        return compiled_face(kernels, self.tick, work, outputs, failure, "massive")
+        return compiled_face(kernels, *self.face_arguments(sigma), "massive")
 
     @property
     def fallback_ticks(self) -> int:
