@@ -62,6 +62,15 @@ def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
     html = (fast_reproduction / "report.html").read_text()
     assert "data:image/png;base64," in html and "<img src='fig" not in html  # self-contained
     md = (fast_reproduction / "report.md").read_text()
+    # every image of report.md is in the page as its file's bytes, none left as a placeholder
+    import base64
+    import re
+
+    linked = re.findall(r"!\[[^\]]*\]\(([^)\s]+)", md)
+    embedded = re.findall(r'<img src="data:image/(?:png|gif);base64,([^"]+)"', html)
+    assert len(linked) >= 7 and len(embedded) == len(linked) and "cdprfigure" not in html
+    for name, data in zip(linked, embedded, strict=True):
+        assert base64.b64decode(data) == (fast_reproduction / name).read_bytes(), name
     assert "| verdict |" in md and "How to rerun" in md
     assert "## Compensating cable mass" in md and "### Ablation" in md
 

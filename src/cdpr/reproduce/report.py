@@ -396,12 +396,18 @@ img{max-width:100%}pre{background:#f6f6f6;padding:.8em}"""
 
 def to_html(blocks: list[Block]) -> str:
     """A self-contained HTML page (figures embedded), rendered from the Markdown by
-    markdown-it-py (CommonMark with tables)."""
+    markdown-it-py (CommonMark with tables). The Markdown names each figure by a short
+    placeholder that the figure's base64 data replaces in the HTML: parsing the data itself
+    (megabytes of an animation) took markdown-it several seconds."""
     from markdown_it import MarkdownIt
+
+    figures: dict[str, Path] = {}
 
     def embedded(path: Path) -> str:
         kind = "gif" if path.suffix == ".gif" else "png"
-        return f"data:image/{kind};base64," + base64.b64encode(path.read_bytes()).decode()
+        placeholder = f"cdprfigure{len(figures)}x"  # base64's alphabet: kept as it is
+        figures[placeholder] = path
+        return f"data:image/{kind};base64,{placeholder}"
 
     md = MarkdownIt("commonmark").enable("table")
     tokens = md.parse(to_markdown(blocks, embedded))
@@ -409,6 +415,9 @@ def to_html(blocks: list[Block]) -> str:
         if opening.type == "heading_open" and opening.tag == "h2":  # (GitHub adds them to .md)
             opening.attrSet("id", _slug(inline.content))
     body = md.renderer.render(tokens, md.options, {})
+    for placeholder, path in figures.items():
+        data = base64.b64encode(path.read_bytes()).decode()
+        body = body.replace(f';base64,{placeholder}"', f';base64,{data}"')
     return (
         "<!doctype html><html><head><meta charset='utf-8'><title>cdpr reproduction</title>"
         f"<style>{STYLE}</style></head><body>\n{body}</body></html>\n"
