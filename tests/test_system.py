@@ -122,25 +122,32 @@ def test_the_private_refcount_option_is_used_only_where_numba_declares_it():
 
 
 @pytest.mark.slow
-def test_a_massless_run_compiles_no_massive_or_etd_code(tmp_path):
+def test_a_massless_run_compiles_no_massive_code_and_an_rk4_run_no_etd_code(tmp_path):
     """In a fresh process with an empty cache, a massless run compiles the massless plant,
-    the PID and the loop only."""
+    the PID and the loop only; a massive run integrated by RK4 (case 1) then compiles the
+    massive plant's RK4 tick but nothing of ETDRK4."""
     probe = (
         "import json, cdpr\n"
         "from cdpr.kernels import etd, massive, massive_plant, massive_rk4, statics\n"
+        "kernels = [massive.massive_rhs, massive_rk4.massive_step, statics.cable_statics,\n"
+        "           massive_plant.rk4_tick, massive_plant.etdrk4_tick, etd.etd_step,\n"
+        "           etd.etd_tick]\n"
         "s = cdpr.load('paper-case1').override({'simulation.duration': 0.01})\n"
+        "counts = lambda: {k.__name__: len(k.signatures) for k in kernels}\n"
         "cdpr.simulate(s, 'massless')\n"
-        "kernels = [massive.massive_rhs, massive_rk4.massive_step, etd.etd_step, etd.etd_tick,\n"
-        "           massive_plant.advance, statics.cable_statics]\n"
-        "print(json.dumps({k.__name__: len(k.signatures) for k in kernels}))\n"
+        "massless = counts()\n"
+        "cdpr.simulate(s.override({'massive.integrator': 'rk4'}), 'massive')\n"
+        "print(json.dumps([massless, counts()]))\n"
     )
     env = {"NUMBA_CACHE_DIR": str(tmp_path), "PATH": "/usr/bin:/bin"}
     done = subprocess.run(
         [sys.executable, "-c", probe], capture_output=True, text=True, env=env, timeout=600
     )
     assert done.returncode == 0, done.stderr
-    compiled = json.loads(done.stdout.strip().splitlines()[-1])
-    assert compiled == dict.fromkeys(compiled, 0)
+    massless, rk4 = json.loads(done.stdout.strip().splitlines()[-1])
+    assert massless == dict.fromkeys(massless, 0)
+    assert rk4["massive_step"] == rk4["rk4_tick"] == 1 and rk4["cable_statics"] >= 1
+    assert rk4["etdrk4_tick"] == rk4["etd_step"] == rk4["etd_tick"] == 0
 
 
 def test_a_compiled_step_that_does_not_fit_the_protocol_is_named():

@@ -38,14 +38,15 @@ STAGES = ((("etdrk4",), ("rk4", "controllers")), (("plant", "rest", "check"), ("
 """The warm-up's parts, in stages of two processes run side by side (each process runs its
 parts in turn); a stage starts when the one before has cached what it needs. Stage 1: the
 massive plant's two integrators alone (ETDRK4's tick in one process; RK4's, then the
-controllers on the massless plant, in the other): compiled in one process they took ~21 s,
-and the plant's tick then links their cached code in ~3 s. Stage 2: the massive plant's run
-(with the PID), the rest (the compensated controller on the massive plant, the Python loop)
-and the pre-flight check (its replays of the model-based step and of another controller, its
-natural modes); beside them the model-based controller's runs (it holds a massive model of
-its own). Each part alone, in this order on an empty cache: stage 1 27 s beside 3 + 16 s,
-stage 2 10 + 6 + 9 s beside 19 s; the whole warm-up side by side 42 s (60 s in two stages of
-whole runs, the plant's integrators compiled in one process)."""
+controllers on the massless plant, in the other): numba links a callee it finds cached
+instead of compiling it, and a tick of either scheme compiled in one process took ~21 s.
+Stage 2: the massive plant's run (with the PID), the rest (the compensated controller on the
+massive plant, the Python loop) and the pre-flight check (its replays of the model-based
+step and of another controller, its natural modes); beside them the model-based
+controller's runs (it holds a massive model of its own). Each part alone on an empty cache,
+in this order: 31 s beside 3 + 17 s; 11 + 7 + 20 s beside 13 s (the check compiles the
+model-based step the other process compiles first); side by side 42-48 s in all, where two
+stages of whole runs took 60 s."""
 PARTS = tuple(part for stage in STAGES for process in stage for part in process)
 SHORT = {"simulation.duration": 0.003, "simulation.shape_every": 1}
 """A run of three ticks that reaches every kernel of a full one (recording shapes too)."""

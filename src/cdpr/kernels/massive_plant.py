@@ -2,10 +2,13 @@
 
 The protocol of every plant face is in ``cdpr.kernels.protocol``. A tick integrates with RK4
 substeps or ETDRK4 steps (``MassiveTick``), the cable input held: a tension under the length
-law, or an unstretched length.
+law, or an unstretched length. The face's ``advance`` is the kernel of the plant's scheme
+(``advance_kernel``: ``rk4_tick`` or ``etdrk4_tick``, which hands a slack tick to RK4), so
+that a run integrated by RK4 never compiles ETDRK4, and the two compile apart (the warm-up
+compiles them in two processes at once).
 """
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -23,7 +26,7 @@ class MassiveTick(NamedTuple):
     model: MassiveParams
     law: int  # what the input means: a CableInput (tension under a length law, or a length)
     tick: float  # controller sample time [s]
-    use_etd: bool  # ETDRK4 steps (else RK4 substeps)
+    use_etd: bool  # ETDRK4 steps (else RK4 substeps): which kernel advances (advance_kernel)
     steps: int  # steps of the chosen scheme per tick [-]
     rk4_steps: int  # RK4 substeps per tick for ETD's slack ticks [-]
 
@@ -54,17 +57,24 @@ def make_massive_work(params: MassiveTick, size: int, sigma: np.ndarray) -> Mass
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def advance(params, y, u, work, outputs, failure):
-    """One controller tick in place with the input u held; outputs at the tick's start."""
+    """One tick of either scheme, chosen per call (``params.use_etd``): the model-based
+    controller's own model links it into its step (through a pointer, the step was 12-20 %
+    slower on case 1: the pointer passes the model's parameters and work by value)."""
     if params.use_etd:
         return etdrk4_tick(params, y, u, work, outputs, failure)
     return rk4_tick(params, y, u, work, outputs, failure)
 
 
+def advance_kernel(params: MassiveTick) -> Any:
+    """The kernel of one controller tick for ``params``' scheme: ``etdrk4_tick`` or
+    ``rk4_tick``, ``advance(params, y, u, work, outputs, failure) -> Status`` in place with
+    the input u held, outputs at the tick's start."""
+    return etdrk4_tick if params.use_etd else rk4_tick
+
+
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def rk4_tick(params, y, u, work, outputs, failure):
-    """``advance`` by RK4 substeps. The two schemes' ticks are kernels of their own, with
-    ``advance``'s arguments, so that they compile apart (``cdpr.warmup`` compiles them in
-    two processes at once; ``advance`` then links their cached code in seconds)."""
+    """One tick by RK4 substeps (``advance_kernel``)."""
     h = params.tick / params.steps
     record = params.steps > 0  # True, but not a literal: one massive_step for both callers
     return massive_step(
@@ -74,7 +84,7 @@ def rk4_tick(params, y, u, work, outputs, failure):
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def etdrk4_tick(params, y, u, work, outputs, failure):
-    """``advance`` by ETDRK4 steps (a tick with a slack cable by RK4 substeps)."""
+    """One tick by ETDRK4 steps, a tick with a slack cable by RK4 substeps (``advance_kernel``)."""
     return etd_tick(
         y,
         u,

@@ -358,7 +358,7 @@ class MassivePlant:
         """The state after the interval of ``tick`` (a ``MassiveTick``, e.g. ``half_tick()``)
         with the input u held (tensions under the plant's length law)."""
         new = np.array(state, dtype=float)
-        status = face.advance(
+        status = face.advance_kernel(tick)(
             tick, new, np.asarray(u, dtype=float), self._work, self._scratch, self._failure
         )
         if status != Status.OK:
@@ -381,7 +381,7 @@ class MassivePlant:
         return self.tick, self._new_work(sigma), new_outputs(self.model.n), new_failure()
 
     def compiled(self, sigma: np.ndarray) -> PlantFace:
-        kernels = (face.advance, face.evaluate, face.shapes)
+        kernels = (face.advance_kernel(self.tick), face.evaluate, face.shapes)
         return compiled_face(kernels, *self.face_arguments(sigma), "massive")
 
     @property
