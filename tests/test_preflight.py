@@ -633,3 +633,22 @@ def test_a_users_controller_is_held_against_the_scenarios_natural_frequency_if_i
             f"if the python:{own}:python controller follows it: the loop" in message
         )
         assert "the bandwidth of" not in message
+
+
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+def test_the_needs_are_the_same_from_the_model_based_python_face_and_its_compiled_step(case):
+    """A first check inverts the plant's model by the model-based controller's Python face
+    (``PYTHON_FACE_TICKS``); a later one by its compiled step: the same commands to 1e-8 N
+    (measured ≤ 1e-8 N on the gallery's robots), the same ticks outside the limits, and the
+    same with the limits widened."""
+    from cdpr.preflight import needed_scenario, replayed_commands
+    from cdpr.system import build
+
+    scenario = cdpr.load(case).override({"simulation.duration": 1.0, "cables.f_max": 2000.0})
+    system = build(needed_scenario(scenario), "massive")
+    times = np.arange(system.recording.ticks + 1) * system.recording.sample_time
+    for widen in (0.0, 1500.0):
+        compiled, short = replayed_commands(system, times, widen=widen)
+        python, short_python = replayed_commands(system, times, widen=widen, python=True)
+        np.testing.assert_allclose(python, compiled, rtol=0, atol=1e-8)
+        np.testing.assert_array_equal(short_python, short)

@@ -45,6 +45,11 @@ WIDENED = 1.0
 """Where the plant's needs leave the limits, the inversion is repeated with the limits
 widened by WIDENED × (f_max − f_min) on each side (their mean kept), to show the commands
 unclamped [-]."""
+PYTHON_FACE_TICKS = 10_000
+"""Ticks up to which the plant's needs are inverted by the model-based controller's Python
+face while its compiled step is not in numba's cache (``warmup.compiled_already``) [-]:
+compiling the step costs a first check some 25 s, the Python face about 0.6 ms a tick
+(1.5–2 s for case 1), the commands the same to 1e-8 N (a test compares)."""
 
 
 @dataclass(frozen=True)
@@ -459,24 +464,28 @@ def needed_commands(scenario, times) -> tuple[np.ndarray, np.ndarray]:
     they leave [f_min, f_max]; there the commands are those of the limits widened
     (``WIDENED``): unclamped."""
     from .system import build
+    from .warmup import compiled_already
 
     system = build(needed_scenario(scenario), "massive")
-    commands, short = replayed_commands(system, times)
+    python = len(times) <= PYTHON_FACE_TICKS and not compiled_already("model-based", ["massive"])
+    commands, short = replayed_commands(system, times, python=python)
     if short.any():
         spread = WIDENED * (scenario.cables.f_max - scenario.cables.f_min)
-        wide, _ = replayed_commands(system, times, widen=spread)
+        wide, _ = replayed_commands(system, times, widen=spread, python=python)
         commands = np.where(short[:, None], wide, commands)
     return commands, short
 
 
-def replayed_commands(system, times, widen: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def replayed_commands(
+    system, times, widen: float = 0.0, python: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """Forces [N] (ticks, n) and infeasibility flags (ticks,) of ``system``'s controller when
     the EE follows the reference exactly: its compiled step (``kernels.replay``; on an uncached
     copy when its types hold a user's classes, as the loop's: ``engine.compiled.cacheable``),
-    or its Python ``command`` where it has no compiled face. ``widen`` [N]: the tension limits
-    of a compensating controller's inversion widened by that on each side. A controller that
-    fails on the reference (its step raises, or commands not one finite force per cable)
-    raises ``ControllerError``, its ``time`` the tick's [s]."""
+    or its Python ``command`` where it has no compiled face or ``python`` holds. ``widen``
+    [N]: the tension limits of a compensating controller's inversion widened by that on each
+    side. A controller that fails on the reference (its step raises, or commands not one
+    finite force per cable) raises ``ControllerError``, its ``time`` the tick's [s]."""
     from .engine.compiled import cacheable
     from .engine.reference import CHUNK, References
     from .kernels.replay import replay, replay_uncached
@@ -485,7 +494,13 @@ def replayed_commands(system, times, widen: float = 0.0) -> tuple[np.ndarray, np
     ts, ticks, n = system.recording.sample_time, len(times) - 1, system.robot.n_cables
     rows = References(system.trajectory, ts, controller.reference_offsets, ticks)
     references = np.concatenate([rows.chunk(k) for k in range(0, ticks + 1, CHUNK)])
-    if not hasattr(controller, "compiled"):
+    if python and widen:  # a copy whose inversion has the limits widened
+        import copy
+        from dataclasses import replace
+
+        controller, lim = copy.copy(controller), controller.limits
+        controller.limits = replace(lim, f_min=lim.f_min - widen, f_max=lim.f_max + widen)
+    if python or not hasattr(controller, "compiled"):
         return _python_commands(controller, times, references, n)
     forces = np.zeros((len(times), n))
     feasible = np.zeros(len(times), dtype=np.bool_)

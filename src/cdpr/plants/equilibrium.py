@@ -104,9 +104,9 @@ def compiled_statics(model: MassiveModel, q0: np.ndarray, q: np.ndarray, length:
         np.empty(2),
         np.empty((2, size + 1)),
     )
-    kernel(
-        np.asarray(q0, dtype=float),
-        np.ascontiguousarray(q, dtype=float),
+    kernel(  # writable copies: one signature whatever the caller holds (read-only too)
+        np.array(q0, dtype=float),
+        np.array(q, dtype=float, order="C"),
         float(length),
         model.params,
         *out,

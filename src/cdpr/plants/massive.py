@@ -258,9 +258,9 @@ class MassivePlant:
     def jacobian(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """∂ẏ/∂y with the unstretched lengths held, by central differences [SI]."""
         out = np.empty((state.size, state.size))
-        status = kernel.jacobian(
-            np.asarray(state, dtype=float),
-            np.asarray(lengths, float),
+        status = kernel.jacobian(  # writable copies: one signature for every caller
+            np.array(state, dtype=float),
+            np.array(lengths, dtype=float),
             int(CableInput.LENGTH),
             self.model.params,
             out,
