@@ -125,3 +125,27 @@ def dask_cluster(folder: Path, worker_folder: Path | None = None):
             if process is not None:
                 process.terminate()
                 process.wait(timeout=30)
+
+
+def seeded_cache(folder: Path, left_out: tuple[str, ...]) -> tuple[dict[str, str], Path]:
+    """An environment whose numba cache (in ``folder``; returned with the folder of the
+    kernels' entries in it) holds this session's compiled kernels
+    but those of the kernel modules ``left_out`` (names such as "loop", "etd"), and none of
+    the stamps: a test of what a command compiles then compiles only those (a cache emptied
+    of everything made each such test compile for 30-50 s what it does not look at)."""
+    import shutil
+
+    from cdpr.kernels import loop
+    from cdpr.kernels.cache import cache_folder
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(folder))
+    probe = "from cdpr.kernels import loop, cache; print(cache.cache_folder(loop.run))"
+    found = subprocess.run(
+        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
+    )
+    target = Path(found.stdout.strip())
+    target.mkdir(parents=True, exist_ok=True)
+    for file in cache_folder(loop.run).iterdir():
+        if file.suffix in (".nbi", ".nbc") and file.name.split(".")[0] not in left_out:
+            shutil.copy2(file, target / file.name)
+    return env, target

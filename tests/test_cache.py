@@ -5,9 +5,9 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from helpers import seeded_cache
 
 import cdpr
 from cdpr import kernels, warmup
@@ -58,34 +58,12 @@ def test_without_the_lock_nothing_compiles_side_by_side(monkeypatch):
     assert ahead.process is None
 
 
-def _cache_without_loops(tmp_path) -> tuple[dict[str, str], Path]:
-    """An environment whose numba cache holds every kernel of this session's cache but the
-    loops (``loop.run``) and the stamps: a run finds its check's kernels and must compile its
-    own loop (compiling the check's kernels too took some 40 s more and tested nothing more)."""
-    import shutil
-
-    from cdpr.kernels import loop
-    from cdpr.kernels.cache import cache_folder
-
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-    probe = "from cdpr.kernels import loop, cache; print(cache.cache_folder(loop.run))"
-    target = subprocess.run(
-        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
-    )
-    target = Path(target.stdout.strip())
-    target.mkdir(parents=True, exist_ok=True)
-    for file in cache_folder(loop.run).iterdir():
-        if file.suffix in (".nbi", ".nbc") and not file.name.startswith("loop.run-"):
-            shutil.copy2(file, target / file.name)
-    return env, target
-
-
 @pytest.mark.slow
 def test_cdpr_run_compiles_its_kernels_ahead_and_stamps_them(tmp_path):
     """In a cache without the run's loop, cdpr run's helper compiles it while the check runs
     (its stamp, and the loop in numba's index, are there after the run); the stamp holds what
     the cache was filled for, so another numba or processor would not trust it."""
-    env, cache = _cache_without_loops(tmp_path)
+    env, cache = seeded_cache(tmp_path / "cache", left_out=("loop",))  # the check's cached
     done = subprocess.run(
         [sys.executable, "-m", "cdpr", "run", "--no-figures", "--out", str(tmp_path / "o")],
         env=env, capture_output=True, text=True, timeout=600,

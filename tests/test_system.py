@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 import pytest
+from helpers import seeded_cache
 from typer.testing import CliRunner
 
 import cdpr
@@ -123,9 +124,10 @@ def test_the_private_refcount_option_is_used_only_where_numba_declares_it():
 
 @pytest.mark.slow
 def test_a_massless_run_compiles_no_massive_code_and_an_rk4_run_no_etd_code(tmp_path):
-    """In a fresh process with an empty cache, a massless run compiles the massless plant,
-    the PID and the loop only; a massive run integrated by RK4 (case 1) then compiles the
-    massive plant's RK4 tick but nothing of ETDRK4."""
+    """In a fresh process whose cache lacks the massive plant's integrators (the rest
+    cached), a massless run compiles or loads nothing of the massive plant; a massive run
+    integrated by RK4 (case 1) then compiles its RK4 tick but nothing of ETDRK4 (a kernel
+    loaded from the cache counts as well: ``signatures``)."""
     probe = (
         "import json, cdpr\n"
         "from cdpr.kernels import etd, massive, massive_plant, massive_rk4, statics\n"
@@ -139,7 +141,7 @@ def test_a_massless_run_compiles_no_massive_code_and_an_rk4_run_no_etd_code(tmp_
         "cdpr.simulate(s.override({'massive.integrator': 'rk4'}), 'massive')\n"
         "print(json.dumps([massless, counts()]))\n"
     )
-    env = {"NUMBA_CACHE_DIR": str(tmp_path), "PATH": "/usr/bin:/bin"}
+    env, _ = seeded_cache(tmp_path, left_out=("massive_plant", "massive_rk4", "etd"))
     done = subprocess.run(
         [sys.executable, "-c", probe], capture_output=True, text=True, env=env, timeout=600
     )
