@@ -83,3 +83,22 @@ def test_cdpr_run_compiles_its_kernels_ahead_and_stamps_them(tmp_path):
     import numba
 
     assert kernels.SOURCES in key.splitlines() and numba.__version__ in key.splitlines()
+
+
+def test_a_kernel_has_cache_entries_once_compiled_and_none_in_an_empty_cache(tmp_path):
+    """``has_entries`` (whether the check may replay the model-based step compiled): true in
+    this session's cache, which the warm-up filled; false in an empty one."""
+    from cdpr.kernels.cache import has_entries
+    from cdpr.kernels.model_based import model_based_step
+
+    assert has_entries(model_based_step)
+    probe = (
+        "from cdpr.kernels.cache import has_entries\n"
+        "from cdpr.kernels.model_based import model_based_step\n"
+        "print(has_entries(model_based_step))\n"
+    )
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    found = subprocess.run(
+        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
+    )
+    assert found.stdout.strip() == "False"

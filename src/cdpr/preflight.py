@@ -47,7 +47,7 @@ widened by WIDENED × (f_max − f_min) on each side (their mean kept), to show 
 unclamped [-]."""
 PYTHON_FACE_TICKS = 10_000
 """Ticks up to which the plant's needs are inverted by the model-based controller's Python
-face while its compiled step is not in numba's cache (``warmup.compiled_already``) [-]:
+face while its compiled step is not in numba's cache (``kernels.cache.has_entries``) [-]:
 compiling the step costs a first check some 25 s, the Python face about 0.6 ms a tick
 (1.5–2 s for case 1), the commands the same to 1e-8 N (a test compares)."""
 
@@ -463,11 +463,12 @@ def needed_commands(scenario, times) -> tuple[np.ndarray, np.ndarray]:
     ``scenario`` at ``times`` [s] (``needed_scenario``, replayed), and the ticks (ticks,) where
     they leave [f_min, f_max]; there the commands are those of the limits widened
     (``WIDENED``): unclamped."""
+    from .kernels.cache import has_entries
+    from .kernels.model_based import model_based_step
     from .system import build
-    from .warmup import compiled_already
 
     system = build(needed_scenario(scenario), "massive")
-    python = len(times) <= PYTHON_FACE_TICKS and not compiled_already("model-based", ["massive"])
+    python = len(times) <= PYTHON_FACE_TICKS and not has_entries(model_based_step)
     commands, short = replayed_commands(system, times, python=python)
     if short.any():
         spread = WIDENED * (scenario.cables.f_max - scenario.cables.f_min)

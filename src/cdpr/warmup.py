@@ -5,9 +5,9 @@ processes).
 controller and plant with each integrator, compiled loop and Python loop, a pre-flight check
 (the controller replay, the massive plant's statics and Jacobian), and the plants' steps as
 first-class functions (the loop of a script's controller calls them so:
-``cdpr.engine.compiled.prepare``). It splits the work into two parts that run in two
-processes at once where the machine has two cores (numba compiles one function at a time in
-a process; ``cdpr.kernels.cache`` makes their saves safe side by side).
+``cdpr.engine.compiled.prepare``). It splits the work into parts that run in two processes
+at once where the machine has two cores (``STAGES``; numba compiles one function at a time
+in a process, and ``cdpr.kernels.cache`` makes their saves safe side by side).
 
 ``compile_ahead(scenario, plants)`` starts a helper process that compiles one run's kernels
 while the caller does something else (``cdpr run`` checks the plan meanwhile); the caller

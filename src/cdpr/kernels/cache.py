@@ -78,6 +78,22 @@ def cache_folder(dispatcher) -> Path | None:
     return Path(path) if isinstance(path, str) else None
 
 
+def has_entries(dispatcher) -> bool:
+    """Whether numba's cache holds an index of ``dispatcher``: it was compiled here for some
+    signature (by these sources: ``clear_stale`` empties the cache when one changes; in a
+    ``NUMBA_CACHE_DIR`` numba itself drops an entry whose source file changed, and compiles
+    again)."""
+    folder = cache_folder(dispatcher)
+    function = getattr(dispatcher, "py_func", None)
+    if folder is None or function is None:
+        return False
+    name = f"{function.__module__.rsplit('.', 1)[-1]}.{function.__qualname__}-"
+    try:
+        return any(path.name.startswith(name) for path in folder.glob("*.nbi"))
+    except OSError:
+        return False
+
+
 def lock_saves() -> bool:
     """Make numba's cache saves hold a lock on ``INDEX.lock``; returns whether they do."""
     try:
