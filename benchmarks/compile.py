@@ -105,7 +105,27 @@ def timed(command: list[str], env: dict[str, str]) -> float:
     wall = time.perf_counter() - began
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(command)} failed:\n{done.stdout}\n{done.stderr}")
+    background_compiles_ended()
     return float(done.stdout) if command[-1] == FIRST_TICK else wall
+
+
+def background_compiles_ended(limit: float = 300.0) -> None:
+    """Wait (at most ``limit`` [s]) until no helper of ``cdpr run`` compiles for later runs
+    (``python -m cdpr.warmup ... --later``, which outlives its command): the next command,
+    the warm one, is then measured alone and finds what the helper compiled."""
+    end = time.monotonic() + limit
+    while time.monotonic() < end:
+        helpers = []
+        for cmdline in Path("/proc").glob("[0-9]*/cmdline"):
+            try:
+                words = cmdline.read_bytes().split(b"\0")
+            except OSError:
+                continue
+            if b"cdpr.warmup" in words and b"--later" in words:
+                helpers.append(cmdline)
+        if not helpers:
+            return
+        time.sleep(0.5)
 
 
 def environment(source: str | None, cache: Path) -> dict[str, str]:

@@ -102,3 +102,25 @@ def test_a_kernel_has_cache_entries_once_compiled_and_none_in_an_empty_cache(tmp
         [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
     )
     assert found.stdout.strip() == "False"
+
+
+@pytest.mark.slow
+def test_a_run_leaves_the_checks_model_based_step_compiling_for_later_runs(tmp_path):
+    """In a cache without the model-based step, cdpr run checks through the step's Python
+    face and its helper compiles the step after the run's kernels, on after the command has
+    returned: the cache holds it a little later, so the next check replays it compiled."""
+    import time
+
+    env, cache = seeded_cache(tmp_path / "cache", left_out=("model_based", "replay"))
+    done = subprocess.run(
+        [sys.executable, "-m", "cdpr", "run", "--no-figures", "--out", str(tmp_path / "o")],
+        env=env, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    deadline = time.monotonic() + 300  # the helper takes some 10 s here; a hang fails
+    while not list(cache.glob("model_based.model_based_step-*.nbi")):
+        assert time.monotonic() < deadline, "the helper compiled nothing for later runs"
+        time.sleep(0.5)
+    while not list(cache.glob("replay.replay-*.nbi")):
+        assert time.monotonic() < deadline, "the helper compiled no replay"
+        time.sleep(0.5)

@@ -160,11 +160,12 @@ def _plant_pointers(scenario, plant: str) -> None:
     plant_pointers(system.plant.compiled(system.recording.sigma))
 
 
-def _run_scenario(text: str, plants: Sequence[str]) -> None:
+def _run_scenario(text: str, plants: Sequence[str], later: bool = False) -> None:
     """The Jacobian of the pre-flight check's natural modes first (the check reaches it last,
     while it compiles its first parts and the statics it needs itself), at a straight-cable
     state of the massive plant (no equilibrium needed); then three ticks of the scenario
-    (TOML text) on each plant: what its run needs."""
+    (TOML text) on each plant: what its run needs. Then "ready" on stdout; ``later``: then
+    the check's model-based replay (``_check_replay``), for the runs after this one."""
     import numpy as np
 
     from .plants import PlantError, make_plant
@@ -188,6 +189,29 @@ def _run_scenario(text: str, plants: Sequence[str]) -> None:
             except SimulationError:  # a run that fails may have compiled nothing: no stamp
                 continue
             _stamp([scenario.controller.kind], [plant])
+        print("ready", flush=True)
+        sys.stdout.close()  # the caller may be gone before what follows ends
+        if later:
+            _check_replay(scenario)
+
+
+def _check_replay(scenario) -> None:
+    """The model-based step and its replay, as the pre-flight check inverts the massive
+    plant's model by them (on a cache without them it takes the Python face instead:
+    ``preflight.PYTHON_FACE_TICKS``)."""
+    import numpy as np
+
+    from .plants import PlantError
+    from .plants.equilibrium import EquilibriumError
+    from .preflight import needed_scenario, replayed_commands
+    from .system import build
+
+    try:
+        system = build(needed_scenario(scenario), "massive")
+        ticks = system.recording.ticks
+        replayed_commands(system, np.arange(ticks + 1) * system.recording.sample_time)
+    except (PlantError, EquilibriumError, ArithmeticError, ValueError):
+        pass  # a scenario the check cannot invert: nothing to compile for it
 
 
 def _stamps(kinds: Sequence[str], plants: Sequence[str]) -> list[Path] | None:
@@ -226,16 +250,24 @@ def compiled_already(kind: str, plants: Sequence[str]) -> bool:
         return False
 
 
-def _start(arguments: list[str], piped: bool = False, report: bool = False) -> subprocess.Popen:
+def _start(
+    arguments: list[str],
+    piped: bool = False,
+    report: bool = False,
+    ready: bool = False,
+    alone: bool = False,
+) -> subprocess.Popen:
     """``python -m cdpr.warmup ARGUMENTS``; ``piped``: its stdin takes bytes; ``report``: its
-    stderr is kept (text) for a failure's message."""
+    stderr is kept (text) for a failure's message; ``ready``: its stdout is read (bytes);
+    ``alone``: in a session of its own (it may outlive its caller)."""
     return subprocess.Popen(
         [sys.executable, "-m", "cdpr.warmup", *arguments],
         stdin=subprocess.PIPE if piped else subprocess.DEVNULL,
-        stdout=subprocess.DEVNULL,
+        stdout=subprocess.PIPE if ready else subprocess.DEVNULL,
         stderr=subprocess.PIPE if report else subprocess.DEVNULL,
         text=report,
         errors="replace" if report else None,
+        start_new_session=alone,
     )
 
 
@@ -247,38 +279,74 @@ def _end(process: subprocess.Popen) -> None:
 
 class AheadOfTime:
     """A helper process compiling a run's kernels; ``wait()`` before the run (``with``: ends
-    it on the way out, whatever happened). No helper where compiling side by side does not
-    pay or is not safe (``side_by_side``), where the run's kernels are compiled already, for
-    a user's controller (``python:`` kinds: a loop that holds one is compiled in each process,
+    it on the way out, whatever happened). Where the pre-flight check's model-based step is
+    not in numba's cache, the helper then compiles it for the runs after this one, and goes
+    on after ``wait()`` and after the command has returned (its own session: a terminal's
+    Ctrl-C does not reach it; about half a minute). No helper where compiling side by side
+    does not pay or is not safe (``side_by_side``), where there is nothing to compile, for a
+    user's controller (``python:`` kinds: a loop that holds one is compiled in each process,
     and the helper would import its code again), or where one cannot be started: the run then
     compiles what it needs itself."""
 
     def __init__(self, scenario, plants: Sequence[str]) -> None:
         from .controllers.user import is_user_kind
+        from .kernels.cache import has_entries
+        from .kernels.model_based import model_based_step
 
-        self.process = None
+        self.process, self.later, self.detached = None, False, False
         kind = scenario.controller.kind
-        if is_user_kind(kind) or not side_by_side() or compiled_already(kind, plants):
+        if is_user_kind(kind) or not side_by_side():
+            return
+        needed = [] if compiled_already(kind, plants) else list(plants)
+        self.later = not has_entries(model_based_step)
+        if not (needed or self.later):
             return
         try:
             text = scenario.to_toml().encode("utf-8")
-            self.process = _start(["--scenario", "-", "--plant", *plants], piped=True)
+            arguments = ["--scenario", "-", "--plant", *needed] + (["--later"] * self.later)
+            self.process = _start(arguments, piped=True, ready=True, alone=self.later)
             self.process.stdin.write(text)
             self.process.stdin.close()
         except Exception:  # noqa: BLE001 - no helper at all is always a safe outcome
             self.stop()
 
     def wait(self, timeout: float = 300.0) -> None:
-        """Wait until the helper is done (at most ``timeout`` [s]; then the run compiles)."""
+        """Wait until the helper has compiled the run's kernels (at most ``timeout`` [s]; then
+        the run compiles); one that goes on to compile for later runs is left to it."""
         if self.process is None:
             return
-        try:
-            self.process.wait(timeout)
-        except subprocess.TimeoutExpired:
+        import threading
+
+        ready = threading.Event()
+
+        def read() -> None:
+            try:
+                for line in self.process.stdout:
+                    if line.strip() == b"ready":
+                        ready.set()
+                        return
+            except (OSError, ValueError):
+                pass
+
+        reader = threading.Thread(target=read, daemon=True)
+        reader.start()
+        reader.join(timeout)
+        if ready.is_set() and self.later:
+            self.detached = True
+        elif ready.is_set():
+            try:
+                self.process.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.stop()
+        else:
             self.stop()
 
     def stop(self) -> None:
-        if self.process is not None:
+        if self.process is None:
+            return
+        if self.detached:  # compiling for later runs: left to finish
+            self.process.stdout.close()
+        else:
             _end(self.process)
 
     def __enter__(self) -> AheadOfTime:
@@ -302,10 +370,13 @@ def main(argv: Sequence[str] | None = None) -> None:
         help="compile one part of the kernels (repeat: in turn)",
     )
     parser.add_argument("--scenario", help="'-': compile one run of the TOML on stdin")
-    parser.add_argument("--plant", nargs="+", default=["massless"])
+    parser.add_argument("--plant", nargs="*", default=["massless"])
+    parser.add_argument(
+        "--later", action="store_true", help="then the check's model-based step (--scenario)"
+    )
     args = parser.parse_args(argv)
     if args.scenario == "-":
-        _run_scenario(sys.stdin.buffer.read().decode("utf-8"), args.plant)
+        _run_scenario(sys.stdin.buffer.read().decode("utf-8"), args.plant, args.later)
     elif args.part:
         for part in args.part:
             _run_part(part)
