@@ -652,3 +652,20 @@ def test_the_needs_are_the_same_from_the_model_based_python_face_and_its_compile
         python, short_python = replayed_commands(system, times, widen=widen, python=True)
         np.testing.assert_allclose(python, compiled, rtol=0, atol=1e-8)
         np.testing.assert_array_equal(short_python, short)
+
+
+def test_a_first_check_of_a_scenario_that_stops_on_infeasible_ticks_reports_them(monkeypatch):
+    """The Python face (a cache without the model-based step) inverts the plant clamping,
+    as the compiled replay does, whatever the scenario's ``controller.infeasible``: the
+    check reports the ticks outside the limits instead of stopping at the first."""
+    from cdpr.kernels import cache
+
+    scenario = cdpr.load("paper-case1").override(
+        {"cables.f_max": 2000.0, "controller.infeasible": "error", "simulation.duration": 2.0}
+    )
+    compiled = check(scenario, frequencies=False)
+    monkeypatch.setattr(cache, "has_entries", lambda dispatcher: False)
+    first = check(scenario, frequencies=False)
+    kinds = [f.kind for f in first.findings]
+    assert "infeasible-massive" in kinds and kinds == [f.kind for f in compiled.findings]
+    assert first.table == compiled.table

@@ -446,10 +446,13 @@ def _farthest(commands, limits) -> float:
 
 def needed_scenario(scenario):
     """The scenario whose controller inverts the massive plant's own model: the model-based
-    controller with the plant's cables, modes and length law."""
+    controller with the plant's cables, modes and length law, clamping where no commands
+    within the limits exist (a scenario's ``infeasible = "error"`` would stop the Python
+    face's inversion at the first such tick; the compiled replay never stops)."""
     return scenario.override(
         {
             "controller.kind": "model-based",
+            "controller.infeasible": "clamp",
             "controller.model.EA": None,
             "controller.model.rhoA": None,
             "controller.model.length_law": None,

@@ -24,6 +24,7 @@ bit, the runs of the processes that load it.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import subprocess
 import sys
@@ -190,8 +191,10 @@ def _run_scenario(text: str, plants: Sequence[str], later: bool = False) -> None
                 continue
             _stamp([scenario.controller.kind], [plant])
         print("ready", flush=True)
-        sys.stdout.close()  # the caller may be gone before what follows ends
-        if later:
+        if later:  # the caller may be gone before this ends: its own session, no stdout
+            with contextlib.suppress(OSError):  # already a session's leader: as it is
+                os.setsid()
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
             _check_replay(scenario)
 
 
@@ -251,15 +254,10 @@ def compiled_already(kind: str, plants: Sequence[str]) -> bool:
 
 
 def _start(
-    arguments: list[str],
-    piped: bool = False,
-    report: bool = False,
-    ready: bool = False,
-    alone: bool = False,
+    arguments: list[str], piped: bool = False, report: bool = False, ready: bool = False
 ) -> subprocess.Popen:
     """``python -m cdpr.warmup ARGUMENTS``; ``piped``: its stdin takes bytes; ``report``: its
-    stderr is kept (text) for a failure's message; ``ready``: its stdout is read (bytes);
-    ``alone``: in a session of its own (it may outlive its caller)."""
+    stderr is kept (text) for a failure's message; ``ready``: its stdout is read (bytes)."""
     return subprocess.Popen(
         [sys.executable, "-m", "cdpr.warmup", *arguments],
         stdin=subprocess.PIPE if piped else subprocess.DEVNULL,
@@ -267,7 +265,6 @@ def _start(
         stderr=subprocess.PIPE if report else subprocess.DEVNULL,
         text=report,
         errors="replace" if report else None,
-        start_new_session=alone,
     )
 
 
@@ -281,8 +278,9 @@ class AheadOfTime:
     """A helper process compiling a run's kernels; ``wait()`` before the run (``with``: ends
     it on the way out, whatever happened). Where the pre-flight check's model-based step is
     not in numba's cache, the helper then compiles it for the runs after this one, and goes
-    on after ``wait()`` and after the command has returned (its own session: a terminal's
-    Ctrl-C does not reach it; about half a minute). No helper where compiling side by side
+    on after ``wait()`` and after the command has returned (in a session of its own from
+    then on: a terminal's Ctrl-C does not reach it; about half a minute; before, ending the
+    run ends it). No helper where compiling side by side
     does not pay or is not safe (``side_by_side``), where there is nothing to compile, for a
     user's controller (``python:`` kinds: a loop that holds one is compiled in each process,
     and the helper would import its code again), or where one cannot be started: the run then
@@ -304,7 +302,7 @@ class AheadOfTime:
         try:
             text = scenario.to_toml().encode("utf-8")
             arguments = ["--scenario", "-", "--plant", *needed] + (["--later"] * self.later)
-            self.process = _start(arguments, piped=True, ready=True, alone=self.later)
+            self.process = _start(arguments, piped=True, ready=True)
             self.process.stdin.write(text)
             self.process.stdin.close()
         except Exception:  # noqa: BLE001 - no helper at all is always a safe outcome

@@ -79,17 +79,18 @@ def cache_folder(dispatcher) -> Path | None:
 
 
 def has_entries(dispatcher) -> bool:
-    """Whether numba's cache holds an index of ``dispatcher``: it was compiled here for some
-    signature (by these sources: ``clear_stale`` empties the cache when one changes; in a
-    ``NUMBA_CACHE_DIR`` numba itself drops an entry whose source file changed, and compiles
-    again)."""
+    """Whether numba's cache holds an index of ``dispatcher`` for this Python: it was compiled
+    here for some signature (by these sources: ``clear_stale`` empties the cache when one
+    changes; in a ``NUMBA_CACHE_DIR`` numba itself drops an entry whose source file changed,
+    or that another numba wrote, and compiles again: the check then compiles once)."""
     folder = cache_folder(dispatcher)
     function = getattr(dispatcher, "py_func", None)
     if folder is None or function is None:
         return False
     name = f"{function.__module__.rsplit('.', 1)[-1]}.{function.__qualname__}-"
+    tag = f".py{sys.version_info.major}{sys.version_info.minor}"  # numba's name for this Python
     try:
-        return any(path.name.startswith(name) for path in folder.glob("*.nbi"))
+        return any(path.name.startswith(name) and tag in path.name for path in folder.glob("*.nbi"))
     except OSError:
         return False
 
