@@ -347,15 +347,14 @@ def checked_timeout(seconds: float) -> float:
 
 
 def connect(text: str, seconds: float = CONNECT_SECONDS):
-    """A Client of the scheduler at ``text``, or exit 2 within about ``seconds`` [s] (as
-    ``--connect-timeout``: finite and > 0): a refused, silent or garbling peer is one line,
-    never a traceback or a hang."""
+    """A Client of the scheduler at ``text``, or exit 2 within about ``seconds`` [s] (a
+    ``--connect-timeout`` its command has checked: ``checked_timeout``): a refused, silent or
+    garbling peer is one line, never a traceback or a hang."""
     import socket
     import threading
 
     try:
         address = scheduler_address(text)
-        checked_timeout(seconds)
     except BadInput as exc:
         raise fail(str(exc)) from None
     host, _, port = address.removeprefix("tcp://").rpartition(":")
@@ -1188,12 +1187,12 @@ def validate(
     print_plausibility(scenario)
 
 
-def print_plausibility(scenario, plants: int = 1) -> None:
+def print_plausibility(scenario) -> None:
     """Print what the run of ``scenario`` will take (into its default folder) and its
     implausible scales (``cdpr.plausibility``); exit 2 if its files will not fit there."""
     from .plausibility import plan
 
-    planned = plan(scenario, default_folder(scenario.name), plants)
+    planned = plan(scenario, default_folder(scenario.name))
     for label, text in planned.lines():
         labelled(out, label, "cyan", text)
     print_unlikely(scenario)

@@ -280,19 +280,14 @@ def checked(scenario):
     return scenario.override({"controller.sample_time": stride * scenario.controller.sample_time})
 
 
-def check_seconds(scenario) -> float:
-    """Estimated wall time of the pre-flight check of ``scenario`` [s] (``CHECK_SECONDS``,
-    ``CHECK_TICK_SECONDS``)."""
-    ticks = Recording.of(scenario, scenario.duration).ticks // check_stride(scenario) + 1
-    cables = len(scenario.robot.anchors)
-    return CHECK_SECONDS + ticks * CHECK_TICK_SECONDS * max(1.0, cables / 4)
-
-
 def check_plan(scenario) -> str:
-    """One line: what the pre-flight check will replay and how long it will take."""
+    """One line: what the pre-flight check will replay and how long it will take (about
+    ``CHECK_SECONDS`` and ``CHECK_TICK_SECONDS`` a replayed tick of 4 cables)."""
     ticks = Recording.of(scenario, scenario.duration).ticks
     stride = check_stride(scenario)
     replayed = ticks // stride + 1
+    cables = len(scenario.robot.anchors)
+    seconds = CHECK_SECONDS + replayed * CHECK_TICK_SECONDS * max(1.0, cables / 4)
     sampling = (
         f"{replayed:,} ticks"
         if stride == 1
@@ -300,4 +295,4 @@ def check_plan(scenario) -> str:
         f"tensions with controller.sample_time = {stride * scenario.controller.sample_time:.4g}"
         " s)"
     )
-    return f"checks {sampling}: about {check_seconds(scenario):.0f} s"
+    return f"checks {sampling}: about {seconds:.0f} s"

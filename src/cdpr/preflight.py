@@ -548,13 +548,10 @@ def _python_commands(controller, times, references, n) -> tuple[np.ndarray, np.n
             feasible[k] = bool(command.feasible)
             wrong = forces_message(name, float(t), commanded, n)
         except Exception as exc:  # noqa: BLE001 - a user's code may raise anything: a finding
-            failure = ControllerError(raised_message(name, float(t), exc, part="command"))
-            failure.time = float(t)
-            raise failure from exc
+            message = raised_message(name, float(t), exc, part="command")
+            raise _failed_at(ControllerError(message), float(t)) from exc
         if wrong is not None:
-            failure = ControllerError(wrong)
-            failure.time = float(t)
-            raise failure
+            raise _failed_at(ControllerError(wrong), float(t))
         forces[k] = commanded
     return forces, ~feasible
 
@@ -579,6 +576,11 @@ def _step_failure(controller, flags, times, references, forces, tick: int) -> Ex
                 controller.command(float(times[k]), row[0, 0], row[0, 1], row)
         except ControllerError as raised:
             failure = raised
+    return _failed_at(failure, t)
+
+
+def _failed_at(failure: Exception, t: float) -> Exception:
+    """``failure`` with the time [s] of the tick its controller failed at (``time``)."""
     failure.time = t
     return failure
 

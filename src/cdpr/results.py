@@ -356,7 +356,7 @@ class Result:
         and spreadsheets read as-is) and, beside it, ``<name>.csv-metadata.json``: the
         columns with their units (W3C CSV on the Web) and the run's metadata. Atomically."""
         path = Path(path)
-        n = self.tensions_commanded.shape[1]
+        described = columns(self.tensions_commanded.shape[1])
         sidecar = {
             "@context": "http://www.w3.org/ns/csvw",
             "url": path.name,
@@ -365,14 +365,13 @@ class Result:
                 "columns": [
                     {"name": name, "titles": name, "datatype": "double", "dc:description": text}
                     | ({"unit": units} if units else {})
-                    for name, units, text in columns(n)
+                    for name, units, text in described
                 ]
             },
             "cdpr:format_version": FORMAT_VERSION,
             "cdpr:metadata": self.metadata,
         }
-        names = [name for name, _, _ in columns(n)]
-        flags = [units is None for _, units, _ in columns(n)]
+        names, flags = [c[0] for c in described], [c[1] is None for c in described]
         table = np.column_stack(self._blocks())
         atomic_write(
             metadata_path(path),

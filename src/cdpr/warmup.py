@@ -280,11 +280,11 @@ class AheadOfTime:
     not in numba's cache, the helper then compiles it for the runs after this one, and goes
     on after ``wait()`` and after the command has returned (in a session of its own from
     then on: a terminal's Ctrl-C does not reach it; about half a minute; before, ending the
-    run ends it). No helper where compiling side by side
-    does not pay or is not safe (``side_by_side``), where there is nothing to compile, for a
-    user's controller (``python:`` kinds: a loop that holds one is compiled in each process,
-    and the helper would import its code again), or where one cannot be started: the run then
-    compiles what it needs itself."""
+    run ends it). No helper where compiling side by side does not pay or is not safe
+    (``side_by_side``), where there is nothing to compile, for a user's controller
+    (``python:`` kinds: a loop that holds one is compiled in each process, and the helper
+    would import its code again), or where one cannot be started: the run then compiles what
+    it needs itself."""
 
     def __init__(self, scenario, plants: Sequence[str]) -> None:
         from .controllers.user import is_user_kind
