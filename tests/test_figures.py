@@ -339,6 +339,36 @@ def test_the_animations_ee_path_is_no_cables_colour(reproduction, tmp_path, monk
     assert tuple(to_rgba(trace.get_color())) not in cables
 
 
+def test_the_animations_frames_are_the_figure_drawn_afresh(reproduction, tmp_path, monkeypatch):
+    """Each frame, drawn over a background kept from the first draw, has exactly the pixels
+    of the whole figure drawn anew by matplotlib (as its own movie writer grabs a frame)."""
+    import io
+
+    from PIL import Image
+
+    blitted = paper.blitted_frames
+    compared = []
+
+    def against_full_draws(fig, moving, update, frames):
+        images = blitted(fig, moving, update, frames)
+        for artist in moving:
+            artist.set_animated(False)
+        for frame, image in zip(frames, images, strict=True):
+            update(frame)
+            raw = io.BytesIO()
+            fig.savefig(raw, format="rgba", dpi=fig.dpi)
+            full = Image.frombuffer("RGBA", image.size, raw.getbuffer(), "raw", "RGBA", 0, 1)
+            assert np.array_equal(np.asarray(full.convert("RGB")), np.asarray(image)), frame
+            compared.append(frame)
+        return images
+
+    monkeypatch.setattr(paper, "blitted_frames", against_full_draws)
+    gif = paper.animation(reproduction, tmp_path, fps=10)
+    assert len(compared) >= 3
+    with Image.open(gif) as read:
+        assert read.n_frames == len(compared) and read.info["duration"] == 100
+
+
 # -- workspace map ----------------------------------------------------------------------------
 
 

@@ -304,8 +304,6 @@ def animation(
 ) -> Path:
     """GIF of the robot with its sagging cables (deviation from the chord exaggerated),
     ``size`` inches × ``dpi`` wide (900 px by default)."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
-
     from ..atomic import atomic_write
 
     r = rep.named(case, "massive").result
@@ -321,8 +319,8 @@ def animation(
     width = 0.72 * size  # the rest for the legend
     fig = figure(figsize=(size, width * (high[1] - low[1]) / (high[0] - low[0]) + 1.3))
     ax = fig.subplots()
-    ax.plot(*np.vstack([anchors, anchors[:1]]).T, color="0.6", lw=0.8, label="frame")
-    ax.plot(
+    (frame,) = ax.plot(*np.vstack([anchors, anchors[:1]]).T, color="0.6", lw=0.8, label="frame")
+    (reference,) = ax.plot(
         r.reference[:, 0], r.reference[:, 1], "--", color="0.45", lw=0.8, label="reference path"
     )
     palette = colors(len(anchors))
@@ -332,7 +330,7 @@ def animation(
     ]
     (trace,) = ax.plot([], [], color=EE_PATH, lw=1.1, label="EE path so far")
     body = ax.fill([], [], color="0.25")[0]
-    ax.plot(anchors[:, 0], anchors[:, 1], "ks", ms=4)
+    (marks,) = ax.plot(anchors[:, 0], anchors[:, 1], "ks", ms=4)
     stamp = ax.text(0.5, 1.01, "", transform=ax.transAxes, fontsize=9, ha="center")
     ax.set_aspect("equal")
     ax.set_xlim(low[0], high[0])
@@ -355,15 +353,53 @@ def animation(
         corners = pose[:2] + ee @ np.array([[c, s], [-s, c]])
         body.set_xy(corners)
         stamp.set_text(f"t = {t:.2f} s")
-        return [*lines, trace, body, stamp]
 
-    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-    target = out / f"animation-{case}.gif"
     fig.tight_layout()
-    atomic_write(  # Pillow infers the format from the name
-        target, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi), named=True
+    fig.set_dpi(dpi)
+    # the frame, the path and the anchors' marks stand still but overlap what moves (the EE
+    # lies under the path, the marks over the cables): redrawn with it, in the same order
+    drawing = [frame, reference, *lines, trace, body, marks, stamp]
+    images = blitted_frames(fig, drawing, draw, frames)
+    target = out / f"animation-{case}.gif"
+    atomic_write(
+        target,
+        lambda tmp: images[0].save(
+            tmp,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=int(1000 / fps),
+            loop=0,
+        ),
     )
     return target
+
+
+def blitted_frames(fig, moving: Sequence, update, frames) -> list:
+    """The frames of an animation as Pillow images: ``fig`` drawn once without the ``moving``
+    artists, then per frame ``update(frame)`` and the moving artists drawn over that
+    background in the order a full draw takes them (by zorder, ties in the order given:
+    the order the axes holds them). ``moving`` holds every artist that overlaps one that
+    changes: then a frame has the pixels of the whole figure drawn afresh
+    (``tests/test_figures.py``), in a tenth of the time (most of a frame is axes, ticks and
+    legend, which do not change)."""
+    from PIL import Image
+
+    for artist in moving:
+        artist.set_animated(True)
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    order = sorted(moving, key=lambda a: a.get_zorder())  # stable: ties keep their order
+    images = []
+    for frame in frames:
+        canvas.restore_region(background)
+        update(frame)
+        for artist in order:
+            fig.draw_artist(artist)
+        rgba = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
+        images.append(rgba.convert("RGB"))  # opaque: Pillow's GIF palette suits RGB better
+    return images
 
 
 def all_figures(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
