@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from typing import Literal, get_args
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .robot import GRAVITY
 
@@ -191,5 +190,7 @@ def unstretched_length(
     long = chord
     while excess(long) > 0:
         long *= 1.05
+    from scipy.optimize import brentq  # here: scipy.optimize takes ~0.4 s to import
+
     length = brentq(excess, short, long, xtol=1e-15 * chord, rtol=1e-15, maxiter=200)
     return catenary(span, length, EA, rhoA, gravity)

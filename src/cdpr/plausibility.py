@@ -52,11 +52,22 @@ CHECK_TICKS = 50_000
 a longer run is checked at every k-th tick. About 25 s; the examples' runs (22 100 ticks at
 most) are checked at every tick."""
 CHECK_SECONDS = 8.0
-"""Wall time of a pre-flight check whatever its length [s]: kernels loaded, the natural
-frequencies at 9 poses (measured on two busy cores: 9 s for 2 976 ticks of 4 cables)."""
+"""Wall time of a first pre-flight check whatever its length [s], its kernels not yet in
+numba's cache: compiling them, the natural frequencies at 9 poses (measured on two busy
+cores: 9 s for 2 976 ticks of 4 cables)."""
 CHECK_TICK_SECONDS = 0.35e-3
-"""Wall time of the pre-flight check per tick of 4 cables [s] (measured on two busy cores:
-9 s for 2 976 ticks, 18 s for 30 001); scaled by the number of cables over 4."""
+"""Wall time of a first pre-flight check per tick of 4 cables [s] (measured on two busy
+cores: 9 s for 2 976 ticks, 18 s for 30 001); scaled by the number of cables over 4."""
+CACHED_CHECK_SECONDS = 1.0
+"""Wall time of a pre-flight check whatever its length [s], its kernels in numba's cache
+(measured on an idle machine: 0.5 s, and twice that on two busy cores)."""
+CACHED_CHECK_TICK_SECONDS = 0.08e-3
+"""Its wall time per tick of 4 cables [s] (idle: 0.04 ms; 1.2 s for 30 000 ticks of case 1,
+1.5 s of case 2; twice that on two busy cores)."""
+PYTHON_FACE_TICK_SECONDS = 1.1e-3
+"""Wall time per tick of 4 cables of inverting the plant's needs by the model-based
+controller's Python face, where its compiled step is not cached (``preflight``'s
+``PYTHON_FACE_TICKS``) [s] (idle: 0.55 ms; twice that on two busy cores)."""
 UNITS = ((300.0, "millimetres", 1e-3), (30.0, "centimetres", 1e-2))
 """(ratio, unit, metres per unit): lengths that exceed plausible ones by more than the ratio
 are taken for lengths in that unit [-, -, m]."""
@@ -280,14 +291,34 @@ def checked(scenario):
     return scenario.override({"controller.sample_time": stride * scenario.controller.sample_time})
 
 
+def check_seconds(replayed: int, cables: int) -> float:
+    """About how long a pre-flight check of ``replayed`` ticks of ``cables`` cables takes
+    [s]: ``CACHED_CHECK_SECONDS`` and ``CACHED_CHECK_TICK_SECONDS`` a tick where numba's
+    cache holds its kernels (the replay and the massive plant's Jacobian), the time of the
+    Python face added while the model-based step is not cached; else ``CHECK_SECONDS`` and
+    ``CHECK_TICK_SECONDS`` a tick (compiling)."""
+    from .kernels.cache import has_entries
+    from .kernels.massive import jacobian
+    from .kernels.model_based import model_based_step
+    from .kernels.replay import replay
+    from .preflight import PYTHON_FACE_TICKS
+
+    scale = max(1.0, cables / 4)
+    if not (has_entries(replay) and has_entries(jacobian)):
+        return CHECK_SECONDS + replayed * CHECK_TICK_SECONDS * scale
+    seconds = CACHED_CHECK_SECONDS + replayed * CACHED_CHECK_TICK_SECONDS * scale
+    if replayed <= PYTHON_FACE_TICKS and not has_entries(model_based_step):
+        seconds += replayed * PYTHON_FACE_TICK_SECONDS * scale
+    return seconds
+
+
 def check_plan(scenario) -> str:
-    """One line: what the pre-flight check will replay and how long it will take (about
-    ``CHECK_SECONDS`` and ``CHECK_TICK_SECONDS`` a replayed tick of 4 cables)."""
+    """One line: what the pre-flight check will replay and about how long it will take
+    (``check_seconds``)."""
     ticks = Recording.of(scenario, scenario.duration).ticks
     stride = check_stride(scenario)
     replayed = ticks // stride + 1
-    cables = len(scenario.robot.anchors)
-    seconds = CHECK_SECONDS + replayed * CHECK_TICK_SECONDS * max(1.0, cables / 4)
+    seconds = check_seconds(replayed, len(scenario.robot.anchors))
     sampling = (
         f"{replayed:,} ticks"
         if stride == 1
@@ -295,4 +326,4 @@ def check_plan(scenario) -> str:
         f"tensions with controller.sample_time = {stride * scenario.controller.sample_time:.4g}"
         " s)"
     )
-    return f"checks {sampling}: about {seconds:.0f} s"
+    return f"checks {sampling}: about {max(seconds, 1.0):.0f} s"
