@@ -26,6 +26,72 @@ def test_netcdf_round_trip_keeps_arrays_and_metadata(result, tmp_path):
     )
 
 
+def _h5_objects(data) -> dict:
+    """Every dataset of an HDF5 file's bytes: dtype, shape, fill value, storage, values and
+    attributes in their order (references named by what they point to), as text."""
+    import io
+
+    import h5py
+
+    with h5py.File(io.BytesIO(bytes(data)), "r") as file:
+        objects = {"/": repr({k: v for k, v in file.attrs.items()})}
+
+        def named(key, value):
+            if key == "DIMENSION_LIST":
+                return [[file[ref].name for ref in row] for row in value]
+            if key == "REFERENCE_LIST":
+                return sorted((file[ref].name, int(index)) for ref, index in value)
+            return value
+
+        def visit(name, node):
+            if isinstance(node, h5py.Dataset):
+                attrs = [(k, named(k, v)) for k, v in node.attrs.items()]
+                storage = (node.dtype, node.shape, node.fillvalue, node.chunks, node.compression)
+                objects[name] = repr((storage, node[()].tolist(), attrs))
+
+        file.visititems(visit)
+    return objects
+
+
+@pytest.mark.parametrize("plant", ["massless", "massive"])
+def test_the_netcdf_file_is_the_one_xarray_writes(plant):
+    """``to_netcdf`` writes through h5netcdf alone (a run imports neither xarray nor Dask):
+    the file has every object, value, fill value and attribute of the file xarray's own
+    ``to_netcdf`` writes of ``to_xarray``, and xarray reads the two as identical."""
+    import io
+
+    import xarray as xr
+
+    from cdpr.atomic import netcdf_bytes
+    from cdpr.netcdf import netcdf_bytes as direct
+
+    result = cdpr.simulate(cdpr.load("paper-case1").override({"simulation.duration": 0.05}), plant)
+    ours, theirs = direct(*result._netcdf_parts()), netcdf_bytes(result.to_xarray())
+    assert _h5_objects(ours) == _h5_objects(theirs)
+    read = [xr.open_dataset(io.BytesIO(bytes(b)), engine="h5netcdf") for b in (ours, theirs)]
+    assert read[0].identical(read[1])
+
+
+def test_a_run_imports_neither_xarray_nor_dask(tmp_path):
+    """Importing them took 1.1 s of a ``cdpr run`` that only writes its result."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from cdpr.cli import main\n"
+        "try: main()\n"
+        "except SystemExit as done: assert not done.code, done.code\n"
+        "print(sorted(m for m in ('xarray', 'dask', 'distributed') if m in sys.modules))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code, "run", "paper-case2", "--duration", "0.1", "--out", "o"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]"
+    assert (tmp_path / "o" / "massless.nc").is_file()
+
+
 def test_csv_round_trip_keeps_the_time_series(result, tmp_path):
     back = Result.load(result.to_csv(tmp_path / "r.csv"))
     np.testing.assert_array_equal(back.pose, result.pose)

@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from .atomic import atomic_write, netcdf_bytes, write_bytes
+from .atomic import atomic_write, write_bytes
 from .memory import available_bytes
+from .netcdf import netcdf_bytes
 from .owned import FileRefusedError, check_regular, read_whole
 
 CSV_EXPANSION = 8
@@ -289,36 +290,52 @@ class Result:
         the metadata as JSON in the ``metadata`` attribute."""
         import xarray as xr
 
+        _, variables, attrs = self._netcdf_parts()
+        coords = {k: v for k, v in variables.items() if k in v[0]}
+        data = {k: v for k, v in variables.items() if k not in coords}
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def _netcdf_parts(self):
+        """The dimensions (in the order xarray meets them), variables (data, then
+        coordinates: ``dims, values, attrs``) and global attributes of ``to_xarray`` and
+        ``to_netcdf``."""
         n = self.tensions_commanded.shape[1]
-        ds = xr.Dataset(
-            {
-                "pose": (("time", "axis"), self.pose),
-                "velocity": (("time", "axis"), self.velocity),
-                "reference": (("time", "axis"), self.reference),
-                "tracking_error": (("time",), self.tracking_error),
-                "tensions_commanded": (("time", "cable"), self.tensions_commanded),
-                "tensions_end": (("time", "cable"), self.tensions_end),
-                "tensions_min": (("time", "cable"), self.tensions_min),
-                "tensions_max": (("time", "cable"), self.tensions_max),
-                "feasible": (("time",), self.feasible.astype(np.int8)),
-                "slack": (("time", "cable"), self.slack.astype(np.int8)),
-                "shapes": (("shape_time", "cable", "point", "coord"), self.shapes),
-            },
-            coords={
-                "time": self.t,
-                "axis": list(AXES),
-                "cable": np.arange(1, n + 1),
-                "shape_time": self.shape_time,
-                "coord": ["y", "z"],
-            },
-        )
-        for name, (units, long_name) in VARIABLES.items():
-            ds[name].attrs.update({"long_name": long_name} | ({"units": units} if units else {}))
-        ds.attrs["format_version"] = FORMAT_VERSION
-        ds.attrs["Conventions"] = "CF-1.10"
-        ds.attrs["title"] = f"cdpr run of {self.name} on the {self.plant} plant"
-        ds.attrs["metadata"] = json.dumps(self.metadata, default=_jsonable)
-        return ds
+        values = {
+            "pose": (("time", "axis"), self.pose),
+            "velocity": (("time", "axis"), self.velocity),
+            "reference": (("time", "axis"), self.reference),
+            "tracking_error": (("time",), self.tracking_error),
+            "tensions_commanded": (("time", "cable"), self.tensions_commanded),
+            "tensions_end": (("time", "cable"), self.tensions_end),
+            "tensions_min": (("time", "cable"), self.tensions_min),
+            "tensions_max": (("time", "cable"), self.tensions_max),
+            "feasible": (("time",), self.feasible.astype(np.int8)),
+            "slack": (("time", "cable"), self.slack.astype(np.int8)),
+            "shapes": (("shape_time", "cable", "point", "coord"), self.shapes),
+            "time": (("time",), self.t),
+            "axis": (("axis",), np.array(AXES)),
+            "cable": (("cable",), np.arange(1, n + 1)),
+            "shape_time": (("shape_time",), self.shape_time),
+            "coord": (("coord",), np.array(["y", "z"])),
+        }
+        dimensions = {}
+        for dims, array in values.values():
+            dimensions.update({d: size for d, size in zip(dims, np.shape(array), strict=True)})
+        variables = {}
+        for name, (dims, array) in values.items():
+            units, long_name = VARIABLES[name]
+            variables[name] = (
+                dims,
+                array,
+                {"long_name": long_name} | ({"units": units} if units else {}),
+            )
+        attrs = {
+            "format_version": FORMAT_VERSION,
+            "Conventions": "CF-1.10",
+            "title": f"cdpr run of {self.name} on the {self.plant} plant",
+            "metadata": json.dumps(self.metadata, default=_jsonable),
+        }
+        return dimensions, variables, attrs
 
     def to_dataframe(self):
         """The recorded ticks as a ``pandas.DataFrame`` (one row per tick; the columns of
@@ -348,8 +365,9 @@ class Result:
 
     def to_netcdf(self, path: str | Path) -> Path:
         """Write the result as NetCDF-4 (h5netcdf), atomically (built in memory: a full
-        disk is an ``OutputError``, see ``cdpr.atomic``)."""
-        return write_bytes(path, netcdf_bytes(self.to_xarray()))
+        disk is an ``OutputError``, see ``cdpr.atomic``): the file of ``to_xarray``, written
+        without xarray (``cdpr.netcdf``)."""
+        return write_bytes(path, netcdf_bytes(*self._netcdf_parts()))
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the recorded ticks as plain CSV (one header row, then numbers: what pandas
