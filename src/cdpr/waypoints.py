@@ -179,27 +179,31 @@ class WaypointPath:
             per_segment *= 2
         object.__setattr__(self, "table", (u, arc, table))
 
-    def _derivatives(self, u: np.ndarray):
-        """(p, p', p'') at u from the curve's polynomial pieces (one search for all three)."""
+    def _derivatives(self, u: np.ndarray, speed_only: bool = False):
+        """(p, p', p'') at u from the curve's polynomial pieces (one search for all three);
+        with ``speed_only`` |p'| alone (the arc length's integrand: the same p', by the same
+        operations, without p and p'')."""
         breaks, c = self.curve.x, self.curve.c  # c: (degree + 1, pieces, 2), highest first
         piece = np.clip(np.searchsorted(breaks, u, side="right") - 1, 0, len(breaks) - 2)
         x = (u - breaks[piece])[..., None]
         degree = len(c) - 1
-        rows = [c[i, piece] for i in range(degree + 1)]
-        position, d1, d2 = rows[0], degree * rows[0], degree * (degree - 1) * rows[0]
-        for i in range(1, degree + 1):  # Horner's scheme for p and its two derivatives
+        rows = c[:, piece]
+        d1 = degree * rows[0]
+        for i in range(1, degree):  # Horner's scheme for p'
+            d1 = d1 * x + (degree - i) * rows[i]
+        if speed_only:
+            return np.sqrt(d1[..., 0] ** 2 + d1[..., 1] ** 2)
+        position, d2 = rows[0], degree * (degree - 1) * rows[0]
+        for i in range(1, degree + 1):  # and for p and p''
             power = degree - i
             position = position * x + rows[i]
-            if power >= 1:
-                d1 = d1 * x + power * rows[i]
             if power >= 2:
                 d2 = d2 * x + power * (power - 1) * rows[i]
         return position, d1, d2
 
     def _speed(self, u: np.ndarray) -> np.ndarray:
         """|dp/du| [-]."""
-        d1 = self._derivatives(u)[1]
-        return np.sqrt(d1[..., 0] ** 2 + d1[..., 1] ** 2)
+        return self._derivatives(u, speed_only=True)
 
     def _arc_from(self, start, end, nodes, weights) -> np.ndarray:
         """∫ |p'(u)| du from ``start`` to ``end`` (arrays) by Gauss–Legendre [m]."""
