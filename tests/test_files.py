@@ -212,7 +212,7 @@ def tmpfs(folder: Path, size: str) -> bool:
     "command",
     [
         ("run", "paper-case2", "--no-check", "--duration", "0.15"),
-        ("workspace", "paper-case2", "--step", "0.25"),
+        ("workspace", "paper-case2", "--step", "1"),  # 366 KB of files
     ],
     ids=["run", "workspace"],
 )  # fmt: skip
