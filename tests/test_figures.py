@@ -341,20 +341,35 @@ def test_the_animations_ee_path_is_no_cables_colour(reproduction, tmp_path, monk
 
 def test_the_animations_frames_are_the_figure_drawn_afresh(reproduction, tmp_path, monkeypatch):
     """Each frame, drawn over a background kept from the first draw, has exactly the pixels
-    of the whole figure drawn anew by matplotlib (as its own movie writer grabs a frame)."""
+    of the whole figure drawn anew by matplotlib (as its own movie writer grabs a frame),
+    with the EE moved across the whole axes: over gridlines, the path and the cables."""
     import io
 
+    from matplotlib.patches import Polygon
     from PIL import Image
 
     blitted = paper.blitted_frames
     compared = []
 
     def against_full_draws(fig, moving, update, frames):
-        images = blitted(fig, moving, update, frames)
+        (body,) = [artist for artist in moving if isinstance(artist, Polygon)]
+        ax = body.axes
+        (y0, y1), (z0, z1) = ax.get_xlim(), ax.get_ylim()
+        ys = [y for y in ax.get_xticks() if y0 < y < y1]  # where gridlines cross
+        zs = [z for z in ax.get_yticks() if z0 < z < z1]
+        places = [(ys[k % len(ys)], zs[k // len(ys) % len(zs)]) for k in range(len(frames))]
+
+        def moved(frame):
+            update(frame)
+            corners = body.get_xy()
+            k = list(frames).index(frame)
+            body.set_xy(corners - corners.mean(axis=0) + np.array(places[k]))
+
+        images = blitted(fig, moving, moved, frames)
         for artist in moving:
             artist.set_animated(False)
         for frame, image in zip(frames, images, strict=True):
-            update(frame)
+            moved(frame)
             raw = io.BytesIO()
             fig.savefig(raw, format="rgba", dpi=fig.dpi)
             full = Image.frombuffer("RGBA", image.size, raw.getbuffer(), "raw", "RGBA", 0, 1)
@@ -363,10 +378,11 @@ def test_the_animations_frames_are_the_figure_drawn_afresh(reproduction, tmp_pat
         return images
 
     monkeypatch.setattr(paper, "blitted_frames", against_full_draws)
-    gif = paper.animation(reproduction, tmp_path, fps=10)
-    assert len(compared) >= 3
+    with styled():  # as cdpr reproduce draws it: with the style's grid
+        gif = paper.animation(reproduction, tmp_path, fps=20)
+    assert len(compared) >= 6
     with Image.open(gif) as read:
-        assert read.n_frames == len(compared) and read.info["duration"] == 100
+        assert read.n_frames == len(compared) and read.info["duration"] == 50
 
 
 # -- workspace map ----------------------------------------------------------------------------

@@ -251,21 +251,29 @@ def test_the_check_of_more_cables_replays_fewer_ticks():
 
 
 @pytest.mark.parametrize(
-    ("cached", "seconds"),
+    ("kind", "cached", "seconds"),
     [
         # 2 976 ticks of case 1 (4 cables): a first check compiles, 8 s + 0.35 ms a tick
-        ((), 8.0 + 2976 * 0.35e-3),
+        ("pid", (), 8.0 + 2976 * 0.35e-3),
         # its kernels cached: 1 s + 0.08 ms a tick, the needs by the Python face 1.1 ms a tick
-        (("replay", "jacobian"), 1.0 + 2976 * (0.08e-3 + 1.1e-3)),
-        (("replay", "jacobian", "model_based_step"), 1.0 + 2976 * 0.08e-3),
+        ("pid", ("replay", "jacobian", "pid_step"), 1.0 + 2976 * (0.08e-3 + 1.1e-3)),
+        ("pid", ("replay", "jacobian", "pid_step", "model_based_step"), 1.0 + 2976 * 0.08e-3),
+        # the scenario's own controller not compiled yet: the check compiles it
+        ("compensated", ("replay", "jacobian", "pid_step"), 8.0 + 2976 * 0.35e-3),
+        ("model-based", ("replay", "jacobian", "pid_step"), 8.0 + 2976 * 0.35e-3),
+        # a user's controller: compiled in each process (or run in Python)
+        ("python:ctl:make", ("replay", "jacobian", "model_based_step"), 8.0 + 2976 * 0.35e-3),
     ],
 )
-def test_the_checks_time_is_estimated_by_what_numbas_cache_holds(monkeypatch, cached, seconds):
+def test_the_checks_time_is_estimated_by_what_numbas_cache_holds(
+    monkeypatch, kind, cached, seconds
+):
     """The plan line says what a check will take by what it will compile: a warm check of
     case 1 took 0.6 s here, a first one 9 s on two busy cores (the constants' docstrings)."""
     from cdpr.kernels import cache
 
     monkeypatch.setattr(cache, "has_entries", lambda kernel: kernel.py_func.__name__ in cached)
-    assert plausibility.check_seconds(2976, 4) == pytest.approx(seconds, rel=1e-12)
-    line = plausibility.check_plan(cdpr.load("paper-case1"))
-    assert line.endswith(f"about {max(seconds, 1.0):.0f} s"), line
+    assert plausibility.check_seconds(2976, 4, kind) == pytest.approx(seconds, rel=1e-12)
+    if kind == "pid":
+        line = plausibility.check_plan(cdpr.load("paper-case1"))
+        assert line.endswith(f"about {seconds:.0f} s"), line

@@ -1,11 +1,13 @@
 """Result files: NetCDF and CSV round trips, format version, atomic writes."""
 
+import json
+
 import numpy as np
 import pytest
 from helpers import RESULT_ARRAYS
 
 import cdpr
-from cdpr.results import FORMAT_VERSION, Result, ResultFileError, atomic_write
+from cdpr.results import FORMAT_VERSION, Result, ResultFileError, _jsonable, atomic_write
 
 
 @pytest.fixture(scope="module")
@@ -53,20 +55,51 @@ def _h5_objects(data) -> dict:
     return objects
 
 
+def _dataset_by_hand(result):
+    """The run's dataset built in xarray from its arrays (as ``to_xarray`` built it before
+    ``to_netcdf`` wrote without xarray): the reference the file is held to."""
+    import xarray as xr
+
+    from cdpr.results import AXES, VARIABLES
+
+    n = result.tensions_commanded.shape[1]
+    by_tick = {"pose": "axis", "velocity": "axis", "reference": "axis", "tracking_error": None}
+    data = {k: (("time", a) if a else ("time",), getattr(result, k)) for k, a in by_tick.items()}
+    for name in ("tensions_commanded", "tensions_end", "tensions_min", "tensions_max"):
+        data[name] = (("time", "cable"), getattr(result, name))
+    data["feasible"] = (("time",), result.feasible.astype(np.int8))
+    data["slack"] = (("time", "cable"), result.slack.astype(np.int8))
+    data["shapes"] = (("shape_time", "cable", "point", "coord"), result.shapes)
+    coords = {"time": result.t, "axis": list(AXES), "cable": np.arange(1, n + 1)}
+    coords |= {"shape_time": result.shape_time, "coord": ["y", "z"]}
+    ds = xr.Dataset(data, coords=coords)
+    for name in ds.variables:
+        units, long_name = VARIABLES[name]
+        ds[name].attrs.update({"long_name": long_name} | ({"units": units} if units else {}))
+    ds.attrs["format_version"] = FORMAT_VERSION
+    ds.attrs["Conventions"] = "CF-1.10"
+    ds.attrs["title"] = f"cdpr run of {result.name} on the {result.plant} plant"
+    ds.attrs["metadata"] = json.dumps(result.metadata, default=_jsonable)
+    return ds
+
+
 @pytest.mark.parametrize("plant", ["massless", "massive"])
-def test_the_netcdf_file_is_the_one_xarray_writes(plant):
+def test_the_netcdf_file_is_the_one_xarray_writes(plant, tmp_path):
     """``to_netcdf`` writes through h5netcdf alone (a run imports neither xarray nor Dask):
     the file has every object, value, fill value and attribute of the file xarray's own
-    ``to_netcdf`` writes of ``to_xarray``, and xarray reads the two as identical."""
+    writer makes of the run's dataset built by hand, and xarray reads the two as identical;
+    ``to_xarray`` is that dataset."""
     import io
 
     import xarray as xr
 
     from cdpr.atomic import netcdf_bytes
-    from cdpr.netcdf import netcdf_bytes as direct
 
     result = cdpr.simulate(cdpr.load("paper-case1").override({"simulation.duration": 0.05}), plant)
-    ours, theirs = direct(*result._netcdf_parts()), netcdf_bytes(result.to_xarray())
+    reference = _dataset_by_hand(result)
+    assert result.to_xarray().identical(reference)
+    ours = result.to_netcdf(tmp_path / "r.nc").read_bytes()
+    theirs = netcdf_bytes(reference)
     assert _h5_objects(ours) == _h5_objects(theirs)
     read = [xr.open_dataset(io.BytesIO(bytes(b)), engine="h5netcdf") for b in (ours, theirs)]
     assert read[0].identical(read[1])

@@ -291,25 +291,33 @@ def checked(scenario):
     return scenario.override({"controller.sample_time": stride * scenario.controller.sample_time})
 
 
-def check_seconds(replayed: int, cables: int) -> float:
+def check_seconds(replayed: int, cables: int, kind: str = "pid") -> float:
     """About how long a pre-flight check of ``replayed`` ticks of ``cables`` cables takes
-    [s]: ``CACHED_CHECK_SECONDS`` and ``CACHED_CHECK_TICK_SECONDS`` a tick where numba's
-    cache holds its kernels (the replay and the massive plant's Jacobian), the time of the
-    Python face added while the model-based step is not cached; else ``CHECK_SECONDS`` and
-    ``CHECK_TICK_SECONDS`` a tick (compiling)."""
+    [s] for a ``kind`` controller: ``CACHED_CHECK_SECONDS`` and ``CACHED_CHECK_TICK_SECONDS``
+    a tick where numba's cache holds what it runs (the replay, the massive plant's Jacobian,
+    the controller's step, and the model-based step where the plant's needs are longer than
+    ``PYTHON_FACE_TICKS``), the time of the Python face added where the needs are inverted
+    by it; else, or for a user's controller (compiled in each process or run in Python),
+    ``CHECK_SECONDS`` and ``CHECK_TICK_SECONDS`` a tick."""
+    from .controllers.user import is_user_kind
     from .kernels.cache import has_entries
+    from .kernels.compensated import compensated_step
     from .kernels.massive import jacobian
     from .kernels.model_based import model_based_step
+    from .kernels.pid import pid_step
     from .kernels.replay import replay
     from .preflight import PYTHON_FACE_TICKS
 
     scale = max(1.0, cables / 4)
-    if not (has_entries(replay) and has_entries(jacobian)):
+    python_face = replayed <= PYTHON_FACE_TICKS and not has_entries(model_based_step)
+    steps = {"pid": pid_step, "compensated": compensated_step, "model-based": model_based_step}
+    needed = [replay, jacobian] + ([steps[kind]] if kind in steps else [])
+    if is_user_kind(kind) or not all(map(has_entries, needed)):
+        return CHECK_SECONDS + replayed * CHECK_TICK_SECONDS * scale
+    if not python_face and not has_entries(model_based_step):
         return CHECK_SECONDS + replayed * CHECK_TICK_SECONDS * scale
     seconds = CACHED_CHECK_SECONDS + replayed * CACHED_CHECK_TICK_SECONDS * scale
-    if replayed <= PYTHON_FACE_TICKS and not has_entries(model_based_step):
-        seconds += replayed * PYTHON_FACE_TICK_SECONDS * scale
-    return seconds
+    return seconds + (replayed * PYTHON_FACE_TICK_SECONDS * scale if python_face else 0.0)
 
 
 def check_plan(scenario) -> str:
@@ -318,7 +326,7 @@ def check_plan(scenario) -> str:
     ticks = Recording.of(scenario, scenario.duration).ticks
     stride = check_stride(scenario)
     replayed = ticks // stride + 1
-    seconds = check_seconds(replayed, len(scenario.robot.anchors))
+    seconds = check_seconds(replayed, len(scenario.robot.anchors), scenario.controller.kind)
     sampling = (
         f"{replayed:,} ticks"
         if stride == 1
@@ -326,4 +334,4 @@ def check_plan(scenario) -> str:
         f"tensions with controller.sample_time = {stride * scenario.controller.sample_time:.4g}"
         " s)"
     )
-    return f"checks {sampling}: about {max(seconds, 1.0):.0f} s"
+    return f"checks {sampling}: about {seconds:.0f} s"

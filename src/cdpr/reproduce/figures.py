@@ -332,6 +332,7 @@ def animation(
     body = ax.fill([], [], color="0.25")[0]
     (marks,) = ax.plot(anchors[:, 0], anchors[:, 1], "ks", ms=4)
     stamp = ax.text(0.5, 1.01, "", transform=ax.transAxes, fontsize=9, ha="center")
+    ax.set_axisbelow(True)  # the grid under the EE: only what moves lies over the background
     ax.set_aspect("equal")
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])
