@@ -380,8 +380,8 @@ def blitted_frames(fig, moving: Sequence, update, frames) -> list:
     """The frames of an animation as Pillow images: ``fig`` drawn once without the ``moving``
     artists, then per frame ``update(frame)`` and the moving artists drawn over that
     background in the order a full draw takes them (by zorder, ties in the order given:
-    the order the axes holds them). ``moving`` holds every artist that overlaps one that
-    changes: then a frame has the pixels of the whole figure drawn afresh
+    the order the axes holds them). Where ``moving`` holds, besides what changes, every
+    artist a full draw puts over it, a frame has the pixels of the whole figure drawn afresh
     (``tests/test_figures.py``), in a tenth of the time (most of a frame is axes, ticks and
     legend, which do not change)."""
     from PIL import Image
@@ -399,7 +399,7 @@ def blitted_frames(fig, moving: Sequence, update, frames) -> list:
         for artist in order:
             fig.draw_artist(artist)
         rgba = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
-        images.append(rgba.convert("RGB"))  # opaque: Pillow's GIF palette suits RGB better
+        images.append(rgba.convert("RGB"))  # opaque, as matplotlib's Pillow writer hands it
     return images
 
 
