@@ -12,13 +12,11 @@ ratio after/before pair by pair.
 from __future__ import annotations
 
 import argparse
-import os
-import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from compile import environment, spread, timed  # its process timing, caches, median [range]
 
 
 def commands(out: Path, reproduce: bool) -> dict[str, list[str]]:
@@ -35,16 +33,6 @@ def commands(out: Path, reproduce: bool) -> dict[str, list[str]]:
     return table
 
 
-def timed(command: list[str], env: dict[str, str]) -> float:
-    """Wall time of one process [s]."""
-    began = time.perf_counter()
-    done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
-    wall = time.perf_counter() - began
-    if done.returncode != 0:
-        raise RuntimeError(f"{' '.join(command)} failed:\n{done.stdout}\n{done.stderr}")
-    return wall
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--against", metavar="SRC", required=True, help="another version's src/")
@@ -54,12 +42,9 @@ def main() -> None:
     versions = {"before": args.against, "after": str(Path(__file__).parents[1] / "src")}
     times: dict[str, dict[str, list[float]]] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        envs = {}
-        for label, source in versions.items():
-            envs[label] = dict(
-                os.environ, PYTHONPATH=source, NUMBA_CACHE_DIR=str(Path(tmp) / f"cache-{label}")
-            )
-            timed([sys.executable, "-m", "cdpr.warmup"], envs[label])
+        envs = {v: environment(s, Path(tmp) / f"cache-{v}") for v, s in versions.items()}
+        for env in envs.values():
+            timed([sys.executable, "-m", "cdpr.warmup"], env)
         for r in range(args.rounds):
             for label in versions:
                 out = Path(tmp) / f"out-{label}-{r}"
@@ -71,13 +56,8 @@ def main() -> None:
     print("|---|---|---|---|")
     for name, by in times.items():
         ratios = [a / b for a, b in zip(by["after"], by["before"], strict=True)]
-        cells = [_spread(by["before"]), _spread(by["after"]), _spread(ratios)]
+        cells = [spread(by["before"]), spread(by["after"]), spread(ratios)]
         print(f"| {name} | " + " | ".join(cells) + " |")
-
-
-def _spread(values: list[float]) -> str:
-    """Median [min–max]."""
-    return f"{statistics.median(values):.3g} [{min(values):.3g}–{max(values):.3g}]"
 
 
 if __name__ == "__main__":
