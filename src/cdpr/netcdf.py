@@ -5,7 +5,7 @@ and Dask (which take about 1.1 s of a process that writes one run's result: ``cd
 
 As xarray encodes them: floating-point variables get a ``_FillValue`` of NaN, integers and
 strings none; strings are variable-length UTF-8; a dimension without a variable of its name
-is a netCDF dimension only; h5netcdf numbers the dimensions in the order given.
+is a netCDF dimension only.
 """
 
 from __future__ import annotations
@@ -20,17 +20,20 @@ Variable = tuple[tuple[str, ...], np.ndarray, Mapping[str, Any]]
 """A variable: its dimensions, its values and its attributes."""
 
 
-def netcdf_bytes(
-    dimensions: Mapping[str, int], variables: Mapping[str, Variable], attrs: Mapping[str, Any]
-) -> memoryview:
-    """The bytes of a NetCDF-4 file of ``dimensions`` (name: size, in the order xarray meets
-    them), ``variables`` (written in this order) and the global ``attrs``, built in memory."""
+def bytes_of(variables: Mapping[str, Variable], attrs: Mapping[str, Any]) -> memoryview:
+    """The bytes of a NetCDF-4 file of ``variables`` (written in this order; the dimensions
+    numbered in the order the variables first name them, as xarray does) and the global
+    ``attrs``, built in memory."""
     import h5netcdf
     import h5py
 
+    dimensions: dict[str, int] = {}
+    for dims, values, _ in variables.values():
+        for name, size in zip(dims, np.shape(values), strict=True):
+            dimensions.setdefault(name, size)
     buffer = io.BytesIO()
     with h5netcdf.File(buffer, "w") as file:
-        file.dimensions = dict(dimensions)
+        file.dimensions = dimensions
         for name, (dims, values, attributes) in variables.items():
             values = np.asarray(values)
             if values.dtype.kind == "U":

@@ -312,9 +312,9 @@ def check_seconds(replayed: int, cables: int, kind: str = "pid") -> float:
     python_face = replayed <= PYTHON_FACE_TICKS and not has_entries(model_based_step)
     steps = {"pid": pid_step, "compensated": compensated_step, "model-based": model_based_step}
     needed = [replay, jacobian] + ([steps[kind]] if kind in steps else [])
+    if not python_face:  # the needs by the compiled model-based step
+        needed.append(model_based_step)
     if is_user_kind(kind) or not all(map(has_entries, needed)):
-        return CHECK_SECONDS + replayed * CHECK_TICK_SECONDS * scale
-    if not python_face and not has_entries(model_based_step):
         return CHECK_SECONDS + replayed * CHECK_TICK_SECONDS * scale
     seconds = CACHED_CHECK_SECONDS + replayed * CACHED_CHECK_TICK_SECONDS * scale
     return seconds + (replayed * PYTHON_FACE_TICK_SECONDS * scale if python_face else 0.0)

@@ -18,7 +18,7 @@ import numpy as np
 
 from .atomic import atomic_write, write_bytes
 from .memory import available_bytes
-from .netcdf import netcdf_bytes
+from .netcdf import bytes_of
 from .owned import FileRefusedError, check_regular, read_whole
 
 CSV_EXPANSION = 8
@@ -290,15 +290,14 @@ class Result:
         the metadata as JSON in the ``metadata`` attribute."""
         import xarray as xr
 
-        _, variables, attrs = self._netcdf_parts()
+        variables, attrs = self._netcdf_parts()
         coords = {k: v for k, v in variables.items() if k in v[0]}
         data = {k: v for k, v in variables.items() if k not in coords}
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def _netcdf_parts(self):
-        """The dimensions (in the order xarray meets them), variables (data, then
-        coordinates: ``dims, values, attrs``) and global attributes of ``to_xarray`` and
-        ``to_netcdf``."""
+        """The variables (data, then coordinates: ``dims, values, attrs``) and the global
+        attributes of ``to_xarray`` and ``to_netcdf``."""
         n = self.tensions_commanded.shape[1]
         values = {
             "pose": (("time", "axis"), self.pose),
@@ -318,24 +317,18 @@ class Result:
             "shape_time": (("shape_time",), self.shape_time),
             "coord": (("coord",), np.array(["y", "z"])),
         }
-        dimensions = {}
-        for dims, array in values.values():
-            dimensions.update({d: size for d, size in zip(dims, np.shape(array), strict=True)})
         variables = {}
         for name, (dims, array) in values.items():
             units, long_name = VARIABLES[name]
-            variables[name] = (
-                dims,
-                array,
-                {"long_name": long_name} | ({"units": units} if units else {}),
-            )
+            described = {"long_name": long_name} | ({"units": units} if units else {})
+            variables[name] = (dims, array, described)
         attrs = {
             "format_version": FORMAT_VERSION,
             "Conventions": "CF-1.10",
             "title": f"cdpr run of {self.name} on the {self.plant} plant",
             "metadata": json.dumps(self.metadata, default=_jsonable),
         }
-        return dimensions, variables, attrs
+        return variables, attrs
 
     def to_dataframe(self):
         """The recorded ticks as a ``pandas.DataFrame`` (one row per tick; the columns of
@@ -367,7 +360,7 @@ class Result:
         """Write the result as NetCDF-4 (h5netcdf), atomically (built in memory: a full
         disk is an ``OutputError``, see ``cdpr.atomic``): the file of ``to_xarray``, written
         without xarray (``cdpr.netcdf``)."""
-        return write_bytes(path, netcdf_bytes(*self._netcdf_parts()))
+        return write_bytes(path, bytes_of(*self._netcdf_parts()))
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the recorded ticks as plain CSV (one header row, then numbers: what pandas
