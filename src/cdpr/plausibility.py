@@ -295,10 +295,10 @@ def check_seconds(replayed: int, cables: int, kind: str = "pid") -> float:
     """About how long a pre-flight check of ``replayed`` ticks of ``cables`` cables takes
     [s] for a ``kind`` controller: ``CACHED_CHECK_SECONDS`` and ``CACHED_CHECK_TICK_SECONDS``
     a tick where numba's cache holds what it runs (the replay, the massive plant's Jacobian,
-    the controller's step, and the model-based step where the plant's needs are longer than
-    ``PYTHON_FACE_TICKS``), the time of the Python face added where the needs are inverted
-    by it; else, or for a user's controller (compiled in each process or run in Python),
-    ``CHECK_SECONDS`` and ``CHECK_TICK_SECONDS`` a tick."""
+    the controller's step, and the model-based step where the plant's needs are not
+    inverted by its Python face: ``preflight.needs_by_python_face``), the Python face's time
+    added where they are; else, or for a user's controller (compiled in each process or run
+    in Python), ``CHECK_SECONDS`` and ``CHECK_TICK_SECONDS`` a tick."""
     from .controllers.user import is_user_kind
     from .kernels.cache import has_entries
     from .kernels.compensated import compensated_step
@@ -306,10 +306,10 @@ def check_seconds(replayed: int, cables: int, kind: str = "pid") -> float:
     from .kernels.model_based import model_based_step
     from .kernels.pid import pid_step
     from .kernels.replay import replay
-    from .preflight import PYTHON_FACE_TICKS
+    from .preflight import needs_by_python_face
 
     scale = max(1.0, cables / 4)
-    python_face = replayed <= PYTHON_FACE_TICKS and not has_entries(model_based_step)
+    python_face = needs_by_python_face(replayed)
     steps = {"pid": pid_step, "compensated": compensated_step, "model-based": model_based_step}
     needed = [replay, jacobian] + ([steps[kind]] if kind in steps else [])
     if not python_face:  # the needs by the compiled model-based step

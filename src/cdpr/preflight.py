@@ -466,18 +466,25 @@ def needed_commands(scenario, times) -> tuple[np.ndarray, np.ndarray]:
     ``scenario`` at ``times`` [s] (``needed_scenario``, replayed), and the ticks (ticks,) where
     they leave [f_min, f_max]; there the commands are those of the limits widened
     (``WIDENED``): unclamped."""
-    from .kernels.cache import has_entries
-    from .kernels.model_based import model_based_step
     from .system import build
 
     system = build(needed_scenario(scenario), "massive")
-    python = len(times) <= PYTHON_FACE_TICKS and not has_entries(model_based_step)
+    python = needs_by_python_face(len(times))
     commands, short = replayed_commands(system, times, python=python)
     if short.any():
         spread = WIDENED * (scenario.cables.f_max - scenario.cables.f_min)
         wide, _ = replayed_commands(system, times, widen=spread, python=python)
         commands = np.where(short[:, None], wide, commands)
     return commands, short
+
+
+def needs_by_python_face(ticks: int) -> bool:
+    """Whether the plant's needs over ``ticks`` ticks are inverted by the model-based
+    controller's Python face (``PYTHON_FACE_TICKS``), not by its compiled step."""
+    from .kernels.cache import has_entries
+    from .kernels.model_based import model_based_step
+
+    return ticks <= PYTHON_FACE_TICKS and not has_entries(model_based_step)
 
 
 def replayed_commands(
