@@ -58,6 +58,11 @@ cores: 9 s for 2 976 ticks of 4 cables)."""
 CHECK_TICK_SECONDS = 0.35e-3
 """Wall time of a first pre-flight check per tick of 4 cables [s] (measured on two busy
 cores: 9 s for 2 976 ticks, 18 s for 30 001); scaled by the number of cables over 4."""
+PYTHON_FACE_TICKS = 10_000
+"""Ticks up to which the plant's needs are inverted by the model-based controller's Python
+face while its compiled step is not in numba's cache (``kernels.cache.has_entries``) [-]:
+compiling the step costs a first check some 25 s, the Python face about 0.6 ms a tick
+(1.5–2 s for case 1), the commands the same to 1e-8 N (a test compares)."""
 CACHED_CHECK_SECONDS = 1.0
 """Wall time of a pre-flight check whatever its length [s], its kernels in numba's cache
 (measured on an idle machine: 0.5 s, and twice that on two busy cores)."""
@@ -66,8 +71,8 @@ CACHED_CHECK_TICK_SECONDS = 0.08e-3
 1.5 s of case 2; twice that on two busy cores)."""
 PYTHON_FACE_TICK_SECONDS = 1.1e-3
 """Wall time per tick of 4 cables of inverting the plant's needs by the model-based
-controller's Python face, where its compiled step is not cached (``preflight``'s
-``PYTHON_FACE_TICKS``) [s] (idle: 0.55 ms; twice that on two busy cores)."""
+controller's Python face, where its compiled step is not cached
+(``needs_by_python_face``) [s] (idle: 0.55 ms; twice that on two busy cores)."""
 UNITS = ((300.0, "millimetres", 1e-3), (30.0, "centimetres", 1e-2))
 """(ratio, unit, metres per unit): lengths that exceed plausible ones by more than the ratio
 are taken for lengths in that unit [-, -, m]."""
@@ -291,12 +296,21 @@ def checked(scenario):
     return scenario.override({"controller.sample_time": stride * scenario.controller.sample_time})
 
 
+def needs_by_python_face(ticks: int) -> bool:
+    """Whether the plant's needs over ``ticks`` ticks are inverted by the model-based
+    controller's Python face (``PYTHON_FACE_TICKS``), not by its compiled step."""
+    from .kernels.cache import has_entries
+    from .kernels.model_based import model_based_step
+
+    return ticks <= PYTHON_FACE_TICKS and not has_entries(model_based_step)
+
+
 def check_seconds(replayed: int, cables: int, kind: str = "pid") -> float:
     """About how long a pre-flight check of ``replayed`` ticks of ``cables`` cables takes
     [s] for a ``kind`` controller: ``CACHED_CHECK_SECONDS`` and ``CACHED_CHECK_TICK_SECONDS``
     a tick where numba's cache holds what it runs (the replay, the massive plant's Jacobian,
     the controller's step, and the model-based step where the plant's needs are not
-    inverted by its Python face: ``preflight.needs_by_python_face``), the Python face's time
+    inverted by its Python face: ``needs_by_python_face``), the Python face's time
     added where they are; else, or for a user's controller (compiled in each process or run
     in Python), ``CHECK_SECONDS`` and ``CHECK_TICK_SECONDS`` a tick."""
     from .controllers.user import is_user_kind
@@ -306,7 +320,6 @@ def check_seconds(replayed: int, cables: int, kind: str = "pid") -> float:
     from .kernels.model_based import model_based_step
     from .kernels.pid import pid_step
     from .kernels.replay import replay
-    from .preflight import needs_by_python_face
 
     scale = max(1.0, cables / 4)
     python_face = needs_by_python_face(replayed)

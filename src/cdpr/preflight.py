@@ -45,11 +45,6 @@ WIDENED = 1.0
 """Where the plant's needs leave the limits, the inversion is repeated with the limits
 widened by WIDENED × (f_max − f_min) on each side (their mean kept), to show the commands
 unclamped [-]."""
-PYTHON_FACE_TICKS = 10_000
-"""Ticks up to which the plant's needs are inverted by the model-based controller's Python
-face while its compiled step is not in numba's cache (``kernels.cache.has_entries``) [-]:
-compiling the step costs a first check some 25 s, the Python face about 0.6 ms a tick
-(1.5–2 s for case 1), the commands the same to 1e-8 N (a test compares)."""
 
 
 @dataclass(frozen=True)
@@ -466,6 +461,7 @@ def needed_commands(scenario, times) -> tuple[np.ndarray, np.ndarray]:
     ``scenario`` at ``times`` [s] (``needed_scenario``, replayed), and the ticks (ticks,) where
     they leave [f_min, f_max]; there the commands are those of the limits widened
     (``WIDENED``): unclamped."""
+    from .plausibility import needs_by_python_face
     from .system import build
 
     system = build(needed_scenario(scenario), "massive")
@@ -476,15 +472,6 @@ def needed_commands(scenario, times) -> tuple[np.ndarray, np.ndarray]:
         wide, _ = replayed_commands(system, times, widen=spread, python=python)
         commands = np.where(short[:, None], wide, commands)
     return commands, short
-
-
-def needs_by_python_face(ticks: int) -> bool:
-    """Whether the plant's needs over ``ticks`` ticks are inverted by the model-based
-    controller's Python face (``PYTHON_FACE_TICKS``), not by its compiled step."""
-    from .kernels.cache import has_entries
-    from .kernels.model_based import model_based_step
-
-    return ticks <= PYTHON_FACE_TICKS and not has_entries(model_based_step)
 
 
 def replayed_commands(

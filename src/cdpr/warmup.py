@@ -201,7 +201,7 @@ def _run_scenario(text: str, plants: Sequence[str], later: bool = False) -> None
 def _check_replay(scenario) -> None:
     """The model-based step and its replay, as the pre-flight check inverts the massive
     plant's model by them (on a cache without them it takes the Python face instead:
-    ``preflight.PYTHON_FACE_TICKS``)."""
+    ``plausibility.needs_by_python_face``)."""
     import numpy as np
 
     from .plants import PlantError
