@@ -106,6 +106,47 @@ def test_a_plants_advance_refuses_bad_input_in_one_line():
         assert "\n" not in str(info.value)
 
 
+def read_only(values) -> np.ndarray:
+    array = np.array(values, dtype=float)
+    array.flags.writeable = False
+    return array
+
+
+def test_read_only_arrays_step_the_cached_kernels_and_compile_nothing():
+    """Arrays a user cannot write (a plant's initial_lengths, a reference kept from a frozen
+    record) go through every face on the kernels the session's warm-up cached: numba types a
+    read-only array apart, and compiling a massive tick for one took 8 s."""
+    from numba.core import event
+
+    compiled = []
+
+    class Compiles(event.Listener):
+        def on_start(self, ev):
+            compiled.append(ev.data["dispatcher"].py_func.__name__)
+
+        def on_end(self, ev):
+            pass
+
+    scenario = short("pid")
+    pose = read_only(scenario.make_trajectory()(0.0)[0])
+    with event.install_listener("numba:compile", Compiles()):
+        for kind in KINDS:
+            controller = cdpr.make_controller(short(kind))
+            controller.reset()
+            reference = read_only(controller.reference(0.0))
+            controller.step(0.0, pose, read_only(np.zeros(3)), reference=reference)
+        massless = cdpr.make_plant(scenario, "massless")
+        state = read_only(massless.initial_state(pose))
+        massless.advance(state, read_only(np.full(4, 1000.0)))
+        massive = cdpr.make_plant(scenario, "massive")
+        state = read_only(massive.initial_state(pose))
+        tensions = read_only(massive.start.tensions)
+        massive.advance(state, tensions)
+        massive.outputs(state, tensions)
+        massive.advance_lengths(state, massive.initial_lengths)
+    assert not compiled, compiled
+
+
 @pytest.mark.parametrize("law", ["paper", "exact"])
 def test_the_commanded_length_is_the_plants_length_law(law):
     """L = l (1 − T/EA) or l / (1 + T/EA) (written out here), as the massive plant sets it."""

@@ -12,8 +12,10 @@ class StepInputError(ValueError):
 
 
 def vector(name: str, value, size: int, meaning: str) -> np.ndarray:
-    """``value`` as a contiguous float array of ``size`` finite entries (``meaning`` says what
-    they are, for the message)."""
+    """``value`` as a contiguous, writable float array of ``size`` finite entries (``meaning``
+    says what they are, for the message). A read-only array is copied: numba compiles a kernel
+    apart for read-only arrays (seconds, for a plant's tick), where the cache holds the
+    writable ones' code."""
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -23,4 +25,4 @@ def vector(name: str, value, size: int, meaning: str) -> np.ndarray:
         raise StepInputError(f"{name} has shape {array.shape}: give {size} numbers ({meaning})")
     if not np.all(np.isfinite(array)):
         raise StepInputError(f"{name} = {array.tolist()}: every entry must be finite")
-    return np.ascontiguousarray(array)
+    return np.require(array, requirements=("C_CONTIGUOUS", "WRITEABLE"))

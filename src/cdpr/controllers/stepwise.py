@@ -54,7 +54,9 @@ class Stepwise:
             reference = self.reference(t)
         else:
             try:
-                reference = np.ascontiguousarray(reference, dtype=float)
+                reference = np.require(  # a read-only array would compile a step apart
+                    np.asarray(reference, dtype=float), requirements=("C_CONTIGUOUS", "WRITEABLE")
+                )
             except (TypeError, ValueError):
                 reference = np.full((), np.nan)
             if reference.shape != shape or not np.all(np.isfinite(reference)):

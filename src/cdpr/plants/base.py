@@ -97,10 +97,10 @@ def checked_step(plant: str, state, size: int, u, n: int, what: str = "tensions 
     """(state, u) of a plant's step as float arrays: a state of ``size`` entries (as
     ``initial_state`` makes) and ``n`` finite inputs (``what``: their name and unit), else a
     one-line ``StepInputError`` naming the plant (its name) and the argument (the compiled
-    kernels check no sizes)."""
+    kernels check no sizes). Both contiguous and writable, copied where not (``vector``)."""
     from ..step_inputs import StepInputError, vector
 
-    state = np.asarray(state, dtype=float)
+    state = np.require(np.asarray(state, dtype=float), requirements=("C_CONTIGUOUS", "WRITEABLE"))
     if state.shape != (size,):
         raise StepInputError(
             f"{plant} plant: the state has shape {state.shape}, not ({size},): pose, rate "

@@ -275,13 +275,20 @@ class MassivePlant:
         return self.frequencies(eq)[0]
 
     # -- evaluation -----------------------------------------------------------------------
+    def _checked(self, state, u, kind) -> tuple[np.ndarray, np.ndarray]:
+        """(state, u) checked and as the kernels take them (``checked_step``); u is lengths
+        for ``CableInput.LENGTH``, else tensions."""
+        what = "lengths [m]" if kind is CableInput.LENGTH else "tensions [N]"
+        return checked_step("massive", state, self.model.state_size, u, self.model.n, what)
+
     def _evaluate(self, state, u, kind):
+        state, u = self._checked(state, u, kind)
         step = self._work.step
         out = np.empty_like(state)
         self._failure.substep[0] = -1  # not in a step
         status = kernel.massive_rhs(
             state,
-            np.asarray(u, dtype=float),
+            u,
             int(kind),
             self.model.params,
             out,
@@ -349,8 +356,7 @@ class MassivePlant:
                 "massive plant: call initial_state(pose) before advance (it finds the start "
                 "equilibrium and chooses the integrator's step)"
             )
-        what = "lengths [m]" if kind is CableInput.LENGTH else "tensions [N]"
-        state, u = checked_step("massive", state, self.model.state_size, u, self.model.n, what)
+        state, u = self._checked(state, u, kind)
         params = self.tick if kind == self.kind else self.tick._replace(law=int(kind))
         return self.step(state, u, params)
 
