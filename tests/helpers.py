@@ -59,6 +59,23 @@ def assert_same_run(a, b, tol: float, pose_tol: float | None = None) -> None:
         assert worst <= pose_tol, f"pose: {worst:.3g} > {pose_tol:.3g}"
 
 
+def made_result(t, pose, reference, cables: int = 4) -> cdpr.Result:
+    """A result with the given time, pose and reference, and nothing else recorded."""
+    ticks = len(t)
+    zeros = np.zeros((ticks, cables))
+    return cdpr.Result(
+        t=t,
+        pose=pose,
+        velocity=np.zeros((ticks, 3)),
+        reference=reference,
+        tensions_commanded=zeros,
+        tensions_end=zeros,
+        tensions_min=zeros,
+        feasible=np.ones(ticks, dtype=bool),
+        slack=np.zeros((ticks, cables), dtype=bool),
+    )
+
+
 def mirrored(scenario: cdpr.Scenario, axis_y: float) -> cdpr.Scenario:
     """The scenario mirrored about the vertical line y = axis_y (cable order kept)."""
     tr = scenario.trajectory

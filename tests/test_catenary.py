@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from cdpr.cable import catenary, unstretched_length
+from cdpr.cable import CableProperties, catenary, unstretched_length
 
 EA, RHOA, G = 150360.0, 4.19e-2, 9.81
 
@@ -68,3 +68,13 @@ def test_vertical_and_bad_inputs():
         catenary((1.0, 0.0), -1.0, EA, RHOA, G)
     with pytest.raises(ValueError, match="end_tension"):
         unstretched_length((1.0, 0.0), 0.0, EA, RHOA, G)
+
+
+@pytest.mark.parametrize("area", [1e-6, 1.26e-5, 1e-3])  # [m²]: a 4 mm wire rope's is 1.26e-5
+def test_the_axial_wave_speed_is_the_bar_speed_whatever_the_section(area):
+    """Steel (E = 200 GPa, ρ = 7850 kg/m³): EA / ρA = E / ρ for every section, so the axial
+    waves run at the thin bar's √(E/ρ) = 5047.5 m/s (a handbook's figure for steel: about
+    5000-5200 m/s); the paper's cable (EA = 150360 N, ρA = 0.0419 kg/m) at 1894.3 m/s."""
+    steel = CableProperties(EA=200e9 * area, rhoA=7850.0 * area)
+    assert steel.wave_speed == pytest.approx(5047.5, abs=0.05)
+    assert CableProperties(EA=150360.0, rhoA=4.19e-2).wave_speed == pytest.approx(1894.3, abs=0.05)

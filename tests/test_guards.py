@@ -126,3 +126,52 @@ def test_a_result_made_before_the_controllers_followed_the_length_law_reruns_as_
     pinned, _, notes = old.stored_run("old.nc")
     assert pinned.controller.model.length_law == "paper"
     assert len(notes) == 1 and "always inverted the paper's length law" in notes[0]
+
+
+class FailedStep(Exception):
+    """A plant's failure as ``explain`` reads it: (|ω h|, the scheme's limit) or None."""
+
+    def __init__(self, stability=None):
+        super().__init__("failed")
+        self.stability = stability
+
+
+def explained(error: np.ndarray, stability=None) -> str:
+    """The diagnosis of case 1's robot failing at the last of 1 ms ticks, the EE held at its
+    regular start pose with this position error [m] along y."""
+    from helpers import made_result
+
+    from cdpr.diagnosis import explain
+    from cdpr.system import build
+
+    t = np.arange(len(error)) * 1e-3
+    reference = np.tile([22.5, 5.0, 0.0], (len(t), 1))
+    pose = reference - np.column_stack([error, 0 * t, 0 * t])
+    system = build(cdpr.load("paper-case1"), "massless")
+    return explain(system, made_result(t, pose, reference), float(t[-1]), FailedStep(stability))
+
+
+def test_a_failure_is_told_a_slow_loss_of_control_a_sudden_event_or_the_steps_fault():
+    """An error growing as 0.1 mm · 1000^(t / 0.5 s) grew tenfold over the last 0.5/3 s (the
+    exponential's own time): a loss of control; an error that jumps from 1 to 100 mm within
+    the last 5 ms: a sudden event; a step beyond its scheme's limit is blamed first, and
+    one within it is said to be within it."""
+    t = np.arange(501) * 1e-3
+    growing = 1e-4 * 1000.0 ** (t / 0.5)
+    slow = explained(growing)
+    # the last tick at most a tenth of the end's: t = 0.333 s, 0.1 mm · 1000^0.666 = 9.95 mm
+    assert "grew from 9.95 mm at t = 0.333 s to 100 mm at the failure" in slow
+    assert "the closed loop lost control: the error grew over 0.167 s" in slow
+    jump = np.where(t < 0.4955, 1e-3, 0.1)
+    sudden = explained(jump)
+    assert "a sudden event" in sudden and "lost control" not in sudden
+    within = explained(growing, stability=(1.0, 2.83))
+    assert (
+        "within its stability limit (|ω h| = 1.00 ≤ 2.83), so the closed loop lost control"
+        in within
+    )
+    beyond = explained(jump, stability=(3.1, 2.83))
+    assert (
+        "the plant step is at fault: |ω h| = 3.10 is beyond its scheme's stability limit 2.83"
+        in beyond
+    )

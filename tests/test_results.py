@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 import pytest
-from helpers import RESULT_ARRAYS
+from helpers import RESULT_ARRAYS, made_result
 
 import cdpr
 from cdpr.results import FORMAT_VERSION, Result, ResultFileError, _jsonable, atomic_write
@@ -261,3 +261,46 @@ def test_a_run_stopped_while_it_writes_its_csv_leaves_no_temporary(sig, tmp_path
     assert process.returncode == expected, stderr
     assert (out / "massless.nc").is_file() and not (out / "massless.csv").exists()
     assert sorted(p.name for p in out.iterdir()) == ["massless.csv-metadata.json", "massless.nc"]
+
+
+def test_the_error_metrics_of_a_known_error():
+    """An error of 3 sin(2πt / 0.5 s) mm in y and 4 mm in z over four whole periods, θ 0.06 rad
+    behind: |e|² = 9 sin² + 16 mm², so its rms is √(9/2 + 16) mm (the mean of sin² over whole
+    periods is 1/2, exactly on equally spaced samples) and its largest value 5 mm (at the
+    samples where sin = ±1); the orientation error is θ* − θ = +0.06 rad and takes no part
+    in the position metrics."""
+    t = np.arange(2000) * 1e-3
+    reference = np.column_stack([10.0 + t, np.full_like(t, 5.0), np.full_like(t, 0.1)])
+    error = np.column_stack(
+        [3e-3 * np.sin(2 * np.pi * t / 0.5), np.full_like(t, 4e-3), 0.06 + 0 * t]
+    )
+    r = made_result(t, reference - error, reference)
+    assert r.rms_tracking_error == pytest.approx(np.sqrt(4.5 + 16.0) * 1e-3, rel=1e-12)
+    assert r.max_tracking_error == pytest.approx(5e-3, rel=1e-12)
+    np.testing.assert_allclose(r.orientation_error, 0.06, rtol=0, atol=1e-15)
+    empty = made_result(np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)))
+    assert np.isnan(empty.rms_tracking_error) and np.isnan(empty.max_tracking_error)
+
+
+def test_the_recorded_reference_is_the_papers_circle_under_its_motion_law():
+    """Case 1's recorded reference: on the circle of radius 2.5 m about (20, 5) m at every tick
+    (1e-12 m), from the start angle 0 once round counter-clockwise back to (22.5, 5) m, at
+    constant orientation 0; its speed within v_max = 12 m/s and its acceleration within
+    a_max = 27 m/s² along the path, and v_max²/r across it at the cruise (finite differences
+    of the 1 ms record: 1 % for their own error)."""
+    r = cdpr.simulate(cdpr.load("paper-case1"), "massless")
+    p, theta = r.reference[:, :2], r.reference[:, 2]
+    np.testing.assert_allclose(np.linalg.norm(p - [20.0, 5.0], axis=1), 2.5, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(p[0], [22.5, 5.0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(p[-1], [22.5, 5.0], rtol=0, atol=1e-9)
+    assert np.all(theta == 0.0)
+    angle = np.unwrap(np.arctan2(p[:, 1] - 5.0, p[:, 0] - 20.0))
+    assert np.all(np.diff(angle) >= -1e-12)  # counter-clockwise, never back
+    assert angle[-1] - angle[0] == pytest.approx(2 * np.pi, abs=1e-9)
+    dt = np.diff(r.t)
+    speed = np.linalg.norm(np.diff(p, axis=0), axis=1) / dt
+    assert 12.0 * 0.99 <= speed.max() <= 12.0 * 1.01  # it cruises at v_max
+    along = np.diff(speed) / dt[1:]  # the path's own acceleration, the law's
+    assert np.abs(along).max() <= 27.0 * 1.01
+    whole = np.linalg.norm(np.diff(p, 2, axis=0), axis=1) / dt[1:] ** 2
+    assert whole.max() == pytest.approx(12.0**2 / 2.5, rel=0.01)  # v_max² / r at the cruise
