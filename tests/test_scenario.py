@@ -1,5 +1,7 @@
 """Scenarios: built-ins as in the paper, overrides, TOML round trip, the bad-input corpus."""
 
+import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -167,3 +169,60 @@ def test_an_item_of_a_list_cannot_be_unset(key, message):
     with pytest.raises(ScenarioError) as raised:
         cdpr.load("paper-case2").override({}, unset=[key])
     assert str(raised.value) == message
+
+
+def ring(n: int, radii, centre=(0.0, 0.0)) -> list[list[float]]:
+    """n points on an ellipse of half-axes ``radii`` [m] about ``centre`` [m]."""
+    angle = np.linspace(0.0, 2 * np.pi, n, endpoint=False) + 0.1
+    return [[centre[0] + radii[0] * np.cos(a), centre[1] + radii[1] * np.sin(a)] for a in angle]
+
+
+CIRCLE_KEYS = ("trajectory.center", "trajectory.radius", "trajectory.start_angle")
+EDGES = {
+    "massive.modes": ({"massive.modes": 64}, {"massive.modes": 65}, "less than or equal to 64"),
+    "controller.model.modes": (
+        {"controller.kind": "model-based", "controller.model.modes": 64},
+        {"controller.kind": "model-based", "controller.model.modes": 65},
+        "less than or equal to 64",
+    ),
+    "simulation.substeps": (
+        {"simulation.substeps": 10_000},
+        {"simulation.substeps": 10_001},
+        "'auto' or less than or equal to 10000",
+    ),
+    "robot.anchors": (
+        {
+            "robot.anchors": ring(64, (19.0, 4.9), (20.0, 5.0)),
+            "robot.attachments": ring(64, (0.2, 0.2)),
+        },
+        {
+            "robot.anchors": ring(65, (19.0, 4.9), (20.0, 5.0)),
+            "robot.attachments": ring(65, (0.2, 0.2)),
+        },
+        "65 given; need 3 to 64 cables",
+    ),
+    "trajectory.points": (
+        {"trajectory.path": "waypoints", "trajectory.points": ring(1000, (2.0, 2.0), (20.0, 5.0))},
+        {"trajectory.path": "waypoints", "trajectory.points": ring(1001, (2.0, 2.0), (20.0, 5.0))},
+        "at most 1000 items",
+    ),
+}
+
+
+@pytest.mark.parametrize("field", EDGES)
+def test_each_documented_limit_runs_at_its_edge_and_is_refused_past_it(field):
+    """docs/scenario.md's limits: 64 modes (the plant's and the model-based controller's), 10 000
+    substeps, 64 cables, 1000 waypoints. At the limit a scenario loads and runs three ticks on
+    the plant the key is for; one past it is a one-line error naming the key and the limit."""
+    at, past, message = EDGES[field]
+    unset = CIRCLE_KEYS if "trajectory.points" in at else ()
+    base = cdpr.load("paper-case1")
+    scenario = base.override(at | {"simulation.duration": 0.003}, unset=unset)
+    plant = "massive" if "modes" in field else "massless"
+    with warnings.catch_warnings():  # 10 000 substeps: the warning that the run will be slow
+        warnings.simplefilter("ignore", RuntimeWarning)
+        result = cdpr.simulate(scenario, plant)
+    assert result.status == "ok" and len(result.t) == 4
+    with pytest.raises(cdpr.ScenarioError, match=re.escape(message)) as info:
+        base.override(past, unset=unset)
+    assert str(info.value).startswith(field) and "\n" not in str(info.value)
