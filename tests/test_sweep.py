@@ -121,7 +121,8 @@ LOCAL_SWEEP = pytest.mark.xdist_group("local-sweep")
 @pytest.fixture(scope="module")
 def local_sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("local") / "sweep"
-    done = cdpr_cli("sweep", *GRID, "--keep-series", "--out", str(out), cwd=out.parent)
+    options = ["--keep-series", "--metric", "rms_tracking_error", "--workers", "1"]
+    done = cdpr_cli("sweep", *GRID, *options, "--out", str(out), cwd=out.parent)
     assert done.returncode == 0, done.stderr
     return out
 
@@ -130,8 +131,9 @@ def local_sweep(tmp_path_factory):
 def test_local_sweep_writes_points_summary_and_figure(local_sweep):
     rows = summary(local_sweep)
     assert len(rows) == 4 and all(r["status"] == "ok" for r in rows)
-    for name in ("summary.csv", "rows.jsonl", "sweep.json", "sweep-max_tracking_error.png"):
-        assert (local_sweep / name).is_file()
+    for name in ("summary.csv", "rows.jsonl", "sweep.json", "sweep-rms_tracking_error.png"):
+        assert (local_sweep / name).is_file()  # the figure of --metric, and only it
+    assert not (local_sweep / "sweep-max_tracking_error.png").exists()
     grid = cdpr.open_sweep(local_sweep)  # one dimension per swept key, and the plant
     assert grid.max_tracking_error.dims == ("controller.natural_frequency", "plant")
     assert grid.max_tracking_error.attrs["units"] == "m"
@@ -152,6 +154,7 @@ def test_local_sweep_writes_points_summary_and_figure(local_sweep):
     # exact, across processes: each loads the kernels the session's warm-up
     # cached (conftest), so the compile state is part of the set-up
     assert point["max_tracking_error"] == direct.max_tracking_error
+    assert point["rms_tracking_error"] == direct.rms_tracking_error
     stored = cdpr.Result.load(local_sweep / "series" / f"{point['index']:04d}-massive.nc")
     np.testing.assert_array_equal(stored.pose, direct.pose)
 

@@ -342,3 +342,44 @@ def test_poses_outside_the_reach_of_a_cable_are_marked_not_evaluated():
 def test_the_default_step_puts_about_150_poses_across_the_frame():
     assert default_step(cdpr.load("paper-case1").make_robot()) == 0.25
     assert default_step(cdpr.load("paper-case2").make_robot()) == 0.05
+
+
+def test_a_region_at_several_orientations_without_frequencies_from_the_command_line(tmp_path):
+    """``cdpr workspace paper-case2 --step 0.5 --region 3:7,0.5:2 --orientation=-0.3:0.3:3
+    --no-frequencies --workers 1``: the grid is the region's, 9 × 4 positions, at the three
+    orientations; each pose's massless feasibility is a linear program's at its orientation;
+    the area counts the positions feasible at every orientation, 0.25 m² each (measured: 11,
+    36 and 11 feasible at −0.3, 0 and 0.3 rad, 5 at all three); no frequency is computed."""
+    from helpers import invoke
+
+    out = tmp_path / "map"
+    done = invoke(
+        "workspace", "paper-case2", "--step", "0.5", "--region", "3:7,0.5:2",
+        "--orientation=-0.3:0.3:3", "--no-frequencies", "--workers", "1", "--out", str(out),
+    )  # fmt: skip
+    assert done.exit_code == 0, done.output
+    mapped = cdpr.load_workspace(out / "workspace.nc")
+    ds = mapped.dataset
+    np.testing.assert_allclose(ds.y.values, 3.0 + 0.5 * np.arange(9), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ds.z.values, 0.5 + 0.5 * np.arange(4), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ds.theta.values, [-0.3, 0.0, 0.3], rtol=0, atol=1e-15)
+    scenario = cdpr.load("paper-case2")
+    robot, weight = scenario.make_robot(), np.array([0.0, scenario.robot.mass * G, 0.0])
+    feasible = np.array(
+        [
+            [
+                [
+                    lp_margin(robot.structure_matrix(np.array([y, z, th])), weight, 500.0, 4000.0)
+                    > 0
+                    for y in ds.y.values
+                ]  # fmt: skip
+                for z in ds.z.values
+            ]
+            for th in ds.theta.values
+        ]
+    )
+    np.testing.assert_array_equal(ds.feasible_massless.values.astype(bool), feasible)
+    everywhere = feasible.all(axis=0).sum()
+    assert 0 < everywhere < feasible[1].sum()  # the orientations matter
+    assert mapped.summary()["area_massless"] == pytest.approx(0.25 * everywhere, rel=1e-12)
+    assert np.isnan(ds.lowest_frequency.values).all() and np.isnan(ds.frequencies.values).all()
