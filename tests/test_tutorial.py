@@ -15,7 +15,6 @@ import cdpr
 pytestmark = pytest.mark.xdist_group("tutorial")  # one worker walks it once
 
 TUTORIAL = Path(__file__).parents[1] / "docs" / "tutorial.md"
-MAY_FAIL_CHECK = {"check"}  # `cdpr check` exits 1 when it finds a problem, as the text says
 
 
 def steps() -> list[tuple[str, str]]:
@@ -41,8 +40,9 @@ def walked(tmp_path_factory):
                     args = shlex.split(line, comments=True)
                     assert args[0] == "cdpr", line
                     done = invoke(*args[1:])
-                    allowed = {0, 1} if args[1] in MAY_FAIL_CHECK else {0}
-                    assert done.exit_code in allowed, (line, done.output[-2000:])
+                    # 0 for each: its two checks find no problem, as the text says (a
+                    # check that finds one exits 1)
+                    assert done.exit_code == 0, (line, done.output[-2000:])
             else:
                 exec(compile(text, str(TUTORIAL), "exec"), namespace)
     finally:
