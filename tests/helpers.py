@@ -62,15 +62,14 @@ def assert_same_run(a, b, tol: float, pose_tol: float | None = None) -> None:
 def made_result(t, pose, reference, cables: int = 4) -> cdpr.Result:
     """A result with the given time, pose and reference, and nothing else recorded."""
     ticks = len(t)
-    zeros = np.zeros((ticks, cables))
     return cdpr.Result(
         t=t,
         pose=pose,
         velocity=np.zeros((ticks, 3)),
         reference=reference,
-        tensions_commanded=zeros,
-        tensions_end=zeros,
-        tensions_min=zeros,
+        tensions_commanded=np.zeros((ticks, cables)),
+        tensions_end=np.zeros((ticks, cables)),
+        tensions_min=np.zeros((ticks, cables)),
         feasible=np.ones(ticks, dtype=bool),
         slack=np.zeros((ticks, cables), dtype=bool),
     )

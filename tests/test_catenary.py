@@ -70,7 +70,7 @@ def test_vertical_and_bad_inputs():
         unstretched_length((1.0, 0.0), 0.0, EA, RHOA, G)
 
 
-@pytest.mark.parametrize("area", [1e-6, 1.26e-5, 1e-3])  # [m²]: a 4 mm wire rope's is 1.26e-5
+@pytest.mark.parametrize("area", [1e-6, 1.26e-5, 1e-3])  # [m²]: a 4 mm rod's is 1.26e-5
 def test_the_axial_wave_speed_is_the_bar_speed_whatever_the_section(area):
     """Steel (E = 200 GPa, ρ = 7850 kg/m³): EA / ρA = E / ρ for every section, so the axial
     waves run at the thin bar's √(E/ρ) = 5047.5 m/s (a handbook's figure for steel: about

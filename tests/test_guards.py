@@ -152,8 +152,8 @@ def explained(error: np.ndarray, stability=None) -> str:
 
 
 def test_a_failure_is_told_a_slow_loss_of_control_a_sudden_event_or_the_steps_fault():
-    """An error growing as 0.1 mm · 1000^(t / 0.5 s) grew tenfold over the last 0.5/3 s (the
-    exponential's own time): a loss of control; an error that jumps from 1 to 100 mm within
+    """An error growing as 0.1 mm · 1000^(t / 0.5 s) grew tenfold over the last 0.5/3 s (its
+    tenfold time): a loss of control; an error that jumps from 1 to 100 mm within
     the last 5 ms: a sudden event; a step beyond its scheme's limit is blamed first, and
     one within it is said to be within it."""
     t = np.arange(501) * 1e-3

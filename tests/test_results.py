@@ -285,9 +285,10 @@ def test_the_error_metrics_of_a_known_error():
 def test_the_recorded_reference_is_the_papers_circle_under_its_motion_law():
     """Case 1's recorded reference: on the circle of radius 2.5 m about (20, 5) m at every tick
     (1e-12 m), from the start angle 0 once round counter-clockwise back to (22.5, 5) m, at
-    constant orientation 0; its speed within v_max = 12 m/s and its acceleration within
-    a_max = 27 m/s² along the path, and v_max²/r across it at the cruise (finite differences
-    of the 1 ms record: 1 % for their own error)."""
+    constant orientation 0; along the path its speed reaches and keeps within v_max = 12 m/s,
+    its acceleration within a_max = 27 m/s² and its jerk within j_max = 122 m/s³, and across
+    it v_max²/r at the cruise (finite differences of the 1 ms record, whose own error is about
+    1e-6 of each: 1e-3 allowed)."""
     r = cdpr.simulate(cdpr.load("paper-case1"), "massless")
     p, theta = r.reference[:, :2], r.reference[:, 2]
     np.testing.assert_allclose(np.linalg.norm(p - [20.0, 5.0], axis=1), 2.5, rtol=0, atol=1e-12)
@@ -297,10 +298,12 @@ def test_the_recorded_reference_is_the_papers_circle_under_its_motion_law():
     angle = np.unwrap(np.arctan2(p[:, 1] - 5.0, p[:, 0] - 20.0))
     assert np.all(np.diff(angle) >= -1e-12)  # counter-clockwise, never back
     assert angle[-1] - angle[0] == pytest.approx(2 * np.pi, abs=1e-9)
-    dt = np.diff(r.t)
+    dt = 1e-3
+    np.testing.assert_allclose(np.diff(r.t), dt, rtol=1e-9)
     speed = np.linalg.norm(np.diff(p, axis=0), axis=1) / dt
-    assert 12.0 * 0.99 <= speed.max() <= 12.0 * 1.01  # it cruises at v_max
-    along = np.diff(speed) / dt[1:]  # the path's own acceleration, the law's
-    assert np.abs(along).max() <= 27.0 * 1.01
-    whole = np.linalg.norm(np.diff(p, 2, axis=0), axis=1) / dt[1:] ** 2
-    assert whole.max() == pytest.approx(12.0**2 / 2.5, rel=0.01)  # v_max² / r at the cruise
+    assert 12.0 * (1 - 1e-3) <= speed.max() <= 12.0 * (1 + 1e-3)  # it cruises at v_max
+    along = np.diff(speed) / dt  # the path's own acceleration and jerk: the law's
+    assert np.abs(along).max() <= 27.0 * (1 + 1e-3)
+    assert np.abs(np.diff(along)).max() / dt <= 122.0 * (1 + 1e-3)
+    whole = np.linalg.norm(np.diff(p, 2, axis=0), axis=1) / dt**2
+    assert whole.max() == pytest.approx(12.0**2 / 2.5, rel=1e-3)  # v_max² / r at the cruise

@@ -220,7 +220,7 @@ def test_each_documented_limit_runs_at_its_edge_and_is_refused_past_it(field):
     scenario = base.override(at | {"simulation.duration": 0.003}, unset=unset)
     plant = "massive" if "modes" in field else "massless"
     with warnings.catch_warnings():  # 10 000 substeps: the warning that the run will be slow
-        warnings.simplefilter("ignore", RuntimeWarning)
+        warnings.filterwarnings("ignore", "plant step .* is below simulation.min_step")
         result = cdpr.simulate(scenario, plant)
     assert result.status == "ok" and len(result.t) == 4
     with pytest.raises(cdpr.ScenarioError, match=re.escape(message)) as info:

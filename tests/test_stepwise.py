@@ -101,9 +101,33 @@ def test_a_plants_advance_refuses_bad_input_in_one_line():
         (massless, np.zeros(5), np.full(4, 1000.0), r"state has shape \(5,\), not \(6,\)"),
     ]
     for plant, state_, tensions, message in cases:
-        with pytest.raises(cdpr.StepInputError, match=message) as info:
-            plant.advance(state_, tensions)
-        assert "\n" not in str(info.value)
+        steps = [plant.advance, plant.outputs] + ([plant.rhs] if plant is massive else [])
+        for step in steps:
+            with pytest.raises(cdpr.StepInputError, match=message) as info:
+                step(state_, tensions)
+            assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("plant", ["massless", "massive"])
+@pytest.mark.parametrize("forces", [np.full(3, 1000.0), np.array([1e3, np.nan, 1e3, 1e3])])
+def test_an_open_loop_input_the_plant_cannot_take_fails_the_run_with_its_partial_result(
+    plant, forces
+):
+    """An open-loop callable that gives three tensions for four cables, or a NaN, from
+    t = 0.05 s: on either plant a SimulationError saying the plant cannot take the command,
+    with the ticks before it kept (the plants' outputs used to let it escape, as a bare
+    StepInputError or a ValueError of the recorder)."""
+    scenario = short("pid")
+    start = cdpr.make_plant(scenario, "massive")
+    start.initial_state(scenario.make_trajectory()(0.0)[0])
+    held = np.array(start.start.tensions)
+
+    def tensions(t):
+        return held if t < 0.05 - 1e-9 else forces
+
+    with pytest.raises(cdpr.SimulationError, match="the plant cannot take the command") as info:
+        cdpr.simulate(scenario, plant, open_loop=tensions)
+    assert 45 <= len(info.value.result.t) <= 51
 
 
 def read_only(values) -> np.ndarray:
@@ -114,8 +138,9 @@ def read_only(values) -> np.ndarray:
 
 def test_read_only_arrays_step_the_cached_kernels_and_compile_nothing():
     """Arrays a user cannot write (a plant's initial_lengths, a reference kept from a frozen
-    record) go through every face on the kernels the session's warm-up cached: numba types a
-    read-only array apart, and compiling a massive tick for one took 8 s."""
+    record) go through each controller's step and each plant's advance, outputs and rhs, on
+    the kernels the session's warm-up cached: numba types a read-only array apart, and
+    compiling a massive tick for one took 8 s."""
     from numba.core import event
 
     compiled = []
@@ -143,7 +168,10 @@ def test_read_only_arrays_step_the_cached_kernels_and_compile_nothing():
         tensions = read_only(massive.start.tensions)
         massive.advance(state, tensions)
         massive.outputs(state, tensions)
+        massive.rhs(state, tensions)
         massive.advance_lengths(state, massive.initial_lengths)
+        massive.outputs_lengths(state, massive.initial_lengths)
+        massive.step(state, tensions, massive.half_tick())
     assert not compiled, compiled
 
 

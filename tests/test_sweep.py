@@ -121,7 +121,7 @@ LOCAL_SWEEP = pytest.mark.xdist_group("local-sweep")
 @pytest.fixture(scope="module")
 def local_sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("local") / "sweep"
-    options = ["--keep-series", "--metric", "rms_tracking_error", "--workers", "1"]
+    options = ["--keep-series", "--metric", "rms_tracking_error"]  # threads: one per core
     done = cdpr_cli("sweep", *GRID, *options, "--out", str(out), cwd=out.parent)
     assert done.returncode == 0, done.stderr
     return out
@@ -340,11 +340,13 @@ def test_dry_run_prints_size_time_and_storage_and_runs_nothing(tmp_path):
     done = cdpr_cli(
         "sweep", "paper-case2", "--vary", "controller.natural_frequency=log:2:20:100",
         "--vary", "robot.scale=0.2,0.25", "--set", "simulation.duration=0.3",
-        "--plant", "both", "--dry-run", "--out", str(tmp_path / "sweep"), cwd=tmp_path,
+        "--plant", "both", "--workers", "3", "--dry-run", "--out", str(tmp_path / "sweep"),
+        cwd=tmp_path,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert "400 points (200 grid points × 2 plants)" in done.stdout
-    assert "estimated wall time" in done.stdout and "storage: summary" in done.stdout
+    assert "estimated wall time on 3 worker thread(s)" in done.stdout
+    assert "storage: summary" in done.stdout
     assert not (tmp_path / "sweep").exists()
 
 

@@ -379,7 +379,7 @@ def test_a_region_at_several_orientations_without_frequencies_from_the_command_l
         ]
     )
     np.testing.assert_array_equal(ds.feasible_massless.values.astype(bool), feasible)
-    everywhere = feasible.all(axis=0).sum()
-    assert 0 < everywhere < feasible[1].sum()  # the orientations matter
+    everywhere = feasible.all(axis=0).sum()  # the orientations matter: fewer than at θ = 0
+    assert list(feasible.sum(axis=(1, 2))) == [11, 36, 11] and everywhere == 5
     assert mapped.summary()["area_massless"] == pytest.approx(0.25 * everywhere, rel=1e-12)
     assert np.isnan(ds.lowest_frequency.values).all() and np.isnan(ds.frequencies.values).all()

@@ -69,23 +69,20 @@ class PythonLoop:
                 )
             if k % recording.every == 0 or k == ticks:
                 outputs = (
-                    plant.outputs_lengths(state, lengths)
+                    taken(plant.outputs_lengths, state, lengths)
                     if lengths is not None
-                    else plant.outputs(state, forces)
+                    else taken(plant.outputs, state, forces)
                 )
                 rec.add(t, pose, velocity, reference, forces, feasible, outputs)
             if k % recording.shape_every == 0:
                 rec.add_shape(t, plant.cable_shapes(state, recording.shape_points))
             if k == ticks:
                 break
-            try:
-                state = (
-                    plant.advance_lengths(state, lengths)
-                    if lengths is not None
-                    else plant.advance(state, forces)
-                )
-            except StepInputError as exc:  # e.g. a controller's non-finite forces
-                raise PlantError(f"the plant cannot take the command: {exc}") from None
+            state = (
+                taken(plant.advance_lengths, state, lengths)
+                if lengths is not None
+                else taken(plant.advance, state, forces)
+            )
             if not np.all(np.isfinite(state[:6])):
                 raise PlantError("the end-effector state is not finite")
             if np.any(state[:2] < low) or np.any(state[:2] > high):
@@ -103,3 +100,12 @@ def _read_only(array) -> np.ndarray:
     view = np.asarray(array, dtype=float).view()
     view.flags.writeable = False
     return view
+
+
+def taken(step, state: np.ndarray, u: np.ndarray):
+    """A plant's ``step(state, u)`` (advance or outputs), a ``StepInputError`` (an input it
+    cannot take: an open-loop input of the wrong size, non-finite forces) as a PlantError."""
+    try:
+        return step(state, u)
+    except StepInputError as exc:
+        raise PlantError(f"the plant cannot take the command: {exc}") from None

@@ -278,7 +278,7 @@ class MassivePlant:
     def _checked(self, state, u, kind) -> tuple[np.ndarray, np.ndarray]:
         """(state, u) checked and as the kernels take them (``checked_step``); u is lengths
         for ``CableInput.LENGTH``, else tensions."""
-        what = "lengths [m]" if kind is CableInput.LENGTH else "tensions [N]"
+        what = "lengths [m]" if kind == CableInput.LENGTH else "tensions [N]"
         return checked_step("massive", state, self.model.state_size, u, self.model.n, what)
 
     def _evaluate(self, state, u, kind):
@@ -364,9 +364,8 @@ class MassivePlant:
         """The state after the interval of ``tick`` (a ``MassiveTick``, e.g. ``half_tick()``)
         with the input u held (tensions under the plant's length law)."""
         new = np.array(state, dtype=float)
-        status = face.advance_kernel(tick)(
-            tick, new, np.asarray(u, dtype=float), self._work, self._scratch, self._failure
-        )
+        u = np.require(np.asarray(u, dtype=float), requirements=("C_CONTIGUOUS", "WRITEABLE"))
+        status = face.advance_kernel(tick)(tick, new, u, self._work, self._scratch, self._failure)
         if status != Status.OK:
             raise self.failure(status, self._failure)
         return new

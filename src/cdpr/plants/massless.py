@@ -60,7 +60,7 @@ class MasslessPlant:
         return state[:3].copy(), state[3:6].copy()
 
     def outputs(self, state: np.ndarray, tensions: np.ndarray) -> PlantOutputs:
-        t = np.asarray(tensions, dtype=float)
+        _, t = checked_step("massless", state, 6, tensions, self.robot.n_cables)
         return PlantOutputs(t.copy(), t.copy(), np.zeros(t.shape, dtype=bool), t.copy())
 
     def cable_shapes(self, state: np.ndarray, points: int) -> np.ndarray:
