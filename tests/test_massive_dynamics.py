@@ -1,5 +1,7 @@
 """Dynamics of the massive plant: modal frequencies, energy, limits, symmetry, convergence."""
 
+import re
+
 import numpy as np
 import pytest
 from helpers import mirrored, permuted
@@ -269,3 +271,35 @@ def test_step_frequency_bounds_the_whole_plants_spectrum(case, modes, end_force)
     whole = np.abs(np.linalg.eigvals(plant.jacobian(eq.state, eq.unstretched_lengths))).max()
     estimate = plant.highest_frequency(eq)
     assert whole <= estimate <= 1.01 * whole
+
+
+@pytest.mark.parametrize(
+    ("case", "stable", "diverges_at"),
+    [("paper-case1", 8, (2.90, 3.00)), ("paper-case2", 2, (0.005, 0.05))],
+)
+def test_one_rk4_step_per_1_ms_tick_holds_the_papers_modes_up_to_its_limit(
+    case, stable, diverges_at
+):
+    """docs/model.md's departure: the paper's solver (RK4, one 1 ms step per tick) holds case 1
+    up to m = 8 and case 2 up to m = 2; one mode more and the whole run diverges (case 1 at
+    t = 2.96 s, case 2 at 0.011 s, measured). The plant's spectrum says the same against
+    RK4's stability interval on the imaginary axis, |ω h| ≤ 2√2 (the scheme's, not cdpr's)."""
+    import warnings
+
+    for modes in (stable, stable + 1):
+        s = cdpr.load(case).override(
+            {"massive.modes": modes, "massive.integrator": "rk4", "simulation.substeps": 1}
+        )
+        plant = cdpr.make_plant(s, "massive")
+        plant.initial_state(s.make_trajectory()(0.0)[0])
+        omega_h = plant.integration.notes["omega_step"]
+        assert (omega_h <= 2 * np.sqrt(2)) == (modes == stable), (modes, omega_h)
+        with warnings.catch_warnings():  # the unstable step's own warning
+            warnings.filterwarnings("ignore", ".*exceeds RK4's stability limit")
+            if modes == stable:
+                assert cdpr.simulate(s, "massive").status == "ok"
+                continue
+            with pytest.raises(cdpr.SimulationError, match="runaway in RK4") as info:
+                cdpr.simulate(s, "massive")
+        t = float(re.search(r"at t = ([\d.]+) s", str(info.value)).group(1))
+        assert diverges_at[0] < t < diverges_at[1]
