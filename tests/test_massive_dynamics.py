@@ -303,3 +303,13 @@ def test_one_rk4_step_per_1_ms_tick_holds_the_papers_modes_up_to_its_limit(
                 cdpr.simulate(s, "massive")
         t = float(re.search(r"at t = ([\d.]+) s", str(info.value)).group(1))
         assert diverges_at[0] < t < diverges_at[1]
+
+
+def test_cable_damping_drags_on_the_closed_loop_as_the_departures_table_says():
+    """docs/model.md, departures: case 1 at ωn = 10, the PID's largest error 22.1 mm without
+    damping, 25.5 mm at c = 0.1 and 154 mm at 1 N·s/m² (each to its last digit; measured
+    22.117, 25.475, 154.36 mm)."""
+    base = cdpr.load("paper-case1").override({"controller.natural_frequency": 10.0})
+    for damping, documented, digit in ((0.0, 22.1, 0.1), (0.1, 25.5, 0.1), (1.0, 154.0, 1.0)):
+        run = cdpr.simulate(base.override({"cables.damping": damping}), "massive")
+        assert abs(1e3 * run.max_tracking_error - documented) <= digit / 2, damping
