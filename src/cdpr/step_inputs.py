@@ -11,11 +11,16 @@ class StepInputError(ValueError):
     """An input of a controller's ``step`` or a plant's ``advance`` that it cannot take."""
 
 
+def kernel_array(value) -> np.ndarray:
+    """``value`` as a contiguous, writable float array, as the kernels take it, copied only
+    where it is not: numba compiles a kernel apart for read-only arrays (seconds, for a
+    plant's tick), where the cache holds the writable ones' code."""
+    return np.require(np.asarray(value, dtype=float), requirements=("C_CONTIGUOUS", "WRITEABLE"))
+
+
 def vector(name: str, value, size: int, meaning: str) -> np.ndarray:
-    """``value`` as a contiguous, writable float array of ``size`` finite entries (``meaning``
-    says what they are, for the message). A read-only array is copied: numba compiles a kernel
-    apart for read-only arrays (seconds, for a plant's tick), where the cache holds the
-    writable ones' code."""
+    """``value`` as a ``kernel_array`` of ``size`` finite entries (``meaning`` says what they
+    are, for the message)."""
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -25,4 +30,4 @@ def vector(name: str, value, size: int, meaning: str) -> np.ndarray:
         raise StepInputError(f"{name} has shape {array.shape}: give {size} numbers ({meaning})")
     if not np.all(np.isfinite(array)):
         raise StepInputError(f"{name} = {array.tolist()}: every entry must be finite")
-    return np.require(array, requirements=("C_CONTIGUOUS", "WRITEABLE"))
+    return kernel_array(array)

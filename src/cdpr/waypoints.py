@@ -179,22 +179,27 @@ class WaypointPath:
             per_segment *= 2
         object.__setattr__(self, "table", (u, arc, table))
 
-    def _derivatives(self, u: np.ndarray, speed_only: bool = False):
-        """(p, p', p'') at u from the curve's polynomial pieces (one search for all three);
-        with ``speed_only`` |p'| alone (the arc length's integrand: the same p', by the same
-        operations, without p and p'')."""
+    def _pieces(self, u: np.ndarray):
+        """(rows, x, degree) at u: the coefficients of each u's polynomial piece (highest
+        first), u's offset in its piece, and the pieces' degree (one search for all)."""
         breaks, c = self.curve.x, self.curve.c  # c: (degree + 1, pieces, 2), highest first
         piece = np.clip(np.searchsorted(breaks, u, side="right") - 1, 0, len(breaks) - 2)
-        x = (u - breaks[piece])[..., None]
-        degree = len(c) - 1
-        rows = c[:, piece]
+        return c[:, piece], (u - breaks[piece])[..., None], len(c) - 1
+
+    @staticmethod
+    def _tangent(rows, x, degree: int) -> np.ndarray:
+        """p' by Horner's scheme on the pieces' ``rows`` at offsets ``x`` (``_pieces``)."""
         d1 = degree * rows[0]
-        for i in range(1, degree):  # Horner's scheme for p'
+        for i in range(1, degree):
             d1 = d1 * x + (degree - i) * rows[i]
-        if speed_only:
-            return np.sqrt(d1[..., 0] ** 2 + d1[..., 1] ** 2)
+        return d1
+
+    def _derivatives(self, u: np.ndarray):
+        """(p, p', p'') at u from the curve's polynomial pieces."""
+        rows, x, degree = self._pieces(u)
+        d1 = self._tangent(rows, x, degree)
         position, d2 = rows[0], degree * (degree - 1) * rows[0]
-        for i in range(1, degree + 1):  # and for p and p''
+        for i in range(1, degree + 1):  # Horner's scheme for p and p''
             power = degree - i
             position = position * x + rows[i]
             if power >= 2:
@@ -202,8 +207,9 @@ class WaypointPath:
         return position, d1, d2
 
     def _speed(self, u: np.ndarray) -> np.ndarray:
-        """|dp/du| [-]."""
-        return self._derivatives(u, speed_only=True)
+        """|dp/du| [-]: the arc length's integrand, p' alone."""
+        d1 = self._tangent(*self._pieces(u))
+        return np.sqrt(d1[..., 0] ** 2 + d1[..., 1] ** 2)
 
     def _arc_from(self, start, end, nodes, weights) -> np.ndarray:
         """∫ |p'(u)| du from ``start`` to ``end`` (arrays) by Gauss–Legendre [m]."""

@@ -20,7 +20,7 @@ from numbers import Real
 
 import numpy as np
 
-from ..step_inputs import StepInputError, vector
+from ..step_inputs import StepInputError, kernel_array, vector
 
 
 class Stepwise:
@@ -54,9 +54,7 @@ class Stepwise:
             reference = self.reference(t)
         else:
             try:
-                reference = np.require(  # a read-only array would compile a step apart
-                    np.asarray(reference, dtype=float), requirements=("C_CONTIGUOUS", "WRITEABLE")
-                )
+                reference = kernel_array(reference)
             except (TypeError, ValueError):
                 reference = np.full((), np.nan)
             if reference.shape != shape or not np.all(np.isfinite(reference)):

@@ -97,10 +97,10 @@ def checked_step(plant: str, state, size: int, u, n: int, what: str = "tensions 
     """(state, u) of a plant's step as float arrays: a state of ``size`` entries (as
     ``initial_state`` makes) and ``n`` finite inputs (``what``: their name and unit), else a
     one-line ``StepInputError`` naming the plant (its name) and the argument (the compiled
-    kernels check no sizes). Both contiguous and writable, copied where not (``vector``)."""
-    from ..step_inputs import StepInputError, vector
+    kernels check no sizes). Both as the kernels take them (``step_inputs.kernel_array``)."""
+    from ..step_inputs import StepInputError, kernel_array, vector
 
-    state = np.require(np.asarray(state, dtype=float), requirements=("C_CONTIGUOUS", "WRITEABLE"))
+    state = kernel_array(state)
     if state.shape != (size,):
         raise StepInputError(
             f"{plant} plant: the state has shape {state.shape}, not ({size},): pose, rate "

@@ -20,6 +20,7 @@ from ..kernels import massive_plant as face
 from ..kernels.protocol import PlantFace, new_failure, new_outputs
 from ..kernels.status import Scheme, Status
 from ..robot import GRAVITY, Robot
+from ..step_inputs import kernel_array
 from .base import IntegrationInfo, PlantError, PlantOutputs, checked_step, compiled_face
 from .equilibrium import MEMO_SIZE, Equilibrium, memoised_equilibrium
 from .galerkin import GalerkinBasis
@@ -364,7 +365,7 @@ class MassivePlant:
         """The state after the interval of ``tick`` (a ``MassiveTick``, e.g. ``half_tick()``)
         with the input u held (tensions under the plant's length law)."""
         new = np.array(state, dtype=float)
-        u = np.require(np.asarray(u, dtype=float), requirements=("C_CONTIGUOUS", "WRITEABLE"))
+        u = kernel_array(u)
         status = face.advance_kernel(tick)(tick, new, u, self._work, self._scratch, self._failure)
         if status != Status.OK:
             raise self.failure(status, self._failure)
