@@ -51,15 +51,16 @@ def pytest_terminal_summary(terminalreporter, config):
 
 
 @pytest.fixture(scope="session")
-def fast_reproduction(tmp_path_factory):
-    """The output folder of ``cdpr reproduce --fast`` (the README's first command, fast),
-    run once for the session in-process."""
+def reproduction(tmp_path_factory):
+    """The output folder of ``cdpr reproduce`` (the README's first command, as written: 150
+    runs, about 20 s of CPU), run once for the session in-process; docs/control.md's tables
+    that come from it are checked against its ``results.json``."""
     from typer.testing import CliRunner
 
     from cdpr.cli import app
 
     out = tmp_path_factory.mktemp("reproduce")
-    done = CliRunner().invoke(app, ["reproduce", "--fast", "--out", str(out)])
+    done = CliRunner().invoke(app, ["reproduce", "--out", str(out)])
     assert done.exit_code == 0, done.output + done.stderr
     return out
 

@@ -21,8 +21,14 @@ class Importable(NamedTuple):
     a: float
 
 
+def flat_text(path: Path) -> str:
+    """A document's text with its line breaks (any run of white space) as one space: a figure
+    quoted across a line break is found."""
+    return " ".join(path.read_text().split())
+
+
 REPRODUCTION = pytest.mark.xdist_group("reproduction")
-"""Mark of the tests that read the session's ``fast_reproduction`` (conftest): under
+"""Mark of the tests that read the session's ``reproduction`` (conftest): under
 pytest-xdist one worker runs them all, and the reproduction once."""
 
 RESULT_ARRAYS = (

@@ -4,6 +4,7 @@ The commands run in-process (``typer``'s CliRunner); one test runs the installed
 in a subprocess, as a user's shell does.
 """
 
+import csv
 import json
 import re
 import shlex
@@ -13,7 +14,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from helpers import REPRODUCTION, invoke
+from helpers import REPRODUCTION, flat_text, invoke
 from pydantic import BaseModel
 from typer.testing import CliRunner
 
@@ -57,13 +58,11 @@ def test_readme_shows_commands():
 )
 def test_readme_command_runs(command, tmp_path, monkeypatch, request):
     args = shlex.split(command)[1:]
-    if args[0] == "reproduce":  # the session's fast reproduction ran exactly this command
-        assert (request.getfixturevalue("fast_reproduction") / "report.html").is_file()
+    if args[0] == "reproduce":  # the session's reproduction ran exactly this command
+        assert (request.getfixturevalue("reproduction") / "report.html").is_file()
         return
     if args[0] == "run" and "--duration" not in args:
         args += SHORT_RUN
-    if args[0] == "sweep":
-        args += ["--set", "simulation.duration=0.3"]
     files = re.findall(r"(examples/\S+\.toml)", command)
     files += [f"examples/{m}.py" for m in re.findall(r"examples\.(\w+):", command)]  # --controller
     for name in files:
@@ -152,10 +151,86 @@ def keeps_its_promise(args: list[str], folder: Path, stdout: str) -> None:
         (table,) = (folder / "cdpr-out" / "sweeps").glob("*/summary.csv")
         points = 9 * (3 if "controller.kind=pid,compensated,model-based" in args else 1)
         plant = option(args, "--plant", "massless")
-        rows = table.read_text().strip().splitlines()[1:]
+        rows = list(csv.DictReader(table.open()))
         assert len(rows) == points * (2 if plant == "both" else 1)
+        assert {row["status"] for row in rows} == {"ok"}
+        sweep_figures_hold(rows)
     else:
         raise AssertionError(f"the README shows `cdpr {command}`: say here what it promises")
+
+
+KINDS = ("pid", "compensated", "model-based")
+
+
+def sweep_figures_hold(rows: list[dict]) -> None:
+    """The figures the README and docs/control.md quote from the README's two sweeps over the
+    robot's size (case 1, ωn = 10 rad/s), computed from the sweep's table and formatted with
+    the digits the text gives them: the text must contain them."""
+    error = {  # [mm] by (plant, kind, scale)
+        (r["plant"], r.get("controller.kind", "pid"), float(r["robot.scale"])): 1e3
+        * float(r["max_tracking_error"])
+        for r in rows
+    }
+    scales = sorted({scale for _, _, scale in error})
+    assert scales[0] == 0.125 and scales[-1] == 2.0 and scales[6] == pytest.approx(1.0)
+    if ("massless", "pid", 1.0) in error:
+        size_figures_hold(error, scales)
+    else:
+        ticks = {
+            (r["controller.kind"], float(r["robot.scale"])): int(r["infeasible_ticks"])
+            for r in rows
+        }
+        controllers_by_size_figures_hold(error, ticks, scales)
+
+
+def size_figures_hold(error: dict, scales: list[float]) -> None:
+    """The PID on both plants over the robot's size (the README)."""
+    massless = [error["massless", "pid", s] for s in scales]
+    assert (
+        f"the massive-cable error rises from {error['massive', 'pid', 0.125]:.1f} mm (scale "
+        f"1/8) to {error['massive', 'pid', 1.0]:.0f} mm at the paper's size and "
+        f"{error['massive', 'pid', 2.0] / 1e3:.2f} m at twice that size, while the massless "
+        f"error stays within {min(massless):.1f}–{max(massless):.1f} mm" in flat_text(README)
+    )
+
+
+def controllers_by_size_figures_hold(error: dict, ticks: dict, scales: list[float]) -> None:
+    """The three controllers on massive cables over the robot's size (the README and
+    docs/control.md), against the PID on massless cables (simulated here)."""
+    readme, control = flat_text(README), flat_text(README.parent / "docs" / "control.md")
+    massless = {
+        s: 1e3
+        * package.simulate(
+            package.load("paper-case1").override({"robot.scale": s}), "massless"
+        ).max_tracking_error
+        for s in scales[:8]
+    }
+    assert "Up to the paper's size the compensating controllers stay below the massless PID's" in (
+        readme
+    )
+    assert "and the compensated one below the massless PID's error up to scale 1;" in control
+    for s in scales[:7]:  # to scale 1
+        assert error["massive", "compensated", s] < massless[s], s
+        assert error["massive", "model-based", s] < massless[s], s
+    assert error["massive", "compensated", scales[7]] > massless[scales[7]]  # not at 1.41
+    assert "the model-based controller stays below 0.04 mm up to scale 1.41" in control
+    assert all(error["massive", "model-based", s] < 0.04 for s in scales[:8])
+    at_2 = [error["massive", k, 2.0] for k in KINDS]
+    assert "every controller fails, because the demanded tensions leave [500, 4000] N" in readme
+    assert all(error["massive", k, scales[7]] < 50 < 100 < error["massive", k, 2.0] for k in KINDS)
+    assert all(ticks[k, 2.0] > 0 for k in KINDS)
+    assert all(ticks[k, 2.0] == pytest.approx(550, rel=0.05) for k in KINDS[1:])
+    assert (
+        "the demanded forces leave [500, 4000] N for ~550 ticks and every controller misses by "
+        f"{round(min(at_2), -1):.0f}–{round(max(at_2), -1):.0f} mm" in control
+    )
+    for s in (s for s in scales if s < 0.35):
+        assert error["massive", "compensated", s] < error["massive", "model-based", s], s
+    assert (
+        "Below scale 0.35 the compensated controller is the more accurate one "
+        f"({error['massive', 'compensated', 0.125]:.4f} mm against "
+        f"{error['massive', 'model-based', 0.125]:.3f} mm at scale 1/8)" in control
+    )
 
 
 def test_run_writes_result_and_figures(tmp_path, monkeypatch):

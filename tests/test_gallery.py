@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import flat_text
 
 import cdpr
 from cdpr.preflight import check
@@ -67,8 +68,8 @@ def test_the_steel_rig_needs_commands_below_f_min_as_its_readme_says():
     ticks = Recording.of(rig, rig.duration).ticks + 1
     needed, short = needed_commands(rig, np.arange(ticks) * rig.controller.sample_time)
     clamped = cdpr.simulate(rig, "massive").infeasible_ticks
-    readme = " ".join((GALLERY / "README.md").read_text().split())
-    workspace = " ".join((GALLERY.parents[1] / "docs" / "workspace.md").read_text().split())
+    readme = flat_text(GALLERY / "README.md")
+    workspace = flat_text(GALLERY.parents[1] / "docs" / "workspace.md")
     numbers = f"{short.sum()} of the run's {ticks} ticks (down to {needed.min():.0f} N"
     assert numbers.replace("-", "−") in readme
     assert f"{short.sum()} of the {ticks} ticks" in workspace

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import invoke
+from helpers import flat_text, invoke
 from scipy.optimize import brentq
 from typer.testing import CliRunner
 
@@ -105,7 +105,7 @@ def test_the_check_judges_the_scenarios_own_controller():
     quoted = re.search(r"its commands clamp at f_min on\s+(\d+) ticks", TUTORIAL.read_text())
     assert clamped == int(quoted.group(1)) > 0
     (needs,) = [r for r in report.table if r[0].startswith("commands the motion needs")]
-    told = " ".join((ROOT / "docs" / "workspace.md").read_text().split())
+    told = flat_text(ROOT / "docs" / "workspace.md")
     assert (
         f"from t = {own.time:.2f} s on, although the plant needs {needs[1].split(' … ')[0]} N "
         f"or more: its run clamps on {clamped} ticks"
@@ -116,7 +116,7 @@ def test_the_tutorial_says_what_the_check_prints():
     """Its suspended robot: sound, no mode near the bandwidth (the EE's lowest, quoted in Hz,
     to its digits), the PID's error estimate to the millimetre; its six-cable robot: sound,
     the estimate to its digits."""
-    text = " ".join(TUTORIAL.read_text().split())
+    text = flat_text(TUTORIAL)
     three = check(tutorial_robot("three-cables.toml"))
     assert three.sound and "resonance" not in kinds(three)
     (row,) = [r for r in three.table if r[0].startswith("lowest natural frequency, EE")]

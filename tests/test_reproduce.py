@@ -47,8 +47,8 @@ def test_case2_is_much_closer_to_massless_than_case1(named):
 
 
 @pytest.mark.slow
-def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
-    names = {p.name for p in fast_reproduction.iterdir()}
+def test_reproduce_writes_report_figures_and_animation(reproduction):
+    names = {p.name for p in reproduction.iterdir()}
     for stem in (
         "fig2-paths",
         "fig3-tracking-error",
@@ -59,9 +59,9 @@ def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
     ):
         assert {f"{stem}.png", f"{stem}.svg"} <= names
     assert {"report.md", "report.html", "results.json", "animation-paper-case1.gif"} <= names
-    html = (fast_reproduction / "report.html").read_text()
+    html = (reproduction / "report.html").read_text()
     assert "data:image/png;base64," in html and "<img src='fig" not in html  # self-contained
-    md = (fast_reproduction / "report.md").read_text()
+    md = (reproduction / "report.md").read_text()
     # every image of report.md is in the page as its file's bytes, none left as a placeholder
     import base64
     import re
@@ -70,17 +70,17 @@ def test_reproduce_writes_report_figures_and_animation(fast_reproduction):
     embedded = re.findall(r'<img src="data:image/(?:png|gif);base64,([^"]+)"', html)
     assert len(linked) >= 7 and len(embedded) == len(linked) and "cdprfigure" not in html
     for name, data in zip(linked, embedded, strict=True):
-        assert base64.b64decode(data) == (fast_reproduction / name).read_bytes(), name
+        assert base64.b64decode(data) == (reproduction / name).read_bytes(), name
     assert "| verdict |" in md and "How to rerun" in md
     assert "## Compensating cable mass" in md and "### Ablation" in md
 
 
-def test_report_has_contents_that_link_its_sections_terms_and_the_animation(fast_reproduction):
+def test_report_has_contents_that_link_its_sections_terms_and_the_animation(reproduction):
     import re
 
     from PIL import Image
 
-    html = (fast_reproduction / "report.html").read_text()
+    html = (reproduction / "report.html").read_text()
     from urllib.parse import unquote
 
     links = [unquote(x) for x in re.findall(r'<a href="#([^"]+)"', html)]
@@ -88,13 +88,13 @@ def test_report_has_contents_that_link_its_sections_terms_and_the_animation(fast
     assert len(links) >= 8 and links == ids  # every section listed, every link lands
     assert "data:image/gif;base64," in html  # the animation, embedded
     assert "infeasible tick" in html and "docs/model.md" in html
-    with Image.open(fast_reproduction / "animation-paper-case1.gif") as gif:
+    with Image.open(reproduction / "animation-paper-case1.gif") as gif:
         assert gif.size[0] >= 800 and gif.n_frames > 20
 
 
 @pytest.mark.slow
-def test_a_report_value_equals_a_direct_simulate_result(fast_reproduction):
-    data = json.loads((fast_reproduction / "results.json").read_text())
+def test_a_report_value_equals_a_direct_simulate_result(reproduction):
+    data = json.loads((reproduction / "results.json").read_text())
     run = next(
         r
         for r in data["runs"]
@@ -104,7 +104,7 @@ def test_a_report_value_equals_a_direct_simulate_result(fast_reproduction):
     # exact, across processes: each loads the kernels the session's warm-up
     # cached (conftest), so the compile state is part of the set-up
     assert run["summary"]["max_tracking_error"] == direct.max_tracking_error
-    md = (fast_reproduction / "report.md").read_text()
+    md = (reproduction / "report.md").read_text()
     assert f"{1e3 * direct.max_tracking_error:.2f}" in md
     # the fifth: a PID tuned by the paper's rule without feed-forward (ωn = 75 rad/s) loses
     # only 3 % on massive cables (measured directly), where the paper's controller's error
@@ -140,3 +140,30 @@ def test_a_bandwidth_scan_whose_error_rises_is_explained():
     assert "266 and 197 ticks" in note[1] and "case 2" not in note[1]
     measured[1.5] = (0.5, 0)
     assert _saturation_note(rep) == []
+
+
+def test_fast_runs_coarser_scans_of_the_same_study(monkeypatch, tmp_path):
+    """`cdpr reproduce --fast` (the session runs the full command) runs ``Settings.fast()``:
+    fewer modes, a shorter hold, and each scan a part of the full one's."""
+    from typer.testing import CliRunner
+
+    import cdpr.reproduce
+    from cdpr.cli import app
+
+    class Planned(Exception):
+        pass
+
+    seen = []
+
+    def planned(settings, workers, progress=None):
+        seen.append(settings)
+        raise Planned
+
+    monkeypatch.setattr(cdpr.reproduce, "reproduce", planned)
+    done = CliRunner().invoke(app, ["reproduce", "--fast", "--out", str(tmp_path)])
+    assert isinstance(done.exception, Planned), done.output
+    (fast,), full = seen, Settings()
+    assert fast == Settings.fast() and fast.label == "fast"
+    assert fast.modes < full.modes and fast.hold < full.hold
+    for scan in ("bandwidths", "pid_bandwidths", "dampings", "mode_counts", "mismatches"):
+        assert set(getattr(fast, scan)) < set(getattr(full, scan)), scan

@@ -8,7 +8,7 @@ import shlex
 from pathlib import Path
 
 import pytest
-from helpers import invoke
+from helpers import flat_text, invoke
 
 import cdpr
 
@@ -91,7 +91,7 @@ def test_what_the_tutorial_says_of_the_checks_frequencies():
 
     block = next(text for language, text in steps() if language == "toml")
     report = check(cdpr.scenario.from_toml(block))
-    text = " ".join(TUTORIAL.read_text().split())
+    text = flat_text(TUTORIAL)
     assert "2.2 Hz, is well above the loop's bandwidth (ωn = 3 rad/s, 0.48 Hz)" in text
     rows = {row[0]: float(row[1]) for row in report.table if "[Hz]" in row[0]}
     assert len(rows) == 2 and min(rows.values()) > 3 * 3 / (2 * math.pi)

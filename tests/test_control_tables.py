@@ -1,0 +1,146 @@
+"""The figures docs/control.md and the README quote from `cdpr reproduce` (the session's
+reproduction, the README's command as written): the bandwidth scan, the ablation of the
+compensated controller's terms and the wrong cable model. Each figure is computed from the
+reproduction's ``results.json`` and formatted with the digits the text gives it; the text must
+then contain it, so the tolerance is half a unit of the quoted last digit."""
+
+import json
+from pathlib import Path
+
+import pytest
+from helpers import REPRODUCTION, flat_text
+
+import cdpr
+
+pytestmark = REPRODUCTION
+
+ROOT = Path(__file__).parents[1]
+CASES = ("paper-case1", "paper-case2")
+KINDS = ("compensated", "model-based")
+
+
+def text_of(name: str) -> str:
+    return flat_text(ROOT / name)
+
+
+@pytest.fixture(scope="module")
+def data(reproduction):
+    return json.loads((reproduction / "results.json").read_text())
+
+
+def error_mm(data, group: str, case: str, plant: str = "massive", **changes) -> float:
+    """The max tracking error [mm] of the one run of ``group`` and ``case`` on ``plant`` whose
+    overrides hold ``changes`` (keys with "." written as "__")."""
+    wanted = {k.replace("__", "."): v for k, v in changes.items()}
+    (run,) = [
+        r
+        for r in data["runs"]
+        if r["group"] == group
+        and r["case"] == case
+        and r["plant"] == plant
+        and all(r["overrides"].get(k) == v for k, v in wanted.items())
+    ]
+    return 1e3 * run["summary"]["max_tracking_error"]
+
+
+def span(values, digits: int) -> str:
+    return f"{min(values):.{digits}f}–{max(values):.{digits}f}"
+
+
+def test_both_compensating_controllers_beat_the_massless_pid_at_every_scanned_bandwidth(data):
+    assert (
+        "Both bring the massive plant below the PID's accuracy on massless cables at every "
+        "scanned bandwidth (1–20 rad/s" in text_of("docs/control.md")
+    )
+    bandwidths = data["settings"]["bandwidths"]
+    assert min(bandwidths) == 1.0 and max(bandwidths) == 20.0 and len(bandwidths) == 10
+    for case in CASES:
+        for wn in bandwidths:
+            massless_pid = error_mm(
+                data, "bandwidth", case, "massless", controller__natural_frequency=wn
+            )
+            for kind in KINDS:
+                ours = error_mm(
+                    data, "kind", case, controller__kind=kind, controller__natural_frequency=wn
+                )
+                assert ours < massless_pid, (case, wn, kind, ours, massless_pid)
+
+
+def test_the_ablation_of_the_compensated_controllers_terms(data):
+    text = text_of("docs/control.md")
+
+    def ablated(case, *terms):
+        return error_mm(data, "ablation", case, controller__terms=list(terms))
+
+    singles = [ablated("paper-case1", t) for t in ("length-law", "end-force", "inertia")]
+    midpoint = ablated("paper-case1", "midpoint")
+    singles.append(midpoint)
+    assert f"each term alone leaves at least {min(singles):.0f} mm in case 1" in text
+    pid = {case: ablated(case) for case in CASES}  # no term: the PID
+    assert (
+        f"`midpoint` alone makes case 1 worse than the PID ({midpoint:.0f} against "
+        f"{pid['paper-case1']:.0f} mm)" in text
+    )
+    assert midpoint > pid["paper-case1"]
+    assert (
+        f"`end-force` alone case 2 ({ablated('paper-case2', 'end-force'):.1f} against "
+        f"{pid['paper-case2']:.1f} mm)" in text
+    )
+    assert ablated("paper-case2", "end-force") > pid["paper-case2"]
+    three = ("length-law", "end-force", "inertia")
+    assert (
+        f"`length-law + end-force + inertia` gives {ablated('paper-case1', *three):.1f} mm "
+        f"({ablated('paper-case2', *three):.1f} mm in case 2)" in text
+    )
+    every = (*three, "midpoint")
+    assert (
+        f"removes the hold error: {ablated('paper-case1', *every):.2f} mm "
+        f"({ablated('paper-case2', *every):.3f} mm)" in text
+    )
+
+
+def test_the_wrong_cable_model_table(data):
+    """Case 1, ωn = 5 rad/s, the controller's EA or ρA off by ±1 % and ±10 %."""
+    text = text_of("docs/control.md")
+    assert data["settings"]["mismatch_frequency"] == 5.0
+
+    def wrong(kind, quantity, errors):
+        nominal = getattr(cdpr.load("paper-case1").cables, quantity)
+        return [
+            error_mm(
+                data,
+                "mismatch",
+                "paper-case1",
+                controller__kind=kind,
+                **{f"controller__model__{quantity}": float(f"{nominal * (1 + e):.12g}")},
+            )
+            for e in errors
+        ]
+
+    one, ten = (-0.01, 0.01), (-0.10, 0.10)
+    mb = {(q, e): wrong("model-based", q, e) for q in ("EA", "rhoA") for e in (one, ten)}
+    assert (
+        f"with ±1 % the model-based controller misses by {span(mb['EA', one], 2)} mm (EA) and "
+        f"{span(mb['rhoA', one], 2)} mm (ρA) (the target is 1.5 mm), with ±10 % by "
+        f"{span(mb['EA', ten], 1)} mm and {span(mb['rhoA', ten], 1)} mm" in text
+    )
+    assert max(mb["rhoA", one]) < 1.5
+    own = error_mm(  # the compensated controller's own, at ωn = 5 rad/s
+        data, "kind", "paper-case1", controller__kind="compensated", controller__natural_frequency=5
+    )
+    comp = {e: wrong("compensated", "EA", e) + wrong("compensated", "rhoA", e) for e in (one, ten)}
+    assert (
+        f"the compensated controller, whose own error there is {own:.1f} mm, by "
+        f"{span(comp[one], 1)} mm at ±1 % and {span(comp[ten], 1)} mm at ±10 %" in text
+    )
+    # "grows linearly with the model error; an error in ρA costs about twice one in EA":
+    # tenfold the error, tenfold the miss (within 20 %); ρA over EA within 1.8–2.2
+    for q in ("EA", "rhoA"):
+        assert sum(mb[q, ten]) / sum(mb[q, one]) == pytest.approx(10, rel=0.2)
+    for e in (one, ten):
+        assert sum(mb["rhoA", e]) / sum(mb["EA", e]) == pytest.approx(2, abs=0.2)
+    assert (
+        "with EA or ρA 1 % off (`--set controller.model.EA=...`) the model-based controller "
+        f"misses by {span(mb['EA', one] + mb['rhoA', one], 1)} mm at ωn = 5 rad/s"
+        in text_of("README.md")
+    )
