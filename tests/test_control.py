@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import assert_same_run
+from helpers import assert_same_run, flat_text
 from massive_helpers import model_for, random_state
 
 import cdpr
@@ -17,6 +17,7 @@ from cdpr.plants.massive_reference import accelerations, end_force_parts
 from cdpr.robot import perp
 
 SIX_CABLES = Path(__file__).parents[1] / "examples" / "gallery" / "six-cables.toml"
+KINDS = ("pid", "compensated", "model-based")
 
 
 def run(case, kind, wn, plant="massive", **changes):
@@ -162,29 +163,52 @@ def toward_massless(case, k):
     return {"controller.model.EA": cables.EA * k, "controller.model.rhoA": cables.rhoA / k}
 
 
+@functools.cache
+def documented_limit_table() -> dict:
+    """docs/control.md's table of the model taken toward the massless limit: {(case, kind):
+    (the PID's figure or "", {k: figure})} as printed [mm]."""
+    rows = {}
+    for line in CONTROL_MD.read_text().splitlines():
+        cells = [cell.strip().removesuffix(" mm") for cell in line.strip().strip("|").split("|")]
+        if len(cells) == 5 and cells[0].startswith("case ") and cells[0].endswith("`"):
+            case, kind = cells[0].split(", ")
+            key = (f"paper-case{case[-1]}", kind.strip("`"))
+            rows[key] = (cells[1], dict(zip((10, 100, 1000), cells[2:], strict=True)))
+    assert len(rows) == 4, rows
+    return rows
+
+
 @pytest.mark.parametrize("kind", ["compensated", "model-based"])
 @pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
-def test_with_a_model_of_massless_cables_they_beat_the_pid_on_the_massless_plant(kind, case):
-    """On the massless plant the cables' true model over-compensates (101 mm in case 1 at
-    ωn = 3: weight, sag and the length law that this plant does not have). Taken toward the
-    massless limit (EA × 1000, ρA / 1000) it leaves 0.028–0.10 mm where the PID leaves
-    3.5–3.9 mm (the mid-tick demand; measured 0.103, 0.028, 0.092, 0.034 mm)."""
-    pid = run(case, "pid", 3.0, plant="massless")
-    result = run(case, kind, 3.0, plant="massless", **toward_massless(case, 1000))
-    assert result.max_tracking_error <= 0.15e-3 < 0.05 * pid.max_tracking_error
-    assert result.infeasible_ticks == 0
+def test_toward_the_massless_limit_the_model_error_falls_like_1_over_k(kind, case):
+    """On the massless plant the cables' true model over-compensates (weight, sag and the
+    length law's T²/EA that this plant does not have); the model k times stiffer and lighter
+    misses k times less, and at k = 1000 both controllers beat the PID: docs/control.md's
+    table, each figure to one unit of its last digit."""
+    pid_figure, figures = documented_limit_table()[case, kind]
+    pid = run(case, "pid", 3.0, plant="massless").max_tracking_error
+    if pid_figure:
+        assert_documented(pid, pid_figure)
+    errors = {}
+    for k, figure in figures.items():
+        result = run(case, kind, 3.0, plant="massless", **toward_massless(case, k))
+        assert result.infeasible_ticks == 0
+        errors[k] = result.max_tracking_error
+        assert_documented(errors[k], figure)
+    # like 1/k, then toward the 0.02-0.03 mm of the mid-tick demand (7.4× in case 2)
+    assert 8 < errors[10] / errors[100] < 12.5 and 7 < errors[100] / errors[1000] < 12.5
+    assert errors[1000] < 0.05 * pid
 
 
-@pytest.mark.parametrize("kind", ["compensated", "model-based"])
-def test_on_the_massless_plant_the_model_error_costs_in_proportion(kind):
-    """Over-compensation is linear in the model's excess mass and compliance: a model 10 times
-    nearer the massless limit misses 10 times less (measured 10.84 → 1.087 mm, 9.97×, and
-    10.79 → 1.073 mm, 10.06×; case 1, ωn = 3)."""
-    near, nearer = (
-        run("paper-case1", kind, 3.0, plant="massless", **toward_massless("paper-case1", k))
-        for k in (10, 100)
+def test_on_the_massless_plant_the_true_model_over_compensates():
+    true = [
+        1e3 * run("paper-case1", kind, 3.0, plant="massless").max_tracking_error
+        for kind in ("compensated", "model-based")
+    ]
+    assert (
+        "the compensated and model-based controllers miss by "
+        f"{true[0]:.0f} and {true[1]:.0f} mm in case 1 at ωn = 3" in flat_text(CONTROL_MD)
     )
-    assert 9.5 < near.max_tracking_error / nearer.max_tracking_error < 10.5
 
 
 @pytest.mark.parametrize(
@@ -206,6 +230,23 @@ def test_on_another_robot(kind, wn, target, law):
     )
     result = cdpr.simulate(s, "massive")
     assert result.max_tracking_error <= target and result.infeasible_ticks == 0
+
+
+def test_the_other_robots_figures_are_docs_controls():
+    """docs/control.md's sentence on the six-cable robot (the paper's length law)."""
+
+    def mm(kind, wn):
+        s = cdpr.load(SIX_CABLES).override(
+            {"controller.kind": kind, "controller.natural_frequency": wn}
+        )
+        return 1e3 * cdpr.simulate(s, "massive").max_tracking_error
+
+    pid, comp, mb = ([mm(kind, wn) for wn in (3.0, 10.0)] for kind in KINDS)
+    assert (
+        f"the PID misses by {pid[0]:.0f} mm (ωn = 3) and {pid[1]:.0f} mm (ωn = 10); `compensated` "
+        f"{comp[0]:.2f} and {comp[1]:.2f} mm, `model-based` {mb[0]:.3f} and {mb[1]:.3f} mm, no "
+        "infeasible tick" in flat_text(CONTROL_MD)
+    )
 
 
 def test_the_static_end_force_model_is_the_plants_equilibrium():
