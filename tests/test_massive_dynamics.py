@@ -1,10 +1,11 @@
 """Dynamics of the massive plant: modal frequencies, energy, limits, symmetry, convergence."""
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import mirrored, permuted
+from helpers import flat_text, mirrored, permuted
 from massive_helpers import model_for
 from scipy.optimize import brentq
 
@@ -179,27 +180,68 @@ def test_holding_lengths_over_a_tick_is_a_different_plant(case1_massive):
     assert held.max_tracking_error > 2.5 * case1_massive.max_tracking_error
 
 
-def test_closed_loop_converges_in_modes():
-    """Consistent end force: settled at m = 2 already. Paper end force: approaches the same
-    value like 1/m (the gap halves when m doubles)."""
-    s = cdpr.load("paper-case1")
-    consistent = {
-        m: cdpr.simulate(s.override({"massive.modes": m}), "massive").max_tracking_error
-        for m in (2, 8, 32)
-    }
-    limit = consistent[32]
-    assert abs(consistent[2] - limit) < 1e-3 * limit
-    assert abs(consistent[8] - limit) < 1e-4 * limit
-    paper = {
-        m: cdpr.simulate(
-            s.override({"massive.modes": m, "massive.end_force": "paper"}), "massive"
-        ).max_tracking_error
-        for m in (4, 8, 16)
-    }
-    gaps = np.array([limit - paper[m] for m in (4, 8, 16)])
+MODEL_MD = Path(__file__).parents[1] / "docs" / "model.md"
+MODES = (2, 4, 8, 16, 32)
+
+
+def documented_convergence(case: str) -> tuple[str, dict[str, list[str]]]:
+    """docs/model.md's closed-loop table of ``case`` ("Case 1 (massless: 1.324 mm):" and
+    the rows under it): the massless figure and {end force: the figures for MODES} [mm]."""
+    label = f"Case {case[-1]} (massless: "
+    lines = MODEL_MD.read_text().split(label, 1)[1].splitlines()
+    massless = lines[0].split(" mm")[0]
+    rows = {}
+    for line in lines[1:8]:
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if cells[0] in ("consistent", "paper"):
+            rows[cells[0]] = cells[1:]
+    assert set(rows) == {"consistent", "paper"} and all(len(r) == len(MODES) for r in rows.values())
+    return massless, rows
+
+
+def same_figure(value_mm: float, figure: str) -> bool:
+    """``value_mm`` printed with ``figure``'s decimals is ``figure``."""
+    return f"{value_mm:.{len(figure.partition('.')[2])}f}" == figure
+
+
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+def test_closed_loop_converges_in_modes_as_the_validation_table_says(case):
+    """docs/model.md's closed-loop table (default gains), each figure to its last digit: the
+    consistent end force is settled at m = 2 already; the paper's approaches the same value
+    like 1/m (the gap halves when m doubles)."""
+    s = cdpr.load(case)
+    massless, rows = documented_convergence(case)
+    assert same_figure(1e3 * cdpr.simulate(s, "massless").max_tracking_error, massless)
+    errors = {}
+    for end_force, figures in rows.items():
+        errors[end_force] = np.array(
+            [
+                1e3
+                * cdpr.simulate(
+                    s.override({"massive.modes": m, "massive.end_force": end_force}), "massive"
+                ).max_tracking_error
+                for m in MODES
+            ]
+        )
+        for m, value, figure in zip(MODES, errors[end_force], figures, strict=True):
+            assert same_figure(value, figure), (end_force, m, value, figure)
+    consistent, paper = errors["consistent"], errors["paper"]
+    limit = consistent[-1]
+    assert np.abs(consistent - limit).max() < 1e-3 * limit
+    gaps = limit - paper
     assert np.all(gaps > 0)
-    np.testing.assert_allclose(gaps[:-1] / gaps[1:], 2.0, rtol=0.15)
-    assert 0.05 < gaps[1] / limit < 0.15  # about 10 % low at m = 8
+    np.testing.assert_allclose(gaps[1:-1] / gaps[2:], 2.0, rtol=0.15)  # from m = 4 on
+    if case != "paper-case1":
+        return
+    text = flat_text(MODEL_MD)
+    listed = ", ".join(f"{g:.1f}" for g in gaps[:4]) + f" and {gaps[4]:.2f} mm"
+    assert f"in case 1 the gap is {listed}" in text
+    low, settled = 100 * gaps[2] / limit, 100 * abs(consistent[0] - limit) / limit  # [%]
+    assert f"like 1/m, {low:.1f} % low at m = 8 in case 1" in text
+    assert f"the consistent form is within {settled:.2f} % at m = 2" in text
+    assert abs(consistent[1] - limit) < 1e-4 * limit  # "m = 4 gives the same error to 0.01 %"
+    needed = gaps[3] * MODES[3] / (0.01 * limit)  # the 1/m rate from m = 16
+    assert f"the paper's form would need about m = {round(needed, -1):.0f} for 1 %" in text
 
 
 def test_plant_step_convergence_is_fourth_order():
