@@ -29,6 +29,12 @@ def table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
+def below(value: float, bound: float) -> str:
+    """A round-off level figure as the bound it stays under (its digits change with the
+    compiled code's order of operations), or itself where it does not."""
+    return f"< {bound:.0e}" if value < bound else f"{value:.1e}"
+
+
 def statics() -> str:
     rows = []
     span = np.array([20.0, 0.0])
@@ -70,7 +76,7 @@ def equilibria() -> str:
                 [
                     case,
                     "consistent" if consistent else "paper",
-                    f"{eq.residual:.1e}",
+                    below(eq.residual, 1e-10),
                     f"{worst:.1e}",
                     ", ".join(f"{t:.1f}" for t in eq.tensions),
                 ]
@@ -105,9 +111,7 @@ def frequencies() -> str:
         for k in range(3):
             e, got = expected[kind][k], measured[kind][k]
             rows.append([kind, str(k + 1), f"{e:.4f}", f"{got:.4f}", f"{got / e - 1:+.1e}"])
-    return table(
-        ["family", "mode", "reference [rad/s]", "model, m = 16 [rad/s]", "rel. error"], rows
-    )
+    return table(["family", "mode", "reference [rad/s]", "model [rad/s]", "rel. error"], rows)
 
 
 def energy() -> str:
@@ -198,7 +202,7 @@ def integrators() -> str:
         [
             "closed loop",
             "automatic scheme × steps per tick",
-            "path vs 64 RK4 substeps",
+            "path",
             "end tensions",
             "max error (relative)",
         ],

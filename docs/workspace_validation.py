@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).parent))
 
 from test_massive_dynamics import irvine_symmetric_roots  # noqa: E402
 from test_preflight import estimate_and_run  # noqa: E402
@@ -21,6 +22,7 @@ from test_workspace import (  # noqa: E402
     spectrum_peaks,
     straight_cable_frequencies,
 )
+from validation import below, table  # noqa: E402  (docs/validation.py, beside this file)
 
 import cdpr  # noqa: E402
 from cdpr.cable import catenary  # noqa: E402
@@ -31,11 +33,6 @@ from cdpr.workspace.grid import _statics_model  # noqa: E402
 from cdpr.workspace.sag import sagging_margin  # noqa: E402
 
 G = 9.81
-
-
-def table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return "\n".join(lines + ["| " + " | ".join(row) + " |" for row in rows])
 
 
 def massless() -> str:
@@ -101,7 +98,7 @@ def sagging() -> str:
                     winch, abs(sag.anchor_tensions[i] / np.linalg.norm(exact.anchor_force) - 1)
                 )
             residual = max(residual, sag.residual)
-        rows.append([str(modes), f"{ee:.1e}", f"{winch:.1e}", f"{residual:.1e} N"])
+        rows.append([str(modes), f"{ee:.1e}", f"{winch:.1e}", f"{below(residual, 1e-10)} N"])
     return table(["modes", "EE-end tension", "winch-end tension", "wrench residual"], rows)
 
 
