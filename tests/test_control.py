@@ -309,3 +309,16 @@ def test_the_compiled_end_force_models_equal_the_readable_ones():
     expected = static_parts(c.EA, c.rhoA, model.gravity, b, sc.q0, L, tau, True)
     for got, want in zip((sc.P, sc.Q, sc.R), expected, strict=True):
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
+
+
+def test_the_readmes_headline_figures():
+    """Case 1, ωn = 3 rad/s, massive cables: the README's opening and its table of kinds."""
+    pid, comp, mb = (1e3 * run("paper-case1", kind, 3.0).max_tracking_error for kind in KINDS)
+    path = Path(__file__).parents[1] / "README.md"
+    assert (
+        f"where the paper's PID misses by {pid:.0f} mm on heavy cables, they track to "
+        f"{comp:.1f} mm and {mb:.3f} mm" in flat_text(path)
+    )
+    rows = {line.split(" | ")[0]: line for line in path.read_text().splitlines()}
+    for kind, figure in zip(KINDS, (f"{pid:.0f}", f"{comp:.1f}", f"{mb:.3f}"), strict=True):
+        assert f"| {figure} mm |" in rows[f"| `{kind}`"], kind  # the table of kinds

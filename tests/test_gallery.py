@@ -76,3 +76,39 @@ def test_the_steel_rig_needs_commands_below_f_min_as_its_readme_says():
     assert f"down to {needed.min():.0f} N".replace("-", "−") in workspace
     for text in (readme, workspace):
         assert re.search(rf"the PID.s run clamps on {clamped} ticks", text)
+
+
+@pytest.mark.slow
+def test_the_run_figures_each_section_quotes():
+    """Each robot's PID error on both plants and the compensating controllers' on massive
+    cables, as its README section quotes them (to their digits)."""
+
+    def errors(name):
+        scenario = cdpr.load(GALLERY / f"{name}.toml")
+        runs = {
+            "massless": cdpr.simulate(scenario, "massless"),
+            "massive": cdpr.simulate(scenario, "massive"),
+        }
+        for kind in ("compensated", "model-based"):
+            runs[kind] = cdpr.simulate(scenario.override({"controller.kind": kind}), "massive")
+        return {key: 1e3 * run.max_tracking_error for key, run in runs.items()}
+
+    text = flat_text(GALLERY / "README.md")
+    e = errors("three-cables-suspended")
+    assert (
+        f"The PID misses by {e['massive']:.2f} mm on the massive plant ({e['massless']:.2f} mm "
+        f"with massless ropes; the check estimates 1.5 mm), `compensated` by "
+        f"{e['compensated']:.2f} mm, `model-based` by {e['model-based']:.3f} mm." in text
+    )
+    e = errors("six-cables")
+    assert (
+        f"PID: {e['massless']:.1f} mm with massless cables, {e['massive']:.0f} mm with massive "
+        f"ones (the check estimates 24 mm); `compensated` {e['compensated']:.2f} mm, "
+        f"`model-based` {e['model-based']:.3f} mm." in text
+    )
+    e = errors("eight-cables")
+    assert (
+        f"PID: {e['massless']:.2f} mm with massless cables, {e['massive']:.1f} mm with massive "
+        f"ones (the check estimates 6.3 mm); `compensated` {e['compensated']:.3f} mm, "
+        f"`model-based` {e['model-based']:.3f} mm." in text
+    )
