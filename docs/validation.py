@@ -115,10 +115,16 @@ def frequencies() -> str:
 
 
 def energy() -> str:
+    schemes = []  # what "auto" chooses for this free vibration
+    for m in (2, 4, 8, 16):
+        s = cdpr.load("paper-case1").override({"simulation.duration": 1.0, "massive.modes": m})
+        plant = cdpr.make_plant(s, "massive")
+        plant.initial_state(np.array([22.5, 5.0, 0.0]))
+        schemes.append(f"{plant.integration.scheme} × {plant.integration.substeps}")
     rows = [
         [
             "consistent",
-            "auto",
+            f"auto ({', '.join(schemes)})",
             *[f"{free_vibration_energy('consistent', m):.1e}" for m in (2, 4, 8, 16)],
         ],
         [
@@ -249,7 +255,7 @@ def waypoints() -> str:
                 f"{abs(path.length / (2 * np.pi * radius) - 1):.1e}",
                 f"{np.abs(np.linalg.norm(position - centre, axis=1) - radius).max():.1e}",
                 f"{np.abs(radius * np.linalg.norm(curvature, axis=1) - 1).max():.1e}",
-                f"{inverse:.1e}",
+                below(inverse, 1e-15),
             ]
         )
     return table(

@@ -131,12 +131,13 @@ def irvine() -> str:
                 f"{lambda2:.3g}",
                 f"{rhoA * G * span / (8 * horizontal):.3f}",
             ]
-            + [f"{e:.1e}" for e in error]
+            + [below(e, 1e-6) for e in error]  # below 1e-6: the statics' own convergence
         )
     return table(["ρA [kg/m]", "H [N]", "λ²", "sag/span", "1st mode", "2nd", "3rd"], rows)
 
 
-def limits_and_spectrum() -> str:
+def massless_limit() -> str:
+    """The EE's modes on quasi-static cables against straight elastic ones."""
     rows = []
     for case in ("paper-case1", "paper-case2"):
         for rhoA in (1e-6, 4.19e-2):
@@ -153,10 +154,17 @@ def limits_and_spectrum() -> str:
                     case,
                     f"{rhoA:g}",
                     ", ".join(f"{f:.4g}" for f in ours),
-                    ", ".join(f"{(a / b - 1):+.1e}" for a, b in zip(ours, reference, strict=True)),
+                    ", ".join(
+                        below(abs(a / b - 1), 1e-5) if rhoA < 1e-3 else f"{a / b - 1:+.1e}"
+                        for a, b in zip(ours, reference, strict=True)
+                    ),
                 ]
             )
-    light = table(["case", "ρA [kg/m]", "EE frequencies [Hz]", "vs straight elastic cables"], rows)
+    return table(["case", "ρA [kg/m]", "EE frequencies [Hz]", "vs straight elastic cables"], rows)
+
+
+def spectrum() -> str:
+    """The EE's free vibration (20 s, lengths held) against the linearisation."""
     rows = []
     for case in ("paper-case1", "paper-case2"):
         scenario = cdpr.load(case).override({"simulation.duration": 20.0})
@@ -179,10 +187,9 @@ def limits_and_spectrum() -> str:
                     f"{abs(strongest / nearest - 1):.1e}",
                 ]
             )
-    spectrum = table(
+    return table(
         ["case", "EE coordinate", "spectrum peak [Hz]", "linearisation [Hz]", "difference"], rows
     )
-    return light + "\n\n" + spectrum
 
 
 def estimates() -> str:
@@ -223,7 +230,8 @@ if __name__ == "__main__":
         ("Massless feasibility", massless),
         ("Sagging statics against Irvine's elastic catenary (case 1, five poses)", sagging),
         ("Each cable with the EE held against Irvine–Caughey", irvine),
-        ("EE modes: massless limit and free vibration", limits_and_spectrum),
+        ("EE modes: the massless limit", massless_limit),
+        ("EE modes: free vibration", spectrum),
         ("The pre-flight PID error estimate", estimates),
     ):
         print(f"### {title}\n\n{make()}\n", flush=True)

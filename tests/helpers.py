@@ -2,6 +2,7 @@
 
 import contextlib
 import json
+import math
 import os
 import subprocess
 import sys
@@ -25,6 +26,27 @@ def flat_text(path: Path) -> str:
     """A document's text with its line breaks (any run of white space) as one space: a figure
     quoted across a line break is found."""
     return " ".join(path.read_text().split())
+
+
+def decimals(figure: str) -> int:
+    """The decimals a document prints a figure with ("2.57" → 2, "156" → 0)."""
+    return len(figure.partition(".")[2])
+
+
+def as_printed(value: float, figure: str) -> bool:
+    """``value`` printed with ``figure``'s decimals is ``figure``: they agree to half a unit of
+    its last digit."""
+    return f"{value:.{decimals(figure)}f}" == figure
+
+
+def rounded_up(value: float, digits: int) -> str:
+    """``value`` rounded up to ``digits`` decimals: the figure a bound "within …" may print."""
+    return f"{math.ceil(value * 10**digits - 1e-9) / 10**digits:.{digits}f}"
+
+
+def rounded_down(value: float, digits: int) -> str:
+    """``value`` rounded down to ``digits`` decimals: the figure "at least …" may print."""
+    return f"{math.floor(value * 10**digits + 1e-9) / 10**digits:.{digits}f}"
 
 
 REPRODUCTION = pytest.mark.xdist_group("reproduction")

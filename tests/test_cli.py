@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from helpers import REPRODUCTION, flat_text, invoke
+from helpers import REPRODUCTION, flat_text, invoke, rounded_down, rounded_up
 from pydantic import BaseModel
 from typer.testing import CliRunner
 
@@ -172,7 +172,7 @@ def sweep_figures_hold(rows: list[dict]) -> None:
         for r in rows
     }
     scales = sorted({scale for _, _, scale in error})
-    assert scales[0] == 0.125 and scales[-1] == 2.0 and scales[6] == pytest.approx(1.0)
+    assert scales[0] == 0.125 and scales[-1] == 2.0 and scales[6] == 1.0
     if ("massless", "pid", 1.0) in error:
         size_figures_hold(error, scales)
     else:
@@ -190,7 +190,8 @@ def size_figures_hold(error: dict, scales: list[float]) -> None:
         f"the massive-cable error rises from {error['massive', 'pid', 0.125]:.1f} mm (scale "
         f"1/8) to {error['massive', 'pid', 1.0]:.0f} mm at the paper's size and "
         f"{error['massive', 'pid', 2.0] / 1e3:.2f} m at twice that size, while the massless "
-        f"error stays within {min(massless):.1f}–{max(massless):.1f} mm" in flat_text(README)
+        f"error stays within {rounded_down(min(massless), 1)}–{rounded_up(max(massless), 1)} mm"
+        in flat_text(README)
     )
 
 

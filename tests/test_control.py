@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import assert_same_run, flat_text
+from helpers import as_printed, assert_same_run, flat_text
 from massive_helpers import model_for, random_state
 
 import cdpr
@@ -79,9 +79,8 @@ def documented_errors() -> dict:
 
 
 def assert_documented(value: float, figure: str) -> None:
-    """``value`` [m] is the documented ``figure`` [mm] to one unit of its last digit."""
-    unit = 10.0 ** -len(figure.partition(".")[2])
-    assert abs(1e3 * value - float(figure)) <= unit, f"{1e3 * value:.6g} mm, documented {figure}"
+    """``value`` [m] is the documented ``figure`` [mm] to half a unit of its last digit."""
+    assert as_printed(1e3 * value, figure), f"{1e3 * value:.6g} mm, documented {figure}"
 
 
 @functools.cache
@@ -187,6 +186,7 @@ def test_toward_the_massless_limit_the_model_error_falls_like_1_over_k(kind, cas
     table, each figure to one unit of its last digit."""
     pid_figure, figures = documented_limit_table()[case, kind]
     pid = run(case, "pid", 3.0, plant="massless").max_tracking_error
+    assert bool(pid_figure) == (kind == "compensated")  # the PID's cell: on compensated rows
     if pid_figure:
         assert_documented(pid, pid_figure)
     errors = {}
@@ -195,9 +195,12 @@ def test_toward_the_massless_limit_the_model_error_falls_like_1_over_k(kind, cas
         assert result.infeasible_ticks == 0
         errors[k] = result.max_tracking_error
         assert_documented(errors[k], figure)
-    # like 1/k, then toward the 0.02-0.03 mm of the mid-tick demand (7.4× in case 2)
+    # like 1/k, then less as it nears what the mid-tick demand leaves
     assert 8 < errors[10] / errors[100] < 12.5 and 7 < errors[100] / errors[1000] < 12.5
     assert errors[1000] < 0.05 * pid
+    if (case, kind) == ("paper-case2", "model-based"):
+        slowed = f"{errors[100] / errors[1000]:.1f} times from k = 100 to 1000"
+        assert slowed in flat_text(CONTROL_MD), slowed
 
 
 def test_on_the_massless_plant_the_true_model_over_compensates():
@@ -232,7 +235,7 @@ def test_on_another_robot(kind, wn, target, law):
     assert result.max_tracking_error <= target and result.infeasible_ticks == 0
 
 
-def test_the_other_robots_figures_are_docs_controls():
+def test_the_six_cable_robots_figures():
     """docs/control.md's sentence on the six-cable robot (the paper's length law)."""
 
     def mm(kind, wn):

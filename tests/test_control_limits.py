@@ -10,7 +10,6 @@ import pytest
 from helpers import flat_text
 
 import cdpr
-from cdpr.plants import make_plant
 from cdpr.workspace.frequencies import natural_modes
 
 CONTROL = Path(__file__).parents[1] / "docs" / "control.md"
@@ -40,7 +39,7 @@ def test_the_compensated_controllers_error_is_the_cables_dynamics(text):
         f"the plant's modes ({modes[0]:.2f}, {modes[1]:.2f}, {modes[2]:.2f} mm at m = 4, 8, 16)"
         in text
     )
-    assert max(ticks + modes) - min(ticks + modes) < 0.02  # "does not change": within 1 %
+    assert max(ticks + modes) - min(ticks + modes) < 0.01 * ticks[0]  # "does not change"
     assert (
         f"it falls with the cable mass faster than linearly ({lighter[0]:.2f} mm at ρA/2, "
         f"{lighter[1]:.2f} mm at ρA/4)" in text
@@ -53,7 +52,7 @@ def test_the_cables_lowest_modes_against_the_circles_turn_rate(text):
     """The lowest mode of each cable with the EE held (the sagging cable between fixed ends),
     at 41 poses along the run's path, against one turn of the circle at v_max."""
     path = cdpr.simulate(BASE, "massless").pose
-    plant = make_plant(BASE, "massive")
+    plant = cdpr.make_plant(BASE, "massive")
     lowest = np.array(
         [
             natural_modes(plant, plant.equilibrium(path[k])).cable_frequencies[:, 0]

@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
-from helpers import REPRODUCTION, flat_text
+from helpers import REPRODUCTION, flat_text, rounded_down
 
 import cdpr
 
@@ -16,7 +16,7 @@ pytestmark = REPRODUCTION
 
 ROOT = Path(__file__).parents[1]
 CASES = ("paper-case1", "paper-case2")
-KINDS = ("compensated", "model-based")
+COMPENSATING = ("compensated", "model-based")
 
 
 def text_of(name: str) -> str:
@@ -28,7 +28,7 @@ def data(reproduction):
     return json.loads((reproduction / "results.json").read_text())
 
 
-def error_mm(data, group: str, case: str, plant: str = "massive", **changes) -> float:
+def reproduced_mm(data, group: str, case: str, plant: str = "massive", **changes) -> float:
     """The max tracking error [mm] of the one run of ``group`` and ``case`` on ``plant`` whose
     overrides hold ``changes`` (keys with "." written as "__")."""
     wanted = {k.replace("__", "."): v for k, v in changes.items()}
@@ -38,9 +38,16 @@ def error_mm(data, group: str, case: str, plant: str = "massive", **changes) -> 
         if r["group"] == group
         and r["case"] == case
         and r["plant"] == plant
-        and all(r["overrides"].get(k) == v for k, v in wanted.items())
+        and all(same(r["overrides"].get(k), v) for k, v in wanted.items())
     ]
     return 1e3 * run["summary"]["max_tracking_error"]
+
+
+def same(stored, wanted) -> bool:
+    """An override as stored in results.json (JSON, its floats to 12 digits) is ``wanted``."""
+    if isinstance(wanted, float):
+        return stored == pytest.approx(wanted, rel=1e-9)
+    return stored == wanted
 
 
 def span(values, digits: int) -> str:
@@ -56,11 +63,11 @@ def test_both_compensating_controllers_beat_the_massless_pid_at_every_scanned_ba
     assert min(bandwidths) == 1.0 and max(bandwidths) == 20.0 and len(bandwidths) == 10
     for case in CASES:
         for wn in bandwidths:
-            massless_pid = error_mm(
+            massless_pid = reproduced_mm(
                 data, "bandwidth", case, "massless", controller__natural_frequency=wn
             )
-            for kind in KINDS:
-                ours = error_mm(
+            for kind in COMPENSATING:
+                ours = reproduced_mm(
                     data, "kind", case, controller__kind=kind, controller__natural_frequency=wn
                 )
                 assert ours < massless_pid, (case, wn, kind, ours, massless_pid)
@@ -70,12 +77,12 @@ def test_the_ablation_of_the_compensated_controllers_terms(data):
     text = text_of("docs/control.md")
 
     def ablated(case, *terms):
-        return error_mm(data, "ablation", case, controller__terms=list(terms))
+        return reproduced_mm(data, "ablation", case, controller__terms=list(terms))
 
     singles = [ablated("paper-case1", t) for t in ("length-law", "end-force", "inertia")]
     midpoint = ablated("paper-case1", "midpoint")
     singles.append(midpoint)
-    assert f"each term alone leaves at least {min(singles):.0f} mm in case 1" in text
+    assert f"each term alone leaves at least {rounded_down(min(singles), 0)} mm in case 1" in text
     pid = {case: ablated(case) for case in CASES}  # no term: the PID
     assert (
         f"`midpoint` alone makes case 1 worse than the PID ({midpoint:.0f} against "
@@ -107,12 +114,12 @@ def test_the_wrong_cable_model_table(data):
     def wrong(kind, quantity, errors):
         nominal = getattr(cdpr.load("paper-case1").cables, quantity)
         return [
-            error_mm(
+            reproduced_mm(
                 data,
                 "mismatch",
                 "paper-case1",
                 controller__kind=kind,
-                **{f"controller__model__{quantity}": float(f"{nominal * (1 + e):.12g}")},
+                **{f"controller__model__{quantity}": nominal * (1 + e)},
             )
             for e in errors
         ]
@@ -125,7 +132,7 @@ def test_the_wrong_cable_model_table(data):
         f"{span(mb['EA', ten], 1)} mm and {span(mb['rhoA', ten], 1)} mm" in text
     )
     assert max(mb["rhoA", one]) < 1.5
-    own = error_mm(  # the compensated controller's own, at ωn = 5 rad/s
+    own = reproduced_mm(  # the compensated controller's own, at ωn = 5 rad/s
         data, "kind", "paper-case1", controller__kind="compensated", controller__natural_frequency=5
     )
     comp = {e: wrong("compensated", "EA", e) + wrong("compensated", "rhoA", e) for e in (one, ten)}

@@ -204,7 +204,7 @@ def test_a_sweep_over_geometric_values_has_a_log_axis_with_units(tmp_path, saved
 
 
 @pytest.fixture(scope="module")
-def reproduction():
+def stand_in():
     """A stand-in reproduction: both cases and plants, 0.3 s each; the sensitivity scans'
     summaries made up (their figure's layout is under test, not their numbers)."""
     named = {
@@ -240,8 +240,8 @@ def test_anchor_places_name_the_frames_corners():
     ]
 
 
-def test_fig4_keys_cables_by_place_with_the_styles_off_the_data(reproduction, tmp_path, saved):
-    paper.figure_tensions(reproduction, tmp_path, ("png",))
+def test_fig4_keys_cables_by_place_with_the_styles_off_the_data(stand_in, tmp_path, saved):
+    paper.figure_tensions(stand_in, tmp_path, ("png",))
     fig = saved[-1]
     labels = [t.get_text() for t in legend_of(fig).get_texts()]
     assert labels[:4] == [
@@ -272,9 +272,9 @@ def drawn_sag(ax) -> float:
     return largest
 
 
-def test_fig5_frames_show_the_sag(reproduction, tmp_path, saved):
+def test_fig5_frames_show_the_sag(stand_in, tmp_path, saved):
     """True to scale, millimetres of sag on a 40 m frame drew straight lines."""
-    paper.figure_shapes(reproduction, tmp_path, ("png",))
+    paper.figure_shapes(stand_in, tmp_path, ("png",))
     fig = saved[-1]
     frames = [ax for ax in fig.axes if ax.get_xlabel().startswith("y [m]")]
     assert len(frames) == 8
@@ -288,8 +288,8 @@ def test_fig5_frames_show_the_sag(reproduction, tmp_path, saved):
     assert_printed(fig)
 
 
-def test_fig6_has_a_short_key_off_the_data(reproduction, tmp_path, saved):
-    paper.figure_sensitivity(reproduction, tmp_path, ("png",))
+def test_fig6_has_a_short_key_off_the_data(stand_in, tmp_path, saved):
+    paper.figure_sensitivity(stand_in, tmp_path, ("png",))
     fig = saved[-1]
     assert len(legend_of(fig).get_texts()) <= 6  # it had 9
     assert_key_off_the_axes(fig)
@@ -297,8 +297,8 @@ def test_fig6_has_a_short_key_off_the_data(reproduction, tmp_path, saved):
     assert all(not any("$" in t for t in tick_texts(ax.yaxis)) for ax in fig.axes)
 
 
-def test_fig2_draws_the_desired_path_above_the_runs(reproduction, tmp_path, saved):
-    paper.figure_paths(reproduction, tmp_path, ("png",))
+def test_fig2_draws_the_desired_path_above_the_runs(stand_in, tmp_path, saved):
+    paper.figure_paths(stand_in, tmp_path, ("png",))
     fig = saved[-1]
     for ax in fig.axes:
         desired = [line for line in ax.lines if line.get_label() == "desired"]
@@ -308,20 +308,20 @@ def test_fig2_draws_the_desired_path_above_the_runs(reproduction, tmp_path, save
     assert_printed(fig)
 
 
-def test_fig3_and_fig7_are_printable(reproduction, tmp_path, saved, monkeypatch):
+def test_fig3_and_fig7_are_printable(stand_in, tmp_path, saved, monkeypatch):
     from cdpr.reproduce import compensation
 
-    paper.figure_errors(reproduction, tmp_path, ("png",))
+    paper.figure_errors(stand_in, tmp_path, ("png",))
     assert_printed(saved[-1])
     assert_key_off_the_axes(saved[-1])
     made_up = lambda rep, case, kind, w, plant="massive": 1e-3 * w  # noqa: E731
     monkeypatch.setattr(compensation, "kind_error", made_up)
-    paper.figure_controllers(reproduction, tmp_path, ("png",))
+    paper.figure_controllers(stand_in, tmp_path, ("png",))
     assert_printed(saved[-1])
     assert_key_off_the_axes(saved[-1])
 
 
-def test_the_animations_ee_path_is_no_cables_colour(reproduction, tmp_path, monkeypatch):
+def test_the_animations_ee_path_is_no_cables_colour(stand_in, tmp_path, monkeypatch):
     from matplotlib.colors import to_rgba
 
     made = []
@@ -332,14 +332,14 @@ def test_the_animations_ee_path_is_no_cables_colour(reproduction, tmp_path, monk
         return fig
 
     monkeypatch.setattr(paper, "figure", keep)
-    paper.animation(reproduction, tmp_path, fps=2)
+    paper.animation(stand_in, tmp_path, fps=2)
     (ax,) = made[0].axes
     (trace,) = [line for line in ax.lines if line.get_label() == "EE path so far"]
     cables = {tuple(c) for c in colors(4)}
     assert tuple(to_rgba(trace.get_color())) not in cables
 
 
-def test_the_animations_frames_are_the_figure_drawn_afresh(reproduction, tmp_path, monkeypatch):
+def test_the_animations_frames_are_the_figure_drawn_afresh(stand_in, tmp_path, monkeypatch):
     """Each frame, drawn over a background kept from the first draw, has exactly the pixels
     of the whole figure drawn anew by matplotlib (as its own movie writer grabs a frame),
     with the EE moved across the whole axes: over gridlines, the path and the cables."""
@@ -379,7 +379,7 @@ def test_the_animations_frames_are_the_figure_drawn_afresh(reproduction, tmp_pat
 
     monkeypatch.setattr(paper, "blitted_frames", against_full_draws)
     with styled():  # as cdpr reproduce draws it: with the style's grid
-        gif = paper.animation(reproduction, tmp_path, fps=20)
+        gif = paper.animation(stand_in, tmp_path, fps=20)
     assert len(compared) >= 6
     with Image.open(gif) as read:
         assert read.n_frames == len(compared) and read.info["duration"] == 50

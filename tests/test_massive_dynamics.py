@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import flat_text, mirrored, permuted
+from helpers import as_printed, flat_text, mirrored, permuted, rounded_up
 from massive_helpers import model_for
 from scipy.optimize import brentq
 
@@ -199,11 +199,6 @@ def documented_convergence(case: str) -> tuple[str, dict[str, list[str]]]:
     return massless, rows
 
 
-def same_figure(value_mm: float, figure: str) -> bool:
-    """``value_mm`` printed with ``figure``'s decimals is ``figure``."""
-    return f"{value_mm:.{len(figure.partition('.')[2])}f}" == figure
-
-
 @pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
 def test_closed_loop_converges_in_modes_as_the_validation_table_says(case):
     """docs/model.md's closed-loop table (default gains), each figure to its last digit: the
@@ -211,7 +206,7 @@ def test_closed_loop_converges_in_modes_as_the_validation_table_says(case):
     like 1/m (the gap halves when m doubles)."""
     s = cdpr.load(case)
     massless, rows = documented_convergence(case)
-    assert same_figure(1e3 * cdpr.simulate(s, "massless").max_tracking_error, massless)
+    assert as_printed(1e3 * cdpr.simulate(s, "massless").max_tracking_error, massless)
     errors = {}
     for end_force, figures in rows.items():
         errors[end_force] = np.array(
@@ -224,7 +219,7 @@ def test_closed_loop_converges_in_modes_as_the_validation_table_says(case):
             ]
         )
         for m, value, figure in zip(MODES, errors[end_force], figures, strict=True):
-            assert same_figure(value, figure), (end_force, m, value, figure)
+            assert as_printed(value, figure), (end_force, m, value, figure)
     consistent, paper = errors["consistent"], errors["paper"]
     limit = consistent[-1]
     assert np.abs(consistent - limit).max() < 1e-3 * limit
@@ -238,7 +233,7 @@ def test_closed_loop_converges_in_modes_as_the_validation_table_says(case):
     assert f"in case 1 the gap is {listed}" in text
     low, settled = 100 * gaps[2] / limit, 100 * abs(consistent[0] - limit) / limit  # [%]
     assert f"like 1/m, {low:.1f} % low at m = 8 in case 1" in text
-    assert f"the consistent form is within {settled:.2f} % at m = 2" in text
+    assert f"the consistent form is within {rounded_up(settled, 2)} % at m = 2" in text
     assert abs(consistent[1] - limit) < 1e-4 * limit  # "m = 4 gives the same error to 0.01 %"
     needed = gaps[3] * MODES[3] / (0.01 * limit)  # the 1/m rate from m = 16
     assert f"the paper's form would need about m = {round(needed, -1):.0f} for 1 %" in text

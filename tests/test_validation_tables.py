@@ -1,11 +1,12 @@
 """The validation tables of docs/model.md and docs/workspace.md are what their scripts
 (docs/validation.py, docs/workspace_validation.py) print today: each table is computed afresh
 and must stand in the document character for character, so every figure holds to its last
-printed digit (round-off-level residuals are printed as the bound they stay under). Left to
+printed digit (round-off-level residuals are printed as the bound they stay under), and no
+row is in the document that the script does not print. Left to
 other tests: the closed-loop convergence tables (tests/test_massive_dynamics.py) and the
 pre-flight estimates (tests/test_preflight.py); left to the script alone, for their cost: the
 massless feasibility table (20 000 random wrenches and 2 000 linear programs, ~20 s) and the EE
-spectra of 20 s of free vibration (~11 s)."""
+spectra of 20 s of free vibration (~10 s)."""
 
 import sys
 from pathlib import Path
@@ -29,13 +30,26 @@ TABLES = [
     ("model.md", validation.waypoints),
     ("workspace.md", workspace_validation.sagging),
     ("workspace.md", workspace_validation.irvine),
+    ("workspace.md", workspace_validation.massless_limit),
 ]
+
+
+def tables_of(text: str) -> list[str]:
+    """Every Markdown table of a document, whole: each maximal run of lines starting "|"."""
+    tables, lines = [], []
+    for line in [*text.splitlines(), ""]:
+        if line.startswith("|"):
+            lines.append(line)
+        elif lines:
+            tables.append("\n".join(lines))
+            lines = []
+    return tables
 
 
 @pytest.mark.parametrize(("document", "make"), TABLES, ids=[f.__name__ for _, f in TABLES])
 def test_the_documents_table_is_what_its_script_prints(document, make):
     printed = make()
-    assert printed in (DOCS / document).read_text(), (
+    assert printed in tables_of((DOCS / document).read_text()), (
         f"docs/{document} does not hold this table as its script prints it now "
         f"(rerun `python docs/{Path(make.__code__.co_filename).name}`):\n{printed}"
     )

@@ -4,9 +4,10 @@ the map's own grid, without evaluating all of it (the command takes 38 and 50 s 
 
 - the massless rows on every pose (closed form, under a second);
 - the sagging rows where sag can change the verdict: the poses whose massless margin is within
-  BAND of zero (sag moves the margin by at most 19 N there, measured below, so a pose farther
-  out keeps its sign), and the largest margin among the 30 poses of largest massless margin
-  (sag moves those by at most 11 N, less than the 35 N between the first and the 30th);
+  BAND of zero (sag moves the margin by at most 20 N there, and 100 poses sampled beyond
+  the band keep their sign: a pose farther out keeps it), and the largest margin among the 30
+  poses of largest massless margin (sag moves those by less than half the 35 N between the
+  first and the 30th);
 - the lowest frequencies at the pose the table names, against its eight neighbours (a local
   check: the map's minimum over all poses is the command's).
 Each figure is formatted with the digits the table gives it, so the tolerance is half a unit of
@@ -16,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import flat_text, rounded_up
 
 import cdpr
-from cdpr.workspace import tension_margin
-from cdpr.workspace.grid import SHORTEST_CHORD, STATICS_MODES, evaluate_poses, make_grid
+from cdpr.workspace.grid import STATICS_MODES, evaluate_poses, make_grid, massless_margin
 
 WORKSPACE_MD = Path(__file__).parents[1] / "docs" / "workspace.md"
 BAND = 50.0  # [N]
@@ -45,17 +46,8 @@ def massless_map(case: str, step: float):
     scenario = cdpr.load(case)
     robot = scenario.make_robot()
     poses = make_grid(robot, step, 0.0).poses()
-    span = np.ptp(robot.anchors, axis=0).max()
-    reach = robot.chord_lengths_along(poses).min(axis=1) >= SHORTEST_CHORD * span
-    W = np.array(
-        [
-            robot.structure_matrix(p) if ok else np.eye(3, robot.n_cables)
-            for p, ok in zip(poses, reach, strict=True)
-        ]
-    )
-    wrench = np.array([0.0, robot.mass * scenario.simulation.gravity, 0.0])
-    margin = tension_margin(W, wrench, scenario.cables.f_min, scenario.cables.f_max).margin
-    return scenario, poses, np.where(reach, margin, np.nan)
+    _, reach, _, massless = massless_margin(scenario, robot, poses)
+    return scenario, poses, np.where(reach, massless.margin, np.nan)
 
 
 @pytest.mark.parametrize(("case", "step", "column"), MAPS)
@@ -68,7 +60,17 @@ def test_the_feasible_areas_and_the_largest_margin(case, step, column):
     assert cells["feasible, massless cables"] == f"{massless.sum() * cell:.2f} m²"
     band = np.abs(margin) < BAND
     sag = evaluate_poses(scenario, poses[band], STATICS_MODES, False)["margin_massive"]
-    assert np.nanmax(np.abs(sag - margin[band])) < BAND / 2  # the band holds every change
+    change = np.nanmax(np.abs(sag - margin[band]))
+    assert change < BAND / 2  # the band holds every change twice over
+    if column == 0:
+        assert f"where it moves the margin by at most {rounded_up(change, 0)} N" in flat_text(
+            WORKSPACE_MD
+        )
+    outside = np.flatnonzero(np.isfinite(margin) & ~band)  # and 100 poses beyond it keep
+    picked = np.random.default_rng(0).choice(outside, 100, replace=False)  # their sign
+    far = evaluate_poses(scenario, poses[picked], STATICS_MODES, False)["margin_massive"]
+    assert np.all((far >= 0) == (margin[picked] >= 0))
+    assert np.abs(far - margin[picked]).max() < BAND
     sagging = massless.copy()
     sagging[band] = sag >= 0
     assert cells["feasible, sagging cables"] == f"{sagging.sum() * cell:.2f} m²"

@@ -231,21 +231,11 @@ def evaluate_poses(scenario, poses: np.ndarray, statics_modes: int, frequencies:
     """Everything the map stores at each pose (rows (y, z, θ)), as arrays over the poses."""
     from ..plants import make_plant
     from ..robot import condition_number
-    from .feasibility import tension_margin
 
     robot = scenario.make_robot()
     f_min, f_max = scenario.cables.f_min, scenario.cables.f_max
     count = len(poses)
-    wrench = np.array([0.0, robot.mass * scenario.simulation.gravity, 0.0])
-    span = np.ptp(robot.anchors, axis=0).max()
-    reach = robot.chord_lengths_along(poses).min(axis=1) >= SHORTEST_CHORD * span
-    W = np.array(
-        [
-            robot.structure_matrix(p) if ok else np.eye(3, robot.n_cables)
-            for p, ok in zip(poses, reach, strict=True)
-        ]
-    )
-    massless = tension_margin(W, wrench, f_min, f_max)
+    wrench, reach, W, massless = massless_margin(scenario, robot, poses)
     out = {
         "reachable": reach,
         "margin_massless": np.where(reach, massless.margin, np.nan),
@@ -270,6 +260,25 @@ def evaluate_poses(scenario, poses: np.ndarray, statics_modes: int, frequencies:
         if plant is not None and np.isfinite(massless.margin[k]):
             _modes(out, k, plant, pose, sag.tensions if sag.feasible else None)
     return out
+
+
+def massless_margin(scenario, robot, poses: np.ndarray):
+    """The EE's weight as a wrench [N, N, N·m], where the map evaluates (no cable shorter than
+    ``SHORTEST_CHORD`` of the frame's span), the structure matrices there (an identity block
+    elsewhere) and the massless tension margin of the weight at every pose (``Margin``)."""
+    from .feasibility import tension_margin
+
+    wrench = np.array([0.0, robot.mass * scenario.simulation.gravity, 0.0])
+    span = np.ptp(robot.anchors, axis=0).max()
+    reach = robot.chord_lengths_along(poses).min(axis=1) >= SHORTEST_CHORD * span
+    W = np.array(
+        [
+            robot.structure_matrix(p) if ok else np.eye(3, robot.n_cables)
+            for p, ok in zip(poses, reach, strict=True)
+        ]
+    )
+    margin = tension_margin(W, wrench, scenario.cables.f_min, scenario.cables.f_max)
+    return wrench, reach, W, margin
 
 
 def _statics_model(scenario, robot, modes):
