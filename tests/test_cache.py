@@ -58,33 +58,6 @@ def test_without_the_lock_nothing_compiles_side_by_side(monkeypatch):
     assert ahead.process is None
 
 
-@pytest.mark.slow
-def test_cdpr_run_compiles_its_kernels_ahead_and_stamps_them(tmp_path):
-    """In a cache without the run's loop, cdpr run's helper compiles it while the check runs
-    (its stamp, and the loop in numba's index, are there after the run); the stamp holds what
-    the cache was filled for, so another numba or processor would not trust it."""
-    env, cache = seeded_cache(tmp_path / "cache", left_out=("loop",))  # the check's cached
-    done = subprocess.run(
-        [sys.executable, "-m", "cdpr", "run", "--no-figures", "--out", str(tmp_path / "o")],
-        env=env, capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    assert list(cache.glob("loop.run-*.nbi"))
-    probe = (
-        "import json, cdpr.warmup as w, cdpr.kernels as k\n"
-        "print(json.dumps([w.compiled_already('pid', ['massless']),\n"
-        "                  w.compiled_already('pid', ['massive']), k.compiled_for()]))\n"
-    )
-    found = subprocess.run(
-        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
-    )
-    massless, massive, key = json.loads(found.stdout)
-    assert massless and not massive
-    import numba
-
-    assert kernels.SOURCES in key.splitlines() and numba.__version__ in key.splitlines()
-
-
 def test_a_kernel_has_cache_entries_once_compiled_and_none_in_an_empty_cache(tmp_path):
     """``has_entries`` (whether the check may replay the model-based step compiled): true in
     this session's cache, which the warm-up filled; false in an empty one."""
@@ -105,18 +78,37 @@ def test_a_kernel_has_cache_entries_once_compiled_and_none_in_an_empty_cache(tmp
 
 
 @pytest.mark.slow
-def test_a_run_leaves_the_checks_model_based_step_compiling_for_later_runs(tmp_path):
-    """In a cache without the model-based step, cdpr run checks through the step's Python
-    face and its helper compiles the step after the run's kernels, on after the command has
-    returned: the cache holds it a little later, so the next check replays it compiled."""
+def test_cdpr_runs_helper_compiles_its_kernels_ahead_then_the_checks_step_for_later_runs(
+    tmp_path,
+):
+    """In a cache without the run's loop and the model-based step, cdpr run's helper compiles
+    the loop while the check runs (its stamp, and the loop in numba's index, are there after
+    the run; the stamp holds what the cache was filled for, so another numba or processor
+    would not trust it), and the check goes through the step's Python face; then the helper
+    compiles the step, on after the command has returned: the cache holds it a little later,
+    so the next check replays it compiled. One cold run for both (each costs seconds)."""
     import time
 
-    env, cache = seeded_cache(tmp_path / "cache", left_out=("model_based", "replay"))
+    env, cache = seeded_cache(tmp_path / "cache", left_out=("loop", "model_based", "replay"))
     done = subprocess.run(
         [sys.executable, "-m", "cdpr", "run", "--no-figures", "--out", str(tmp_path / "o")],
         env=env, capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
+    assert list(cache.glob("loop.run-*.nbi"))
+    probe = (
+        "import json, cdpr.warmup as w, cdpr.kernels as k\n"
+        "print(json.dumps([w.compiled_already('pid', ['massless']),\n"
+        "                  w.compiled_already('pid', ['massive']), k.compiled_for()]))\n"
+    )
+    found = subprocess.run(
+        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
+    )
+    massless, massive, key = json.loads(found.stdout)
+    assert massless and not massive
+    import numba
+
+    assert kernels.SOURCES in key.splitlines() and numba.__version__ in key.splitlines()
     deadline = time.monotonic() + 300  # the helper takes some 10 s here; a hang fails
     while not list(cache.glob("model_based.model_based_step-*.nbi")):
         assert time.monotonic() < deadline, "the helper compiled nothing for later runs"
