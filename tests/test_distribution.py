@@ -1,7 +1,10 @@
 """Force distribution: exactness of W T = w, agreement with the exact bounded optimum."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
+from helpers import flat_text
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from reference_solutions import bounded_optimum_redundancy_one
@@ -54,20 +57,26 @@ def test_icf_matches_exact_bounded_optimum_for_four_cables(case):
 
 def test_icf_can_miss_a_feasible_point_for_redundancy_one():
     """ICF is a heuristic: clamping the largest violation first may cut off the feasible set.
-
-    Documented counter-example (W, w) found by search; the exact optimum exists, ICF fails.
+    On 20 000 random 4-cable wrenches (seed 7) the exact bounded optimum finds the feasible
+    ones and ICF misses some, never the other way round: the counts docs/model.md quotes.
     This is the algorithm as published, not a bug of the implementation.
     """
     rng = np.random.default_rng(7)
-    found = 0
+    feasible_count = missed = 0
     for _ in range(20000):
         W = rng.normal(size=(3, 4))
         w = rng.normal(size=3) * 3000
         icf = improved_closed_form(W, w, F_MIN, F_MAX)
         _, feasible = bounded_optimum_redundancy_one(W, w, F_MIN, F_MAX)
         assert not (icf.feasible and not feasible)
-        found += feasible and not icf.feasible
-    assert found > 0
+        feasible_count += feasible
+        missed += feasible and not icf.feasible
+    assert missed > 0
+    text = flat_text(Path(__file__).parents[1] / "docs" / "model.md")
+    assert (
+        f"on 20 000 random 4-cable wrenches with [500, 4000] N limits, {feasible_count} were "
+        f"feasible and ICF missed {missed} ({100 * missed / feasible_count:.2f} %)" in text
+    )
 
 
 @pytest.mark.parametrize("n", [3, 5, 6, 8])

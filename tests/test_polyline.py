@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import invoke
+from helpers import flat_text, invoke
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
@@ -86,6 +86,24 @@ def test_the_tutorials_square_loop_stays_in_its_square_and_the_spline_does_not()
     assert hull_warning(polyline) is None
     advice = hull_warning(spline)
     assert "leaves their convex hull by 1.71 m at (y, z) = (12, 9.714) m" in advice
+    text = flat_text(Path(__file__).parents[1] / "docs" / "model.md")  # scipy's spline's reach
+    assert f"reaches z = 8 + 12/7 m and y = {reference[:, 0].max():.1f} m" in text
+
+
+def test_a_shape_preserving_spline_still_leaves_the_hull():
+    """docs/model.md: scipy's PCHIP in each coordinate over the chord length, through
+    (0, 0), (4, 1), (1, 4) m, passes outside their triangle (how far: its largest signed
+    distance beyond the hull's edges, on 20 001 samples)."""
+    from scipy.interpolate import PchipInterpolator
+    from scipy.spatial import ConvexHull
+
+    points = np.array([[0.0, 0.0], [4.0, 1.0], [1.0, 4.0]])
+    knots = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    curve = PchipInterpolator(knots, points)(np.linspace(0, knots[-1], 20001))
+    hull = ConvexHull(points)
+    outside = (curve @ hull.equations[:, :2].T + hull.equations[:, 2]).max()
+    text = flat_text(Path(__file__).parents[1] / "docs" / "model.md")
+    assert f"(0, 0), (4, 1), (1, 4) m, PCHIP passes {outside:.2f} m outside it" in text
 
 
 @pytest.mark.parametrize(
