@@ -292,6 +292,22 @@ def test_a_failure_is_explained_physically():
     ):
         assert fragment in why, why
     assert info.value.result.metadata["message"] == message
+    # docs/workspace.md shows this message as the run prints it: word for word, and with the
+    # figures the run's geometry and physics fix (the reference's singular crossings, the
+    # first infeasible tick, the first slack cable, the step); the ones after the loop lost
+    # control (when the plant gave way, the error then) move with round-off, and are masked
+    shown = flat_text(ROOT / "docs" / "workspace.md")
+    printed = " ".join(message.split())
+    masked = re.sub(r"\d+(\.\d+)?", "#", printed)
+    assert masked in re.sub(r"\d+(\.\d+)?", "#", shown), printed
+    for fixed in (
+        "at t = 0.969, 2.540 s",
+        "from t = 0.965 s",
+        "first, at t = 2.620 s",
+        "step 0.00025 s, |ω_max h| = 2.73, within RK4's limit 2.83",
+        "3 of 4 per tick",
+    ):
+        assert fixed in printed and fixed in shown, fixed
 
 
 @pytest.mark.filterwarnings("ignore:.*stability limit:RuntimeWarning")
