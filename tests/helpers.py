@@ -28,6 +28,11 @@ def flat_text(path: Path) -> str:
     return " ".join(path.read_text().split())
 
 
+def table_cells(line: str) -> list[str]:
+    """The cells of one row of a Markdown table ("| a | b |" → ["a", "b"]), stripped."""
+    return [cell.strip() for cell in line.strip().strip("|").split("|")]
+
+
 def decimals(figure: str) -> int:
     """The decimals a document prints a figure with ("2.57" → 2, "156" → 0)."""
     return len(figure.partition(".")[2])

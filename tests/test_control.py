@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import as_printed, assert_same_run, flat_text
+from helpers import as_printed, assert_same_run, flat_text, table_cells
 from massive_helpers import model_for, random_state
 
 import cdpr
@@ -69,7 +69,7 @@ def documented_errors() -> dict:
     [mm]}, for the rows of a plain controller kind (not the "told" ones)."""
     figures = {}
     for line in CONTROL_MD.read_text().splitlines():
-        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        cells = table_cells(line)
         if len(cells) == 6 and cells[0] in ("paper", "exact") and cells[1].count("`") == 2:
             if cells[1].startswith("`") and cells[1].endswith("`"):
                 for column, cell in zip(COLUMNS, cells[2:], strict=True):
@@ -168,7 +168,7 @@ def documented_limit_table() -> dict:
     (the PID's figure or "", {k: figure})} as printed [mm]."""
     rows = {}
     for line in CONTROL_MD.read_text().splitlines():
-        cells = [cell.strip().removesuffix(" mm") for cell in line.strip().strip("|").split("|")]
+        cells = [cell.removesuffix(" mm") for cell in table_cells(line)]
         if len(cells) == 5 and cells[0].startswith("case ") and cells[0].endswith("`"):
             case, kind = cells[0].split(", ")
             key = (f"paper-case{case[-1]}", kind.strip("`"))

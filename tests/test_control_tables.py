@@ -19,10 +19,6 @@ CASES = ("paper-case1", "paper-case2")
 COMPENSATING = ("compensated", "model-based")
 
 
-def text_of(name: str) -> str:
-    return flat_text(ROOT / name)
-
-
 @pytest.fixture(scope="module")
 def data(reproduction):
     return json.loads((reproduction / "results.json").read_text())
@@ -57,7 +53,7 @@ def span(values, digits: int) -> str:
 def test_both_compensating_controllers_beat_the_massless_pid_at_every_scanned_bandwidth(data):
     assert (
         "Both bring the massive plant below the PID's accuracy on massless cables at every "
-        "scanned bandwidth (1–20 rad/s" in text_of("docs/control.md")
+        "scanned bandwidth (1–20 rad/s" in flat_text(ROOT / "docs" / "control.md")
     )
     bandwidths = data["settings"]["bandwidths"]
     assert min(bandwidths) == 1.0 and max(bandwidths) == 20.0 and len(bandwidths) == 10
@@ -74,7 +70,7 @@ def test_both_compensating_controllers_beat_the_massless_pid_at_every_scanned_ba
 
 
 def test_the_ablation_of_the_compensated_controllers_terms(data):
-    text = text_of("docs/control.md")
+    text = flat_text(ROOT / "docs" / "control.md")
 
     def ablated(case, *terms):
         return reproduced_mm(data, "ablation", case, controller__terms=list(terms))
@@ -108,7 +104,7 @@ def test_the_ablation_of_the_compensated_controllers_terms(data):
 
 def test_the_wrong_cable_model_table(data):
     """Case 1, ωn = 5 rad/s, the controller's EA or ρA off by ±1 % and ±10 %."""
-    text = text_of("docs/control.md")
+    text = flat_text(ROOT / "docs" / "control.md")
     assert data["settings"]["mismatch_frequency"] == 5.0
 
     def wrong(kind, quantity, errors):
@@ -149,5 +145,5 @@ def test_the_wrong_cable_model_table(data):
     assert (
         "with EA or ρA 1 % off (`--set controller.model.EA=...`) the model-based controller "
         f"misses by {span(mb['EA', one] + mb['rhoA', one], 1)} mm at ωn = 5 rad/s"
-        in text_of("README.md")
+        in flat_text(ROOT / "README.md")
     )

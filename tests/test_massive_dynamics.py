@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import as_printed, flat_text, mirrored, permuted, rounded_up
+from helpers import as_printed, flat_text, mirrored, permuted, rounded_up, table_cells
 from massive_helpers import model_for
 from scipy.optimize import brentq
 
@@ -192,7 +192,7 @@ def documented_convergence(case: str) -> tuple[str, dict[str, list[str]]]:
     massless = lines[0].split(" mm")[0]
     rows = {}
     for line in lines[1:8]:
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        cells = table_cells(line)
         if cells[0] in ("consistent", "paper"):
             rows[cells[0]] = cells[1:]
     assert set(rows) == {"consistent", "paper"} and all(len(r) == len(MODES) for r in rows.values())

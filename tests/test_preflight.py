@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import flat_text, invoke
+from helpers import flat_text, invoke, table_cells
 from scipy.optimize import brentq
 from typer.testing import CliRunner
 
@@ -386,7 +386,7 @@ def documented_estimates() -> list[list[str]]:
     """The rows of docs/workspace.md's table of the estimate against the runs."""
     text = (ROOT / "docs" / "workspace.md").read_text()
     table = text.split("| robot | ωn [rad/s] | estimate [mm] |")[1].split("\n\n")[0]
-    return [[c.strip() for c in line.strip("|").split("|")] for line in table.splitlines()[2:]]
+    return [table_cells(line) for line in table.splitlines()[2:]]
 
 
 def test_the_estimates_table_covers_the_gallery_the_papers_cases_and_the_tutorial():

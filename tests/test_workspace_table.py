@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import flat_text, rounded_up
+from helpers import flat_text, rounded_up, table_cells
 
 import cdpr
 from cdpr.workspace.grid import STATICS_MODES, evaluate_poses, make_grid, massless_margin
@@ -35,7 +35,7 @@ def documented_table() -> dict[str, tuple[str, str]]:
     for line in lines[1:]:
         if not line.startswith("|"):
             break
-        label, one, two = (cell.strip() for cell in line.strip().strip("|").split("|"))
+        label, one, two = table_cells(line)
         rows[label] = (one, two)
     return rows
 
