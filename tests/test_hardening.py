@@ -155,7 +155,7 @@ def _edit_metadata(edit):
         (_edit_metadata(lambda m: m.pop("scenario")), "no stored scenario"),
         (_edit_metadata(lambda m: m.pop("plant")), "no stored scenario"),
         (_edit_metadata(lambda m: m.__setitem__("scenario", 3)), "no stored scenario"),
-        (lambda f: f.__delitem__("pose"), "No variable named 'pose'"),
+        (lambda f: f.__delitem__("pose"), "no variable named 'pose'"),
         (lambda f: f.attrs.__setitem__("format_version", [1, 2]), "format version"),
     ],
 )

@@ -28,6 +28,22 @@ def test_netcdf_round_trip_keeps_arrays_and_metadata(result, tmp_path):
     )
 
 
+def test_a_result_xarray_wrote_reads_back_with_its_fill_values_as_nan(result, tmp_path):
+    """Result.load reads h5py alone; a file xarray wrote (a user's own re-save, here with a
+    fill value of -999 for the pose and a gap in it) gives the arrays xarray reads."""
+    import xarray as xr
+
+    ds = result.to_xarray().copy(deep=True)  # the module's result is shared
+    ds["pose"][5, 1] = np.nan
+    ds.to_netcdf(tmp_path / "x.nc", engine="h5netcdf", encoding={"pose": {"_FillValue": -999.0}})
+    back = Result.load(tmp_path / "x.nc")
+    with xr.open_dataset(tmp_path / "x.nc", engine="h5netcdf") as read:
+        np.testing.assert_array_equal(back.pose, read["pose"].values)
+    assert np.isnan(back.pose[5, 1]) and np.isnan(back.pose).sum() == 1
+    for name in set(RESULT_ARRAYS) - {"pose"}:
+        np.testing.assert_array_equal(getattr(back, name), getattr(result, name), err_msg=name)
+
+
 def _h5_objects(data) -> dict:
     """Every dataset of an HDF5 file's bytes: dtype, shape, fill value, storage, values and
     attributes in their order (references named by what they point to), as text."""

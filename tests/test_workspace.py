@@ -15,7 +15,7 @@ from cdpr.cable import catenary
 from cdpr.robot import Robot
 from cdpr.scenario import from_toml
 from cdpr.workspace import tension_margin
-from cdpr.workspace.frequencies import natural_modes
+from cdpr.workspace.frequencies import natural_modes, own_modes
 from cdpr.workspace.grid import default_step, evaluate_poses
 from cdpr.workspace.sag import sagging_margin
 
@@ -221,6 +221,18 @@ def test_each_cables_modes_with_the_ee_held_are_irvine_and_caughey(rhoA, f_min, 
         b1, b3 = irvine_symmetric_roots(lambda2, 2)
         expected = np.sort(np.array([b1, 2 * np.pi, b3]) * speed / span / (2 * np.pi))
         np.testing.assert_allclose(modes.cable_frequencies[cable][:3], expected, rtol=tolerance)
+
+
+def test_the_pre_flights_own_modes_are_the_natural_modes_own_spectra():
+    """``own_modes`` (the pre-flight's, without the coupled spectrum) gives to the bit the EE's
+    and the cables' spectra of ``natural_modes``, whose figures the tests above check."""
+    scenario = cdpr.load("paper-case2")
+    plant = cdpr.make_plant(scenario, "massive")
+    eq = plant.equilibrium(scenario.make_trajectory()(1.0)[0])
+    ee, cables = own_modes(plant, eq)
+    modes = natural_modes(plant, eq)
+    np.testing.assert_array_equal(ee, modes.ee_frequencies)
+    np.testing.assert_array_equal(cables, modes.cable_frequencies)
 
 
 def straight_cable_frequencies(robot, pose, lengths, EA):

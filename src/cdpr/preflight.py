@@ -611,19 +611,19 @@ def _path_hull(report, path, poses, times) -> None:
 def _frequencies(report, scenario, poses, times) -> None:
     from .plants import PlantError, make_plant
     from .plants.equilibrium import EquilibriumError
-    from .workspace.frequencies import natural_modes
+    from .workspace.frequencies import own_modes
 
     plant = make_plant(scenario, "massive")
     picks = np.unique(np.linspace(0, len(poses) - 1, FREQUENCY_POSES).round().astype(int))
     ee, cable = [], []
     for k in picks:
         try:
-            modes = natural_modes(plant, plant.equilibrium(poses[k]))
+            ee_hertz, cable_hertz = own_modes(plant, plant.equilibrium(poses[k]))
         except (EquilibriumError, PlantError):
             continue  # no static equilibrium, or one the plant cannot evaluate
-        ee.append((modes.ee_frequencies[0], times[k]))
-        lowest = int(np.argmin(modes.cable_frequencies[:, 0]))
-        cable.append((modes.cable_frequencies[lowest, 0], times[k], lowest + 1))
+        ee.append((ee_hertz[0], times[k]))
+        lowest = int(np.argmin(cable_hertz[:, 0]))
+        cable.append((cable_hertz[lowest, 0], times[k], lowest + 1))
     if not ee:
         return
     bandwidth = scenario.controller.bandwidth() / (2 * np.pi)  # [Hz]

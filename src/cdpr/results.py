@@ -493,36 +493,64 @@ def _jsonable(value: Any) -> Any:
 
 
 def _load_netcdf(path: Path) -> Result:
+    """The result in a NetCDF file read with h5py alone (xarray's reader took 0.15 s of a
+    short run's file, and importing xarray 1 s): each variable as stored, a float
+    variable's ``_FillValue`` read as NaN (as xarray decodes it)."""
     import h5py
-    import xarray as xr
 
     check_regular(path)  # a FIFO would keep HDF5 waiting
-    try:  # h5py first: h5netcdf, given a damaged file, fails half-built and prints a
-        with h5py.File(path, "r") as file:  # traceback when the object is collected
-            dict(file.attrs)
-    except Exception as exc:  # noqa: BLE001 - any reader failure means an unusable file
-        raise ResultFileError(f"{path}: not a readable NetCDF result ({exc})") from None
     try:
-        with xr.open_dataset(path, engine="h5netcdf") as ds:
-            ds = ds.load()
+        with h5py.File(path, "r") as file:
+            attrs = {key: _unwrapped(value) for key, value in file.attrs.items()}
+            data = {
+                name: _decoded(item)
+                for name, item in file.items()
+                if isinstance(item, h5py.Dataset)
+            }
     except Exception as exc:  # noqa: BLE001 - any reader failure means an unusable file
         raise ResultFileError(f"{path}: not a readable NetCDF result ({exc})") from None
-    _check_version(ds.attrs.get("format_version"), path)
+    _check_version(attrs.get("format_version"), path)
+    missing = [name for name in NETCDF_VARIABLES if name not in data]
+    if missing:
+        raise ResultFileError(f"{path}: not a cdpr result (no variable named {missing[0]!r})")
     return Result(
-        t=ds["time"].values,
-        pose=ds["pose"].values,
-        velocity=ds["velocity"].values,
-        reference=ds["reference"].values,
-        tensions_commanded=ds["tensions_commanded"].values,
-        tensions_end=ds["tensions_end"].values,
-        tensions_min=ds["tensions_min"].values,
-        tensions_max=ds["tensions_max"].values,
-        feasible=ds["feasible"].values.astype(bool),
-        slack=ds["slack"].values.astype(bool),
-        shape_time=ds["shape_time"].values,
-        shapes=ds["shapes"].values,
-        metadata=_json_object(json.loads(ds.attrs["metadata"]), "metadata"),
+        t=data["time"],
+        pose=data["pose"],
+        velocity=data["velocity"],
+        reference=data["reference"],
+        tensions_commanded=data["tensions_commanded"],
+        tensions_end=data["tensions_end"],
+        tensions_min=data["tensions_min"],
+        tensions_max=data["tensions_max"],
+        feasible=data["feasible"].astype(bool),
+        slack=data["slack"].astype(bool),
+        shape_time=data["shape_time"],
+        shapes=data["shapes"],
+        metadata=_json_object(json.loads(attrs["metadata"]), "metadata"),
     )
+
+
+NETCDF_VARIABLES = (
+    "time", "pose", "velocity", "reference", "tensions_commanded", "tensions_end",
+    "tensions_min", "tensions_max", "feasible", "slack", "shape_time", "shapes",
+)  # fmt: skip
+"""The variables of a result's NetCDF file that ``Result.load`` reads."""
+
+
+def _unwrapped(value: Any) -> Any:
+    """A NetCDF attribute as h5netcdf reads it: a one-element array as its element."""
+    if isinstance(value, np.ndarray) and value.size == 1:
+        return value.reshape(-1)[0]
+    return value
+
+
+def _decoded(dataset) -> np.ndarray:
+    """A NetCDF variable's values, its ``_FillValue`` NaN where it is a float's."""
+    values = dataset[()]
+    fill = dataset.attrs.get("_FillValue")
+    if values.dtype.kind == "f" and fill is not None and not np.isnan(fill).all():
+        values = np.where(values == fill, np.nan, values)
+    return values
 
 
 def _json_object(value: Any, what: str | Path) -> dict[str, Any]:

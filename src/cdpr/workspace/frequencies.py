@@ -76,16 +76,36 @@ def mass_matrix(plant, eq: Equilibrium) -> np.ndarray:
 
 def natural_modes(plant, eq: Equilibrium) -> Modes:
     """The natural modes of ``plant`` (a ``MassivePlant``) about its equilibrium ``eq``."""
+    stiffness, mass, asymmetry = _linearised(plant, eq)
+    omega2, vectors = eigh(stiffness, mass)
+    robot = plant.model.robot
+    ee = np.array([robot.mass, robot.mass, robot.inertia])
+    share = (ee[:, None] * vectors[:3] ** 2).sum(axis=0)  # the vectors are M-normalised
+    ee_hertz, cable_hertz = _own_modes(plant, stiffness, mass)
+    return Modes(_hertz(omega2), share, ee_hertz, cable_hertz, asymmetry)
+
+
+def own_modes(plant, eq: Equilibrium) -> tuple[np.ndarray, np.ndarray]:
+    """``natural_modes``' EE modes on quasi-static cables (3,) and cables' modes with the EE
+    held (n, 2m) [Hz], without the coupled spectrum (its eigenvectors cost the most)."""
+    stiffness, mass, _ = _linearised(plant, eq)
+    return _own_modes(plant, stiffness, mass)
+
+
+def _linearised(plant, eq: Equilibrium) -> tuple[np.ndarray, np.ndarray, float]:
+    """The symmetrised stiffness K, the mass matrix M and K's asymmetry at ``eq``."""
     model = plant.model
     jacobian = plant.jacobian(eq.state, eq.unstretched_lengths)
     positions, rates = position_indices(model.n, model.m)
     mass = mass_matrix(plant, eq)
     stiffness = -mass @ jacobian[np.ix_(rates, positions)]
     asymmetry = float(np.abs(stiffness - stiffness.T).max() / np.abs(stiffness).max())
-    stiffness = (stiffness + stiffness.T) / 2
-    omega2, vectors = eigh(stiffness, mass)
-    ee = np.array([model.robot.mass, model.robot.mass, model.robot.inertia])
-    share = (ee[:, None] * vectors[:3] ** 2).sum(axis=0)  # the vectors are M-normalised
+    return (stiffness + stiffness.T) / 2, mass, asymmetry
+
+
+def _own_modes(plant, stiffness: np.ndarray, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The EE's modes (Guyan reduction) and the cables' with the EE held [Hz]."""
+    model = plant.model
     k_cc, k_ce = stiffness[3:, 3:], stiffness[3:, :3]
     follow = np.vstack([np.eye(3), -np.linalg.solve(k_cc, k_ce)])  # T
     ee_omega2 = eigh(follow.T @ stiffness @ follow, follow.T @ mass @ follow, eigvals_only=True)
@@ -100,7 +120,7 @@ def natural_modes(plant, eq: Equilibrium) -> Modes:
             for j in range(0, model.n * size, size)
         ]
     )
-    return Modes(_hertz(omega2), share, _hertz(ee_omega2), _hertz(cables), asymmetry)
+    return _hertz(ee_omega2), _hertz(cables)
 
 
 def _hertz(omega2: np.ndarray) -> np.ndarray:
