@@ -1,0 +1,150 @@
+"""The spatial 6-DOF motion pattern: the end-effector moves and turns freely in space, z up.
+
+Pose (x, y, z, q_x, q_y, q_z, q_w) [m, -]: the position of the EE frame's origin P and the
+unit quaternion of its orientation, scalar last (scipy's ``Rotation`` order). Rate
+(v, ω) (6,) [m/s, rad/s]: P's velocity and the angular velocity, both in the fixed frame. A
+wrench (F, M_P) (6,) [N, N·m]: the force and its moment about P, fixed frame.
+
+The body (``cdpr.geometry.Body``): mass m [kg], inertia tensor I_c (3, 3) about its centre
+of mass in the EE frame [kg·m²], centre of mass at c (3,) from P in the EE frame [m]. In the
+fixed frame, with c_w = R c and I_P = R I_c Rᵀ + m (|c_w|² 1 − c_w c_wᵀ) (parallel axes),
+Newton–Euler about P:
+
+    F   = m (a + α × c_w + ω × (ω × c_w))
+    M_P = I_P α + ω × (I_P ω) + m c_w × a
+
+(a P's acceleration, α = ω̇), i.e. M(pose) (a, α) + b(pose, rate) with
+M = [m 1, −m [c_w]×; m [c_w]×, I_P] and b = (m ω × (ω × c_w), ω × I_P ω).
+
+The readable face of rotations is scipy's ``Rotation``; the compiled face
+(``cdpr.kernels.spatial``) spells the same quaternion algebra out, as numba needs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+NAME = "spatial"
+DOF = 6
+"""Degrees of freedom: the size of a rate, a wrench and a pose error."""
+DIMENSION = 3
+"""Coordinates of a point (x, y, z)."""
+POSE_SIZE = 7
+"""Entries of a pose (x, y, z, q_x, q_y, q_z, q_w)."""
+POSE_NAMES = ("x", "y", "z", "qx", "qy", "qz", "qw")
+RATE_NAMES = ("x", "y", "z", "wx", "wy", "wz")
+
+
+def rotation(pose: np.ndarray) -> np.ndarray:
+    """R (3, 3) of the pose's quaternion [-]."""
+    return Rotation.from_quat(pose[3:7]).as_matrix()
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors (numpy's ``cross`` costs 30 µs at this size, this 2 µs)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+def skew(a: np.ndarray) -> np.ndarray:
+    """[a]× (3, 3): [a]× b = a × b."""
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def attachment_vectors(pose: np.ndarray, attachments: np.ndarray) -> np.ndarray:
+    """r_i = R r_i⁰: the attachment points (n, 3) of the EE frame in the fixed frame,
+    relative to P [m]."""
+    return attachments @ rotation(pose).T
+
+
+def structure_matrix(pose: np.ndarray, anchors: np.ndarray, attachments: np.ndarray):
+    """W (6, n): column i is (u_i; r_i × u_i), u_i the unit vector from attachment i to its
+    anchor; the cables' tensions T apply the wrench W T about P."""
+    r = attachment_vectors(pose, attachments)
+    d = anchors - pose[:3] - r
+    u = d / np.linalg.norm(d, axis=1)[:, None]
+    return np.vstack([u.T, np.cross(r, u).T])
+
+
+def _inertia_about_p(body, R: np.ndarray):
+    """(c_w, I_P): the centre of mass from P and the inertia about P, fixed frame."""
+    c = R @ np.asarray(body.com, dtype=float)
+    about_c = R @ np.asarray(body.inertia, dtype=float) @ R.T
+    return c, about_c + body.mass * (c @ c * np.eye(3) - np.outer(c, c))
+
+
+def mass_matrix(body, pose: np.ndarray) -> np.ndarray:
+    """M (6, 6) of the body's kinetic energy ½ (v, ω)ᵀ M (v, ω) [kg, kg·m, kg·m²]."""
+    return _mass_matrix(body, *_inertia_about_p(body, rotation(pose)))
+
+
+def _mass_matrix(body, c: np.ndarray, about_p: np.ndarray) -> np.ndarray:
+    out = np.zeros((6, 6))
+    out[:3, :3] = body.mass * np.eye(3)
+    out[:3, 3:] = -body.mass * skew(c)
+    out[3:, :3] = body.mass * skew(c)
+    out[3:, 3:] = about_p
+    return out
+
+
+def bias_wrench(body, pose: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """b (6,): the velocity terms of the inertial wrench, (m ω × (ω × c_w), ω × I_P ω)."""
+    return _bias_wrench(body, *_inertia_about_p(body, rotation(pose)), rate)
+
+
+def _bias_wrench(body, c: np.ndarray, about_p: np.ndarray, rate) -> np.ndarray:
+    omega = np.asarray(rate[3:6], dtype=float)
+    return np.concatenate(
+        [body.mass * cross(omega, cross(omega, c)), cross(omega, about_p @ omega)]
+    )
+
+
+def gravity_wrench(body, pose: np.ndarray, gravity: float) -> np.ndarray:
+    """Gravity's wrench about P, g [m/s²] along −z: (m g, c_w × m g) [N, N·m]."""
+    return _gravity_wrench(body, rotation(pose) @ np.asarray(body.com, dtype=float), gravity)
+
+
+def _gravity_wrench(body, c: np.ndarray, gravity: float) -> np.ndarray:
+    weight = np.array([0.0, 0.0, -body.mass * gravity])
+    return np.concatenate([weight, cross(c, weight)])
+
+
+def accelerations(body, pose, rate, wrench, gravity: float) -> np.ndarray:
+    """Newton–Euler: (a, α) (6,) of the body under ``wrench`` (about P) and gravity,
+    M (a, α) = wrench + gravity's − b."""
+    c, about_p = _inertia_about_p(body, rotation(pose))
+    total = (
+        np.asarray(wrench, dtype=float)
+        + _gravity_wrench(body, c, gravity)
+        - _bias_wrench(body, c, about_p, rate)
+    )
+    return np.linalg.solve(_mass_matrix(body, c, about_p), total)
+
+
+def pose_error(target: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    """(p_d − p, the rotation vector of R_d Rᵀ) (6,) [m, rad]: the rotation, in the fixed
+    frame, that takes the pose's orientation to the target's."""
+    turn = Rotation.from_quat(target[3:7]) * Rotation.from_quat(pose[3:7]).inv()
+    return np.concatenate([np.asarray(target[:3], dtype=float) - pose[:3], turn.as_rotvec()])
+
+
+def pose_derivative(pose: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """dpose/dt (7,): (v, q̇) with q̇ = ½ (ω, 0) ⊗ q for ω in the fixed frame."""
+    q = np.asarray(pose[3:7], dtype=float)
+    omega = np.asarray(rate[3:6], dtype=float)
+    vector = 0.5 * (q[3] * omega + cross(omega, q[:3]))
+    return np.concatenate([rate[:3], vector, [-0.5 * omega @ q[:3]]])
+
+
+def normalised(pose: np.ndarray) -> np.ndarray:
+    """The pose with its quaternion of unit length."""
+    out = np.asarray(pose, dtype=float).copy()
+    out[3:7] /= np.linalg.norm(out[3:7])
+    return out
+
+
+def rest_pose(position: np.ndarray) -> np.ndarray:
+    """The pose at ``position`` (3,) with the EE frame along the fixed frame."""
+    return np.array([position[0], position[1], position[2], 0.0, 0.0, 0.0, 1.0])
