@@ -12,9 +12,9 @@ from massive_helpers import model_for, random_state
 
 import cdpr
 from cdpr.controllers.compensated import static_parts
+from cdpr.geometry.planar import perp
 from cdpr.plants.massive_model import CableInput
 from cdpr.plants.massive_reference import accelerations, end_force_parts
-from cdpr.robot import perp
 
 SIX_CABLES = Path(__file__).parents[1] / "examples" / "gallery" / "six-cables.toml"
 KINDS = ("pid", "compensated", "model-based")

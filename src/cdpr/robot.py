@@ -1,33 +1,21 @@
-"""Planar robot geometry: anchors, attachment points, structure matrix.
+"""The robot: anchors, attachment points, the end-effector's mass properties; its geometry
+(pose, rotation, structure matrix) is its motion pattern's (``cdpr.geometry``).
 
-Conventions: the plane is (y, z) with z up; the pose is ``(y, z, θ)`` with θ the rotation
-about x [rad]; the 2D cross product is ``a × b = a_y b_z − a_z b_y``.
+A planar robot today: the plane is (y, z) with z up, the pose ``(y, z, θ)`` with θ the
+rotation about x [rad] (``cdpr.geometry.planar``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 
+from .geometry import Body, planar
+
 GRAVITY = 9.81
 """Standard gravity used throughout the package [m/s²]."""
-
-
-def rotation(theta: float) -> np.ndarray:
-    """Rotation matrix R(θ) of the plane [-]."""
-    c, s = np.cos(theta), np.sin(theta)
-    return np.array([[c, -s], [s, c]])
-
-
-def cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """2D cross product ``a_y b_z − a_z b_y`` along the last axis."""
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def perp(a: np.ndarray) -> np.ndarray:
-    """Rotation by +90°: ``E a = (−a_z, a_y)`` along the last axis."""
-    return np.stack([-a[..., 1], a[..., 0]], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -70,9 +58,19 @@ class Robot:
     def n_cables(self) -> int:
         return self.anchors.shape[0]
 
+    @property
+    def pattern(self) -> ModuleType:
+        """The robot's motion pattern (``cdpr.geometry``)."""
+        return planar
+
+    @property
+    def body(self) -> Body:
+        """The end-effector as a rigid body, its centre of mass at the pose's point."""
+        return Body(self.mass, self.inertia, np.zeros(self.pattern.DIMENSION))
+
     def attachment_vectors(self, pose: np.ndarray) -> np.ndarray:
         """Attachment points relative to the EE centre in the fixed frame, r_i = R(θ) r_i⁰ [m]."""
-        return self.attachments @ rotation(pose[2]).T
+        return self.pattern.attachment_vectors(pose, self.attachments)
 
     def cable_vectors(self, pose: np.ndarray) -> np.ndarray:
         """Vectors from each attachment point to its anchor, x_i − p − r_i [m], shape (n, 2)."""
@@ -101,7 +99,7 @@ class Robot:
         r = self.attachment_vectors_along(poses)
         d = self.anchors - poses[:, None, :2] - r
         u = d / np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1])[..., None]
-        return np.concatenate([np.swapaxes(u, 1, 2), cross2(r, u)[:, None, :]], axis=1)
+        return np.concatenate([np.swapaxes(u, 1, 2), planar.cross(r, u)[:, None, :]], axis=1)
 
     def unit_vectors(self, pose: np.ndarray) -> np.ndarray:
         """Unit vectors u_i from attachment to anchor [-], shape (n, 2)."""
@@ -110,9 +108,7 @@ class Robot:
 
     def structure_matrix(self, pose: np.ndarray) -> np.ndarray:
         """Structure matrix W (3, n): column i is [u_i; r_i × u_i]; cable forces T give W T."""
-        u = self.unit_vectors(pose)
-        r = self.attachment_vectors(pose)
-        return np.vstack([u.T, cross2(r, u)])
+        return self.pattern.structure_matrix(pose, self.anchors, self.attachments)
 
     def frame(self) -> np.ndarray:
         """Points whose convex hull is where the EE may be [m]: the anchors, and for a

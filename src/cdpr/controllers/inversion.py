@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..distribution import improved_closed_form
-from ..robot import cross2, perp
+from ..geometry.planar import cross, perp
 
 ITERATIONS = 2
 """Passes over the L-linear terms (weight, end mass), which use the lengths of the pass before;
@@ -106,14 +106,14 @@ def solve_lengths(
     P, Q, R = parts
     s_lo, s_hi = limits.bounds(chord)
     span = s_hi - s_lo
-    W = np.vstack([P.T, cross2(r, P)])
+    W = np.vstack([P.T, cross(r, P)])
     for _ in range(ITERATIONS):
         rest = Q + lengths[:, None] * (R + np.asarray(end_mass_rate, float)[..., None] * q0dd)
         wrench = np.array(
             [
                 -mass * acceleration[0] - rest[:, 0].sum(),
                 -mass * (acceleration[1] + gravity) - rest[:, 1].sum(),
-                -inertia * acceleration[2] - cross2(r, rest).sum(),
+                -inertia * acceleration[2] - cross(r, rest).sum(),
             ]
         )
         dist = improved_closed_form(W * span[None, :], wrench - W @ s_lo, 0.0, 1.0)

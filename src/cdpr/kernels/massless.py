@@ -13,8 +13,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .geometry import straight_cables
 from .options import FAST, NO_REFCOUNTS
+from .planar import straight_cables
 from .protocol import direct
 from .status import Status
 

@@ -11,8 +11,8 @@ import numpy as np
 from numba import njit
 
 from .distribution import improved_closed_form
-from .geometry import structure_matrix
 from .options import NO_REFCOUNTS
+from .planar import structure_matrix
 from .protocol import direct
 
 INTEGRAL = 0

@@ -18,7 +18,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ..distribution import improved_closed_form
-from ..robot import cross2
+from ..geometry.planar import cross
 from .massive_model import CableInput, MassiveModel
 
 MEMO_SIZE = 32
@@ -315,7 +315,7 @@ def static_equilibrium(
             warm[i] = (modes[i].copy(), lengths[i])
             ends[i] = st.end_force
         direction = -ends / np.linalg.norm(ends, axis=1)[:, None]  # force on the EE, unit
-        W = np.vstack([direction.T, cross2(r, direction)])
+        W = np.vstack([direction.T, cross(r, direction)])
         try:
             new = near + W.T @ np.linalg.solve(W @ W.T, wrench - W @ near)
         except np.linalg.LinAlgError:

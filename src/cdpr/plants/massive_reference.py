@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..robot import cross2, perp
+from ..geometry.planar import cross, perp
 from .massive_model import CableInput, MassiveModel
 
 
@@ -107,7 +107,7 @@ def accelerations(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: Cable
     rhs = np.concatenate(
         [
             -robot.mass * g * e_z - G.sum(axis=0) + rate[2] ** 2 * (mu[:, None] * r).sum(axis=0),
-            [-cross2(r, G).sum()],
+            [-cross(r, G).sum()],
         ]
     )
     acc = np.linalg.solve(matrix, rhs)

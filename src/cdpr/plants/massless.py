@@ -11,13 +11,13 @@ from .base import IntegrationInfo, PlantError, PlantOutputs, checked_step, compi
 
 
 def rhs_reference(state: np.ndarray, tensions: np.ndarray, robot: Robot, gravity: float):
-    """Readable right-hand side: M p̈ = (W T)₁₂ − M g e_z, J θ̈ = (W T)₃ [SI]."""
-    pose, rate = state[:3], state[3:]
+    """Readable right-hand side: the pose's rate and Newton–Euler under the cables' wrench
+    W T and gravity (planar: M p̈ = (W T)₁₂ − M g e_z, J θ̈ = (W T)₃) [SI]."""
+    geometry = robot.pattern
+    pose, rate = state[: geometry.POSE_SIZE], state[geometry.POSE_SIZE :]
     wrench = robot.structure_matrix(pose) @ tensions
-    acc = np.array(
-        [wrench[0] / robot.mass, wrench[1] / robot.mass - gravity, wrench[2] / robot.inertia]
-    )
-    return np.concatenate([rate, acc])
+    acc = geometry.accelerations(robot.body, pose, rate, wrench, gravity)
+    return np.concatenate([geometry.pose_derivative(pose, rate), acc])
 
 
 class MasslessPlant:

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import eigh
 
+from ..geometry.planar import perp
 from ..plants.equilibrium import Equilibrium
-from ..robot import perp
 
 
 @dataclass(frozen=True)

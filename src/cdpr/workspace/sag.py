@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry.planar import cross
 from ..plants.equilibrium import EquilibriumError, cable_response
 from ..plants.massive_model import MassiveModel
-from ..robot import cross2
 from .feasibility import tension_margin
 
 ITERATIONS = 8
@@ -92,8 +92,8 @@ def sagging_margin(
         slope = np.array([c.d_end_force for c in cables])
         anchor = np.array([c.anchor_tension for c in cables])
         kappa = np.array([c.d_anchor_tension for c in cables])
-        generators = -np.vstack([slope.T, cross2(r, slope)])  # the EE feels −F
-        base = -np.concatenate([force.sum(axis=0), [cross2(r, force).sum()]])
+        generators = -np.vstack([slope.T, cross(r, slope)])  # the EE feels −F
+        base = -np.concatenate([force.sum(axis=0), [cross(r, force).sum()]])
         linear = tension_margin(
             generators,
             wrench - base + generators @ tau,
@@ -119,7 +119,7 @@ def sagging_margin(
     if cables is None:
         return _no_statics(model)
     force = np.array([c.end_force for c in cables])
-    supplied = -np.concatenate([force.sum(axis=0), [cross2(r, force).sum()]])
+    supplied = -np.concatenate([force.sum(axis=0), [cross(r, force).sum()]])
     tensions = np.linalg.norm(force, axis=1)
     anchor = np.array([c.anchor_tension for c in cables])
     margin = float(min((tensions - f_min).min(), (f_max - anchor).min()))

@@ -1,4 +1,6 @@
-"""Compiled robot geometry; reference: ``cdpr.robot.Robot``."""
+"""The planar motion pattern's compiled face; reference: ``cdpr.geometry.planar`` (pose
+(y, z, θ), rate (ẏ, ż, θ̇), wrench (F_y, F_z, M_x); every output written into an array the
+caller owns)."""
 
 import numpy as np
 from numba import njit
@@ -33,3 +35,30 @@ def straight_cables(pose, anchors, attachments, sigma, out):
         for p in range(sigma.shape[0]):
             out[i, p, 0] = anchors[i, 0] + sigma[p] * q0y
             out[i, p, 1] = anchors[i, 1] + sigma[p] * q0z
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def accelerations(pose, rate, wrench, mass, inertia, com, gravity, out):
+    """Newton–Euler into out (3,): (F_y/m, F_z/m − g, M_x/J); ``com`` is zero in the plane."""
+    out[0] = wrench[0] / mass
+    out[1] = wrench[1] / mass - gravity
+    out[2] = wrench[2] / inertia
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def pose_error(target, pose, out):
+    """target − pose into out (3,)."""
+    for a in range(3):
+        out[a] = target[a] - pose[a]
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def pose_derivative(pose, rate, out):
+    """dpose/dt into out (3,): the rate."""
+    for a in range(3):
+        out[a] = rate[a]
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def normalise(pose):
+    """Every (y, z, θ) is a pose: nothing to do."""

@@ -1,0 +1,71 @@
+"""The motion patterns in compiled code: a marker per pattern, resolved when a kernel
+compiles (like the plants' direct steps, ``cdpr.kernels.protocol``), so that a kernel written
+once serves every pattern and pays no call through a pointer.
+
+A kernel that holds a marker (``MARKERS[name]``) in its parameters calls, e.g.,
+``structure_matrix(params.pattern, pose, anchors, attachments, W)``; numba compiles the
+pattern's own function there. The laws (``LAWS``) and their arguments:
+
+- ``structure_matrix(pattern, pose, anchors, attachments, W)``: W (DOF, n);
+- ``accelerations(pattern, pose, rate, wrench, mass, inertia, com, gravity, out)`` (DOF,);
+- ``pose_error(pattern, target, pose, out)`` (DOF,);
+- ``pose_derivative(pattern, pose, rate, out)`` (POSE_SIZE,);
+- ``normalise(pattern, pose)``: in place.
+
+Called from Python they run the pattern's compiled function too.
+"""
+
+from __future__ import annotations
+
+from types import ModuleType
+from typing import NamedTuple
+
+from numba import types
+from numba.extending import overload
+
+from . import planar, spatial
+
+
+class Planar(NamedTuple):
+    """Marker of the planar pattern (``cdpr.geometry.planar``)."""
+
+
+class Spatial(NamedTuple):
+    """Marker of the spatial pattern (``cdpr.geometry.spatial``)."""
+
+
+FACES: dict[type, ModuleType] = {Planar: planar, Spatial: spatial}
+"""Marker class → the module of the pattern's compiled functions."""
+MARKERS = {"planar": Planar(), "spatial": Spatial()}
+"""Pattern name (``cdpr.geometry.PATTERNS``) → its marker."""
+LAWS = ("structure_matrix", "accelerations", "pose_error", "pose_derivative", "normalise")
+
+
+def _law(name: str):
+    """The dispatcher of the law ``name``: in Python it calls the marker's function; in
+    compiled code numba compiles the marker's function in its place."""
+
+    def law(pattern, *args):
+        return getattr(FACES[type(pattern)], name)(*args)
+
+    @overload(law)
+    def _compiled(pattern, *args):
+        if isinstance(pattern, types.BaseNamedTuple) and pattern.instance_class in FACES:
+            kernel = getattr(FACES[pattern.instance_class], name)
+
+            def direct(pattern, *args):
+                return kernel(*args)
+
+            return direct
+        return None
+
+    law.__name__ = law.__qualname__ = name
+    law.__doc__ = f"The pattern's ``{name}`` (module docstring)."
+    return law
+
+
+structure_matrix = _law("structure_matrix")
+accelerations = _law("accelerations")
+pose_error = _law("pose_error")
+pose_derivative = _law("pose_derivative")
+normalise = _law("normalise")

@@ -1,0 +1,151 @@
+"""The spatial motion pattern's compiled face; reference: ``cdpr.geometry.spatial`` (pose
+(x, y, z, q_x, q_y, q_z, q_w), rate (v, ω) in the fixed frame, wrench (F, M_P) about the EE
+frame's origin P). The quaternion algebra is written out: numba has no rotation type."""
+
+import numpy as np
+from numba import njit
+
+from .options import FAST, NO_REFCOUNTS
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _matrix(pose):
+    """R of the pose's unit quaternion, row by row, as nine scalars (no array: the kernels
+    that call it keep no reference counts)."""
+    x, y, z, w = pose[3], pose[4], pose[5], pose[6]
+    return (
+        1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w),
+        2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w),
+        2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y),
+    )  # fmt: skip
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _turned(R, v0, v1, v2):
+    """R v of the vector (v0, v1, v2), R as ``_matrix`` gives it."""
+    return (
+        R[0] * v0 + R[1] * v1 + R[2] * v2,
+        R[3] * v0 + R[4] * v1 + R[5] * v2,
+        R[6] * v0 + R[7] * v1 + R[8] * v2,
+    )
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def rotation(pose, out):
+    """R (3, 3) of the pose's unit quaternion into out."""
+    R = _matrix(pose)
+    for a in range(3):
+        for b in range(3):
+            out[a, b] = R[3 * a + b]
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def structure_matrix(pose, anchors, attachments, W):
+    """W (6, n) at the pose into W: columns (u_i; r_i × u_i)."""
+    R = _matrix(pose)
+    for i in range(anchors.shape[0]):
+        rx, ry, rz = _turned(R, attachments[i, 0], attachments[i, 1], attachments[i, 2])
+        dx = anchors[i, 0] - pose[0] - rx
+        dy = anchors[i, 1] - pose[1] - ry
+        dz = anchors[i, 2] - pose[2] - rz
+        inv = 1.0 / np.sqrt(dx * dx + dy * dy + dz * dz)
+        ux, uy, uz = dx * inv, dy * inv, dz * inv
+        W[0, i], W[1, i], W[2, i] = ux, uy, uz
+        W[3, i] = ry * uz - rz * uy
+        W[4, i] = rz * ux - rx * uz
+        W[5, i] = rx * uy - ry * ux
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def accelerations(pose, rate, wrench, mass, inertia, com, gravity, out):
+    """Newton–Euler about P into out (6,): with the centre of mass at c = R c⁰ and the net
+    force F' and moment τ' about P (wrench, gravity, the velocity terms), the angular
+    acceleration solves I_c α = τ' − c × F' (I_c = R I⁰ Rᵀ; the Schur complement of
+    ``cdpr.geometry.spatial.mass_matrix``; Cramer's rule) and a = F'/m + c × α."""
+    R = _matrix(pose)
+    cx, cy, cz = _turned(R, com[0], com[1], com[2])
+    # I_c = R I⁰ Rᵀ by columns: I⁰ Rᵀ's column b is I⁰ (row b of R), then R times it
+    b0 = _body_times(inertia, R[0], R[1], R[2])
+    b1 = _body_times(inertia, R[3], R[4], R[5])
+    b2 = _body_times(inertia, R[6], R[7], R[8])
+    c0 = _turned(R, b0[0], b0[1], b0[2])
+    c1 = _turned(R, b1[0], b1[1], b1[2])
+    c2 = _turned(R, b2[0], b2[1], b2[2])
+    i00, i01, i02 = c0[0], c1[0], c2[0]
+    i10, i11, i12 = c0[1], c1[1], c2[1]
+    i20, i21, i22 = c0[2], c1[2], c2[2]
+    wx, wy, wz = rate[3], rate[4], rate[5]
+    # the spin about P, I_P ω = I_c ω + m c × (ω × c)
+    vx, vy, vz = wy * cz - wz * cy, wz * cx - wx * cz, wx * cy - wy * cx  # ω × c
+    hx = i00 * wx + i01 * wy + i02 * wz + mass * (cy * vz - cz * vy)
+    hy = i10 * wx + i11 * wy + i12 * wz + mass * (cz * vx - cx * vz)
+    hz = i20 * wx + i21 * wy + i22 * wz + mass * (cx * vy - cy * vx)
+    weight = -mass * gravity
+    fx = wrench[0] - mass * (wy * vz - wz * vy)
+    fy = wrench[1] - mass * (wz * vx - wx * vz)
+    fz = wrench[2] + weight - mass * (wx * vy - wy * vx)
+    tx = wrench[3] + cy * weight - (wy * hz - wz * hy)  # gravity's moment c × (0, 0, −m g)
+    ty = wrench[4] - cx * weight - (wz * hx - wx * hz)
+    tz = wrench[5] - (wx * hy - wy * hx)
+    bx = tx - (cy * fz - cz * fy)  # τ' − c × F'
+    by = ty - (cz * fx - cx * fz)
+    bz = tz - (cx * fy - cy * fx)
+    m00, m01, m02 = i11 * i22 - i12 * i21, i12 * i20 - i10 * i22, i10 * i21 - i11 * i20
+    det = i00 * m00 + i01 * m01 + i02 * m02
+    ax = (bx * m00 + i01 * (i12 * bz - by * i22) + i02 * (by * i21 - i11 * bz)) / det
+    ay = (i00 * (by * i22 - i12 * bz) + bx * m01 + i02 * (i10 * bz - by * i20)) / det
+    az = (i00 * (i11 * bz - by * i21) + i01 * (by * i20 - i10 * bz) + bx * m02) / det
+    out[3], out[4], out[5] = ax, ay, az
+    out[0] = fx / mass + (cy * az - cz * ay)
+    out[1] = fy / mass + (cz * ax - cx * az)
+    out[2] = fz / mass + (cx * ay - cy * ax)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _body_times(inertia, v0, v1, v2):
+    """I⁰ v of the EE-frame inertia (3, 3) and the vector (v0, v1, v2)."""
+    return (
+        inertia[0, 0] * v0 + inertia[0, 1] * v1 + inertia[0, 2] * v2,
+        inertia[1, 0] * v0 + inertia[1, 1] * v1 + inertia[1, 2] * v2,
+        inertia[2, 0] * v0 + inertia[2, 1] * v1 + inertia[2, 2] * v2,
+    )
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def pose_error(target, pose, out):
+    """(p_d − p, the rotation vector of q_d ⊗ q⁻¹) into out (6,), the shorter way round."""
+    for a in range(3):
+        out[a] = target[a] - pose[a]
+    tx, ty, tz, tw = target[3], target[4], target[5], target[6]
+    px, py, pz, pw = -pose[3], -pose[4], -pose[5], pose[6]  # q⁻¹ of a unit quaternion
+    ex = tw * px + tx * pw + ty * pz - tz * py
+    ey = tw * py + ty * pw + tz * px - tx * pz
+    ez = tw * pz + tz * pw + tx * py - ty * px
+    ew = tw * pw - tx * px - ty * py - tz * pz
+    if ew < 0.0:  # q and −q are one rotation: take the one of angle ≤ π
+        ex, ey, ez, ew = -ex, -ey, -ez, -ew
+    sine = np.sqrt(ex * ex + ey * ey + ez * ez)
+    # angle / sin(angle/2), with angle = 2 atan2(sin, cos); → 2 as the angle → 0
+    scale = 2.0 * np.arctan2(sine, ew) / sine if sine > 1e-12 else 2.0 / ew
+    out[3], out[4], out[5] = scale * ex, scale * ey, scale * ez
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def pose_derivative(pose, rate, out):
+    """dpose/dt into out (7,): (v, ½ (ω, 0) ⊗ q), ω in the fixed frame."""
+    x, y, z, w = pose[3], pose[4], pose[5], pose[6]
+    wx, wy, wz = rate[3], rate[4], rate[5]
+    out[0], out[1], out[2] = rate[0], rate[1], rate[2]
+    out[3] = 0.5 * (w * wx + wy * z - wz * y)
+    out[4] = 0.5 * (w * wy + wz * x - wx * z)
+    out[5] = 0.5 * (w * wz + wx * y - wy * x)
+    out[6] = -0.5 * (wx * x + wy * y + wz * z)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def normalise(pose):
+    """The pose's quaternion scaled to unit length, in place."""
+    x, y, z, w = pose[3], pose[4], pose[5], pose[6]
+    inv = 1.0 / np.sqrt(x * x + y * y + z * z + w * w)
+    for a in range(3, 7):
+        pose[a] *= inv

@@ -1,0 +1,97 @@
+"""Every registered motion pattern has a compiled face (``cdpr.kernels.pattern``) that agrees
+with its readable one (``cdpr.geometry``): each law, called through the pattern's marker from
+inside a compiled kernel, on random robots, poses, rates, wrenches and bodies (a full
+inertia tensor and a centre of mass off P), to 1e-12 relative."""
+
+import numpy as np
+import pytest
+from numba import njit
+from scipy.spatial.transform import Rotation
+
+from cdpr.geometry import PATTERNS, Body, planar
+from cdpr.kernels import pattern as compiled
+
+RNG = np.random.default_rng(11)
+
+
+@njit(cache=True)
+def every_law(marker, pose, rate, target, anchors, attachments, wrench, body, gravity, outs):
+    """Each law of the marker's pattern into outs: W, accelerations, pose error, pose
+    derivative, and the pose normalised (a copy)."""
+    W, acc, error, derivative, pose_out = outs
+    compiled.structure_matrix(marker, pose, anchors, attachments, W)
+    compiled.accelerations(marker, pose, rate, wrench, body[0], body[1], body[2], gravity, acc)
+    compiled.pose_error(marker, target, pose, error)
+    compiled.pose_derivative(marker, pose, rate, derivative)
+    pose_out[:] = pose
+    compiled.normalise(marker, pose_out)
+
+
+def sample(geometry, n=8):
+    """A random robot, pose, target, rate, wrench and body of the pattern."""
+    d = geometry.DIMENSION
+    anchors, attachments = RNG.uniform(-5, 5, (n, d)), RNG.uniform(-0.5, 0.5, (n, d))
+    if geometry is planar:
+        pose, target = RNG.uniform(-1, 1, 3), RNG.uniform(-1, 1, 3)
+        body = Body(3.0, 0.4, np.zeros(2))
+    else:
+        turn = Rotation.random(2, random_state=RNG).as_quat() * 1.001  # not quite unit
+        pose = np.concatenate([RNG.uniform(-1, 1, 3), turn[0]])
+        target = np.concatenate([RNG.uniform(-1, 1, 3), turn[1] / np.linalg.norm(turn[1])])
+        axes = Rotation.random(random_state=RNG).as_matrix()
+        body = Body(3.0, axes @ np.diag([0.3, 0.5, 0.6]) @ axes.T, RNG.uniform(-0.2, 0.2, 3))
+    rate, wrench = RNG.normal(size=geometry.DOF), RNG.normal(scale=50, size=geometry.DOF)
+    return anchors, attachments, pose, target, rate, wrench, body
+
+
+@pytest.mark.parametrize("name", PATTERNS)
+def test_each_law_compiled_is_the_readable_one(name):
+    geometry = PATTERNS[name]
+    assert set(compiled.LAWS) <= set(dir(compiled.FACES[type(compiled.MARKERS[name])]))
+    for _ in range(10):
+        anchors, attachments, pose, target, rate, wrench, body = sample(geometry)
+        unit = geometry.normalised(pose)  # the laws take a pose on its manifold
+        outs = (
+            np.zeros((geometry.DOF, len(anchors))),
+            np.zeros(geometry.DOF),
+            np.zeros(geometry.DOF),
+            np.zeros(geometry.POSE_SIZE),
+            np.zeros(geometry.POSE_SIZE),
+        )
+        inertia = np.atleast_2d(body.inertia) if geometry is not planar else float(body.inertia)
+        every_law(
+            compiled.MARKERS[name], unit, rate, target, anchors, attachments, wrench,
+            (body.mass, inertia, body.com), 9.81, outs,
+        )  # fmt: skip
+        expected = (
+            geometry.structure_matrix(unit, anchors, attachments),
+            geometry.accelerations(body, unit, rate, wrench, 9.81),
+            geometry.pose_error(target, unit),
+            geometry.pose_derivative(unit, rate),
+            geometry.normalised(pose),
+        )
+        for got, want, law in zip(outs, expected, compiled.LAWS, strict=True):
+            scale = max(1.0, np.abs(want).max())
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale, err_msg=law)
+
+
+def test_every_pattern_has_a_marker():
+    assert set(compiled.MARKERS) == set(PATTERNS)
+
+
+@pytest.mark.parametrize("angle", [1e-14, 1e-7, 1.0, np.pi - 1e-9, np.pi + 1e-3, 6.0])
+def test_the_compiled_rotation_error_takes_the_shorter_way_at_any_angle(angle):
+    """A turn by ``angle`` about a fixed axis, the quaternions' signs both ways round: the
+    compiled error is the rotation vector of the turn the shorter way, |e| ≤ π (to 1e-15 rad
+    near zero, 1e-12 elsewhere), as scipy's ``as_rotvec`` of R_d Rᵀ gives it."""
+    axis = np.array([0.36, -0.48, 0.8])
+    start = Rotation.from_rotvec([0.3, 0.2, -0.1])
+    goal = Rotation.from_rotvec(angle * axis) * start
+    expected = (goal * start.inv()).as_rotvec()
+    out = np.zeros(6)
+    for sign in (1.0, -1.0):
+        pose = np.concatenate([np.zeros(3), start.as_quat()])
+        target = np.concatenate([np.zeros(3), sign * goal.as_quat()])
+        compiled.pose_error(compiled.MARKERS["spatial"], target, pose, out)
+        np.testing.assert_allclose(out[3:], expected, rtol=0, atol=max(1e-15, 1e-12 * angle))
+        assert np.linalg.norm(out[3:]) <= np.pi + 1e-12
