@@ -114,32 +114,51 @@ def test_closed_form_is_the_nearest_point_to_the_mean():
 
 def test_bad_arguments_name_the_problem():
     W = np.ones((3, 4))
-    with pytest.raises(ValueError, match="shape"):
-        improved_closed_form(np.ones((2, 4)), np.zeros(3), F_MIN, F_MAX)
+    with pytest.raises(ValueError, match=r"W must have shape \(dof, n\) with dof in \(3, 6\)"):
+        improved_closed_form(np.ones((2, 4)), np.zeros(2), F_MIN, F_MAX)
+    with pytest.raises(ValueError, match="n ≥ dof, got \\(6, 5\\)"):
+        improved_closed_form(np.ones((6, 5)), np.zeros(6), F_MIN, F_MAX)
+    with pytest.raises(ValueError, match=r"w must have shape \(6,\)"):
+        improved_closed_form(np.ones((6, 8)), np.zeros(3), F_MIN, F_MAX)
     with pytest.raises(ValueError, match="f_min < f_max"):
         improved_closed_form(W, np.zeros(3), 10.0, 5.0)
     with pytest.raises(ValueError, match="f_min"):
         closed_form(W, np.zeros(3), -1.0, 5.0)
 
 
-@pytest.mark.parametrize("n", [3, 4, 6, 8])
-def test_compiled_icf_agrees_with_the_reference(n):
-    """The closed loop's compiled ICF: same forces and verdict as ``improved_closed_form`` on
-    wrenches from comfortably feasible to infeasible (clamping one cable or several)."""
-    from cdpr.kernels.distribution import improved_closed_form as compiled_icf
+def _compiled_icf(kernel: str, n: int, dof: int):
+    """The compiled ICF called ``kernel`` as f(W, w, f_min, f_max, forces) -> feasible."""
+    from cdpr.kernels import distribution
 
-    rng = np.random.default_rng(10 + n)
-    forces, free = np.empty(n), np.empty(n, dtype=bool)
+    if kernel == "planar":  # the plane's, its 3×3 solve unrolled
+        free = np.empty(n, dtype=bool)
+        return lambda *args: distribution.improved_closed_form(*args, free)
+    work = distribution.distribution_work(n, dof)
+    return lambda *args: distribution.improved_closed_form_any(*args, work)
+
+
+@pytest.mark.parametrize(
+    ("kernel", "dof", "n"),
+    [("planar", 3, n) for n in (3, 4, 6, 8)] + [("any", 3, 4)]
+    + [("any", 6, n) for n in (6, 7, 8, 12)],
+)  # fmt: skip
+def test_compiled_icf_agrees_with_the_reference(kernel, dof, n):
+    """The closed loop's compiled ICFs (the plane's, and any wrench size's: the spatial
+    pattern's): same forces and verdict as ``improved_closed_form`` on wrenches from
+    comfortably feasible to infeasible (clamping one cable or several)."""
+    compiled_icf = _compiled_icf(kernel, n, dof)
+    rng = np.random.default_rng(10 + n + dof)
+    forces = np.empty(n)
     verdicts = set()
     for spread in np.repeat([0.2, 1.0, 3.0], 100):
-        W = rng.normal(size=(3, n))
-        w = W @ rng.uniform(F_MIN, F_MAX, size=n) + rng.normal(size=3) * spread * 2000
+        W = rng.normal(size=(dof, n))
+        w = W @ rng.uniform(F_MIN, F_MAX, size=n) + rng.normal(size=dof) * spread * 2000
         reference = improved_closed_form(W, w, F_MIN, F_MAX)
-        feasible = compiled_icf(W, w, F_MIN, F_MAX, forces, free)
+        feasible = compiled_icf(W, w, F_MIN, F_MAX, forces)
         assert feasible == reference.feasible
         np.testing.assert_allclose(forces, reference.forces, rtol=0, atol=1e-9 * F_MAX)
         verdicts.add((feasible, len(reference.clamped) > 0))
-    if n == 3:  # a square system: its one solution within the limits, or none; nothing clamps
+    if n == dof:  # a square system: its one solution within the limits, or none; no clamps
         assert verdicts == {(True, False), (False, False)}
     else:  # feasible as it is, feasible after clamping, and infeasible all occur
         assert verdicts == {(True, False), (True, True), (False, True)}
@@ -152,3 +171,66 @@ def test_the_numpy_and_compiled_distributions_share_their_tolerances():
 
     assert distribution.SINGULAR is kernel.SINGULAR
     assert distribution.RESIDUAL_TOLERANCE is kernel.RESIDUAL_TOLERANCE
+
+
+def _spatial_robot():
+    """An IPAnema-class fully constrained robot: anchors on the corners of a 4 × 3 × 2.6 m
+    box, attachments on those of a 0.2 × 0.15 × 0.104 m platform, crossed along x [m]."""
+    box = np.array([[sx * 2.0, sy * 1.5, sz * 1.3] for sz in (-1, 1) for sy in (-1, 1)
+                    for sx in (-1, 1)])  # fmt: skip
+    return box, (box * [0.05, 0.05, 0.04])[[1, 0, 3, 2, 5, 4, 7, 6]]
+
+
+def test_the_6dof_icf_is_sound_against_a_linear_program():
+    """400 random poses and wrenches of the 8-cable spatial robot, tensions in [100, 3000] N:
+    wherever the ICF finds tensions, a linear program (HiGHS) finds the wrench feasible, and
+    the tensions give it to 1e-9; the ICF misses at most 2 % of the wrenches the program
+    finds feasible (measured: 2 of 193), and both verdicts occur."""
+    from scipy.optimize import linprog
+    from scipy.spatial.transform import Rotation
+
+    from cdpr.geometry import spatial
+
+    anchors, attachments = _spatial_robot()
+    rng = np.random.default_rng(3)
+    feasible = found = missed = 0
+    for _ in range(400):
+        turn = Rotation.from_rotvec(rng.uniform(-0.2, 0.2, 3)).as_quat()
+        pose = np.concatenate([rng.uniform(-0.8, 0.8, 3) * [1, 0.8, 0.6], turn])
+        W = spatial.structure_matrix(pose, anchors, attachments)
+        w = np.concatenate([rng.normal(scale=300, size=3), rng.normal(scale=30, size=3)])
+        w[2] += 500.0
+        icf = improved_closed_form(W, w, 100.0, 3000.0)
+        lp = linprog(np.zeros(8), A_eq=W, b_eq=w, bounds=[(100.0, 3000.0)] * 8, method="highs")
+        feasible += lp.status == 0
+        if icf.feasible:
+            found += 1
+            assert lp.status == 0
+            assert np.all((icf.forces >= 100.0) & (icf.forces <= 3000.0))
+            np.testing.assert_allclose(W @ icf.forces, w, rtol=0, atol=1e-9 * 3000.0)
+        missed += lp.status == 0 and not icf.feasible
+    assert 0.25 < feasible / 400 < 0.75 and missed <= 0.02 * feasible, (feasible, found, missed)
+
+
+def test_six_cables_in_space_are_the_exactly_determined_system():
+    """n = 6: the ICF's tensions are W⁻¹ w where those lie within the limits, else
+    infeasible with nothing clamped (1e-9 relative)."""
+    from scipy.spatial.transform import Rotation
+
+    from cdpr.geometry import spatial
+
+    anchors, attachments = _spatial_robot()
+    rng = np.random.default_rng(4)
+    verdicts = set()
+    for _ in range(100):
+        turn = Rotation.from_rotvec(rng.uniform(-0.2, 0.2, 3)).as_quat()
+        pose = np.concatenate([rng.uniform(-0.5, 0.5, 3), turn])
+        W = spatial.structure_matrix(pose, anchors[:6], attachments[:6])
+        exact = rng.uniform(50.0, 3050.0, 6)
+        icf = improved_closed_form(W, W @ exact, 100.0, 3000.0)
+        inside = bool(np.all((exact >= 100.0) & (exact <= 3000.0)))
+        assert icf.feasible == inside and icf.clamped == ()
+        if inside:
+            np.testing.assert_allclose(icf.forces, exact, rtol=1e-9)
+        verdicts.add(inside)
+    assert verdicts == {True, False}

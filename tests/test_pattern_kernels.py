@@ -8,8 +8,10 @@ import pytest
 from numba import njit
 from scipy.spatial.transform import Rotation
 
+from cdpr.distribution import improved_closed_form
 from cdpr.geometry import PATTERNS, Body, planar
 from cdpr.kernels import pattern as compiled
+from cdpr.kernels.distribution import distribution_work
 
 RNG = np.random.default_rng(11)
 
@@ -17,14 +19,17 @@ RNG = np.random.default_rng(11)
 @njit(cache=True)
 def every_law(marker, pose, rate, target, anchors, attachments, wrench, body, gravity, outs):
     """Each law of the marker's pattern into outs: W, accelerations, pose error, pose
-    derivative, and the pose normalised (a copy)."""
-    W, acc, error, derivative, pose_out = outs
+    derivative, the pose normalised (a copy), and the ICF's tensions for the wrench W T⁰
+    (T⁰ = ``outs[5]`` on entry)."""
+    W, acc, error, derivative, pose_out, tensions, work = outs
     compiled.structure_matrix(marker, pose, anchors, attachments, W)
     compiled.accelerations(marker, pose, rate, wrench, body[0], body[1], body[2], gravity, acc)
     compiled.pose_error(marker, target, pose, error)
     compiled.pose_derivative(marker, pose, rate, derivative)
     pose_out[:] = pose
     compiled.normalise(marker, pose_out)
+    demand = W @ tensions
+    compiled.distribute(marker, W, demand, 100.0, 3000.0, tensions, work)
 
 
 def sample(geometry, n=8):
@@ -57,7 +62,11 @@ def test_each_law_compiled_is_the_readable_one(name):
             np.zeros(geometry.DOF),
             np.zeros(geometry.POSE_SIZE),
             np.zeros(geometry.POSE_SIZE),
+            RNG.uniform(200.0, 2900.0, len(anchors)),
+            distribution_work(len(anchors), geometry.DOF),
         )
+        W = geometry.structure_matrix(geometry.normalised(pose), anchors, attachments)
+        demand = W @ outs[5]
         inertia = np.atleast_2d(body.inertia) if geometry is not planar else float(body.inertia)
         every_law(
             compiled.MARKERS[name], unit, rate, target, anchors, attachments, wrench,
@@ -69,8 +78,9 @@ def test_each_law_compiled_is_the_readable_one(name):
             geometry.pose_error(target, unit),
             geometry.pose_derivative(unit, rate),
             geometry.normalised(pose),
+            improved_closed_form(W, demand, 100.0, 3000.0).forces,
         )
-        for got, want, law in zip(outs, expected, compiled.LAWS, strict=True):
+        for got, want, law in zip(outs[:6], expected, compiled.LAWS, strict=True):
             scale = max(1.0, np.abs(want).max())
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale, err_msg=law)
 

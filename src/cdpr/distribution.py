@@ -5,6 +5,9 @@ is Pott's improved closed form (ICF): while a force violates its limits, fix the
 largest violation at that limit and solve again with the remaining cables. With fewer than
 3 free cables left the wrench is declared infeasible, and the forces returned are those of the
 last square system clipped to the limits (what a saturating drive would apply).
+
+The wrench has the motion pattern's DOF entries (W's rows: 3 planar, 6 spatial); fewer
+than DOF free cables is infeasible, and n = DOF cables is the exactly determined case.
 """
 
 from __future__ import annotations
@@ -15,7 +18,8 @@ import numpy as np
 
 from .kernels.distribution import RESIDUAL_TOLERANCE, SINGULAR
 
-DOF = 3
+DOFS = (3, 6)
+"""The wrench sizes of the motion patterns (``cdpr.geometry``): planar, spatial."""
 
 
 @dataclass(frozen=True)
@@ -34,10 +38,12 @@ class ForceDistribution:
 def _check(W: np.ndarray, w: np.ndarray, f_min: float, f_max: float) -> tuple[np.ndarray, ...]:
     W = np.asarray(W, dtype=float)
     w = np.asarray(w, dtype=float)
-    if W.ndim != 2 or W.shape[0] != DOF or W.shape[1] < DOF:
-        raise ValueError(f"W must have shape (3, n) with n ≥ 3, got {W.shape}")
-    if w.shape != (DOF,):
-        raise ValueError(f"w must have shape (3,), got {w.shape}")
+    if W.ndim != 2 or W.shape[0] not in DOFS or W.shape[1] < W.shape[0]:
+        raise ValueError(
+            f"W must have shape (dof, n) with dof in {DOFS} and n ≥ dof, got {W.shape}"
+        )
+    if w.shape != (W.shape[0],):
+        raise ValueError(f"w must have shape ({W.shape[0]},), got {w.shape}")
     if not (0.0 <= f_min < f_max):
         raise ValueError(f"tension limits need 0 ≤ f_min < f_max, got [{f_min}, {f_max}]")
     return W, w
@@ -46,7 +52,8 @@ def _check(W: np.ndarray, w: np.ndarray, f_min: float, f_max: float) -> tuple[np
 def _nearest(W: np.ndarray, w: np.ndarray, f_mean: float) -> np.ndarray | None:
     """T = f_m + W⁺ (w − W f_m), or None when W is (nearly) rank deficient."""
     gram = W @ W.T
-    if np.linalg.det(gram) <= SINGULAR * (np.trace(gram) / 3) ** 3:
+    dof = len(gram)
+    if np.linalg.det(gram) <= SINGULAR * (np.trace(gram) / dof) ** dof:
         return None
     return f_mean + W.T @ np.linalg.solve(gram, w - W.sum(axis=1) * f_mean)
 
@@ -59,7 +66,7 @@ def _satisfies(W: np.ndarray, w: np.ndarray, forces: np.ndarray) -> bool:
 def closed_form(W: np.ndarray, w: np.ndarray, f_min: float, f_max: float) -> ForceDistribution:
     """Closed-form force distribution T = f_m + W⁺ (w − W f_m), feasible if within the limits.
 
-    W [-, m]: (3, n) structure matrix. w [N, N, N·m]: wrench the cables must supply.
+    W [-, m]: (dof, n) structure matrix. w [N, N·m]: wrench the cables must supply.
     f_min, f_max [N]: tension limits.
     """
     W, w = _check(W, w, f_min, f_max)
@@ -75,7 +82,7 @@ def improved_closed_form(
 ) -> ForceDistribution:
     """Pott's improved closed form (ICF) with the largest violation clamped first.
 
-    W [-, m]: (3, n) structure matrix. w [N, N, N·m]: wrench the cables must supply.
+    W [-, m]: (dof, n) structure matrix. w [N, N·m]: wrench the cables must supply.
     f_min, f_max [N]: tension limits. Infeasible wrenches return clipped forces, feasible=False.
     """
     W, w = _check(W, w, f_min, f_max)
@@ -95,7 +102,7 @@ def improved_closed_form(
         if violation[worst] <= 0.0:
             forces[free] = sub
             return ForceDistribution(forces, _satisfies(W, w, forces), tuple(clamped))
-        if len(free) == DOF:
+        if len(free) == len(W):
             forces[free] = np.clip(sub, f_min, f_max)
             return ForceDistribution(forces, False, tuple(clamped))
         cable = free.pop(worst)

@@ -3,6 +3,8 @@
 The tolerances are defined here once; the NumPy reference imports them.
 """
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -108,3 +110,134 @@ def improved_closed_form(W, w, f_min, f_max, forces, free):
         e2 += W[2, j] * f
     scale = max(1.0, abs(w[0]), abs(w[1]), abs(w[2]), largest_w * largest_t)
     return max(abs(e0), abs(e1), abs(e2)) <= RESIDUAL_TOLERANCE * scale
+
+
+class DistributionWork(NamedTuple):
+    """Scratch of ``improved_closed_form_any`` for n cables and a wrench of d entries."""
+
+    free: np.ndarray  # (n,) bool
+    gram: np.ndarray  # (d, d): W_f W_fᵀ
+    factor: np.ndarray  # (d, d): its Cholesky factor, lower
+    left: np.ndarray  # (d,): the wrench left to the free cables
+    solution: np.ndarray  # (d,)
+
+
+def distribution_work(n: int, dof: int) -> DistributionWork:
+    """Fresh scratch for n cables and a wrench of ``dof`` entries."""
+    return DistributionWork(
+        np.zeros(n, dtype=np.bool_), np.zeros((dof, dof)), np.zeros((dof, dof)),
+        np.zeros(dof), np.zeros(dof),
+    )  # fmt: skip
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def _cholesky_solve(gram, factor, rhs, x) -> bool:
+    """Solve the symmetric d×d system gram x = rhs by Cholesky (``factor`` its lower
+    factor); False when gram is singular: det ≤ SINGULAR · (trace/d)^d, as ``_solve3``."""
+    d = gram.shape[0]
+    trace = 0.0
+    for a in range(d):
+        trace += gram[a, a]
+    trace /= d
+    det = 1.0
+    for a in range(d):
+        diagonal = gram[a, a]
+        for k in range(a):
+            diagonal -= factor[a, k] * factor[a, k]
+        if not diagonal > 0.0:
+            return False
+        det *= diagonal
+        factor[a, a] = np.sqrt(diagonal)
+        for b in range(a + 1, d):
+            value = gram[a, b]
+            for k in range(a):
+                value -= factor[b, k] * factor[a, k]
+            factor[b, a] = value / factor[a, a]
+    if not det > SINGULAR * trace**d:
+        return False
+    for a in range(d):  # L y = rhs
+        value = rhs[a]
+        for k in range(a):
+            value -= factor[a, k] * x[k]
+        x[a] = value / factor[a, a]
+    for a in range(d - 1, -1, -1):  # Lᵀ x = y
+        value = x[a]
+        for k in range(a + 1, d):
+            value -= factor[k, a] * x[k]
+        x[a] = value / factor[a, a]
+    return True
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def improved_closed_form_any(W, w, f_min, f_max, forces, work):
+    """Pott's ICF for a wrench of any size d = W.shape[0] (the spatial pattern's 6): the
+    forces [N] into ``forces``; True when feasible (W T = w within the limits). The same
+    steps as ``improved_closed_form`` (its 3×3 solve unrolled for the plane), with W_f W_fᵀ
+    solved by Cholesky."""
+    d, n = W.shape
+    f_mean = 0.5 * (f_min + f_max)
+    free, gram, left, x = work.free, work.gram, work.left, work.solution
+    for j in range(n):
+        free[j] = True
+        forces[j] = f_mean
+    for a in range(d):
+        left[a] = w[a]
+    remaining = n
+    while True:
+        for a in range(d):
+            x[a] = left[a]  # r − W_f f_m, built below
+            for b in range(d):
+                gram[a, b] = 0.0
+        for j in range(n):
+            if free[j]:
+                for a in range(d):
+                    x[a] -= W[a, j] * f_mean
+                    for b in range(a, d):
+                        gram[a, b] += W[a, j] * W[b, j]
+        if not _cholesky_solve(gram, work.factor, x, x):
+            for j in range(n):
+                if free[j]:
+                    forces[j] = min(max(f_mean, f_min), f_max)
+            return False
+        worst = -1
+        worst_violation = -np.inf
+        for j in range(n):
+            if free[j]:
+                value = f_mean
+                for a in range(d):
+                    value += W[a, j] * x[a]
+                forces[j] = value
+                violation = max(value - f_max, f_min - value)
+                if violation > worst_violation:
+                    worst_violation = violation
+                    worst = j
+        if worst_violation <= 0.0:
+            break
+        if remaining == d:
+            for j in range(n):
+                if free[j]:
+                    forces[j] = min(max(forces[j], f_min), f_max)
+            return False
+        value = f_max if forces[worst] > f_max else f_min
+        forces[worst] = value
+        free[worst] = False
+        remaining -= 1
+        for a in range(d):
+            left[a] -= W[a, worst] * value
+    # feasible only if W T = w to round-off
+    largest_w = 0.0
+    largest_t = 0.0
+    residual = 0.0
+    scale = 1.0
+    for a in range(d):
+        scale = max(scale, abs(w[a]))
+    for j in range(n):
+        largest_t = max(largest_t, abs(forces[j]))
+        for a in range(d):
+            largest_w = max(largest_w, abs(W[a, j]))
+    for a in range(d):
+        value = -w[a]
+        for j in range(n):
+            value += W[a, j] * forces[j]
+        residual = max(residual, abs(value))
+    return residual <= RESIDUAL_TOLERANCE * max(scale, largest_w * largest_t)

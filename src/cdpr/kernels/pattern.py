@@ -10,7 +10,9 @@ pattern's own function there. The laws (``LAWS``) and their arguments:
 - ``accelerations(pattern, pose, rate, wrench, mass, inertia, com, gravity, out)`` (DOF,);
 - ``pose_error(pattern, target, pose, out)`` (DOF,);
 - ``pose_derivative(pattern, pose, rate, out)`` (POSE_SIZE,);
-- ``normalise(pattern, pose)``: in place.
+- ``normalise(pattern, pose)``: in place;
+- ``distribute(pattern, W, w, f_min, f_max, forces, work)`` -> feasible: Pott's ICF
+  (``work``: ``cdpr.kernels.distribution.distribution_work``).
 
 Called from Python they run the pattern's compiled function too.
 """
@@ -38,7 +40,10 @@ FACES: dict[type, ModuleType] = {Planar: planar, Spatial: spatial}
 """Marker class → the module of the pattern's compiled functions."""
 MARKERS = {"planar": Planar(), "spatial": Spatial()}
 """Pattern name (``cdpr.geometry.PATTERNS``) → its marker."""
-LAWS = ("structure_matrix", "accelerations", "pose_error", "pose_derivative", "normalise")
+LAWS = (
+    "structure_matrix", "accelerations", "pose_error", "pose_derivative", "normalise",
+    "distribute",
+)  # fmt: skip
 
 
 def _law(name: str):
@@ -69,3 +74,4 @@ accelerations = _law("accelerations")
 pose_error = _law("pose_error")
 pose_derivative = _law("pose_derivative")
 normalise = _law("normalise")
+distribute = _law("distribute")

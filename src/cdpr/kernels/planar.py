@@ -5,6 +5,7 @@ caller owns)."""
 import numpy as np
 from numba import njit
 
+from .distribution import improved_closed_form
 from .options import FAST, NO_REFCOUNTS
 
 
@@ -62,3 +63,9 @@ def pose_derivative(pose, rate, out):
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def normalise(pose):
     """Every (y, z, θ) is a pose: nothing to do."""
+
+
+@njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
+def distribute(W, w, f_min, f_max, forces, work):
+    """Pott's ICF for the plane's 3×3 system (unrolled) into forces; True when feasible."""
+    return improved_closed_form(W, w, f_min, f_max, forces, work.free)

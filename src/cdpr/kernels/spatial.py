@@ -5,6 +5,7 @@ frame's origin P). The quaternion algebra is written out: numba has no rotation 
 import numpy as np
 from numba import njit
 
+from .distribution import improved_closed_form_any
 from .options import FAST, NO_REFCOUNTS
 
 
@@ -149,3 +150,9 @@ def normalise(pose):
     inv = 1.0 / np.sqrt(x * x + y * y + z * z + w * w)
     for a in range(3, 7):
         pose[a] *= inv
+
+
+@njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
+def distribute(W, w, f_min, f_max, forces, work):
+    """Pott's ICF for the 6-DOF wrench (Cholesky) into forces; True when feasible."""
+    return improved_closed_form_any(W, w, f_min, f_max, forces, work)
