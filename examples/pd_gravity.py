@@ -19,7 +19,7 @@ from numba import njit
 
 import cdpr
 from cdpr.kernels.distribution import improved_closed_form
-from cdpr.kernels.geometry import structure_matrix
+from cdpr.kernels.planar import structure_matrix
 
 
 class PDParams(NamedTuple):

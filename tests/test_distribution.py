@@ -185,7 +185,7 @@ def test_the_6dof_icf_is_sound_against_a_linear_program():
     """400 random poses and wrenches of the 8-cable spatial robot, tensions in [100, 3000] N:
     wherever the ICF finds tensions, a linear program (HiGHS) finds the wrench feasible, and
     the tensions give it to 1e-9; the ICF misses at most 2 % of the wrenches the program
-    finds feasible (measured: 2 of 193), and both verdicts occur."""
+    finds feasible, and both verdicts occur; docs/model.md quotes the counts."""
     from scipy.optimize import linprog
     from scipy.spatial.transform import Rotation
 
@@ -210,6 +210,8 @@ def test_the_6dof_icf_is_sound_against_a_linear_program():
             np.testing.assert_allclose(W @ icf.forces, w, rtol=0, atol=1e-9 * 3000.0)
         missed += lp.status == 0 and not icf.feasible
     assert 0.25 < feasible / 400 < 0.75 and missed <= 0.02 * feasible, (feasible, found, missed)
+    text = flat_text(Path(__file__).parents[1] / "docs" / "model.md")
+    assert f"a linear program found {feasible} feasible; the ICF found {found} of them" in text
 
 
 def test_six_cables_in_space_are_the_exactly_determined_system():

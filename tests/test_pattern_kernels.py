@@ -18,11 +18,12 @@ RNG = np.random.default_rng(11)
 
 @njit(cache=True)
 def every_law(marker, pose, rate, target, anchors, attachments, wrench, body, gravity, outs):
-    """Each law of the marker's pattern into outs: W, accelerations, pose error, pose
-    derivative, the pose normalised (a copy), and the ICF's tensions for the wrench W T⁰
-    (T⁰ = ``outs[5]`` on entry)."""
-    W, acc, error, derivative, pose_out, tensions, work = outs
+    """Each law of the marker's pattern into outs: W, the attachment points, accelerations,
+    pose error, pose derivative, the pose normalised (a copy), and the ICF's tensions for the
+    wrench W T⁰ (T⁰ = ``outs[6]`` on entry)."""
+    W, ends, acc, error, derivative, pose_out, tensions, work = outs
     compiled.structure_matrix(marker, pose, anchors, attachments, W)
+    compiled.attachment_points(marker, pose, attachments, ends)
     compiled.accelerations(marker, pose, rate, wrench, body[0], body[1], body[2], gravity, acc)
     compiled.pose_error(marker, target, pose, error)
     compiled.pose_derivative(marker, pose, rate, derivative)
@@ -58,6 +59,7 @@ def test_each_law_compiled_is_the_readable_one(name):
         unit = geometry.normalised(pose)  # the laws take a pose on its manifold
         outs = (
             np.zeros((geometry.DOF, len(anchors))),
+            np.zeros(attachments.shape),
             np.zeros(geometry.DOF),
             np.zeros(geometry.DOF),
             np.zeros(geometry.POSE_SIZE),
@@ -66,7 +68,7 @@ def test_each_law_compiled_is_the_readable_one(name):
             distribution_work(len(anchors), geometry.DOF),
         )
         W = geometry.structure_matrix(geometry.normalised(pose), anchors, attachments)
-        demand = W @ outs[5]
+        demand = W @ outs[6]
         inertia = np.atleast_2d(body.inertia) if geometry is not planar else float(body.inertia)
         every_law(
             compiled.MARKERS[name], unit, rate, target, anchors, attachments, wrench,
@@ -74,13 +76,14 @@ def test_each_law_compiled_is_the_readable_one(name):
         )  # fmt: skip
         expected = (
             geometry.structure_matrix(unit, anchors, attachments),
+            unit[: geometry.DIMENSION] + geometry.attachment_vectors(unit, attachments),
             geometry.accelerations(body, unit, rate, wrench, 9.81),
             geometry.pose_error(target, unit),
             geometry.pose_derivative(unit, rate),
             geometry.normalised(pose),
             improved_closed_form(W, demand, 100.0, 3000.0).forces,
         )
-        for got, want, law in zip(outs[:6], expected, compiled.LAWS, strict=True):
+        for got, want, law in zip(outs[:7], expected, compiled.LAWS, strict=True):
             scale = max(1.0, np.abs(want).max())
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale, err_msg=law)
 

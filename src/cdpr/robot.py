@@ -7,12 +7,13 @@ rotation about x [rad] (``cdpr.geometry.planar``).
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from types import ModuleType
 
 import numpy as np
 
-from .geometry import Body, planar
+from .geometry import Body, pattern_of, planar
 
 GRAVITY = 9.81
 """Standard gravity used throughout the package [m/s²]."""
@@ -20,39 +21,47 @@ GRAVITY = 9.81
 
 @dataclass(frozen=True)
 class Robot:
-    """A planar 3-DOF cable robot with n ≥ 3 cables.
+    """A cable robot: planar 3-DOF (points (y, z), n ≥ 3 cables) or spatial 6-DOF (points
+    (x, y, z), n ≥ 6 cables), its motion pattern found by the anchors' coordinates.
 
-    anchors [m]: (n, 2) cable exits on the frame, fixed frame.
-    attachments [m]: (n, 2) cable attachment points in the end-effector frame.
-    mass [kg], inertia [kg·m²]: end-effector mass and inertia about its centre of mass.
+    anchors [m]: (n, d) cable exits on the frame, fixed frame.
+    attachments [m]: (n, d) cable attachment points in the end-effector frame.
+    mass [kg]; inertia [kg·m²]: about the EE's centre of mass, in its frame: planar the
+    moment J about x (a float), spatial the tensor (3, 3), symmetric positive definite.
     suspended: the EE hangs below its anchors (gravity closes the cable system), rather than
     moving inside them (a fully constrained frame).
+    com [m]: spatial only, the centre of mass from the EE frame's origin, EE frame (3,);
+    None for the origin (planar: always the origin).
     """
 
     anchors: np.ndarray
     attachments: np.ndarray
     mass: float
-    inertia: float
+    inertia: float | np.ndarray
     suspended: bool = False
+    com: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         anchors = np.array(self.anchors, dtype=float)
         attachments = np.array(self.attachments, dtype=float)
-        if anchors.ndim != 2 or anchors.shape[1] != 2:
-            raise ValueError(f"anchors must have shape (n, 2), got {anchors.shape}")
+        if anchors.ndim != 2 or anchors.shape[1] not in (2, 3):
+            raise ValueError(f"anchors must have shape (n, 2) or (n, 3), got {anchors.shape}")
         if attachments.shape != anchors.shape:
             raise ValueError(
                 f"attachments must have the shape of anchors {anchors.shape}, "
                 f"got {attachments.shape}"
             )
-        if anchors.shape[0] < 3:
-            raise ValueError(f"a planar robot needs at least 3 cables, got {anchors.shape[0]}")
-        if not (self.mass > 0 and self.inertia > 0):
-            raise ValueError(f"mass and inertia must be > 0, got {self.mass}, {self.inertia}")
-        anchors.setflags(write=False)
-        attachments.setflags(write=False)
-        object.__setattr__(self, "anchors", anchors)
-        object.__setattr__(self, "attachments", attachments)
+        geometry = pattern_of(anchors)
+        if anchors.shape[0] < geometry.DOF:
+            raise ValueError(
+                f"a {geometry.NAME} robot needs at least {geometry.DOF} cables, "
+                f"got {anchors.shape[0]}"
+            )
+        inertia, com = _mass_properties(geometry, self.mass, self.inertia, self.com)
+        for name, value in (("anchors", anchors), ("attachments", attachments), ("com", com)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "inertia", inertia)
 
     @property
     def n_cables(self) -> int:
@@ -61,20 +70,21 @@ class Robot:
     @property
     def pattern(self) -> ModuleType:
         """The robot's motion pattern (``cdpr.geometry``)."""
-        return planar
+        return pattern_of(self.anchors)
 
     @property
     def body(self) -> Body:
-        """The end-effector as a rigid body, its centre of mass at the pose's point."""
-        return Body(self.mass, self.inertia, np.zeros(self.pattern.DIMENSION))
+        """The end-effector as a rigid body."""
+        return Body(self.mass, self.inertia, self.com)
 
     def attachment_vectors(self, pose: np.ndarray) -> np.ndarray:
         """Attachment points relative to the EE centre in the fixed frame, r_i = R(θ) r_i⁰ [m]."""
         return self.pattern.attachment_vectors(pose, self.attachments)
 
     def cable_vectors(self, pose: np.ndarray) -> np.ndarray:
-        """Vectors from each attachment point to its anchor, x_i − p − r_i [m], shape (n, 2)."""
-        return self.anchors - pose[:2] - self.attachment_vectors(pose)
+        """Vectors from each attachment point to its anchor, x_i − p − r_i [m], shape (n, d)."""
+        d = self.pattern.DIMENSION
+        return self.anchors - pose[:d] - self.attachment_vectors(pose)
 
     def chord_lengths(self, pose: np.ndarray) -> np.ndarray:
         """Straight-line distances l_i from attachment to anchor [m]."""
@@ -102,39 +112,50 @@ class Robot:
         return np.concatenate([np.swapaxes(u, 1, 2), planar.cross(r, u)[:, None, :]], axis=1)
 
     def unit_vectors(self, pose: np.ndarray) -> np.ndarray:
-        """Unit vectors u_i from attachment to anchor [-], shape (n, 2)."""
+        """Unit vectors u_i from attachment to anchor [-], shape (n, d)."""
         v = self.cable_vectors(pose)
         return v / np.linalg.norm(v, axis=1)[:, None]
 
     def structure_matrix(self, pose: np.ndarray) -> np.ndarray:
-        """Structure matrix W (3, n): column i is [u_i; r_i × u_i]; cable forces T give W T."""
+        """Structure matrix W (DOF, n): column i is [u_i; r_i × u_i]; cable forces T give
+        W T."""
         return self.pattern.structure_matrix(pose, self.anchors, self.attachments)
 
     def frame(self) -> np.ndarray:
         """Points whose convex hull is where the EE may be [m]: the anchors, and for a
-        suspended robot also the anchors' horizontal span below the lowest anchor, one span
-        width down or down to the ground z = 0 when the anchors stand above it."""
+        suspended robot also the corners of the anchors' horizontal extent below the lowest
+        anchor, one span (the widest) down or down to the ground z = 0 when the anchors
+        stand above it."""
         if not self.suspended:
             return self.anchors
-        (y0, z0), (y1, _) = self.anchors.min(axis=0), self.anchors.max(axis=0)
-        below = z0 - (y1 - y0)
-        if z0 > 0:
+        low, high = self.anchors.min(axis=0), self.anchors.max(axis=0)
+        below = low[-1] - (high[:-1] - low[:-1]).max()
+        if low[-1] > 0:
             below = max(below, 0.0)
-        return np.vstack([self.anchors, [[y0, below], [y1, below]]])
+        extent = [(low[a], high[a]) for a in range(len(low) - 1)]
+        corners = [[*corner, below] for corner in itertools.product(*extent)]
+        return np.vstack([self.anchors, corners])
 
     def mirrored(self) -> Robot:
-        """The robot mirrored about the vertical axis y = 0 (y → −y, θ → −θ)."""
-        flip = np.array([-1.0, 1.0])
+        """The robot mirrored about the vertical plane through the origin normal to the first
+        axis (planar: y → −y, θ → −θ; spatial: x → −x, the inertia's products with x turn)."""
+        flip = np.ones(self.pattern.DIMENSION)
+        flip[0] = -1.0
+        inertia = self.inertia
+        if np.ndim(inertia) == 2:
+            inertia = inertia * np.outer(flip, flip)
         return Robot(
-            self.anchors * flip, self.attachments * flip, self.mass, self.inertia, self.suspended
-        )
+            self.anchors * flip, self.attachments * flip, self.mass, inertia, self.suspended,
+            None if self.pattern is planar else self.com * flip,
+        )  # fmt: skip
 
     def permuted(self, order: np.ndarray) -> Robot:
         """The same robot with its cables renumbered: new cable k is old cable ``order[k]``."""
         order = np.asarray(order)
         return Robot(
-            self.anchors[order], self.attachments[order], self.mass, self.inertia, self.suspended
-        )
+            self.anchors[order], self.attachments[order], self.mass, self.inertia, self.suspended,
+            None if self.pattern is planar else self.com,
+        )  # fmt: skip
 
 
 def condition_number(robot: Robot, W: np.ndarray) -> np.ndarray:
@@ -155,3 +176,33 @@ def polygon_contains(vertices: np.ndarray, points: np.ndarray) -> np.ndarray:
     # hull.equations: rows (a, b, c) with a·y + b·z + c ≤ 0 inside
     values = points @ hull.equations[:, :2].T + hull.equations[:, 2]
     return np.all(values < 0.0, axis=-1)
+
+
+def _mass_properties(geometry, mass, inertia, com) -> tuple:
+    """(inertia, com) checked and as arrays: a float J and com zero (2,) in the plane; a
+    symmetric positive definite (3, 3) tensor and com (3,) in space (com None: zero)."""
+    size = geometry.DIMENSION
+    if geometry is planar:
+        if com is not None and np.any(np.asarray(com, dtype=float) != 0):
+            raise ValueError(f"com: a planar robot's centre of mass is its pose's point, got {com}")
+        if not (np.ndim(inertia) == 0 and mass > 0 and inertia > 0):
+            raise ValueError(f"mass and inertia must be > 0, got {mass}, {inertia}")
+        return inertia, np.zeros(size)
+    if not (np.isfinite(mass) and mass > 0):
+        raise ValueError(f"mass must be > 0, got {mass}")
+    tensor = np.array(inertia, dtype=float)
+    if tensor.shape != (3, 3) or not np.isfinite(tensor).all():
+        raise ValueError(f"inertia: a spatial robot's is a finite (3, 3) tensor, got {inertia}")
+    if np.abs(tensor - tensor.T).max() > 1e-9 * np.abs(tensor).max():
+        raise ValueError(f"inertia: the tensor must be symmetric, got {tensor.tolist()}")
+    moments = np.linalg.eigvalsh(tensor)
+    if not (moments[0] > 0 and moments[2] <= moments[0] + moments[1] * (1 + 1e-9)):
+        raise ValueError(
+            f"inertia: principal moments {moments.tolist()} are not a body's (each must be "
+            "> 0 and at most the sum of the other two)"
+        )
+    offset = np.zeros(size) if com is None else np.array(com, dtype=float)
+    if offset.shape != (size,) or not np.isfinite(offset).all():
+        raise ValueError(f"com: a spatial robot's is a finite (3,) vector, got {com}")
+    tensor.setflags(write=False)
+    return tensor, offset

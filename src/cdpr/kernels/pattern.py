@@ -7,6 +7,7 @@ A kernel that holds a marker (``MARKERS[name]``) in its parameters calls, e.g.,
 pattern's own function there. The laws (``LAWS``) and their arguments:
 
 - ``structure_matrix(pattern, pose, anchors, attachments, W)``: W (DOF, n);
+- ``attachment_points(pattern, pose, attachments, out)``: p + R r_i⁰ (n, DIMENSION);
 - ``accelerations(pattern, pose, rate, wrench, mass, inertia, com, gravity, out)`` (DOF,);
 - ``pose_error(pattern, target, pose, out)`` (DOF,);
 - ``pose_derivative(pattern, pose, rate, out)`` (POSE_SIZE,);
@@ -41,8 +42,8 @@ FACES: dict[type, ModuleType] = {Planar: planar, Spatial: spatial}
 MARKERS = {"planar": Planar(), "spatial": Spatial()}
 """Pattern name (``cdpr.geometry.PATTERNS``) → its marker."""
 LAWS = (
-    "structure_matrix", "accelerations", "pose_error", "pose_derivative", "normalise",
-    "distribute",
+    "structure_matrix", "attachment_points", "accelerations", "pose_error",
+    "pose_derivative", "normalise", "distribute",
 )  # fmt: skip
 
 
@@ -70,6 +71,7 @@ def _law(name: str):
 
 
 structure_matrix = _law("structure_matrix")
+attachment_points = _law("attachment_points")
 accelerations = _law("accelerations")
 pose_error = _law("pose_error")
 pose_derivative = _law("pose_derivative")

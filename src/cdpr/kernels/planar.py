@@ -69,3 +69,12 @@ def normalise(pose):
 def distribute(W, w, f_min, f_max, forces, work):
     """Pott's ICF for the plane's 3×3 system (unrolled) into forces; True when feasible."""
     return improved_closed_form(W, w, f_min, f_max, forces, work.free)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def attachment_points(pose, attachments, out):
+    """The attachment points p + R(θ) r_i⁰ into out (n, 2) [m]."""
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    for i in range(attachments.shape[0]):
+        out[i, 0] = pose[0] + c * attachments[i, 0] - s * attachments[i, 1]
+        out[i, 1] = pose[1] + s * attachments[i, 0] + c * attachments[i, 1]

@@ -156,3 +156,12 @@ def normalise(pose):
 def distribute(W, w, f_min, f_max, forces, work):
     """Pott's ICF for the 6-DOF wrench (Cholesky) into forces; True when feasible."""
     return improved_closed_form_any(W, w, f_min, f_max, forces, work)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def attachment_points(pose, attachments, out):
+    """The attachment points p + R r_i⁰ into out (n, 3) [m]."""
+    R = _matrix(pose)
+    for i in range(attachments.shape[0]):
+        rx, ry, rz = _turned(R, attachments[i, 0], attachments[i, 1], attachments[i, 2])
+        out[i, 0], out[i, 1], out[i, 2] = pose[0] + rx, pose[1] + ry, pose[2] + rz

@@ -1,10 +1,17 @@
-"""Massless, inelastic cables: straight strings that apply the commanded forces to the EE."""
+"""Massless, inelastic cables: straight strings that apply the commanded forces to the EE.
+
+For any motion pattern: the planar robot's step is ``cdpr.kernels.massless`` (the plane's RK4
+in scalars), any other pattern's ``cdpr.kernels.rigid_body`` (the same law through the
+pattern's compiled laws)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import planar
 from ..kernels import massless as kernel
+from ..kernels import rigid_body
+from ..kernels.pattern import MARKERS
 from ..kernels.protocol import PlantFace, new_failure, new_outputs
 from ..robot import GRAVITY, Robot
 from .base import IntegrationInfo, PlantError, PlantOutputs, checked_step, compiled_face
@@ -36,43 +43,78 @@ class MasslessPlant:
         self.gravity = gravity
         self.sample_time = sample_time
         self.integration = IntegrationInfo("rk4", substeps, sample_time / substeps)
-        self.params = kernel.MasslessParams(
-            robot.anchors,
-            robot.attachments,
-            float(robot.mass),
-            float(robot.inertia),
-            float(gravity),
-            float(self.integration.step),
-            int(substeps),
-        )
+        geometry = robot.pattern
+        self._sizes = (geometry.POSE_SIZE, geometry.POSE_SIZE + geometry.DOF)
+        if geometry is planar:
+            self.params = kernel.MasslessParams(
+                robot.anchors,
+                robot.attachments,
+                float(robot.mass),
+                float(robot.inertia),
+                float(gravity),
+                float(self.integration.step),
+                int(substeps),
+            )
+        else:
+            self.params = rigid_body.RigidParams(
+                MARKERS[geometry.NAME],
+                robot.anchors,
+                robot.attachments,
+                float(robot.mass),
+                np.ascontiguousarray(robot.inertia),
+                robot.com,
+                float(gravity),
+                float(self.integration.step),
+                int(substeps),
+                geometry.POSE_SIZE,
+            )
 
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
-        return np.concatenate([np.asarray(pose, dtype=float), np.zeros(3)])
+        pose_size, size = self._sizes
+        return np.concatenate([np.asarray(pose, dtype=float), np.zeros(size - pose_size)])
 
     def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
         """The state after one tick with the forces ``tensions`` [N] held."""
-        state, tensions = checked_step("massless", state, 6, tensions, self.robot.n_cables)
+        state, tensions = self._checked(state, tensions)
         new = state.copy()
-        kernel.massless_step(new, tensions, self.params)
+        if isinstance(self.params, kernel.MasslessParams):
+            kernel.massless_step(new, tensions, self.params)
+        else:
+            rigid_body.rigid_step(new, tensions, self.params, self._work(np.zeros(0)))
         return new
 
+    def _checked(self, state, tensions):
+        return checked_step("massless", state, self._sizes[1], tensions, self.robot.n_cables)
+
+    def _work(self, sigma: np.ndarray) -> rigid_body.RigidWork:
+        geometry = self.robot.pattern
+        return rigid_body.rigid_work(
+            self.robot.n_cables, geometry.DOF, geometry.POSE_SIZE, geometry.DIMENSION, sigma
+        )
+
     def pose_velocity(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return state[:3].copy(), state[3:6].copy()
+        pose_size, size = self._sizes
+        return state[:pose_size].copy(), state[pose_size:size].copy()
 
     def outputs(self, state: np.ndarray, tensions: np.ndarray) -> PlantOutputs:
-        _, t = checked_step("massless", state, 6, tensions, self.robot.n_cables)
+        _, t = self._checked(state, tensions)
         return PlantOutputs(t.copy(), t.copy(), np.zeros(t.shape, dtype=bool), t.copy())
 
     def cable_shapes(self, state: np.ndarray, points: int) -> np.ndarray:
-        ends = state[:2] + self.robot.attachment_vectors(state[:3])
+        d = self.robot.pattern.DIMENSION
+        ends = state[:d] + self.robot.attachment_vectors(state[: self._sizes[0]])
         frac = np.linspace(0.0, 1.0, points)[None, :, None]
         anchors = self.robot.anchors[:, None, :]
         return anchors + frac * (ends[:, None, :] - anchors)
 
     def compiled(self, sigma: np.ndarray) -> PlantFace:
-        work = kernel.MasslessWork(np.ascontiguousarray(sigma, dtype=float))
         outputs, failure = new_outputs(self.robot.n_cables), new_failure()
-        kernels = (kernel.advance, kernel.evaluate, kernel.shapes)
+        if isinstance(self.params, kernel.MasslessParams):
+            work = kernel.MasslessWork(np.ascontiguousarray(sigma, dtype=float))
+            kernels = (kernel.advance, kernel.evaluate, kernel.shapes)
+        else:
+            work = self._work(sigma)
+            kernels = (rigid_body.advance, rigid_body.evaluate, rigid_body.shapes)
         return compiled_face(kernels, self.params, work, outputs, failure, "massless")
 
     def failure(self, status: int, where=None) -> PlantError:
