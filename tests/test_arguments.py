@@ -16,10 +16,11 @@ import cdpr
 
 
 def _exception_classes() -> list[type[BaseException]]:
-    """Every exception class that cdpr's modules define (``__main__`` runs the command)."""
+    """Every exception class that cdpr's modules define (``__main__`` runs the command; the
+    former ``kernels.geometry`` only warns that it moved)."""
     found = {}
     for module in pkgutil.walk_packages(cdpr.__path__, "cdpr."):
-        if module.name.endswith("__main__"):
+        if module.name.endswith("__main__") or module.name == "cdpr.kernels.geometry":
             continue
         for value in vars(importlib.import_module(module.name)).values():
             if (

@@ -1,7 +1,8 @@
 """Every registered motion pattern has a compiled face (``cdpr.kernels.pattern``) that agrees
 with its readable one (``cdpr.geometry``): each law, called through the pattern's marker from
-inside a compiled kernel, on random robots, poses, rates, wrenches and bodies (a full
-inertia tensor and a centre of mass off P), to 1e-12 relative."""
+inside a compiled kernel, on random robots, poses (in space a quaternion 0.1 % off unit
+length, which the rotations must not mind and ``normalise`` must mend), rates, wrenches and
+bodies (a full inertia tensor and a centre of mass off P), to 1e-12 relative."""
 
 import numpy as np
 import pytest
@@ -16,7 +17,7 @@ from cdpr.kernels.distribution import distribution_work
 RNG = np.random.default_rng(11)
 
 
-@njit(cache=True)
+@njit  # not cached: numba would not see an edit of the kernels it calls
 def every_law(marker, pose, rate, target, anchors, attachments, wrench, body, gravity, outs):
     """Each law of the marker's pattern into outs: W, the attachment points, accelerations,
     pose error, pose derivative, the pose normalised (a copy), and the ICF's tensions for the
@@ -30,7 +31,7 @@ def every_law(marker, pose, rate, target, anchors, attachments, wrench, body, gr
     pose_out[:] = pose
     compiled.normalise(marker, pose_out)
     demand = W @ tensions
-    compiled.distribute(marker, W, demand, 100.0, 3000.0, tensions, work)
+    return compiled.distribute(marker, W, demand, 100.0, 3000.0, tensions, work)
 
 
 def sample(geometry, n=8):
@@ -56,7 +57,6 @@ def test_each_law_compiled_is_the_readable_one(name):
     assert set(compiled.LAWS) <= set(dir(compiled.FACES[type(compiled.MARKERS[name])]))
     for _ in range(10):
         anchors, attachments, pose, target, rate, wrench, body = sample(geometry)
-        unit = geometry.normalised(pose)  # the laws take a pose on its manifold
         outs = (
             np.zeros((geometry.DOF, len(anchors))),
             np.zeros(attachments.shape),
@@ -67,22 +67,24 @@ def test_each_law_compiled_is_the_readable_one(name):
             RNG.uniform(200.0, 2900.0, len(anchors)),
             distribution_work(len(anchors), geometry.DOF),
         )
-        W = geometry.structure_matrix(geometry.normalised(pose), anchors, attachments)
+        W = geometry.structure_matrix(pose, anchors, attachments)
         demand = W @ outs[6]
+        icf = improved_closed_form(W, demand, 100.0, 3000.0)
         inertia = np.atleast_2d(body.inertia) if geometry is not planar else float(body.inertia)
-        every_law(
-            compiled.MARKERS[name], unit, rate, target, anchors, attachments, wrench,
+        feasible = every_law(
+            compiled.MARKERS[name], pose, rate, target, anchors, attachments, wrench,
             (body.mass, inertia, body.com), 9.81, outs,
         )  # fmt: skip
         expected = (
-            geometry.structure_matrix(unit, anchors, attachments),
-            unit[: geometry.DIMENSION] + geometry.attachment_vectors(unit, attachments),
-            geometry.accelerations(body, unit, rate, wrench, 9.81),
-            geometry.pose_error(target, unit),
-            geometry.pose_derivative(unit, rate),
+            geometry.structure_matrix(pose, anchors, attachments),
+            pose[: geometry.DIMENSION] + geometry.attachment_vectors(pose, attachments),
+            geometry.accelerations(body, pose, rate, wrench, 9.81),
+            geometry.pose_error(target, pose),
+            geometry.pose_derivative(pose, rate),
             geometry.normalised(pose),
-            improved_closed_form(W, demand, 100.0, 3000.0).forces,
+            icf.forces,
         )
+        assert feasible == icf.feasible
         for got, want, law in zip(outs[:7], expected, compiled.LAWS, strict=True):
             scale = max(1.0, np.abs(want).max())
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale, err_msg=law)
@@ -108,3 +110,17 @@ def test_the_compiled_rotation_error_takes_the_shorter_way_at_any_angle(angle):
         compiled.pose_error(compiled.MARKERS["spatial"], target, pose, out)
         np.testing.assert_allclose(out[3:], expected, rtol=0, atol=max(1e-15, 1e-12 * angle))
         assert np.linalg.norm(out[3:]) <= np.pi + 1e-12
+
+
+def test_the_former_geometry_module_still_imports_with_a_warning():
+    """Code written against cdpr 2 imported the planar W from cdpr.kernels.geometry."""
+    import importlib
+    import sys
+
+    from cdpr.kernels import planar
+
+    sys.modules.pop("cdpr.kernels.geometry", None)
+    with pytest.warns(DeprecationWarning, match="moved to cdpr.kernels.planar"):
+        former = importlib.import_module("cdpr.kernels.geometry")
+    assert former.structure_matrix is planar.structure_matrix
+    assert former.straight_cables is planar.straight_cables

@@ -2,12 +2,11 @@
 
 ``closed_form`` is the feasible-equality point nearest the mean force f_m; ``improved_closed_form``
 is Pott's improved closed form (ICF): while a force violates its limits, fix the cable with the
-largest violation at that limit and solve again with the remaining cables. With fewer than
-3 free cables left the wrench is declared infeasible, and the forces returned are those of the
-last square system clipped to the limits (what a saturating drive would apply).
-
-The wrench has the motion pattern's DOF entries (W's rows: 3 planar, 6 spatial); fewer
-than DOF free cables is infeasible, and n = DOF cables is the exactly determined case.
+largest violation at that limit and solve again with the remaining cables. The wrench has
+the motion pattern's DOF entries (W's rows: 3 planar, 6 spatial). When only DOF free cables
+are left and one still violates a limit, the wrench is declared infeasible, and the forces
+returned are those of that square system clipped to the limits (what a saturating drive
+would apply); n = DOF cables is the exactly determined case.
 """
 
 from __future__ import annotations

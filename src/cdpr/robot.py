@@ -1,8 +1,10 @@
 """The robot: anchors, attachment points, the end-effector's mass properties; its geometry
 (pose, rotation, structure matrix) is its motion pattern's (``cdpr.geometry``).
 
-A planar robot today: the plane is (y, z) with z up, the pose ``(y, z, θ)`` with θ the
-rotation about x [rad] (``cdpr.geometry.planar``).
+Planar: the plane is (y, z) with z up, the pose ``(y, z, θ)`` with θ the rotation about x
+[rad] (``cdpr.geometry.planar``); spatial: the pose (x, y, z, q) with q a unit quaternion
+(``cdpr.geometry.spatial``). The vectorised ``*_along`` methods, ``condition_number`` and
+``polygon_contains`` are planar only so far.
 """
 
 from __future__ import annotations
@@ -78,7 +80,7 @@ class Robot:
         return Body(self.mass, self.inertia, self.com)
 
     def attachment_vectors(self, pose: np.ndarray) -> np.ndarray:
-        """Attachment points relative to the EE centre in the fixed frame, r_i = R(θ) r_i⁰ [m]."""
+        """Attachment points relative to the EE frame's origin, fixed frame, r_i = R r_i⁰ [m]."""
         return self.pattern.attachment_vectors(pose, self.attachments)
 
     def cable_vectors(self, pose: np.ndarray) -> np.ndarray:

@@ -3,7 +3,7 @@
 A pattern alone knows the number of degrees of freedom. Each module gives:
 
 - ``NAME``, ``DOF`` (the size of a rate, a wrench and a pose error), ``DIMENSION`` (the
-  coordinates of a point), ``POSE_SIZE``, ``POSE_NAMES``, ``RATE_NAMES``;
+  coordinates of a point), ``POSE_SIZE``;
 - ``rotation(pose)``, ``attachment_vectors(pose, attachments)``,
   ``structure_matrix(pose, anchors, attachments)`` (DOF, n);
 - the rigid body: ``mass_matrix(body, pose)``, ``bias_wrench(body, pose, rate)``,

@@ -18,8 +18,6 @@ DIMENSION = 2
 """Coordinates of a point (y, z)."""
 POSE_SIZE = 3
 """Entries of a pose (y, z, θ)."""
-POSE_NAMES = ("y", "z", "theta")
-RATE_NAMES = ("y", "z", "theta")
 
 
 def rotation(pose: np.ndarray) -> np.ndarray:
@@ -80,7 +78,9 @@ def accelerations(body, pose, rate, wrench, gravity: float) -> np.ndarray:
 
 
 def pose_error(target: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """target − pose (3,): in the plane, θ's difference is the rotation of R_d Rᵀ."""
+    """target − pose (3,). θ_d − θ is R_d Rᵀ's angle, not wrapped to [−π, π] (the spatial
+    pattern's error takes the shorter way round; the plane's keeps the planar runs' numbers,
+    whose angles stay far from ±π)."""
     return np.asarray(target, dtype=float) - pose
 
 

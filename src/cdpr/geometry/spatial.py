@@ -32,8 +32,6 @@ DIMENSION = 3
 """Coordinates of a point (x, y, z)."""
 POSE_SIZE = 7
 """Entries of a pose (x, y, z, q_x, q_y, q_z, q_w)."""
-POSE_NAMES = ("x", "y", "z", "qx", "qy", "qz", "qw")
-RATE_NAMES = ("x", "y", "z", "wx", "wy", "wz")
 
 
 def rotation(pose: np.ndarray) -> np.ndarray:

@@ -11,7 +11,9 @@ from numba import njit
 from .options import FAST, NO_REFCOUNTS
 
 SINGULAR = 1e-12
-"""W Wᵀ counts as singular when det(W Wᵀ) ≤ SINGULAR · (trace/3)³ (a scale-free test) [-]."""
+"""W Wᵀ (d × d) counts as singular when det(W Wᵀ) ≤ SINGULAR · (trace/d)^d [-]: free of
+W's overall scale; its rows mix units (force rows [-], moment rows [m]), so with d = 6 it
+depends on the platform's size (harmless above attachment radii of a few centimetres)."""
 RESIDUAL_TOLERANCE = 1e-9
 """Relative wrench residual above which a solution counts as not satisfying W T = w [-]."""
 

@@ -48,7 +48,7 @@ def accelerations(pose, rate, wrench, mass, inertia, com, gravity, out):
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def pose_error(target, pose, out):
-    """target − pose into out (3,)."""
+    """target − pose into out (3,), θ not wrapped (``cdpr.geometry.planar.pose_error``)."""
     for a in range(3):
         out[a] = target[a] - pose[a]
 

@@ -6,8 +6,9 @@ Reference: ``cdpr.plants.massless.rhs_reference``. The planar massless plant kee
 step (``cdpr.kernels.massless``: the plane's RK4 in scalars, about twice as fast as arrays);
 a test holds the two to agree.
 
-State y = (pose (POSE_SIZE,), rate (DOF,)); the plant face (``advance``, ``evaluate``,
-``shapes``) as ``cdpr.kernels.massless``'s, on ``RigidParams`` and ``RigidWork``.
+State y = (pose (POSE_SIZE,), rate (DOF,)); the plant face (``advance``, ``evaluate`` (the
+massless plant's own), ``shapes``) as ``cdpr.kernels.massless``'s, on ``RigidParams`` and
+``RigidWork``.
 """
 
 from typing import NamedTuple
@@ -16,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from . import pattern as laws
+from .massless import evaluate  # the cables apply exactly u, whatever the pattern
 from .options import NO_REFCOUNTS
 from .status import Status
 
@@ -97,18 +99,6 @@ def rigid_step(y, tensions, params, work):
         for j in range(size):
             y[j] += h / 6.0 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
         laws.normalise(params.pattern, y[: params.pose_size])
-
-
-@njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
-def evaluate(params, y, u, work, outputs, failure):
-    """Plant outputs at y under the forces u [N]: the cables apply exactly u."""
-    for i in range(u.shape[0]):
-        outputs.end[i] = u[i]
-        outputs.lowest[i] = u[i]
-        outputs.highest[i] = u[i]
-        outputs.slack[i] = False
-    outputs.ready[0] = True
-    return Status.OK
 
 
 @njit(cache=True, error_model="numpy", **NO_REFCOUNTS)

@@ -11,13 +11,15 @@ from .options import FAST, NO_REFCOUNTS
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
 def _matrix(pose):
-    """R of the pose's unit quaternion, row by row, as nine scalars (no array: the kernels
-    that call it keep no reference counts)."""
+    """R of the pose's quaternion, row by row, as nine scalars (no array: the kernels that
+    call it keep no reference counts); a quaternion off unit length gives the rotation of
+    its direction (s = 2/|q|²), as scipy's ``Rotation.from_quat``."""
     x, y, z, w = pose[3], pose[4], pose[5], pose[6]
+    s = 2.0 / (x * x + y * y + z * z + w * w)
     return (
-        1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w),
-        2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w),
-        2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y),
+        1.0 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w),
+        s * (x * y + z * w), 1.0 - s * (x * x + z * z), s * (y * z - x * w),
+        s * (x * z - y * w), s * (y * z + x * w), 1.0 - s * (x * x + y * y),
     )  # fmt: skip
 
 
@@ -29,15 +31,6 @@ def _turned(R, v0, v1, v2):
         R[3] * v0 + R[4] * v1 + R[5] * v2,
         R[6] * v0 + R[7] * v1 + R[8] * v2,
     )
-
-
-@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
-def rotation(pose, out):
-    """R (3, 3) of the pose's unit quaternion into out."""
-    R = _matrix(pose)
-    for a in range(3):
-        for b in range(3):
-            out[a, b] = R[3 * a + b]
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)

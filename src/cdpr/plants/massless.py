@@ -68,6 +68,7 @@ class MasslessPlant:
                 int(substeps),
                 geometry.POSE_SIZE,
             )
+            self._step_work = self._work(np.zeros(0))  # the Python face's scratch
 
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
         pose_size, size = self._sizes
@@ -80,7 +81,7 @@ class MasslessPlant:
         if isinstance(self.params, kernel.MasslessParams):
             kernel.massless_step(new, tensions, self.params)
         else:
-            rigid_body.rigid_step(new, tensions, self.params, self._work(np.zeros(0)))
+            rigid_body.rigid_step(new, tensions, self.params, self._step_work)
         return new
 
     def _checked(self, state, tensions):
