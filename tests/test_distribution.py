@@ -8,6 +8,7 @@ from helpers import flat_text
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from reference_solutions import bounded_optimum_redundancy_one
+from spatial_helpers import ATTACHMENTS, BOX
 
 from cdpr import Robot, closed_form, improved_closed_form
 
@@ -173,14 +174,6 @@ def test_the_numpy_and_compiled_distributions_share_their_tolerances():
     assert distribution.RESIDUAL_TOLERANCE is kernel.RESIDUAL_TOLERANCE
 
 
-def _spatial_robot():
-    """An IPAnema-class fully constrained robot: anchors on the corners of a 4 × 3 × 2.6 m
-    box, attachments on those of a 0.2 × 0.15 × 0.104 m platform, crossed along x [m]."""
-    box = np.array([[sx * 2.0, sy * 1.5, sz * 1.3] for sz in (-1, 1) for sy in (-1, 1)
-                    for sx in (-1, 1)])  # fmt: skip
-    return box, (box * [0.05, 0.05, 0.04])[[1, 0, 3, 2, 5, 4, 7, 6]]
-
-
 def test_the_6dof_icf_is_sound_against_a_linear_program():
     """400 random poses and wrenches of the 8-cable spatial robot, tensions in [100, 3000] N:
     wherever the ICF finds tensions, a linear program (HiGHS) finds the wrench feasible, and
@@ -191,7 +184,7 @@ def test_the_6dof_icf_is_sound_against_a_linear_program():
 
     from cdpr.geometry import spatial
 
-    anchors, attachments = _spatial_robot()
+    anchors, attachments = BOX, ATTACHMENTS
     rng = np.random.default_rng(3)
     feasible = found = missed = 0
     for _ in range(400):
@@ -221,7 +214,7 @@ def test_six_cables_in_space_are_the_exactly_determined_system():
 
     from cdpr.geometry import spatial
 
-    anchors, attachments = _spatial_robot()
+    anchors, attachments = BOX, ATTACHMENTS
     rng = np.random.default_rng(4)
     verdicts = set()
     for _ in range(100):

@@ -99,7 +99,7 @@ def test_the_pd_example_script_runs_and_adds_nothing_to_the_cache():
     assert done.returncode == 0, done.stderr
     assert "largest pose difference" in done.stdout
     assert loop_cache_entries_for("PDParams") == 0
-    assert loop_cache_entries_for("PIDParams") >= 1  # the probe reads what the cache holds
+    assert loop_cache_entries_for("PlanarPIDParams") >= 1  # the probe reads what the cache holds
 
 
 def test_a_loop_for_a_scripts_classes_calls_every_step_through_pointers():
@@ -127,10 +127,10 @@ def test_only_cdprs_own_classes_go_into_the_loop_cache():
     import helpers
 
     from cdpr.engine.compiled import cacheable
-    from cdpr.kernels.pid import PIDParams
+    from cdpr.kernels.pid import PlanarPIDParams
 
     pid = cdpr.build(cdpr.load("paper-case1"), "massless").controller.compiled().params
-    assert isinstance(pid, PIDParams) and cacheable(pid, (1.0, np.zeros(2)))
+    assert isinstance(pid, PlanarPIDParams) and cacheable(pid, (1.0, np.zeros(2)))
     local = namedtuple("Local", "a b")(1.0, np.zeros(2))  # defined here: pickled by value
     assert not cacheable(local)
     assert not cacheable(example("pd_gravity").PDParams(*range(12)))  # loaded from a path

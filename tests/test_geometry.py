@@ -258,3 +258,16 @@ def test_a_pattern_is_named_or_found_by_its_points():
         pattern("cubic")
     with pytest.raises(ValueError, match="points with 4 coordinates"):
         pattern_of(np.zeros((4, 4)))
+
+
+@pytest.mark.parametrize("name", PATTERNS)
+def test_the_inertial_wrench_inverts_newton_euler(name):
+    """inertial_wrench(accelerations(w)) = w at random poses and rates (1e-12 relative)."""
+    geometry = pattern(name)
+    body = ASYMMETRIC if geometry is spatial else Body(3.0, 0.4, np.zeros(2))
+    for _ in range(10):
+        pose, rate = random_pose(geometry), RNG.normal(size=geometry.DOF)
+        wrench = RNG.normal(scale=50.0, size=geometry.DOF)
+        acc = geometry.accelerations(body, pose, rate, wrench, 9.81)
+        back = geometry.inertial_wrench(body, pose, rate, acc, 9.81)
+        np.testing.assert_allclose(back, wrench, rtol=0, atol=1e-12 * np.abs(wrench).max())

@@ -6,27 +6,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
+from spatial_helpers import BOX, spatial_robot
 
 from cdpr import Robot
 from cdpr.distribution import improved_closed_form
 from cdpr.kernels import rigid_body
 from cdpr.kernels.pattern import MARKERS
 from cdpr.plants.massless import MasslessPlant, rhs_reference
-
-BOX = np.array([[sx * 2.0, sy * 1.5, sz * 1.3] for sz in (-1, 1) for sy in (-1, 1)
-                for sx in (-1, 1)])  # fmt: skip
-"""An IPAnema-class frame: anchors on the corners of a 4 × 3 × 2.6 m box [m]."""
-
-
-def spatial_robot() -> Robot:
-    """8 cables, crossed along x, to a 0.2 × 0.15 × 0.104 m platform carrying a tool: 10 kg,
-    a full inertia tensor (principal moments 1.0–1.5 kg·m²), its centre of mass off the EE
-    frame's origin."""
-    axes = Rotation.from_rotvec([0.1, -0.2, 0.3]).as_matrix()
-    return Robot(
-        BOX, (BOX * [0.05, 0.05, 0.04])[[1, 0, 3, 2, 5, 4, 7, 6]], 10.0,
-        axes @ np.diag([1.0, 1.2, 1.5]) @ axes.T, com=np.array([0.01, -0.02, 0.03]),
-    )  # fmt: skip
 
 
 def moving_start(robot):

@@ -1,8 +1,10 @@
 """Discrete Cartesian PID controller with force distribution (zero-order hold).
 
 At each tick the controller reads the pose and pose rate, forms the desired acceleration
-a = [a_ref] + Kp e + Kd ė + Ki ∫e (per axis y, z, θ), the wrench the cables must supply
-w = (M a_y, M (a_z + g), J α), and distributes it with Pott's improved closed form.
+a = [a_ref] + Kp e + Kd ė + Ki ∫e (per axis; e the motion pattern's pose error: planar
+(y, z, θ) differences, spatial the position difference and the rotation vector of R_d Rᵀ),
+the wrench the cables must supply (planar w = (M a_y, M (a_z + g), J α); the pattern's
+``inertial_wrench``), and distributes it with Pott's improved closed form.
 ``CartesianPID.command`` is the readable NumPy implementation (the Python loop);
 ``CartesianPID.compiled`` the compiled step ``cdpr.kernels.pid.pid_step`` (the compiled loop).
 """
@@ -15,6 +17,7 @@ import numpy as np
 
 from ..distribution import ForceDistribution, improved_closed_form
 from ..kernels import pid as kernel
+from ..kernels.pattern import MARKERS
 from ..robot import GRAVITY, Robot
 from ..trajectory import Trajectory
 from .base import Command, CompiledController, InfeasiblePolicy, InfeasibleWrenchError
@@ -23,22 +26,28 @@ from .stepwise import Stepwise
 
 @dataclass(frozen=True)
 class PIDGains:
-    """Gains per axis (y, z, θ): kp [1/s²], kd [1/s], ki [1/s³]."""
+    """Gains per axis (planar y, z, θ; spatial x, y, z and the rotation vector's three):
+    kp [1/s²], kd [1/s], ki [1/s³]."""
 
-    kp: tuple[float, float, float]
-    kd: tuple[float, float, float]
-    ki: tuple[float, float, float]
+    kp: tuple[float, ...]
+    kd: tuple[float, ...]
+    ki: tuple[float, ...]
 
     @classmethod
     def from_bandwidth(
-        cls, natural_frequency: float, damping_ratio: float = 1.0, integral_factor: float = 0.1
+        cls,
+        natural_frequency: float,
+        damping_ratio: float = 1.0,
+        integral_factor: float = 0.1,
+        dof: int = 3,
     ) -> PIDGains:
-        """Kp = ωn², Kd = 2ζωn, Ki = κ ωn³ on every axis (ωn [rad/s], ζ [-], κ [-])."""
+        """Kp = ωn², Kd = 2ζωn, Ki = κ ωn³ on each of ``dof`` axes (ωn [rad/s], ζ [-],
+        κ [-])."""
         wn = natural_frequency
         return cls(
-            kp=(wn**2,) * 3,
-            kd=(2 * damping_ratio * wn,) * 3,
-            ki=(integral_factor * wn**3,) * 3,
+            kp=(wn**2,) * dof,
+            kd=(2 * damping_ratio * wn,) * dof,
+            ki=(integral_factor * wn**3,) * dof,
         )
 
 
@@ -70,7 +79,8 @@ class CompiledPID(CompiledController):
 
     def infeasible_message(self, t: float, pose: np.ndarray, state=None) -> str:
         state = self.current if state is None else state
-        wrench = state[kernel.WRENCH : kernel.WRENCH + 3]
+        dof = len(self.params.gains.kp)
+        wrench = state[kernel.wrench_index(dof) : kernel.wrench_index(dof) + dof]
         return infeasible_message(t, pose, wrench, self.params.f_min, self.params.f_max)
 
 
@@ -106,20 +116,23 @@ class CartesianPID(Stepwise):
         return self.settings.infeasible is InfeasiblePolicy.ERROR
 
     def reset(self) -> None:
-        self.integral = np.zeros(3)
+        dof = self.robot.pattern.DOF
+        self.integral = np.zeros(dof)
         self._last_feasible = True
-        self._last_wrench = np.zeros(3)
+        self._last_wrench = np.zeros(dof)
 
     def desired_acceleration(
         self, t: float, pose: np.ndarray, velocity: np.ndarray, reference=None
     ) -> np.ndarray:
-        """PID output [m/s², m/s², rad/s²]; updates the integral of the error. reference:
-        (offsets, 3, 3) as the loop samples it, or None to evaluate the trajectory at t."""
+        """PID output [m/s², rad/s²]; updates the integral of the error. reference:
+        (offsets, 3, size) as the loop samples it, or None to evaluate the trajectory at t."""
         if reference is None:
             ref, ref_rate, ref_acc = self.trajectory(t)
         else:
             ref, ref_rate, ref_acc = reference[0]
-        error = ref - pose
+        dof = self.robot.pattern.DOF
+        ref_rate, ref_acc = ref_rate[:dof], ref_acc[:dof]
+        error = self.robot.pattern.pose_error(ref, pose)
         if self._last_feasible:
             limit = self.settings.integral_limit
             step = error * self.settings.sample_time
@@ -129,17 +142,18 @@ class CartesianPID(Stepwise):
             acc = acc + ref_acc
         return acc
 
-    def wrench(self, acceleration: np.ndarray) -> np.ndarray:
-        """Wrench the cables must supply for a desired acceleration [N, N, N·m]."""
-        m, j = self.robot.mass, self.robot.inertia
-        return np.array(
-            [m * acceleration[0], m * (acceleration[1] + self.gravity), j * acceleration[2]]
+    def wrench(self, acceleration: np.ndarray, pose=None, velocity=None) -> np.ndarray:
+        """Wrench the cables must supply for a desired acceleration, at the pose and rate
+        (their velocity terms; the plane has none) [N, N·m]."""
+        return self.robot.pattern.inertial_wrench(
+            self.robot.body, pose, velocity, acceleration, self.gravity
         )
 
     def command(self, t: float, pose: np.ndarray, velocity: np.ndarray, reference=None) -> Command:
         """Cable forces to hold over the next sample time (reference as in
         ``desired_acceleration``)."""
-        w = self.wrench(self.desired_acceleration(t, pose, velocity, reference))
+        acceleration = self.desired_acceleration(t, pose, velocity, reference)
+        w = self.wrench(acceleration, pose, velocity)
         dist: ForceDistribution = improved_closed_form(
             self.robot.structure_matrix(pose), w, self.f_min, self.f_max
         )
@@ -155,27 +169,39 @@ class CartesianPID(Stepwise):
     def compiled(self) -> CompiledPID:
         """The same controller as a compiled step (``cdpr.kernels.pid``)."""
         s, r = self.settings, self.robot
-        params = kernel.PIDParams(
+        dof = r.pattern.DOF
+        gains = kernel.Gains(
+            pattern=MARKERS[r.pattern.NAME],
             kp=np.asarray(s.gains.kp, dtype=float),
             kd=np.asarray(s.gains.kd, dtype=float),
             ki=np.asarray(s.gains.ki, dtype=float),
             feedforward=bool(s.feedforward),
             integral_limit=float(s.integral_limit),
             sample_time=float(s.sample_time),
-            anchors=r.anchors,
-            attachments=r.attachments,
-            mass=float(r.mass),
-            inertia=float(r.inertia),
-            gravity=float(self.gravity),
-            f_min=float(self.f_min),
-            f_max=float(self.f_max),
-            structure=np.empty((3, r.n_cables)),
-            free=np.empty(r.n_cables, dtype=np.bool_),
         )
+        if dof == 3:
+            params = kernel.PlanarPIDParams(
+                gains, r.anchors, r.attachments, float(r.mass), float(r.inertia),
+                float(self.gravity), float(self.f_min), float(self.f_max),
+                np.empty((3, r.n_cables)), np.empty(r.n_cables, dtype=np.bool_),
+            )  # fmt: skip
+        else:
+            params = kernel.PIDParams(
+                gains=gains,
+                anchors=r.anchors,
+                attachments=r.attachments,
+                mass=float(r.mass),
+                inertia=np.ascontiguousarray(r.inertia),
+                com=r.com,
+                gravity=float(self.gravity),
+                f_min=float(self.f_min),
+                f_max=float(self.f_max),
+                **kernel.scratch(r.n_cables, dof),
+            )
         return CompiledPID(
-            kernel.pid_step,
+            kernel.pid_step if dof == 3 else kernel.pid_step_any,
             params,
-            kernel.initial_state(),
+            kernel.initial_state(dof),
             name=self.name,
             stop_on_infeasible=self.stop_on_infeasible,
             checked=False,  # cdpr's own step: unchecked, at full speed

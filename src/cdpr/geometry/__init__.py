@@ -8,7 +8,8 @@ A pattern alone knows the number of degrees of freedom. Each module gives:
   ``structure_matrix(pose, anchors, attachments)`` (DOF, n);
 - the rigid body: ``mass_matrix(body, pose)``, ``bias_wrench(body, pose, rate)``,
   ``gravity_wrench(body, pose, gravity)``, ``accelerations(body, pose, rate, wrench,
-  gravity)`` (Newton–Euler);
+  gravity)`` (Newton–Euler) and its inverse ``inertial_wrench(body, pose, rate,
+  acceleration, gravity)`` (the wrench the cables must supply);
 - ``pose_error(target, pose)`` (DOF,), ``pose_derivative(pose, rate)`` (POSE_SIZE,),
   ``normalised(pose)``, ``rest_pose(position)``.
 

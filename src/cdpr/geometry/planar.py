@@ -77,6 +77,13 @@ def accelerations(body, pose, rate, wrench, gravity: float) -> np.ndarray:
     )
 
 
+def inertial_wrench(body, pose, rate, acceleration, gravity: float) -> np.ndarray:
+    """The wrench (3,) the cables must supply for the accelerations, gravity included:
+    (M a_y, M (a_z + g), J α) [N, N, N·m]."""
+    m, j = body.mass, body.inertia
+    return np.array([m * acceleration[0], m * (acceleration[1] + gravity), j * acceleration[2]])
+
+
 def pose_error(target: np.ndarray, pose: np.ndarray) -> np.ndarray:
     """target − pose (3,). θ_d − θ is R_d Rᵀ's angle, not wrapped to [−π, π] (the spatial
     pattern's error takes the shorter way round; the plane's keeps the planar runs' numbers,

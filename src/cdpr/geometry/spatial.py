@@ -121,6 +121,17 @@ def accelerations(body, pose, rate, wrench, gravity: float) -> np.ndarray:
     return np.linalg.solve(_mass_matrix(body, c, about_p), total)
 
 
+def inertial_wrench(body, pose, rate, acceleration, gravity: float) -> np.ndarray:
+    """The wrench (6,) about P the cables must supply for the accelerations (a, α), gravity
+    included: M (a, α) + b − gravity's wrench [N, N·m]."""
+    c, about_p = _inertia_about_p(body, rotation(pose))
+    return (
+        _mass_matrix(body, c, about_p) @ np.asarray(acceleration, dtype=float)
+        + _bias_wrench(body, c, about_p, rate)
+        - _gravity_wrench(body, c, gravity)
+    )
+
+
 def pose_error(target: np.ndarray, pose: np.ndarray) -> np.ndarray:
     """(p_d − p, the rotation vector of R_d Rᵀ) (6,) [m, rad]: the rotation, in the fixed
     frame, that takes the pose's orientation to the target's."""

@@ -9,6 +9,8 @@ pattern's own function there. The laws (``LAWS``) and their arguments:
 - ``structure_matrix(pattern, pose, anchors, attachments, W)``: W (DOF, n);
 - ``attachment_points(pattern, pose, attachments, out)``: p + R r_i⁰ (n, DIMENSION);
 - ``accelerations(pattern, pose, rate, wrench, mass, inertia, com, gravity, out)`` (DOF,);
+- ``inertial_wrench(pattern, pose, rate, acceleration, mass, inertia, com, gravity, out)``
+  (DOF,): the wrench the cables must supply for the accelerations, gravity included;
 - ``pose_error(pattern, target, pose, out)`` (DOF,);
 - ``pose_derivative(pattern, pose, rate, out)`` (POSE_SIZE,);
 - ``normalise(pattern, pose)``: in place;
@@ -42,8 +44,8 @@ FACES: dict[type, ModuleType] = {Planar: planar, Spatial: spatial}
 MARKERS = {"planar": Planar(), "spatial": Spatial()}
 """Pattern name (``cdpr.geometry.PATTERNS``) → its marker."""
 LAWS = (
-    "structure_matrix", "attachment_points", "accelerations", "pose_error",
-    "pose_derivative", "normalise", "distribute",
+    "structure_matrix", "attachment_points", "accelerations", "inertial_wrench",
+    "pose_error", "pose_derivative", "normalise", "distribute",
 )  # fmt: skip
 
 
@@ -70,9 +72,29 @@ def _law(name: str):
     return law
 
 
+def dof(pattern) -> int:
+    """The pattern's degrees of freedom; in compiled code a constant, so that the loops over
+    the axes unroll (a size read from an array at run time cost the PID a third of its
+    time)."""
+    return FACES[type(pattern)].DOF
+
+
+@overload(dof, inline="always")
+def _dof(pattern):
+    if isinstance(pattern, types.BaseNamedTuple) and pattern.instance_class in FACES:
+        value = FACES[pattern.instance_class].DOF
+
+        def constant(pattern):
+            return value
+
+        return constant
+    return None
+
+
 structure_matrix = _law("structure_matrix")
 attachment_points = _law("attachment_points")
 accelerations = _law("accelerations")
+inertial_wrench = _law("inertial_wrench")
 pose_error = _law("pose_error")
 pose_derivative = _law("pose_derivative")
 normalise = _law("normalise")

@@ -8,6 +8,9 @@ from numba import njit
 from .distribution import improved_closed_form
 from .options import FAST, NO_REFCOUNTS
 
+DOF = 3
+"""Degrees of freedom (``cdpr.geometry.planar.DOF``)."""
+
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def structure_matrix(pose, anchors, attachments, W):
@@ -78,3 +81,12 @@ def attachment_points(pose, attachments, out):
     for i in range(attachments.shape[0]):
         out[i, 0] = pose[0] + c * attachments[i, 0] - s * attachments[i, 1]
         out[i, 1] = pose[1] + s * attachments[i, 0] + c * attachments[i, 1]
+
+
+@njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
+def inertial_wrench(pose, rate, acceleration, mass, inertia, com, gravity, out):
+    """The wrench (3,) the cables must supply for the accelerations: (M a_y, M (a_z + g),
+    J α) [N, N, N·m]; ``out`` may not be ``acceleration``."""
+    out[0] = mass * acceleration[0]
+    out[1] = mass * (acceleration[1] + gravity)
+    out[2] = inertia * acceleration[2]

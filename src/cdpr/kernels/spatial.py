@@ -8,6 +8,9 @@ from numba import njit
 from .distribution import improved_closed_form_any
 from .options import FAST, NO_REFCOUNTS
 
+DOF = 6
+"""Degrees of freedom (``cdpr.geometry.spatial.DOF``)."""
+
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
 def _matrix(pose):
@@ -58,13 +61,7 @@ def accelerations(pose, rate, wrench, mass, inertia, com, gravity, out):
     ``cdpr.geometry.spatial.mass_matrix``; Cramer's rule) and a = F'/m + c × α."""
     R = _matrix(pose)
     cx, cy, cz = _turned(R, com[0], com[1], com[2])
-    # I_c = R I⁰ Rᵀ by columns: I⁰ Rᵀ's column b is I⁰ (row b of R), then R times it
-    b0 = _body_times(inertia, R[0], R[1], R[2])
-    b1 = _body_times(inertia, R[3], R[4], R[5])
-    b2 = _body_times(inertia, R[6], R[7], R[8])
-    c0 = _turned(R, b0[0], b0[1], b0[2])
-    c1 = _turned(R, b1[0], b1[1], b1[2])
-    c2 = _turned(R, b2[0], b2[1], b2[2])
+    c0, c1, c2 = _world_inertia(R, inertia)
     i00, i01, i02 = c0[0], c1[0], c2[0]
     i10, i11, i12 = c0[1], c1[1], c2[1]
     i20, i21, i22 = c0[2], c1[2], c2[2]
@@ -93,6 +90,19 @@ def accelerations(pose, rate, wrench, mass, inertia, com, gravity, out):
     out[0] = fx / mass + (cy * az - cz * ay)
     out[1] = fy / mass + (cz * ax - cx * az)
     out[2] = fz / mass + (cx * ay - cy * ax)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _world_inertia(R, inertia):
+    """The columns of I_c = R I⁰ Rᵀ, each a 3-tuple: column b is R (I⁰ (row b of R))."""
+    b0 = _body_times(inertia, R[0], R[1], R[2])
+    b1 = _body_times(inertia, R[3], R[4], R[5])
+    b2 = _body_times(inertia, R[6], R[7], R[8])
+    return (
+        _turned(R, b0[0], b0[1], b0[2]),
+        _turned(R, b1[0], b1[1], b1[2]),
+        _turned(R, b2[0], b2[1], b2[2]),
+    )
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
@@ -158,3 +168,32 @@ def attachment_points(pose, attachments, out):
     for i in range(attachments.shape[0]):
         rx, ry, rz = _turned(R, attachments[i, 0], attachments[i, 1], attachments[i, 2])
         out[i, 0], out[i, 1], out[i, 2] = pose[0] + rx, pose[1] + ry, pose[2] + rz
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def inertial_wrench(pose, rate, acceleration, mass, inertia, com, gravity, out):
+    """The wrench (6,) about P the cables must supply for the accelerations (a, α):
+    F = m (a + α × c + ω × (ω × c)) + m g e_z, M_P = I_P α + ω × I_P ω + m c × a + c × m g e_z
+    (c = R c⁰, I_P about P) [N, N·m]; ``out`` may not be ``acceleration``."""
+    R = _matrix(pose)
+    cx, cy, cz = _turned(R, com[0], com[1], com[2])
+    c0, c1, c2 = _world_inertia(R, inertia)
+    wx, wy, wz = rate[3], rate[4], rate[5]
+    ax, ay, az = acceleration[0], acceleration[1], acceleration[2]
+    alx, aly, alz = acceleration[3], acceleration[4], acceleration[5]
+    # I_P v = I_c v + m c × (v × c), for v = α and v = ω
+    vx, vy, vz = aly * cz - alz * cy, alz * cx - alx * cz, alx * cy - aly * cx  # α × c
+    px = c0[0] * alx + c1[0] * aly + c2[0] * alz + mass * (cy * vz - cz * vy)
+    py = c0[1] * alx + c1[1] * aly + c2[1] * alz + mass * (cz * vx - cx * vz)
+    pz = c0[2] * alx + c1[2] * aly + c2[2] * alz + mass * (cx * vy - cy * vx)
+    sx, sy, sz = wy * cz - wz * cy, wz * cx - wx * cz, wx * cy - wy * cx  # ω × c
+    hx = c0[0] * wx + c1[0] * wy + c2[0] * wz + mass * (cy * sz - cz * sy)
+    hy = c0[1] * wx + c1[1] * wy + c2[1] * wz + mass * (cz * sx - cx * sz)
+    hz = c0[2] * wx + c1[2] * wy + c2[2] * wz + mass * (cx * sy - cy * sx)
+    lift = mass * gravity  # the cables carry the weight: F gains m g e_z, M_P gains c × m g e_z
+    out[0] = mass * (ax + vx + (wy * sz - wz * sy))
+    out[1] = mass * (ay + vy + (wz * sx - wx * sz))
+    out[2] = mass * (az + vz + (wx * sy - wy * sx)) + lift
+    out[3] = px + (wy * hz - wz * hy) + mass * (cy * az - cz * ay) + cy * lift
+    out[4] = py + (wz * hx - wx * hz) + mass * (cz * ax - cx * az) - cx * lift
+    out[5] = pz + (wx * hy - wy * hx) + mass * (cx * ay - cy * ax)

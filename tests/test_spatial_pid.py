@@ -1,0 +1,92 @@
+"""The Cartesian PID on the spatial pattern (SE(3): the rotation vector of R_d Rᵀ as the
+orientation error): its compiled step against its NumPy face, and its closed loop on the
+massless plant against the linear recursion the PID designs."""
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+from spatial_helpers import spatial_robot
+
+from cdpr.controllers.pid import CartesianPID, ControllerSettings, PIDGains
+from cdpr.kernels import pid as kernel
+from cdpr.kernels.pid import pid_step_any
+from cdpr.plants.massless import MasslessPlant
+
+TS = 1e-3
+GAINS = PIDGains.from_bandwidth(5.0, dof=6)
+
+
+def designed_errors(start: np.ndarray, ticks: int) -> np.ndarray:
+    """The pose error the PID designs, axis by axis: a double integrator under the held
+    acceleration −(Kp e + Kd ė + Ki ∫e), ∫e updated first, stepped exactly over each tick."""
+    kp, kd, ki = GAINS.kp[0], GAINS.kd[0], GAINS.ki[0]
+    e, rate, integral, out = start.copy(), np.zeros(6), np.zeros(6), []
+    for _ in range(ticks):
+        out.append(e.copy())
+        integral = integral + e * TS
+        acc = -(kp * e + kd * rate + ki * integral)
+        e, rate = e + TS * rate + 0.5 * TS * TS * acc, rate + TS * acc
+    return np.array(out)
+
+
+def test_a_spatial_robot_regulates_to_a_pose_as_the_pid_designs():
+    """The 8-cable robot released 2.7 cm and 0.02 rad off its target pose (ωn = 5 rad/s,
+    ζ = 1, tensions in [10, 1000] N): every tick feasible; the compiled step gives the NumPy
+    face's forces to 1e-9 N and its integral to 1e-15; over 3 s the position error follows
+    the designed recursion within 0.5 % of its start and the rotation vector within 1 %
+    (measured 0.28 % and 0.58 %: the tensions held over a tick while W turns, and the
+    rotation vector's rate is −ω only to first order)."""
+    robot = spatial_robot()
+    target = np.r_[0.1, -0.05, 0.05, Rotation.from_rotvec([0.02, -0.01, 0.03]).as_quat()]
+    turned = Rotation.from_rotvec([0.01, 0.015, -0.01]) * Rotation.from_quat(target[3:])
+    start = np.r_[target[:3] + [0.02, -0.01, 0.015], turned.as_quat()]
+    pid = CartesianPID(robot, None, ControllerSettings(GAINS, TS), 10.0, 1000.0, 9.81)
+    face = pid.compiled()
+    state, forces = face.state.copy(), np.zeros(robot.n_cables)
+    plant = MasslessPlant(robot, TS)
+    reference = np.zeros((1, 3, 7))
+    reference[0, 0] = target
+    y, errors = plant.initial_state(start), []
+    for k in range(3000):
+        pose, velocity = plant.pose_velocity(y)
+        command = pid.command(k * TS, pose, velocity, reference)
+        feasible = pid_step_any(face.params, state, k * TS, pose, velocity, reference, forces)
+        assert command.feasible and feasible
+        np.testing.assert_allclose(forces, command.forces, rtol=0, atol=1e-9)
+        errors.append(robot.pattern.pose_error(target, pose))
+        y = plant.advance(y, command.forces)
+    np.testing.assert_allclose(state[:6], pid.integral, rtol=0, atol=1e-15)
+    errors = np.array(errors)
+    deviation = np.abs(errors - designed_errors(errors[0], 3000)).max(axis=0)
+    assert np.all(deviation[:3] < 0.005 * np.abs(errors[0, :3])), deviation[:3]
+    assert np.all(deviation[3:] < 0.01 * np.abs(errors[0, 3:])), deviation[3:]
+    assert np.abs(errors[-1]).max() < 0.1 * np.abs(errors[0]).max()
+
+
+def test_the_planes_own_step_is_the_generic_step_on_the_plane():
+    """The paper's case 1 on the massless plant for 2 s: ``pid_step`` (the plane's, on flat
+    parameters) and ``pid_step_any`` (the laws) give the same forces to 1e-9 N and the same
+    state to 1e-12."""
+    import cdpr
+    from cdpr.kernels.pattern import MARKERS
+
+    system = cdpr.build(cdpr.load("paper-case1"), "massless")
+    face = system.controller.compiled()
+    p, robot = face.params, system.robot
+    generic = kernel.PIDParams(
+        p.gains, p.anchors, p.attachments, p.mass, p.inertia, np.zeros(2), p.gravity,
+        p.f_min, p.f_max, **kernel.scratch(robot.n_cables, 3),
+    )  # fmt: skip
+    assert p.gains.pattern == MARKERS["planar"]
+    own, other = face.state.copy(), face.state.copy()
+    forces, more = np.zeros(robot.n_cables), np.zeros(robot.n_cables)
+    plant = system.plant
+    y = plant.initial_state(system.trajectory(0.0)[0])
+    for k in range(2000):
+        pose, velocity = plant.pose_velocity(y)
+        reference = np.array([system.trajectory(k * TS)])
+        assert kernel.pid_step(p, own, k * TS, pose, velocity, reference, forces) == (
+            pid_step_any(generic, other, k * TS, pose, velocity, reference, more)
+        )
+        np.testing.assert_allclose(more, forces, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(other, own, rtol=0, atol=1e-12)
+        y = plant.advance(y, forces)
