@@ -56,7 +56,8 @@ def sample(geometry, n=8):
 @pytest.mark.parametrize("name", PATTERNS)
 def test_each_law_compiled_is_the_readable_one(name):
     geometry = PATTERNS[name]
-    assert set(compiled.LAWS) <= set(dir(compiled.FACES[type(compiled.MARKERS[name])]))
+    face = compiled.FACES[type(compiled.MARKERS[name])]
+    assert set(compiled.LAWS) <= set(dir(face)) and face.DOF == geometry.DOF
     for _ in range(10):
         anchors, attachments, pose, target, rate, wrench, body = sample(geometry)
         outs = (

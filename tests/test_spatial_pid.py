@@ -90,3 +90,36 @@ def test_the_planes_own_step_is_the_generic_step_on_the_plane():
         np.testing.assert_allclose(more, forces, rtol=0, atol=1e-9)
         np.testing.assert_allclose(other, own, rtol=0, atol=1e-12)
         y = plant.advance(y, forces)
+
+
+def test_gains_of_another_size_than_the_robots_axes_are_a_one_line_error():
+    import pytest
+
+    settings = ControllerSettings(PIDGains.from_bandwidth(5.0), TS)  # three axes
+    with pytest.raises(ValueError, match="controller gains kp: 3 values for a spatial robot, "
+                                         "which needs 6"):  # fmt: skip
+        CartesianPID(spatial_robot(), None, settings, 10.0, 1000.0, 9.81)
+
+
+def test_the_compiled_step_reads_the_reference_rows_as_the_numpy_face_does():
+    """Moving references (rate and acceleration in the first 6 entries of 7-wide rows, the
+    feed-forward on): 50 ticks of random references near the pose, the compiled step's forces
+    and integral are the NumPy face's (1e-9 N, 1e-15)."""
+    robot = spatial_robot()
+    rng = np.random.default_rng(5)
+    pid = CartesianPID(robot, None, ControllerSettings(GAINS, TS), 10.0, 1000.0, 9.81)
+    face = pid.compiled()
+    state, forces = face.state.copy(), np.zeros(robot.n_cables)
+    pose = np.r_[0.1, -0.05, 0.05, Rotation.from_rotvec([0.02, -0.01, 0.03]).as_quat()]
+    velocity = np.r_[0.05, -0.02, 0.01, 0.02, 0.01, -0.03]
+    for k in range(50):
+        reference = np.zeros((1, 3, 7))
+        turn = Rotation.from_rotvec(rng.normal(scale=0.01, size=3)) * Rotation.from_quat(pose[3:])
+        reference[0, 0] = np.r_[pose[:3] + rng.normal(scale=0.01, size=3), turn.as_quat()]
+        reference[0, 1, :6] = rng.normal(scale=0.1, size=6)
+        reference[0, 2, :6] = rng.normal(scale=0.5, size=6)
+        command = pid.command(k * TS, pose, velocity, reference)
+        feasible = pid_step_any(face.params, state, k * TS, pose, velocity, reference, forces)
+        assert feasible == command.feasible
+        np.testing.assert_allclose(forces, command.forces, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(state[:6], pid.integral, rtol=0, atol=1e-15)

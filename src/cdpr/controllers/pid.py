@@ -6,7 +6,8 @@ a = [a_ref] + Kp e + Kd ė + Ki ∫e (per axis; e the motion pattern's pose erro
 the wrench the cables must supply (planar w = (M a_y, M (a_z + g), J α); the pattern's
 ``inertial_wrench``), and distributes it with Pott's improved closed form.
 ``CartesianPID.command`` is the readable NumPy implementation (the Python loop);
-``CartesianPID.compiled`` the compiled step ``cdpr.kernels.pid.pid_step`` (the compiled loop).
+``CartesianPID.compiled`` the compiled step (the compiled loop): ``cdpr.kernels.pid.pid_step``
+for a planar robot, ``pid_step_any`` for any other pattern.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..distribution import ForceDistribution, improved_closed_form
+from ..geometry import planar
 from ..kernels import pid as kernel
 from ..kernels.pattern import MARKERS
 from ..robot import GRAVITY, Robot
@@ -106,6 +108,14 @@ class CartesianPID(Stepwise):
         self.f_min = f_min
         self.f_max = f_max
         self.gravity = gravity
+        dof = robot.pattern.DOF
+        for name in ("kp", "kd", "ki"):
+            given = len(getattr(settings.gains, name))
+            if given != dof:
+                raise ValueError(
+                    f"controller gains {name}: {given} values for a {robot.pattern.NAME} "
+                    f"robot, which needs {dof} (one per axis)"
+                )
         self._kp = np.asarray(settings.gains.kp, dtype=float)
         self._kd = np.asarray(settings.gains.kd, dtype=float)
         self._ki = np.asarray(settings.gains.ki, dtype=float)
@@ -144,7 +154,9 @@ class CartesianPID(Stepwise):
 
     def wrench(self, acceleration: np.ndarray, pose=None, velocity=None) -> np.ndarray:
         """Wrench the cables must supply for a desired acceleration, at the pose and rate
-        (their velocity terms; the plane has none) [N, N·m]."""
+        (their velocity terms; the plane has none, and needs neither) [N, N·m]."""
+        if (pose is None or velocity is None) and self.robot.pattern is not planar:
+            raise ValueError(f"wrench: a {self.robot.pattern.NAME} robot's needs the pose and rate")
         return self.robot.pattern.inertial_wrench(
             self.robot.body, pose, velocity, acceleration, self.gravity
         )
@@ -179,7 +191,7 @@ class CartesianPID(Stepwise):
             integral_limit=float(s.integral_limit),
             sample_time=float(s.sample_time),
         )
-        if dof == 3:
+        if r.pattern is planar:
             params = kernel.PlanarPIDParams(
                 gains, r.anchors, r.attachments, float(r.mass), float(r.inertia),
                 float(self.gravity), float(self.f_min), float(self.f_max),
@@ -199,7 +211,7 @@ class CartesianPID(Stepwise):
                 **kernel.scratch(r.n_cables, dof),
             )
         return CompiledPID(
-            kernel.pid_step if dof == 3 else kernel.pid_step_any,
+            kernel.pid_step if r.pattern is planar else kernel.pid_step_any,
             params,
             kernel.initial_state(dof),
             name=self.name,

@@ -1,7 +1,8 @@
 """Compiled Cartesian PID with Pott's force distribution: a controller face (``protocol``).
 ``pid_step_any`` serves any motion pattern through its laws (``cdpr.kernels.pattern``);
-``pid_step`` is the plane's, its three axes written out on flat parameters
-(``PlanarPIDParams``): with the generic parameters, nested, the planar loops on the massive
+``pid_step`` is the plane's, its three axes written out on parameters of its own
+(``PlanarPIDParams``: the robot's fields, W and the ICF's flags, no pattern scratch): with the
+generic parameters (their ICF work a nested tuple, more arrays) the planar loops on the massive
 plant ran 6-13 % slower (measured with ``benchmarks/compare.py``), and so did the
 model-based loop by 3-6 % when it shared ``feedback``. The compensating controllers keep
 their own copy (``kernels.inversion.feedback``) until that is understood.
