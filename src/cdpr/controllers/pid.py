@@ -108,12 +108,13 @@ class CartesianPID(Stepwise):
         self.f_min = f_min
         self.f_max = f_max
         self.gravity = gravity
-        dof = robot.pattern.DOF
+        self.pattern, self._body = robot.pattern, robot.body  # asked once, not every tick
+        dof = self.pattern.DOF
         for name in ("kp", "kd", "ki"):
             given = len(getattr(settings.gains, name))
             if given != dof:
                 raise ValueError(
-                    f"controller gains {name}: {given} values for a {robot.pattern.NAME} "
+                    f"controller gains {name}: {given} values for a {self.pattern.NAME} "
                     f"robot, which needs {dof} (one per axis)"
                 )
         self._kp = np.asarray(settings.gains.kp, dtype=float)
@@ -126,7 +127,7 @@ class CartesianPID(Stepwise):
         return self.settings.infeasible is InfeasiblePolicy.ERROR
 
     def reset(self) -> None:
-        dof = self.robot.pattern.DOF
+        dof = self.pattern.DOF
         self.integral = np.zeros(dof)
         self._last_feasible = True
         self._last_wrench = np.zeros(dof)
@@ -140,9 +141,9 @@ class CartesianPID(Stepwise):
             ref, ref_rate, ref_acc = self.trajectory(t)
         else:
             ref, ref_rate, ref_acc = reference[0]
-        dof = self.robot.pattern.DOF
+        dof = self.pattern.DOF
         ref_rate, ref_acc = ref_rate[:dof], ref_acc[:dof]
-        error = self.robot.pattern.pose_error(ref, pose)
+        error = self.pattern.pose_error(ref, pose)
         if self._last_feasible:
             limit = self.settings.integral_limit
             step = error * self.settings.sample_time
@@ -155,10 +156,10 @@ class CartesianPID(Stepwise):
     def wrench(self, acceleration: np.ndarray, pose=None, velocity=None) -> np.ndarray:
         """Wrench the cables must supply for a desired acceleration, at the pose and rate
         (their velocity terms; the plane has none, and needs neither) [N, N·m]."""
-        if (pose is None or velocity is None) and self.robot.pattern is not planar:
-            raise ValueError(f"wrench: a {self.robot.pattern.NAME} robot's needs the pose and rate")
-        return self.robot.pattern.inertial_wrench(
-            self.robot.body, pose, velocity, acceleration, self.gravity
+        if (pose is None or velocity is None) and self.pattern is not planar:
+            raise ValueError(f"wrench: a {self.pattern.NAME} robot's needs the pose and rate")
+        return self.pattern.inertial_wrench(
+            self._body, pose, velocity, acceleration, self.gravity
         )
 
     def command(self, t: float, pose: np.ndarray, velocity: np.ndarray, reference=None) -> Command:

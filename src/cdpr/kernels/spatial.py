@@ -65,19 +65,17 @@ def accelerations(pose, rate, wrench, mass, inertia, com, gravity, out):
     i00, i01, i02 = c0[0], c1[0], c2[0]
     i10, i11, i12 = c0[1], c1[1], c2[1]
     i20, i21, i22 = c0[2], c1[2], c2[2]
-    wx, wy, wz = rate[3], rate[4], rate[5]
-    # the spin about P, I_P ω = I_c ω + m c × (ω × c)
-    vx, vy, vz = wy * cz - wz * cy, wz * cx - wx * cz, wx * cy - wy * cx  # ω × c
-    hx = i00 * wx + i01 * wy + i02 * wz + mass * (cy * vz - cz * vy)
-    hy = i10 * wx + i11 * wy + i12 * wz + mass * (cz * vx - cx * vz)
-    hz = i20 * wx + i21 * wy + i22 * wz + mass * (cx * vy - cy * vx)
+    c = (cx, cy, cz)
+    w = (rate[3], rate[4], rate[5])
+    h, v = _about_p((c0, c1, c2), c, mass, w)  # the spin about P, I_P ω; ω × c
     weight = -mass * gravity
-    fx = wrench[0] - mass * (wy * vz - wz * vy)
-    fy = wrench[1] - mass * (wz * vx - wx * vz)
-    fz = wrench[2] + weight - mass * (wx * vy - wy * vx)
-    tx = wrench[3] + cy * weight - (wy * hz - wz * hy)  # gravity's moment c × (0, 0, −m g)
-    ty = wrench[4] - cx * weight - (wz * hx - wx * hz)
-    tz = wrench[5] - (wx * hy - wy * hx)
+    drift, gyro = _cross(w, v), _cross(w, h)
+    fx = wrench[0] - mass * drift[0]
+    fy = wrench[1] - mass * drift[1]
+    fz = wrench[2] + weight - mass * drift[2]
+    tx = wrench[3] + cy * weight - gyro[0]  # gravity's moment c × (0, 0, −m g)
+    ty = wrench[4] - cx * weight - gyro[1]
+    tz = wrench[5] - gyro[2]
     bx = tx - (cy * fz - cz * fy)  # τ' − c × F'
     by = ty - (cz * fx - cx * fz)
     bz = tz - (cx * fy - cy * fx)
@@ -90,6 +88,29 @@ def accelerations(pose, rate, wrench, mass, inertia, com, gravity, out):
     out[0] = fx / mass + (cy * az - cz * ay)
     out[1] = fy / mass + (cz * ax - cx * az)
     out[2] = fz / mass + (cx * ay - cy * ax)
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _cross(a, b):
+    """a × b of two 3-tuples."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _about_p(columns, c, mass, v):
+    """(I_P v, v × c): the inertia about P times v, I_P v = I_c v + m c × (v × c), with I_c
+    by its columns (``_world_inertia``) and c the centre of mass from P."""
+    c0, c1, c2 = columns
+    vc = _cross(v, c)
+    turn = _cross(c, vc)
+    return (
+        (
+            c0[0] * v[0] + c1[0] * v[1] + c2[0] * v[2] + mass * turn[0],
+            c0[1] * v[0] + c1[1] * v[1] + c2[1] * v[2] + mass * turn[1],
+            c0[2] * v[0] + c1[2] * v[1] + c2[2] * v[2] + mass * turn[2],
+        ),
+        vc,
+    )
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
@@ -178,22 +199,17 @@ def inertial_wrench(pose, rate, acceleration, mass, inertia, com, gravity, out):
     R = _matrix(pose)
     cx, cy, cz = _turned(R, com[0], com[1], com[2])
     c0, c1, c2 = _world_inertia(R, inertia)
-    wx, wy, wz = rate[3], rate[4], rate[5]
-    ax, ay, az = acceleration[0], acceleration[1], acceleration[2]
-    alx, aly, alz = acceleration[3], acceleration[4], acceleration[5]
-    # I_P v = I_c v + m c × (v × c), for v = α and v = ω
-    vx, vy, vz = aly * cz - alz * cy, alz * cx - alx * cz, alx * cy - aly * cx  # α × c
-    px = c0[0] * alx + c1[0] * aly + c2[0] * alz + mass * (cy * vz - cz * vy)
-    py = c0[1] * alx + c1[1] * aly + c2[1] * alz + mass * (cz * vx - cx * vz)
-    pz = c0[2] * alx + c1[2] * aly + c2[2] * alz + mass * (cx * vy - cy * vx)
-    sx, sy, sz = wy * cz - wz * cy, wz * cx - wx * cz, wx * cy - wy * cx  # ω × c
-    hx = c0[0] * wx + c1[0] * wy + c2[0] * wz + mass * (cy * sz - cz * sy)
-    hy = c0[1] * wx + c1[1] * wy + c2[1] * wz + mass * (cz * sx - cx * sz)
-    hz = c0[2] * wx + c1[2] * wy + c2[2] * wz + mass * (cx * sy - cy * sx)
+    c = (cx, cy, cz)
+    w = (rate[3], rate[4], rate[5])
+    a = (acceleration[0], acceleration[1], acceleration[2])
+    alpha = (acceleration[3], acceleration[4], acceleration[5])
+    p, v = _about_p((c0, c1, c2), c, mass, alpha)  # I_P α; α × c
+    h, s = _about_p((c0, c1, c2), c, mass, w)  # I_P ω; ω × c
+    drift, gyro, lever = _cross(w, s), _cross(w, h), _cross(c, a)
     lift = mass * gravity  # the cables carry the weight: F gains m g e_z, M_P gains c × m g e_z
-    out[0] = mass * (ax + vx + (wy * sz - wz * sy))
-    out[1] = mass * (ay + vy + (wz * sx - wx * sz))
-    out[2] = mass * (az + vz + (wx * sy - wy * sx)) + lift
-    out[3] = px + (wy * hz - wz * hy) + mass * (cy * az - cz * ay) + cy * lift
-    out[4] = py + (wz * hx - wx * hz) + mass * (cz * ax - cx * az) - cx * lift
-    out[5] = pz + (wx * hy - wy * hx) + mass * (cx * ay - cy * ax)
+    out[0] = mass * (a[0] + v[0] + drift[0])
+    out[1] = mass * (a[1] + v[1] + drift[1])
+    out[2] = mass * (a[2] + v[2] + drift[2]) + lift
+    out[3] = p[0] + gyro[0] + mass * lever[0] + cy * lift
+    out[4] = p[1] + gyro[1] + mass * lever[1] - cx * lift
+    out[5] = p[2] + gyro[2] + mass * lever[2]
