@@ -158,9 +158,7 @@ class CartesianPID(Stepwise):
         (their velocity terms; the plane has none, and needs neither) [N, N·m]."""
         if (pose is None or velocity is None) and self.pattern is not planar:
             raise ValueError(f"wrench: a {self.pattern.NAME} robot's needs the pose and rate")
-        return self.pattern.inertial_wrench(
-            self._body, pose, velocity, acceleration, self.gravity
-        )
+        return self.pattern.inertial_wrench(self._body, pose, velocity, acceleration, self.gravity)
 
     def command(self, t: float, pose: np.ndarray, velocity: np.ndarray, reference=None) -> Command:
         """Cable forces to hold over the next sample time (reference as in
