@@ -59,7 +59,7 @@ def lp_margin(W, w, lower, upper, alpha=1.0, beta=1.0):
         cost,
         A_ub=bounds_matrix,
         b_ub=limits,
-        A_eq=np.hstack([W, np.zeros((3, 1))]),
+        A_eq=np.hstack([W, np.zeros((W.shape[0], 1))]),
         b_eq=w,
         bounds=[(None, None)] * (n + 1),
         method="highs",
@@ -100,6 +100,42 @@ def test_the_massless_margin_is_the_linear_programs_on_random_robots():
             assert T.min() >= 100 + s - 1e-7 and T.max() <= 3000 - s + 1e-7
     assert disagreements == 0 and feasible > 100  # both outcomes are well represented
     assert worst < 1e-7
+
+
+def random_spatial_robot(rng, n):
+    """n anchors near the corners of a 10 × 8 × 5 m box (the first n of its 8 corners, then
+    anywhere in it), attachments anywhere on a 0.6 m platform."""
+    corners = np.array([[x, y, z] for x in (-5, 5) for y in (-4, 4) for z in (0, 5)])
+    extra = rng.uniform([-5, -4, 0], [5, 4, 5], (max(0, n - 8), 3))
+    anchors = np.vstack([corners[rng.permutation(8)][: min(n, 8)], extra])
+    anchors = anchors + rng.normal(0, 0.5, anchors.shape)
+    return Robot(anchors, rng.uniform(-0.3, 0.3, (n, 3)), 20.0, np.diag([1.0, 1.2, 1.5]))
+
+
+def test_the_6dof_margin_is_the_linear_programs_on_random_spatial_robots():
+    """300 poses of 60 random spatial robots with 6 to 9 cables, random wrenches: feasibility
+    agrees everywhere with HiGHS (54 of them feasible) and the margin to 1e-8 N (measured
+    2.5e-10 N); the tensions at the margin hold the wrench within the shrunk limits."""
+    rng = np.random.default_rng(11)
+    disagreements, feasible, worst = 0, 0, 0.0
+    for _ in range(60):
+        robot = random_spatial_robot(rng, int(rng.integers(6, 10)))
+        quaternions = rng.normal(size=(5, 4)) * [0.1, 0.1, 0.1, 1.0]
+        quaternions /= np.linalg.norm(quaternions, axis=1)[:, None]
+        positions = rng.uniform([-1, -1, 1.5], [1, 1, 3.5], (5, 3))
+        W = robot.structure_matrices_along(np.column_stack([positions, quaternions]))
+        w = rng.normal(0, [100, 100, 100, 20, 20, 20], (5, 6)) + [0, 0, 20 * G, 0, 0, 0]
+        ours = tension_margin(W, w, 10.0, 2000.0)
+        for k in range(5):
+            reference = lp_margin(W[k], w[k], 10.0, 2000.0)
+            disagreements += (reference >= 0) != bool(ours.feasible[k])
+            feasible += reference >= 0
+            worst = max(worst, abs(reference - ours.margin[k]))
+            T, s = ours.tensions[k], ours.margin[k]
+            np.testing.assert_allclose(W[k] @ T, w[k], atol=1e-8 * 2000)
+            assert T.min() >= 10 + s - 1e-6 and T.max() <= 2000 - s + 1e-6
+    assert disagreements == 0 and 40 < feasible < 260  # both outcomes are well represented
+    assert worst < 1e-8
 
 
 def test_tensions_at_the_margin_stay_in_their_limits_when_three_cables_share_a_facet():

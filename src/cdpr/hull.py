@@ -9,8 +9,36 @@ CHUNK = 4096
 
 
 def outside_hull(points: np.ndarray, positions: np.ndarray) -> np.ndarray:
-    """Distance [m] of each of ``positions`` (N, 2) from the convex hull of ``points`` (k, 2)
-    [m], 0 inside it. Points on one line have a segment for their hull."""
+    """Distance [m] of each of ``positions`` (N, d) from the convex hull of ``points`` (k, d)
+    [m], 0 inside it; d = 2 or 3 (``outside_hull_3d``). Points on one line have a segment for
+    their hull."""
+    if np.shape(points)[-1] == 3:
+        return outside_hull_3d(points, positions)
+    return _outside_hull_2d(points, positions)
+
+
+def outside_hull_3d(points: np.ndarray, positions: np.ndarray) -> np.ndarray:
+    """``outside_hull`` in space. Points in a plane (or on a line): the distance in their
+    plane (from the plane's hull) and off it, combined. Points spanning space: the largest
+    distance beyond a face's plane, which is the distance where the nearest point of the hull
+    lies inside a face and less than it near an edge or corner (a lower bound there)."""
+    from scipy.spatial import ConvexHull
+
+    points = np.asarray(points, dtype=float)
+    positions = np.asarray(positions, dtype=float).reshape(-1, 3)
+    centre = points.mean(axis=0)
+    _, sizes, axes = np.linalg.svd(points - centre)
+    if sizes[-1] > 1e-9 * max(sizes[0], 1e-300):
+        hull = ConvexHull(points)
+        normals, offsets = hull.equations[:, :3], hull.equations[:, 3]
+        return np.maximum((positions @ normals.T + offsets).max(axis=1), 0.0)
+    in_plane = (positions - centre) @ axes[:2].T
+    off = (positions - centre) @ axes[2]
+    inside = _outside_hull_2d((points - centre) @ axes[:2].T, in_plane)
+    return np.sqrt(inside**2 + off**2)
+
+
+def _outside_hull_2d(points: np.ndarray, positions: np.ndarray) -> np.ndarray:
     from scipy.spatial import ConvexHull, QhullError
 
     points = np.asarray(points, dtype=float)

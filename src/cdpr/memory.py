@@ -32,9 +32,11 @@ USABLE_SHARE = 0.8
 """Share of the available memory a run may plan to use [-]."""
 
 
-def tick_bytes(cables: int) -> int:
-    """Bytes one recorded controller tick takes [B]: 10 floats, n × 4 floats, 1 + n flags."""
-    return 8 * (10 + 4 * cables) + 1 + cables
+def tick_bytes(cables: int, dimension: int = 2) -> int:
+    """Bytes one recorded controller tick takes [B]: time, error, pose, rate and reference
+    (10 floats in the plane, 22 in space: ``dimension`` 2 or 3), n × 4 floats, 1 + n flags."""
+    pose_floats = 10 if dimension == 2 else 22
+    return 8 * (pose_floats + 4 * cables) + 1 + cables
 
 
 @dataclass(frozen=True)
@@ -66,12 +68,14 @@ class MemoryEstimate:
         )
 
 
-def estimate(cables: int, rows: int, shape_rows: int, shape_points: int) -> MemoryEstimate:
+def estimate(
+    cables: int, rows: int, shape_rows: int, shape_points: int, dimension: int = 2
+) -> MemoryEstimate:
     """The estimate for a run that records ``rows`` ticks and ``shape_rows`` shapes of
-    ``cables`` cables at ``shape_points`` points each."""
+    ``cables`` cables at ``shape_points`` points each, of ``dimension`` coordinates."""
     return MemoryEstimate(
-        ticks=RECORD_COPIES * rows * tick_bytes(cables),
-        shapes=SHAPE_COPIES * shape_rows * (cables * shape_points * 2 * 8 + 8),
+        ticks=RECORD_COPIES * rows * tick_bytes(cables, dimension),
+        shapes=SHAPE_COPIES * shape_rows * (cables * shape_points * dimension * 8 + 8),
     )
 
 

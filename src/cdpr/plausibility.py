@@ -191,9 +191,11 @@ def _frame(scenario, robot, start) -> Flag | None:
     sag = cables.rhoA * gravity * lengths.max() / (8 * cables.f_max)
     weight_ratio = cables.rhoA * lengths.sum() / robot.mass
     size = float(np.ptp(robot.attachments, axis=0).max())
-    plate = math.sqrt(6 * robot.inertia / robot.mass)
+    moments = np.linalg.eigvalsh(np.atleast_2d(robot.inertia))  # planar: J alone
+    plate = math.sqrt(6 * float(moments.mean()) / robot.mass)  # a square's (cube's) side
     size_ratio = size / plate
     span = np.ptp(robot.anchors, axis=0)
+    spans = " × ".join(f"{x:.6g}" for x in span)
     seen = []
     if gravity > 0 and sag > SAG_SHARE:
         seen.append(f"the longest cable sags {100 * sag:.3g} % of its length even at f_max")
@@ -204,20 +206,22 @@ def _frame(scenario, robot, start) -> Flag | None:
         )
     odd_size = not 1 / SIZE_RATIO <= size_ratio <= SIZE_RATIO
     if odd_size:
+        body = "plate" if len(moments) == 1 else "cube"
+        inertia = ", ".join(f"{m:g}" for m in moments)
         seen.append(
-            f"the EE is {size:.4g} m across but its inertia ({robot.inertia:g} kg·m²) is a "
-            f"{plate:.3g} m plate's"
+            f"the EE is {size:.4g} m across but its inertia ({inertia} kg·m²) is a "
+            f"{plate:.3g} m {body}'s"
         )
     if not seen:
         return None
-    frame = f"the frame spans {span[0]:.6g} × {span[1]:.6g} m"
+    frame = f"the frame spans {spans} m"
     slip = _slip(size_ratio if odd_size else float(span.max()) / 10.0)
     if slip is not None:
         unit, metres = slip
+        converted = " × ".join(f"{x * metres:.4g}" for x in span)
         named = (
-            f"lengths in {unit}? cdpr reads metres ({span[0] * metres:.4g} × "
-            f"{span[1] * metres:.4g} m if so; robot.scale = {metres:g} converts the "
-            "lengths and v_max, a_max, j_max at once)"
+            f"lengths in {unit}? cdpr reads metres ({converted} m if so; robot.scale = "
+            f"{metres:g} converts the lengths and v_max, a_max, j_max at once)"
         )
         return Flag("robot.anchors", f"{frame}; {'; '.join(seen)}: {named}")
     if odd_size:
@@ -258,7 +262,7 @@ def _motion(scenario, trajectory) -> Flag | None:
 def _tensions(scenario, robot, start) -> Flag | None:
     cables, gravity = scenario.cables, scenario.simulation.gravity
     weight = robot.mass * gravity
-    up = robot.unit_vectors(start)[:, 1]
+    up = robot.unit_vectors(start)[:, -1]  # z, the vertical, is the last coordinate
     lift = float(np.sum(np.where(up > 0, cables.f_max, cables.f_min) * up))
     if gravity == 0 or not lift < weight:  # no weight to hold, or a cable of zero length
         return None

@@ -112,30 +112,55 @@ def check(scenario, frequencies: bool = True) -> Preflight:
     system = build(scenario, "massless")
     robot, ts = system.robot, system.recording.sample_time
     times = np.arange(system.recording.ticks + 1) * ts
-    reference = system.trajectory.sample(times)  # (ticks, 3, 3): pose, rate, acceleration
-    poses, accelerations = reference[:, 0], reference[:, 2]
-    gravity = scenario.simulation.gravity
-    wrench = np.column_stack(
-        [
-            robot.mass * accelerations[:, 0],
-            robot.mass * (accelerations[:, 1] + gravity),
-            robot.inertia * accelerations[:, 2],
-        ]
-    )
+    reference = system.trajectory.sample(times)  # (ticks, 3, POSE_SIZE): pose, rate, accel.
+    poses = reference[:, 0]
+    wrench = needed_wrench(robot, reference, scenario.simulation.gravity)
     W = robot.structure_matrices_along(poses)
     report = Preflight(scenario.name)
     _geometry(report, scenario, robot, W, times)
     _stiffness(report, scenario)
     _length_law(report, scenario)
     _massless(report, scenario, W, wrench, times, system.limits)
-    if "stiffness" in {f.kind for f in report.findings}:  # the massive model does not hold
+    planar = robot.pattern.NAME == "planar"
+    if not planar:  # the massive plant is planar only so far
+        report.table.append(
+            ("commands the motion needs, massive cables [N]", "not computed", SPATIAL_MASSIVE)
+        )
+    elif "stiffness" in {f.kind for f in report.findings}:  # the massive model does not hold
         report.table.append(("commands the motion needs, massive cables [N]", "not computed", ""))
     else:
         _massive(report, scenario, W, wrench, times)
     _path_hull(report, system.trajectory.path, poses, times)
-    if frequencies:
+    if frequencies and planar:
         _frequencies(report, scenario, poses, times)
     return report
+
+
+SPATIAL_MASSIVE = "massive cables are planar only so far"
+"""Why a spatial robot's check has no massive-cable rows."""
+
+
+def needed_wrench(robot, reference: np.ndarray, gravity: float) -> np.ndarray:
+    """The wrench (ticks, DOF) [N, N·m] the cables must apply for the reference rows
+    (ticks, 3, POSE_SIZE): in the plane (M p̈_y, M (p̈_z + g), J θ̈); in space Newton–Euler's
+    inverse (``inertial_wrench``: the centre of mass's offset and ω × I ω included)."""
+    accelerations = reference[:, 2]
+    geometry = robot.pattern
+    if geometry.NAME == "planar":
+        return np.column_stack(
+            [
+                robot.mass * accelerations[:, 0],
+                robot.mass * (accelerations[:, 1] + gravity),
+                robot.inertia * accelerations[:, 2],
+            ]
+        )
+    dof, body = geometry.DOF, robot.body
+    return np.array(
+        [
+            geometry.inertial_wrench(body, row[0], row[1, :dof], row[2, :dof], gravity)
+            for row in reference
+        ]
+    ).reshape(-1, dof)
 
 
 def _stiffness(report, scenario) -> None:
@@ -587,7 +612,7 @@ def _path_hull(report, path, poses, times) -> None:
 
     if not isinstance(path, WaypointPath):
         return
-    distance = outside_hull(np.array(path.points), poses[:, :2])
+    distance = outside_hull(np.array(path.points), poses[:, : path.dimension])
     worst = int(np.argmax(distance))
     if distance[worst] <= path.hull_tolerance:
         return

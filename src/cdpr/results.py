@@ -1,7 +1,10 @@
 """Simulation results: arrays, metadata, summary metrics, NetCDF and CSV files.
 
-Array convention (everywhere in the package): time along axis 0. Poses are (y, z, θ)
-[m, m, rad]; cable arrays are (time, cable); cable shapes are (shape time, cable, point, 2).
+Array convention (everywhere in the package): time along axis 0. Poses are the motion
+pattern's (``cdpr.geometry``): (y, z, θ) [m, m, rad] in the plane, (x, y, z, q_x, q_y, q_z,
+q_w) [m, -] in space, and rates (ẏ, ż, θ̇) or (v, ω) [m/s, rad/s]; cable arrays are (time,
+cable); cable shapes are (shape time, cable, point, d) with d = 2 or 3 coordinates. A result's
+``layout`` names its axes.
 """
 
 from __future__ import annotations
@@ -38,6 +41,44 @@ FORMAT_VERSION = 1
 """Version of the result file layout; loading refuses files of another version."""
 
 AXES = ("y", "z", "theta")
+"""The planar pose's axes (``Layout``)."""
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The names and units of a result's pose and rate axes and of a point's coordinates,
+    by its motion pattern."""
+
+    pose: tuple[str, ...]
+    pose_units: tuple[str, ...]
+    rate: tuple[str, ...]
+    rate_units: tuple[str, ...]
+    coords: tuple[str, ...]
+
+    @property
+    def dimension(self) -> int:
+        """Coordinates of a point [-]."""
+        return len(self.coords)
+
+    def units_text(self, units: tuple[str, ...]) -> str:
+        return ", ".join(units)
+
+
+PLANAR = Layout(AXES, ("m", "m", "rad"), AXES, ("m/s", "m/s", "rad/s"), ("y", "z"))
+SPATIAL = Layout(
+    ("x", "y", "z", "qx", "qy", "qz", "qw"),
+    ("m", "m", "m", "-", "-", "-", "-"),
+    ("x", "y", "z", "wx", "wy", "wz"),
+    ("m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"),
+    ("x", "y", "z"),
+)
+"""The spatial pose (position, unit quaternion scalar last) and rate (P's velocity, the
+angular velocity ω, fixed frame)."""
+
+
+def layout_of(pose: np.ndarray) -> Layout:
+    """The layout of poses (..., 3) or (..., 7)."""
+    return SPATIAL if np.shape(pose)[-1] == len(SPATIAL.pose) else PLANAR
 
 
 VARIABLES = {
@@ -60,14 +101,28 @@ VARIABLES = {
     "point": (None, "sampled point along the cable, anchor (0) to end-effector"),
 }
 """Units (None: dimensionless) and long names of the variables of a result's dataset."""
+SPATIAL_VARIABLES = {
+    "pose": ("m, m, m, 1, 1, 1, 1", "end-effector pose (x, y, z, unit quaternion qx, qy, qz, qw)"),
+    "velocity": (
+        "m/s, m/s, m/s, rad/s, rad/s, rad/s",
+        "end-effector velocity and angular velocity",
+    ),
+    "reference": (
+        "m, m, m, 1, 1, 1, 1",
+        "reference pose of the trajectory (x, y, z, qx, qy, qz, qw)",
+    ),
+    "rate_axis": (None, "velocity coordinate"),
+}
+"""What differs in a spatial result's dataset."""
 
 
-def columns(n: int) -> list[tuple[str, str | None, str]]:
+def columns(n: int, layout: Layout = PLANAR) -> list[tuple[str, str | None, str]]:
     """The CSV's columns for ``n`` cables: (name, units, description)."""
     cols = [("t", "s", "time since the start of the run [s]")]
-    pose = (("y", "m"), ("z", "m"), ("theta", "rad"))
+    pose = tuple(zip(layout.pose, layout.pose_units, strict=True))
+    rate = tuple(zip(layout.rate, layout.rate_units, strict=True))
     cols += [(a, u, f"end-effector {a} [{u}]") for a, u in pose]
-    cols += [(f"v_{a}", f"{u}/s", f"end-effector {a} rate [{u}/s]") for a, u in pose]
+    cols += [(f"v_{a}", u, f"end-effector {a} rate [{u}]") for a, u in rate]
     cols += [(f"{a}_ref", u, f"reference {a} [{u}]") for a, u in pose]
     cols += [("tracking_error", "m", "position tracking error |p* - p| [m]")]
     cols += [("feasible", None, "force distribution feasible (1) or clamped (0)")]
@@ -157,19 +212,35 @@ class Result:
     slack: np.ndarray
     shape_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
     shapes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0, 2)))
+    """(shape time, cable, point, d) [m]."""
     metadata: dict[str, Any] = field(default_factory=dict)
     tensions_max: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     # -- metrics --------------------------------------------------------------------------
     @property
+    def layout(self) -> Layout:
+        """The names and units of the pose's and rate's axes."""
+        return layout_of(self.pose)
+
+    @property
     def tracking_error(self) -> np.ndarray:
         """Position error norm |p* − p| [m]."""
-        return np.linalg.norm(self.reference[:, :2] - self.pose[:, :2], axis=1)
+        d = self.layout.dimension
+        return np.linalg.norm(self.reference[:, :d] - self.pose[:, :d], axis=1)
 
     @property
     def orientation_error(self) -> np.ndarray:
-        """Orientation error θ* − θ [rad]."""
-        return self.reference[:, 2] - self.pose[:, 2]
+        """Orientation error [rad]: θ* − θ in the plane; in space the angle of R* Rᵀ (≥ 0)."""
+        if self.layout is PLANAR:
+            return self.reference[:, 2] - self.pose[:, 2]
+        from scipy.spatial.transform import Rotation
+
+        if not len(self.t):
+            return np.zeros(0)
+        error = (
+            Rotation.from_quat(self.reference[:, 3:7]) * Rotation.from_quat(self.pose[:, 3:7]).inv()
+        )
+        return error.magnitude()
 
     @property
     def max_tracking_error(self) -> float:
@@ -237,14 +308,14 @@ class Result:
 
     @property
     def anchors(self) -> np.ndarray:
-        """Cable anchors of the run's robot in the fixed frame [m] (n, 2)."""
+        """Cable anchors of the run's robot in the fixed frame [m] (n, d)."""
         if "anchors" in self.metadata:
             return np.asarray(self.metadata["anchors"], dtype=float)
         return self._stored_scenario().make_robot().anchors
 
     @property
     def waypoints(self) -> np.ndarray:
-        """The waypoints of the run's path [m] (k, 2), robot.scale applied; (0, 2) for a
+        """The waypoints of the run's path [m] (k, d), robot.scale applied; (0, d) for a
         path of another kind."""
         if "waypoints" in self.metadata:
             stored = self.metadata["waypoints"]
@@ -253,8 +324,8 @@ class Result:
             scenario = self._stored_scenario()
             trajectory = scenario.trajectory
             points = trajectory.points if trajectory.path == "waypoints" else []
-            points = [[scenario.robot.scale * y, scenario.robot.scale * z] for y, z in points]
-        return np.asarray(points, dtype=float).reshape(-1, 2)
+            points = [[scenario.robot.scale * x for x in point] for point in points]
+        return np.asarray(points, dtype=float).reshape(-1, self.layout.dimension)
 
     @property
     def name(self) -> str:
@@ -299,9 +370,11 @@ class Result:
         """The variables (data, then coordinates: ``dims, values, attrs``) and the global
         attributes of ``to_xarray`` and ``to_netcdf``."""
         n = self.tensions_commanded.shape[1]
+        layout = self.layout
+        rate_dim = "axis" if layout is PLANAR else "rate_axis"  # the plane's rates share axis
         values = {
             "pose": (("time", "axis"), self.pose),
-            "velocity": (("time", "axis"), self.velocity),
+            "velocity": (("time", rate_dim), self.velocity),
             "reference": (("time", "axis"), self.reference),
             "tracking_error": (("time",), self.tracking_error),
             "tensions_commanded": (("time", "cable"), self.tensions_commanded),
@@ -312,14 +385,17 @@ class Result:
             "slack": (("time", "cable"), self.slack.astype(np.int8)),
             "shapes": (("shape_time", "cable", "point", "coord"), self.shapes),
             "time": (("time",), self.t),
-            "axis": (("axis",), np.array(AXES)),
+            "axis": (("axis",), np.array(layout.pose)),
             "cable": (("cable",), np.arange(1, n + 1)),
             "shape_time": (("shape_time",), self.shape_time),
-            "coord": (("coord",), np.array(["y", "z"])),
+            "coord": (("coord",), np.array(layout.coords)),
         }
+        if layout is not PLANAR:
+            values["rate_axis"] = (("rate_axis",), np.array(layout.rate))
+        described_as = VARIABLES | (SPATIAL_VARIABLES if layout is not PLANAR else {})
         variables = {}
         for name, (dims, array) in values.items():
-            units, long_name = VARIABLES[name]
+            units, long_name = described_as[name]
             described = {"long_name": long_name} | ({"units": units} if units else {})
             variables[name] = (dims, array, described)
         attrs = {
@@ -335,7 +411,7 @@ class Result:
         ``columns``: t [s], pose, velocity, reference, error, flags and tensions per cable)."""
         import pandas as pd
 
-        described = columns(self.tensions_commanded.shape[1])
+        described = columns(self.tensions_commanded.shape[1], self.layout)
         frame = pd.DataFrame(np.column_stack(self._blocks()), columns=[c[0] for c in described])
         flags = [name for name, units, _ in described if units is None]  # 0/1 columns
         return frame.astype(dict.fromkeys(flags, np.int8))
@@ -367,7 +443,7 @@ class Result:
         and spreadsheets read as-is) and, beside it, ``<name>.csv-metadata.json``: the
         columns with their units (W3C CSV on the Web) and the run's metadata. Atomically."""
         path = Path(path)
-        described = columns(self.tensions_commanded.shape[1])
+        described = columns(self.tensions_commanded.shape[1], self.layout)
         sidecar = {
             "@context": "http://www.w3.org/ns/csvw",
             "url": path.name,
@@ -610,11 +686,12 @@ def _load_csv(path: Path) -> Result:
     header, data = rows[0], np.array(rows[1:], dtype=float).reshape(-1, len(rows[0]))
     col = {name: k for k, name in enumerate(header)}
     n = sum(name.startswith("T_cmd_") for name in header)
-    rates = [f"v_{a}" for a in AXES]
+    layout = PLANAR if "theta" in col else SPATIAL
+    rates = [f"v_{a}" for a in layout.rate]
     velocity = (
         data[:, [col[c] for c in rates]]
         if all(c in col for c in rates)
-        else np.full((len(data), 3), np.nan)
+        else np.full((len(data), len(rates)), np.nan)
     )
 
     def block(prefix: str) -> np.ndarray:
@@ -622,9 +699,9 @@ def _load_csv(path: Path) -> Result:
 
     return Result(
         t=data[:, col["t"]],
-        pose=data[:, [col["y"], col["z"], col["theta"]]],
+        pose=data[:, [col[a] for a in layout.pose]],
         velocity=velocity,
-        reference=data[:, [col["y_ref"], col["z_ref"], col["theta_ref"]]],
+        reference=data[:, [col[f"{a}_ref"] for a in layout.pose]],
         tensions_commanded=block("T_cmd_"),
         tensions_end=block("T_end_"),
         tensions_min=block("T_min_"),

@@ -3,8 +3,7 @@
 
 Planar: the plane is (y, z) with z up, the pose ``(y, z, θ)`` with θ the rotation about x
 [rad] (``cdpr.geometry.planar``); spatial: the pose (x, y, z, q) with q a unit quaternion
-(``cdpr.geometry.spatial``). The vectorised ``*_along`` methods, ``condition_number`` and
-``polygon_contains`` are planar only so far.
+(``cdpr.geometry.spatial``).
 """
 
 from __future__ import annotations
@@ -59,7 +58,7 @@ class Robot:
                 f"a {geometry.NAME} robot needs at least {geometry.DOF} cables, "
                 f"got {anchors.shape[0]}"
             )
-        inertia, com = _mass_properties(geometry, self.mass, self.inertia, self.com)
+        inertia, com = mass_properties(geometry, self.mass, self.inertia, self.com)
         for name, value in (("anchors", anchors), ("attachments", attachments), ("com", com)):
             value.setflags(write=False)
             object.__setattr__(self, name, value)
@@ -93,23 +92,38 @@ class Robot:
         return np.linalg.norm(self.cable_vectors(pose), axis=1)
 
     def attachment_vectors_along(self, poses: np.ndarray) -> np.ndarray:
-        """``attachment_vectors`` at each of the poses (k, 3), vectorised [m], (k, n, 2)."""
+        """``attachment_vectors`` at each of the poses (k, POSE_SIZE), vectorised [m],
+        (k, n, d)."""
         poses = np.asarray(poses, dtype=float)
+        if self.pattern is not planar:
+            from scipy.spatial.transform import Rotation
+
+            rotations = Rotation.from_quat(poses[:, 3:7]).as_matrix()
+            return np.einsum("kab,nb->kna", rotations, self.attachments)
         c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
         ry, rz = self.attachments[:, 0], self.attachments[:, 1]
         return np.stack([ry * c + rz * -s, ry * s + rz * c], axis=-1)  # R(θ) r⁰
 
-    def chord_lengths_along(self, poses: np.ndarray) -> np.ndarray:
-        """``chord_lengths`` at each of the poses (k, 3), vectorised [m], shape (k, n)."""
-        poses = np.asarray(poses, dtype=float)
-        d = self.anchors - poses[:, None, :2] - self.attachment_vectors_along(poses)
-        return np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1])
-
-    def structure_matrices_along(self, poses: np.ndarray) -> np.ndarray:
-        """``structure_matrix`` at each of the poses (k, 3), vectorised, shape (k, 3, n)."""
+    def _cable_vectors_along(self, poses: np.ndarray):
+        """(r, d): attachment vectors and attachment-to-anchor vectors (k, n, d) [m]."""
         poses = np.asarray(poses, dtype=float)
         r = self.attachment_vectors_along(poses)
-        d = self.anchors - poses[:, None, :2] - r
+        return r, self.anchors - poses[:, None, : self.pattern.DIMENSION] - r
+
+    def chord_lengths_along(self, poses: np.ndarray) -> np.ndarray:
+        """``chord_lengths`` at each of the poses (k, POSE_SIZE), vectorised [m], (k, n)."""
+        _, d = self._cable_vectors_along(poses)
+        squared = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]
+        if d.shape[-1] == 3:
+            squared = squared + d[..., 2] * d[..., 2]
+        return np.sqrt(squared)
+
+    def structure_matrices_along(self, poses: np.ndarray) -> np.ndarray:
+        """``structure_matrix`` at each of the poses (k, POSE_SIZE), vectorised, (k, DOF, n)."""
+        r, d = self._cable_vectors_along(poses)
+        if self.pattern is not planar:
+            u = d / np.linalg.norm(d, axis=-1)[..., None]
+            return np.concatenate([np.swapaxes(u, 1, 2), np.swapaxes(np.cross(r, u), 1, 2)], 1)
         u = d / np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1])[..., None]
         return np.concatenate([np.swapaxes(u, 1, 2), planar.cross(r, u)[:, None, :]], axis=1)
 
@@ -161,26 +175,32 @@ class Robot:
 
 
 def condition_number(robot: Robot, W: np.ndarray) -> np.ndarray:
-    """σ_max/σ_min of structure matrices W (..., 3, n) with the moment row divided by the
-    EE's radius of gyration √(J/M), so that both rows are forces per unit acceleration [-]
-    (inf where W is singular)."""
-    scaled = W * np.array([1.0, 1.0, np.sqrt(robot.mass / robot.inertia)])[:, None]
+    """σ_max/σ_min of structure matrices W (..., DOF, n) with the moment rows divided by the
+    EE's radius of gyration √(J/M) (in space J the mean principal moment, trace(I)/3), so
+    that all rows are forces per unit acceleration [-] (inf where W is singular)."""
+    if robot.pattern is planar:
+        rows = np.array([1.0, 1.0, np.sqrt(robot.mass / robot.inertia)])
+    else:
+        gyration = np.sqrt(robot.mass / (np.trace(robot.inertia) / 3))
+        rows = np.array([1.0, 1.0, 1.0, gyration, gyration, gyration])
+    scaled = W * rows[:, None]
     sigma = np.linalg.svd(scaled, compute_uv=False)
     with np.errstate(divide="ignore"):
         return sigma[..., 0] / sigma[..., -1]
 
 
 def polygon_contains(vertices: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Whether each point lies strictly inside the convex hull of ``vertices`` [bool]."""
+    """Whether each point (..., d) lies strictly inside the convex hull of ``vertices``
+    (k, d) [bool]."""
     from scipy.spatial import ConvexHull
 
     hull = ConvexHull(vertices)
-    # hull.equations: rows (a, b, c) with a·y + b·z + c ≤ 0 inside
-    values = points @ hull.equations[:, :2].T + hull.equations[:, 2]
+    # hull.equations: rows (normal, offset) with normal · x + offset ≤ 0 inside
+    values = points @ hull.equations[:, :-1].T + hull.equations[:, -1]
     return np.all(values < 0.0, axis=-1)
 
 
-def _mass_properties(geometry, mass, inertia, com) -> tuple:
+def mass_properties(geometry, mass, inertia, com) -> tuple:
     """(inertia, com) checked and as arrays: a float J and com zero (2,) in the plane; a
     symmetric positive definite (3, 3) tensor and com (3,) in space (com None: zero)."""
     size = geometry.DIMENSION

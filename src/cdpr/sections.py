@@ -25,6 +25,14 @@ Length = Annotated[float, Field(ge=1e-3, le=LARGEST, allow_inf_nan=False)]
 """A length of the path or the robot [m], at least a millimetre."""
 Point = Annotated[list[Real], Field(min_length=2, max_length=2)]
 Triple = Annotated[list[Real], Field(min_length=3, max_length=3)]
+Coordinates = Annotated[list[Real], Field(min_length=2, max_length=3)]
+"""A point: [y, z] of a planar robot or [x, y, z] of a spatial one [m]."""
+Moments = Annotated[list[Inertia], Field(min_length=3, max_length=3)]
+"""Principal moments of inertia [I_xx, I_yy, I_zz] about the EE frame's axes [kg·m²]."""
+Tensor = Annotated[list[Triple], Field(min_length=3, max_length=3)]
+"""A full inertia tensor, three rows of three [kg·m²]."""
+Gains = Annotated[list[NonNegative], Field(min_length=3, max_length=6)]
+"""One gain per axis: 3 in the plane (y, z, θ), 6 in space (x, y, z and the rotation's)."""
 
 
 def key(description: str, unit: str = "") -> Any:

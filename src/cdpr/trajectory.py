@@ -3,7 +3,9 @@
 The double-S law (seven segments: jerk +j, 0, −j, 0, −j, 0, +j) moves a distance h from rest
 to rest with |ṡ| ≤ v, |s̈| ≤ a, |s⃛| ≤ j, covering the cases where v or a are not reached
 (Biagiotti & Melchiorri, *Trajectory Planning for Automatic Machines and Robots*, §3.4).
-Paths: circle and line here, through waypoints in ``waypoints.py``.
+Paths: circle and line here, through waypoints in ``waypoints.py``; each in the plane (points
+(y, z), a planar robot's) or in space (points (x, y, z), a spatial robot's). A spatial
+trajectory's orientation is held or turned along the path (``cdpr.orientation``).
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ from functools import cached_property
 
 import numpy as np
 
+from .geometry import pattern_of
+from .orientation import Turn
 from .waypoints import WaypointPath
 
 
@@ -145,13 +149,46 @@ class CirclePath:
     """Circle of centre [m] and radius [m], starting at angle start_angle [rad].
 
     direction: +1 counter-clockwise, −1 clockwise. revolutions: turns to travel [-].
+    In the plane: center (y, z), the angle from the +y axis, counter-clockwise about +x. In
+    space: center (x, y, z) and the plane's normal (3,) [-] (default +z: horizontal),
+    counter-clockwise about the normal; the angle is measured from e_1, the fixed x axis
+    projected onto the plane (the y axis where the normal is along x), towards
+    e_2 = n × e_1 (normal +x gives the plane's convention: e_1 = y, e_2 = z).
     """
 
-    center: tuple[float, float]
+    center: tuple[float, ...]
     radius: float
     start_angle: float = 0.0
     direction: int = 1
     revolutions: float = 1.0
+    normal: tuple[float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        if len(self.center) not in (2, 3):
+            raise ValueError(f"center must be (y, z) or (x, y, z), got {self.center}")
+        if self.normal is not None:
+            if len(self.center) != 3:
+                raise ValueError("a circle's normal is for a circle in space (a 3-D center)")
+            normal = np.asarray(self.normal, dtype=float)
+            if normal.shape != (3,) or not np.linalg.norm(normal) > 0:
+                raise ValueError(f"normal must be a non-zero (x, y, z), got {self.normal}")
+
+    @property
+    def dimension(self) -> int:
+        """Coordinates of a point of the path [-]."""
+        return len(self.center)
+
+    @cached_property
+    def basis(self) -> np.ndarray:
+        """(e_1, e_2) (2, 3) [-]: the circle's plane in space (class docstring)."""
+        normal = np.asarray(self.normal if self.normal is not None else (0.0, 0.0, 1.0))
+        normal = normal / np.linalg.norm(normal)
+        for axis in np.eye(3)[:2]:
+            e1 = axis - (axis @ normal) * normal
+            if np.linalg.norm(e1) > 1e-6:
+                break
+        e1 = e1 / np.linalg.norm(e1)
+        return np.array([e1, np.cross(normal, e1)])
 
     @property
     def length(self) -> float:
@@ -159,21 +196,31 @@ class CirclePath:
         return 2 * np.pi * self.radius * self.revolutions
 
     def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., 2)."""
-        out = np.empty(np.shape(s) + (3, 2))
+        """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., d)."""
+        out = np.empty(np.shape(s) + (3, self.dimension))
         self.evaluate_into(s, v, a, out)
         return out[..., 0, :], out[..., 1, :], out[..., 2, :]
 
     def evaluate_into(self, s, v, a, out: np.ndarray) -> None:
-        """``evaluate`` written into out (..., 3, 2): rows position, velocity, acceleration."""
+        """``evaluate`` written into out (..., 3, d): rows position, velocity, acceleration."""
+        if self.dimension == 3:
+            local = np.empty(np.shape(s) + (3, 2))
+            self._in_plane(s, v, a, local, (0.0, 0.0))
+            out[...] = local @ self.basis
+            out[..., 0, :] += np.asarray(self.center, dtype=float)
+            return
+        self._in_plane(s, v, a, out, self.center)
+
+    def _in_plane(self, s, v, a, out: np.ndarray, center) -> None:
+        """The circle in its plane's two coordinates about ``center`` into out (..., 3, 2)."""
         phi = self.start_angle + self.direction * s / self.radius
         c, sn = np.cos(phi), np.sin(phi)
         ty, tz = -self.direction * sn, self.direction * c
         inward = v * v / self.radius
         np.multiply(self.radius, c, out=out[..., 0, 0])
-        out[..., 0, 0] += self.center[0]
+        out[..., 0, 0] += center[0]
         np.multiply(self.radius, sn, out=out[..., 0, 1])
-        out[..., 0, 1] += self.center[1]
+        out[..., 0, 1] += center[1]
         np.multiply(v, ty, out=out[..., 1, 0])
         np.multiply(v, tz, out=out[..., 1, 1])
         out[..., 2, 0] = a * ty - inward * c
@@ -182,26 +229,39 @@ class CirclePath:
 
 @dataclass(frozen=True)
 class LinePath:
-    """Straight segment from start [m] to end [m]."""
+    """Straight segment from start [m] to end [m]: (y, z) in the plane, (x, y, z) in space."""
 
-    start: tuple[float, float]
-    end: tuple[float, float]
+    start: tuple[float, ...]
+    end: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.start) not in (2, 3) or len(self.end) != len(self.start):
+            raise ValueError(
+                f"start and end must both be (y, z) or (x, y, z), got {self.start}, {self.end}"
+            )
+
+    @property
+    def dimension(self) -> int:
+        """Coordinates of a point of the path [-]."""
+        return len(self.start)
 
     @property
     def length(self) -> float:
-        return float(np.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1]))
+        if self.dimension == 2:
+            return float(np.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1]))
+        return float(np.linalg.norm(np.subtract(self.end, self.start)))
 
     def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
-        out = np.empty(np.shape(s) + (3, 2))
+        out = np.empty(np.shape(s) + (3, self.dimension))
         self.evaluate_into(s, v, a, out)
         return out[..., 0, :], out[..., 1, :], out[..., 2, :]
 
     def evaluate_into(self, s, v, a, out: np.ndarray) -> None:
-        """``evaluate`` written into out (..., 3, 2): rows position, velocity, acceleration."""
+        """``evaluate`` written into out (..., 3, d): rows position, velocity, acceleration."""
         start = np.asarray(self.start, dtype=float)
         delta = np.asarray(self.end, dtype=float) - start
-        tangent = delta / self.length if self.length > 0 else np.zeros(2)
-        for axis in range(2):
+        tangent = delta / self.length if self.length > 0 else np.zeros(self.dimension)
+        for axis in range(self.dimension):
             out[..., 0, axis] = start[axis] + s * tangent[axis]
             out[..., 1, axis] = v * tangent[axis]
             out[..., 2, axis] = a * tangent[axis]
@@ -212,17 +272,40 @@ Path = CirclePath | LinePath | WaypointPath
 
 @dataclass(frozen=True)
 class Trajectory:
-    """A path travelled with a double-S law, constant orientation [rad], then a hold [s].
+    """A path travelled with a double-S law, the orientation held or turned, then a hold [s].
+
+    The path's points give the motion pattern (``cdpr.geometry``): in the plane the
+    orientation is an angle θ [rad], held; in space a ``Turn`` (held by default), moved with
+    the share of the path travelled.
 
     ``trajectory(t)`` gives the pose, pose-rate and pose-acceleration references at t [s];
-    ``sample(times)`` the same stacked as (..., 3, 3) for the compiled loop, which receives the
-    reference as arrays and never knows the kind of path.
+    ``sample(times)`` the same stacked as (..., 3, POSE_SIZE) for the compiled loop, which
+    receives the reference as arrays and never knows the kind of path.
     """
 
     path: Path
     law: DoubleS
-    orientation: float = 0.0
+    orientation: float | Turn = 0.0
     hold: float = 0.0
+
+    def __post_init__(self) -> None:
+        spatial = self.path.dimension == 3
+        if spatial and not isinstance(self.orientation, Turn):
+            if self.orientation != 0.0:
+                raise ValueError("a path in space turns the EE by a Turn, not by an angle")
+            object.__setattr__(self, "orientation", Turn())
+        if not spatial and isinstance(self.orientation, Turn):
+            raise ValueError("a path in the plane holds an angle θ, not a Turn")
+        if spatial and self.orientation.angle > 0 and not self.path.length > 0:
+            raise ValueError(
+                "the orientation turns with the share of the path travelled: a path of zero "
+                "length cannot turn it"
+            )
+
+    @property
+    def pattern(self):
+        """The motion pattern of the poses (``cdpr.geometry``)."""
+        return pattern_of(np.zeros((1, self.path.dimension)))
 
     @property
     def duration(self) -> float:
@@ -235,17 +318,20 @@ class Trajectory:
         return self.law.duration
 
     def __call__(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Pose, pose rate and pose acceleration references at t [s], shape (..., 3)."""
+        """Pose (..., POSE_SIZE), pose rate and pose acceleration (..., DOF) references at
+        t [s]."""
         samples = self.sample(t)
-        return samples[..., 0, :], samples[..., 1, :], samples[..., 2, :]
+        dof = self.pattern.DOF
+        return samples[..., 0, :], samples[..., 1, :dof], samples[..., 2, :dof]
 
     def sample(self, times: np.ndarray) -> np.ndarray:
-        """References at ``times`` [s] as one array (..., 3, 3): [..., 0, :] the pose,
-        [..., 1, :] its rate, [..., 2, :] its acceleration. Times in the hold after the
-        motion get the final pose at rest without evaluating the path."""
+        """References at ``times`` [s] as one array (..., 3, POSE_SIZE): [..., 0, :] the pose,
+        [..., 1, :DOF] its rate, [..., 2, :DOF] its acceleration (zeros after them). Times in
+        the hold after the motion get the final pose at rest without evaluating the path."""
         times = np.asarray(times, dtype=float)
-        out = np.empty(times.shape + (3, 3))
-        flat, rows = times.reshape(-1), out.reshape(-1, 3, 3)
+        width = self.pattern.POSE_SIZE
+        out = np.empty(times.shape + (3, width))
+        flat, rows = times.reshape(-1), out.reshape(-1, 3, width)
         end = self.law.duration
         if flat.size > 1 and np.all(flat[1:] >= flat[:-1]):  # ascending (the loops' chunks)
             cut = int(np.searchsorted(flat, end, side="left"))
@@ -254,20 +340,25 @@ class Trajectory:
             return out
         moving = flat < end
         rows[~moving] = self._end
-        part = np.empty((int(moving.sum()), 3, 3))
+        part = np.empty((int(moving.sum()), 3, width))
         self._fill(flat[moving], part)
         rows[moving] = part
         return out
 
     def _fill(self, times: np.ndarray, out: np.ndarray) -> None:
         s, v, a = self.law(times)
-        self.path.evaluate_into(s, v, a, out[..., :, :2])
-        out[..., 0, 2] = self.orientation
-        out[..., 1:, 2] = 0.0
+        d = self.path.dimension
+        self.path.evaluate_into(s, v, a, out[..., :, :d])
+        if d == 2:
+            out[..., 0, 2] = self.orientation
+            out[..., 1:, 2] = 0.0
+            return
+        length = self.path.length if self.path.length > 0 else 1.0
+        self.orientation.fill(s / length, v / length, a / length, out[..., :, 3:7])
 
     @cached_property
     def _end(self) -> np.ndarray:
-        """The reference at the end of the motion (3, 3): the final pose, at rest."""
-        out = np.empty((3, 3))
+        """The reference at the end of the motion (3, POSE_SIZE): the final pose, at rest."""
+        out = np.empty((3, self.pattern.POSE_SIZE))
         self._fill(np.array(self.law.duration), out)
         return out

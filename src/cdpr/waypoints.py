@@ -81,7 +81,7 @@ def polyline_curve(points: np.ndarray, corner_radius: float | None):
         room = min(lengths[k - 1], lengths[k]) / 2
         wanted = room if corner_radius is None else corner_length(sin_half, cos_half, corner_radius)
         cuts[k] = min(wanted, room) if wanted > STRAIGHT * room else 0.0
-    zero = np.zeros(2)
+    zero = np.zeros(points.shape[1])
     pieces, spans = [], []  # power coefficients (x⁴ … x⁰) of each piece, its span in x [m]
     for k, (a, length) in enumerate(zip(units, lengths, strict=True)):
         straight = length - cuts[k] - cuts[k + 1]
@@ -98,17 +98,26 @@ def polyline_curve(points: np.ndarray, corner_radius: float | None):
     return PPoly(np.array(pieces).transpose(1, 0, 2), breaks)
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a · b over the last axis of 2 or 3 entries, spelt out (as fast as it gets at this size,
+    and the plane's sums in their order)."""
+    total = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
+    if a.shape[-1] == 3:
+        total = total + a[..., 2] * b[..., 2]
+    return total
+
+
 @dataclass(frozen=True)
 class WaypointPath:
     """A path through given points, travelled by arc length s: a polyline with rounded
     corners or a cubic spline (module docstring), p(u) piecewise polynomial in u.
 
-    points [m]: (k, 2) waypoints, k ≥ 2, consecutive points distinct; closed: the path returns
-    to its first point (a spline with continuous tangent and curvature there, a periodic
-    spline, k ≥ 3; a polyline at rest there, as at the start). interpolation: "polyline" or
-    "spline"; corner_radius [m]: the polyline's smallest radius of curvature at its corners
-    (None: as round as the segments allow). The double-S law limits ṡ, s̈, s⃛ along the path,
-    not the curvature's centripetal acceleration ṡ² κ.
+    points [m]: (k, d) waypoints ((y, z) in the plane, (x, y, z) in space), k ≥ 2, consecutive
+    points distinct; closed: the path returns to its first point (a spline with continuous
+    tangent and curvature there, a periodic spline, k ≥ 3; a polyline at rest there, as at the
+    start). interpolation: "polyline" or "spline"; corner_radius [m]: the polyline's smallest
+    radius of curvature at its corners (None: as round as the segments allow). The double-S law
+    limits ṡ, s̈, s⃛ along the path, not the curvature's centripetal acceleration ṡ² κ.
 
     u(s): a cubic Hermite table of u over s (nodes refined until its error is below
     ``TABLE_ERROR`` of the path), then one Newton step on the exact arc length
@@ -144,9 +153,11 @@ class WaypointPath:
             if not self.corner_radius > 0:
                 raise ValueError(f"corner_radius must be > 0, got {self.corner_radius}")
         points = np.array(self.points, dtype=float)
-        if points.ndim != 2 or points.shape[1] != 2 or len(points) < (3 if self.closed else 2):
-            need = 3 if self.closed else 2
-            raise ValueError(f"points must be at least {need} [y, z] pairs, got {points.shape}")
+        need = 3 if self.closed else 2
+        if points.ndim != 2 or points.shape[1] not in (2, 3) or len(points) < need:
+            raise ValueError(
+                f"points must be at least {need} [y, z] or [x, y, z] points, got {points.shape}"
+            )
         if self.closed and np.array_equal(points[0], points[-1]):
             points = points[:-1]  # the closing point is implied
         if self.closed:
@@ -209,7 +220,7 @@ class WaypointPath:
     def _speed(self, u: np.ndarray) -> np.ndarray:
         """|dp/du| [-]: the arc length's integrand, p' alone."""
         d1 = self._tangent(*self._pieces(u))
-        return np.sqrt(d1[..., 0] ** 2 + d1[..., 1] ** 2)
+        return np.sqrt(_dot(d1, d1))
 
     def _arc_from(self, start, end, nodes, weights) -> np.ndarray:
         """∫ |p'(u)| du from ``start`` to ``end`` (arrays) by Gauss–Legendre [m]."""
@@ -236,24 +247,29 @@ class WaypointPath:
         return np.clip(guess - (arc - s) / self._speed(guess), 0.0, self.knots[-1])
 
     @property
+    def dimension(self) -> int:
+        """Coordinates of a point of the path [-]."""
+        return len(self.points[0])
+
+    @property
     def length(self) -> float:
         """Arc length of the whole path [m]."""
         return float(self.arc[-1])
 
     def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., 2):
+        """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., d):
         ṗ = ṡ p_s, p̈ = s̈ p_s + ṡ² p_ss with p_s = p'/|p'| and
         p_ss = (p'' − (p'·p''/|p'|²) p')/|p'|² (primes: derivatives in u)."""
         position, d1, d2 = self._derivatives(self.parameter(s))
-        speed2 = (d1[..., 0] ** 2 + d1[..., 1] ** 2)[..., None]
+        speed2 = _dot(d1, d1)[..., None]
         tangent = d1 / np.sqrt(speed2)
-        along = (d1[..., 0] * d2[..., 0] + d1[..., 1] * d2[..., 1])[..., None]
+        along = _dot(d1, d2)[..., None]
         curve = (d2 - (along / speed2) * d1) / speed2
         v, a = np.asarray(v)[..., None], np.asarray(a)[..., None]
         return position, v * tangent, a * tangent + v * v * curve
 
     def evaluate_into(self, s, v, a, out: np.ndarray) -> None:
-        """``evaluate`` written into out (..., 3, 2): rows position, velocity, acceleration."""
+        """``evaluate`` written into out (..., 3, d): rows position, velocity, acceleration."""
         for row, value in enumerate(self.evaluate(s, v, a)):
             out[..., row, :] = value
 
@@ -262,7 +278,7 @@ class WaypointPath:
 
     def hull_excursion(self) -> tuple[float, np.ndarray]:
         """The largest distance [m] of the path outside its waypoints' convex hull, and where
-        (y, z) [m], measured at ``SAMPLES`` points per piece of the curve."""
+        (its coordinates [m]), measured at ``SAMPLES`` points per piece of the curve."""
         from .hull import outside_hull
 
         fractions = np.linspace(0.0, 1.0, self.SAMPLES + 1)
@@ -275,15 +291,17 @@ class WaypointPath:
     @property
     def hull_tolerance(self) -> float:
         """How far outside its waypoints' hull the path may go unreported [m]:
-        ``HULL_TOLERANCE`` of their largest extent along y or z."""
+        ``HULL_TOLERANCE`` of their largest extent along an axis."""
         return HULL_TOLERANCE * float(np.ptp(np.array(self.points, dtype=float), axis=0).max())
 
 
 def hull_advice(distance: float, point) -> str:
     """The sentence for a path ``distance`` [m] outside its waypoints' hull at ``point`` [m]."""
+    names = "(y, z)" if len(point) == 2 else "(x, y, z)"
+    where = ", ".join(f"{x:.4g}" for x in point)
     return (
         f"the spline through trajectory.points leaves their convex hull by {distance:.3g} m "
-        f"at (y, z) = ({point[0]:.4g}, {point[1]:.4g}) m: a cubic spline overshoots its "
+        f"at {names} = ({where}) m: a cubic spline overshoots its "
         'points; trajectory.interpolation = "polyline" stays inside them'
     )
 

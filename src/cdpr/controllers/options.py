@@ -9,7 +9,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ..cable import LengthLaw
-from ..sections import FieldProblem, NonNegative, Positive, Section, Triple, key
+from ..sections import FieldProblem, Gains, NonNegative, Positive, Section, key
 from .pid import PIDGains
 
 DEFAULT_NATURAL_FREQUENCY = 10.0
@@ -70,14 +70,15 @@ class ControllerSection(Section):
     damping_ratio: Annotated[Positive, key("ζ of the gains from natural_frequency", "-")] = 1.0
     integral_factor: Annotated[NonNegative, key("κ of the gains from natural_frequency", "-")] = 0.1
     kp: Annotated[
-        Triple | None,
+        Gains | None,
         key(
-            "explicit proportional gains on y, z, θ (with kd and ki; not with natural_frequency)",
+            "explicit proportional gains, one per axis: y, z, θ in the plane; x, y, z and "
+            "the rotation's three in space (with kd and ki; not with natural_frequency)",
             "1/s²",
         ),
     ] = None
-    kd: Annotated[Triple | None, key("explicit derivative gains on y, z, θ", "1/s")] = None
-    ki: Annotated[Triple | None, key("explicit integral gains on y, z, θ", "1/s³")] = None
+    kd: Annotated[Gains | None, key("explicit derivative gains, one per axis", "1/s")] = None
+    ki: Annotated[Gains | None, key("explicit integral gains, one per axis", "1/s³")] = None
     feedforward: Annotated[bool, key("add the reference's acceleration to the command")] = True
     integral_limit: Annotated[
         Positive,
@@ -120,17 +121,24 @@ class ControllerSection(Section):
             missing = next(n for n in ("kp", "kd", "ki") if n not in explicit)
             raise FieldProblem(missing, None, "kp, kd and ki must be given together")
         for name in explicit:
-            if min(getattr(self, name)) < 0:
-                raise FieldProblem(name, getattr(self, name), "gains must be ≥ 0")
+            if len(getattr(self, name)) not in (3, 6):
+                raise FieldProblem(
+                    name, getattr(self, name), "one gain per axis: 3 in the plane, 6 in space"
+                )
+            if len(getattr(self, name)) != len(self.kp):
+                raise FieldProblem(
+                    name, getattr(self, name), f"as many gains as kp ({len(self.kp)})"
+                )
         if len(set(self.terms)) != len(self.terms):
             raise FieldProblem("terms", self.terms, "each term once")
         return self
 
     def bandwidth(self) -> float:
         """The closed loop's natural frequency [rad/s]: natural_frequency, or √kp of the
-        softer translational axis when the gains are explicit."""
+        softest translational axis when the gains are explicit."""
         if self.kp is not None:
-            return float(np.sqrt(min(self.kp[:2])))
+            translational = 2 if len(self.kp) == 3 else 3
+            return float(np.sqrt(min(self.kp[:translational])))
         return float(self.natural_frequency or DEFAULT_NATURAL_FREQUENCY)
 
     def bandwidth_text(self) -> str:
@@ -139,8 +147,10 @@ class ControllerSection(Section):
         omega = self.bandwidth()
         return f"{omega / (2 * np.pi):.3g} Hz (ωn = {omega:g} rad/s)"
 
-    def gains(self) -> PIDGains:
+    def gains(self, dof: int = 3) -> PIDGains:
+        """The gains on ``dof`` axes (explicit gains have their own count, which the scenario
+        holds to its robot's)."""
         if self.kp is not None:
             return PIDGains(tuple(self.kp), tuple(self.kd), tuple(self.ki))
         wn = self.natural_frequency or DEFAULT_NATURAL_FREQUENCY
-        return PIDGains.from_bandwidth(wn, self.damping_ratio, self.integral_factor)
+        return PIDGains.from_bandwidth(wn, self.damping_ratio, self.integral_factor, dof)

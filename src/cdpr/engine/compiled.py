@@ -25,9 +25,11 @@ import numpy as np
 from ..controllers import ControllerError, InfeasibleWrenchError
 from ..controllers.checked import NOT_FINITE, forces_message, raised_message
 from ..kernels import loop as kernel
+from ..kernels.pattern import MARKERS
 from ..kernels.protocol import as_pointer, controller_signature, is_direct, plant_signatures
 from ..kernels.status import Status
 from ..plants.base import PlantError
+from .python import runaway_message
 from .reference import CHUNK, References
 
 SLICE = 0.2
@@ -95,6 +97,7 @@ def prepare(system) -> Prepared:
         shape_every=recording.shape_every,
         stop_infeasible=bool(controller.stop_on_infeasible),
         box=np.asarray(system.limits.box, dtype=float),
+        pattern=MARKERS[system.robot.pattern.NAME],
     )
     state = kernel.LoopState(
         np.zeros(1, np.int64),
@@ -275,6 +278,7 @@ def run(
         return y
     tick = int(loop_state.tick[0])
     t = tick * ts
+    geometry = system.robot.pattern
     error: Exception
     if status == Status.CONTROLLER_FAILED:
         flags, forces = controller_face.checks, loop_state.forces
@@ -286,16 +290,14 @@ def run(
         error = ControllerError(message)
     elif status == Status.INFEASIBLE:
         error = InfeasibleWrenchError(
-            controller.infeasible_message(t, y[:3].copy(), controller_face.state)
+            controller.infeasible_message(t, y[: geometry.POSE_SIZE].copy(), controller_face.state)
         )
     elif status == Status.OVERFLOW:
         raise RuntimeError(f"internal error: record arrays too small at tick {tick}")
     elif status == Status.EE_NOT_FINITE:
         error = PlantError("the end-effector state is not finite")
     elif status == Status.RUNAWAY:
-        error = PlantError(
-            f"the end-effector left the frame (runaway): at ({y[0]:.4g}, {y[1]:.4g}) m"
-        )
+        error = PlantError(runaway_message(y[: geometry.DIMENSION]))
     else:
         error = system.plant.failure(status, plant_face.failure)
     error.time = t

@@ -37,7 +37,9 @@ class PythonLoop:
         references = References(system.trajectory, ts, offsets, ticks)
         lengths = plant.initial_lengths.copy() if isinstance(open_loop, str) else None
         start = system.start
-        low, high = system.limits.box[:2], system.limits.box[2:]
+        geometry = system.robot.pattern
+        d, body = geometry.DIMENSION, geometry.POSE_SIZE + geometry.DOF
+        low, high = system.limits.box[:d], system.limits.box[d:]
         stop_infeasible = getattr(controller, "stop_on_infeasible", False)
         n = system.robot.n_cables
         name = getattr(controller, "name", type(controller).__name__)
@@ -83,16 +85,19 @@ class PythonLoop:
                 if lengths is not None
                 else taken(plant.advance, state, forces)
             )
-            if not np.all(np.isfinite(state[:6])):
+            if not np.all(np.isfinite(state[:body])):
                 raise PlantError("the end-effector state is not finite")
-            if np.any(state[:2] < low) or np.any(state[:2] > high):
-                raise PlantError(
-                    f"the end-effector left the frame (runaway): at ({state[0]:.4g}, "
-                    f"{state[1]:.4g}) m"
-                )
+            if np.any(state[:d] < low) or np.any(state[:d] > high):
+                raise PlantError(runaway_message(state[:d]))
             if self.progress is not None and (k % 100 == 0 or k == ticks - 1):
                 self.progress(k + 1, ticks)
         return state
+
+
+def runaway_message(position: np.ndarray) -> str:
+    """The message of an EE that left the frame at ``position`` [m]."""
+    where = ", ".join(f"{x:.4g}" for x in position)
+    return f"the end-effector left the frame (runaway): at ({where}) m"
 
 
 def _read_only(array) -> np.ndarray:

@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from ..geometry import planar
 from ..kernels.loop import Records
 from ..results import Result
 
@@ -13,14 +14,18 @@ from ..results import Result
 class Recorder:
     """The recorded ticks (``rows``) and cable shapes (``shape_rows``) of one run."""
 
-    def __init__(self, rows: int, n: int, shape_rows: int, shape_points: int) -> None:
+    def __init__(
+        self, rows: int, n: int, shape_rows: int, shape_points: int, pattern=planar
+    ) -> None:
+        """Arrays for ``rows`` ticks of n cables and ``shape_rows`` shapes of ``shape_points``
+        points, poses of the motion pattern ``pattern`` (``cdpr.geometry``)."""
         self.k = 0
         self.ks = 0
         self.arrays = Records(
             t=np.zeros(rows),
-            pose=np.zeros((rows, 3)),
-            velocity=np.zeros((rows, 3)),
-            reference=np.zeros((rows, 3)),
+            pose=np.zeros((rows, pattern.POSE_SIZE)),
+            velocity=np.zeros((rows, pattern.DOF)),
+            reference=np.zeros((rows, pattern.POSE_SIZE)),
             commanded=np.zeros((rows, n)),
             end=np.zeros((rows, n)),
             lowest=np.zeros((rows, n)),
@@ -28,13 +33,14 @@ class Recorder:
             feasible=np.ones(rows, dtype=bool),
             slack=np.zeros((rows, n), dtype=bool),
             shape_time=np.zeros(shape_rows),
-            shapes=np.zeros((shape_rows, n, shape_points, 2)),
+            shapes=np.zeros((shape_rows, n, shape_points, pattern.DIMENSION)),
         )
 
     @classmethod
     def for_system(cls, system) -> Recorder:
         rec = system.recording
-        return cls(rec.rows, system.robot.n_cables, rec.shape_rows, rec.shape_points)
+        robot = system.robot
+        return cls(rec.rows, robot.n_cables, rec.shape_rows, rec.shape_points, robot.pattern)
 
     def add(self, t, pose, velocity, reference, commanded, feasible, outputs) -> None:
         a, k = self.arrays, self.k

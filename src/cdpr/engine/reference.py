@@ -1,4 +1,5 @@
-"""The reference trajectory as the loops receive it: rows of (offsets, 3, 3) per tick.
+"""The reference trajectory as the loops receive it: rows of (offsets, 3, POSE_SIZE) per tick
+(``Trajectory.sample``).
 
 Both loops take the reference from the same chunks of ``CHUNK`` ticks with fixed boundaries,
 sampled by the trajectory object in NumPy, so that they see the same numbers to the last bit
@@ -23,10 +24,10 @@ class References:
         self.offsets = np.asarray(offsets, dtype=float)
         self.ticks = ticks
         self._first = -1
-        self._rows = np.zeros((0, len(self.offsets), 3, 3))
+        self._rows = np.zeros((0, len(self.offsets), 3, trajectory.pattern.POSE_SIZE))
 
     def chunk(self, first: int) -> np.ndarray:
-        """Rows (k, offsets, 3, 3) of the ticks first ≤ k < min(first + CHUNK, ticks + 1);
+        """Rows (k, offsets, 3, POSE_SIZE) of the ticks first ≤ k < min(first + CHUNK, ticks + 1);
         ``first`` is a multiple of CHUNK."""
         if first != self._first:
             last = min(first + CHUNK, self.ticks + 1)
@@ -37,7 +38,7 @@ class References:
         return self._rows
 
     def row(self, k: int) -> np.ndarray:
-        """The reference of tick k (offsets, 3, 3), a read-only view (a controller that
+        """The reference of tick k (offsets, 3, POSE_SIZE), a read-only view (a controller that
         wrote into it would change the recorded reference and later ticks')."""
         first = k - k % CHUNK
         row = self.chunk(first)[k - first]

@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from . import pattern as laws
 from .options import NO_REFCOUNTS
 from .protocol import call, failed
 from .status import Status
@@ -23,7 +24,8 @@ class LoopSettings(NamedTuple):
     record_every: int  # record one tick in this many
     shape_every: int  # sample cable shapes every this many ticks
     stop_infeasible: bool  # stop when the controller reports infeasible forces
-    box: np.ndarray  # (y_min, z_min, y_max, z_max) of the runaway check [m]
+    box: np.ndarray  # (lowest corner, highest corner) (2 d,) of the runaway check [m]
+    pattern: object  # the motion pattern's marker (cdpr.kernels.pattern.MARKERS)
 
 
 class Steps(NamedTuple):
@@ -92,9 +94,13 @@ def run(first, last, y, references, steps, controller, plant, settings, records,
     """Run ticks first ≤ k < last (k = settings.ticks records the final state); returns a
     Status: OK when the chunk ended, DONE after the final tick, else why it stopped.
 
-    references (last − first, offsets, 3, 3): the reference rows of these ticks. y is updated in
-    place; state.tick holds the tick of a stop. The loop allocates nothing (it is compiled
-    without reference counts)."""
+    references (last − first, offsets, 3, POSE_SIZE): the reference rows of these ticks. y
+    (pose, rate, the plant's own entries) is updated in place; state.tick holds the tick of a
+    stop. The loop allocates nothing (it is compiled without reference counts); the pattern's
+    sizes are constants in it."""
+    pose_size, dof = laws.pose_size(settings.pattern), laws.dof(settings.pattern)
+    dimension = laws.dimension(settings.pattern)
+    body = pose_size + dof
     ts = settings.sample_time
     forces = state.forces
     outputs, failure = plant.outputs, plant.failure
@@ -109,8 +115,8 @@ def run(first, last, y, references, steps, controller, plant, settings, records,
             controller.params,
             controller.state,
             t,
-            y[0:3],
-            y[3:6],
+            y[0:pose_size],
+            y[pose_size:body],
             reference,
             forces,
         )
@@ -127,10 +133,11 @@ def run(first, last, y, references, steps, controller, plant, settings, records,
                 state.tick[0] = k
                 return Status.OVERFLOW
             records.t[row] = t
-            for a in range(3):
+            for a in range(pose_size):
                 records.pose[row, a] = y[a]
-                records.velocity[row, a] = y[3 + a]
                 records.reference[row, a] = reference[0, 0, a]
+            for a in range(dof):
+                records.velocity[row, a] = y[pose_size + a]
             records.feasible[row] = feasible
             for i in range(forces.shape[0]):
                 records.commanded[row, i] = forces[i]
@@ -163,14 +170,15 @@ def run(first, last, y, references, steps, controller, plant, settings, records,
         if status != Status.OK:
             state.tick[0] = k
             return status
-        for a in range(6):
+        for a in range(body):
             if not np.isfinite(y[a]):
                 state.tick[0] = k
                 return Status.EE_NOT_FINITE
         box = settings.box
-        if y[0] < box[0] or y[1] < box[1] or y[0] > box[2] or y[1] > box[3]:
-            state.tick[0] = k
-            return Status.RUNAWAY
+        for a in range(dimension):
+            if y[a] < box[a] or y[a] > box[dimension + a]:
+                state.tick[0] = k
+                return Status.RUNAWAY
         record_phase += 1
         if record_phase == settings.record_every:
             record_phase = 0

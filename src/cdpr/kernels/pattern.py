@@ -72,23 +72,33 @@ def _law(name: str):
     return law
 
 
-def dof(pattern) -> int:
-    """The pattern's degrees of freedom; in compiled code a constant, so that the loops over
-    the axes unroll (a size read from an array at run time cost the PID a third of its
-    time)."""
-    return FACES[type(pattern)].DOF
+def _constant(name: str, doc: str):
+    """The pattern's size ``name`` (``DOF``, ``POSE_SIZE``, ``DIMENSION``); in compiled code a
+    constant, so that the loops over the axes unroll (a size read from an array at run time
+    cost the PID a third of its time)."""
+
+    def size(pattern) -> int:
+        return getattr(FACES[type(pattern)], name)
+
+    @overload(size, inline="always")
+    def _compiled(pattern):
+        if isinstance(pattern, types.BaseNamedTuple) and pattern.instance_class in FACES:
+            value = getattr(FACES[pattern.instance_class], name)
+
+            def constant(pattern):
+                return value
+
+            return constant
+        return None
+
+    size.__name__ = size.__qualname__ = name.lower()
+    size.__doc__ = doc
+    return size
 
 
-@overload(dof, inline="always")
-def _dof(pattern):
-    if isinstance(pattern, types.BaseNamedTuple) and pattern.instance_class in FACES:
-        value = FACES[pattern.instance_class].DOF
-
-        def constant(pattern):
-            return value
-
-        return constant
-    return None
+dof = _constant("DOF", "The pattern's degrees of freedom: the size of a rate and a wrench.")
+pose_size = _constant("POSE_SIZE", "The entries of the pattern's pose.")
+dimension = _constant("DIMENSION", "The coordinates of a point in the pattern.")
 
 
 structure_matrix = _law("structure_matrix")

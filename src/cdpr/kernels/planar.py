@@ -5,11 +5,9 @@ caller owns)."""
 import numpy as np
 from numba import njit
 
+from ..geometry.planar import DIMENSION, DOF, POSE_SIZE  # noqa: F401 (the pattern's sizes)
 from .distribution import improved_closed_form
 from .options import FAST, NO_REFCOUNTS
-
-DOF = 3
-"""Degrees of freedom (``cdpr.geometry.planar.DOF``)."""
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)

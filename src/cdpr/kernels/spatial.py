@@ -5,11 +5,9 @@ frame's origin P). The quaternion algebra is written out: numba has no rotation 
 import numpy as np
 from numba import njit
 
+from ..geometry.spatial import DIMENSION, DOF, POSE_SIZE  # noqa: F401 (the pattern's sizes)
 from .distribution import improved_closed_form_any
 from .options import FAST, NO_REFCOUNTS
-
-DOF = 6
-"""Degrees of freedom (``cdpr.geometry.spatial.DOF``)."""
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")

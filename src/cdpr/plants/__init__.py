@@ -127,6 +127,12 @@ def _massless(scenario, robot, trajectory) -> MasslessPlant:
 def _massive(scenario, robot, trajectory) -> MassivePlant:
     from ..cable import CableProperties
 
+    if robot.pattern.NAME != "planar":
+        raise ValueError(
+            f"plant = 'massive': massive cables are planar only so far; a {robot.pattern.NAME} "
+            "robot runs on plant = 'massless'"
+        )
+
     poses = trajectory(np.linspace(0.0, trajectory.law.duration, 400))[0]
     path_chords = robot.chord_lengths_along(poses).min(axis=0)
     c, opts, sim = scenario.cables, scenario.massive, scenario.simulation

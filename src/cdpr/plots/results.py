@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .spatial import plot_orientation_errors, plot_paths_3d
 from .style import (
     colors,
     exaggerate,
@@ -76,8 +77,9 @@ def reports_end_tensions(result) -> bool:
 
 
 def sags(result) -> bool:
-    """Whether the recorded cable shapes leave their chords (cables with mass)."""
-    if not len(result.shape_time):
+    """Whether the recorded cable shapes leave their chords (cables with mass; planar only
+    so far)."""
+    if not len(result.shape_time) or result.shapes.shape[-1] != 2:
         return False
     return bool(np.abs(exaggerate(result.shapes[0], 0.0) - result.shapes[0]).max() > 1e-9)
 
@@ -171,21 +173,29 @@ def plot_comparison(
     first = next(iter(results.values()))
     name = first.name
     files: list[Path] = []
+    spatial = first.layout.dimension == 3
+    largest = max(1e3 * r.max_tracking_error for r in results.values())
+    path_title = f"{name}: end-effector path\n(errors up to {largest:.3g} mm: see the error figure)"
     with styled():
-        fig = figure(figsize=(5, 4))
-        ax = fig.subplots()
-        plot_paths(results, ax)
-        largest = max(1e3 * r.max_tracking_error for r in results.values())
-        ax.set_title(
-            f"{name}: end-effector path\n(errors up to {largest:.3g} mm: see the error figure)",
-            fontsize=9,
-        )
+        if spatial:
+            fig = figure(figsize=(11, 4.2))
+            plot_paths_3d(results, fig, _own)
+            fig.suptitle(path_title.replace("\n", " "), fontsize=9)
+            fig.tight_layout(rect=(0, 0.08, 1, 1))
+        else:
+            fig = figure(figsize=(5, 4))
+            ax = fig.subplots()
+            plot_paths(results, ax)
+            ax.set_title(path_title, fontsize=9)
         files += save(fig, out_dir / f"{prefix}path", formats)
 
-        fig = figure(figsize=(6, 3.2))
-        ax = fig.subplots()
-        plot_errors(results, ax)
-        ax.set_title(f"{name}: tracking error")
+        fig = figure(figsize=(6, 5.6 if spatial else 3.2))
+        axes = fig.subplots(2 if spatial else 1, 1, squeeze=False)[:, 0]
+        plot_errors(results, axes[0])
+        axes[0].set_title(f"{name}: tracking error")
+        if spatial:
+            plot_orientation_errors(results, axes[1], _own)
+            fig.tight_layout()
         files += save(fig, out_dir / f"{prefix}error", formats)
 
         key_height, height = 0.5, 3.0 * len(results) + 0.5  # [in]: the cable key, the figure
@@ -264,7 +274,8 @@ def cable_key(
 
     palette = colors(len(anchors))
     labels = labels or [
-        f"cable {i + 1}: anchor ({y:g}, {z:g}) m" for i, (y, z) in enumerate(anchors)
+        f"cable {i + 1}: anchor ({', '.join(f'{c:g}' for c in anchor)}) m"
+        for i, anchor in enumerate(anchors)
     ]
     handles = [
         Line2D([], [], color=palette[i], lw=1.5, label=text) for i, text in enumerate(labels)

@@ -52,7 +52,7 @@ def shown_toml(scenario: Scenario) -> str:
 def _unset_keys(scenario: Scenario) -> dict[str, list[tuple[str, str]]]:
     """{section header: [(key, what its absence means)]} for the optional keys left unset."""
     c, unset = scenario.controller, {}
-    gains = c.gains()
+    gains = c.gains(scenario.dof)
     if c.kp is None:
         entries = [
             (name, f"from natural_frequency: {[round(v, 6) for v in getattr(gains, name)]}")

@@ -18,21 +18,26 @@ from pydantic import Field, ValidationError, create_model, field_validator, mode
 from .. import memory
 from ..controllers.options import ControllerSection
 from ..controllers.pid import ControllerSettings, InfeasiblePolicy
+from ..geometry import pattern_of
+from ..orientation import CONVENTIONS, Turn, from_angles
 from ..plants import option_sections
 from ..recording import Recording
-from ..robot import GRAVITY, Robot, polygon_contains
+from ..robot import GRAVITY, Robot, mass_properties, polygon_contains
 from ..sections import (
     MISSING,
+    Coordinates,
     FieldProblem,
     Inertia,
     Length,
     Limit,
     Mass,
+    Moments,
     NonNegative,
-    Point,
     Positive,
     Real,
     Section,
+    Tensor,
+    Triple,
     key,
 )
 from ..trajectory import CirclePath, DoubleS, LinePath, Trajectory, WaypointPath
@@ -46,18 +51,45 @@ MAX_WAYPOINTS = 1000
 
 
 class RobotSection(Section):
-    """The robot: its frame, its end-effector (EE) and their scale."""
+    """The robot: its frame, its end-effector (EE) and their scale. Points [y, z] make a
+    planar robot (3-DOF, in the vertical (y, z) plane), points [x, y, z] a spatial one
+    (6-DOF, z up)."""
 
     anchors: Annotated[
-        list[Point],
-        key("the cables' exits on the frame, one [y, z] per cable (3 to 64 cables)", "m"),
+        list[Coordinates],
+        key(
+            "the cables' exits on the frame, one [y, z] (planar, 3 to 64 cables) or "
+            "[x, y, z] (spatial, 6 to 64 cables) per cable",
+            "m",
+        ),
     ]
     attachments: Annotated[
-        list[Point],
-        key("where the cables hold the EE, in the EE's frame, one [y, z] per anchor", "m"),
+        list[Coordinates],
+        key(
+            "where the cables hold the EE, in the EE's frame from its origin (the point the "
+            "pose places), one per anchor with the anchors' coordinates",
+            "m",
+        ),
     ]
     mass: Annotated[Mass, key("the EE's mass", "kg")]
-    inertia: Annotated[Inertia, key("the EE's moment of inertia about its centre", "kg·m²")]
+    inertia: Annotated[
+        Inertia | Moments | Tensor,
+        key(
+            "the EE's inertia about its centre of mass, in its frame: planar, the moment "
+            "about x; spatial, the principal moments [I_xx, I_yy, I_zz] or the tensor (three "
+            "rows; off the diagonal the tensor's entries, minus the products of inertia a "
+            "CAD program prints)",
+            "kg·m²",
+        ),
+    ]
+    com: Annotated[
+        Triple | None,
+        key(
+            "spatial only: the EE's centre of mass from its origin, in its frame; unset: at "
+            "the origin",
+            "m",
+        ),
+    ] = None
     scale: Annotated[
         float,
         Field(ge=1e-3, le=1000, allow_inf_nan=False),
@@ -76,15 +108,35 @@ class RobotSection(Section):
         ),
     ] = False
 
+    @property
+    def dimension(self) -> int:
+        """Coordinates of a point: 2 (planar) or 3 (spatial) [-]."""
+        return len(self.anchors[0]) if self.anchors else 2
+
     @model_validator(mode="after")
     def _geometry(self) -> RobotSection:
         n = len(self.anchors)
-        if not 3 <= n <= MAX_CABLES:
-            raise FieldProblem("anchors", MISSING, f"{n} given; need 3 to {MAX_CABLES} cables")
+        d = self.dimension
+        least = 3 if d == 2 else 6
+        if not least <= n <= MAX_CABLES:
+            kind = "a planar" if d == 2 else "a spatial"
+            raise FieldProblem(
+                "anchors", MISSING, f"{n} given; {kind} robot needs {least} to {MAX_CABLES} cables"
+            )
+        for name in ("anchors", "attachments"):
+            for i, point in enumerate(getattr(self, name)):
+                if len(point) != d:
+                    raise FieldProblem(
+                        f"{name}[{i}]",
+                        point,
+                        f"has {len(point)} coordinates; anchors[0] has {d}, and every point of "
+                        "a robot has the same (2: [y, z], 3: [x, y, z])",
+                    )
         if len(self.attachments) != n:
             raise FieldProblem(
                 "attachments", MISSING, f"{len(self.attachments)} given; need one per anchor ({n})"
             )
+        self._mass_properties()
         a = np.array(self.anchors)
         span = max(np.ptp(a, axis=0).max(), 1e-300)
         gaps = np.linalg.norm(a[:, None] - a[None], axis=-1) + np.eye(n) * span
@@ -98,10 +150,11 @@ class RobotSection(Section):
         centred = a - a.mean(axis=0)
         flat = np.linalg.svd(centred, compute_uv=False)[-1] <= 1e-9 * span
         if flat and not self.suspended:
+            shape, room = ("collinear", "an area") if d == 2 else ("in one plane", "a volume")
             raise FieldProblem(
                 "anchors",
                 self.anchors,
-                "are collinear; they must span an area (or set "
+                f"are {shape}; they must span {room} (or set "
                 "robot.suspended = true for an EE hanging below them)",
             )
         points = np.array(self.attachments)
@@ -112,7 +165,47 @@ class RobotSection(Section):
                 "all at one point: the cables could not turn the EE, whose rotation would be "
                 "uncontrolled; give the attachment points on the EE",
             )
+        if d == 3:
+            sizes = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
+            if sizes[1] <= 1e-6 * sizes[0]:
+                raise FieldProblem(
+                    "attachments",
+                    self.attachments,
+                    "all on one line: the cables could not turn the EE about it, a rotation "
+                    "that would be uncontrolled; give attachment points off that line",
+                )
         return self
+
+    def _mass_properties(self) -> None:
+        """The inertia's and com's form for the robot's points, and a body's tensor."""
+        planar = self.dimension == 2
+        if planar and not isinstance(self.inertia, float):
+            raise FieldProblem(
+                "inertia", self.inertia, "a planar robot's is one number, the moment about x"
+            )
+        if not planar and isinstance(self.inertia, float):
+            raise FieldProblem(
+                "inertia",
+                self.inertia,
+                "a spatial robot's is [I_xx, I_yy, I_zz] or the 3 × 3 tensor",
+            )
+        if planar and self.com is not None:
+            raise FieldProblem(
+                "com", self.com, "spatial only: a planar robot's centre of mass is its origin"
+            )
+        if not planar:
+            try:
+                mass_properties(pattern_of(np.zeros((1, 3))), self.mass, self.tensor, self.com)
+            except ValueError as exc:
+                raise FieldProblem("inertia", self.inertia, str(exc).split(": ", 1)[-1]) from None
+
+    @property
+    def tensor(self) -> float | np.ndarray:
+        """The inertia as the robot takes it: J (planar) or the tensor (3, 3) [kg·m²]."""
+        if self.dimension == 2:
+            return self.inertia
+        inertia = np.array(self.inertia, dtype=float)
+        return np.diag(inertia) if inertia.ndim == 1 else inertia
 
 
 class CablesSection(Section):
@@ -138,7 +231,8 @@ class CablesSection(Section):
 
 class TrajectorySection(Section):
     """A path travelled by arc length with a double-S law (bounded velocity, acceleration and
-    jerk), the orientation held, then a rest."""
+    jerk), the orientation held (or, in space, turned along the path), then a rest. Points
+    have the robot's coordinates: [y, z] in the plane, [x, y, z] in space."""
 
     path: Annotated[
         Literal["circle", "line", "waypoints"],
@@ -148,25 +242,38 @@ class TrajectorySection(Section):
         ),
     ] = "circle"
     center: Annotated[
-        Point | None, key('the circle\'s centre [y, z]; required by path = "circle"', "m")
+        Coordinates | None, key('the circle\'s centre; required by path = "circle"', "m")
+    ] = None
+    normal: Annotated[
+        Triple | None,
+        key(
+            "spatial only: the normal of the circle's plane, which it travels ccw about "
+            "(start_angle from the x axis projected onto the plane, or from y where the "
+            "normal is along x); unset: [0, 0, 1], a horizontal circle",
+            "-",
+        ),
     ] = None
     radius: Annotated[
         Length | None, key('the circle\'s radius; required by path = "circle"', "m")
     ] = None
     start_angle: Annotated[
-        Real, key("where on the circle the motion starts, from the +y axis", "rad")
+        Real,
+        key(
+            "where on the circle the motion starts, from the +y axis (in space: see normal)",
+            "rad",
+        ),
     ] = 0.0
     direction: Annotated[Literal["ccw", "cw"], key("the sense of travel on the circle")] = "ccw"
     revolutions: Annotated[Positive, key("turns travelled on the circle", "-")] = 1.0
     start: Annotated[
-        Point | None, key('the line\'s first point [y, z]; required by path = "line"', "m")
+        Coordinates | None, key('the line\'s first point; required by path = "line"', "m")
     ] = None
     end: Annotated[
-        Point | None, key('the line\'s last point [y, z]; required by path = "line"', "m")
+        Coordinates | None, key('the line\'s last point; required by path = "line"', "m")
     ] = None
     points: Annotated[
-        Annotated[list[Point], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None,
-        key('the points [y, z] the path passes through; required by path = "waypoints"', "m"),
+        Annotated[list[Coordinates], Field(min_length=2, max_length=MAX_WAYPOINTS)] | None,
+        key('the points the path passes through; required by path = "waypoints"', "m"),
     ] = None
     closed: Annotated[
         bool, key('the path returns to the first point (path = "waypoints" only)')
@@ -188,7 +295,32 @@ class TrajectorySection(Section):
             "m",
         ),
     ] = None
-    orientation: Annotated[Real, key("the EE's orientation, held along the path", "rad")] = 0.0
+    orientation: Annotated[
+        Real | Triple,
+        key(
+            "the EE's orientation at the start: planar, the angle θ about x [rad], held "
+            "along the path; spatial, three numbers written as `angles` says (0: aligned "
+            "with the fixed frame)",
+            "rad or angles",
+        ),
+    ] = 0.0
+    end_orientation: Annotated[
+        Triple | None,
+        key(
+            "spatial only: the orientation at the path's end, written as `angles` says; "
+            "the EE turns to it about one fixed axis (slerp) as the path is travelled; "
+            "unset: the orientation is held",
+            "angles",
+        ),
+    ] = None
+    angles: Annotated[
+        Literal["rpy_deg", "rpy", "rotvec"],
+        key(
+            "spatial only: how orientations are written: roll, pitch, yaw in degrees "
+            '("rpy_deg") or radians ("rpy"): turned about the fixed x, then y, then z axis; '
+            'or a rotation vector ("rotvec"): axis times angle in radians'
+        ),
+    ] = "rpy_deg"
     v_max: Annotated[Limit, key("the double-S law's speed limit along the path", "m/s")]
     a_max: Annotated[Limit, key("the double-S law's acceleration limit", "m/s²")]
     j_max: Annotated[Limit, key("the double-S law's jerk limit", "m/s³")]
@@ -227,6 +359,22 @@ class TrajectorySection(Section):
         if problems:  # each at once: switching the path kind from the command line
             raise FieldProblem.of(problems)
         return self
+
+    def points_of_path(self) -> list[tuple[str, list[float]]]:
+        """(key, point) of every point the path's kind uses (its coordinates: the robot's)."""
+        if self.path == "circle":
+            return [("center", self.center)]
+        if self.path == "line":
+            return [("start", self.start), ("end", self.end)]
+        return [(f"points[{k}]", p) for k, p in enumerate(self.points)]
+
+    def turn(self) -> Turn:
+        """The spatial orientation along the path: from ``orientation`` to ``end_orientation``
+        (held when it is unset)."""
+        start = self.orientation
+        start = [0.0, 0.0, 0.0] if isinstance(start, float) and start == 0.0 else start
+        end = self.end_orientation if self.end_orientation is not None else start
+        return Turn(tuple(from_angles(self.angles, start)), tuple(from_angles(self.angles, end)))
 
     @property
     def joined_by(self) -> str | None:
@@ -317,10 +465,75 @@ class ScenarioBase(Section):
     controller: ControllerSection = ControllerSection()
     simulation: SimulationSection = SimulationSection()
 
+    @property
+    def dof(self) -> int:
+        """The robot's degrees of freedom: 3 (planar) or 6 (spatial) [-]."""
+        return 3 if self.robot.dimension == 2 else 6
+
+    def _pattern_problems(self) -> list[FieldProblem]:
+        """The keys whose form does not fit the robot's motion pattern (points with other
+        coordinates than the anchors', spatial keys on a planar robot and back, gains of
+        another count, the controllers and the plant that are planar only)."""
+        d, tr, c = self.robot.dimension, self.trajectory, self.controller
+        kind = "[y, z]" if d == 2 else "[x, y, z]"
+        problems = [
+            FieldProblem(
+                f"trajectory.{name}",
+                point,
+                f"has {len(point)} coordinates; the robot's points are {kind}",
+            )
+            for name, point in tr.points_of_path()
+            if len(point) != d
+        ]
+        if d == 2:
+            spatial_only = {"normal": tr.normal, "end_orientation": tr.end_orientation}
+            problems += [
+                FieldProblem(f"trajectory.{name}", value, "spatial only (a robot of [x, y, z])")
+                for name, value in spatial_only.items()
+                if value is not None
+            ]
+            if not isinstance(tr.orientation, float):
+                problems.append(
+                    FieldProblem(
+                        "trajectory.orientation",
+                        tr.orientation,
+                        "a planar robot's is one angle θ about x [rad]",
+                    )
+                )
+        elif isinstance(tr.orientation, float) and tr.orientation != 0.0:
+            problems.append(
+                FieldProblem(
+                    "trajectory.orientation",
+                    tr.orientation,
+                    f"a spatial robot's is three numbers, written as trajectory.angles = "
+                    f"{tr.angles!r} says ({', '.join(CONVENTIONS)})",
+                )
+            )
+        gains = c.kp if c.kp is not None else None
+        if gains is not None and len(gains) != self.dof:
+            problems.append(
+                FieldProblem(
+                    "controller.kp", gains, f"one gain per axis: {self.dof} for this robot"
+                )
+            )
+        if d == 3 and c.kind in ("compensated", "model-based"):
+            problems.append(
+                FieldProblem(
+                    "controller.kind",
+                    c.kind,
+                    "compensates massive cables, which are planar only so far; a spatial "
+                    'robot runs kind = "pid" (or a controller of your own)',
+                )
+            )
+        return problems
+
     @model_validator(mode="after")
     def _inside_frame(self) -> ScenarioBase:
         """The EE stays inside the frame along its path (remembered per robot and trajectory
         section: a sweep over other keys checks its geometry once)."""
+        problems = self._pattern_problems()
+        if problems:
+            raise FieldProblem.of(problems)
         key = self.robot.model_dump_json() + self.trajectory.model_dump_json()
         if key not in _FRAMES_INSIDE:
             self._check_frame()
@@ -362,7 +575,11 @@ class ScenarioBase(Section):
         ``duration`` [s]: the run's, when already known."""
         recording = Recording.of(self, self.duration if duration is None else duration)
         need = memory.estimate(
-            len(self.robot.anchors), recording.rows, recording.shape_rows, recording.shape_points
+            len(self.robot.anchors),
+            recording.rows,
+            recording.shape_rows,
+            recording.shape_points,
+            self.robot.dimension,
         ).times(plants)
         free = memory.beyond_free(need.total, need.fixed)
         if free is None:
@@ -390,23 +607,24 @@ class ScenarioBase(Section):
         t = np.linspace(0.0, traj.motion_duration, 721)
         pose = traj(t)[0]
         robot = self.make_robot()
+        d = robot.pattern.DIMENSION
         size = np.ptp(robot.attachments, axis=0).max()
         frame = np.ptp(robot.frame(), axis=0)
         if frame.min() < 1e-3:
             raise FieldProblem(
                 "robot.anchors",
                 MISSING,
-                f"the frame ({frame[0]:.3g} × {frame[1]:.3g} m, robot.scale included) must be "
-                "at least 1 mm across in both directions",
+                f"the frame ({' × '.join(f'{x:.3g}' for x in frame)} m, robot.scale included) "
+                "must be at least 1 mm across in every direction",
             )
         if size >= frame.min():
             raise FieldProblem(
                 "robot.attachments",
                 MISSING,
                 f"the end-effector ({size:.4g} m across) is larger than the frame "
-                f"({frame[0]:.4g} × {frame[1]:.4g} m)",
+                f"({' × '.join(f'{x:.4g}' for x in frame)} m)",
             )
-        corners = (pose[:, None, :2] + robot.attachment_vectors_along(pose)).reshape(-1, 2)
+        corners = (pose[:, None, :d] + robot.attachment_vectors_along(pose)).reshape(-1, d)
         from scipy.spatial import QhullError
 
         try:
@@ -430,11 +648,12 @@ class ScenarioBase(Section):
             raise FieldProblem(
                 f"trajectory.{field}",
                 getattr(self.trajectory, field),
-                f"the end-effector leaves the frame at ({bad[0]:.4g}, {bad[1]:.4g}) m; "
+                f"the end-effector leaves the frame at ({', '.join(f'{x:.4g}' for x in bad)}) m; "
                 + (
                     "a suspended robot's EE must stay below its anchors, within their span"
                     if robot.suspended
-                    else "it must stay inside the anchors' polygon"
+                    else "it must stay inside the anchors' "
+                    + ("polygon" if d == 2 else "convex hull")
                 )
                 + (f"; {overshoot}" if overshoot else ""),
             )
@@ -444,35 +663,44 @@ class ScenarioBase(Section):
         """The robot in SI units, lengths multiplied by ``robot.scale``."""
         r = self.robot
         k = r.scale
+        com = None if r.com is None else k * np.array(r.com)
         return Robot(
-            k * np.array(r.anchors), k * np.array(r.attachments), r.mass, r.inertia, r.suspended
-        )
+            k * np.array(r.anchors), k * np.array(r.attachments), r.mass, r.tensor, r.suspended,
+            com,
+        )  # fmt: skip
 
     def make_trajectory(self) -> Trajectory:
         """The trajectory, lengths and limits multiplied by ``robot.scale``."""
         tr = self.trajectory
         k = self.robot.scale
+        spatial = self.robot.dimension == 3
+
+        def scaled(point) -> tuple[float, ...]:
+            return tuple(k * x for x in point)
+
         if tr.path == "circle":
+            normal = tuple(tr.normal) if tr.normal is not None else None
             path = CirclePath(
-                (k * tr.center[0], k * tr.center[1]),
+                scaled(tr.center),
                 k * tr.radius,
                 tr.start_angle,
                 1 if tr.direction == "ccw" else -1,
                 tr.revolutions,
+                normal if normal is not None or not spatial else (0.0, 0.0, 1.0),
             )
         elif tr.path == "waypoints":
             radius = None if tr.corner_radius is None else k * tr.corner_radius
-            points = tuple((k * y, k * z) for y, z in tr.points)
+            points = tuple(scaled(p) for p in tr.points)
             path = WaypointPath(points, tr.closed, tr.joined_by, radius)
         else:
-            path = LinePath((k * tr.start[0], k * tr.start[1]), (k * tr.end[0], k * tr.end[1]))
+            path = LinePath(scaled(tr.start), scaled(tr.end))
         law = DoubleS(path.length, k * tr.v_max, k * tr.a_max, k * tr.j_max)
-        return Trajectory(path, law, tr.orientation, tr.hold)
+        return Trajectory(path, law, tr.turn() if spatial else tr.orientation, tr.hold)
 
     def controller_settings(self) -> ControllerSettings:
         c = self.controller
         return ControllerSettings(
-            c.gains(),
+            c.gains(self.dof),
             c.sample_time,
             c.feedforward,
             c.integral_limit,

@@ -1,10 +1,12 @@
 """Exact wrench feasibility of a cable robot, for any number of cables.
 
 The wrenches that tensions lower ≤ T ≤ upper can produce form a zonotope in wrench space,
-Z = W m + {Σ_k g_k t_k : |t_k| ≤ h_k}, with g_k the columns of the structure matrix W (3 × n),
-m = (lower + upper)/2 and h = (upper − lower)/2. A wrench w lies in Z exactly when, for every
-direction c, |c·(w − W m)| ≤ Σ_k |c·g_k| h_k; it suffices to take the facet normals, which
-for a 3-D zonotope are the cross products g_i × g_j of pairs of generators. Shrinking every
+Z = W m + {Σ_k g_k t_k : |t_k| ≤ h_k}, with g_k the columns of the structure matrix W (d × n;
+d = 3 planar, 6 spatial), m = (lower + upper)/2 and h = (upper − lower)/2. A wrench w lies in
+Z exactly when, for every direction c, |c·(w − W m)| ≤ Σ_k |c·g_k| h_k; it suffices to take
+the facet normals, which are the normals of the hyperplanes spanned by d − 1 generators: for
+a 3-D zonotope the cross products g_i × g_j of pairs, in 6-D the null vectors of the C(n, 5)
+quintuples (by SVD). Shrinking every
 cable's interval by s (lower + s ≤ T ≤ upper − s) shrinks each h_k by s, so the largest such s
 (the tension margin; negative: the limits must widen by −s) is in closed form,
 
@@ -13,9 +15,10 @@ cable's interval by s (lower + s ≤ T ≤ upper − s) shrinks each h_k by s, s
 capped so that no cable's interval closes (s ≤ h_k), and the binding facet gives tensions
 that reach it. This is the linear program max s s.t. W T = w, lower + s ≤ T ≤ upper − s,
 solved exactly; the tests compare it with scipy's HiGHS on random robots. Unlike Pott's
-improved closed form, it misses no feasible wrench. At a singular pose (rank W = 2) the
-zonotope is flat: the normal of its plane and the in-plane normals n × g_k are added, so a
-wrench out of the plane is infeasible.
+improved closed form, it misses no feasible wrench. At a singular pose (rank W = d − 1) the
+zonotope is flat: the normal of its hyperplane and the normals within it (of d − 2
+generators and the hyperplane's normal: n × g_k in 3-D) are added, so a wrench out of it is
+infeasible (a pose of lower rank still is, but its margin may be too large).
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ class Margin:
 
     margin [N] (...,): the largest s with lower + s ≤ T ≤ upper − s for some T with W T = w
     (feasible: margin ≥ 0). tensions [N] (..., n): such tensions at the margin. singular
-    (...,): rank W < 3 (σ₃/σ₁ below ``PARALLEL``)."""
+    (...,): rank W < d (σ_d/σ₁ below ``PARALLEL``)."""
 
     margin: np.ndarray
     tensions: np.ndarray
@@ -49,7 +52,9 @@ class Margin:
 
 
 def _normals(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit candidate facet normals (..., K, 3) and whether W is singular (...,)."""
+    """Unit candidate facet normals (..., K, d) and whether W is singular (...,)."""
+    if W.shape[-2] != 3:
+        return _normals_any(W)
     n = W.shape[-1]
     g = np.swapaxes(W, -1, -2)  # (..., n, 3)
     pairs = np.array(list(combinations(range(n), 2)))
@@ -70,20 +75,55 @@ def _normals(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([cross, in_plane, plane[..., None, :]], axis=-2), singular
 
 
+def _null_vectors(spans: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """The unit normal (..., K, d) of the hyperplane each (..., K, d − 1, d) set of vectors
+    spans (the last right singular vector); zero where they span less than a hyperplane
+    (their smallest singular value below ``PARALLEL`` × ``scale`` (..., K))."""
+    _, sigma, vt = np.linalg.svd(spans)
+    usable = sigma[..., -1] > PARALLEL * scale
+    return np.where(usable[..., None], vt[..., -1, :], 0.0)
+
+
+def _normals_any(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``_normals`` for d ≠ 3 (in 3-D the cross products are the same normals, faster)."""
+    d, n = W.shape[-2:]
+    g = np.swapaxes(W, -1, -2)  # (..., n, d)
+    size = np.linalg.norm(g, axis=-1)
+    subsets = np.array(list(combinations(range(n), d - 1)))
+    facets = _null_vectors(g[..., subsets, :], size[..., subsets].max(axis=-1))
+    u, sigma, _ = np.linalg.svd(W)
+    plane = u[..., :, d - 1]
+    singular = sigma[..., d - 1] <= PARALLEL * sigma[..., 0]
+    inner = np.array(list(combinations(range(n), d - 2)))
+    in_plane = np.zeros(W.shape[:-2] + (len(inner), d))
+    if singular.any():  # the normals within a flat zonotope's hyperplane, where it is flat
+        flat_g, flat_plane = g[singular], plane[singular]
+        spans = np.concatenate(
+            [flat_g[:, inner, :], np.broadcast_to(flat_plane[:, None, None, :],
+                                                  (len(flat_g), len(inner), 1, d))], axis=-2,
+        )  # fmt: skip
+        scale = np.maximum(size[singular][:, inner].max(axis=-1), 1.0)
+        in_plane[singular] = _null_vectors(spans, scale)
+    return np.concatenate([facets, in_plane, plane[..., None, :]], axis=-2), singular
+
+
 BLOCK_BYTES = TEMPORARY_BYTES
 """Bound on the temporaries of the wrenches evaluated at once [B]: the facet normals of n
 cables number K = n(n − 1)/2 + n + 1, and each wrench holds about three K × n arrays (2 081
 × 64 for 64 cables, 3.6 MB a wrench), so a long path or a large grid is taken in blocks."""
 
 
-def block_size(cables: int) -> int:
-    """Wrenches of ``cables`` cables whose temporaries fit in ``BLOCK_BYTES`` (≥ 1) [-]."""
-    normals = cables * (cables - 1) // 2 + cables + 1
-    return max(1, BLOCK_BYTES // (8 * normals * (3 * cables + 24)))
+def block_size(cables: int, dof: int = 3) -> int:
+    """Wrenches of ``cables`` cables and ``dof`` rows whose temporaries fit in
+    ``BLOCK_BYTES`` (≥ 1) [-]."""
+    from math import comb
+
+    normals = comb(cables, dof - 1) + comb(cables, dof - 2) + 1
+    return max(1, BLOCK_BYTES // (8 * normals * (dof * cables + 8 * dof)))
 
 
 def tension_margin(W, w, lower, upper, lower_rate=1.0, upper_rate=1.0) -> Margin:
-    """The exact tension margin of wrench w [N, N, N·m] (..., 3) over W (..., 3, n) with
+    """The exact tension margin of wrench w [N, N·m] (..., d) over W (..., d, n) with
     per-cable limits lower, upper [N] (scalars or (..., n)).
 
     The margin s is the largest value with lower + α s ≤ T ≤ upper − β s for some T with
@@ -93,14 +133,14 @@ def tension_margin(W, w, lower, upper, lower_rate=1.0, upper_rate=1.0) -> Margin
     condition |a − b s| ≤ e − f s is s ≤ min((e − a)/(f − b), (e + a)/(f + b)) (f > |b|).
     The wrenches are taken ``block_size`` at a time (each one's result is the same)."""
     W = np.asarray(W, dtype=float)
-    w = np.broadcast_to(np.asarray(w, dtype=float), W.shape[:-2] + (3,))
-    n = W.shape[-1]
+    d, n = W.shape[-2:]
+    w = np.broadcast_to(np.asarray(w, dtype=float), W.shape[:-2] + (d,))
     shape = W.shape[:-2] + (n,)
     lower, upper, alpha, beta = (
         np.broadcast_to(np.asarray(v, dtype=float), shape)
         for v in (lower, upper, lower_rate, upper_rate)
     )
-    count, block = int(np.prod(W.shape[:-2])), block_size(n)
+    count, block = int(np.prod(W.shape[:-2])), block_size(n, d)
     if count <= block:
         return _margin(W, w, lower, upper, alpha, beta)
     flat = [
@@ -156,9 +196,9 @@ def _tensions_in_box(W, w, low, high, which, tensions):
     wrench near the zonotope's centre; rare), by scipy's HiGHS."""
     from scipy.optimize import linprog
 
-    n = W.shape[-1]
+    d, n = W.shape[-2:]
     out = tensions.reshape(-1, n).copy()
-    flat_W, flat_w = W.reshape(-1, 3, n), w.reshape(-1, 3)
+    flat_W, flat_w = W.reshape(-1, d, n), w.reshape(-1, d)
     flat_low, flat_high = low.reshape(-1, n), high.reshape(-1, n)
     for p in np.flatnonzero(np.ravel(which)):
         box = np.column_stack([flat_low[p], np.maximum(flat_high[p], flat_low[p])])
@@ -170,15 +210,15 @@ def _tensions_in_box(W, w, low, high, which, tensions):
 def _tensions_at(W, w, low, high, normals, binding, side):
     """Tensions on the binding facet of the zonotope of [low, high]: the cables off the
     facet's plane at a limit, the others from W T = w (exactly, by least squares on the
-    columns in the plane, for the one or two that span the facet: all such wrenches at once;
-    by bounded least squares, scipy's BVLS, where more lie in its plane)."""
+    columns in the plane, for the d − 1 or fewer that span the facet: all such wrenches at
+    once; by bounded least squares, scipy's BVLS, where more lie in its plane)."""
     from scipy.optimize import lsq_linear
 
-    n = W.shape[-1]
-    flat_W = W.reshape(-1, 3, n)
+    d, n = W.shape[-2:]
+    flat_W = W.reshape(-1, d, n)
     count = flat_W.shape[0]
-    w, low, high = w.reshape(count, 3), low.reshape(count, n), high.reshape(count, n)
-    normals = normals.reshape(count, -1, 3)
+    w, low, high = w.reshape(count, d), low.reshape(count, n), high.reshape(count, n)
+    normals = normals.reshape(count, -1, d)
     binding, side = binding.reshape(count), side.reshape(count)
     out = np.full((count, n), np.nan)
     ok = np.flatnonzero(np.all(np.isfinite(low) & np.isfinite(high), axis=-1))
@@ -188,12 +228,12 @@ def _tensions_at(W, w, low, high, normals, binding, side):
     t = np.where(side[ok, None] * along > 0, high, low)
     rest = w[ok] - np.einsum("pjk,pk->pj", W_ok, np.where(on_plane, 0.0, t))
     planar = on_plane.sum(axis=-1)
-    few = np.flatnonzero((planar > 0) & (planar <= 2))
+    few = np.flatnonzero((planar > 0) & (planar <= d - 1))
     if few.size:  # the least-squares solution on the plane's columns, zero elsewhere
         columns = np.where(on_plane[few, None, :], W_ok[few], 0.0)
         solved = np.einsum("pkj,pj->pk", np.linalg.pinv(columns), rest[few])
         t[few] = np.where(on_plane[few], solved, t[few])
-    for p in np.flatnonzero(planar > 2):
+    for p in np.flatnonzero(planar > d - 1):
         plane = on_plane[p]
         box = (low[p][plane], np.maximum(high[p][plane], low[p][plane]))
         t[p, plane] = lsq_linear(W_ok[p][:, plane], rest[p], bounds=box, method="bvls").x
