@@ -365,6 +365,10 @@ def test_show_prints_every_key_set_or_unset_and_reads_back(name):
         }
         path_keys = {"start", "end", "points", "center", "radius", "interpolation", "corner_radius"}
         unused = path_keys if section == "trajectory" else set()
+        if scenario.robot.dimension == 2:  # the spatial robots' keys
+            unused |= {"robot": {"com"}, "trajectory": {"normal", "end_orientation", "angles"}}.get(
+                section, set()
+            )
         assert expected - unused <= fields, (section, expected - fields)
     assert "duration: unset; the trajectory with its hold" in done.stdout
     assert package.scenario.from_dict(tomllib.loads(done.stdout)) == scenario

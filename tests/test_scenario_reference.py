@@ -83,7 +83,9 @@ def test_rows_say_what_the_schema_allows():
     assert table["controller.sample_time"][:3] == ["s", "`0.001`", "number in [1e-6, 1]"]
     assert table["controller.natural_frequency"][:2] == ["rad/s", "`unset`"]
     assert table["trajectory.path"][1:3] == ['`"circle"`', '"circle", "line" or "waypoints"']
-    assert table["trajectory.points"][2] == "[[number, number], …] (2 to 1000 items)"
+    assert table["trajectory.points"][2] == (
+        "[[number, number] or [number, number, number], …] (2 to 1000 items)"
+    )
     assert table["controller.kp"][2] == "[number, number, number]"
     assert table["robot.suspended"][:3] == ["", "`false`", "true or false"]
     assert table["description"][2] == "text of at most 10000 characters"

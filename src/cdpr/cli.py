@@ -630,7 +630,7 @@ def run(
 ) -> None:
     """Simulate a scenario: write the result (NetCDF, CSV), figures, and print a summary."""
     from .controllers.user import kind_of
-    from .plants import expand
+    from .plants import expand, pattern_problem
     from .results import Result, ResultFileError
     from .simulate import SimulationError, SimulationInterrupted, simulate
     from .warmup import compile_ahead
@@ -655,6 +655,10 @@ def run(
             plants = expand(plant)
         except ValueError as exc:
             raise BadInput(f"--{exc}") from None
+        for name in plants:
+            problem = pattern_problem(name, resolved.make_robot().pattern.NAME)
+            if problem is not None:
+                raise BadInput(f"--{problem}")
         if exaggeration is not None and not (np.isfinite(exaggeration) and exaggeration > 0):
             raise BadInput(f"--exaggeration = {exaggeration}: must be a finite number > 0")
         too_big = resolved.memory_problem(len(plants))  # validation counted one plant

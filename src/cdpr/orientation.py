@@ -22,6 +22,8 @@ from scipy.spatial.transform import Rotation
 
 CONVENTIONS = ("rpy_deg", "rpy", "rotvec")
 """How an orientation may be written: roll-pitch-yaw [deg] or [rad], a rotation vector [rad]."""
+DEFAULT_ANGLES = "rpy_deg"
+"""How a scenario's orientations are written when ``trajectory.angles`` is unset."""
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
 """The quaternion (x, y, z, w) of the EE frame aligned with the fixed frame."""
 

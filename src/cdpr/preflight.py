@@ -616,7 +616,8 @@ def _path_hull(report, path, poses, times) -> None:
     worst = int(np.argmax(distance))
     if distance[worst] <= path.hull_tolerance:
         return
-    message = f"{hull_advice(distance[worst], poses[worst])} (t = {times[worst]:.3f} s)"
+    where = poses[worst, : path.dimension]
+    message = f"{hull_advice(distance[worst], where)} (t = {times[worst]:.3f} s)"
     outside = distance > path.hull_tolerance
     starts = [
         f.time

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from .picklable import PicklableError
 
@@ -31,6 +31,30 @@ Moments = Annotated[list[Inertia], Field(min_length=3, max_length=3)]
 """Principal moments of inertia [I_xx, I_yy, I_zz] about the EE frame's axes [kg·m²]."""
 Tensor = Annotated[list[Triple], Field(min_length=3, max_length=3)]
 """A full inertia tensor, three rows of three [kg·m²]."""
+
+
+def _form(value: Any) -> str:
+    """The form of a value that may be a number, a list of numbers or a list of rows (the tag
+    of its union's member: ``FORM``, and only that member's errors are reported)."""
+    if isinstance(value, list | tuple):
+        return "as-rows" if value and isinstance(value[0], list | tuple) else "as-list"
+    return "as-number"
+
+
+FORM = Discriminator(_form)
+"""Picks a number, list or rows union's member by the value's form (tags ``as-…``, left out of
+an error's key)."""
+InertiaValue = Annotated[
+    Annotated[Inertia, Tag("as-number")]
+    | Annotated[Moments, Tag("as-list")]
+    | Annotated[Tensor, Tag("as-rows")],
+    FORM,
+]
+"""A planar robot's moment, or a spatial robot's principal moments or tensor [kg·m²]."""
+AngleOrAngles = Annotated[
+    Annotated[Real, Tag("as-number")] | Annotated[Triple, Tag("as-list")], FORM
+]
+"""A planar angle θ [rad], or three numbers of a spatial orientation."""
 Gains = Annotated[list[NonNegative], Field(min_length=3, max_length=6)]
 """One gain per axis: 3 in the plane (y, z, θ), 6 in space (x, y, z and the rotation's)."""
 

@@ -30,6 +30,8 @@ class Entry:
     options: type | None
     label: str
     color: str | None
+    patterns: tuple[str, ...] | None = None
+    """The motion patterns it simulates (``cdpr.geometry.PATTERNS``); None: every one."""
 
 
 _REGISTRY: dict[str, Entry] = {}
@@ -42,11 +44,14 @@ def register(
     options: type | None = None,
     label: str | None = None,
     color: str | None = None,
+    patterns: tuple[str, ...] | None = None,
 ) -> None:
     """Make ``factory(scenario, robot, trajectory)`` available as plant ``name``; ``options``
-    is the pydantic section of its ``[name]`` table, ``label`` and ``color`` its figure style.
-    Each argument is checked (``cdpr.plugins``: one-line ``PluginArgumentError``)."""
+    is the pydantic section of its ``[name]`` table, ``label`` and ``color`` its figure style,
+    ``patterns`` the motion patterns it simulates (None: every one). Each argument is checked
+    (``cdpr.plugins``: one-line ``PluginArgumentError``)."""
     from .. import plugins
+    from ..geometry import PATTERNS
 
     who = "plants.register"
     plugins.label(who, "name", name)
@@ -58,7 +63,30 @@ def register(
         )
     plugins.text_or_none(who, "label", label)
     plugins.text_or_none(who, "color", color)
-    _REGISTRY[name] = Entry(factory, options, label or name, color)
+    if patterns is not None and (
+        not isinstance(patterns, tuple) or not set(patterns) <= set(PATTERNS) or not patterns
+    ):
+        raise plugins.PluginArgumentError(
+            f"{who}: patterns = {plugins.shown(patterns)}: give a tuple of motion patterns "
+            f"({', '.join(map(repr, PATTERNS))}) or None for every one"
+        )
+    _REGISTRY[name] = Entry(factory, options, label or name, color, patterns)
+
+
+def pattern_problem(name: str, pattern: str) -> str | None:
+    """Why plant ``name`` cannot simulate a robot of the motion pattern ``pattern``; None if
+    it can (or is not registered: ``expand`` says so)."""
+    entry = _REGISTRY.get(name)
+    if entry is None or entry.patterns is None or pattern in entry.patterns:
+        return None
+    only = " and ".join(entry.patterns)
+    others = [
+        n for n, e in sorted(_REGISTRY.items()) if e.patterns is None or pattern in e.patterns
+    ]
+    return (
+        f"plant = {name!r}: it simulates {only} robots only so far; a {pattern} robot runs on "
+        + " or ".join(map(repr, others))
+    )
 
 
 def register_group(name: str, members: tuple[str, ...]) -> None:
@@ -110,6 +138,9 @@ def make_plant(scenario, name: str = DEFAULT_PLANT, robot=None, trajectory=None)
             f"plant = {name!r}: unknown plant; choose one of {', '.join(plant_names())}"
         ) from None
     robot = scenario.make_robot() if robot is None else robot
+    problem = pattern_problem(name, robot.pattern.NAME)
+    if problem is not None:
+        raise ValueError(problem)
     trajectory = scenario.make_trajectory() if trajectory is None else trajectory
     return entry.factory(scenario, robot, trajectory)
 
@@ -126,12 +157,6 @@ def _massless(scenario, robot, trajectory) -> MasslessPlant:
 
 def _massive(scenario, robot, trajectory) -> MassivePlant:
     from ..cable import CableProperties
-
-    if robot.pattern.NAME != "planar":
-        raise ValueError(
-            f"plant = 'massive': massive cables are planar only so far; a {robot.pattern.NAME} "
-            "robot runs on plant = 'massless'"
-        )
 
     poses = trajectory(np.linspace(0.0, trajectory.law.duration, 400))[0]
     path_chords = robot.chord_lengths_along(poses).min(axis=0)
@@ -156,7 +181,14 @@ def _massive(scenario, robot, trajectory) -> MassivePlant:
 
 
 register("massless", _massless, label=MasslessPlant.label, color=MasslessPlant.color)
-register("massive", _massive, MassiveOptions, label=MassivePlant.label, color=MassivePlant.color)
+register(
+    "massive",
+    _massive,
+    MassiveOptions,
+    label=MassivePlant.label,
+    color=MassivePlant.color,
+    patterns=("planar",),
+)
 register_group("both", ("massless", "massive"))
 
 __all__ = [
@@ -169,6 +201,7 @@ __all__ = [
     "choices",
     "expand",
     "make_plant",
+    "pattern_problem",
     "option_sections",
     "plant_names",
     "register",

@@ -68,7 +68,7 @@ def _format_location(loc: tuple[Any, ...]) -> str:
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
-        elif not str(part).startswith(("function-", "literal[", "constrained-")) and (
+        elif not str(part).startswith(("function-", "literal[", "constrained-", "as-")) and (
             part not in _UNION_TAGS
         ):
             out += ("." if out else "") + str(part)

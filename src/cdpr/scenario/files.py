@@ -7,6 +7,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ..orientation import DEFAULT_ANGLES
 from ..owned import FileRefusedError, read_whole
 from ..sections import MISSING
 from .errors import ScenarioError
@@ -86,6 +87,20 @@ def _unset_keys(scenario: Scenario) -> dict[str, list[tuple[str, str]]]:
             )
         if joined:
             unset["[trajectory]"] = joined
+    if scenario.robot.dimension == 3:  # the spatial keys a planar robot does without
+        if scenario.robot.com is None:
+            unset["[robot]"] = [("com", "at the EE frame's origin")]
+        spatial = [
+            (name, meaning)
+            for name, meaning in (
+                ("normal", "[0, 0, 1], a horizontal circle"),
+                ("end_orientation", "the orientation is held"),
+                ("angles", f"{DEFAULT_ANGLES!r}"),
+            )
+            if getattr(trajectory, name) is None
+            and (name != "normal" or trajectory.path == "circle")
+        ]
+        unset["[trajectory]"] = unset.get("[trajectory]", []) + spatial
     if scenario.simulation.duration is None:
         unset["[simulation]"] = [
             ("duration", f"the trajectory with its hold, {scenario.duration:.6g} s")

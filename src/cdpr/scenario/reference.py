@@ -75,8 +75,9 @@ def by_name() -> dict[str, Key]:
 def allowed(schema: dict[str, Any]) -> str:
     """The values a key's JSON schema allows, in words (the bound ±LARGEST that every number
     has is left out)."""
-    if "anyOf" in schema:
-        return " or ".join(allowed(s) for s in schema["anyOf"] if s.get("type") != "null")
+    for union in ("anyOf", "oneOf"):
+        if union in schema:
+            return " or ".join(allowed(s) for s in schema[union] if s.get("type") != "null")
     if "const" in schema:
         return value_text(schema["const"])
     if "enum" in schema:
@@ -124,6 +125,8 @@ def _array(schema: dict[str, Any]) -> str:
     fewest, most = schema.get("minItems"), schema.get("maxItems")
     if fewest is not None and fewest == most and fewest <= 3:
         return "[" + ", ".join([item] * fewest) + "]"
+    if fewest is not None and most is not None and fewest < most <= 3:  # [y, z] or [x, y, z]
+        return " or ".join("[" + ", ".join([item] * k) + "]" for k in range(fewest, most + 1))
     count = (
         f" ({fewest} to {most} items)"
         if fewest is not None and most is not None

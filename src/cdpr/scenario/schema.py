@@ -19,24 +19,23 @@ from .. import memory
 from ..controllers.options import ControllerSection
 from ..controllers.pid import ControllerSettings, InfeasiblePolicy
 from ..geometry import pattern_of
-from ..orientation import CONVENTIONS, Turn, from_angles
+from ..orientation import CONVENTIONS, DEFAULT_ANGLES, Turn, from_angles
 from ..plants import option_sections
 from ..recording import Recording
 from ..robot import GRAVITY, Robot, mass_properties, polygon_contains
 from ..sections import (
     MISSING,
+    AngleOrAngles,
     Coordinates,
     FieldProblem,
-    Inertia,
+    InertiaValue,
     Length,
     Limit,
     Mass,
-    Moments,
     NonNegative,
     Positive,
     Real,
     Section,
-    Tensor,
     Triple,
     key,
 )
@@ -73,7 +72,7 @@ class RobotSection(Section):
     ]
     mass: Annotated[Mass, key("the EE's mass", "kg")]
     inertia: Annotated[
-        Inertia | Moments | Tensor,
+        InertiaValue,
         key(
             "the EE's inertia about its centre of mass, in its frame: planar, the moment "
             "about x; spatial, the principal moments [I_xx, I_yy, I_zz] or the tensor (three "
@@ -119,9 +118,9 @@ class RobotSection(Section):
         d = self.dimension
         least = 3 if d == 2 else 6
         if not least <= n <= MAX_CABLES:
-            kind = "a planar" if d == 2 else "a spatial"
+            kind = "" if d == 2 else " for a spatial robot"
             raise FieldProblem(
-                "anchors", MISSING, f"{n} given; {kind} robot needs {least} to {MAX_CABLES} cables"
+                "anchors", MISSING, f"{n} given; need {least} to {MAX_CABLES} cables{kind}"
             )
         for name in ("anchors", "attachments"):
             for i, point in enumerate(getattr(self, name)):
@@ -296,7 +295,7 @@ class TrajectorySection(Section):
         ),
     ] = None
     orientation: Annotated[
-        Real | Triple,
+        AngleOrAngles,
         key(
             "the EE's orientation at the start: planar, the angle θ about x [rad], held "
             "along the path; spatial, three numbers written as `angles` says (0: aligned "
@@ -314,13 +313,13 @@ class TrajectorySection(Section):
         ),
     ] = None
     angles: Annotated[
-        Literal["rpy_deg", "rpy", "rotvec"],
+        Literal["rpy_deg", "rpy", "rotvec"] | None,
         key(
             "spatial only: how orientations are written: roll, pitch, yaw in degrees "
             '("rpy_deg") or radians ("rpy"): turned about the fixed x, then y, then z axis; '
-            'or a rotation vector ("rotvec"): axis times angle in radians'
+            'or a rotation vector ("rotvec"): axis times angle in radians; unset: "rpy_deg"'
         ),
-    ] = "rpy_deg"
+    ] = None
     v_max: Annotated[Limit, key("the double-S law's speed limit along the path", "m/s")]
     a_max: Annotated[Limit, key("the double-S law's acceleration limit", "m/s²")]
     j_max: Annotated[Limit, key("the double-S law's jerk limit", "m/s³")]
@@ -374,7 +373,8 @@ class TrajectorySection(Section):
         start = self.orientation
         start = [0.0, 0.0, 0.0] if isinstance(start, float) and start == 0.0 else start
         end = self.end_orientation if self.end_orientation is not None else start
-        return Turn(tuple(from_angles(self.angles, start)), tuple(from_angles(self.angles, end)))
+        angles = self.angles or DEFAULT_ANGLES
+        return Turn(tuple(from_angles(angles, start)), tuple(from_angles(angles, end)))
 
     @property
     def joined_by(self) -> str | None:
@@ -486,7 +486,9 @@ class ScenarioBase(Section):
             if len(point) != d
         ]
         if d == 2:
-            spatial_only = {"normal": tr.normal, "end_orientation": tr.end_orientation}
+            spatial_only = {
+                "normal": tr.normal, "end_orientation": tr.end_orientation, "angles": tr.angles
+            }  # fmt: skip
             problems += [
                 FieldProblem(f"trajectory.{name}", value, "spatial only (a robot of [x, y, z])")
                 for name, value in spatial_only.items()
@@ -506,7 +508,7 @@ class ScenarioBase(Section):
                     "trajectory.orientation",
                     tr.orientation,
                     f"a spatial robot's is three numbers, written as trajectory.angles = "
-                    f"{tr.angles!r} says ({', '.join(CONVENTIONS)})",
+                    f"{tr.angles or DEFAULT_ANGLES!r} says ({', '.join(CONVENTIONS)})",
                 )
             )
         gains = c.kp if c.kp is not None else None
