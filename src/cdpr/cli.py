@@ -1050,12 +1050,25 @@ def workspace(
         ),
     ] = None,
     orientation: Annotated[
-        str, typer.Option(metavar="RAD", help="EE orientation [rad], or a range start:stop:count.")
+        str,
+        typer.Option(
+            metavar="RAD",
+            help="EE orientation [rad], or a range start:stop:count; a spatial robot's: roll, "
+            "pitch, yaw [deg] as R,P,Y, several separated by ';'.",
+        ),
     ] = "0",
     region: Annotated[
         str | None,
         typer.Option(
             metavar="Y0:Y1,Z0:Z1", help="Area to map, y0:y1,z0:z1 [m] (default: the frame)."
+        ),
+    ] = None,
+    levels: Annotated[
+        str | None,
+        typer.Option(
+            metavar="Z,Z,…",
+            help="A spatial robot's map: the heights of its slices [m] (default: 5 inside the "
+            "frame).",
         ),
     ] = None,
     frequencies: Annotated[
@@ -1082,6 +1095,10 @@ def workspace(
 
     try:
         resolved = resolve(scenario, set_ or [], None, unset)
+        if resolved.robot.dimension == 3:
+            return spatial_map(resolved, step, orientation, region, levels, out_dir, workers)
+        if levels is not None:
+            raise BadInput("--levels: the heights of a spatial robot's map; a planar map has none")
         angles = parse_orientation(orientation)
         area = parse_region(region) if region is not None else None
         check_workers(workers, "--workers")
@@ -1125,6 +1142,77 @@ def workspace(
     result.to_netcdf(target / "workspace.nc")
     files = result.plot(target)
     out.print(workspace_table(result, resolved.name))
+    out.print(f"map and figures in {target}/ ({len(files)} files)", highlight=False, soft_wrap=True)
+
+
+def parse_levels(text: str | None) -> list[float] | None:
+    """--levels Z,Z,… [m]."""
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise BadInput(f"--levels = {text!r}: give heights in metres, e.g. 1,2,3") from None
+    return values
+
+
+def parse_rpy(text: str) -> list[list[float]]:
+    """--orientation of a spatial map: R,P,Y [deg], several separated by ';'."""
+    try:
+        rows = [[float(v) for v in part.split(",")] for part in text.split(";")]
+        if text.strip() == "0":
+            rows = [[0.0, 0.0, 0.0]]
+        if any(len(row) != 3 for row in rows):
+            raise ValueError
+    except ValueError:
+        raise BadInput(
+            f"--orientation = {text!r}: a spatial map's is roll, pitch, yaw [deg] as R,P,Y "
+            "(several separated by ';')"
+        ) from None
+    return rows
+
+
+def spatial_map(resolved, step, orientation, region, levels, out_dir, workers) -> None:
+    """``cdpr workspace`` of a spatial robot (``workspace.spatial``)."""
+    from .workspace.spatial import spatial_grid, spatial_workspace
+
+    try:
+        if region is not None:
+            raise BadInput("--region: a spatial map covers the frame; choose its --levels")
+        rpy, heights = parse_rpy(orientation), parse_levels(levels)
+        check_workers(workers, "--workers")
+        try:
+            spatial_grid(resolved.make_robot(), step, heights, rpy)
+        except FieldProblem as exc:
+            raise BadInput(f"--{exc.field} = {exc.value!r}: {exc.allowed}") from None
+    except (BadInput, FieldProblem) as exc:
+        raise fail(str(exc)) from None
+    target = output_folder(out_dir or default_folder(resolved.name, "workspace"))
+    labelled(err, "note:", "yellow", "no sagging-cable statics or natural frequencies: "
+             "massive cables are planar only so far")  # fmt: skip
+    result = spatial_workspace(resolved, step, heights, rpy, workers=workers)
+    trajectory = resolved.make_trajectory()
+    path = trajectory(np.linspace(0.0, trajectory.motion_duration, 400))[0][:, :3]
+    result.to_netcdf(target / "workspace.nc")
+    files = result.plot(target, path=path)
+    summary = result.summary()
+    table = Table(title=f"{resolved.name}: spatial workspace, {summary['poses']} poses",
+                  title_justify="left")  # fmt: skip
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("where (x, y, z)")
+    for z, area in zip(summary["levels"], summary["area"], strict=True):
+        table.add_row(f"usable area at z = {z:g} m [m²]", f"{area:.3g}", "")
+    for key, label in (
+        ("margin_massless", "smallest tension margin where feasible [N]"),
+        ("cable_distance", "closest two cables [m]"),
+    ):
+        at = summary[f"{key}_at"]
+        table.add_row(label, f"{summary[key]:.3g}", "({:g}, {:g}, {:g})".format(*at) if at else "")
+    table.add_row("poses singular / interfering", f"{summary['singular_poses']} / "
+                  f"{summary['interfering_poses']}", "")  # fmt: skip
+    table.add_row("wall time [s]", f"{summary['wall_time']:.3g}", "")
+    out.print(table)
     out.print(f"map and figures in {target}/ ({len(files)} files)", highlight=False, soft_wrap=True)
 
 

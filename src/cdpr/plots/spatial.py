@@ -5,6 +5,7 @@ error beside the position error."""
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 
 import numpy as np
 
@@ -65,3 +66,66 @@ def plot_orientation_errors(results: Mapping, ax, own) -> None:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("orientation error [deg]\n(angle of R* Rᵀ)")
     ax.legend(loc="best", fontsize=8)
+
+
+def plot_spatial_workspace(result, out_dir, formats=("png",), path=None) -> list:
+    """A spatial map's levels side by side, seen from above: the smallest tension margin
+    over the orientations where every one is feasible (colour), the poses infeasible
+    (white), interfering (red ×) or singular (black dot); the anchors and, where given, the
+    path's positions within half a level spacing."""
+    from matplotlib.lines import Line2D
+
+    from ..scenario import from_toml
+    from .style import figure, save, styled
+    from .workspace import _edges
+
+    ds = result.dataset
+    robot = from_toml(ds.attrs["scenario"], "map").make_robot()
+    levels = ds.z.values
+    spacing = np.diff(levels).min() if levels.size > 1 else np.inf
+    margin = ds.margin_massless.where(ds.feasible_massless.all("orientation"))
+    margin = margin.min("orientation").values
+    high = np.nanmax(margin) if np.isfinite(margin).any() else 1.0
+    clash = ds.interference.any("orientation").values
+    singular = ds.singular.any("orientation").values
+    area = result.area()
+    with styled():
+        fig = figure(figsize=(3.3 * len(levels) + 1.0, 3.6), layout="constrained")
+        axes = np.atleast_1d(fig.subplots(1, len(levels), sharey=True))
+        for k, ax in enumerate(axes):
+            mesh = ax.pcolormesh(
+                _edges(ds.x.values), _edges(ds.y.values), np.ma.masked_invalid(margin[k]),
+                cmap="viridis", vmin=0.0, vmax=high,
+            )  # fmt: skip
+            for mask, style in ((clash[k], CLASH_MARK), (singular[k], SINGULAR_DOT)):
+                rows, cols = np.nonzero(mask)
+                ax.plot(ds.x.values[cols], ds.y.values[rows], ls="none", **style)
+            ax.plot(robot.anchors[:, 0], robot.anchors[:, 1], "ks", ms=3)
+            if path is not None:
+                near = np.abs(path[:, 2] - levels[k]) <= spacing / 2
+                ax.plot(path[near, 0], path[near, 1], "k.", ms=1)
+            ax.set_aspect("equal", adjustable="box")
+            ax.set_title(f"z = {levels[k]:g} m: usable {area[k]:.3g} m²", fontsize=8)
+            ax.set_xlabel("x [m]")
+        axes[0].set_ylabel("y [m]")
+        fig.colorbar(mesh, ax=list(axes), label="tension margin, massless cables [N]", aspect=15)
+        handles = [
+            Line2D([], [], ls="none", marker="s", color="k", ms=3, label="anchors"),
+            Line2D(
+                [], [], ls="none", **CLASH_MARK, label=f"cables within {ds.attrs['clearance']:g} m"
+            ),
+            Line2D([], [], ls="none", **SINGULAR_DOT, label="W singular"),
+            Line2D([], [], ls="none", marker="s", mfc="white", mec="0.6", label="infeasible"),
+        ]
+        fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=7, frameon=False)
+        rpy = "; ".join(", ".join(f"{a:g}" for a in row) for row in ds.rpy_deg.values)
+        fig.suptitle(
+            f"{ds.attrs['title']}: static wrench feasible within [{ds.attrs['f_min']:g}, "
+            f"{ds.attrs['f_max']:g}] N for every orientation (roll, pitch, yaw: {rpy} deg)",
+            fontsize=9,
+        )
+        return save(fig, Path(out_dir) / "workspace-levels", formats)
+
+
+CLASH_MARK = {"marker": "x", "color": "tab:red", "ms": 3, "mew": 0.8}
+SINGULAR_DOT = {"marker": ".", "color": "k", "ms": 2}

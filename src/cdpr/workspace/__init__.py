@@ -77,9 +77,14 @@ def workspace(
     )
 
 
-def _on_workers(scenario, batches, statics_modes, frequencies, client, workers, progress):
+def _on_workers(
+    scenario, batches, statics_modes, frequencies, client, workers, progress, evaluate=None
+):
     """The batches on ``client``'s cluster, or on spawned worker processes of this machine
-    (pipes only: no port, no HTTP server) when there is none; the parts in batch order."""
+    (pipes only: no port, no HTTP server) when there is none; the parts in batch order.
+    ``evaluate(toml, poses, statics_modes, frequencies)``: what a worker runs on a batch
+    (default: the planar map's)."""
+    evaluate = _evaluate_toml if evaluate is None else evaluate
     from contextlib import ExitStack
 
     toml = scenario.to_toml()
@@ -99,7 +104,7 @@ def _on_workers(scenario, batches, statics_modes, frequencies, client, workers, 
                 return client.submit(*arguments, pure=False)
 
         futures = {
-            submit(_evaluate_toml, toml, batch, statics_modes, frequencies): k
+            submit(evaluate, toml, batch, statics_modes, frequencies): k
             for k, batch in enumerate(batches)
         }
         try:

@@ -123,10 +123,7 @@ class WorkspaceResult:
     def to_netcdf(self, path: str | Path) -> Path:
         """Write the map as NetCDF-4 (h5netcdf), atomically (built in memory: a full disk is
         an ``OutputError``, see ``cdpr.atomic``)."""
-        ds = self.dataset.copy()
-        for name in ds.data_vars:  # NetCDF has no booleans: store 0/1 bytes
-            if ds[name].dtype == bool:
-                ds[name] = ds[name].astype("i1").assign_attrs(ds[name].attrs | {"boolean": 1})
+        ds = encoded(self.dataset)
         ds.attrs["wall_time"] = self.wall_time
         return write_bytes(path, netcdf_bytes(ds))
 
@@ -138,16 +135,31 @@ class WorkspaceResult:
             ds = opened.load()
         if ds.attrs.get("format") != FORMAT:
             raise ValueError(f"{path}: not a cdpr workspace map (format {FORMAT} expected)")
-        for name in ds.data_vars:
-            if ds[name].attrs.pop("boolean", 0):
-                ds[name] = ds[name].astype(bool)
-        return cls(ds, float(ds.attrs.pop("wall_time", float("nan"))))
+        return cls(decoded(ds), float(ds.attrs.pop("wall_time", float("nan"))))
 
     def plot(self, out_dir: str | Path, formats=("png", "svg"), path=None) -> list[Path]:
         """The feasible regions, the tension margin and the frequency maps (``plots``)."""
         from ..plots.workspace import plot_workspace
 
         return plot_workspace(self, Path(out_dir), formats, path)
+
+
+def encoded(dataset):
+    """A copy of ``dataset`` for NetCDF, which has no booleans: each boolean variable as 0/1
+    bytes marked ``boolean`` (``decoded`` reads it back)."""
+    ds = dataset.copy()
+    for name in ds.data_vars:
+        if ds[name].dtype == bool:
+            ds[name] = ds[name].astype("i1").assign_attrs(ds[name].attrs | {"boolean": 1})
+    return ds
+
+
+def decoded(dataset):
+    """``encoded``'s dataset with its boolean variables back, in place."""
+    for name in dataset.data_vars:
+        if dataset[name].attrs.pop("boolean", 0):
+            dataset[name] = dataset[name].astype(bool)
+    return dataset
 
 
 def _attrs(long_name: str, units: str) -> dict:
