@@ -1279,6 +1279,53 @@ def validate(
     print_plausibility(scenario)
 
 
+@app.command("import")
+def import_caspr(
+    model: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="CASPR_MODEL...",
+            help="A CASPR model folder, or its bodies and cables XML files.",
+        ),
+    ],
+    out_file: Annotated[
+        Path | None,
+        typer.Option("--out", metavar="FILE", help="Scenario file to write (default NAME.toml)."),
+    ] = None,
+    cable_set: Annotated[
+        str | None, typer.Option(metavar="ID", help="The cable set (default: the file's).")
+    ] = None,
+    force: Annotated[bool, typer.Option(help="Overwrite an existing scenario file.")] = False,
+) -> None:
+    """Read a CASPR robot model (one rigid link, ideal cables) into a cdpr scenario file; say
+    what it could not map, one line, exit status 2."""
+    from .atomic import atomic_write
+    from .caspr import CasprError, import_model
+    from .scenario.files import shown_toml
+
+    try:
+        scenario, notes = import_model(model, cable_set)
+    except (CasprError, ScenarioError) as exc:
+        raise fail(str(exc)) from None
+    except OSError as exc:
+        raise fail(f"{exc.filename}: cannot be read ({exc.strerror})") from None
+    target = out_file or Path(f"{scenario.name}.toml")
+    if target.exists() and not force:
+        raise fail(f"{target}: exists; give --force to overwrite it, or --out another file")
+    text = shown_toml(scenario)
+    atomic_write(target, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    for note in notes:
+        labelled(err, "note:", "yellow", note)
+    labelled(err, "note:", "yellow", "CASPR's cables are ideal: cables.EA and cables.rhoA "
+             "are placeholders; set your cables' own for the massive plant")  # fmt: skip
+    out.print(
+        f"wrote {target}: {scenario.name}, {len(scenario.robot.anchors)} cables "
+        f"(cdpr run {target})",
+        highlight=False,
+        soft_wrap=True,
+    )
+
+
 def print_plausibility(scenario) -> None:
     """Print what the run of ``scenario`` will take (into its default folder) and its
     implausible scales (``cdpr.plausibility``); exit 2 if its files will not fit there."""
