@@ -19,12 +19,13 @@ RNG = np.random.default_rng(11)
 
 @njit  # not cached: numba would not see an edit of the kernels it calls
 def every_law(marker, pose, rate, target, anchors, attachments, wrench, body, gravity, outs):
-    """Each law of the marker's pattern into outs: W, the attachment points, accelerations,
-    the inertial wrench of those accelerations, pose error, pose derivative, the pose
-    normalised (a copy), and the ICF's tensions for the wrench W T⁰ (T⁰ = ``outs[7]`` on
-    entry)."""
-    W, ends, acc, inertial, error, derivative, pose_out, tensions, work = outs
+    """Each law of the marker's pattern into outs: W, the wrench W T⁰, the attachment points,
+    accelerations, the inertial wrench of those accelerations, pose error, pose derivative,
+    the pose normalised (a copy), and the ICF's tensions for the wrench W T⁰ (T⁰ =
+    ``outs[8]`` on entry)."""
+    W, pulled, ends, acc, inertial, error, derivative, pose_out, tensions, work = outs
     compiled.structure_matrix(marker, pose, anchors, attachments, W)
+    compiled.cable_wrench(marker, pose, anchors, attachments, tensions, pulled)
     compiled.attachment_points(marker, pose, attachments, ends)
     compiled.accelerations(marker, pose, rate, wrench, body[0], body[1], body[2], gravity, acc)
     compiled.inertial_wrench(marker, pose, rate, acc, body[0], body[1], body[2], gravity, inertial)
@@ -62,6 +63,7 @@ def test_each_law_compiled_is_the_readable_one(name):
         anchors, attachments, pose, target, rate, wrench, body = sample(geometry)
         outs = (
             np.zeros((geometry.DOF, len(anchors))),
+            np.zeros(geometry.DOF),
             np.zeros(attachments.shape),
             np.zeros(geometry.DOF),
             np.zeros(geometry.DOF),
@@ -72,7 +74,7 @@ def test_each_law_compiled_is_the_readable_one(name):
             distribution_work(len(anchors), geometry.DOF),
         )
         W = geometry.structure_matrix(pose, anchors, attachments)
-        demand = W @ outs[7]
+        demand = W @ outs[8]
         icf = improved_closed_form(W, demand, 100.0, 3000.0)
         inertia = np.atleast_2d(body.inertia) if geometry is not planar else float(body.inertia)
         feasible = every_law(
@@ -81,6 +83,7 @@ def test_each_law_compiled_is_the_readable_one(name):
         )  # fmt: skip
         expected = (
             geometry.structure_matrix(pose, anchors, attachments),
+            demand,
             pose[: geometry.DIMENSION] + geometry.attachment_vectors(pose, attachments),
             geometry.accelerations(body, pose, rate, wrench, 9.81),
             wrench,  # the inverse of the accelerations: the wrench itself
@@ -90,7 +93,7 @@ def test_each_law_compiled_is_the_readable_one(name):
             icf.forces,
         )
         assert feasible == icf.feasible
-        for got, want, law in zip(outs[:8], expected, compiled.LAWS, strict=True):
+        for got, want, law in zip(outs[:9], expected, compiled.LAWS, strict=True):
             scale = max(1.0, np.abs(want).max())
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale, err_msg=law)
 

@@ -132,11 +132,11 @@ def distribution_work(n: int, dof: int) -> DistributionWork:
     )  # fmt: skip
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
-def _cholesky_solve(gram, factor, rhs, x) -> bool:
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always", **NO_REFCOUNTS)
+def _cholesky_solve(gram, factor, rhs, x, d) -> bool:
     """Solve the symmetric d×d system gram x = rhs by Cholesky (``factor`` its lower
-    factor); False when gram is singular: det ≤ SINGULAR · (trace/d)^d, as ``_solve3``."""
-    d = gram.shape[0]
+    factor); False when gram is singular: det ≤ SINGULAR · (trace/d)^d, as ``_solve3``.
+    Inlined, so that a caller's constant d unrolls its loops."""
     trace = 0.0
     for a in range(d):
         trace += gram[a, a]
@@ -175,8 +175,16 @@ def improved_closed_form_any(W, w, f_min, f_max, forces, work):
     """Pott's ICF for a wrench of any size d = W.shape[0] (the spatial pattern's 6): the
     forces [N] into ``forces``; True when feasible (W T = w within the limits). The same
     steps as ``improved_closed_form`` (its 3×3 solve unrolled for the plane), with W_f W_fᵀ
-    solved by Cholesky."""
-    d, n = W.shape
+    solved by Cholesky (``icf_rows``: the same with d a constant of the caller)."""
+    return icf_rows(W, w, f_min, f_max, forces, work, W.shape[0])
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always", **NO_REFCOUNTS)
+def icf_rows(W, w, f_min, f_max, forces, work, d):
+    """``improved_closed_form_any`` for W of d rows, inlined: a pattern that calls it with
+    its DOF, a compile-time constant, has every loop over the rows unrolled (measured: the
+    6-DOF ICF of 8 cables in about half the time)."""
+    n = W.shape[1]
     f_mean = 0.5 * (f_min + f_max)
     free, gram, left, x = work.free, work.gram, work.left, work.solution
     for j in range(n):
@@ -196,7 +204,7 @@ def improved_closed_form_any(W, w, f_min, f_max, forces, work):
                     x[a] -= W[a, j] * f_mean
                     for b in range(a, d):
                         gram[a, b] += W[a, j] * W[b, j]
-        if not _cholesky_solve(gram, work.factor, x, x):
+        if not _cholesky_solve(gram, work.factor, x, x, d):
             for j in range(n):
                 if free[j]:
                     forces[j] = min(max(f_mean, f_min), f_max)

@@ -7,6 +7,8 @@ A kernel that holds a marker (``MARKERS[name]``) in its parameters calls, e.g.,
 pattern's own function there. The laws (``LAWS``) and their arguments:
 
 - ``structure_matrix(pattern, pose, anchors, attachments, W)``: W (DOF, n);
+- ``cable_wrench(pattern, pose, anchors, attachments, tensions, out)``: W T (DOF,), no W
+  stored (the plants' right-hand sides);
 - ``attachment_points(pattern, pose, attachments, out)``: p + R r_i⁰ (n, DIMENSION);
 - ``accelerations(pattern, pose, rate, wrench, mass, inertia, com, gravity, out)`` (DOF,);
 - ``inertial_wrench(pattern, pose, rate, acceleration, mass, inertia, com, gravity, out)``
@@ -44,7 +46,7 @@ FACES: dict[type, ModuleType] = {Planar: planar, Spatial: spatial}
 MARKERS = {"planar": Planar(), "spatial": Spatial()}
 """Pattern name (``cdpr.geometry.PATTERNS``) → its marker."""
 LAWS = (
-    "structure_matrix", "attachment_points", "accelerations", "inertial_wrench",
+    "structure_matrix", "cable_wrench", "attachment_points", "accelerations", "inertial_wrench",
     "pose_error", "pose_derivative", "normalise", "distribute",
 )  # fmt: skip
 
@@ -102,6 +104,7 @@ dimension = _constant("DIMENSION", "The coordinates of a point in the pattern.")
 
 
 structure_matrix = _law("structure_matrix")
+cable_wrench = _law("cable_wrench")
 attachment_points = _law("attachment_points")
 accelerations = _law("accelerations")
 inertial_wrench = _law("inertial_wrench")

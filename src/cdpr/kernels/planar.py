@@ -26,6 +26,24 @@ def structure_matrix(pose, anchors, attachments, W):
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def cable_wrench(pose, anchors, attachments, tensions, out):
+    """W T into out (3,): the wrench of the tensions, W's columns summed as they are formed
+    (``structure_matrix``), none stored."""
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    fy = fz = moment = 0.0
+    for i in range(anchors.shape[0]):
+        ry = c * attachments[i, 0] - s * attachments[i, 1]
+        rz = s * attachments[i, 0] + c * attachments[i, 1]
+        dy = anchors[i, 0] - pose[0] - ry
+        dz = anchors[i, 1] - pose[1] - rz
+        scale = tensions[i] / np.sqrt(dy * dy + dz * dz)
+        fy += dy * scale
+        fz += dz * scale
+        moment += (ry * dz - rz * dy) * scale
+    out[0], out[1], out[2] = fy, fz, moment
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def straight_cables(pose, anchors, attachments, sigma, out):
     """Points anchor + σ (attachment − anchor) of straight cables into out (n, P, 2) [m]."""
     c, s = np.cos(pose[2]), np.sin(pose[2])

@@ -18,7 +18,7 @@ from numba import njit
 
 from . import pattern as laws
 from .massless import evaluate  # the cables apply exactly u, whatever the pattern
-from .options import NO_REFCOUNTS
+from .options import FAST, NO_REFCOUNTS
 from .status import Status
 
 
@@ -38,11 +38,10 @@ class RigidParams(NamedTuple):
 
 
 class RigidWork(NamedTuple):
-    """Scratch of the rigid-body plant: W (DOF, n), the wrench (DOF,), RK4's stages
+    """Scratch of the rigid-body plant: the cables' wrench (DOF,), RK4's stages
     (4, size) and trial state (size,), the attachment points (n, d) [m], and σ of the
     sampled cable points (P,) [-]."""
 
-    structure: np.ndarray
     wrench: np.ndarray
     stages: np.ndarray
     trial: np.ndarray
@@ -54,23 +53,18 @@ def rigid_work(n: int, dof: int, pose_size: int, dimension: int, sigma) -> Rigid
     """Fresh scratch for n cables of a pattern of these sizes."""
     size = pose_size + dof
     return RigidWork(
-        np.zeros((dof, n)), np.zeros(dof), np.zeros((4, size)), np.zeros(size),
+        np.zeros(dof), np.zeros((4, size)), np.zeros(size),
         np.zeros((n, dimension)), np.ascontiguousarray(sigma, dtype=float),
     )  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def rigid_rhs(params, y, tensions, work, out):
-    """ẏ into out: (dpose/dt, Newton–Euler under W T and gravity)."""
-    p = params.pose_size
+    """ẏ into out: (dpose/dt, Newton–Euler under the cables' wrench W T and gravity)."""
+    p = laws.pose_size(params.pattern)
     pose, rate = y[:p], y[p:]
-    W, wrench = work.structure, work.wrench
-    laws.structure_matrix(params.pattern, pose, params.anchors, params.attachments, W)
-    for a in range(W.shape[0]):
-        total = 0.0
-        for i in range(W.shape[1]):
-            total += W[a, i] * tensions[i]
-        wrench[a] = total
+    wrench = work.wrench
+    laws.cable_wrench(params.pattern, pose, params.anchors, params.attachments, tensions, wrench)
     laws.pose_derivative(params.pattern, pose, rate, out[:p])
     laws.accelerations(
         params.pattern, pose, rate, wrench, params.mass, params.inertia, params.com,
@@ -78,7 +72,7 @@ def rigid_rhs(params, y, tensions, work, out):
     )  # fmt: skip
 
 
-@njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def rigid_step(y, tensions, params, work):
     """Classical RK4 in place over ``params.substeps`` steps of ``params.step`` [s] with the
     tensions held, the pose normalised after each step."""
@@ -98,7 +92,7 @@ def rigid_step(y, tensions, params, work):
         rigid_rhs(params, trial, tensions, work, k[3])
         for j in range(size):
             y[j] += h / 6.0 * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
-        laws.normalise(params.pattern, y[: params.pose_size])
+        laws.normalise(params.pattern, y[: laws.pose_size(params.pattern)])
 
 
 @njit(cache=True, error_model="numpy", **NO_REFCOUNTS)

@@ -6,7 +6,7 @@ import numpy as np
 from numba import njit
 
 from ..geometry.spatial import DIMENSION, DOF, POSE_SIZE  # noqa: F401 (the pattern's sizes)
-from .distribution import improved_closed_form_any
+from .distribution import icf_rows
 from .options import FAST, NO_REFCOUNTS
 
 
@@ -49,6 +49,28 @@ def structure_matrix(pose, anchors, attachments, W):
         W[3, i] = ry * uz - rz * uy
         W[4, i] = rz * ux - rx * uz
         W[5, i] = rx * uy - ry * ux
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def cable_wrench(pose, anchors, attachments, tensions, out):
+    """W T into out (6,): the wrench of the tensions about P, W's columns summed as they are
+    formed (``structure_matrix``), none stored."""
+    R = _matrix(pose)
+    fx = fy = fz = mx = my = mz = 0.0
+    for i in range(anchors.shape[0]):
+        rx, ry, rz = _turned(R, attachments[i, 0], attachments[i, 1], attachments[i, 2])
+        dx = anchors[i, 0] - pose[0] - rx
+        dy = anchors[i, 1] - pose[1] - ry
+        dz = anchors[i, 2] - pose[2] - rz
+        scale = tensions[i] / np.sqrt(dx * dx + dy * dy + dz * dz)
+        ux, uy, uz = dx * scale, dy * scale, dz * scale
+        fx += ux
+        fy += uy
+        fz += uz
+        mx += ry * uz - rz * uy
+        my += rz * ux - rx * uz
+        mz += rx * uy - ry * ux
+    out[0], out[1], out[2], out[3], out[4], out[5] = fx, fy, fz, mx, my, mz
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
@@ -177,7 +199,7 @@ def normalise(pose):
 @njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def distribute(W, w, f_min, f_max, forces, work):
     """Pott's ICF for the 6-DOF wrench (Cholesky) into forces; True when feasible."""
-    return improved_closed_form_any(W, w, f_min, f_max, forces, work)
+    return icf_rows(W, w, f_min, f_max, forces, work, DOF)
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
