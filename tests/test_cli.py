@@ -64,6 +64,11 @@ def test_readme_command_runs(command, tmp_path, monkeypatch, request):
     if args[0] == "run" and "--duration" not in args:
         args += SHORT_RUN
     files = re.findall(r"(examples/\S+\.toml)", command)
+    files += [
+        str(f.relative_to(Path(__file__).parents[1]))
+        for folder in re.findall(r"(examples/caspr/\S+)", command)
+        for f in (Path(__file__).parents[1] / folder).glob("*.xml")
+    ]
     files += [f"examples/{m}.py" for m in re.findall(r"examples\.(\w+):", command)]  # --controller
     for name in files:
         target = tmp_path / name
@@ -147,6 +152,9 @@ def keeps_its_promise(args: list[str], folder: Path, stdout: str) -> None:
     elif command == "workspace":
         maps = list((folder / "cdpr-out" / args[1] / "workspace").glob("*.nc"))
         assert len(maps) == 1 and "m²" in stdout
+    elif command == "import":  # "a CASPR model as a scenario file"
+        written = package.load(folder / "CoGiRo.toml")
+        assert written.robot.dimension == 3 and "wrote CoGiRo.toml" in stdout
     elif command == "sweep":
         (table,) = (folder / "cdpr-out" / "sweeps").glob("*/summary.csv")
         points = 9 * (3 if "controller.kind=pid,compensated,model-based" in args else 1)

@@ -4,6 +4,7 @@ motion in its symmetry plane, the published inertia is read in the right convent
 what is not spatial yet says so in one line."""
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from cdpr.results import Result
 from cdpr.scenario import ScenarioError, from_toml
 
 SHORT = {"simulation.duration": 1.5}
+README = Path(__file__).parents[1] / "README.md"
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +36,9 @@ def test_the_built_in_spatial_robots_track_their_references(runs, name, position
     r = runs[name]
     assert r.status == "ok" and r.infeasible_ticks == 0
     assert 0 < r.max_tracking_error < position
+    quoted = {"cogiro": "2 m circle to 0.03 mm", "ipanema3": "turning circle to 0.09 mm"}[name]
+    assert quoted in " ".join(README.read_text().split())  # as the README says
+    assert f"{1e3 * r.max_tracking_error:.2f}" == quoted.split(" to ")[1].split()[0]
     assert np.degrees(r.orientation_error.max()) < angle
     assert r.tracking_error[-1] < 0.5 * position
 

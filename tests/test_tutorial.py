@@ -7,6 +7,7 @@ import re
 import shlex
 from pathlib import Path
 
+import numpy as np
 import pytest
 from helpers import flat_text, invoke
 
@@ -81,6 +82,25 @@ def test_the_numbers_the_tutorial_quotes(walked, result, quoted):
     value = float(re.search(r"(\d+(\.\d+)?) mm", quoted).group(1))
     digits = len(quoted.split(" mm")[0].split(".")[-1]) if "." in quoted.split(" mm")[0] else 0
     assert round(_error_mm(walked / result), digits) == pytest.approx(value)
+
+
+@pytest.mark.slow
+def test_what_the_tutorial_says_of_the_spatial_robot(walked):
+    """Section 8: the tracking and orientation errors it quotes, the 20° turn, and the map's
+    clearance."""
+    result = cdpr.Result.load(walked / "cdpr-out" / "hall-camera" / "massless.nc")
+    text = flat_text(TUTORIAL)
+    assert "circle to 0.16 mm and the orientation to 0.05° while the platform turns its 20°" in text
+    assert round(1e3 * result.max_tracking_error, 2) == 0.16
+    assert round(float(np.degrees(result.orientation_error.max())), 2) == 0.05
+    from cdpr.orientation import rpy_deg
+
+    assert rpy_deg(result.pose[-1, 3:])[0, 2] == pytest.approx(20.0, abs=0.05)
+    from cdpr.workspace.spatial import SpatialMap
+
+    summary = SpatialMap.load(walked / "hall-camera-map" / "workspace.nc").summary()
+    assert summary["interfering_poses"] == 0 and round(summary["cable_distance"], 2) == 0.01
+    assert (walked / "hall-camera-map" / "workspace-levels.png").is_file()
 
 
 def test_what_the_tutorial_says_of_the_checks_frequencies():
