@@ -166,3 +166,37 @@ def test_planar_scenarios_refuse_spatial_keys():
 def test_the_massive_plant_on_a_spatial_robot_says_it_is_planar_only():
     with pytest.raises(ValueError, match="simulates planar robots only so far"):
         cdpr.simulate(cdpr.load("cogiro").override(SHORT), "massive")
+
+
+def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
+    """CoGiRo's closed loop over 0.5 s: from the recorded start, each tick's commanded
+    tensions held over the tick in SciPy's DOP853 (rtol 1e-12) of the readable Newton–Euler
+    (``rhs_reference``) give the recorded state of the next tick within 1e-14 (m, -, m/s,
+    rad/s; measured 3.6e-16), and carried on from its own state over every tick, the
+    recorded path within 1e-12 (measured 6e-14): the compiled loop's plant is an independent
+    integrator's rigid body."""
+    from scipy.integrate import solve_ivp
+
+    from cdpr.plants.massless import rhs_reference
+
+    s = cdpr.load("cogiro").override({"simulation.duration": 0.5})
+    r = cdpr.simulate(s, "massless")
+    robot = s.make_robot()
+    recorded = np.column_stack([r.pose, r.velocity])
+    state = recorded[0].copy()
+    worst_step = worst_path = 0.0
+    for k in range(len(r.t) - 1):
+
+        def tick(y, k=k):  # noqa: E306 - the tick's held tensions
+            return solve_ivp(
+                lambda t, x: rhs_reference(x, r.tensions_commanded[k], robot, 9.81),
+                (0.0, 1e-3), y, method="DOP853", rtol=1e-12, atol=1e-14,
+            ).y[:, -1]  # fmt: skip
+
+        step = tick(recorded[k])
+        worst_step = max(worst_step, np.abs(step - recorded[k + 1]).max())
+        state = tick(state)
+        state[3:7] /= np.linalg.norm(state[3:7])
+        worst_path = max(worst_path, np.abs(state - recorded[k + 1]).max())
+    assert worst_step < 1e-14 and worst_path < 1e-12
+    assert np.ptp(r.pose[:, :3], axis=0).max() > 0.05  # it moved
