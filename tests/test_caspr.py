@@ -73,7 +73,9 @@ def write_model(folder: Path, joint="SPATIAL_EULER_XYZ", q="0 0 2.0 0 0 0", refe
 
 
 @pytest.mark.parametrize("reference", ["joint", "com"])
-def test_caspr_cogiro_is_the_built_in_robot(tmp_path, reference):
+def test_caspr_cogiro_is_the_built_in_robot_its_products_of_inertia_as_caspr_writes_them(
+    tmp_path, reference
+):
     """Points, mass, centre of mass and limits are the built-in CoGiRo's; the inertia is
     CASPR's matrix as written (CASPR's products enter its tensor unchanged, while the
     built-in robot takes them as the description's products of inertia, negated)."""

@@ -271,3 +271,17 @@ def test_the_inertial_wrench_inverts_newton_euler(name):
         acc = geometry.accelerations(body, pose, rate, wrench, 9.81)
         back = geometry.inertial_wrench(body, pose, rate, acc, 9.81)
         np.testing.assert_allclose(back, wrench, rtol=0, atol=1e-12 * np.abs(wrench).max())
+
+
+@pytest.mark.parametrize("name", PATTERNS)
+def test_the_inertial_wrench_of_many_rows_is_each_rows_own(name):
+    """The vectorised ``inertial_wrenches`` (the pre-flight's) row by row against
+    ``inertial_wrench`` (1e-12 relative)."""
+    geometry = pattern(name)
+    body = ASYMMETRIC if geometry is spatial else Body(3.0, 0.4, np.zeros(2))
+    poses = np.array([random_pose(geometry) for _ in range(20)])
+    rates, accelerations = RNG.normal(size=(2, 20, geometry.DOF))
+    many = geometry.inertial_wrenches(body, poses, rates, accelerations, 9.81)
+    for k in range(20):
+        one = geometry.inertial_wrench(body, poses[k], rates[k], accelerations[k], 9.81)
+        np.testing.assert_allclose(many[k], one, rtol=0, atol=1e-12 * np.abs(one).max())

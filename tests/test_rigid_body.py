@@ -59,7 +59,7 @@ def test_the_generic_step_on_the_plane_is_the_planes_own():
     p = plant.params
     generic = rigid_body.RigidParams(
         MARKERS["planar"], p.anchors, p.attachments, p.mass, p.inertia, np.zeros(2),
-        p.gravity, p.step, p.substeps, 3,
+        p.gravity, p.step, p.substeps,
     )  # fmt: skip
     work = rigid_body.rigid_work(robot.n_cables, 3, 3, 2, np.zeros(0))
     own, other = plant.initial_state(pose), plant.initial_state(pose)

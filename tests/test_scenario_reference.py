@@ -86,7 +86,7 @@ def test_rows_say_what_the_schema_allows():
     assert table["trajectory.points"][2] == (
         "[[number, number] or [number, number, number], …] (2 to 1000 items)"
     )
-    assert table["controller.kp"][2] == "[number, number, number]"
+    assert table["controller.kp"][2] == "[number ≥ 0, …] (3 to 6 items)"
     assert table["robot.suspended"][:3] == ["", "`false`", "true or false"]
     assert table["description"][2] == "text of at most 10000 characters"
 

@@ -109,8 +109,9 @@ def test_cogiros_inertia_about_its_origin_is_the_published_one():
     """The description of CoGiRo gives the inertia about the centre of mass and about the
     platform's origin; their off-diagonal entries are products of inertia (CAD's), whose
     negatives are the tensor's. The built-in tensor, moved to the origin by the parallel-axis
-    theorem, is the published matrix about the origin (negated off the diagonal) to its
-    rounding (3 decimals)."""
+    theorem, is the published matrix about the origin (negated off the diagonal) to 0.012
+    kg·m²: the published centre of mass has 3 decimals, and its rounding (5e-4 m) times the
+    mass and the 0.264 m offset is 0.012 kg·m² (measured 0.010)."""
     robot = cdpr.load("cogiro").make_robot()
     c = robot.com
     about_origin = robot.inertia + robot.mass * (c @ c * np.eye(3) - np.outer(c, c))

@@ -138,6 +138,53 @@ def test_the_6dof_margin_is_the_linear_programs_on_random_spatial_robots():
     assert worst < 1e-8
 
 
+def test_the_6dof_margin_at_a_singular_pose_holds_only_the_wrenches_it_can():
+    """Attachment points on the platform's z axis, P on it: no cable has a moment about z,
+    so W has rank 5 and the zonotope is flat. Wrenches without that moment: the margin is
+    HiGHS's to 1e-9 N (measured 9e-13; 38 of 40 feasible); a moment about z: infeasible."""
+    rng = np.random.default_rng(3)
+    corners = np.array([[x, y, z] for x in (-5, 5) for y in (-4, 4) for z in (0, 5)], float)
+    anchors = corners + rng.normal(0, 0.3, (8, 3))
+    attachments = np.column_stack([np.zeros(8), np.zeros(8), rng.uniform(-0.3, 0.3, 8)])
+    robot = Robot(anchors, attachments, 20.0, np.eye(3))
+    W = robot.structure_matrix(np.array([0.0, 0.0, 2.5, 0.0, 0.0, 0.0, 1.0]))
+    worst, feasible = 0.0, 0
+    for _ in range(40):
+        w = np.concatenate([rng.normal(0, 50, 3) + [0, 0, 20 * G], rng.normal(0, 10, 2), [0.0]])
+        ours = tension_margin(W, w, 10.0, 2000.0)
+        assert bool(ours.singular)
+        reference = lp_margin(W, w, 10.0, 2000.0)
+        worst, feasible = (
+            max(worst, abs(reference - float(ours.margin))),
+            feasible + (reference >= 0),
+        )
+    assert worst < 1e-9 and feasible > 30
+    twisted = tension_margin(W, [0.0, 0.0, 20 * G, 0.0, 0.0, 5.0], 10.0, 2000.0)
+    assert not bool(twisted.feasible)
+
+
+def test_many_cables_in_6d_take_the_linear_program_and_agree_with_the_facets():
+    """Beyond ``FACET_CABLES`` the 6-D margin is HiGHS's, wrench by wrench; on 13 cables it
+    agrees with the facets' closed form to 1e-9 N (measured 1.1e-12)."""
+    from cdpr.workspace.feasibility import FACET_CABLES, _margin
+
+    rng = np.random.default_rng(3)
+    n = FACET_CABLES + 1
+    robot = random_spatial_robot(rng, n)
+    poses = np.column_stack(
+        [rng.uniform(-1, 1, (10, 3)) + [0, 0, 2.5], np.tile([0, 0, 0, 1.0], (10, 1))]
+    )
+    W = robot.structure_matrices_along(poses)
+    w = rng.normal(0, [100, 100, 100, 20, 20, 20], (10, 6)) + [0, 0, 20 * G, 0, 0, 0]
+    program = tension_margin(W, w, 10.0, 2000.0)
+    shape = (10, n)
+    facets = _margin(
+        W, w, np.full(shape, 10.0), np.full(shape, 2000.0), np.ones(shape), np.ones(shape)
+    )
+    np.testing.assert_allclose(program.margin, facets.margin, atol=1e-9)
+    assert 0 < program.feasible.sum() < 10
+
+
 def test_tensions_at_the_margin_stay_in_their_limits_when_three_cables_share_a_facet():
     """The six-cable robot at (14, 1.8): the binding facet holds three generators (the robot's
     symmetry); its tensions come from bounded least squares and stay within the limits."""

@@ -174,12 +174,16 @@ def read_model(bodies: Path, cables: Path, cable_set: str | None = None) -> Casp
 
 
 def _parsed(path: Path):
-    from .owned import read_whole
+    from .owned import FileRefusedError, read_whole
 
     try:
         return ElementTree.fromstring(read_whole(path, XML_BYTES, "a CASPR model file"))
     except ElementTree.ParseError as exc:
         raise CasprError(f"{path}: not well-formed XML ({exc})") from None
+    except FileRefusedError as exc:
+        raise CasprError(str(exc)) from None
+    except OSError as exc:
+        raise CasprError(f"{path}: cannot be read ({exc.strerror or exc})") from None
 
 
 def _link(path: Path):
@@ -211,7 +215,7 @@ def _number(element, path: Path) -> float:
 
 
 def _vector(element, path: Path, size: int) -> np.ndarray:
-    text = element.text if element.tag else element
+    text = element.text
     try:
         values = np.array([float(v) for v in (text or "").split()])
     except ValueError:
@@ -255,6 +259,8 @@ def _initial(joint, kind: str, path: Path) -> tuple[np.ndarray, np.ndarray]:
         q = _vector(_Text(text, "joint q_initial"), path, size)
     if kind == "SPATIAL_EULER_XYZ":  # R = Rx(α) Ry(β) Rz(γ): intrinsic x, y, z
         return q[:3], Rotation.from_euler("XYZ", q[3:]).as_quat()
+    if not np.linalg.norm(q[3:]) > 0:
+        raise CasprError(f"{path}: joint q_initial = {text!r}: a quaternion of zero length")
     return q[:3], Rotation.from_quat(q[[4, 5, 6, 3]]).as_quat()  # CASPR's (w, x, y, z)
 
 

@@ -1090,45 +1090,57 @@ def workspace(
     the lowest natural frequencies; write workspace.nc and figures."""
     from concurrent.futures.process import BrokenProcessPool
 
-    from .workspace import workspace as run_map
+    from .workspace import workspace as planar_map
     from .workspace.grid import plan_grid
+    from .workspace.spatial import spatial_grid, spatial_workspace
 
     try:
         resolved = resolve(scenario, set_ or [], None, unset)
-        if resolved.robot.dimension == 3:
-            return spatial_map(resolved, step, orientation, region, levels, out_dir, workers)
-        if levels is not None:
-            raise BadInput("--levels: the heights of a spatial robot's map; a planar map has none")
-        angles = parse_orientation(orientation)
-        area = parse_region(region) if region is not None else None
+        spatial = resolved.robot.dimension == 3
+        if spatial:
+            if region is not None:
+                raise BadInput("--region: a spatial map covers the frame; choose its --levels")
+            angles, heights = parse_rpy(orientation), parse_levels(levels)
+        else:
+            if levels is not None:
+                raise BadInput(
+                    "--levels: the heights of a spatial robot's map; a planar one has none"
+                )
+            angles = parse_orientation(orientation)
+            area = parse_region(region) if region is not None else None
         check_workers(workers, "--workers")
         if scheduler is not None:
             checked_timeout(connect_timeout)
         try:  # the grid's size, estimated and bounded before anything is allocated
-            plan_grid(resolved.make_robot(), step, angles, area)
+            if spatial:
+                spatial_grid(resolved.make_robot(), step, heights, angles)
+            else:
+                plan_grid(resolved.make_robot(), step, angles, area)
         except FieldProblem as exc:
-            given = {"step": step, "region": region}.get(exc.field)
+            given = {"step": step, "region": region, "levels": levels}.get(exc.field)
             option = f"--{exc.field}" + (f" = {given!r}" if given is not None else "")
             raise BadInput(f"{option}: {exc.allowed}") from None
     except (ScenarioError, BadInput, FieldProblem) as exc:
         raise fail(str(exc)) from None
     target = output_folder(out_dir or default_folder(resolved.name, "workspace"))
+    if spatial:
+        labelled(err, "note:", "yellow", "no sagging-cable statics or natural frequencies: "
+                 "massive cables are planar only so far")  # fmt: skip
     bar = ProgressBar(f"{resolved.name} · workspace")
     try:
         with ExitStack() as stack:
             client = None
             if scheduler:
                 client = stack.enter_context(connect(scheduler, connect_timeout))
-            result = run_map(
-                resolved,
-                step,
-                angles,
-                area,
-                frequencies,
-                client=client,
-                workers=workers,
-                progress=bar,
-            )
+            if spatial:
+                result = spatial_workspace(
+                    resolved, step, heights, angles, workers, client, progress=bar
+                )
+            else:
+                result = planar_map(
+                    resolved, step, angles, area, frequencies,
+                    client=client, workers=workers, progress=bar,
+                )  # fmt: skip
     except ValueError as exc:  # also a worker's ScenarioError, which survives pickling
         raise fail(str(exc)) from None
     except BrokenProcessPool:
@@ -1140,8 +1152,14 @@ def workspace(
     finally:
         bar.close()
     result.to_netcdf(target / "workspace.nc")
-    files = result.plot(target)
-    out.print(workspace_table(result, resolved.name))
+    if spatial:
+        trajectory = resolved.make_trajectory()
+        path = trajectory(np.linspace(0.0, trajectory.motion_duration, 400))[0][:, :3]
+        files = result.plot(target, path=path)
+        out.print(spatial_table(result, resolved.name))
+    else:
+        files = result.plot(target)
+        out.print(workspace_table(result, resolved.name))
     out.print(f"map and figures in {target}/ ({len(files)} files)", highlight=False, soft_wrap=True)
 
 
@@ -1172,32 +1190,12 @@ def parse_rpy(text: str) -> list[list[float]]:
     return rows
 
 
-def spatial_map(resolved, step, orientation, region, levels, out_dir, workers) -> None:
-    """``cdpr workspace`` of a spatial robot (``workspace.spatial``)."""
-    from .workspace.spatial import spatial_grid, spatial_workspace
-
-    try:
-        if region is not None:
-            raise BadInput("--region: a spatial map covers the frame; choose its --levels")
-        rpy, heights = parse_rpy(orientation), parse_levels(levels)
-        check_workers(workers, "--workers")
-        try:
-            spatial_grid(resolved.make_robot(), step, heights, rpy)
-        except FieldProblem as exc:
-            raise BadInput(f"--{exc.field} = {exc.value!r}: {exc.allowed}") from None
-    except (BadInput, FieldProblem) as exc:
-        raise fail(str(exc)) from None
-    target = output_folder(out_dir or default_folder(resolved.name, "workspace"))
-    labelled(err, "note:", "yellow", "no sagging-cable statics or natural frequencies: "
-             "massive cables are planar only so far")  # fmt: skip
-    result = spatial_workspace(resolved, step, heights, rpy, workers=workers)
-    trajectory = resolved.make_trajectory()
-    path = trajectory(np.linspace(0.0, trajectory.motion_duration, 400))[0][:, :3]
-    result.to_netcdf(target / "workspace.nc")
-    files = result.plot(target, path=path)
+def spatial_table(result, name: str) -> Table:
+    """The summary of a spatial map (``workspace.spatial.SpatialMap.summary``)."""
     summary = result.summary()
-    table = Table(title=f"{resolved.name}: spatial workspace, {summary['poses']} poses",
-                  title_justify="left")  # fmt: skip
+    table = Table(
+        title=f"{name}: spatial workspace, {summary['poses']} poses", title_justify="left"
+    )
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_column("where (x, y, z)")
@@ -1209,11 +1207,10 @@ def spatial_map(resolved, step, orientation, region, levels, out_dir, workers) -
     ):
         at = summary[f"{key}_at"]
         table.add_row(label, f"{summary[key]:.3g}", "({:g}, {:g}, {:g})".format(*at) if at else "")
-    table.add_row("poses singular / interfering", f"{summary['singular_poses']} / "
-                  f"{summary['interfering_poses']}", "")  # fmt: skip
+    singular, interfering = summary["singular_poses"], summary["interfering_poses"]
+    table.add_row("poses singular / interfering", f"{singular} / {interfering}", "")
     table.add_row("wall time [s]", f"{summary['wall_time']:.3g}", "")
-    out.print(table)
-    out.print(f"map and figures in {target}/ ({len(files)} files)", highlight=False, soft_wrap=True)
+    return table
 
 
 def workspace_table(result, name: str) -> Table:
@@ -1307,11 +1304,11 @@ def import_caspr(
         scenario, notes = import_model(model, cable_set)
     except (CasprError, ScenarioError) as exc:
         raise fail(str(exc)) from None
-    except OSError as exc:
-        raise fail(f"{exc.filename}: cannot be read ({exc.strerror})") from None
     target = out_file or Path(f"{scenario.name}.toml")
     if target.exists() and not force:
         raise fail(f"{target}: exists; give --force to overwrite it, or --out another file")
+    if not target.parent.is_dir():
+        raise fail(f"--out {target}: no folder {target.parent} to write it in")
     text = shown_toml(scenario)
     atomic_write(target, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
     for note in notes:

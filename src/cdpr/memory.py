@@ -33,9 +33,10 @@ USABLE_SHARE = 0.8
 
 
 def tick_bytes(cables: int, dimension: int = 2) -> int:
-    """Bytes one recorded controller tick takes [B]: time, error, pose, rate and reference
-    (10 floats in the plane, 22 in space: ``dimension`` 2 or 3), n × 4 floats, 1 + n flags."""
-    pose_floats = 10 if dimension == 2 else 22
+    """Bytes one recorded controller tick takes [B]: time, pose, rate and reference (10
+    floats in the plane, 1 + 7 + 6 + 7 = 21 in space: ``dimension`` 2 or 3), n × 4 floats,
+    1 + n flags."""
+    pose_floats = 10 if dimension == 2 else 21
     return 8 * (pose_floats + 4 * cables) + 1 + cables
 
 

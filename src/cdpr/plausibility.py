@@ -131,15 +131,22 @@ class Plan:
         )
 
 
+ROW_FLOATS = {2: 11, 3: 22}
+"""Floats of a recorded tick besides its cables', by the points' coordinates: time, pose,
+rate, reference and the tracking error (planar 1 + 3 + 3 + 3 + 1, spatial 1 + 7 + 6 + 7 + 1)
+[-]."""
+
+
 def plan(scenario, folder: str | Path, plants: int = 1) -> Plan:
     """The estimate of a run of ``scenario`` on ``plants`` plants writing into ``folder``."""
     duration = scenario.duration
     recording = Recording.of(scenario, duration)
-    n = len(scenario.robot.anchors)
-    shapes = recording.shape_rows * (n * recording.shape_points * 2 * 8 + 8)
-    netcdf = NETCDF_HEADER_BYTES + recording.rows * (8 * (11 + 4 * n) + 1 + n) + shapes
-    csv = 1024 + recording.rows * (CSV_FLOAT_BYTES * (11 + 4 * n) + 2 * (1 + n))
-    need = memory.estimate(n, recording.rows, recording.shape_rows, recording.shape_points)
+    n, d = len(scenario.robot.anchors), scenario.robot.dimension
+    shapes = recording.shape_rows * (n * recording.shape_points * d * 8 + 8)
+    floats = ROW_FLOATS[d] + 4 * n  # a recorded tick's floats in the files
+    netcdf = NETCDF_HEADER_BYTES + recording.rows * (8 * floats + 1 + n) + shapes
+    csv = 1024 + recording.rows * (CSV_FLOAT_BYTES * floats + 2 * (1 + n))
+    need = memory.estimate(n, recording.rows, recording.shape_rows, recording.shape_points, d)
     return Plan(
         duration=duration,
         ticks=recording.ticks,

@@ -3,11 +3,12 @@ scenario's own controller, before simulating.
 
 Along the reference, at every controller tick of the run:
 
-- the structure matrix: where it is singular (for three cables, where det W changes sign:
-  the cable lines meet in a point) and its condition number (the moment row divided by the
-  EE's radius of gyration √(J/M));
+- the structure matrix: where it is singular (for as many cables as degrees of freedom,
+  where det W changes sign: in the plane the cable lines meet in a point) and its condition
+  number (the moment rows divided by the EE's radius of gyration: ``robot.condition_number``);
 - with massless cables, the exact tension margin of the wrench the motion needs,
-  w = (M p̈*_y, M (p̈*_z + g), J θ̈*) (``workspace.feasibility``);
+  Newton–Euler's inverse (``needed_wrench``; in the plane w = (M p̈*_y, M (p̈*_z + g),
+  J θ̈*)) (``workspace.feasibility``);
 - with massive cables, the commands that make the massive plant follow the reference (its own
   model inverted tick by tick: ``needed_commands``) and whether they stay within the limits;
   for a controller other than the PID, its own commands on the reference (``replayed_commands``;
@@ -16,6 +17,9 @@ Along the reference, at every controller tick of the run:
   (``disturbance.pid_error``);
 - at poses along the path, the lowest natural frequencies of the massive plant (the EE on its
   quasi-static cables and the cables with the EE held) against the controller's bandwidth.
+
+The massive rows (the cables' strain, their commands, the modes) are planar only so far: a
+spatial robot's check says so in its table.
 
 A finding is a problem (the plan is not sound: ``cdpr check`` exits 1) or advice; each names
 the controller it judges.
@@ -117,11 +121,12 @@ def check(scenario, frequencies: bool = True) -> Preflight:
     wrench = needed_wrench(robot, reference, scenario.simulation.gravity)
     W = robot.structure_matrices_along(poses)
     report = Preflight(scenario.name)
-    _geometry(report, scenario, robot, W, times)
-    _stiffness(report, scenario)
-    _length_law(report, scenario)
-    _massless(report, scenario, W, wrench, times, system.limits)
     planar = robot.pattern.NAME == "planar"
+    _geometry(report, scenario, robot, W, times)
+    if planar:  # the massive plant's length law: planar only so far
+        _stiffness(report, scenario)
+        _length_law(report, scenario)
+    _massless(report, scenario, W, wrench, times, system.limits)
     if not planar:  # the massive plant is planar only so far
         report.table.append(
             ("commands the motion needs, massive cables [N]", "not computed", SPATIAL_MASSIVE)
@@ -137,30 +142,22 @@ def check(scenario, frequencies: bool = True) -> Preflight:
 
 
 SPATIAL_MASSIVE = "massive cables are planar only so far"
+SINGULAR_MEANING = {
+    "planar": "the cable lines meet in a point: no tensions can resist a moment about it",
+    "spatial": "the cables' wrenches span less than space: some wrench no tensions can make",
+}
+"""What a singular structure matrix means, by motion pattern."""
 """Why a spatial robot's check has no massive-cable rows."""
 
 
 def needed_wrench(robot, reference: np.ndarray, gravity: float) -> np.ndarray:
-    """The wrench (ticks, DOF) [N, N·m] the cables must apply for the reference rows
-    (ticks, 3, POSE_SIZE): in the plane (M p̈_y, M (p̈_z + g), J θ̈); in space Newton–Euler's
-    inverse (``inertial_wrench``: the centre of mass's offset and ω × I ω included)."""
-    accelerations = reference[:, 2]
-    geometry = robot.pattern
-    if geometry.NAME == "planar":
-        return np.column_stack(
-            [
-                robot.mass * accelerations[:, 0],
-                robot.mass * (accelerations[:, 1] + gravity),
-                robot.inertia * accelerations[:, 2],
-            ]
-        )
-    dof, body = geometry.DOF, robot.body
-    return np.array(
-        [
-            geometry.inertial_wrench(body, row[0], row[1, :dof], row[2, :dof], gravity)
-            for row in reference
-        ]
-    ).reshape(-1, dof)
+    """The wrench (ticks, DOF) [N, N·m] the cables must supply for the reference rows
+    (ticks, 3, POSE_SIZE): Newton–Euler's inverse (``inertial_wrenches``: in the plane
+    (M p̈_y, M (p̈_z + g), J θ̈); in space the centre of mass's offset and ω × I ω included)."""
+    geometry, dof = robot.pattern, robot.pattern.DOF
+    return geometry.inertial_wrenches(
+        robot.body, reference[:, 0], reference[:, 1, :dof], reference[:, 2, :dof], gravity
+    )
 
 
 def _stiffness(report, scenario) -> None:
@@ -221,7 +218,7 @@ def _geometry(report, scenario, robot, W, times) -> None:
         ("largest condition number of W", f"{condition[worst]:.3g}", f"t = {times[worst]:.3f} s")
     )
     crossings = []
-    if W.shape[-1] == 3:
+    if W.shape[-1] == W.shape[-2]:
         det = np.linalg.det(W)
         for k in np.flatnonzero(np.sign(det[1:]) != np.sign(det[:-1])):
             fraction = det[k] / (det[k] - det[k + 1])
@@ -236,8 +233,8 @@ def _geometry(report, scenario, robot, W, times) -> None:
                 "singular",
                 True,
                 f"the path crosses singular poses of the structure matrix at t = {listed} s "
-                "(the cable lines meet in a point: no tensions can resist a moment about it, "
-                f"and {_named(scenario)} loses authority nearby)",
+                f"({SINGULAR_MEANING[robot.pattern.NAME]}, and {_named(scenario)} loses "
+                "authority nearby)",
                 float(crossings[0]),
             )
         )

@@ -54,23 +54,30 @@ class Layout:
     rate: tuple[str, ...]
     rate_units: tuple[str, ...]
     coords: tuple[str, ...]
+    rate_columns: tuple[str, ...]
+    """The CSV's names of the rate's columns."""
+    rate_words: tuple[str, ...]
+    """What each rate entry is, in words."""
 
     @property
     def dimension(self) -> int:
         """Coordinates of a point [-]."""
         return len(self.coords)
 
-    def units_text(self, units: tuple[str, ...]) -> str:
-        return ", ".join(units)
 
-
-PLANAR = Layout(AXES, ("m", "m", "rad"), AXES, ("m/s", "m/s", "rad/s"), ("y", "z"))
+PLANAR = Layout(
+    AXES, ("m", "m", "rad"), AXES, ("m/s", "m/s", "rad/s"), ("y", "z"),
+    tuple(f"v_{a}" for a in AXES), tuple(f"end-effector {a} rate" for a in AXES),
+)  # fmt: skip
 SPATIAL = Layout(
     ("x", "y", "z", "qx", "qy", "qz", "qw"),
-    ("m", "m", "m", "-", "-", "-", "-"),
+    ("m", "m", "m", "1", "1", "1", "1"),
     ("x", "y", "z", "wx", "wy", "wz"),
     ("m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"),
     ("x", "y", "z"),
+    ("v_x", "v_y", "v_z", "w_x", "w_y", "w_z"),
+    tuple(f"end-effector velocity along {a}" for a in "xyz")
+    + tuple(f"end-effector angular velocity about {a}" for a in "xyz"),
 )
 """The spatial pose (position, unit quaternion scalar last) and rate (P's velocity, the
 angular velocity ω, fixed frame)."""
@@ -120,9 +127,9 @@ def columns(n: int, layout: Layout = PLANAR) -> list[tuple[str, str | None, str]
     """The CSV's columns for ``n`` cables: (name, units, description)."""
     cols = [("t", "s", "time since the start of the run [s]")]
     pose = tuple(zip(layout.pose, layout.pose_units, strict=True))
-    rate = tuple(zip(layout.rate, layout.rate_units, strict=True))
+    rate = tuple(zip(layout.rate_columns, layout.rate_units, layout.rate_words, strict=True))
     cols += [(a, u, f"end-effector {a} [{u}]") for a, u in pose]
-    cols += [(f"v_{a}", u, f"end-effector {a} rate [{u}]") for a, u in rate]
+    cols += [(name, u, f"{words} [{u}]") for name, u, words in rate]
     cols += [(f"{a}_ref", u, f"reference {a} [{u}]") for a, u in pose]
     cols += [("tracking_error", "m", "position tracking error |p* - p| [m]")]
     cols += [("feasible", None, "force distribution feasible (1) or clamped (0)")]
@@ -687,7 +694,7 @@ def _load_csv(path: Path) -> Result:
     col = {name: k for k, name in enumerate(header)}
     n = sum(name.startswith("T_cmd_") for name in header)
     layout = PLANAR if "theta" in col else SPATIAL
-    rates = [f"v_{a}" for a in layout.rate]
+    rates = list(layout.rate_columns)
     velocity = (
         data[:, [col[c] for c in rates]]
         if all(c in col for c in rates)

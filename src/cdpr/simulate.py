@@ -67,7 +67,7 @@ def simulate(
     plant: str | Plant = DEFAULT_PLANT,
     *,
     open_loop: OpenLoop = None,
-    initial_offset: tuple[float, float, float] | None = None,
+    initial_offset: tuple[float, ...] | None = None,
     progress: Progress | None = None,
     engine: str = "auto",
     controller: Controller | None = None,
@@ -77,7 +77,9 @@ def simulate(
 
     open_loop: None (closed loop), ``"lengths"`` (unstretched lengths held at their initial
     values; massive plant), or a callable t [s] ↦ tensions [N].
-    initial_offset [m, m, rad]: displacement of the EE from the start pose at t = 0.
+    initial_offset: displacement of the EE from the start pose at t = 0, one entry per degree
+    of freedom: (δy, δz, δθ) [m, m, rad] in the plane, (δp, δφ) [m, rad] in space (δφ a
+    rotation vector in the fixed frame).
     progress: called as ``progress(done_ticks, total_ticks)`` during the run.
     engine: "compiled" runs the whole loop compiled (controller and plant need compiled faces:
     the built-in ones, or a ``cdpr.CompiledController``); "python" runs the readable reference
@@ -100,13 +102,14 @@ def simulate(
 def run(
     system: System,
     open_loop: OpenLoop = None,
-    initial_offset: tuple[float, float, float] | None = None,
+    initial_offset: tuple[float, ...] | None = None,
     progress: Progress | None = None,
     engine: str = "auto",
 ) -> Result:
     """Run a built System (see ``simulate`` for the arguments)."""
     entered = _time.perf_counter()
     _check_open_loop(open_loop)
+    _check_offset(initial_offset, system.robot.pattern)
     if isinstance(open_loop, str) and not hasattr(system.plant, "advance_lengths"):
         raise ValueError(
             f"open_loop = {open_loop!r}: plant {system.plant.name} has no unstretched lengths "
@@ -152,11 +155,13 @@ def run(
     except (PlantError, EquilibriumError) as exc:
         message = f"plant {plant.name} cannot start at the pose {np.round(start, 6)}: {exc}"
         metadata.update(status="failed", message=message, events=[])
-        empty = Recorder(0, system.robot.n_cables, 0, 1).result(metadata)
+        empty = Recorder(0, system.robot.n_cables, 0, 1, system.robot.pattern).result(metadata)
         raise SimulationError(message, empty) from exc
     if initial_offset is not None:
         state = state.copy()
-        state[:3] += np.asarray(initial_offset, dtype=float)
+        geometry = system.robot.pattern
+        size = geometry.POSE_SIZE
+        state[:size] = geometry.displaced(state[:size], np.asarray(initial_offset, dtype=float))
     metadata["integration"] = asdict(plant.integration)
     recorder = Recorder.for_system(system)
     setup = _setup_events(system)
@@ -170,7 +175,7 @@ def run(
         name = _controller_name(controller)
         message = f"controller {name} cannot start at the pose {np.round(start, 6)}: {exc}"
         metadata.update(status="failed", message=message, events=[])
-        empty = Recorder(0, system.robot.n_cables, 0, 1).result(metadata)
+        empty = Recorder(0, system.robot.n_cables, 0, 1, system.robot.pattern).result(metadata)
         raise SimulationError(message, empty) from exc
     if prepared is not None:
         compiled.load_loop(prepared, state, recorder)
@@ -244,7 +249,7 @@ def _check_controller(controller) -> None:
     except TypeError:
         raise ValueError(
             "controller: command must accept (t, pose, velocity, reference); the reference "
-            "(offsets, 3, 3) holds the pose, rate and acceleration references"
+            "(offsets, 3, POSE_SIZE) holds the pose, rate and acceleration references"
         ) from None
     except ValueError:  # no signature to inspect (e.g. a builtin): let the call decide
         pass
@@ -260,6 +265,18 @@ def _check_cables(system: System) -> None:
         raise PluginArgumentError(
             f"controller {_controller_name(system.controller)}: cables = {size()}: the "
             f"scenario's robot has {n} cables; the step writes one force per cable"
+        )
+
+
+def _check_offset(offset, geometry) -> None:
+    """A ValueError unless ``offset`` is None or one finite number per degree of freedom."""
+    if offset is None:
+        return
+    values = np.asarray(offset, dtype=float)
+    if values.shape != (geometry.DOF,) or not np.all(np.isfinite(values)):
+        raise ValueError(
+            f"initial_offset = {offset!r}: {geometry.DOF} finite numbers for a "
+            f"{geometry.NAME} robot (a displacement of its pose, one per degree of freedom)"
         )
 
 

@@ -23,9 +23,9 @@ from .trajectory import Trajectory
 
 @dataclass(frozen=True)
 class Limits:
-    """What a run must respect: tension limits f_min, f_max [N]; the box (y_min, z_min,
-    y_max, z_max) [m] the EE must stay in (the frame enlarged by half its size; leaving it is
-    a runaway); min_step [s], below which a plant step is reported."""
+    """What a run must respect: tension limits f_min, f_max [N]; the box (lowest corner,
+    highest corner) (2 d,) [m] the EE must stay in (the frame enlarged by half its size;
+    leaving it is a runaway); min_step [s], below which a plant step is reported."""
 
     f_min: float
     f_max: float
@@ -50,7 +50,7 @@ class System:
 
     @property
     def start(self) -> np.ndarray:
-        """The reference pose at t = 0 [m, m, rad]."""
+        """The reference pose at t = 0 (POSE_SIZE,) [m, rad or -]."""
         return self.trajectory(0.0)[0]
 
 

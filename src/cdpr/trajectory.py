@@ -15,7 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .geometry import pattern_of
+from .geometry import pattern_by_dimension
 from .orientation import Turn
 from .waypoints import WaypointPath
 
@@ -305,7 +305,7 @@ class Trajectory:
     @property
     def pattern(self):
         """The motion pattern of the poses (``cdpr.geometry``)."""
-        return pattern_of(np.zeros((1, self.path.dimension)))
+        return pattern_by_dimension(self.path.dimension)
 
     @property
     def duration(self) -> float:

@@ -35,12 +35,16 @@ from pathlib import Path
 
 from .kernels.cache import cache_folder
 
-STAGES = ((("etdrk4",), ("rk4", "controllers")), (("plant", "rest", "check"), ("model-based",)))
+STAGES = (
+    (("etdrk4",), ("rk4", "controllers", "spatial")),
+    (("plant", "rest", "check"), ("model-based",)),
+)
 """The warm-up's parts, in stages of two processes run side by side (each process runs its
 parts in turn); a stage starts when the one before has cached what it needs. Stage 1: the
 massive plant's two integrators alone (ETDRK4's tick in one process; RK4's, then the
-controllers on the massless plant, in the other): numba links a callee it finds cached
-instead of compiling it, and a tick of either scheme compiled in one process took ~21 s.
+controllers on the massless plant and a spatial robot's run and check, in the other): numba
+links a callee it finds cached instead of compiling it, and a tick of either scheme compiled
+in one process took ~21 s.
 Stage 2: the massive plant's run (with the PID), the rest (the compensated controller on the
 massive plant, the Python loop) and the pre-flight check (its replays of the model-based
 step and of another controller, its natural modes); beside them the model-based
@@ -124,6 +128,12 @@ def _run_part(part: str) -> None:
             run("model-based", "massive")
             run("model-based", "massless")
             _stamp(["model-based"], ["massless", "massive"])
+        elif part == "spatial":  # the spatial pattern's loop, plant, PID, and check
+            spatial = load("ipanema3").override(SHORT)
+            for engine in ("compiled", "python"):
+                simulate(spatial, "massless", engine=engine)
+            check(spatial)
+            _stamp(["pid"], ["massless"], "spatial")
         elif part == "check":  # it inverts the plant's model by the model-based step and
             # replays the scenario's own controller: both replays, and the natural modes
             check(load("paper-case2").override(SHORT | {"controller.kind": "compensated"}))
@@ -176,20 +186,21 @@ def _run_scenario(text: str, plants: Sequence[str], later: bool = False) -> None
     scenario = from_toml(text).override(SHORT)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        massive = make_plant(scenario, "massive")
-        model, pose = massive.model, scenario.make_trajectory()(0.0)[0]
-        modes = np.zeros((model.n, model.m, 2))
-        chords = np.linalg.norm(model.chords(pose), axis=1)
-        try:
-            massive.jacobian(model.join(pose, np.zeros(3), modes, modes), 0.999 * chords)
-        except PlantError:  # the check will say why
-            pass
+        if pattern_name(scenario) == "planar":  # the check's massive rows: planar only
+            massive = make_plant(scenario, "massive")
+            model, pose = massive.model, scenario.make_trajectory()(0.0)[0]
+            modes = np.zeros((model.n, model.m, 2))
+            chords = np.linalg.norm(model.chords(pose), axis=1)
+            try:
+                massive.jacobian(model.join(pose, np.zeros(3), modes, modes), 0.999 * chords)
+            except PlantError:  # the check will say why
+                pass
         for plant in plants:
             try:
                 simulate(scenario, plant)
             except SimulationError:  # a run that fails may have compiled nothing: no stamp
                 continue
-            _stamp([scenario.controller.kind], [plant])
+            _stamp([scenario.controller.kind], [plant], pattern_name(scenario))
         print("ready", flush=True)
         if later:  # the caller may be gone before this ends: its own session, no stdout
             with contextlib.suppress(OSError):  # already a session's leader: as it is
@@ -217,33 +228,39 @@ def _check_replay(scenario) -> None:
         pass  # a scenario the check cannot invert: nothing to compile for it
 
 
-def _stamps(kinds: Sequence[str], plants: Sequence[str]) -> list[Path] | None:
-    """The stamps saying that the runs of these controller kinds and plants are compiled, or
-    None where numba's cache folder cannot be told."""
+def _stamps(
+    kinds: Sequence[str], plants: Sequence[str], pattern: str = "planar"
+) -> list[Path] | None:
+    """The stamps saying that the runs of these controller kinds and plants on a robot of the
+    motion pattern ``pattern`` are compiled, or None where numba's cache folder cannot be
+    told."""
     from .kernels import loop
 
     folder = cache_folder(loop.run)
     if folder is None:
         return None
-    return [folder / f"cdpr-run-{kind}-{plant}.compiled" for kind in kinds for plant in plants]
+    return [
+        folder / f"cdpr-run-{kind}-{plant}-{pattern}.compiled" for kind in kinds for plant in plants
+    ]
 
 
-def _stamp(kinds: Sequence[str], plants: Sequence[str]) -> None:
+def _stamp(kinds: Sequence[str], plants: Sequence[str], pattern: str = "planar") -> None:
     from .kernels import compiled_for
 
-    for path in _stamps(kinds, plants) or []:
+    for path in _stamps(kinds, plants, pattern) or []:
         try:
             path.write_text(compiled_for())
         except OSError:  # no cache to write to: numba caches nothing there either
             return
 
 
-def compiled_already(kind: str, plants: Sequence[str]) -> bool:
-    """Whether runs of the controller ``kind`` on ``plants`` find their kernels compiled: a
-    stamp for each, written for these sources, files, numba, Python and processor."""
+def compiled_already(kind: str, plants: Sequence[str], pattern: str = "planar") -> bool:
+    """Whether runs of the controller ``kind`` on ``plants`` (a robot of the motion pattern
+    ``pattern``) find their kernels compiled: a stamp for each, written for these sources,
+    files, numba, Python and processor."""
     from .kernels import compiled_for
 
-    stamps = _stamps([kind], plants)
+    stamps = _stamps([kind], plants, pattern)
     if stamps is None:
         return False
     try:
@@ -251,6 +268,11 @@ def compiled_already(kind: str, plants: Sequence[str]) -> bool:
         return all(path.read_text() == key for path in stamps)
     except OSError:
         return False
+
+
+def pattern_name(scenario) -> str:
+    """The name of the motion pattern of ``scenario``'s robot."""
+    return "planar" if scenario.robot.dimension == 2 else "spatial"
 
 
 def _start(
@@ -295,8 +317,9 @@ class AheadOfTime:
         kind = scenario.controller.kind
         if is_user_kind(kind) or not side_by_side():
             return
-        needed = [] if compiled_already(kind, plants) else list(plants)
-        self.later = not has_entries(model_based_step)
+        pattern = pattern_name(scenario)
+        needed = [] if compiled_already(kind, plants, pattern) else list(plants)
+        self.later = pattern == "planar" and not has_entries(model_based_step)
         if not (needed or self.later):
             return
         try:

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="utf-8"?>
-<!-- CoGiRo in CASPR's model format, for `cdpr import examples/caspr/CoGiRo`: the values of its description (LIRMM/Tecnalia, 2016) as CASPR's model states them (inertia products as written) -->
+<!-- CoGiRo in CASPR's model format, for `cdpr import examples/caspr/CoGiRo`: the values of its description (LIRMM/Tecnalia, 2016) as CASPR's model states them (inertia products as written: CASPR puts them into its tensor as they are, while the description's are products of inertia, the tensor's negatives; cdpr's built-in cogiro takes them so, and the import follows CASPR) -->
 <bodies_system>
     <links display_range="-8 8 -6 6 0 6" view_angle="-37 32">
       <link_rigid num="1" name="CoGiRo">

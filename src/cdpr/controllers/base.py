@@ -6,9 +6,11 @@ samples the reference for it; the first is 0), ``stop_on_infeasible``, ``reset()
     command(t, pose, velocity, reference) -> Command        (the Python loop calls this)
     compiled() -> CompiledController                        (optional: the compiled loop)
 
-with t [s], pose and velocity (3,) [m, m, rad] and rates, reference (offsets, 3, 3) the pose,
-rate and acceleration references at the offsets. ``CompiledController`` wraps a compiled step
-(``cdpr.kernels.protocol``) and serves both loops.
+with t [s], pose (POSE_SIZE,) and velocity (DOF,) of the robot's motion pattern ((y, z, θ)
+[m, m, rad] and rates in the plane; (x, y, z, q) and (v, ω) in space), reference (offsets, 3,
+POSE_SIZE) the pose, rate and acceleration references at the offsets.
+``CompiledController`` wraps a compiled step (``cdpr.kernels.protocol``) and serves both
+loops.
 """
 
 from __future__ import annotations

@@ -9,9 +9,11 @@ A pattern alone knows the number of degrees of freedom. Each module gives:
 - the rigid body: ``mass_matrix(body, pose)``, ``bias_wrench(body, pose, rate)``,
   ``gravity_wrench(body, pose, gravity)``, ``accelerations(body, pose, rate, wrench,
   gravity)`` (Newton–Euler) and its inverse ``inertial_wrench(body, pose, rate,
-  acceleration, gravity)`` (the wrench the cables must supply);
+  acceleration, gravity)`` (the wrench the cables must supply; ``inertial_wrenches``: the
+  same over many rows at once);
 - ``pose_error(target, pose)`` (DOF,), ``pose_derivative(pose, rate)`` (POSE_SIZE,),
-  ``normalised(pose)``, ``rest_pose(position)``.
+  ``normalised(pose)``, ``displaced(pose, offset)`` (moved by a rate-sized step),
+  ``rest_pose(position)``.
 
 These are the readable (NumPy) faces; ``cdpr.kernels`` holds the compiled ones and the tests
 hold each pair to agree. Adding a pattern is a module here and a line in ``PATTERNS``.
@@ -54,7 +56,11 @@ def pattern(name: str) -> ModuleType:
 
 def pattern_of(points: np.ndarray) -> ModuleType:
     """The pattern whose points have the last axis of ``points`` (anchors (n, 2) or (n, 3))."""
-    size = np.shape(points)[-1]
+    return pattern_by_dimension(np.shape(points)[-1])
+
+
+def pattern_by_dimension(size: int) -> ModuleType:
+    """The pattern whose points have ``size`` coordinates."""
     for module in PATTERNS.values():
         if module.DIMENSION == size:
             return module

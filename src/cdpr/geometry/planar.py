@@ -84,6 +84,13 @@ def inertial_wrench(body, pose, rate, acceleration, gravity: float) -> np.ndarra
     return np.array([m * acceleration[0], m * (acceleration[1] + gravity), j * acceleration[2]])
 
 
+def inertial_wrenches(body, poses, rates, accelerations, gravity: float) -> np.ndarray:
+    """``inertial_wrench`` at many rows at once (accelerations (k, 3)) (k, 3) [N, N, N·m]."""
+    a = np.asarray(accelerations)
+    m, j = body.mass, body.inertia
+    return np.column_stack([m * a[:, 0], m * (a[:, 1] + gravity), j * a[:, 2]])
+
+
 def pose_error(target: np.ndarray, pose: np.ndarray) -> np.ndarray:
     """target − pose (3,). θ_d − θ is R_d Rᵀ's angle, not wrapped to [−π, π] (the spatial
     pattern's error takes the shorter way round; the plane's keeps the planar runs' numbers,
@@ -99,6 +106,11 @@ def pose_derivative(pose: np.ndarray, rate: np.ndarray) -> np.ndarray:
 def normalised(pose: np.ndarray) -> np.ndarray:
     """The pose on its manifold: every (y, z, θ) is one."""
     return np.asarray(pose, dtype=float).copy()
+
+
+def displaced(pose: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """The pose moved by ``offset`` (δy, δz, δθ) [m, m, rad]."""
+    return np.asarray(pose, dtype=float) + np.asarray(offset, dtype=float)
 
 
 def rest_pose(position: np.ndarray) -> np.ndarray:

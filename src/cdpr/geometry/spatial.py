@@ -132,6 +132,26 @@ def inertial_wrench(body, pose, rate, acceleration, gravity: float) -> np.ndarra
     )
 
 
+def inertial_wrenches(body, poses, rates, accelerations, gravity: float) -> np.ndarray:
+    """``inertial_wrench`` at many rows at once (poses (k, 7), rates and accelerations (k, 6))
+    (k, 6) [N, N·m]: F = m (a + α × c + ω × (ω × c)) + m g e_z and
+    M_P = I_P α + ω × (I_P ω) + m c × a − c × (−m g e_z), the Newton–Euler of the module
+    docstring, vectorised."""
+    m = body.mass
+    R = Rotation.from_quat(np.asarray(poses)[:, 3:7]).as_matrix()
+    c = R @ np.asarray(body.com, dtype=float)
+    about_c = R @ np.asarray(body.inertia, dtype=float) @ np.swapaxes(R, 1, 2)
+    shift = np.einsum("ki,ki->k", c, c)[:, None, None] * np.eye(3) - np.einsum("ki,kj->kij", c, c)
+    about_p = about_c + m * shift
+    a, alpha = np.asarray(accelerations)[:, :3], np.asarray(accelerations)[:, 3:]
+    omega = np.asarray(rates)[:, 3:]
+    force = m * (a + np.cross(alpha, c) + np.cross(omega, np.cross(omega, c)))
+    spin = np.einsum("kij,kj->ki", about_p, omega)
+    moment = np.einsum("kij,kj->ki", about_p, alpha) + np.cross(omega, spin) + m * np.cross(c, a)
+    weight = np.array([0.0, 0.0, -m * gravity])
+    return np.column_stack([force - weight, moment - np.cross(c, weight)])
+
+
 def pose_error(target: np.ndarray, pose: np.ndarray) -> np.ndarray:
     """(p_d − p, the rotation vector of R_d Rᵀ) (6,) [m, rad]: the rotation, in the fixed
     frame, that takes the pose's orientation to the target's."""
@@ -152,6 +172,13 @@ def normalised(pose: np.ndarray) -> np.ndarray:
     out = np.asarray(pose, dtype=float).copy()
     out[3:7] /= np.linalg.norm(out[3:7])
     return out
+
+
+def displaced(pose: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """The pose moved by ``offset`` (δp, δφ) [m, rad]: P by δp, the EE turned by the rotation
+    vector δφ in the fixed frame."""
+    turned = Rotation.from_rotvec(offset[3:6]) * Rotation.from_quat(pose[3:7])
+    return np.concatenate([np.asarray(pose[:3], dtype=float) + offset[:3], turned.as_quat()])
 
 
 def rest_pose(position: np.ndarray) -> np.ndarray:

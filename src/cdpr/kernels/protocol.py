@@ -5,12 +5,13 @@ Controller face (``ControllerFace``): a compiled step
     step(params, state, t, pose, velocity, reference, forces) -> bool
 
 params: the controller's own NamedTuple (gains, robot, scratch arrays); state (k,) float64:
-its memory, updated in place; t [s]; pose, velocity (3,) [m, m, rad] and rates, measured;
-reference (offsets, 3, 3): pose, rate and acceleration references at the tick's reference
-offsets (the first at t); forces (n,) [N]: written. Returns whether the forces are feasible.
-pose, velocity and reference are inputs: a user's step in checked mode (the default of
-``cdpr.CompiledController``, ``cdpr.controllers.checked``) gets them typed read-only
-(``checked_signature``), and its failures reach the loop through ``failed``.
+its memory, updated in place; t [s]; pose (POSE_SIZE,) and velocity (DOF,) of the robot's
+motion pattern, measured; reference (offsets, 3, POSE_SIZE): pose, rate and acceleration
+references at the tick's reference offsets (the first at t); forces (n,) [N]: written.
+Returns whether the forces are feasible. pose, velocity and reference are inputs: a user's
+step in checked mode (the default of ``cdpr.CompiledController``,
+``cdpr.controllers.checked``) gets them typed read-only (``checked_signature``), and its
+failures reach the loop through ``failed``.
 
 Plant face (``PlantFace``): three compiled functions on the plant's params and work
 

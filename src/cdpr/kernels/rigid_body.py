@@ -34,7 +34,6 @@ class RigidParams(NamedTuple):
     gravity: float  # [m/s²]
     step: float  # RK4 step [s]
     substeps: int  # RK4 steps per controller tick [-]
-    pose_size: int  # entries of the pose [-]
 
 
 class RigidWork(NamedTuple):
@@ -107,7 +106,9 @@ def advance(params, y, u, work, outputs, failure):
 def shapes(params, y, work, out):
     """Straight cables anchor → attachment at ``work.sigma`` into out (n, P, d) [m]."""
     anchors, ends = params.anchors, work.ends
-    laws.attachment_points(params.pattern, y[: params.pose_size], params.attachments, ends)
+    laws.attachment_points(
+        params.pattern, y[: laws.pose_size(params.pattern)], params.attachments, ends
+    )
     for i in range(anchors.shape[0]):
         for p in range(work.sigma.shape[0]):
             for a in range(anchors.shape[1]):

@@ -83,9 +83,10 @@ def pattern_problem(name: str, pattern: str) -> str | None:
     others = [
         n for n, e in sorted(_REGISTRY.items()) if e.patterns is None or pattern in e.patterns
     ]
+    runs_on = " or ".join(map(repr, others)) if others else "no plant registered yet"
     return (
         f"plant = {name!r}: it simulates {only} robots only so far; a {pattern} robot runs on "
-        + " or ".join(map(repr, others))
+        + runs_on
     )
 
 

@@ -66,7 +66,6 @@ class MasslessPlant:
                 float(gravity),
                 float(self.integration.step),
                 int(substeps),
-                geometry.POSE_SIZE,
             )
             self._step_work = self._work(np.zeros(0))  # the Python face's scratch
 

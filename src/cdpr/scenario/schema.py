@@ -18,7 +18,7 @@ from pydantic import Field, ValidationError, create_model, field_validator, mode
 from .. import memory
 from ..controllers.options import ControllerSection
 from ..controllers.pid import ControllerSettings, InfeasiblePolicy
-from ..geometry import pattern_of
+from ..geometry import spatial
 from ..orientation import CONVENTIONS, DEFAULT_ANGLES, Turn, from_angles
 from ..plants import option_sections
 from ..recording import Recording
@@ -194,12 +194,12 @@ class RobotSection(Section):
             )
         if not planar:
             try:
-                mass_properties(pattern_of(np.zeros((1, 3))), self.mass, self.tensor, self.com)
+                mass_properties(spatial, self.mass, self.robot_inertia, self.com)
             except ValueError as exc:
                 raise FieldProblem("inertia", self.inertia, str(exc).split(": ", 1)[-1]) from None
 
     @property
-    def tensor(self) -> float | np.ndarray:
+    def robot_inertia(self) -> float | np.ndarray:
         """The inertia as the robot takes it: J (planar) or the tensor (3, 3) [kg·m²]."""
         if self.dimension == 2:
             return self.inertia
@@ -511,12 +511,9 @@ class ScenarioBase(Section):
                     f"{tr.angles or DEFAULT_ANGLES!r} says ({', '.join(CONVENTIONS)})",
                 )
             )
-        gains = c.kp if c.kp is not None else None
-        if gains is not None and len(gains) != self.dof:
+        if c.kp is not None and len(c.kp) != self.dof:
             problems.append(
-                FieldProblem(
-                    "controller.kp", gains, f"one gain per axis: {self.dof} for this robot"
-                )
+                FieldProblem("controller.kp", c.kp, f"one gain per axis: {self.dof} for this robot")
             )
         if d == 3 and c.kind in ("compensated", "model-based"):
             problems.append(
@@ -666,10 +663,8 @@ class ScenarioBase(Section):
         r = self.robot
         k = r.scale
         com = None if r.com is None else k * np.array(r.com)
-        return Robot(
-            k * np.array(r.anchors), k * np.array(r.attachments), r.mass, r.tensor, r.suspended,
-            com,
-        )  # fmt: skip
+        points = k * np.array(r.anchors), k * np.array(r.attachments)
+        return Robot(*points, r.mass, r.robot_inertia, r.suspended, com)
 
     def make_trajectory(self) -> Trajectory:
         """The trajectory, lengths and limits multiplied by ``robot.scale``."""

@@ -109,8 +109,9 @@ def _normals_any(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 BLOCK_BYTES = TEMPORARY_BYTES
 """Bound on the temporaries of the wrenches evaluated at once [B]: the facet normals of n
-cables number K = n(n − 1)/2 + n + 1, and each wrench holds about three K × n arrays (2 081
-× 64 for 64 cables, 3.6 MB a wrench), so a long path or a large grid is taken in blocks."""
+cables in d dimensions number K = C(n, d − 1) + C(n, d − 2) + 1 (planar: n(n − 1)/2 + n + 1),
+and each wrench holds about three K × n arrays (2 081 × 64 for 64 planar cables, 3.6 MB a
+wrench), so a long path or a large grid is taken in blocks."""
 
 
 def block_size(cables: int, dof: int = 3) -> int:
@@ -120,6 +121,12 @@ def block_size(cables: int, dof: int = 3) -> int:
 
     normals = comb(cables, dof - 1) + comb(cables, dof - 2) + 1
     return max(1, BLOCK_BYTES // (8 * normals * (dof * cables + 8 * dof)))
+
+
+FACET_CABLES = 12
+"""Most cables whose 6-D margin is taken from the zonotope's facets: C(n, 5) + C(n, 4) normals
+a wrench (1 287 at 12 cables, 8 million at 64); beyond, each wrench's linear program is solved
+by HiGHS (``_margin_by_program``), as exact and slower for few cables [-]."""
 
 
 def tension_margin(W, w, lower, upper, lower_rate=1.0, upper_rate=1.0) -> Margin:
@@ -141,6 +148,8 @@ def tension_margin(W, w, lower, upper, lower_rate=1.0, upper_rate=1.0) -> Margin
         for v in (lower, upper, lower_rate, upper_rate)
     )
     count, block = int(np.prod(W.shape[:-2])), block_size(n, d)
+    if d > 3 and n > FACET_CABLES:
+        return _margin_by_program(W, w, lower, upper, alpha, beta)
     if count <= block:
         return _margin(W, w, lower, upper, alpha, beta)
     flat = [
@@ -153,6 +162,36 @@ def tension_margin(W, w, lower, upper, lower_rate=1.0, upper_rate=1.0) -> Margin
         np.concatenate([p.tensions for p in parts]).reshape(shape),
         np.concatenate([p.singular for p in parts]).reshape(W.shape[:-2]),
     )
+
+
+def _margin_by_program(W, w, lower, upper, alpha, beta) -> Margin:
+    """``tension_margin`` wrench by wrench as the linear program max s subject to W T = w,
+    lower + α s ≤ T ≤ upper − β s, by scipy's HiGHS (for many cables in 6-D:
+    ``FACET_CABLES``)."""
+    from scipy.optimize import linprog
+
+    d, n = W.shape[-2:]
+    shape = W.shape[:-2]
+    flat = [v.reshape(-1, *v.shape[len(shape) :]) for v in (W, w, lower, upper, alpha, beta)]
+    margins, tensions = np.empty(len(flat[0])), np.full((len(flat[0]), n), np.nan)
+    cost = np.zeros(n + 1)
+    cost[-1] = -1.0
+    for k, (Wk, wk, low, high, a, b) in enumerate(zip(*flat, strict=True)):
+        bounds = np.vstack(
+            [np.hstack([-np.eye(n), a[:, None]]), np.hstack([np.eye(n), b[:, None]])]
+        )
+        solved = linprog(
+            cost, A_ub=bounds, b_ub=np.concatenate([-low, high]),
+            A_eq=np.hstack([Wk, np.zeros((d, 1))]), b_eq=wk,
+            bounds=[(None, None)] * n + [(None, ((high - low) / (a + b)).min())], method="highs",
+        )  # fmt: skip
+        if solved.status == 0:
+            margins[k], tensions[k] = -solved.fun, solved.x[:n]
+        else:  # no tensions at all: W T = w has no solution (a singular pose), or unbounded
+            margins[k] = -np.inf
+    sigma = np.linalg.svd(W, compute_uv=False)
+    singular = sigma[..., d - 1] <= PARALLEL * sigma[..., 0]
+    return Margin(margins.reshape(shape), tensions.reshape(shape + (n,)), singular)
 
 
 def _margin(W, w, lower, upper, alpha, beta) -> Margin:

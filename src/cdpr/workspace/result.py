@@ -123,25 +123,37 @@ class WorkspaceResult:
     def to_netcdf(self, path: str | Path) -> Path:
         """Write the map as NetCDF-4 (h5netcdf), atomically (built in memory: a full disk is
         an ``OutputError``, see ``cdpr.atomic``)."""
-        ds = encoded(self.dataset)
-        ds.attrs["wall_time"] = self.wall_time
-        return write_bytes(path, netcdf_bytes(ds))
+        return write_map(path, self.dataset, self.wall_time)
 
     @classmethod
     def load(cls, path: str | Path) -> WorkspaceResult:
-        import xarray as xr
-
-        with xr.open_dataset(path, engine="h5netcdf") as opened:
-            ds = opened.load()
-        if ds.attrs.get("format") != FORMAT:
-            raise ValueError(f"{path}: not a cdpr workspace map (format {FORMAT} expected)")
-        return cls(decoded(ds), float(ds.attrs.pop("wall_time", float("nan"))))
+        return cls(*read_map(path, FORMAT, "a cdpr workspace map"))
 
     def plot(self, out_dir: str | Path, formats=("png", "svg"), path=None) -> list[Path]:
         """The feasible regions, the tension margin and the frequency maps (``plots``)."""
         from ..plots.workspace import plot_workspace
 
         return plot_workspace(self, Path(out_dir), formats, path)
+
+
+def write_map(path: str | Path, dataset, wall_time: float) -> Path:
+    """A map's dataset (and the time it took [s]) as NetCDF-4 (h5netcdf), atomically (built in
+    memory: a full disk is an ``OutputError``, see ``cdpr.atomic``)."""
+    ds = encoded(dataset)
+    ds.attrs["wall_time"] = wall_time
+    return write_bytes(path, netcdf_bytes(ds))
+
+
+def read_map(path: str | Path, layout: str, what: str):
+    """(dataset, wall time [s]) of a map written by ``write_map`` whose ``format`` attribute
+    is ``layout`` (a ValueError naming ``what`` else)."""
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="h5netcdf") as opened:
+        ds = opened.load()
+    if ds.attrs.get("format") != layout:
+        raise ValueError(f"{path}: not {what} (format {layout} expected)")
+    return decoded(ds), float(ds.attrs.pop("wall_time", float("nan")))
 
 
 def encoded(dataset):

@@ -158,6 +158,8 @@ def closest_cables(robot, poses: np.ndarray) -> np.ndarray:
 
 def evaluate_spatial_poses(scenario, poses: np.ndarray) -> dict:
     """Everything the spatial map stores at each pose (rows (x, y, z, q)), as arrays."""
+    from scipy.spatial.transform import Rotation
+
     from ..robot import condition_number
     from .feasibility import tension_margin
 
@@ -167,7 +169,7 @@ def evaluate_spatial_poses(scenario, poses: np.ndarray) -> dict:
     reach = robot.chord_lengths_along(poses).min(axis=1) >= SHORTEST_CHORD * span
     W = robot.structure_matrices_along(poses)
     W[~reach] = np.eye(6, robot.n_cables)
-    com = np.einsum("kab,b->ka", _rotations(poses), robot.com)  # c_w (k, 3)
+    com = Rotation.from_quat(poses[:, 3:7]).apply(np.array(robot.com))  # c_w (k, 3)
     force = np.array([0.0, 0.0, weight])
     wrench = np.column_stack([np.broadcast_to(force, (len(poses), 3)), np.cross(com, force)])
     margin = tension_margin(W, wrench, scenario.cables.f_min, scenario.cables.f_max)
@@ -178,12 +180,6 @@ def evaluate_spatial_poses(scenario, poses: np.ndarray) -> dict:
         "condition": np.where(reach, condition_number(robot, W), np.nan),
         "cable_distance": np.where(reach, closest_cables(robot, poses), np.nan),
     }
-
-
-def _rotations(poses: np.ndarray) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_quat(poses[:, 3:7]).as_matrix()
 
 
 VARIABLES = {
@@ -220,7 +216,11 @@ def spatial_workspace(
     started = time.perf_counter()
     batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
     if client is None and workers == 1:
-        parts = [evaluate_spatial_poses(scenario, batch) for batch in batches]
+        parts = []
+        for batch in batches:
+            parts.append(evaluate_spatial_poses(scenario, batch))
+            if progress:
+                progress(sum(len(p["reachable"]) for p in parts), len(poses))
     else:
         parts = _on_workers(
             scenario, batches, None, None, client, workers, progress, _evaluate_toml
@@ -311,26 +311,17 @@ class SpatialMap:
                 out[name], out[f"{name}_at"] = float("nan"), None
         return out
 
-    def to_netcdf(self, path) -> object:
+    def to_netcdf(self, path):
         """Write the map as NetCDF-4 (h5netcdf), atomically."""
-        from ..atomic import netcdf_bytes, write_bytes
-        from .result import encoded
+        from .result import write_map
 
-        ds = encoded(self.dataset)
-        ds.attrs["wall_time"] = self.wall_time
-        return write_bytes(path, netcdf_bytes(ds))
+        return write_map(path, self.dataset, self.wall_time)
 
     @classmethod
     def load(cls, path) -> SpatialMap:
-        import xarray as xr
+        from .result import read_map
 
-        from .result import decoded
-
-        with xr.open_dataset(path, engine="h5netcdf") as opened:
-            ds = opened.load()
-        if ds.attrs.get("format") != FORMAT:
-            raise ValueError(f"{path}: not a cdpr spatial workspace map ({FORMAT} expected)")
-        return cls(decoded(ds), float(ds.attrs.pop("wall_time", float("nan"))))
+        return cls(*read_map(path, FORMAT, "a cdpr spatial workspace map"))
 
     def plot(self, out_dir, formats=("png",), path=None) -> list:
         """The levels' margin maps, infeasible and interfering poses marked
