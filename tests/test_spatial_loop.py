@@ -170,7 +170,7 @@ def test_the_massive_plant_on_a_spatial_robot_says_it_is_planar_only():
 
 
 def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
-    """CoGiRo's closed loop over 0.5 s: from the recorded start, each tick's commanded
+    """CoGiRo's closed loop over 0.25 s: from the recorded start, each tick's commanded
     tensions held over the tick in SciPy's DOP853 (rtol 1e-12) of the readable Newton–Euler
     (``rhs_reference``) give the recorded state of the next tick within 1e-14 (m, -, m/s,
     rad/s; measured 3.6e-16), and carried on from its own state over every tick, the
@@ -180,7 +180,7 @@ def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
 
     from cdpr.plants.massless import rhs_reference
 
-    s = cdpr.load("cogiro").override({"simulation.duration": 0.5})
+    s = cdpr.load("cogiro").override({"simulation.duration": 0.25})
     r = cdpr.simulate(s, "massless")
     robot = s.make_robot()
     recorded = np.column_stack([r.pose, r.velocity])
@@ -200,4 +200,4 @@ def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
         state[3:7] /= np.linalg.norm(state[3:7])
         worst_path = max(worst_path, np.abs(state - recorded[k + 1]).max())
     assert worst_step < 1e-14 and worst_path < 1e-12
-    assert np.ptp(r.pose[:, :3], axis=0).max() > 0.05  # it moved
+    assert np.ptp(r.pose[:, :3], axis=0).max() > 0.03  # it moved

@@ -36,15 +36,15 @@ from pathlib import Path
 from .kernels.cache import cache_folder
 
 STAGES = (
-    (("etdrk4",), ("rk4", "controllers", "spatial")),
+    (("etdrk4", "spatial"), ("rk4", "controllers")),
     (("plant", "rest", "check"), ("model-based",)),
 )
 """The warm-up's parts, in stages of two processes run side by side (each process runs its
 parts in turn); a stage starts when the one before has cached what it needs. Stage 1: the
-massive plant's two integrators alone (ETDRK4's tick in one process; RK4's, then the
-controllers on the massless plant and a spatial robot's run and check, in the other): numba
-links a callee it finds cached instead of compiling it, and a tick of either scheme compiled
-in one process took ~21 s.
+massive plant's two integrators apart (ETDRK4's tick, then a spatial robot's run and check, in
+one process; RK4's, then the controllers on the massless plant, in the other): numba links a
+callee it finds cached instead of compiling it, and a tick of either scheme compiled in one
+process took ~21 s.
 Stage 2: the massive plant's run (with the PID), the rest (the compensated controller on the
 massive plant, the Python loop) and the pre-flight check (its replays of the model-based
 step and of another controller, its natural modes); beside them the model-based

@@ -129,3 +129,49 @@ def plot_spatial_workspace(result, out_dir, formats=("png",), path=None) -> list
 
 CLASH_MARK = {"marker": "x", "color": "tab:red", "ms": 3, "mew": 0.8}
 SINGULAR_DOT = {"marker": ".", "color": "k", "ms": 2}
+
+
+def plot_usable_volume(result, robot, out_dir, formats=("png",), path=None) -> list:
+    """A perspective view of the map: the outline of the usable region at each level (every
+    orientation wrench-feasible, no cables within the clearance) drawn at its height, the
+    anchors and the path. Beside the levels' maps, not instead of them: a perspective shows
+    how the region narrows with height, not distances."""
+    from matplotlib import colormaps
+    from matplotlib.lines import Line2D
+
+    from .style import figure, save, styled
+
+    ds = result.dataset
+    step = float(ds.attrs["step"])
+    # padded with unusable poses a step outside the grid, so that each outline closes
+    usable = np.pad(result.usable.values.astype(float), ((0, 0), (1, 1), (1, 1)))
+    xs = np.concatenate([[ds.x.values[0] - step], ds.x.values, [ds.x.values[-1] + step]])
+    ys = np.concatenate([[ds.y.values[0] - step], ds.y.values, [ds.y.values[-1] + step]])
+    x, y = np.meshgrid(xs, ys)
+    levels = ds.z.values
+    shades = colormaps["viridis"](np.linspace(0.0, 0.9, len(levels)))
+    with styled():
+        fig = figure(figsize=(7.0, 5.6))
+        ax = fig.add_subplot(projection="3d")
+        for k, z in enumerate(levels):
+            if usable[k].any():
+                ax.contourf(x, y, usable[k], levels=[0.5, 1.5], offset=z, colors=[shades[k]],
+                            alpha=0.3)  # fmt: skip
+                ax.contour(x, y, usable[k], levels=[0.5], offset=z, colors=[shades[k]])
+        ax.scatter(*robot.anchors.T, color="k", marker="s", s=10, depthshade=False)
+        if path is not None:
+            ax.plot(*path.T, color="k", lw=0.8, ls="--")
+        ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+        span = np.ptp(robot.anchors, axis=0)
+        ax.set_box_aspect(np.maximum(span / span.max(), 0.4))  # heights kept readable
+        ax.set_zlim(min(robot.anchors[:, 2].min(), levels.min()), robot.anchors[:, 2].max())
+        handles = [
+            Line2D([], [], color=shades[k], label=f"usable at z = {z:g} m")
+            for k, z in enumerate(levels)
+        ]
+        handles.append(Line2D([], [], ls="none", marker="s", color="k", ms=3, label="anchors"))
+        if path is not None:
+            handles.append(Line2D([], [], color="k", lw=0.8, ls="--", label="path"))
+        fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=7, frameon=False)
+        ax.set_title(f"{ds.attrs['title']}: where every orientation is usable", fontsize=9)
+        return save(fig, Path(out_dir) / "workspace-volume", formats)

@@ -324,10 +324,15 @@ class SpatialMap:
         return cls(*read_map(path, FORMAT, "a cdpr spatial workspace map"))
 
     def plot(self, out_dir, formats=("png",), path=None) -> list:
-        """The levels' margin maps, infeasible and interfering poses marked
-        (``plots.spatial``); ``path`` (k, 3) [m] drawn if given."""
+        """The levels' margin maps, infeasible and interfering poses marked, and a
+        perspective of the usable region's outlines (``plots.spatial``); ``path`` (k, 3) [m]
+        drawn if given."""
         from pathlib import Path
 
-        from ..plots.spatial import plot_spatial_workspace
+        from ..plots.spatial import plot_spatial_workspace, plot_usable_volume
+        from ..scenario import from_toml
 
-        return plot_spatial_workspace(self, Path(out_dir), formats, path)
+        robot = from_toml(self.dataset.attrs["scenario"], "map").make_robot()
+        return plot_spatial_workspace(self, Path(out_dir), formats, path) + plot_usable_volume(
+            self, robot, Path(out_dir), formats, path
+        )
