@@ -201,3 +201,16 @@ def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
         worst_path = max(worst_path, np.abs(state - recorded[k + 1]).max())
     assert worst_step < 1e-14 and worst_path < 1e-12
     assert np.ptp(r.pose[:, :3], axis=0).max() > 0.02  # it moved 2.6 cm
+
+
+def test_a_spatial_sweep_compares_the_plants_that_simulate_it():
+    """The default comparison group on a spatial robot is its massless plant; the massive
+    plant named on its own is refused in one line."""
+    from cdpr.sweep.grammar import SweepError, make_spec
+
+    base = cdpr.load("cogiro")
+    vary = {"controller.natural_frequency": [5.0, 10.0]}
+    assert make_spec(base, vary).plants == ("massless",)
+    with pytest.raises(SweepError, match="simulates planar robots only so far"):
+        make_spec(base, vary, "massive")
+    assert make_spec(cdpr.load("paper-case1"), vary).plants == ("massless", "massive")

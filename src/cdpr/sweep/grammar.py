@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..plants import DEFAULT_COMPARISON, choices, expand
+from ..plants import DEFAULT_COMPARISON, choices, expand, pattern_problem
 from ..scenario import Scenario, ScenarioError, parse_assignment
 
 
@@ -215,6 +215,24 @@ class SweepSpec:
         self._code.clear()
 
 
+def _for_pattern(plants: tuple[str, ...], shown: str, scenario) -> tuple[str, ...]:
+    """The plants that simulate the scenario's motion pattern: a group's others are left out
+    (``both`` on a spatial robot is its massless plant); a plant named on its own that does
+    not is a SweepError saying so."""
+    pattern = "planar" if scenario.robot.dimension == 2 else "spatial"
+    named = {p.strip() for p in shown.split(",")}
+    kept = []
+    for name in plants:
+        problem = pattern_problem(name, pattern)
+        if problem is None:
+            kept.append(name)
+        elif name in named:
+            raise SweepError(f"--{problem}")
+    if not kept:
+        raise SweepError(f"--plant = {shown!r}: no plant of it simulates a {pattern} robot")
+    return tuple(kept)
+
+
 def make_spec(
     scenario: Scenario,
     vary: dict[str, Sequence[Any]] | Sequence[Axis],
@@ -233,13 +251,14 @@ def make_spec(
     for a in axes:
         if not a.values:
             raise SweepError(f"--vary {a.key}: no values")
+    shown = plant if isinstance(plant, str) else ",".join(plant)
     try:
-        plants = expand(plant) if isinstance(plant, str) else tuple(expand(",".join(plant)))
+        plants = expand(shown)
     except ValueError:
-        shown = plant if isinstance(plant, str) else ",".join(plant)
         raise SweepError(
             f"--plant = {shown!r}: choose one of {', '.join(choices())} (or a list: a,b)"
         ) from None
+    plants = _for_pattern(plants, shown, scenario)
     spec = SweepSpec(scenario, axes, plants)
     spec.validate()
     return spec
