@@ -656,7 +656,7 @@ def run(
         except ValueError as exc:
             raise BadInput(f"--{exc}") from None
         for name in plants:
-            problem = pattern_problem(name, resolved.make_robot().pattern.NAME)
+            problem = pattern_problem(name, resolved.pattern.NAME)
             if problem is not None:
                 raise BadInput(f"--{problem}")
         if exaggeration is not None and not (np.isfinite(exaggeration) and exaggeration > 0):

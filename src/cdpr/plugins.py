@@ -1,6 +1,7 @@
 """Checks of what a user hands cdpr's plug-in registries (``plants.register``,
 ``controllers.register``): one-line ``PluginArgumentError`` naming the field, its value and
-what is allowed. ``CompiledController`` checks its own arguments (``controllers.base``)."""
+what is allowed; the motion patterns a plug-in serves (``patterns``, ``serves``).
+``CompiledController`` checks its own arguments (``controllers.base``)."""
 
 from __future__ import annotations
 
@@ -37,3 +38,25 @@ def text_or_none(who: str, field: str, value) -> str | None:
     if value is not None and not isinstance(value, str):
         raise PluginArgumentError(f"{who}: {field} = {shown(value)}: give text or None")
     return value
+
+
+def patterns(who: str, value) -> tuple[str, ...] | None:
+    """The motion patterns a plug-in declares (``cdpr.geometry.PATTERNS``): None for every
+    one, else a non-empty tuple of their names."""
+    from .geometry import PATTERNS
+
+    if value is not None and (
+        not isinstance(value, tuple)
+        or not value
+        or not all(isinstance(p, str) and p in PATTERNS for p in value)
+    ):
+        raise PluginArgumentError(
+            f"{who}: patterns = {shown(value)}: give a tuple of motion patterns "
+            f"({', '.join(map(repr, PATTERNS))}) or None for every one"
+        )
+    return value
+
+
+def serves(declared: tuple[str, ...] | None, pattern: str) -> bool:
+    """Whether a plug-in that declared ``declared`` (``patterns``) serves ``pattern``."""
+    return declared is None or pattern in declared

@@ -186,7 +186,7 @@ def _run_scenario(text: str, plants: Sequence[str], later: bool = False) -> None
     scenario = from_toml(text).override(SHORT)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        if pattern_name(scenario) == "planar":  # the check's massive rows: planar only
+        if scenario.pattern.NAME == "planar":  # the check's massive rows: planar only
             massive = make_plant(scenario, "massive")
             model, pose = massive.model, scenario.make_trajectory()(0.0)[0]
             modes = np.zeros((model.n, model.m, 2))
@@ -200,7 +200,7 @@ def _run_scenario(text: str, plants: Sequence[str], later: bool = False) -> None
                 simulate(scenario, plant)
             except SimulationError:  # a run that fails may have compiled nothing: no stamp
                 continue
-            _stamp([scenario.controller.kind], [plant], pattern_name(scenario))
+            _stamp([scenario.controller.kind], [plant], scenario.pattern.NAME)
         print("ready", flush=True)
         if later:  # the caller may be gone before this ends: its own session, no stdout
             with contextlib.suppress(OSError):  # already a session's leader: as it is
@@ -270,11 +270,6 @@ def compiled_already(kind: str, plants: Sequence[str], pattern: str = "planar") 
         return False
 
 
-def pattern_name(scenario) -> str:
-    """The name of the motion pattern of ``scenario``'s robot."""
-    return "planar" if scenario.robot.dimension == 2 else "spatial"
-
-
 def _start(
     arguments: list[str], piped: bool = False, report: bool = False, ready: bool = False
 ) -> subprocess.Popen:
@@ -317,7 +312,7 @@ class AheadOfTime:
         kind = scenario.controller.kind
         if is_user_kind(kind) or not side_by_side():
             return
-        pattern = pattern_name(scenario)
+        pattern = scenario.pattern.NAME
         needed = [] if compiled_already(kind, plants, pattern) else list(plants)
         self.later = pattern == "planar" and not has_entries(model_based_step)
         if not (needed or self.later):

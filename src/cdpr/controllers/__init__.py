@@ -24,22 +24,43 @@ from .base import (
 
 ControllerFactory = Callable[..., Controller]
 _REGISTRY: dict[str, ControllerFactory] = {}
+_PATTERNS: dict[str, tuple[str, ...] | None] = {}
+"""Kind → the motion patterns it controls (None: every one)."""
 
 
-def register(kind: str, factory: ControllerFactory) -> None:
-    """Make ``factory(scenario, robot, trajectory)`` available as ``controller.kind`` (both
-    checked: ``cdpr.plugins``, one-line ``PluginArgumentError``)."""
+def register(
+    kind: str, factory: ControllerFactory, patterns: tuple[str, ...] | None = None
+) -> None:
+    """Make ``factory(scenario, robot, trajectory)`` available as ``controller.kind`` for
+    robots of the motion ``patterns`` (None: every one); each checked (``cdpr.plugins``,
+    one-line ``PluginArgumentError``)."""
     from .. import plugins
 
-    plugins.label("controllers.register", "kind", kind)
-    plugins.function(
-        "controllers.register", "factory", factory, "(scenario, robot, trajectory) -> Controller"
-    )
+    who = "controllers.register"
+    plugins.label(who, "kind", kind)
+    plugins.function(who, "factory", factory, "(scenario, robot, trajectory) -> Controller")
+    _PATTERNS[kind] = plugins.patterns(who, patterns)
     _REGISTRY[kind] = factory
 
 
 def controller_kinds() -> list[str]:
     return sorted(_REGISTRY)
+
+
+def pattern_problem(kind: str, pattern: str) -> str | None:
+    """Why the registered ``kind`` cannot control a robot of the motion pattern ``pattern``;
+    None if it can (or is not registered)."""
+    from ..plugins import serves
+
+    declared = _PATTERNS.get(kind)
+    if serves(declared, pattern):
+        return None
+    others = [k for k in controller_kinds() if serves(_PATTERNS[k], pattern)]
+    kinds = " or ".join(f'"{k}"' for k in others) if others else "none of cdpr's"
+    return (
+        f"the {kind} controller is {' and '.join(declared)} only so far; a {pattern} robot "
+        f"runs kind = {kinds} (or a controller of your own)"
+    )
 
 
 def make_controller(scenario, robot=None, trajectory=None) -> Controller:
@@ -53,8 +74,8 @@ def make_controller(scenario, robot=None, trajectory=None) -> Controller:
 
 
 register("pid", pid.make)
-register("compensated", compensated.make)
-register("model-based", model_based.make)
+register("compensated", compensated.make, ("planar",))  # they compensate massive cables,
+register("model-based", model_based.make, ("planar",))  # which are planar only so far
 
 __all__ = [
     "Command",
@@ -66,5 +87,6 @@ __all__ = [
     "StepInputError",
     "controller_kinds",
     "make_controller",
+    "pattern_problem",
     "register",
 ]

@@ -51,7 +51,6 @@ def register(
     ``patterns`` the motion patterns it simulates (None: every one). Each argument is checked
     (``cdpr.plugins``: one-line ``PluginArgumentError``)."""
     from .. import plugins
-    from ..geometry import PATTERNS
 
     who = "plants.register"
     plugins.label(who, "name", name)
@@ -63,26 +62,20 @@ def register(
         )
     plugins.text_or_none(who, "label", label)
     plugins.text_or_none(who, "color", color)
-    if patterns is not None and (
-        not isinstance(patterns, tuple) or not set(patterns) <= set(PATTERNS) or not patterns
-    ):
-        raise plugins.PluginArgumentError(
-            f"{who}: patterns = {plugins.shown(patterns)}: give a tuple of motion patterns "
-            f"({', '.join(map(repr, PATTERNS))}) or None for every one"
-        )
+    plugins.patterns(who, patterns)
     _REGISTRY[name] = Entry(factory, options, label or name, color, patterns)
 
 
 def pattern_problem(name: str, pattern: str) -> str | None:
     """Why plant ``name`` cannot simulate a robot of the motion pattern ``pattern``; None if
     it can (or is not registered: ``expand`` says so)."""
+    from ..plugins import serves
+
     entry = _REGISTRY.get(name)
-    if entry is None or entry.patterns is None or pattern in entry.patterns:
+    if entry is None or serves(entry.patterns, pattern):
         return None
     only = " and ".join(entry.patterns)
-    others = [
-        n for n, e in sorted(_REGISTRY.items()) if e.patterns is None or pattern in e.patterns
-    ]
+    others = [n for n, e in sorted(_REGISTRY.items()) if serves(e.patterns, pattern)]
     runs_on = " or ".join(map(repr, others)) if others else "no plant registered yet"
     return (
         f"plant = {name!r}: it simulates {only} robots only so far; a {pattern} robot runs on "

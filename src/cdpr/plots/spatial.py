@@ -68,19 +68,17 @@ def plot_orientation_errors(results: Mapping, ax, own) -> None:
     ax.legend(loc="best", fontsize=8)
 
 
-def plot_spatial_workspace(result, out_dir, formats=("png",), path=None) -> list:
+def plot_spatial_workspace(result, robot, out_dir, formats=("png",), path=None) -> list:
     """A spatial map's levels side by side, seen from above: the smallest tension margin
     over the orientations where every one is feasible (colour), the poses infeasible
     (white), interfering (red ×) or singular (black dot); the anchors and, where given, the
     path's positions within half a level spacing."""
     from matplotlib.lines import Line2D
 
-    from ..scenario import from_toml
     from .style import figure, save, styled
     from .workspace import _edges
 
     ds = result.dataset
-    robot = from_toml(ds.attrs["scenario"], "map").make_robot()
     levels = ds.z.values
     spacing = np.diff(levels).min() if levels.size > 1 else np.inf
     margin = ds.margin_massless.where(ds.feasible_massless.all("orientation"))

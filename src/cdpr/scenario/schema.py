@@ -16,9 +16,10 @@ import numpy as np
 from pydantic import Field, ValidationError, create_model, field_validator, model_validator
 
 from .. import memory
+from ..controllers import pattern_problem as controller_pattern_problem
 from ..controllers.options import ControllerSection
 from ..controllers.pid import ControllerSettings, InfeasiblePolicy
-from ..geometry import spatial
+from ..geometry import pattern_by_dimension, spatial
 from ..orientation import CONVENTIONS, DEFAULT_ANGLES, Turn, from_angles
 from ..plants import option_sections
 from ..recording import Recording
@@ -466,9 +467,14 @@ class ScenarioBase(Section):
     simulation: SimulationSection = SimulationSection()
 
     @property
+    def pattern(self):
+        """The robot's motion pattern (``cdpr.geometry``), found by its points."""
+        return pattern_by_dimension(self.robot.dimension)
+
+    @property
     def dof(self) -> int:
         """The robot's degrees of freedom: 3 (planar) or 6 (spatial) [-]."""
-        return 3 if self.robot.dimension == 2 else 6
+        return self.pattern.DOF
 
     def _pattern_problems(self) -> list[FieldProblem]:
         """The keys whose form does not fit the robot's motion pattern (points with other
@@ -515,15 +521,9 @@ class ScenarioBase(Section):
             problems.append(
                 FieldProblem("controller.kp", c.kp, f"one gain per axis: {self.dof} for this robot")
             )
-        if d == 3 and c.kind in ("compensated", "model-based"):
-            problems.append(
-                FieldProblem(
-                    "controller.kind",
-                    c.kind,
-                    "compensates massive cables, which are planar only so far; a spatial "
-                    'robot runs kind = "pid" (or a controller of your own)',
-                )
-            )
+        refused = controller_pattern_problem(c.kind, self.pattern.NAME)
+        if refused is not None:
+            problems.append(FieldProblem("controller.kind", c.kind, refused))
         return problems
 
     @model_validator(mode="after")

@@ -219,7 +219,7 @@ def _for_pattern(plants: tuple[str, ...], shown: str, scenario) -> tuple[str, ..
     """The plants that simulate the scenario's motion pattern: a group's others are left out
     (``both`` on a spatial robot is its massless plant); a plant named on its own that does
     not is a SweepError saying so."""
-    pattern = "planar" if scenario.robot.dimension == 2 else "spatial"
+    pattern = scenario.pattern.NAME
     named = {p.strip() for p in shown.split(",")}
     kept = []
     for name in plants:

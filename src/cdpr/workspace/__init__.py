@@ -58,23 +58,40 @@ def workspace(
 
     check_workers(workers)
     grid = make_grid(scenario.make_robot(), step, orientation, region)  # checked first
-    poses = grid.poses()
     started = time.perf_counter()
-    batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
-    if client is None and workers == 1:
-        parts = []
-        for batch in batches:
-            parts.append(evaluate_poses(scenario, batch, statics_modes, frequencies))
-            if progress:
-                progress(sum(len(p["margin_massless"]) for p in parts), len(poses))
-    else:
-        parts = _on_workers(
-            scenario, batches, statics_modes, frequencies, client, workers, progress
-        )
-    values = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+
+    def local(batch):
+        return evaluate_poses(scenario, batch, statics_modes, frequencies)
+
+    values = evaluated(
+        scenario, grid.poses(), local, client, workers, progress, statics_modes, frequencies
+    )
     return WorkspaceResult.assemble(
         scenario, grid, values, grid.step, statics_modes, time.perf_counter() - started
     )
+
+
+def evaluated(
+    scenario, poses, local, client, workers, progress,
+    statics_modes=None, frequencies=None, remote=None,
+) -> dict:  # fmt: skip
+    """What a map stores at each of ``poses``, concatenated over batches of ``BATCH``:
+    ``local(batch)`` on each in this process (``workers`` 1, no ``client``), else
+    ``remote(toml, batch, statics_modes, frequencies)`` on workers (``_on_workers``;
+    default: the planar map's)."""
+    batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
+    if client is None and workers == 1:
+        parts, done = [], 0
+        for batch in batches:
+            parts.append(local(batch))
+            done += len(batch)
+            if progress:
+                progress(done, len(poses))
+    else:
+        parts = _on_workers(
+            scenario, batches, statics_modes, frequencies, client, workers, progress, remote
+        )
+    return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
 
 
 def _on_workers(

@@ -209,23 +209,17 @@ def spatial_workspace(
 
     import xarray as xr
 
-    from . import BATCH, _on_workers
+    from . import evaluated
 
     grid = spatial_grid(scenario.make_robot(), step, levels, rpy_deg)
-    poses = grid.poses()
     started = time.perf_counter()
-    batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
-    if client is None and workers == 1:
-        parts = []
-        for batch in batches:
-            parts.append(evaluate_spatial_poses(scenario, batch))
-            if progress:
-                progress(sum(len(p["reachable"]) for p in parts), len(poses))
-    else:
-        parts = _on_workers(
-            scenario, batches, None, None, client, workers, progress, _evaluate_toml
-        )
-    values = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+
+    def local(batch):
+        return evaluate_spatial_poses(scenario, batch)
+
+    values = evaluated(
+        scenario, grid.poses(), local, client, workers, progress, remote=_evaluate_toml
+    )
     values["feasible_massless"] = (values["margin_massless"] >= 0) & ~values["singular"]
     values["interference"] = values["cable_distance"] < CLEARANCE
     dims = ("orientation", "z", "y", "x")
@@ -333,6 +327,6 @@ class SpatialMap:
         from ..scenario import from_toml
 
         robot = from_toml(self.dataset.attrs["scenario"], "map").make_robot()
-        return plot_spatial_workspace(self, Path(out_dir), formats, path) + plot_usable_volume(
+        return plot_spatial_workspace(
             self, robot, Path(out_dir), formats, path
-        )
+        ) + plot_usable_volume(self, robot, Path(out_dir), formats, path)
