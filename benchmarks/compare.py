@@ -8,7 +8,7 @@ shared machine hit both alike); each subprocess times every case several times (
 few runs of the controller loop, set-up excluded, from the result's ``wall_time``). Printed:
 per case the median wall time of each version and the median and range of the ratio
 baseline / this (above 1: this version is faster). Uses only the public API, so any two
-versions can be compared.
+versions can be compared; a case a version cannot load (a robot it does not have) is left out.
 """
 
 from __future__ import annotations
@@ -33,6 +33,8 @@ CASES = [
     ("paper-case1", "massive", {"controller.kind": "compensated"}),
     ("paper-case1", "massive", {"controller.kind": "model-based"}),
     ("paper-case2", "massive", {"controller.kind": "model-based"}),
+    ("cogiro", "massless", {}),
+    ("ipanema3", "massless", {}),
 ]
 PROBE = """
 import json, sys, warnings
@@ -41,7 +43,11 @@ warnings.simplefilter("ignore")
 cases, repeats = json.loads(sys.argv[1]), int(sys.argv[2])
 out = []
 for case, plant, changes in cases:
-    s = cdpr.load(case).override(changes)
+    try:
+        s = cdpr.load(case).override(changes)
+    except cdpr.ScenarioError:  # a version without this built-in robot
+        out.append(None)
+        continue
     cdpr.simulate(s, plant)  # compile or load the kernels
     out.append(min(cdpr.simulate(s, plant).metadata["wall_time"] for _ in range(repeats)))
 print(json.dumps(out))
@@ -73,7 +79,7 @@ def main() -> None:
     for _ in range(args.rounds):
         base.append(measure(args.baseline.resolve(), args.repeats))
         new.append(measure(this, args.repeats))
-    base, new = np.array(base), np.array(new)
+    base, new = np.array(base, dtype=float), np.array(new, dtype=float)  # None: NaN
     ratio = base / new
     lines = [
         SECTION,
@@ -88,6 +94,8 @@ def main() -> None:
         "|---|---|---|---|---|---|---|",
     ]
     for k, (case, plant, changes) in enumerate(CASES):
+        if np.isnan(ratio[:, k]).any():
+            continue
         options = ", ".join(f"{key} = {v}" for key, v in changes.items()) or "defaults"
         lines.append(
             f"| {case} | {plant} | {options} | {1e3 * np.median(base[:, k]):.2f} | "

@@ -68,6 +68,20 @@ class Turn:
         """φ [rad]: the angle turned."""
         return float(np.linalg.norm(self.rotation_vector))
 
+    def _turned(self, fraction: np.ndarray, out: np.ndarray) -> None:
+        """exp(λ φ [k]×) R_0 as quaternions into out (..., 4): (k sin(λφ/2), cos(λφ/2)) ⊗ q_0,
+        written out entry by entry (scipy's ``Rotation`` on a loop's chunk of samples cost
+        half the spatial loop's tick; a test holds it to scipy's ``Slerp``)."""
+        half = 0.5 * self.angle * fraction
+        sine, cosine = np.sin(half), np.cos(half)
+        kx, ky, kz = self.rotation_vector / self.angle
+        qx, qy, qz, qw = self._start.as_quat()
+        # (p_v, p_w) ⊗ (q_v, q_w) = (p_w q_v + q_w p_v + p_v × q_v, p_w q_w − p_v · q_v)
+        out[..., 0] = cosine * qx + sine * (qw * kx + ky * qz - kz * qy)
+        out[..., 1] = cosine * qy + sine * (qw * ky + kz * qx - kx * qz)
+        out[..., 2] = cosine * qz + sine * (qw * kz + kx * qy - ky * qx)
+        out[..., 3] = cosine * qw - sine * (kx * qx + ky * qy + kz * qz)
+
     def fill(self, fraction, rate, acceleration, out: np.ndarray) -> None:
         """Orientation references at path shares ``fraction`` λ [-] and their rates λ̇ [1/s],
         λ̈ [1/s²] into out (..., 3, 4): [..., 0, :] the quaternion (x, y, z, w), [..., 1, :3]
@@ -75,10 +89,14 @@ class Turn:
         phi = self.rotation_vector
         fraction = np.asarray(fraction, dtype=float)
         if self.angle == 0.0:
-            out[..., 0, :] = self._start.as_quat()
-        else:
-            turned = Rotation.from_rotvec(fraction.reshape(-1, 1) * phi) * self._start
-            out[..., 0, :] = turned.as_quat().reshape(fraction.shape + (4,))
-        out[..., 1, :3] = np.asarray(rate, dtype=float)[..., None] * phi
-        out[..., 2, :3] = np.asarray(acceleration, dtype=float)[..., None] * phi
+            quaternion = self._start.as_quat()
+            for axis in range(4):  # one long loop per entry: numpy is slow on rows of 4
+                out[..., 0, axis] = quaternion[axis]
+            out[..., 1:, :] = 0.0
+            return
+        self._turned(fraction, out[..., 0, :])
+        rate, acceleration = np.asarray(rate, dtype=float), np.asarray(acceleration, dtype=float)
+        for axis in range(3):
+            np.multiply(rate, phi[axis], out=out[..., 1, axis])
+            np.multiply(acceleration, phi[axis], out=out[..., 2, axis])
         out[..., 1:, 3] = 0.0

@@ -203,11 +203,18 @@ class CirclePath:
 
     def evaluate_into(self, s, v, a, out: np.ndarray) -> None:
         """``evaluate`` written into out (..., 3, d): rows position, velocity, acceleration."""
-        if self.dimension == 3:
+        if self.dimension == 3:  # each row = its two in-plane coordinates on (e_1, e_2)
             local = np.empty(np.shape(s) + (3, 2))
             self._in_plane(s, v, a, local, (0.0, 0.0))
-            out[...] = local @ self.basis
-            out[..., 0, :] += np.asarray(self.center, dtype=float)
+            (e1, e2), center = self.basis, self.center
+            for row in range(3):  # long loops over the samples: numpy is slow on rows of 3
+                first, second = local[..., row, 0], local[..., row, 1]
+                for axis in range(3):
+                    column = out[..., row, axis]
+                    np.multiply(first, e1[axis], out=column)
+                    column += second * e2[axis]
+                    if row == 0:
+                        column += center[axis]
             return
         self._in_plane(s, v, a, out, self.center)
 

@@ -119,7 +119,7 @@ class DistributionWork(NamedTuple):
 
     free: np.ndarray  # (n,) bool
     gram: np.ndarray  # (d, d): W_f W_fᵀ
-    factor: np.ndarray  # (d, d): its Cholesky factor, lower
+    factor: np.ndarray  # (d, d): its L D Lᵀ factors (``_ldl_solve``)
     left: np.ndarray  # (d,): the wrench left to the free cables
     solution: np.ndarray  # (d,)
 
@@ -133,10 +133,12 @@ def distribution_work(n: int, dof: int) -> DistributionWork:
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy", inline="always", **NO_REFCOUNTS)
-def _cholesky_solve(gram, factor, rhs, x, d) -> bool:
-    """Solve the symmetric d×d system gram x = rhs by Cholesky (``factor`` its lower
-    factor); False when gram is singular: det ≤ SINGULAR · (trace/d)^d, as ``_solve3``.
-    Inlined, so that a caller's constant d unrolls its loops."""
+def _ldl_solve(gram, factor, rhs, x, d) -> bool:
+    """Solve the symmetric d×d system gram x = rhs by gram = L D Lᵀ (L unit lower); False
+    when gram is singular: det = Π D ≤ SINGULAR · (trace/d)^d, as ``_solve3``. ``factor``
+    holds L_ba D_a below its diagonal and 1/D_a on it: no square root and one division per
+    column on the factorisation's dependent chain (measured: the 6-DOF ICF a third faster
+    than by Cholesky). Inlined, so that a caller's constant d unrolls its loops."""
     trace = 0.0
     for a in range(d):
         trace += gram[a, a]
@@ -145,28 +147,30 @@ def _cholesky_solve(gram, factor, rhs, x, d) -> bool:
     for a in range(d):
         diagonal = gram[a, a]
         for k in range(a):
-            diagonal -= factor[a, k] * factor[a, k]
+            diagonal -= factor[a, k] * factor[a, k] * factor[k, k]
         if not diagonal > 0.0:
             return False
         det *= diagonal
-        factor[a, a] = np.sqrt(diagonal)
+        factor[a, a] = 1.0 / diagonal
         for b in range(a + 1, d):
             value = gram[a, b]
             for k in range(a):
-                value -= factor[b, k] * factor[a, k]
-            factor[b, a] = value / factor[a, a]
+                value -= factor[b, k] * factor[a, k] * factor[k, k]
+            factor[b, a] = value
     if not det > SINGULAR * trace**d:
         return False
-    for a in range(d):  # L y = rhs
+    for a in range(d):  # L y = rhs, with L_ak = factor[a, k] / D_k
         value = rhs[a]
         for k in range(a):
-            value -= factor[a, k] * x[k]
-        x[a] = value / factor[a, a]
-    for a in range(d - 1, -1, -1):  # Lᵀ x = y
+            value -= factor[a, k] * factor[k, k] * x[k]
+        x[a] = value
+    for a in range(d):  # D z = y
+        x[a] *= factor[a, a]
+    for a in range(d - 1, -1, -1):  # Lᵀ x = z
         value = x[a]
         for k in range(a + 1, d):
-            value -= factor[k, a] * x[k]
-        x[a] = value / factor[a, a]
+            value -= factor[k, a] * factor[a, a] * x[k]
+        x[a] = value
     return True
 
 
@@ -175,7 +179,7 @@ def improved_closed_form_any(W, w, f_min, f_max, forces, work):
     """Pott's ICF for a wrench of any size d = W.shape[0] (the spatial pattern's 6): the
     forces [N] into ``forces``; True when feasible (W T = w within the limits). The same
     steps as ``improved_closed_form`` (its 3×3 solve unrolled for the plane), with W_f W_fᵀ
-    solved by Cholesky (``icf_rows``: the same with d a constant of the caller)."""
+    solved by L D Lᵀ (``icf_rows``: the same with d a constant of the caller)."""
     return icf_rows(W, w, f_min, f_max, forces, work, W.shape[0])
 
 
@@ -194,17 +198,19 @@ def icf_rows(W, w, f_min, f_max, forces, work, d):
         left[a] = w[a]
     remaining = n
     while True:
-        for a in range(d):
-            x[a] = left[a]  # r − W_f f_m, built below
-            for b in range(d):
-                gram[a, b] = 0.0
-        for j in range(n):
-            if free[j]:
-                for a in range(d):
-                    x[a] -= W[a, j] * f_mean
-                    for b in range(a, d):
-                        gram[a, b] += W[a, j] * W[b, j]
-        if not _cholesky_solve(gram, work.factor, x, x, d):
+        for a in range(d):  # r − W_f f_m and W_f W_fᵀ, each entry summed along W's rows
+            total = 0.0
+            for j in range(n):
+                if free[j]:
+                    total += W[a, j]
+            x[a] = left[a] - f_mean * total
+            for b in range(a, d):
+                product = 0.0
+                for j in range(n):
+                    if free[j]:
+                        product += W[a, j] * W[b, j]
+                gram[a, b] = product
+        if not _ldl_solve(gram, work.factor, x, x, d):
             for j in range(n):
                 if free[j]:
                     forces[j] = min(max(f_mean, f_min), f_max)

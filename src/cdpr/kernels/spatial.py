@@ -198,7 +198,7 @@ def normalise(pose):
 
 @njit(cache=True, error_model="numpy", **NO_REFCOUNTS)
 def distribute(W, w, f_min, f_max, forces, work):
-    """Pott's ICF for the 6-DOF wrench (Cholesky) into forces; True when feasible."""
+    """Pott's ICF for the 6-DOF wrench (L D Lᵀ) into forces; True when feasible."""
     return icf_rows(W, w, f_min, f_max, forces, work, DOF)
 
 
