@@ -110,7 +110,8 @@ def assert_changes_applied(args: list[str], scenario) -> None:
 
 def keeps_its_promise(args: list[str], folder: Path, stdout: str) -> None:
     """What the README says a command does, found in what it printed and wrote: a run's result
-    files for each plant (their stored scenario with the command's --set applied) and figures;
+    files for each plant (their stored scenario with the command's --set applied), figures
+    and, with --animate, animations;
     the scenarios listed; a shown scenario that loads as the one named; a validated file
     named; a check's findings; a workspace map; a sweep's table with a row per point and
     plant."""
@@ -125,6 +126,7 @@ def keeps_its_promise(args: list[str], folder: Path, stdout: str) -> None:
             result = package.Result.load(out / f"{name}.nc")
             assert result.metadata["plant"] == name
             assert plant == "both" or (out / f"{name}-path.png").is_file()
+            assert ("--animate" in args) == (out / f"{name}-animation.gif").is_file()
             assert_changes_applied(args, result._stored_scenario())
             controller = option(args, "--controller")
             if controller is not None:

@@ -627,6 +627,13 @@ def run(
     check: Annotated[
         bool, typer.Option(help="Pre-flight check of the plan first (as cdpr check).")
     ] = True,
+    animate: Annotated[
+        bool,
+        typer.Option(
+            help="Also write an animation of each run (PLANT-animation.gif, its sag "
+            "×--exaggeration) from the recorded cable shapes."
+        ),
+    ] = False,
 ) -> None:
     """Simulate a scenario: write the result (NetCDF, CSV), figures, and print a summary."""
     from .controllers.user import kind_of
@@ -726,6 +733,8 @@ def run(
         else:
             (only,) = drawn.values()
             plot_result(only, target, exaggeration=exaggeration)
+    if animate:
+        write_animations(drawn, target, exaggeration)
     if drawn:
         title = f"{resolved.name} ({resolved.duration:.3f} s simulated)"
         out.print(summary_table(drawn, title, failures))
@@ -747,6 +756,20 @@ def run(
                 f"{target / f'{name}.nc'})",
             )
         raise typer.Exit(EXIT_SIMULATION_FAILED)
+
+
+def write_animations(results: dict, target: Path, exaggeration: float | None) -> None:
+    """Each run's animation as PLANT-animation.gif in ``target``; a run too short to animate
+    is said in one line."""
+    from .plots.animation import animate
+    from .plots.style import styled
+
+    with styled():
+        for name, result in results.items():
+            try:
+                animate(result, target / f"{name}-animation.gif", exaggeration=exaggeration)
+            except ValueError as exc:
+                labelled(err, f"{name}:", "yellow", f"no animation: {exc}")
 
 
 def check_fits(scenario, alternative: str = "") -> None:

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..plants import style as registered_style
+from ..plots.animation import EE_PATH, blitted_frames, write_gif
 from ..plots.results import (
     cable_key,
     draw_shapes,
@@ -40,8 +41,6 @@ PRINTED = {
 }
 """Font sizes [pt] and marker size of the paper's figures, at ``WIDTH``."""
 KEY_SIZE = PRINTED["legend.fontsize"]
-EE_PATH = "k"
-"""Colour of the animation's EE path: no cable's (the cables take the tab10 colours)."""
 
 
 def _style(plant: str) -> dict:
@@ -304,8 +303,6 @@ def animation(
 ) -> Path:
     """GIF of the robot with its sagging cables (deviation from the chord exaggerated),
     ``size`` inches × ``dpi`` wide (900 px by default)."""
-    from ..atomic import atomic_write
-
     r = rep.named(case, "massive").result
     anchors = r.anchors
     ee = np.array(r.metadata["attachments"])
@@ -361,46 +358,7 @@ def animation(
     # lies under the path, the marks over the cables): redrawn with it, in the same order
     drawing = [frame, reference, *lines, trace, body, marks, stamp]
     images = blitted_frames(fig, drawing, draw, frames)
-    target = out / f"animation-{case}.gif"
-    atomic_write(
-        target,
-        lambda tmp: images[0].save(
-            tmp,
-            format="GIF",
-            save_all=True,
-            append_images=images[1:],
-            duration=int(1000 / fps),
-            loop=0,
-        ),
-    )
-    return target
-
-
-def blitted_frames(fig, moving: Sequence, update, frames) -> list:
-    """The frames of an animation as Pillow images: ``fig`` drawn once without the ``moving``
-    artists, then per frame ``update(frame)`` and the moving artists drawn over that
-    background in the order a full draw takes them (by zorder, ties in the order given:
-    the order the axes holds them). Where ``moving`` holds, besides what changes, every
-    artist a full draw puts over it, a frame has the pixels of the whole figure drawn afresh
-    (``tests/test_figures.py``), in a tenth of the time (most of a frame is axes, ticks and
-    legend, which do not change)."""
-    from PIL import Image
-
-    for artist in moving:
-        artist.set_animated(True)
-    canvas = fig.canvas
-    canvas.draw()
-    background = canvas.copy_from_bbox(fig.bbox)
-    order = sorted(moving, key=lambda a: a.get_zorder())  # stable: ties keep their order
-    images = []
-    for frame in frames:
-        canvas.restore_region(background)
-        update(frame)
-        for artist in order:
-            fig.draw_artist(artist)
-        rgba = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
-        images.append(rgba.convert("RGB"))  # opaque, as matplotlib's Pillow writer hands it
-    return images
+    return write_gif(images, out / f"animation-{case}.gif", int(1000 / fps))
 
 
 def all_figures(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
