@@ -478,3 +478,26 @@ def test_a_region_at_several_orientations_without_frequencies_from_the_command_l
     assert list(feasible.sum(axis=(1, 2))) == [11, 36, 11] and everywhere == 5
     assert mapped.summary()["area_massless"] == pytest.approx(0.25 * everywhere, rel=1e-12)
     assert np.isnan(ds.lowest_frequency.values).all() and np.isnan(ds.frequencies.values).all()
+
+
+@pytest.mark.parametrize(
+    ("step", "workers", "pool"), [(1.0, None, None), (0.5, None, 2), (0.5, 4, 2)]
+)
+def test_a_map_starts_no_more_local_workers_than_it_has_batches(monkeypatch, step, workers, pool):
+    """Case 2's frame at 1 m is 18 poses inside it (2 × 9), one batch of 64: it runs in this
+    process; at 0.5 m, 76 poses (4 × 19) in two batches take a pool of two, however many
+    workers are asked for (a worker more would cost only its start-up)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import cdpr.workers
+
+    pools = []
+
+    def threads(count):  # the batches on threads of this process, counted
+        pools.append(count)
+        return ThreadPoolExecutor(count)
+
+    monkeypatch.setattr(cdpr.workers, "process_pool", threads)
+    result = cdpr.workspace(cdpr.load("paper-case2"), step=step, frequencies=False, workers=workers)
+    assert result.dataset.feasible_massless.size == (18 if step == 1.0 else 76)
+    assert pools == ([] if pool is None else [pool])

@@ -78,8 +78,11 @@ def evaluated(
     """What a map stores at each of ``poses``, concatenated over batches of ``BATCH``:
     ``local(batch)`` on each in this process (``workers`` 1, no ``client``), else
     ``remote(toml, batch, statics_modes, frequencies)`` on workers (``_on_workers``;
-    default: the planar map's)."""
+    default: the planar map's). Local workers are no more than the batches: a map of one
+    batch runs in this process (a worker would add only its start-up, 1-3 s)."""
     batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
+    if client is None:
+        workers = min(workers or os.cpu_count() or 1, len(batches))
     if client is None and workers == 1:
         parts, done = [], 0
         for batch in batches:
