@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..geometry import pattern_by_dimension
-from .spatial import NAMES, VIEWS
+from .spatial import NAMES, VIEWS, view_limits
 from .style import colors, exaggerate, figure, plant_style, visible_exaggeration
 
 PLANE_VIEW = (("", 0, 1),)
@@ -86,7 +86,7 @@ def animate(
         traces.append(ax.plot([], [], color=EE_PATH, lw=1.1, label="EE path so far")[0])
         bodies.append(ax.fill([], [], color="0.25", label="EE")[0])
         moving += [marks, path, *cables[-1], traces[-1], bodies[-1]]
-        _limits(ax, everything, h, v)
+        view_limits(ax, everything, h, v)
         ax.set_axisbelow(True)
         ax.set_xlabel(f"{names[h]} [m]")
         ax.set_ylabel(f"{names[v]} [m]")
@@ -216,15 +216,6 @@ def _silhouette(points: np.ndarray) -> np.ndarray:
         direction = np.linalg.svd(centred, full_matrices=False)[2][0]
         along = centred @ direction
         return points[[int(np.argmin(along)), int(np.argmax(along))]]
-
-
-def _limits(ax, points: np.ndarray, h: int, v: int) -> None:
-    """Equal axes spanning ``points`` (k, d) [m] in the view's two axes with a 5 % margin."""
-    low, high = points.min(axis=0)[[h, v]], points.max(axis=0)[[h, v]]
-    pad = 0.05 * (high - low).max()
-    ax.set_xlim(low[0] - pad, high[0] + pad)
-    ax.set_ylim(low[1] - pad, high[1] + pad)
-    ax.set_aspect("equal", adjustable="box")
 
 
 def _height(width: float, views: Sequence, points: np.ndarray) -> float:

@@ -42,7 +42,7 @@ def plot_paths_3d(results: Mapping, fig, own) -> None:
             ax.plot(points[:, h], points[:, v], "ko", ms=4, mfc="none", label="waypoints")
         for name, r in results.items():
             ax.plot(r.pose[:, h], r.pose[:, v], lw=1.2, **plant_style(r, own(name, r)))
-        _limits(ax, np.vstack([anchors, first.reference[:, :3]]), h, v)
+        view_limits(ax, np.vstack([anchors, first.reference[:, :3]]), h, v)
         ax.set_xlabel(f"{NAMES[h]} [m]")
         ax.set_ylabel(f"{NAMES[v]} [m]")
         ax.set_title(title, fontsize=8)
@@ -50,8 +50,8 @@ def plot_paths_3d(results: Mapping, fig, own) -> None:
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
 
 
-def _limits(ax, points: np.ndarray, h: int, v: int) -> None:
-    """Equal axes spanning ``points`` (k, 3) [m] in the view's two axes with a 5 % margin."""
+def view_limits(ax, points: np.ndarray, h: int, v: int) -> None:
+    """Equal axes spanning ``points`` (k, d) [m] in the view's two axes with a 5 % margin."""
     low, high = points.min(axis=0)[[h, v]], points.max(axis=0)[[h, v]]
     pad = 0.05 * (high - low).max()
     ax.set_xlim(low[0] - pad, high[0] + pad)
