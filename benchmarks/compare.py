@@ -1,6 +1,7 @@
 """Speed of this cdpr against another version of it, measured in one run.
 
     python benchmarks/compare.py --baseline PATH     # PATH: the src/ folder of the other version
+    python benchmarks/compare.py --baseline PATH --only cogiro,ipanema3   # some cases alone
     python benchmarks/compare.py --baseline PATH --write docs/performance.md --label "..."
 
 The two versions run in alternating subprocesses (interleaved, so that the slow phases of a
@@ -54,10 +55,10 @@ print(json.dumps(out))
 """
 
 
-def measure(source: Path, repeats: int) -> list[float]:
+def measure(source: Path, repeats: int, cases: list) -> list[float]:
     env = os.environ | {"PYTHONPATH": str(source)}
     done = subprocess.run(
-        [sys.executable, "-c", PROBE, json.dumps(CASES), str(repeats)],
+        [sys.executable, "-c", PROBE, json.dumps(cases), str(repeats)],
         capture_output=True,
         text=True,
         env=env,
@@ -73,12 +74,16 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5, help="runs per case and round [-]")
     parser.add_argument("--write", help="put the table into this Markdown file (its own section)")
     parser.add_argument("--label", default="another version", help="what the baseline is")
+    parser.add_argument("--only", help="the cases of these scenario names alone (a,b)")
     args = parser.parse_args()
+    cases = [c for c in CASES if args.only is None or c[0] in args.only.split(",")]
+    if not cases:
+        parser.error(f"--only {args.only}: no case of {sorted({c[0] for c in CASES})}")
     this = Path(__file__).resolve().parents[1] / "src"
     base, new = [], []
     for _ in range(args.rounds):
-        base.append(measure(args.baseline.resolve(), args.repeats))
-        new.append(measure(this, args.repeats))
+        base.append(measure(args.baseline.resolve(), args.repeats, cases))
+        new.append(measure(this, args.repeats, cases))
     base, new = np.array(base, dtype=float), np.array(new, dtype=float)  # None: NaN
     ratio = base / new
     lines = [
@@ -93,7 +98,7 @@ def main() -> None:
         "| case | plant | options | other [ms] | this [ms] | ratio (median) | range |",
         "|---|---|---|---|---|---|---|",
     ]
-    for k, (case, plant, changes) in enumerate(CASES):
+    for k, (case, plant, changes) in enumerate(cases):
         if np.isnan(ratio[:, k]).any():
             continue
         options = ", ".join(f"{key} = {v}" for key, v in changes.items()) or "defaults"
