@@ -44,11 +44,10 @@ warnings.simplefilter("ignore")
 cases, repeats = json.loads(sys.argv[1]), int(sys.argv[2])
 out = []
 for case, plant, changes in cases:
-    try:
-        s = cdpr.load(case).override(changes)
-    except cdpr.ScenarioError:  # a version without this built-in robot
+    if case not in cdpr.builtin_names():  # a version without this built-in robot
         out.append(None)
         continue
+    s = cdpr.load(case).override(changes)
     cdpr.simulate(s, plant)  # compile or load the kernels
     out.append(min(cdpr.simulate(s, plant).metadata["wall_time"] for _ in range(repeats)))
 print(json.dumps(out))
@@ -107,6 +106,9 @@ def main() -> None:
             f"{1e3 * np.median(new[:, k]):.2f} | {np.median(ratio[:, k]):.2f} | "
             f"{ratio[:, k].min():.2f}–{ratio[:, k].max():.2f} |"
         )
+    absent = sorted({case for k, (case, _, _) in enumerate(cases) if np.isnan(ratio[:, k]).any()})
+    if absent:
+        lines += ["", f"Left out, not built into the other version: {', '.join(absent)}."]
     text = "\n".join(lines) + "\n"
     print(text)
     if args.write:

@@ -351,7 +351,7 @@ def test_the_animations_frames_are_the_figure_drawn_afresh(stand_in, tmp_path, m
     blitted = paper.blitted_frames
     compared = []
 
-    def against_full_draws(fig, moving, update, frames):
+    def against_full_draws(fig, moving, update, frames, keep=None):
         (body,) = [artist for artist in moving if isinstance(artist, Polygon)]
         ax = body.axes
         (y0, y1), (z0, z1) = ax.get_xlim(), ax.get_ylim()
@@ -382,7 +382,8 @@ def test_the_animations_frames_are_the_figure_drawn_afresh(stand_in, tmp_path, m
         gif = paper.animation(stand_in, tmp_path, fps=20)
     assert len(compared) >= 6
     with Image.open(gif) as read:
-        assert read.n_frames == len(compared) and read.info["duration"] == 50
+        # shapes 40 ms apart at 20 frames/s: each shown, shown 40 ms (real time)
+        assert read.n_frames == len(compared) and read.info["duration"] == 40
 
 
 # -- workspace map ----------------------------------------------------------------------------

@@ -480,13 +480,11 @@ def test_a_region_at_several_orientations_without_frequencies_from_the_command_l
     assert np.isnan(ds.lowest_frequency.values).all() and np.isnan(ds.frequencies.values).all()
 
 
-@pytest.mark.parametrize(
-    ("step", "workers", "pool"), [(1.0, None, None), (0.5, None, 2), (0.5, 4, 2)]
-)
+@pytest.mark.parametrize(("step", "workers", "pool"), [(1.0, None, None), (0.5, 3, 2), (0.5, 8, 2)])
 def test_a_map_starts_no_more_local_workers_than_it_has_batches(monkeypatch, step, workers, pool):
     """Case 2's frame at 1 m is 18 poses inside it (2 × 9), one batch of 64: it runs in this
-    process; at 0.5 m, 76 poses (4 × 19) in two batches take a pool of two, however many
-    workers are asked for (a worker more would cost only its start-up)."""
+    process, however many cores; at 0.5 m, 76 poses (4 × 19) in two batches take a pool of
+    two, however many workers are asked for (a worker more would cost only its start-up)."""
     from concurrent.futures import ThreadPoolExecutor
 
     import cdpr.workers

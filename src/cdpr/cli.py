@@ -611,8 +611,8 @@ def run(
         float | None,
         typer.Option(
             metavar="FACTOR",
-            help="Sag ×FACTOR in the frame row of the cable-shape figure (*-shapes.png; "
-            "default: a round factor that makes the sag visible).",
+            help="Sag ×FACTOR in the frame row of the cable-shape figure (*-shapes.png) and "
+            "in --animate's GIFs (default: a round factor that makes the sag visible).",
         ),
     ] = None,
     from_result: Annotated[
@@ -630,8 +630,8 @@ def run(
     animate: Annotated[
         bool,
         typer.Option(
-            help="Also write an animation of each run (PLANT-animation.gif, its sag "
-            "×--exaggeration) from the recorded cable shapes."
+            help="Also write an animation of each run (PLANT-animation.gif) from the recorded "
+            "cable shapes: a planar robot's sag ×--exaggeration, a spatial one in three views."
         ),
     ] = False,
 ) -> None:
@@ -742,7 +742,11 @@ def run(
         for event in result.events:
             if event["kind"] != "failure" and (name, event["message"]) not in shown:
                 labelled(err, f"{name}:", "yellow", event["message"])
-    written = "results and figures" if figures and drawn else "results"
+    written = " and ".join(
+        ["results"]
+        + ["figures"] * bool(figures and drawn)
+        + ["animations"] * bool(animate and drawn)
+    )
     out.print(f"{written} in {target}/", highlight=False, soft_wrap=True)
     if failures:
         for name, exc in failures.items():

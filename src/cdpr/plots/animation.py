@@ -21,6 +21,9 @@ EE_PATH = "k"
 """Colour of the EE's path so far: no cable's (the cables take the tab10 colours)."""
 FPS = 20
 """Frames per second of simulated time, played in real time [1/s]."""
+MOST_FPS = 50
+"""Most frames per second: a GIF's frames last whole centiseconds, and browsers show those of
+one centisecond for ten [1/s]."""
 MOST_FRAMES = 200
 """Frames of a GIF at most: a longer run is drawn at fewer frames per second [-]."""
 COLOURS = 128
@@ -46,27 +49,27 @@ def animate(
     robot's sag visible, ``visible_exaggeration``; 1 in space), ``width`` inches × ``dpi``
     wide, played in real time. Returns the path written (atomically)."""
     d = result.layout.dimension
-    if exaggeration is None:
-        planar = d == 2 and len(result.shape_time)
-        exaggeration = visible_exaggeration(result.shapes, result.anchors) if planar else 1.0
-    if not (np.isfinite(exaggeration) and exaggeration > 0):
-        raise ValueError(f"exaggeration = {exaggeration}: must be a finite number > 0")
-    if not (isinstance(fps, int | np.integer) and 1 <= fps <= 100):
-        raise ValueError(f"fps = {fps}: must be a whole number from 1 to 100")
     times = np.asarray(result.shape_time)
     if len(times) < 2:
         raise ValueError(
-            f"the run recorded {len(times)} cable shape(s): an animation needs two or more "
-            "(record them more often: simulation.shape_every)"
+            f"the result holds {len(times)} cable shape(s): an animation needs two or more "
+            "(record them more often: simulation.shape_every; a result read from CSV holds "
+            "none, its NetCDF does)"
         )
+    if "attachments" not in result.metadata:
+        raise ValueError("the result names no attachment points (metadata 'attachments')")
+    if exaggeration is None:
+        planar = d == 2
+        exaggeration = visible_exaggeration(result.shapes, result.anchors) if planar else 1.0
+    if not (np.isfinite(exaggeration) and exaggeration > 0):
+        raise ValueError(f"exaggeration = {exaggeration}: must be a finite number > 0")
+    frames, durations = frame_times(times, fps)
     views = VIEWS if d == 3 else PLANE_VIEW
     names = NAMES if d == 3 else result.layout.coords
-    spacing = times[1] - times[0]
-    step = max(1, int(round(1.0 / fps / spacing)), int(np.ceil(len(times) / MOST_FRAMES)))
-    frames = np.arange(0, len(times), step)
     shapes = np.stack([exaggerate(result.shapes[k], exaggeration) for k in frames])
     anchors, reference = result.anchors, result.reference[:, :d]
-    ends = _outlines(result, times[frames])
+    rows = _rows(result.t, times[frames])  # the pose drawn with each frame's cables
+    ends = _outlines(result, rows)
     everything = np.vstack([anchors, reference, shapes.reshape(-1, d)])
 
     fig = figure(figsize=(width, _height(width, views, everything)), layout="constrained")
@@ -106,7 +109,7 @@ def animate(
 
     def draw(k: int) -> None:
         t = times[frames[k]]
-        upto = result.t <= t
+        upto = slice(0, rows[k] + 1)
         outline = ends[k]
         for j, (_, h, v) in enumerate(views):
             for line, shape in zip(cables[j], shapes[k], strict=True):
@@ -120,38 +123,61 @@ def animate(
     fig.set_dpi(dpi)
     fig.canvas.draw()  # the layout, with every artist in place, then kept for every frame
     fig.set_layout_engine("none")
-    images = blitted_frames(fig, moving, draw, range(len(frames)))
-    return write_gif(images, Path(target), int(round(1000 * step * spacing)))
+    # the palette from the last frame (every cable, the EE, the whole path), then each frame
+    # indexed as it is drawn: no frame kept in RGB
+    (last,) = blitted_frames(fig, moving, draw, [len(frames) - 1])
+    lookup = Lookup(palette_of(last, [(1, 1, 1), (0, 0, 0), *palette]))
+    images = blitted_frames(fig, moving, draw, range(len(frames)), keep=lookup.indexed)
+    return write_gif(images, Path(target), durations)
 
 
-def write_gif(images: Sequence, target: Path, frame_ms: int) -> Path:
-    """The frames (Pillow RGB images) as a looping GIF at ``target``, atomically, each shown
-    ``frame_ms`` [ms], in one palette (``COLOURS``) and no dithering (Pillow's own palette
-    per frame took ten times as long, for a file twice the size)."""
-    from PIL import Image
+def frame_times(times: np.ndarray, fps: int) -> tuple[np.ndarray, list[int]]:
+    """The recorded shapes a GIF shows (indices into ``times`` [s], evenly spaced, about
+    ``fps`` per second and at most ``MOST_FRAMES``) and how long each is shown [ms]: whole
+    centiseconds (a GIF's unit) whose sum follows the simulated time, so that it plays in
+    real time (one shape in ``step`` at 1/fps s may not be a whole number of centiseconds)."""
+    if not (isinstance(fps, int | np.integer) and 1 <= fps <= MOST_FPS):
+        raise ValueError(f"fps = {fps}: must be a whole number from 1 to {MOST_FPS}")
+    spacing = np.diff(times)
+    if not (np.all(spacing > 0) and np.allclose(spacing, spacing[0], rtol=1e-6)):
+        raise ValueError("the result's cable shapes are not recorded at evenly spaced times")
+    step = max(1, int(round(1.0 / fps / spacing[0])), int(np.ceil(len(times) / MOST_FRAMES)))
+    frames = np.arange(0, len(times), step)
+    shown = np.append(times[frames], times[frames[-1]] + step * spacing[0]) - times[0]
+    centiseconds = np.round(100.0 * shown).astype(int)
+    return frames, [10 * int(c) for c in np.maximum(np.diff(centiseconds), 1)]
 
+
+def write_gif(images: Sequence, target: Path, durations: Sequence[int], seeds=()) -> Path:
+    """The frames as a looping GIF at ``target``, atomically, frame k shown
+    ``durations[k]`` [ms]. RGB frames are indexed in one palette of their last frame and
+    ``seeds`` (``palette_of``; Pillow's own palette per frame took ten times as long, for a
+    file twice the size); indexed ones (``Lookup.indexed``) are written as they are."""
     from ..atomic import atomic_write
 
-    lookup = _Lookup(_palette(images[-1]))
-    frames = []
-    for image in images:
-        frame = Image.fromarray(lookup(np.asarray(image)), mode="P")
-        frame.putpalette(lookup.palette.astype(np.uint8).ravel().tolist())
-        frames.append(frame)
+    if images[0].mode != "P":
+        lookup = Lookup(palette_of(images[-1], seeds))
+        images = [lookup.indexed(image) for image in images]
     atomic_write(
         target,
-        lambda tmp: frames[0].save(
-            tmp, format="GIF", save_all=True, append_images=frames[1:], duration=frame_ms, loop=0
+        lambda tmp: images[0].save(
+            tmp,
+            format="GIF",
+            save_all=True,
+            append_images=list(images[1:]),
+            duration=list(durations),
+            loop=0,
         ),
     )
     return target
 
 
-def _palette(image) -> np.ndarray:
-    """``COLOURS`` colours (k, 3) of an RGB image, the most frequent first, each at least
-    ``APART`` levels from the others in some channel (else the shades of grey of the text's
-    edges take the palette, and a thin cable's colour is left out)."""
-    chosen: list[tuple[int, int, int]] = []
+def palette_of(image, seeds=()) -> np.ndarray:
+    """``COLOURS`` colours (k, 3): ``seeds`` (RGB in [0, 1], e.g. the cables' colours: a
+    thin line's own colour is rare among its edges' blends), then the RGB image's colours,
+    the most frequent first, each more than ``APART`` levels from the others in some
+    channel (else the shades of grey of the text's edges take the palette)."""
+    chosen = [tuple(int(round(255 * c)) for c in seed[:3]) for seed in seeds]
     for _, colour in sorted(image.getcolors(image.width * image.height), reverse=True):
         if all(max(abs(a - b) for a, b in zip(colour, c, strict=True)) > APART for c in chosen):
             chosen.append(colour)
@@ -160,31 +186,41 @@ def _palette(image) -> np.ndarray:
     return np.array(chosen, dtype=np.int64)
 
 
-class _Lookup:
-    """Each RGB colour's index in a palette (k ≤ 255, 3): exact for the palette's own
+class Lookup:
+    """Each RGB colour's index in a palette (k < 255, 3): exact for the palette's own
     colours, the nearest (Euclidean in RGB) for the others, kept in a table over every
-    24-bit colour (Pillow's own mapping onto a given palette works on a coarse colour grid:
-    it drew white as (252, 252, 252))."""
+    24-bit colour (16 MiB; Pillow's own mapping onto a given palette works on a coarse colour
+    grid: it drew white as (252, 252, 252))."""
 
     UNSET = 255
 
     def __init__(self, palette: np.ndarray) -> None:
-        self.palette = palette
+        if not 1 <= len(palette) < self.UNSET:
+            raise ValueError(f"a palette of {len(palette)} colours: 1 to {self.UNSET - 1}")
+        self.palette = np.asarray(palette, dtype=np.uint32)
         self.table = np.full(1 << 24, self.UNSET, dtype=np.uint8)
-        self.table[_packed(palette)] = np.arange(len(palette), dtype=np.uint8)
+        self.table[_packed(self.palette)] = np.arange(len(palette), dtype=np.uint8)
 
     def __call__(self, rgb: np.ndarray) -> np.ndarray:
-        """The indices (h, w) of an RGB image's pixels (h, w, 3)."""
-        packed = _packed(rgb.astype(np.int64))
+        """The indices (h, w) of an RGB image's pixels (h, w, 3) of 8-bit levels."""
+        packed = _packed(rgb.astype(np.uint32))
         indices = self.table[packed]
         unset = indices == self.UNSET
         if unset.any():
             new = np.unique(packed[unset])
-            colours = np.stack([new >> 16, (new >> 8) & 255, new & 255], axis=1)
+            colours = np.stack([new >> 16, (new >> 8) & 255, new & 255], axis=1).astype(float)
             distance = ((colours[:, None, :] - self.palette[None, :, :]) ** 2).sum(axis=2)
             self.table[new] = np.argmin(distance, axis=1).astype(np.uint8)
             indices = self.table[packed]
         return indices
+
+    def indexed(self, image):
+        """A Pillow RGB or RGBA image as an indexed ("P") image in the palette."""
+        from PIL import Image
+
+        frame = Image.fromarray(self(np.asarray(image)[..., :3]), mode="P")
+        frame.putpalette(self.palette.astype(np.uint8).ravel().tolist())
+        return frame
 
 
 def _packed(rgb: np.ndarray) -> np.ndarray:
@@ -192,13 +228,16 @@ def _packed(rgb: np.ndarray) -> np.ndarray:
     return (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
 
 
-def _outlines(result, at: np.ndarray) -> np.ndarray:
-    """The EE's attachment points (k, n, d) [m] at the recorded poses nearest the times
-    ``at`` [s]."""
+def _rows(t: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """The last recorded row at or before each time ``at`` [s] (the first, before it)."""
+    return np.clip(np.searchsorted(t, at + 1e-9 * max(abs(t[-1]), 1.0), side="right") - 1, 0, None)
+
+
+def _outlines(result, rows: np.ndarray) -> np.ndarray:
+    """The EE's attachment points (k, n, d) [m] at the recorded poses ``rows``."""
     d = result.layout.dimension
     pattern = pattern_by_dimension(d)
     attachments = np.asarray(result.metadata["attachments"], dtype=float)
-    rows = np.minimum(np.searchsorted(result.t, at), len(result.t) - 1)
     return np.stack(
         [result.pose[k, :d] + pattern.attachment_vectors(result.pose[k], attachments) for k in rows]
     )
@@ -227,14 +266,15 @@ def _height(width: float, views: Sequence, points: np.ndarray) -> float:
     return min(max(per_view * tallest, 1.5), 1.2 * width) * 0.9 + 2.6
 
 
-def blitted_frames(fig, moving: Sequence, update, frames) -> list:
+def blitted_frames(fig, moving: Sequence, update, frames, keep=None) -> list:
     """The frames of an animation as Pillow images: ``fig`` drawn once without the ``moving``
     artists, then per frame ``update(frame)`` and the moving artists drawn over that
     background in the order a full draw takes them (by zorder, ties in the order given:
     the order the axes holds them). Where ``moving`` holds, besides what changes, every
     artist a full draw puts over it, a frame has the pixels of the whole figure drawn afresh
-    (``tests/test_figures.py``), in a tenth of the time (most of a frame is axes, ticks and
-    legend, which do not change)."""
+    (``tests/test_figures.py``, ``tests/test_animation.py``), in a tenth of the time (most of
+    a frame is axes, ticks and legend, which do not change). ``keep(image)``: what is kept of
+    each frame's RGB image (default: the image)."""
     from PIL import Image
 
     for artist in moving:
@@ -250,5 +290,6 @@ def blitted_frames(fig, moving: Sequence, update, frames) -> list:
         for artist in order:
             fig.draw_artist(artist)
         rgba = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
-        images.append(rgba.convert("RGB"))  # opaque, as matplotlib's Pillow writer hands it
+        image = rgba.convert("RGB")  # opaque, as matplotlib's Pillow writer hands it
+        images.append(image if keep is None else keep(image))
     return images

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..plants import style as registered_style
-from ..plots.animation import EE_PATH, blitted_frames, write_gif
+from ..plots.animation import EE_PATH, blitted_frames, frame_times, write_gif
 from ..plots.results import (
     cable_key,
     draw_shapes,
@@ -306,8 +306,7 @@ def animation(
     r = rep.named(case, "massive").result
     anchors = r.anchors
     ee = np.array(r.metadata["attachments"])
-    step = max(1, int(round(1.0 / fps / (r.shape_time[1] - r.shape_time[0]))))
-    frames = np.arange(0, len(r.shape_time), step)
+    frames, durations = frame_times(r.shape_time, fps)
     drawn = np.concatenate([exaggerate(r.shapes[k], exaggeration) for k in frames], axis=0)
     low = np.minimum(drawn.reshape(-1, 2).min(axis=0), anchors.min(axis=0))
     high = np.maximum(drawn.reshape(-1, 2).max(axis=0), anchors.max(axis=0))
@@ -358,7 +357,7 @@ def animation(
     # lies under the path, the marks over the cables): redrawn with it, in the same order
     drawing = [frame, reference, *lines, trace, body, marks, stamp]
     images = blitted_frames(fig, drawing, draw, frames)
-    return write_gif(images, out / f"animation-{case}.gif", int(1000 / fps))
+    return write_gif(images, out / f"animation-{case}.gif", durations, [*palette, (1, 1, 1)])
 
 
 def all_figures(rep: Reproduction, out: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
