@@ -742,11 +742,12 @@ def run(
         for event in result.events:
             if event["kind"] != "failure" and (name, event["message"]) not in shown:
                 labelled(err, f"{name}:", "yellow", event["message"])
-    written = " and ".join(
+    parts = (
         ["results"]
         + ["figures"] * bool(figures and drawn)
         + ["animations"] * bool(animate and drawn)
     )
+    written = " and ".join([", ".join(parts[:-1]), parts[-1]]) if len(parts) > 1 else parts[0]
     out.print(f"{written} in {target}/", highlight=False, soft_wrap=True)
     if failures:
         for name, exc in failures.items():
