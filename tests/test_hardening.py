@@ -280,21 +280,29 @@ def test_a_silent_or_garbling_scheduler_is_a_bounded_one_line_error(tmp_path):
     for thread in threads:
         thread.start()
     try:
-        for sock in (silent, garbling):
-            began = time.monotonic()
+        began = time.monotonic()
+        grid = ["--vary", "robot.scale=0.25", "--plant", "massless"]
+
+        def sweep(k: int, sock):  # a process of its own: a failed Client leaves global state
             address = f"tcp://127.0.0.1:{sock.getsockname()[1]}"
-            out = str(tmp_path / "s")
-            grid = ["--vary", "robot.scale=0.25", "--plant", "massless"]
-            done = subprocess.run(  # a process of its own: a failed Client leaves global state
+            return subprocess.Popen(
                 [sys.executable, "-m", "cdpr", "sweep", "paper-case2", *grid, "--scheduler",
-                 address, "--connect-timeout", str(timeout), "--out", out],
-                capture_output=True, text=True, timeout=120,
+                 address, "--connect-timeout", str(timeout), "--out", str(tmp_path / f"s{k}")],
+                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
             )  # fmt: skip
-            assert done.returncode == 2 and "cannot connect" in done.stderr
-            # bounded, not hung: the timeout and a process's start (4-7 s measured) within
-            # 15 times the timeout, which a busy machine cannot break (a hang runs to the
-            # 120 s of subprocess.run)
-            assert time.monotonic() - began < 15 * timeout
+
+        sweeps = [sweep(k, sock) for k, sock in enumerate((silent, garbling))]  # side by side:
+        # each mostly waits out its timeout
+        for process in sweeps:
+            try:
+                _, stderr = process.communicate(timeout=120)
+            finally:
+                process.kill()
+            assert process.returncode == 2 and "cannot connect" in stderr
+        # bounded, not hung: the timeout and a process's start (4-7 s measured, both at once)
+        # within 15 times the timeout, which a busy machine cannot break (a hang runs to the
+        # 120 s of communicate)
+        assert time.monotonic() - began < 15 * timeout
         # in this process: the failed connection leaves nothing that breaks a later command
         # (it used to: Dask's client went on and raised a MemoryError in the next command)
         garbled = f"tcp://127.0.0.1:{garbling.getsockname()[1]}"

@@ -198,18 +198,16 @@ def icf_rows(W, w, f_min, f_max, forces, work, d):
         left[a] = w[a]
     remaining = n
     while True:
-        for a in range(d):  # r − W_f f_m and W_f W_fᵀ, each entry summed along W's rows
-            total = 0.0
-            for j in range(n):
-                if free[j]:
-                    total += W[a, j]
-            x[a] = left[a] - f_mean * total
-            for b in range(a, d):
-                product = 0.0
-                for j in range(n):
-                    if free[j]:
-                        product += W[a, j] * W[b, j]
-                gram[a, b] = product
+        for a in range(d):
+            x[a] = left[a]  # r − W_f f_m, built below
+            for b in range(d):
+                gram[a, b] = 0.0
+        for j in range(n):
+            if free[j]:
+                for a in range(d):
+                    x[a] -= W[a, j] * f_mean
+                    for b in range(a, d):
+                        gram[a, b] += W[a, j] * W[b, j]
         if not _ldl_solve(gram, work.factor, x, x, d):
             for j in range(n):
                 if free[j]:
