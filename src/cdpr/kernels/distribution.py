@@ -137,8 +137,9 @@ def _ldl_solve(gram, factor, rhs, x, d) -> bool:
     """Solve the symmetric d×d system gram x = rhs by gram = L D Lᵀ (L unit lower); False
     when gram is singular: det = Π D ≤ SINGULAR · (trace/d)^d, as ``_solve3``. ``factor``
     holds L_ba D_a below its diagonal and 1/D_a on it: no square root and one division per
-    column on the factorisation's dependent chain (measured: the 6-DOF ICF a third faster
-    than by Cholesky). Inlined, so that a caller's constant d unrolls its loops."""
+    column on the factorisation's dependent chain (measured: the 6-DOF ICF about a fifth
+    faster than by Cholesky along the built-in robots' paths, a third at a pose where it
+    clamps a cable). Inlined, so that a caller's constant d unrolls its loops."""
     trace = 0.0
     for a in range(d):
         trace += gram[a, a]
