@@ -27,11 +27,11 @@ one centisecond for ten [1/s]."""
 MOST_FRAMES = 200
 """Frames of a GIF at most: a longer run is drawn at fewer frames per second [-]."""
 COLOURS = 128
-"""Colours of a GIF's one palette: the most frequent of its last frame (every cable, the EE,
-the whole path) apart by ``APART``, each exact; a pixel of another colour takes the nearest
-[-]."""
+"""Colours of a GIF's one palette: the figure's own, then the most frequent of its last frame
+(every cable, the EE, the whole path) more than ``APART`` apart, each exact; a pixel of
+another colour takes the nearest [-]."""
 APART = 6
-"""Least difference [levels of 255] in some channel between two colours of a palette."""
+"""Difference [levels of 255] in some channel that two colours of a palette exceed."""
 
 
 def animate(
@@ -43,11 +43,12 @@ def animate(
     dpi: int = 90,
 ) -> Path:
     """Write the GIF of ``result`` to ``target``: one frame per 1/``fps`` s of simulated
-    time (fewer beyond ``MOST_FRAMES``), taken from the recorded cable shapes (every
-    ``simulation.shape_every`` ticks; a run that recorded fewer than two is a ValueError),
-    each cable's sag ×``exaggeration`` (default: a round factor that makes a planar
-    robot's sag visible, ``visible_exaggeration``; 1 in space), ``width`` inches × ``dpi``
-    wide, played in real time. Returns the path written (atomically)."""
+    time (fewer beyond ``MOST_FRAMES``; ``frame_times``), taken from the recorded cable
+    shapes (every ``simulation.shape_every`` ticks; a result with fewer than two, or without
+    its attachment points, is a ValueError), each cable's sag ×``exaggeration`` (default:
+    a round factor that makes a planar robot's sag visible, ``visible_exaggeration``; 1 in
+    space), ``width`` inches × ``dpi`` wide, played in real time. Returns the path written
+    (atomically)."""
     d = result.layout.dimension
     times = np.asarray(result.shape_time)
     if len(times) < 2:
