@@ -1,5 +1,6 @@
-"""A small hostile-input campaign in the suite (``tests/campaign.py``; the full one, 2 400
-inputs, is reported in docs/reliability.md): every surface, no violation."""
+"""A small hostile-input campaign in the suite (``tests/campaign.py``; the full one, 2025
+cases, is reported in docs/reliability.md with the earlier ones): every surface, no
+violation."""
 
 import pytest
 from campaign import SURFACES, _acts_on_a_terminal, _formula_cells, campaign, one_line_toml

@@ -475,3 +475,22 @@ def test_a_dashboard_sweep_listens_on_loopback_only(tmp_path):
     code, listening = json.loads(ran.stdout.splitlines()[-1])
     assert code == 0, ran.stdout
     assert listening and set(listening) <= {"127.0.0.1", "::1"}, listening
+
+
+def test_the_documented_connection_timeout_and_dashboard_are_the_codes():
+    """README.md and docs/reliability.md state the default --connect-timeout and where the
+    dashboard listens; the command's help and its constants say the same."""
+    from cdpr.cli import CONNECT_SECONDS, MAX_CONNECT_SECONDS
+    from cdpr.sweep.cluster import DASHBOARD
+
+    root = Path(__file__).parents[1]
+    readme = " ".join((root / "README.md").read_text().split())
+    reliability = " ".join((root / "docs" / "reliability.md").read_text().split())
+    seconds, most = f"{CONNECT_SECONDS:g}", f"{MAX_CONNECT_SECONDS:g}"
+    assert (seconds, most, DASHBOARD) == ("10", "3600", "127.0.0.1:8787")
+    assert f"how long it waits for the scheduler, {seconds} s by default" in readme
+    assert f"dashboard listens on {DASHBOARD}" in readme
+    assert f"(`--connect-timeout SECONDS`, default {seconds}, at most {most})" in reliability
+    assert f"dashboard listens on {DASHBOARD} " in reliability
+    shown = " ".join(invoke("sweep", "--help").output.split())
+    assert f"dashboard on {DASHBOARD}" in shown and f"[default: {seconds}" in shown

@@ -16,6 +16,7 @@ from cdpr.scenario import ScenarioError, from_toml
 
 SHORT = {"simulation.duration": 1.5}
 README = Path(__file__).parents[1] / "README.md"
+MODEL = Path(__file__).parents[1] / "docs" / "model.md"
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +33,8 @@ def test_the_built_in_spatial_robots_track_their_references(runs, name, position
     """The PID at its default bandwidth with feed-forward, on the massless plant: largest
     position error within ``position`` [m] (measured 0.033 and 0.094 mm), orientation within
     ``angle`` [deg] (IPAnema 3 turns 15° in yaw along its circle), no tick infeasible; the EE
-    ends at the reference's end."""
+    ends at the reference's end; docs/model.md's table holds these runs' errors and tensions
+    to their printed digits."""
     r = runs[name]
     assert r.status == "ok" and r.infeasible_ticks == 0
     assert 0 < r.max_tracking_error < position
@@ -41,6 +43,15 @@ def test_the_built_in_spatial_robots_track_their_references(runs, name, position
     assert f"{1e3 * r.max_tracking_error:.2f}" == quoted.split(" to ")[1].split()[0]
     assert np.degrees(r.orientation_error.max()) < angle
     assert r.tracking_error[-1] < 0.5 * position
+    # docs/model.md's table row, to its printed digits
+    tensions = r.tensions_commanded
+    digits = {"cogiro": 4, "ipanema3": 3}[name]
+    row = (
+        f"| {1e3 * r.max_tracking_error:.3f} mm | "
+        f"{np.degrees(r.orientation_error.max()):.{digits}f}° | "
+        f"{tensions.min():.0f}–{tensions.max():.0f} N in"
+    )
+    assert row in " ".join(MODEL.read_text().split()), row
 
 
 @pytest.mark.parametrize("name", ["cogiro", "ipanema3"])

@@ -114,8 +114,9 @@ def random_spatial_robot(rng, n):
 
 def test_the_6dof_margin_is_the_linear_programs_on_random_spatial_robots():
     """300 poses of 60 random spatial robots with 6 to 9 cables, random wrenches: feasibility
-    agrees everywhere with HiGHS (54 of them feasible) and the margin to 1e-8 N (measured
-    2.5e-10 N); the tensions at the margin hold the wrench within the shrunk limits."""
+    agrees everywhere with HiGHS (54 of them feasible, as docs/model.md says) and the margin
+    to 1e-9 N (measured 2.5e-10 N); the tensions at the margin hold the wrench within the
+    shrunk limits."""
     rng = np.random.default_rng(11)
     disagreements, feasible, worst = 0, 0, 0.0
     for _ in range(60):
@@ -134,8 +135,10 @@ def test_the_6dof_margin_is_the_linear_programs_on_random_spatial_robots():
             T, s = ours.tensions[k], ours.margin[k]
             np.testing.assert_allclose(W[k] @ T, w[k], atol=1e-8 * 2000)
             assert T.min() >= 10 + s - 1e-6 and T.max() <= 2000 - s + 1e-6
-    assert disagreements == 0 and 40 < feasible < 260  # both outcomes are well represented
-    assert worst < 1e-8
+    assert disagreements == 0 and feasible == 54  # both outcomes are well represented
+    assert worst < 1e-9  # 4 times the measured 2.5e-10 N (HiGHS's own round-off)
+    text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
+    assert f"HiGHS everywhere ({feasible} feasible) and its margin to {worst:.1e} N" in text
 
 
 def test_the_6dof_margin_at_a_singular_pose_holds_only_the_wrenches_it_can():

@@ -32,6 +32,7 @@ from .atomic import FolderError, OutputError, writable_folder
 from .plants import DEFAULT_COMPARISON, DEFAULT_PLANT, choices
 from .scenario import Scenario, ScenarioError, builtin_names, load, parse_assignment
 from .sections import FieldProblem
+from .sweep.cluster import DASHBOARD
 from .sweep.summary import METRICS as METRIC_NAMES
 from .usertext import shown
 from .workers import check_workers
@@ -920,9 +921,7 @@ def sweep(
     ] = None,
     dashboard: Annotated[
         bool,
-        typer.Option(
-            help="Run on an in-process Dask cluster with its dashboard on 127.0.0.1:8787."
-        ),
+        typer.Option(help=f"Run on an in-process Dask cluster with its dashboard on {DASHBOARD}."),
     ] = False,
     keep_series: Annotated[
         bool, typer.Option(help="Also store every point's full time series (series/*.nc).")
