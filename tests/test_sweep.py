@@ -476,3 +476,26 @@ def test_a_sweep_stores_its_summary_from_a_running_event_loop(tmp_path):
     grid = cdpr.open_sweep(tmp_path / "sweep").sel(plant="massless")
     assert list(grid.status.values) == [1, 1]
     assert list(grid.max_tracking_error.values) == [r["max_tracking_error"] for r in result.rows]
+
+
+def test_two_numeric_keys_draw_a_heat_map_of_the_table(tmp_path, monkeypatch):
+    """Two numeric keys (3 bandwidths × 2 robot scales, the first key up the rows): each
+    cell of the heat map is its point's error in mm, read from the rows independently of
+    the figure's reshaping; the ticks are the values, the axes the keys with their units."""
+    import cdpr.plots.sweep as drawing
+
+    s = cdpr.load("paper-case2").override({"simulation.duration": 0.2})
+    vary = {"controller.natural_frequency": [5.0, 10.0, 20.0], "robot.scale": [0.5, 1.0]}
+    result = cdpr.sweep(s, vary, plant="massless", workers=1)
+    drawn = {}
+    monkeypatch.setattr(drawing, "save", lambda fig, path, formats: drawn.update(fig=fig))
+    plot_sweep(result, tmp_path, "max_tracking_error")
+    (ax, _) = drawn["fig"].axes  # the panel and its colour bar
+    cells = ax.get_images()[0].get_array()
+    for row in result.rows:
+        i = vary["controller.natural_frequency"].index(row["controller.natural_frequency"])
+        j = vary["robot.scale"].index(row["robot.scale"])
+        assert cells[i, j] == pytest.approx(1e3 * row["max_tracking_error"], rel=1e-12)
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["5", "10", "20"]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["0.5", "1"]
+    assert "[rad/s]" in ax.get_ylabel() and "robot.scale" in ax.get_xlabel()

@@ -142,11 +142,12 @@ def _heat_map(result, out_dir, metric, formats):
     first, second = result.spec.axes
     title, factor, unit = _label(metric)
     plants = result.spec.plants
-    fig = figure(figsize=(4.6 * len(plants), 3.8))
+    fig = figure(figsize=(4.6 * len(plants), 3.8), layout="constrained")
     panels = fig.subplots(1, len(plants), squeeze=False)
-    for ax, plant in zip(panels[0], plants, strict=True):
+    for k, (ax, plant) in enumerate(zip(panels[0], plants, strict=True)):
         grid = factor * result.values(metric, plant).reshape(len(first.values), len(second.values))
         image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+        ax.grid(False)  # cells, not a plot: the style's grid would cross them
         ax.set_xticks(
             range(len(second.values)),
             [f"{v:.3g}" if isinstance(v, float) else str(v) for v in second.values],
@@ -158,9 +159,9 @@ def _heat_map(result, out_dir, metric, formats):
             fontsize=7,
         )
         ax.set_xlabel(axis_label(second.key))
-        ax.set_ylabel(axis_label(first.key))
+        if k == 0:  # the panels share their rows
+            ax.set_ylabel(axis_label(first.key))
         ax.set_title(plant_style(plant)["label"], fontsize=9)
         fig.colorbar(image, ax=ax, label=f"{title} [{unit}]")
     fig.suptitle(f"{result.spec.scenario.name}: {title}", fontsize=9)
-    fig.tight_layout()
     return save(fig, out_dir / f"sweep-{metric}", formats)
