@@ -1,5 +1,7 @@
 """The exponential integrator (ETDRK4) of the massive plant: kernel, accuracy, order, choice."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from massive_helpers import model_for, random_state
@@ -91,8 +93,9 @@ def test_etd_agrees_with_fine_rk4_on_what_users_read(case, modes, integrator):
 
 
 def test_etd_converges_at_fourth_order():
-    """Against RK4 with 256 substeps, path and end-tension errors fall like h⁴ (measured:
-    tensions 2.9e-5, 1.7e-6, 6.6e-8 N at 2, 4, 8 steps per tick in case 2)."""
+    """Against RK4 with 256 substeps, path and end-tension errors fall like h⁴; the tension
+    errors are docs/model.md's (2.9e-5, 1.7e-6, 6.6e-8 N at 2, 4, 8 steps per tick in case 2,
+    to their printed digits)."""
     base = {"massive.integrator": "etdrk4", "simulation.duration": 0.3}
     runs = {k: closed_loop("paper-case2", **base, **{"simulation.substeps": k}) for k in (2, 4, 8)}
     reference = closed_loop(
@@ -103,6 +106,9 @@ def test_etd_converges_at_fourth_order():
     tensions = [np.abs(runs[k].tensions_end - reference.tensions_end).max() for k in (2, 4, 8)]
     assert np.polyfit(np.log([2, 4, 8]), np.log(path), 1)[0] < -3.5
     assert np.polyfit(np.log([2, 4, 8]), np.log(tensions), 1)[0] < -3.5
+    text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
+    quoted = ", ".join(f"{e:.1e}".replace("e-0", "e-") for e in tensions)
+    assert f"(case 2: tension errors {quoted} N at 2, 4, 8 steps per tick)" in text
 
 
 def test_automatic_choice():
