@@ -174,3 +174,18 @@ def test_too_many_steps_per_tick_are_refused_naming_the_highest_frequency_in_hz(
     length = np.hypot(10.0 - 5.6875, 1.1875)
     axial = 32 * np.sqrt(scenario.cables.EA / scenario.cables.rhoA) / length
     assert 1.0 <= shown / axial <= 1.05
+
+
+def test_the_documented_spectrum_of_case_2_is_the_plants():
+    """docs/model.md: ETD's explicit remainder against the whole plant's largest |λ| (case 2,
+    m = 8), as estimated per cable before the coupling margin (``FREQUENCY_MARGIN``)."""
+    from cdpr.plants.massive import FREQUENCY_MARGIN
+
+    s = cdpr.load("paper-case2")
+    plant = cdpr.make_plant(s, "massive")
+    plant.initial_state(s.make_trajectory()(0.0)[0])
+    notes = plant.integration.notes
+    remainder = notes["omega_remainder"] / FREQUENCY_MARGIN
+    whole = f"{notes['omega_max'] / FREQUENCY_MARGIN:,.0f}".replace(",", " ")
+    text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
+    assert f"(case 2, m = 8: {remainder:.0f} rad/s, against {whole} rad/s for the whole" in text
