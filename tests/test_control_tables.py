@@ -103,7 +103,8 @@ def test_the_ablation_of_the_compensated_controllers_terms(data):
 
 
 def test_the_wrong_cable_model_table(data):
-    """Case 1, ωn = 5 rad/s, the controller's EA or ρA off by ±1 % and ±10 %."""
+    """Case 1, ωn = 5 rad/s, the controller's EA or ρA off by ±1 % and ±10 % (and the
+    README's summary of ±1 %)."""
     text = flat_text(ROOT / "docs" / "control.md")
     assert data["settings"]["mismatch_frequency"] == 5.0
 
@@ -128,6 +129,9 @@ def test_the_wrong_cable_model_table(data):
         f"{span(mb['EA', ten], 1)} mm and {span(mb['rhoA', ten], 1)} mm" in text
     )
     assert max(mb["rhoA", one]) < 1.5
+    both = mb["EA", one] + mb["rhoA", one]  # the README's summary of the two
+    readme = flat_text(ROOT / "README.md")
+    assert f"misses by {min(both):.1f}–{max(both):.1f} mm at ωn = 5 rad/s" in readme
     own = reproduced_mm(  # the compensated controller's own, at ωn = 5 rad/s
         data, "kind", "paper-case1", controller__kind="compensated", controller__natural_frequency=5
     )
