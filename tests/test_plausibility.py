@@ -69,7 +69,7 @@ def test_the_millimetre_frame_is_flagged_or_refused_at_validate_within_a_second(
     began = time.perf_counter()
     done = invoke("validate", str(facade_mm))
     elapsed = time.perf_counter() - began
-    assert elapsed < 1.0, (elapsed, done.output)
+    assert elapsed < 1.0, (elapsed, done.output)  # the promise; measured 0.02-0.16 s idle
     if free_gib == 8:  # 6 011 054 ticks × 5 copies × 213 B = 6.0 GiB, 7.2 GiB in all
         assert done.exit_code == 2 and "recorded ticks 6.0 GiB" in done.output
         assert "more than the 8.0 GiB this machine has free" in done.output
