@@ -198,3 +198,17 @@ def seeded_cache(folder: Path, left_out: tuple[str, ...]) -> tuple[dict[str, str
         if file.suffix in (".nbi", ".nbc") and file.name.split(".")[0] not in left_out:
             shutil.copy2(file, target / file.name)
     return env, target
+
+
+def assert_drawn_afresh(fig, image, frame) -> None:
+    """A blitted frame (a Pillow RGB image) has exactly the pixels of ``fig`` drawn anew as a
+    whole (its animated artists set back to plain ones), as matplotlib's movie writers grab
+    a frame."""
+    import io
+
+    from PIL import Image
+
+    raw = io.BytesIO()
+    fig.savefig(raw, format="rgba", dpi=fig.dpi)
+    full = Image.frombuffer("RGBA", image.size, raw.getbuffer(), "raw", "RGBA", 0, 1)
+    assert np.array_equal(np.asarray(full.convert("RGB")), np.asarray(image)), frame

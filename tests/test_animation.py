@@ -2,11 +2,9 @@
 figure drawn afresh, its GIF plays the run in real time in one palette, a spatial robot in
 three views."""
 
-import io
-
 import numpy as np
 import pytest
-from helpers import invoke
+from helpers import assert_drawn_afresh, invoke
 from PIL import Image
 
 import cdpr
@@ -40,10 +38,7 @@ def test_each_frame_is_the_figure_drawn_afresh(run, request, tmp_path, monkeypat
             artist.set_animated(False)
         for frame, image in list(zip(frames, images, strict=True))[::3]:
             update(frame)
-            raw = io.BytesIO()
-            fig.savefig(raw, format="rgba", dpi=fig.dpi)
-            full = Image.frombuffer("RGBA", image.size, raw.getbuffer(), "raw", "RGBA", 0, 1)
-            assert np.array_equal(np.asarray(full.convert("RGB")), np.asarray(image)), frame
+            assert_drawn_afresh(fig, image, frame)
             compared.append(frame)
         for artist in moving:
             artist.set_animated(True)

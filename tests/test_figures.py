@@ -8,6 +8,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from helpers import assert_drawn_afresh
 
 import cdpr
 from cdpr.plots import style
@@ -343,7 +344,6 @@ def test_the_animations_frames_are_the_figure_drawn_afresh(stand_in, tmp_path, m
     """Each frame, drawn over a background kept from the first draw, has exactly the pixels
     of the whole figure drawn anew by matplotlib (as its own movie writer grabs a frame),
     with the EE moved across the whole axes: over gridlines, the path and the cables."""
-    import io
 
     from matplotlib.patches import Polygon
     from PIL import Image
@@ -370,10 +370,7 @@ def test_the_animations_frames_are_the_figure_drawn_afresh(stand_in, tmp_path, m
             artist.set_animated(False)
         for frame, image in zip(frames, images, strict=True):
             moved(frame)
-            raw = io.BytesIO()
-            fig.savefig(raw, format="rgba", dpi=fig.dpi)
-            full = Image.frombuffer("RGBA", image.size, raw.getbuffer(), "raw", "RGBA", 0, 1)
-            assert np.array_equal(np.asarray(full.convert("RGB")), np.asarray(image)), frame
+            assert_drawn_afresh(fig, image, frame)
             compared.append(frame)
         return images
 

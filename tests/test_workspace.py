@@ -89,17 +89,29 @@ def test_the_massless_margin_is_the_linear_programs_on_random_robots():
         w = np.column_stack(
             [rng.normal(0, 300, 5), 20 * G + rng.normal(0, 300, 5), rng.normal(0, 50, 5)]
         )
-        ours = tension_margin(W, w, 100.0, 3000.0)
-        for k in range(5):
-            reference = lp_margin(W[k], w[k], 100.0, 3000.0)
-            disagreements += (reference >= 0) != bool(ours.feasible[k])
-            feasible += reference >= 0
-            worst = max(worst, abs(reference - ours.margin[k]))
-            T, s = ours.tensions[k], ours.margin[k]
-            np.testing.assert_allclose(W[k] @ T, w[k], atol=1e-8 * 3000)
-            assert T.min() >= 100 + s - 1e-7 and T.max() <= 3000 - s + 1e-7
+        counts = against_the_linear_program(W, w, 100.0, 3000.0, 1e-7)
+        disagreements, feasible = disagreements + counts[0], feasible + counts[1]
+        worst = max(worst, counts[2])
     assert disagreements == 0 and feasible > 100  # both outcomes are well represented
     assert worst < 1e-7
+
+
+def against_the_linear_program(W, w, f_min, f_max, slack):
+    """The exact margin of wrenches w (k, d) at W (k, d, n) against HiGHS's, pose by pose:
+    (disagreements on feasibility, feasible poses, largest margin difference [N]); the
+    tensions at the margin hold each wrench (to 1e-8 f_max) within the shrunk limits (to
+    ``slack`` [N])."""
+    ours = tension_margin(W, w, f_min, f_max)
+    disagreements, feasible, worst = 0, 0, 0.0
+    for k in range(len(w)):
+        reference = lp_margin(W[k], w[k], f_min, f_max)
+        disagreements += (reference >= 0) != bool(ours.feasible[k])
+        feasible += reference >= 0
+        worst = max(worst, abs(reference - ours.margin[k]))
+        T, s = ours.tensions[k], ours.margin[k]
+        np.testing.assert_allclose(W[k] @ T, w[k], atol=1e-8 * f_max)
+        assert T.min() >= f_min + s - slack and T.max() <= f_max - s + slack
+    return disagreements, feasible, worst
 
 
 def random_spatial_robot(rng, n):
@@ -126,15 +138,9 @@ def test_the_6dof_margin_is_the_linear_programs_on_random_spatial_robots():
         positions = rng.uniform([-1, -1, 1.5], [1, 1, 3.5], (5, 3))
         W = robot.structure_matrices_along(np.column_stack([positions, quaternions]))
         w = rng.normal(0, [100, 100, 100, 20, 20, 20], (5, 6)) + [0, 0, 20 * G, 0, 0, 0]
-        ours = tension_margin(W, w, 10.0, 2000.0)
-        for k in range(5):
-            reference = lp_margin(W[k], w[k], 10.0, 2000.0)
-            disagreements += (reference >= 0) != bool(ours.feasible[k])
-            feasible += reference >= 0
-            worst = max(worst, abs(reference - ours.margin[k]))
-            T, s = ours.tensions[k], ours.margin[k]
-            np.testing.assert_allclose(W[k] @ T, w[k], atol=1e-8 * 2000)
-            assert T.min() >= 10 + s - 1e-6 and T.max() <= 2000 - s + 1e-6
+        counts = against_the_linear_program(W, w, 10.0, 2000.0, 1e-6)
+        disagreements, feasible = disagreements + counts[0], feasible + counts[1]
+        worst = max(worst, counts[2])
     assert disagreements == 0 and feasible == 54  # both outcomes are well represented
     assert worst < 1e-9  # 4 times the measured 2.5e-10 N (HiGHS's own round-off)
     text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
