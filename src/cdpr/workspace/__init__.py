@@ -100,8 +100,9 @@ def evaluated(
 def _on_workers(
     scenario, batches, statics_modes, frequencies, client, workers, progress, evaluate=None
 ):
-    """The batches on ``client``'s cluster, or on spawned worker processes of this machine
-    (pipes only: no port, no HTTP server) when there is none; the parts in batch order.
+    """The batches on ``client``'s cluster, or on ``workers`` spawned worker processes of this
+    machine (pipes only: no port, no HTTP server) when there is none (``evaluated`` counts
+    them); the parts in batch order.
     ``evaluate(toml, poses, statics_modes, frequencies)``: what a worker runs on a batch
     (default: the planar map's)."""
     evaluate = _evaluate_toml if evaluate is None else evaluate
@@ -115,7 +116,7 @@ def _on_workers(
 
             from ..workers import process_pool
 
-            pool = stack.enter_context(process_pool(workers or os.cpu_count() or 1))
+            pool = stack.enter_context(process_pool(workers))
             submit = pool.submit
         else:
             from distributed import as_completed
