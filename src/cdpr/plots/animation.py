@@ -199,6 +199,7 @@ class Lookup:
         if not 1 <= len(palette) < self.UNSET:
             raise ValueError(f"a palette of {len(palette)} colours: 1 to {self.UNSET - 1}")
         self.palette = np.asarray(palette, dtype=np.uint32)
+        self._levels = self.palette.astype(np.uint8).ravel().tolist()  # as Pillow takes it
         self.table = np.full(1 << 24, self.UNSET, dtype=np.uint8)
         self.table[_packed(self.palette)] = np.arange(len(palette), dtype=np.uint8)
 
@@ -220,7 +221,7 @@ class Lookup:
         from PIL import Image
 
         frame = Image.fromarray(self(np.asarray(image)[..., :3]), mode="P")
-        frame.putpalette(self.palette.astype(np.uint8).ravel().tolist())
+        frame.putpalette(self._levels)
         return frame
 
 
