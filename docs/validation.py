@@ -12,6 +12,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
 
+from helpers import below, table  # noqa: E402
 from massive_helpers import model_for  # noqa: E402
 from test_massive_dynamics import free_vibration_energy, irvine_symmetric_roots  # noqa: E402
 
@@ -21,18 +22,6 @@ from cdpr.plants.equilibrium import cable_for_tension, solve_cable, static_equil
 
 MODES = [2, 4, 8, 16, 32]
 EA, RHOA, G = 150360.0, 4.19e-2, 9.81
-
-
-def table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(row) + " |" for row in rows]
-    return "\n".join(lines)
-
-
-def below(value: float, bound: float) -> str:
-    """A round-off level figure as the bound it stays under (its digits change with the
-    compiled code's order of operations), or itself where it does not."""
-    return f"< {bound:.0e}" if value < bound else f"{value:.1e}"
 
 
 def statics() -> str:

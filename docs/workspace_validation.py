@@ -13,21 +13,20 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
 sys.path.insert(0, str(Path(__file__).parent))
 
+from helpers import below, table  # noqa: E402
 from test_massive_dynamics import irvine_symmetric_roots  # noqa: E402
 from test_preflight import estimate_and_run  # noqa: E402
 from test_workspace import (  # noqa: E402
     CROSS,
-    lp_margin,
-    random_robot,
-    spectrum_peaks,
+    free_vibration_spectrum,
+    margin_against_the_linear_program,
+    pott_against_the_exact_margin,
     straight_cable_frequencies,
 )
-from validation import below, table  # noqa: E402  (docs/validation.py, beside this file)
 
 import cdpr  # noqa: E402
 from cdpr.cable import catenary  # noqa: E402
 from cdpr.scenario import from_toml  # noqa: E402
-from cdpr.workspace import tension_margin  # noqa: E402
 from cdpr.workspace.frequencies import natural_modes  # noqa: E402
 from cdpr.workspace.grid import _statics_model  # noqa: E402
 from cdpr.workspace.sag import sagging_margin  # noqa: E402
@@ -36,48 +35,11 @@ G = 9.81
 
 
 def massless() -> str:
-    rng = np.random.default_rng(1)
-    poses = disagreements = feasible = 0
-    worst = 0.0
-    for _ in range(400):
-        robot = random_robot(rng, int(rng.integers(3, 9)))
-        for _ in range(5):
-            pose = np.array([rng.uniform(-4, 4), rng.uniform(-3, 3), rng.uniform(-0.3, 0.3)])
-            W = robot.structure_matrix(pose)
-            w = np.array([rng.normal(0, 300), 20 * G + rng.normal(0, 300), rng.normal(0, 50)])
-            ours = tension_margin(W, w, 100.0, 3000.0)
-            reference = lp_margin(W, w, 100.0, 3000.0)
-            poses += 1
-            feasible += reference >= 0
-            disagreements += (reference >= 0) != bool(ours.feasible)
-            worst = max(worst, abs(reference - float(ours.margin)))
-    rng = np.random.default_rng(3)
-    found = missed = 0
-    for _ in range(20000):
-        robot = random_robot(rng, 4)
-        W = robot.structure_matrix(np.array([rng.uniform(-4, 4), rng.uniform(-3, 3), 0.0]))
-        w = np.array([rng.normal(0, 300), 196 + rng.normal(0, 300), rng.normal(0, 50)])
-        exact = bool(tension_margin(W, w, 500.0, 4000.0).feasible)
-        found += exact
-        missed += exact and not cdpr.improved_closed_form(W, w, 500.0, 4000.0).feasible
+    """The exact margin against HiGHS and Pott's ICF against the exact margin (each row its
+    test's: ``tests/test_workspace.py``)."""
     return table(
         ["check", "poses", "feasible", "disagreements", "largest margin difference"],
-        [
-            [
-                "against HiGHS, random robots, n = 3…8",
-                str(poses),
-                str(feasible),
-                str(disagreements),
-                f"{worst:.1e} N",
-            ],
-            [
-                "Pott's ICF, random 4-cable wrenches",
-                "20000",
-                str(found),
-                f"{missed} missed by ICF ({100 * missed / max(found, 1):.2f} %)",
-                "",
-            ],
-        ],
+        [margin_against_the_linear_program(), pott_against_the_exact_margin()],
     )
 
 
@@ -164,29 +126,9 @@ def massless_limit() -> str:
 
 
 def spectrum() -> str:
-    """The EE's free vibration (20 s, lengths held) against the linearisation."""
-    rows = []
-    for case in ("paper-case1", "paper-case2"):
-        scenario = cdpr.load(case).override({"simulation.duration": 20.0})
-        plant = cdpr.make_plant(scenario, "massive")
-        plant.initial_state(scenario.make_trajectory()(0.0)[0])
-        predicted = natural_modes(plant, plant.start).frequencies
-        run = cdpr.simulate(
-            scenario, "massive", open_loop="lengths", initial_offset=(0.002, 0.002, 0.002)
-        )
-        for k, name in enumerate(("y", "z", "θ")):
-            peaks, amplitude = spectrum_peaks(run.pose[:, k], run.t[1] - run.t[0])
-            strongest = peaks[np.argmax(amplitude)]
-            nearest = predicted[np.argmin(np.abs(predicted - strongest))]
-            rows.append(
-                [
-                    case,
-                    name,
-                    f"{strongest:.5f}",
-                    f"{nearest:.5f}",
-                    f"{abs(strongest / nearest - 1):.1e}",
-                ]
-            )
+    """The EE's free vibration (20 s, lengths held) against the linearisation (each case's
+    rows its test's: ``tests/test_workspace.py``)."""
+    rows = [row for case in ("paper-case1", "paper-case2") for row in free_vibration_spectrum(case)]
     return table(
         ["case", "EE coordinate", "spectrum peak [Hz]", "linearisation [Hz]", "difference"], rows
     )

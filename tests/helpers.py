@@ -15,6 +15,8 @@ import pytest
 
 import cdpr
 
+DOCS = Path(__file__).parents[1] / "docs"
+
 
 class Importable(NamedTuple):
     """A NamedTuple in an importable module that is not cdpr's (``test_examples``)."""
@@ -26,6 +28,31 @@ def flat_text(path: Path) -> str:
     """A document's text with its line breaks (any run of white space) as one space: a figure
     quoted across a line break is found."""
     return " ".join(path.read_text().split())
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    """A Markdown table of string cells, as the docs print them."""
+    lines = [markdown_row(header), "|" + "---|" * len(header)]
+    return "\n".join(lines + [markdown_row(row) for row in rows])
+
+
+def markdown_row(cells: list[str]) -> str:
+    """One row of a Markdown table: "| a | b |"."""
+    return "| " + " | ".join(cells) + " |"
+
+
+def below(value: float, bound: float) -> str:
+    """A round-off level figure as the bound it stays under (its digits change with the
+    compiled code's order of operations), or itself where it does not."""
+    return f"< {bound:.0e}" if value < bound else f"{value:.1e}"
+
+
+def assert_documented_row(document: str, cells: list[str]) -> None:
+    """docs/``document`` holds this table row as computed now (a row of a table whose other
+    rows other tests compute)."""
+    row = markdown_row(cells)
+    lines = (DOCS / document).read_text().splitlines()
+    assert row in lines, f"docs/{document} does not hold this row as computed now:\n{row}"
 
 
 def table_cells(line: str) -> list[str]:

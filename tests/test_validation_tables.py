@@ -4,9 +4,9 @@ and must stand in the document character for character, so every figure holds to
 printed digit (round-off-level residuals are printed as the bound they stay under), and no
 row is in the document that the script does not print. Left to
 other tests: the closed-loop convergence tables (tests/test_massive_dynamics.py) and the
-pre-flight estimates (tests/test_preflight.py); left to the script alone, for their cost: the
-massless feasibility table (20 000 random wrenches and 2 000 linear programs, ~20 s) and the EE
-spectra of 20 s of free vibration (~10 s)."""
+pre-flight estimates (tests/test_preflight.py), and the rows of the massless feasibility and
+free-vibration tables (tests/test_workspace.py computes each row and requires it in
+docs/workspace.md)."""
 
 import sys
 from pathlib import Path

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import assert_documented_row, below
 from scipy.linalg import eigh
 from scipy.optimize import linprog
 from test_massive_dynamics import irvine_symmetric_roots
@@ -74,10 +75,10 @@ def random_robot(rng, n):
     return Robot(anchors, rng.uniform(-0.5, 0.5, (n, 2)), 20.0, 1.0)
 
 
-def test_the_massless_margin_is_the_linear_programs_on_random_robots():
-    """1200 poses of 240 random robots with 3 to 8 cables, random wrenches: feasibility agrees
-    everywhere with HiGHS and the margin to 1e-7 N (measured 1.4e-10 N); the tensions at the
-    margin hold the wrench within the shrunk limits."""
+def margin_against_the_linear_program() -> list[str]:
+    """1200 poses of 240 random robots with 3 to 8 cables, random wrenches: the exact margin
+    against HiGHS pose by pose, as docs/workspace.md's table row (poses, feasible,
+    disagreements, largest margin difference [N])."""
     rng = np.random.default_rng(1)
     disagreements, feasible, worst = 0, 0, 0.0
     for _ in range(240):
@@ -92,8 +93,27 @@ def test_the_massless_margin_is_the_linear_programs_on_random_robots():
         counts = against_the_linear_program(W, w, 100.0, 3000.0, 1e-7)
         disagreements, feasible = disagreements + counts[0], feasible + counts[1]
         worst = max(worst, counts[2])
-    assert disagreements == 0 and feasible > 100  # both outcomes are well represented
-    assert worst < 1e-7
+    return [
+        "against HiGHS (`scipy.optimize.linprog`), random robots, n = 3…8",
+        "1200",
+        str(feasible),
+        str(disagreements),
+        f"{below(worst, MARGIN_ROUND_OFF)} N",
+    ]
+
+
+MARGIN_ROUND_OFF = 1e-9
+"""The bound [N] the margin's difference from HiGHS's stays under (measured 1.4e-10 N)."""
+
+
+def test_the_massless_margin_is_the_linear_programs_on_random_robots():
+    """Feasibility agrees everywhere with HiGHS and the margin to ``MARGIN_ROUND_OFF``; the
+    tensions at the margin hold the wrench within the shrunk limits; docs/workspace.md's row
+    is this one."""
+    cells = margin_against_the_linear_program()
+    assert int(cells[2]) > 100 and cells[3] == "0"  # both outcomes are well represented
+    assert cells[4] == f"< {MARGIN_ROUND_OFF:.0e} N"
+    assert_documented_row("workspace.md", cells)
 
 
 def against_the_linear_program(W, w, f_min, f_max, slack):
@@ -220,22 +240,50 @@ def test_limits_that_shrink_at_different_rates_are_still_the_linear_programs():
         assert abs(ours.margin - lp_margin(W, w, lower, upper, 1.0, beta)) < 1e-7
 
 
+def pott_against_the_exact_margin() -> list[str]:
+    """Pott's improved closed form against the exact margin on 20 000 random 4-cable robots
+    (anchors on an ellipse, attachments in a 1 m square, an unturned pose) with random
+    wrenches and [500, 4000] N limits, as docs/workspace.md's table row; asserts that ICF is
+    sound (never feasible where the margin is negative) and that the margin's tensions hold
+    each wrench ICF misses."""
+    count, n = 20000, 4
+    rng = np.random.default_rng(3)
+    angles = np.sort(rng.uniform(0, 2 * np.pi, (count, n)), axis=1)
+    anchors = np.stack([10 * np.cos(angles), 6 * np.sin(angles)], axis=-1)
+    attachments = rng.uniform(-0.5, 0.5, (count, n, 2))
+    position = np.column_stack([rng.uniform(-4, 4, count), rng.uniform(-3, 3, count)])
+    w = np.column_stack(
+        [rng.normal(0, 300, count), 196 + rng.normal(0, 300, count), rng.normal(0, 50, count)]
+    )
+    d = anchors - position[:, None, :] - attachments  # attachment to anchor, unturned EE
+    u = d / np.linalg.norm(d, axis=-1, keepdims=True)
+    moment = attachments[..., 0] * u[..., 1] - attachments[..., 1] * u[..., 0]
+    W = np.concatenate([np.swapaxes(u, 1, 2), moment[:, None, :]], axis=1)
+    exact = tension_margin(W, w, 500.0, 4000.0)
+    missed = 0
+    for k in np.flatnonzero(exact.margin > -1e-3):  # ICF cannot be feasible below (< -1e-9)
+        icf = cdpr.improved_closed_form(W[k], w[k], 500.0, 4000.0)
+        assert not (icf.feasible and exact.margin[k] < -1e-9)
+        if exact.feasible[k] and not icf.feasible:
+            missed += 1
+            np.testing.assert_allclose(W[k] @ exact.tensions[k], w[k], atol=1e-6)
+    found = int(exact.feasible.sum())
+    return [
+        "Pott's ICF, random 4-cable wrenches",
+        str(count),
+        str(found),
+        f"ICF misses {missed} ({100 * missed / found:.2f} %)",
+        "",
+    ]
+
+
 def test_the_exact_margin_finds_wrenches_that_pott_misses():
     """Pott's improved closed form is a heuristic: on 4-cable robots it misses feasible
-    wrenches (docs/model.md: 0.14 %); the exact margin holds each of them, never the reverse."""
-    rng = np.random.default_rng(3)
-    missed = 0
-    for _ in range(4000):
-        robot = random_robot(rng, 4)
-        W = robot.structure_matrix(np.array([rng.uniform(-4, 4), rng.uniform(-3, 3), 0.0]))
-        w = np.array([rng.normal(0, 300), 196 + rng.normal(0, 300), rng.normal(0, 50)])
-        exact = tension_margin(W, w, 500.0, 4000.0)
-        icf = cdpr.improved_closed_form(W, w, 500.0, 4000.0)
-        assert not (icf.feasible and exact.margin < -1e-9)
-        if exact.feasible and not icf.feasible:
-            missed += 1
-            np.testing.assert_allclose(W @ exact.tensions, w, atol=1e-6)
-    assert missed >= 1
+    wrenches (docs/model.md: 0.14 %); the exact margin holds each of them, never the reverse;
+    docs/workspace.md's row is this one."""
+    cells = pott_against_the_exact_margin()
+    assert not cells[3].startswith("ICF misses 0 ")
+    assert_documented_row("workspace.md", cells)
 
 
 def test_a_singular_pose_allows_only_wrenches_in_the_plane_of_w():
@@ -375,10 +423,11 @@ def spectrum_peaks(signal, dt):
     return (top + 0.5 * (a - c) / (a - 2 * b + c)) * df, amplitude[top]
 
 
-@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
-def test_the_coupled_modes_are_the_free_vibration_spectrum(case):
+def free_vibration_spectrum(case: str) -> list[list[str]]:
     """20 s of free vibration (lengths held, a 2 mm and 2 mrad offset): the strongest peak of
-    each EE coordinate is a mode of the linearisation, within 0.5 % (measured < 1e-4)."""
+    each EE coordinate's spectrum and the nearest mode of the linearisation [Hz], as
+    docs/workspace.md's table rows (case, coordinate, peak, mode, relative difference); asserts
+    that the lowest mode is among the nearest."""
     scenario = cdpr.load(case).override({"simulation.duration": 20.0})
     plant = cdpr.make_plant(scenario, "massive")
     plant.initial_state(scenario.make_trajectory()(0.0)[0])
@@ -386,14 +435,31 @@ def test_the_coupled_modes_are_the_free_vibration_spectrum(case):
     run = cdpr.simulate(
         scenario, "massive", open_loop="lengths", initial_offset=(0.002, 0.002, 0.002)
     )
-    found = []
-    for k in range(3):
+    rows, found = [], []
+    for k, name in enumerate(("y", "z", "θ")):
         peaks, amplitude = spectrum_peaks(run.pose[:, k], run.t[1] - run.t[0])
         strongest = peaks[np.argmax(amplitude)]
         nearest = predicted[np.argmin(np.abs(predicted - strongest))]
-        assert abs(strongest / nearest - 1) < 0.005
         found.append(nearest)
-    assert predicted[0] in found  # the lowest mode is among them
+        difference = below(abs(strongest / nearest - 1), SPECTRUM_DIFFERENCE)
+        rows.append([case, name, f"{strongest:.5f}", f"{nearest:.5f}", difference])
+    assert predicted[0] in found
+    return rows
+
+
+SPECTRUM_DIFFERENCE = 1e-5
+"""The bound on a spectrum peak's relative difference from its mode [-]: measured 1.2e-7 to
+6.1e-6, figures below the 20 s window's resolution (a few 1e-6 of a frequency) whose digits
+move with the last bits of the run."""
+
+
+@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
+def test_the_coupled_modes_are_the_free_vibration_spectrum(case):
+    """The strongest peak of each EE coordinate is a mode of the linearisation, to
+    ``SPECTRUM_DIFFERENCE``; docs/workspace.md's rows for the case are these."""
+    for cells in free_vibration_spectrum(case):
+        assert cells[4] == f"< {SPECTRUM_DIFFERENCE:.0e}"
+        assert_documented_row("workspace.md", cells)
 
 
 def test_the_map_of_case_2_is_one_dataset_with_units():
