@@ -38,10 +38,15 @@ def test_slack_is_reported_per_cable():
     r = cdpr.simulate(s, "massive")
     slack = [e for e in r.events if e["kind"] == "slack"]
     assert slack, "expected slack with zero lower tension limit"
+    # from the signal: a cable is slack where its smallest tension reaches zero (a cable
+    # carries no compression), an event is each onset of that
+    carries_none = r.tensions_min <= 0.0
+    onsets = carries_none[0].astype(int) + (carries_none[1:] & ~carries_none[:-1]).sum(axis=0)
+    assert sorted(e["cable"] for e in slack) == [c + 1 for c in np.flatnonzero(onsets)]
     for e in slack:
-        column = r.slack[:, e["cable"] - 1]
-        assert e["time"] == r.t[np.argmax(column)]
-    assert r.slack_events == sum(e["count"] for e in slack)
+        column = carries_none[:, e["cable"] - 1]
+        assert e["time"] == r.t[np.argmax(column)] and e["count"] == onsets[e["cable"] - 1]
+    assert r.slack_events == onsets.sum()
 
 
 def test_forced_unstable_step_warns_and_the_run_stops_with_a_clear_error():
