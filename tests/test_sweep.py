@@ -321,8 +321,9 @@ def test_one_writer_at_a_time_and_a_corrupt_description_is_a_clear_error(tmp_pat
 
 def test_failed_and_pending_points_are_marked_in_the_grid(tmp_path):
     """A point whose run fails (tension limits 500–600 N cannot hold the EE, and the
-    controller's policy is to stop) is 'failed' with its error in the grid; a grid without
-    rows marks every point 'pending'."""
+    controller's policy is to stop) is 'failed' with its error in the grid, and the same
+    sweep run again computes it again, alone; a grid without rows marks every point
+    'pending'."""
     from cdpr.sweep.summary import grid_dataset
 
     s = cdpr.load("paper-case2").override(SHORT | {"controller.infeasible": "error"})
@@ -332,6 +333,10 @@ def test_failed_and_pending_points_are_marked_in_the_grid(tmp_path):
     assert list(grid.status.values) == [1, 2]
     assert "infeasible" in str(grid.error.values[1]) and grid.error.values[0] == ""
     assert [r["status"] for r in result.rows] == ["ok", "failed"]
+    again = cdpr.sweep(s, vary, plant="massless", out=tmp_path / "sweep", workers=2)
+    assert again.computed == 1 and [r["status"] for r in again.rows] == ["ok", "failed"]
+    journal = [json.loads(line) for line in (tmp_path / "sweep" / "rows.jsonl").open()]
+    assert sorted(r["status"] for r in journal) == ["failed", "failed", "ok"]  # as they finish
     empty = grid_dataset(result.spec, [])
     assert (empty.status.values == 0).all() and np.isnan(empty.max_tracking_error).all()
 
