@@ -555,6 +555,29 @@ def test_a_region_at_several_orientations_without_frequencies_from_the_command_l
     assert np.isnan(ds.lowest_frequency.values).all() and np.isnan(ds.frequencies.values).all()
 
 
+@pytest.mark.slow
+def test_a_map_on_a_separate_scheduler_is_the_map_made_here(tmp_path):
+    """``cdpr workspace paper-case2 --step 0.5 --set cables.f_max=1500 --scheduler ADDRESS``
+    (a scheduler and a worker, each a process of its own): every variable of its dataset,
+    the frequencies included, is the in-process map's, to 1e-12 relative (both load the
+    kernels the session's warm-up cached)."""
+    from helpers import dask_cluster, invoke
+
+    scenario = cdpr.load("paper-case2").override({"cables.f_max": 1500.0})
+    here = cdpr.workspace(scenario, step=0.5, workers=1).dataset
+    with dask_cluster(tmp_path) as address:
+        done = invoke(
+            "workspace", "paper-case2", "--step", "0.5", "--set", "cables.f_max=1500",
+            "--scheduler", address, "--out", str(tmp_path / "map"),
+        )  # fmt: skip
+    assert done.exit_code == 0, done.output
+    there = cdpr.load_workspace(tmp_path / "map" / "workspace.nc").dataset
+    assert set(there.data_vars) == set(here.data_vars)
+    assert np.isfinite(here.lowest_frequency.values).any()
+    for name in here.data_vars:
+        np.testing.assert_allclose(there[name].values, here[name].values, rtol=1e-12, atol=0)
+
+
 @pytest.mark.parametrize(("step", "workers", "pool"), [(1.0, None, None), (0.5, 3, 2), (0.5, 8, 2)])
 def test_a_map_starts_no_more_local_workers_than_it_has_batches(monkeypatch, step, workers, pool):
     """Case 2's frame at 1 m is 18 poses inside it (2 × 9), one batch of 64: it runs in this
