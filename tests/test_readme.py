@@ -3,6 +3,7 @@
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import cdpr
@@ -18,10 +19,41 @@ def test_the_readme_has_python_and_toml_blocks():
     assert blocks("python") and blocks("toml")
 
 
+def sweep_block(names: dict, printed: str) -> None:
+    """A grid of scale × plant (two scales, one plant) of errors in metres, as printed."""
+    errors = names["result"].to_xarray().max_tracking_error.values
+    assert errors.shape == (2, 1) and np.all((errors > 0) & (errors < 0.1))
+    assert printed.strip() == str(errors)
+
+
+def simulate_block(names: dict, printed: str) -> None:
+    """The error printed in metres; the file read back as written; a table row per tick;
+    the three figures; the massive run's tensions and slack printed; a free vibration with
+    no controller (its commands are the start's lengths, held); the built system's parts."""
+    result, massive, free, system = (names[k] for k in ("result", "massive", "free", "system"))
+    lines = printed.splitlines()
+    assert float(lines[0]) == result.max_tracking_error < 0.01
+    back = cdpr.Result.load("case1.nc")
+    np.testing.assert_array_equal(back.pose, result.pose)
+    assert len(names["table"]) == len(result.t)
+    kinds = {p.stem.split("-", 1)[1] for p in Path("figures").glob("*.png")}
+    assert kinds == {"path", "error", "tensions"}
+    assert lines[1] == f"{massive.tensions_end.min()} {massive.slack_events}"
+    assert free.pose[0, 0] - free.reference[0, 0] == pytest.approx(0.05, abs=1e-12)
+    assert lines[2] == f"{system.recording.ticks} massive pid" and len(massive.t) > 1
+
+
+CHECKS = {"cdpr.sweep(": sweep_block, "cdpr.build(": simulate_block}
+"""What each README block's comments say it does, by a call only that block makes."""
+
+
 @pytest.mark.parametrize("code", blocks("python"))
-def test_a_python_block_runs(code, tmp_path, monkeypatch):
+def test_a_python_block_runs_and_does_what_its_comments_say(code, tmp_path, monkeypatch, capsys):
+    (check,) = [check for call, check in CHECKS.items() if call in code]  # each block has one
     monkeypatch.chdir(tmp_path)
-    exec(compile(code, "README.md", "exec"), {})
+    names: dict = {}
+    exec(compile(code, "README.md", "exec"), names)
+    check(names, capsys.readouterr().out)
 
 
 @pytest.mark.parametrize("text", blocks("toml"))
