@@ -37,7 +37,7 @@ def test_arc_length_parametrisation_is_exact(interpolation):
     np.testing.assert_allclose((ahead - behind) / (2 * h), tangent, rtol=0, atol=1e-7)
     second = (ahead - 2 * position + behind) / h**2
     np.testing.assert_allclose(second, curvature, rtol=0, atol=1e-5 * np.abs(curvature).max())
-    # u(s) inverts the exact arc length S(u) (16-point Gauss–Legendre from the knots)
+    # u(s) inverts the arc length S(u) (16-point Gauss–Legendre over the table's intervals)
     s_fine = np.linspace(0.0, path.length, 5001)
     np.testing.assert_allclose(
         path.arc_length(path.parameter(s_fine)), s_fine, rtol=0, atol=1e-12 * path.length
@@ -46,6 +46,34 @@ def test_arc_length_parametrisation_is_exact(interpolation):
     u = np.linspace(0.0, path.knots[-1], 400_001)
     chords = np.linalg.norm(np.diff(path.curve(u), axis=0), axis=1).sum()
     assert path.length == pytest.approx(chords, rel=1e-9)
+
+
+@pytest.mark.parametrize("radius", [None, 0.05])
+def test_the_arc_length_holds_round_sharp_corners(radius):
+    """Corners turning 150-170° (a blend's |p'| dips to cos of half the turn, 0.04-0.26):
+    S(u) against scipy's adaptive quadrature of |p'| to 1e-11 m (the 16-point rule over a
+    whole blend was out by up to 2 cm on such paths), u(S(u)) = u to 1e-12 of the parameter
+    range, and p_s the central difference of the position in s there to 1e-7 (the code before
+    this test: 7e-3)."""
+    from scipy.integrate import quad
+
+    points = ((0.0, 0.0), (9.0, 1.0), (0.5, 3.0), (9.5, 4.5), (1.0, 5.0), (4.0, 9.0))
+    path = WaypointPath(points, interpolation="polyline", corner_radius=radius)
+    speed = lambda x: path._speed(np.array([x]))[0]  # noqa: E731
+    u = np.linspace(0.0, path.knots[-1], 61)[1:]
+    starts = np.concatenate([[0.0], u[:-1]])
+    pieces = [
+        quad(speed, a, b, epsabs=1e-13, epsrel=1e-13, limit=400)[0]
+        for a, b in zip(starts, u, strict=True)
+    ]
+    exact = np.cumsum(pieces)
+    np.testing.assert_allclose(path.arc_length(u), exact, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(path.parameter(exact), u, rtol=0, atol=1e-12 * path.knots[-1])
+    s = exact[:-1]
+    one, zero, h = np.ones_like(s), np.zeros_like(s), 1e-5  # h² |p_sss| / 6 ≤ 1e-8 here
+    tangent = path.evaluate(s, one, zero)[1]
+    ahead, behind = path.evaluate(s + h, one, zero)[0], path.evaluate(s - h, one, zero)[0]
+    np.testing.assert_allclose((ahead - behind) / (2 * h), tangent, rtol=0, atol=1e-7)
 
 
 def test_closed_splines_through_circle_points_converge_to_the_circle():

@@ -98,6 +98,15 @@ def polyline_curve(points: np.ndarray, corner_radius: float | None):
     return PPoly(np.array(pieces).transpose(1, 0, 2), breaks)
 
 
+def _split(knots: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """The parameters that cut each knot interval k into ``counts[k]`` equal parts, the knots
+    among them."""
+    interval = np.repeat(np.arange(len(counts)), counts)
+    part = np.arange(len(interval)) - np.repeat(np.cumsum(counts) - counts, counts)
+    cut = knots[interval] + np.diff(knots)[interval] * (part / counts[interval])
+    return np.append(cut, knots[-1])
+
+
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a · b over the last axis of 2 or 3 entries, spelt out (as fast as it gets at this size,
     and the plane's sums in their order)."""
@@ -137,6 +146,9 @@ class WaypointPath:
 
     TABLE_ERROR = 1e-8
     """Largest error of the table's u(s) relative to the path's parameter range [-]."""
+    TABLE_MOST = 4096
+    """Most table intervals in one knot interval (a near-reversal's blend, where |p'| dips to
+    cos of half the turn, may need them all; the table's guess then gets its Newton step) [-]."""
     _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
     _LOCAL_NODES, _LOCAL_WEIGHTS = np.polynomial.legendre.leggauss(4)
 
@@ -173,21 +185,19 @@ class WaypointPath:
         knots = curve.x
         object.__setattr__(self, "knots", knots)
         object.__setattr__(self, "curve", curve)
-        ends = self._arc_from(knots[:-1], knots[1:], self._NODES, self._WEIGHTS)
-        object.__setattr__(self, "arc", np.concatenate([[0.0], np.cumsum(ends)]))
-        per_segment = 16
+        counts = np.full(len(knots) - 1, 16)  # the table's intervals in each knot interval
         while True:
-            fractions = np.linspace(0.0, 1.0, per_segment + 1)[:-1]  # nodes on every knot
-            u = np.append(
-                (knots[:-1, None] + np.outer(np.diff(knots), fractions)).ravel(), knots[-1]
-            )
-            arc = self.arc_length(u)
+            u = _split(knots, counts)
+            pieces = self._arc_from(u[:-1], u[1:], self._NODES, self._WEIGHTS)
+            arc = np.concatenate([[0.0], np.cumsum(pieces)])
             table = CubicHermiteSpline(arc, u, 1.0 / self._speed(u))
             middle = 0.5 * (u[:-1] + u[1:])
-            error = np.abs(table(self.arc_length(middle)) - middle).max()
-            if error <= self.TABLE_ERROR * knots[-1] or per_segment >= 4096:
+            error = np.abs(table(arc[:-1] + self._arc_from(u[:-1], middle)) - middle)
+            worst = np.maximum.reduceat(error, np.cumsum(counts) - counts)
+            finer = (worst > self.TABLE_ERROR * knots[-1]) & (counts < self.TABLE_MOST)
+            if not finer.any():
                 break
-            per_segment *= 2
+            counts[finer] *= 2  # a Hermite interval's error is its own: refine where it is
         object.__setattr__(self, "table", (u, arc, table))
 
     def _pieces(self, u: np.ndarray):
@@ -222,18 +232,20 @@ class WaypointPath:
         d1 = self._tangent(*self._pieces(u))
         return np.sqrt(_dot(d1, d1))
 
-    def _arc_from(self, start, end, nodes, weights) -> np.ndarray:
+    def _arc_from(self, start, end, nodes=_NODES, weights=_WEIGHTS) -> np.ndarray:
         """∫ |p'(u)| du from ``start`` to ``end`` (arrays) by Gauss–Legendre [m]."""
         half = 0.5 * (end - start)
         xi = start[..., None] + half[..., None] * (nodes + 1.0)
         return half * (self._speed(xi) @ weights)
 
     def arc_length(self, u: np.ndarray) -> np.ndarray:
-        """Arc length S(u) from the start [m] (16-point Gauss–Legendre from the last knot)."""
+        """Arc length S(u) from the start [m]: the table's, summed interval by interval, and
+        16-point Gauss–Legendre from the table's last node (a blend's |p'| may dip to cos of
+        half its turn, where one rule over a whole piece would be out by millimetres)."""
+        nodes, arcs, _ = self.table
         u = np.asarray(u, dtype=float)
-        segment = np.clip(np.searchsorted(self.knots, u, side="right") - 1, 0, len(self.knots) - 2)
-        start = self.knots[segment]
-        return self.arc[segment] + self._arc_from(start, u, self._NODES, self._WEIGHTS)
+        node = np.clip(np.searchsorted(nodes, u, side="right") - 1, 0, len(nodes) - 2)
+        return arcs[node] + self._arc_from(nodes[node], u)
 
     def parameter(self, s: np.ndarray) -> np.ndarray:
         """Curve parameter u at arc length s [m]: the table's guess and one Newton step."""
@@ -254,7 +266,7 @@ class WaypointPath:
     @property
     def length(self) -> float:
         """Arc length of the whole path [m]."""
-        return float(self.arc[-1])
+        return float(self.table[1][-1])
 
     def evaluate(self, s: np.ndarray, v: np.ndarray, a: np.ndarray) -> tuple[np.ndarray, ...]:
         """Position [m], velocity [m/s], acceleration [m/s²] at arc length s, shape (..., d):
