@@ -1,18 +1,30 @@
 """The gallery's robots (examples/gallery): each validates, passes its pre-flight check and
 runs against both plants; a suspended robot may hang below its anchors."""
 
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 from helpers import flat_text
+from test_workspace_table import lowest_at, massless_map, sagging_feasible
 
 import cdpr
+from cdpr.controllers.options import DEFAULT_NATURAL_FREQUENCY
 from cdpr.preflight import check
 from cdpr.scenario import ScenarioError
 
 GALLERY = Path(__file__).parents[1] / "examples" / "gallery"
 ROBOTS = sorted(GALLERY.glob("*.toml"))
+MAPS = {
+    "three-cables-suspended": (0.25, None),
+    "six-cables": (0.2, 50.0),
+    "eight-cables": (0.2, 50.0),
+}
+"""Each robot's map step [m], as its README section says it was made, and the band of
+massless margins [N] where sag may change the verdict (sag moves the six- and eight-cable
+robots' margins by up to 23 N). None: the rig's sagging areas are left to its map (sag moves
+its margins by up to 102 N, and a band wide enough holds 2 000 poses, 30 s of statics)."""
 
 
 def test_the_gallery_has_its_three_robots_and_their_figures():
@@ -24,16 +36,29 @@ def test_the_gallery_has_its_three_robots_and_their_figures():
             assert (GALLERY / name).is_file() and name in text, name
 
 
+def section(robot: str) -> str:
+    """The README's section on ``robot`` (a file stem), its line breaks as spaces."""
+    text = flat_text(GALLERY / "README.md")
+    return text.split(f"## `{robot}.toml`")[1].split(" ## ")[0]
+
+
 @pytest.mark.parametrize("path", ROBOTS, ids=lambda p: p.stem)
 def test_a_gallery_robot_is_sound_and_runs(path):
-    """Sound, with the PID error its README section says the check estimates (to its
-    digits); and 0.3 s of each plant."""
+    """Sound, with the PID error its README section says the check estimates, the smallest
+    massless margin and the lowest EE mode along the path against the loop's bandwidth (to
+    their digits); and 0.3 s of each plant."""
     scenario = cdpr.load(path)
-    report = check(scenario, frequencies=False)
+    report = check(scenario)
     assert report.sound
     (advice,) = [f for f in report.findings if f.kind == "controller"]
-    section = (GALLERY / "README.md").read_text().split(f"## `{path.name}`")[1].split("\n## ")[0]
-    assert f"the check estimates {1e3 * advice.value:.2g} mm" in section
+    told = section(path.stem)
+    assert f"the check estimates {1e3 * advice.value:.2g} mm" in told
+    (margin,) = [v for k, v, _ in report.table if k.startswith("smallest tension margin")]
+    assert f"margin {float(margin):.0f} N with massless" in told
+    ee = [f for f in report.findings if f.kind == "resonance" and "the EE" in f.message]
+    bandwidth = (scenario.controller.natural_frequency or DEFAULT_NATURAL_FREQUENCY) / (2 * np.pi)
+    assert f"the loop's bandwidth, {bandwidth:.2f} Hz" in told
+    assert f"along the path it is {ee[0].value:.2f} Hz" in told
     short = scenario.override({"simulation.duration": 0.3})
     for plant in ("massless", "massive"):
         result = cdpr.simulate(short, plant)
@@ -57,8 +82,6 @@ def test_the_steel_rig_needs_commands_below_f_min_as_its_readme_says():
     """The suspended rig made of steel wire: the ticks where the commands its massive plant
     needs leave the limits, the lowest of them, and the PID run's clamped ticks, as
     examples/gallery/README.md and docs/workspace.md quote them."""
-    import re
-
     from cdpr.preflight import needed_commands
     from cdpr.recording import Recording
 
@@ -112,3 +135,32 @@ def test_the_run_figures_each_section_quotes():
         f"ones (the check estimates 6.3 mm); `compensated` {e['compensated']:.3f} mm, "
         f"`model-based` {e['model-based']:.3f} mm." in text
     )
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("robot", "step", "band"), [(k, *v) for k, v in MAPS.items()])
+def test_the_map_figures_each_section_quotes(robot, step, band):
+    """The map's areas, poses and lowest frequencies as the robot's README section quotes them
+    (to their digits), recomputed as ``tests/test_workspace_table.py`` does for the paper's
+    maps: the massless verdict at every pose, the sagging one afresh where sag can change it,
+    and each lowest frequency at the pose the section names against its neighbours."""
+    scenario, poses, margin = massless_map(GALLERY / f"{robot}.toml", step)
+    massless = margin >= 0
+    cell, told = step**2, section(robot)
+    count = f"{len(poses):,}".replace(",", " ")
+    assert f"{massless.sum() * cell:.0f} m² feasible with massless cables, " in told
+    assert f"m² with sagging ones ({step:g} m grid, {count} poses" in told
+    if band is not None:
+        sagging, _ = sagging_feasible(scenario, poses, margin, band)
+        assert f"cables, {sagging.sum() * cell:.0f} m² with sagging ones" in told
+        lose, gain = (massless & ~sagging).sum() * cell, (sagging & ~massless).sum() * cell
+        assert f"Sagging cables lose {lose:.1f} m²" in told and f"gain {gain:.1f} m²" in told
+    for phrase, name in (
+        ("The EE's lowest frequency", "ee_frequency"),
+        ("the cables' own lowest", "cable_frequency"),
+    ):
+        hertz, y, z = re.search(
+            rf"{phrase}, ([0-9.]+) Hz, at \(([0-9.]+), ([0-9.]+)\) m", told
+        ).groups()
+        value = lowest_at(scenario, step, float(y), float(z), name)
+        assert f"{value:.{len(hertz.partition('.')[2])}f}" == hertz, (name, value)

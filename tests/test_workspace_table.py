@@ -40,14 +40,51 @@ def documented_table() -> dict[str, tuple[str, str]]:
     return rows
 
 
-def massless_map(case: str, step: float):
+def massless_map(case, step: float):
     """The map's grid, its poses and the massless tension margin at each [N] (NaN where a
-    cable is too short to evaluate, as the map does)."""
+    cable is too short to evaluate, or W singular: no pose there is feasible, as in the map);
+    ``case`` a name or a scenario file."""
     scenario = cdpr.load(case)
     robot = scenario.make_robot()
     poses = make_grid(robot, step, 0.0).poses()
     _, reach, _, massless = massless_margin(scenario, robot, poses)
-    return scenario, poses, np.where(reach, massless.margin, np.nan)
+    return scenario, poses, np.where(reach & ~massless.singular, massless.margin, np.nan)
+
+
+def sagging_feasible(scenario, poses, margin, width: float = BAND):
+    """(feasible with sagging cables at each pose, the largest change sag makes to the margin
+    in the band [N]): the massless verdict, evaluated afresh within ``width`` [N] of zero,
+    after checking that 100 poses beyond the band keep their sign (and move by less than
+    ``width``)."""
+    band = np.abs(margin) < width
+    sag = evaluate_poses(scenario, poses[band], STATICS_MODES, False)["margin_massive"]
+    change = np.nanmax(np.abs(sag - margin[band]), initial=0.0)
+    assert change < width / 2  # the band holds every change twice over
+    outside = np.flatnonzero(np.isfinite(margin) & ~band)  # and 100 poses beyond it keep
+    picked = np.random.default_rng(0).choice(outside, 100, replace=False)  # their sign
+    far = evaluate_poses(scenario, poses[picked], STATICS_MODES, False)["margin_massive"]
+    assert np.all((far >= 0) == (margin[picked] >= 0))
+    assert np.abs(far - margin[picked]).max() < width
+    sagging = margin >= 0
+    sagging[band] = sag >= 0
+    return sagging, change
+
+
+def lowest_at(scenario, step: float, y: float, z: float, name: str) -> float:
+    """The map's ``name`` frequency [Hz] at (y, z) [m] (θ = 0), asserting that it is feasible
+    with sagging cables and no higher than at its feasible neighbours on the grid."""
+    poses = make_grid(scenario.make_robot(), step, 0.0).poses()
+    near = (np.abs(poses[:, 0] - y) < 1.01 * step) & (np.abs(poses[:, 1] - z) < 1.01 * step)
+    found = evaluate_poses(scenario, poses[near], STATICS_MODES, True)
+    values = found[name][:, 0] if name == "frequencies" else found[name]
+    feasible = found["margin_massive"] >= 0
+    (at,) = np.flatnonzero(
+        np.isclose(poses[near][:, 0], y, rtol=0, atol=1e-9 * step)
+        & np.isclose(poses[near][:, 1], z, rtol=0, atol=1e-9 * step)
+    )
+    assert feasible[at], (name, y, z)
+    assert values[at] <= values[feasible].min(), (name, values[feasible])
+    return float(values[at])
 
 
 @pytest.mark.parametrize(("case", "step", "column"), MAPS)
@@ -58,21 +95,11 @@ def test_the_feasible_areas_and_the_largest_margin(case, step, column):
     assert cells["poses"] == str(len(poses))
     massless = margin >= 0
     assert cells["feasible, massless cables"] == f"{massless.sum() * cell:.2f} m²"
-    band = np.abs(margin) < BAND
-    sag = evaluate_poses(scenario, poses[band], STATICS_MODES, False)["margin_massive"]
-    change = np.nanmax(np.abs(sag - margin[band]))
-    assert change < BAND / 2  # the band holds every change twice over
+    sagging, change = sagging_feasible(scenario, poses, margin)
     if column == 0:
         assert f"where it moves the margin by at most {rounded_up(change, 0)} N" in flat_text(
             WORKSPACE_MD
         )
-    outside = np.flatnonzero(np.isfinite(margin) & ~band)  # and 100 poses beyond it keep
-    picked = np.random.default_rng(0).choice(outside, 100, replace=False)  # their sign
-    far = evaluate_poses(scenario, poses[picked], STATICS_MODES, False)["margin_massive"]
-    assert np.all((far >= 0) == (margin[picked] >= 0))
-    assert np.abs(far - margin[picked]).max() < BAND
-    sagging = massless.copy()
-    sagging[band] = sag >= 0
     assert cells["feasible, sagging cables"] == f"{sagging.sum() * cell:.2f} m²"
     only = cells["massless only / sagging only"].removesuffix(" m²").split(" / ")
     decimals = len(only[0].partition(".")[2])
@@ -97,16 +124,9 @@ FREQUENCY_ROWS = {
 def test_the_lowest_frequencies_where_the_table_puts_them(case, step, column):
     """Over the poses feasible with sagging cables, as the map takes its minimum."""
     scenario = cdpr.load(case)
-    poses = make_grid(scenario.make_robot(), step, 0.0).poses()
     for label, name in FREQUENCY_ROWS.items():
         cell = documented_table()[label][column]
         hertz, where = cell.split(" Hz at ")
         y, z = (float(v) for v in where.strip("() m").split(", "))
-        near = (np.abs(poses[:, 0] - y) < 1.01 * step) & (np.abs(poses[:, 1] - z) < 1.01 * step)
-        found = evaluate_poses(scenario, poses[near], STATICS_MODES, True)
-        values = found[name][:, 0] if name == "frequencies" else found[name]
-        feasible = found["margin_massive"] >= 0
-        (at,) = np.flatnonzero((poses[near][:, 0] == y) & (poses[near][:, 1] == z))
-        assert feasible[at], label
-        assert f"{values[at]:.{len(hertz.partition('.')[2])}f}" == hertz, (label, values[at])
-        assert values[at] <= values[feasible].min(), (label, values[feasible])
+        value = lowest_at(scenario, step, y, z, name)
+        assert f"{value:.{len(hertz.partition('.')[2])}f}" == hertz, (label, value)
