@@ -59,6 +59,9 @@ def test_a_gallery_robot_is_sound_and_runs(path):
     bandwidth = (scenario.controller.natural_frequency or DEFAULT_NATURAL_FREQUENCY) / (2 * np.pi)
     assert f"the loop's bandwidth, {bandwidth:.2f} Hz" in told
     assert f"along the path it is {ee[0].value:.2f} Hz" in told
+    cables = [f for f in report.findings if f.kind == "resonance" and "the cables" in f.message]
+    if "(the cables' " in told:  # the cables' lowest mode along the path, where it is near
+        assert f"(the cables' {cables[0].value:.2f} Hz)" in told
     short = scenario.override({"simulation.duration": 0.3})
     for plant in ("massless", "massive"):
         result = cdpr.simulate(short, plant)

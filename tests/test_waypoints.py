@@ -50,7 +50,7 @@ def test_arc_length_parametrisation_is_exact(interpolation):
 
 @pytest.mark.parametrize("radius", [None, 0.05])
 def test_the_arc_length_holds_round_sharp_corners(radius):
-    """Corners turning 150-170° (a blend's |p'| dips to cos of half the turn, 0.04-0.26):
+    """Corners turning 124-167° (a blend's |p'| dips to cos of half the turn, down to 0.11):
     S(u) against scipy's adaptive quadrature of |p'| to 1e-11 m (the 16-point rule over a
     whole blend was out by up to 2 cm on such paths), u(S(u)) = u to 1e-12 of the parameter
     range, and p_s the central difference of the position in s there to 1e-7 (the code before

@@ -80,30 +80,31 @@ def margin_against_the_linear_program() -> list[str]:
     against HiGHS pose by pose, as docs/workspace.md's table row (poses, feasible,
     disagreements, largest margin difference [N])."""
     rng = np.random.default_rng(1)
-    disagreements, feasible, worst = 0, 0, 0.0
+    disagreements, feasible, worst, poses = 0, 0, 0.0, 0
     for _ in range(240):
         robot = random_robot(rng, int(rng.integers(3, 9)))
-        poses = np.column_stack(
+        pose = np.column_stack(
             [rng.uniform(-4, 4, 5), rng.uniform(-3, 3, 5), rng.uniform(-0.3, 0.3, 5)]
         )
-        W = np.array([robot.structure_matrix(p) for p in poses])
+        W = np.array([robot.structure_matrix(p) for p in pose])
         w = np.column_stack(
             [rng.normal(0, 300, 5), 20 * G + rng.normal(0, 300, 5), rng.normal(0, 50, 5)]
         )
         counts = against_the_linear_program(W, w, 100.0, 3000.0, 1e-7)
         disagreements, feasible = disagreements + counts[0], feasible + counts[1]
-        worst = max(worst, counts[2])
+        worst, poses = max(worst, counts[2]), poses + len(w)
     return [
         "against HiGHS (`scipy.optimize.linprog`), random robots, n = 3…8",
-        "1200",
+        str(poses),
         str(feasible),
         str(disagreements),
         f"{below(worst, MARGIN_ROUND_OFF)} N",
     ]
 
 
-MARGIN_ROUND_OFF = 1e-9
-"""The bound [N] the margin's difference from HiGHS's stays under (measured 1.4e-10 N)."""
+MARGIN_ROUND_OFF = 1e-8
+"""The bound [N] the margin's difference from HiGHS's stays under (measured 1.4e-10 N here,
+8.5e-10 N on another 2000 poses; HiGHS's own feasibility tolerance is 1e-7)."""
 
 
 def test_the_massless_margin_is_the_linear_programs_on_random_robots():
@@ -261,7 +262,7 @@ def pott_against_the_exact_margin() -> list[str]:
     W = np.concatenate([np.swapaxes(u, 1, 2), moment[:, None, :]], axis=1)
     exact = tension_margin(W, w, 500.0, 4000.0)
     missed = 0
-    for k in np.flatnonzero(exact.margin > -1e-3):  # ICF cannot be feasible below (< -1e-9)
+    for k in range(count):
         icf = cdpr.improved_closed_form(W[k], w[k], 500.0, 4000.0)
         assert not (icf.feasible and exact.margin[k] < -1e-9)
         if exact.feasible[k] and not icf.feasible:

@@ -34,8 +34,7 @@ of order STRAIGHT · room / corner_radius [rad] [-]."""
 REVERSAL = 1e-2
 """|a + b| / 2 = cos(θ/2) below which a corner of deflection θ counts as turning back on
 itself (a, b unit directions) [-]: θ above 178.85°. The blend's speed |p'| at its middle is
-cos(θ/2), and the arc-length table fails below about 3e-3 (179.7°); its acceleration at unit
-speed is already 9000 m/s² at 179°."""
+cos(θ/2); its acceleration at unit speed is already 9000 m/s² at 179°."""
 
 
 def corner_length(sin_half: float, cos_half: float, radius: float) -> float:
@@ -98,7 +97,7 @@ def polyline_curve(points: np.ndarray, corner_radius: float | None):
     return PPoly(np.array(pieces).transpose(1, 0, 2), breaks)
 
 
-def _split(knots: np.ndarray, counts: np.ndarray) -> np.ndarray:
+def _table_nodes(knots: np.ndarray, counts: np.ndarray) -> np.ndarray:
     """The parameters that cut each knot interval k into ``counts[k]`` equal parts, the knots
     among them."""
     interval = np.repeat(np.arange(len(counts)), counts)
@@ -128,11 +127,11 @@ class WaypointPath:
     radius of curvature at its corners (None: as round as the segments allow). The double-S law
     limits ṡ, s̈, s⃛ along the path, not the curvature's centripetal acceleration ṡ² κ.
 
-    u(s): a cubic Hermite table of u over s (nodes refined until its error is below
-    ``TABLE_ERROR`` of the path), then one Newton step on the exact arc length
-    S(u) = ∫ |p'| du (4-point Gauss–Legendre from the nearest table node, within one piece of
-    the curve), which leaves an error of order (table error)² κ: far below round-off of the
-    positions.
+    u(s): a cubic Hermite table of u over s (each knot interval's nodes doubled until the
+    table's error there is below ``TABLE_ERROR`` of the path, at most ``TABLE_MAX_INTERVALS``),
+    then one Newton step on the arc length S(u) = ∫ |p'| du (4-point Gauss–Legendre from the
+    table node at or below the guess), which leaves an error of order (table error)² κ: far
+    below round-off of the positions.
     """
 
     points: tuple[tuple[float, float], ...]
@@ -141,12 +140,11 @@ class WaypointPath:
     corner_radius: float | None = None
     knots: np.ndarray = field(init=False, repr=False, compare=False)
     curve: object = field(init=False, repr=False, compare=False)
-    arc: np.ndarray = field(init=False, repr=False, compare=False)
     table: tuple = field(init=False, repr=False, compare=False)
 
     TABLE_ERROR = 1e-8
     """Largest error of the table's u(s) relative to the path's parameter range [-]."""
-    TABLE_MOST = 4096
+    TABLE_MAX_INTERVALS = 4096
     """Most table intervals in one knot interval (a near-reversal's blend, where |p'| dips to
     cos of half the turn, may need them all; the table's guess then gets its Newton step) [-]."""
     _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
@@ -187,14 +185,13 @@ class WaypointPath:
         object.__setattr__(self, "curve", curve)
         counts = np.full(len(knots) - 1, 16)  # the table's intervals in each knot interval
         while True:
-            u = _split(knots, counts)
-            pieces = self._arc_from(u[:-1], u[1:], self._NODES, self._WEIGHTS)
-            arc = np.concatenate([[0.0], np.cumsum(pieces)])
+            u = _table_nodes(knots, counts)
+            arc = np.concatenate([[0.0], np.cumsum(self._arc_from(u[:-1], u[1:]))])
             table = CubicHermiteSpline(arc, u, 1.0 / self._speed(u))
             middle = 0.5 * (u[:-1] + u[1:])
             error = np.abs(table(arc[:-1] + self._arc_from(u[:-1], middle)) - middle)
             worst = np.maximum.reduceat(error, np.cumsum(counts) - counts)
-            finer = (worst > self.TABLE_ERROR * knots[-1]) & (counts < self.TABLE_MOST)
+            finer = (worst > self.TABLE_ERROR * knots[-1]) & (counts < self.TABLE_MAX_INTERVALS)
             if not finer.any():
                 break
             counts[finer] *= 2  # a Hermite interval's error is its own: refine where it is
@@ -240,8 +237,8 @@ class WaypointPath:
 
     def arc_length(self, u: np.ndarray) -> np.ndarray:
         """Arc length S(u) from the start [m]: the table's, summed interval by interval, and
-        16-point Gauss–Legendre from the table's last node (a blend's |p'| may dip to cos of
-        half its turn, where one rule over a whole piece would be out by millimetres)."""
+        16-point Gauss–Legendre from the table node at or below u (a blend's |p'| may dip to
+        cos of half its turn, where one rule over a whole piece was out by up to 2 cm)."""
         nodes, arcs, _ = self.table
         u = np.asarray(u, dtype=float)
         node = np.clip(np.searchsorted(nodes, u, side="right") - 1, 0, len(nodes) - 2)
