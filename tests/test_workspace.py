@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import assert_documented_row, below
+from helpers import DOCS, assert_documented_row, below, flat_text
 from scipy.linalg import eigh
 from scipy.optimize import linprog
 from test_massive_dynamics import irvine_symmetric_roots
@@ -307,17 +307,54 @@ def test_a_singular_pose_allows_only_wrenches_in_the_plane_of_w():
 def test_the_sagging_statics_are_irvines_catenary(pose):
     """At the best equilibrium the sagging-cable statics (16 modes) give every cable's EE-end
     and winch-end tension within 1e-6 of the elastic catenary of the same unstretched length
-    (measured ≤ 2.5e-7), and balance the EE's weight to 1e-8 N."""
+    (measured ≤ 2.5e-7), and balance the EE's weight to 1e-10 N (measured ≤ 1.5e-11 N; the
+    optimum is unique at these poses), as docs/workspace.md says."""
     scenario = cdpr.load("paper-case1")
     model = _statics_model(scenario, 16)
     pose = np.array([*pose, 0.0])
     sag = sagging_margin(model, pose, [0.0, 20 * G, 0.0], 500.0, 4000.0)
-    assert sag.converged and sag.feasible and sag.residual < 1e-8
+    assert sag.converged and sag.feasible and sag.residual < 1e-10
     chords = model.chords(pose)
     for i in range(4):
         exact = catenary(chords[i], sag.lengths[i], 150360.0, 4.19e-2, G)
         assert abs(sag.tensions[i] / exact.end_tension - 1) < 1e-6
         assert abs(sag.anchor_tensions[i] / np.linalg.norm(exact.anchor_force) - 1) < 1e-6
+
+
+def test_the_prose_beside_the_frequency_tables_is_theirs_and_8_modes_suffice():
+    """docs/workspace.md's sentences beside the Irvine–Caughey and massless-limit tables repeat
+    their cells (the tables are computed afresh by tests/test_validation_tables.py); and on
+    the heaviest cable (ρA = 1 kg/m, λ² = 171) 8 and 16 modes differ by at most 0.2 % in the
+    cable's three lowest frequencies, the symmetric ones by 3e-4 (measured 2.0e-3, 1.5e-4 and
+    3.0e-4), as the prose says."""
+    from helpers import rounded_up, table_cells
+
+    lines = (DOCS / "workspace.md").read_text().splitlines()
+    heaviest = table_cells(next(line for line in lines if line.startswith("| 1 | ")))
+    _, _, lambda2, sag, first, _, third = heaviest
+    text = flat_text(DOCS / "workspace.md")
+    low, high = sorted(100 * abs(float(v)) for v in (first, third))
+    assert f"at λ² = {lambda2} (sag {100 * float(sag):.0f} % of the span)" in text
+    assert f"differ by {low:.1f}–{high:.1f} %" in text
+    limit = table_cells(next(line for line in lines if line.startswith("| paper-case1 | 0.0419 |")))
+    translation, _, rotation = (100 * abs(float(v)) for v in limit[3].split(", "))
+    assert f"by {translation:.1f} % (translation) and {rotation:.1f} % (rotation)" in text
+    frequencies = []
+    for modes in (8, 16):
+        scenario = from_toml(CROSS).override(
+            {
+                "cables.rhoA": 1.0,
+                "cables.f_min": 20.0,
+                "cables.f_max": 400.0,
+                "massive.modes": modes,
+            }
+        )
+        plant = cdpr.make_plant(scenario, "massive")
+        eq = plant.equilibrium(np.array([10.0, 5.0, 0.0]))
+        frequencies.append(natural_modes(plant, eq).cable_frequencies[0][:3])
+    change = np.abs(frequencies[0] / frequencies[1] - 1)
+    assert f"8 and 16 modes differ by at most {rounded_up(100 * change.max(), 1)} %" in text
+    assert max(change[0], change[2]) < 3e-4
 
 
 def test_the_sagging_margin_tends_to_the_massless_one():
@@ -428,11 +465,13 @@ def free_vibration_spectrum(case: str) -> list[list[str]]:
     """20 s of free vibration (lengths held, a 2 mm and 2 mrad offset): the strongest peak of
     each EE coordinate's spectrum and the nearest mode of the linearisation [Hz], as
     docs/workspace.md's table rows (case, coordinate, peak, mode, relative difference); asserts
-    that the lowest mode is among the nearest."""
+    that the lowest mode is among the nearest, and the stiffness's asymmetry."""
     scenario = cdpr.load(case).override({"simulation.duration": 20.0})
     plant = cdpr.make_plant(scenario, "massive")
     plant.initial_state(scenario.make_trajectory()(0.0)[0])
-    predicted = natural_modes(plant, plant.start).frequencies
+    modes = natural_modes(plant, plant.start)
+    assert modes.asymmetry < 2e-8  # docs/workspace.md (measured 1.2e-8 and 2.6e-9)
+    predicted = modes.frequencies
     run = cdpr.simulate(
         scenario, "massive", open_loop="lengths", initial_offset=(0.002, 0.002, 0.002)
     )
