@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 import pytest
-from helpers import invoke
+from helpers import DOCS, flat_text, invoke
 
 import cdpr
 from cdpr import memory, plausibility
@@ -85,6 +85,31 @@ def test_the_millimetre_frame_is_flagged_or_refused_at_validate_within_a_second(
     assert "lengths in millimetres? cdpr reads metres (12 × 8 m if so" in frame
     assert "0.5 m plate's" in frame and "robot.scale = 0.001" in frame
     assert "lengths in millimetres?" in motion and "1.67 h" in motion
+    scenario = cdpr.load(facade_mm)  # the cables' weight: ρA Σ l at the start pose
+    robot, start = scenario.make_robot(), scenario.make_trajectory()(0.0)[0]
+    lengths = np.linalg.norm(robot.anchors - start[:2] - robot.attachments, axis=1)
+    weight = 4.19e-2 * lengths.sum()
+    assert f"the cables weigh {weight:.0f} kg, {weight / 20:.1f} times the 20 kg EE" in frame
+    assert "the EE is 500 m across" in frame  # the attachments' square, 500 m a side
+    assert " ".join(frame.split()) in flat_text(DOCS / "workspace.md")  # the doc's example
+
+
+def test_the_paper_case_1_figures_beside_each_scale_warning():
+    """docs/workspace.md gives case 1's value of each frame scale it warns on: the longest
+    cable's sag at f_max, ρA g l / (8 f_max), as a share of its length; the cables' weight
+    over the EE's, ρA Σ l / M; the attachments' extent over the side of the plate of the EE's
+    inertia, √(6 J / M); each computed here from the chords at the start pose."""
+    scenario = cdpr.load("paper-case1")
+    robot, start = scenario.make_robot(), scenario.make_trajectory()(0.0)[0]
+    lengths = np.linalg.norm(robot.anchors - start[:2] - robot.attachments, axis=1)
+    rho_a, mass = scenario.cables.rhoA, scenario.robot.mass
+    sag = rho_a * GRAVITY * lengths.max() / (8 * scenario.cables.f_max)
+    weight = rho_a * lengths.sum() / mass
+    extent = np.ptp(robot.attachments, axis=0).max()
+    size = extent / math.sqrt(6 * scenario.robot.inertia / mass)
+    text = flat_text(DOCS / "workspace.md")
+    assert f"(the paper's case 1: {100 * sag:.2f} %)" in text
+    assert f"(case 1: {weight:.2f})" in text and f"(case 1: {size:.1f})" in text
 
 
 def test_a_run_warns_of_the_same_slips_before_it_starts(facade_mm, tmp_path, monkeypatch):

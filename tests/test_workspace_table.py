@@ -113,6 +113,31 @@ def test_the_feasible_areas_and_the_largest_margin(case, step, column):
     assert cells["largest tension margin, sagging cables"] == f"{sag_top.max():.0f} N"
 
 
+def test_the_prose_after_the_table_is_the_tables():
+    """The sentences after docs/workspace.md's table of the two maps quote its cells: case 1's
+    lowest EE frequency beside the default bandwidth, 10 rad/s / 2π; the largest change of the
+    feasible area and the largest share of the area sag moves in or out, rounded up."""
+    rows = documented_table()
+    text = flat_text(WORKSPACE_MD)
+    lowest = rows["lowest EE frequency (quasi-static cables)"][0].split(" Hz at ")[0]
+    bandwidth = f"{10 / (2 * np.pi):.2f} Hz"
+    assert (
+        f"lowest EE frequency, {lowest} Hz, is about the bandwidth of its default "
+        f"controller, {bandwidth}" in text
+    )
+    change, moved = [], []
+    for column in (0, 1):
+        massless, sagging = (
+            float(rows[f"feasible, {kind} cables"][column].removesuffix(" m²"))
+            for kind in ("massless", "sagging")
+        )
+        only = rows["massless only / sagging only"][column].removesuffix(" m²").split(" / ")
+        change.append(abs(sagging - massless) / massless)
+        moved.append(sum(float(v) for v in only) / massless)
+    assert f"Sag changes the feasible area by at most {rounded_up(100 * max(change), 1)} %" in text
+    assert f"of the region are at most {rounded_up(100 * max(moved), 1)} % of it" in text
+
+
 FREQUENCY_ROWS = {
     "lowest coupled frequency": "frequencies",
     "lowest EE frequency (quasi-static cables)": "ee_frequency",
