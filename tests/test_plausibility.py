@@ -112,6 +112,27 @@ def test_the_paper_case_1_figures_beside_each_scale_warning():
     assert f"(case 1: {weight:.2f})" in text and f"(case 1: {size:.1f})" in text
 
 
+def test_the_documented_thresholds_and_the_facades_check_stride(facade_mm):
+    """docs/workspace.md's thresholds are the code's, and the facade robot's check replays
+    one tick in ceil(steps / 50 000), its ticks one at t = 0 and one per 1 ms step after it
+    until the end of its duration."""
+    from cdpr.preflight import CONDITION_ADVICE, FREQUENCY_POSES, SINGULAR_CONDITION
+
+    text = flat_text(DOCS / "workspace.md")
+    assert f"where the condition number passes {SINGULAR_CONDITION:.0e}".replace("e+0", "e") in text
+    assert f"above {CONDITION_ADVICE:.0f} it is reported as advice" in text
+    assert (
+        f"the check has at most {plausibility.PYTHON_FACE_TICKS:,} ticks".replace(",", " ") in text
+    )
+    words = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine")
+    assert f"At {words[FREQUENCY_POSES - 1]} poses along the path" in text
+    scenario = cdpr.load(facade_mm)
+    steps = math.ceil(scenario.duration / scenario.controller.sample_time)  # ticks after t = 0
+    ticks, stride = steps + 1, -(-steps // plausibility.CHECK_TICKS)
+    assert plausibility.check_stride(scenario) == stride
+    assert f"{ticks:,} ticks, checks one tick in {stride},".replace(",", " ", 2) in text
+
+
 def test_a_run_warns_of_the_same_slips_before_it_starts(facade_mm, tmp_path, monkeypatch):
     """A run of 1 s of the millimetre frame (the warning is the frame's, not the motion's)."""
     monkeypatch.setattr(memory, "available_bytes", lambda: 16 * GIB)
