@@ -395,6 +395,18 @@ def test_the_estimates_table_covers_the_gallery_the_papers_cases_and_the_tutoria
     assert f"within {100 * ACCURACY:.0f} % of the runs" in (ROOT / "README.md").read_text()
 
 
+def test_the_estimates_range_in_the_prose_is_the_tables():
+    """ "Within 10 % of the runs (LOW–HIGH)": the table's ratios of the rows in the linear range
+    (each row is recomputed by the test below)."""
+    ratios = [
+        float(r[4]) for r in documented_estimates() if (r[0], float(r[1])) not in BEYOND_LINEAR
+    ]
+    told = flat_text(ROOT / "docs" / "workspace.md")
+    assert (
+        f"Within {100 * ACCURACY:.0f} % of the runs ({min(ratios):.2f}–{max(ratios):.2f})" in told
+    )
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("row", documented_estimates(), ids=lambda row: f"{row[0]}-{row[1]}")
 def test_the_pid_error_estimate_is_what_the_docs_say_against_a_live_run(row):
@@ -413,6 +425,11 @@ def test_the_pid_error_estimate_is_what_the_docs_say_against_a_live_run(row):
     ]
     if (robot, wn) in BEYOND_LINEAR:
         assert estimate < measured and run.infeasible_ticks > 0
+        told = flat_text(ROOT / "docs" / "workspace.md")  # the prose on this run
+        turn = np.abs(run.pose[:, 2]).max()
+        assert f"the EE turn by up to {turn:.2f} rad" in told
+        assert f"the PID's commands clamp on {run.infeasible_ticks} ticks" in told
+        assert f"the estimate is {measured / estimate:.1f} times too low" in told
     else:
         assert abs(estimate / measured - 1) <= ACCURACY
         assert report.sound and run.infeasible_ticks == 0
