@@ -1,5 +1,6 @@
 """The gallery's robots (examples/gallery): each validates, passes its pre-flight check and
-runs against both plants; a suspended robot may hang below its anchors."""
+runs against both plants, with the figures its README section quotes; a suspended robot may
+hang below its anchors."""
 
 import re
 from pathlib import Path
@@ -13,6 +14,8 @@ import cdpr
 from cdpr.controllers.options import DEFAULT_NATURAL_FREQUENCY
 from cdpr.preflight import check
 from cdpr.scenario import ScenarioError
+from cdpr.workspace.grid import STATICS_MODES, _statics_model
+from cdpr.workspace.sag import sagging_margin
 
 GALLERY = Path(__file__).parents[1] / "examples" / "gallery"
 ROBOTS = sorted(GALLERY.glob("*.toml"))
@@ -102,6 +105,18 @@ def test_the_steel_rig_needs_commands_below_f_min_as_its_readme_says():
     assert f"down to {needed.min():.0f} N".replace("-", "−") in workspace
     for text in (readme, workspace):
         assert re.search(rf"the PID.s run clamps on {clamped} ticks", text)
+    plant = cdpr.make_plant(rig, "massive")  # the middle rope at the start pose
+    plant.initial_state(rig.make_trajectory()(0.0)[0])
+    carries = np.linalg.norm(plant.start.end_forces[1])
+    told = f"the middle rope carries {carries:.0f} N at the start pose for a command of "
+    assert told + f"{needed[0, 1]:.0f} N" in workspace
+    model = _statics_model(rig, rig.make_robot(), STATICS_MODES)  # the map's statics
+    weight = [0.0, rig.robot.mass * rig.simulation.gravity, 0.0]
+    margins = [
+        sagging_margin(model, rig.make_trajectory()(t)[0], weight, 100.0, 20000.0).margin
+        for t in np.linspace(0.0, rig.duration, 50)
+    ]
+    assert f"with {min(margins):.0f}–{max(margins):.0f} N of margin all along the path" in workspace
 
 
 @pytest.mark.slow
