@@ -226,3 +226,35 @@ def test_each_documented_limit_runs_at_its_edge_and_is_refused_past_it(field):
     with pytest.raises(cdpr.ScenarioError, match=re.escape(message)) as info:
         base.override(past, unset=unset)
     assert str(info.value).startswith(field) and "\n" not in str(info.value)
+
+
+def test_the_docs_describe_the_built_in_spatial_robots_as_their_files_are():
+    """README.md, docs/model.md and docs/tutorial.md describe CoGiRo and IPAnema 3 by their
+    pattern, cables, mass, path and tension limits: each figure from the built-in file (the
+    circles lie in the default horizontal plane; IPAnema 3 turns in yaw by its end
+    orientation), and the map's default slices."""
+    from helpers import DOCS, flat_text
+
+    from cdpr.orientation import DEFAULT_ANGLES
+    from cdpr.workspace.spatial import LEVELS
+
+    readme = flat_text(DOCS.parent / "README.md")
+    model, tutorial = flat_text(DOCS / "model.md"), flat_text(DOCS / "tutorial.md")
+    described = {}
+    for name in ("cogiro", "ipanema3"):
+        s = cdpr.load(name)
+        kind = "suspended" if s.robot.suspended else "fully constrained"
+        t = s.trajectory
+        assert t.path == "circle" and t.normal is None and t.angles in (None, DEFAULT_ANGLES)
+        turn = t.end_orientation[2] if t.end_orientation else 0.0
+        path = f"horizontal circle r = {t.radius:g} m at {t.v_max:g} m/s"
+        path += f", {turn:g}° of yaw" if turn else ""
+        limits = f"in [{s.cables.f_min:.0f}, {s.cables.f_max:.0f}]"
+        described[name] = (f"{len(s.robot.anchors)} cables, {s.robot.mass:.0f} kg", kind)
+        row = f"| {name} ({kind}, {described[name][0]}) | {path} |"
+        assert row in model and limits in model.split(row)[1].split("|")[2], row
+    cables_mass, _ = described["cogiro"]
+    assert f"a spatial robot: CoGiRo, {cables_mass}" in readme
+    assert f"(the suspended CoGiRo, {cables_mass})" in tutorial
+    words = ("one", "two", "three", "four", "five", "six", "seven")
+    assert f"its workspace, sliced at {words[LEVELS - 1]} heights" in readme

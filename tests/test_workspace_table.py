@@ -93,6 +93,9 @@ def test_the_feasible_areas_and_the_largest_margin(case, step, column):
     scenario, poses, margin = massless_map(case, step)
     cell = step**2
     assert cells["poses"] == str(len(poses))
+    if column == 0:  # the README quotes case 1's map too
+        readme = flat_text(WORKSPACE_MD.parents[1] / "README.md")
+        assert f"Case 1 at {step:g} m ({len(poses)} poses)" in readme
     massless = margin >= 0
     assert cells["feasible, massless cables"] == f"{massless.sum() * cell:.2f} m²"
     sagging, change = sagging_feasible(scenario, poses, margin)
