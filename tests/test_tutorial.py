@@ -103,6 +103,21 @@ def test_what_the_tutorial_says_of_the_spatial_robot(walked):
     assert (walked / "hall-camera-map" / "workspace-levels.png").is_file()
 
 
+def test_what_the_tutorial_says_of_the_compensated_controller():
+    """Section 5: the compensated controller's error on the three-cable robot's massive
+    plant, its clamped ticks, and the ticks the check finds it clamping on the reference."""
+    from cdpr.preflight import check
+
+    block = next(text for language, text in steps() if language == "toml")
+    scenario = cdpr.scenario.from_toml(block).override({"controller.kind": "compensated"})
+    run = cdpr.simulate(scenario, "massive")
+    (clamped,) = [r[2] for r in check(scenario, frequencies=False).table if "compensated" in r[0]]
+    text = flat_text(TUTORIAL)
+    assert f"gets {1e3 * run.max_tracking_error:.0f} mm on this robot" in text
+    assert f"clamp at f_min on {run.infeasible_ticks} ticks of the run" in text
+    assert f"finds {clamped.split()[0]} on the reference" in text
+
+
 def test_what_the_tutorial_says_of_the_checks_frequencies():
     """Section 1: both lowest natural frequencies [Hz] of the three-cable robot are above 3×
     its loop's bandwidth, ωn = 3 rad/s = 3 / 2π = 0.477 Hz, the EE's is the 2.2 Hz the
