@@ -57,6 +57,8 @@ def test_compensating_controllers_meet_their_targets_on_the_massive_plant(
     # and both are what docs/control.md's length-law table prints
     assert_documented(result.max_tracking_error, documented_errors()[law, kind, case, wn])
     assert_documented(pid_error(case, wn, law), documented_errors()[law, "pid", case, wn])
+    # the accuracy table prints this target (its figures: tests/test_control_tables.py)
+    assert documented_targets()[kind, case, wn] == f"{1e3 * target:g}"
 
 
 CONTROL_MD = Path(__file__).parents[1] / "docs" / "control.md"
@@ -78,6 +80,36 @@ def documented_errors() -> dict:
     return figures
 
 
+@functools.cache
+def documented_targets() -> dict:
+    """The targets docs/control.md's accuracy table prints, "(≤ 3)": {(kind, case, ωn): the
+    target as printed [mm]}."""
+    targets = {}
+    for line in CONTROL_MD.read_text().splitlines():
+        cells = table_cells(line)
+        if len(cells) == 5 and cells[0].endswith(" (target)"):
+            kind = cells[0].removesuffix(" (target)").strip("`")
+            for column, cell in zip(COLUMNS, cells[1:], strict=True):
+                targets[(kind, *column)] = cell.rpartition("(≤ ")[2].removesuffix(")")
+    assert len(targets) == 2 * 4, sorted(targets)
+    return targets
+
+
+@functools.cache
+def documented_told() -> dict:
+    """docs/control.md's "told" rows of the length-law table: {(plant's law, kind, law told,
+    case, ωn): the figure as printed [mm]}."""
+    figures = {}
+    for line in CONTROL_MD.read_text().splitlines():
+        cells = table_cells(line)
+        if len(cells) == 6 and cells[0] in ("paper", "exact") and ", told " in cells[1]:
+            kind, told = cells[1].split(", told ")
+            for column, cell in zip(COLUMNS, cells[2:], strict=True):
+                figures[(cells[0], kind.strip("`"), told, *column)] = cell.removesuffix(" mm")
+    assert len(figures) == 2 * 2 * 4, sorted(figures)  # both laws, two kinds, four columns
+    return figures
+
+
 def assert_documented(value: float, figure: str) -> None:
     """``value`` [m] is the documented ``figure`` [mm] to half a unit of its last digit."""
     assert as_printed(1e3 * value, figure), f"{1e3 * value:.6g} mm, documented {figure}"
@@ -94,16 +126,51 @@ def pid_error(case: str, wn: float, law: str) -> float:
 def test_a_controller_that_inverts_the_other_length_law_misses(kind, plant_law, controller_law):
     """Why the controllers follow the plant's law: stated wrongly
     (``controller.model.length_law``), the command is off by about T²/EA per cable and case 1
-    at ωn = 3 misses by 73 / 73 mm (an exact plant) and 159 / 347 mm (a paper plant), where
-    the right law gives 2.6–2.7 mm and 0.018 mm; an independent lumped-mass plant measured
-    73.5 and 75.0 mm for the first."""
-    wrong = run(
-        "paper-case1",
-        kind,
-        3.0,
-        **{"massive.length_law": plant_law, "controller.model.length_law": controller_law},
+    at ωn = 3 misses by 73.5 / 72.7 mm (an exact plant) and 159 / 347 mm (a paper plant), where
+    the right law gives 2.6–2.7 mm and 0.018 mm: docs/control.md's "told" rows, each figure as
+    printed (model-based on an exact plant, case 1 at ωn = 3, measured 72.650034 mm: 3e-5 mm
+    above the edge of its rounding, far more than the engines' round-off). On an exact plant
+    the told controllers are worse than the PID in case 2 (37.8 against 21.1 mm at ωn = 3,
+    5.2 against 2.75 mm at ωn = 10). The independent lumped-mass plant's 73.5 and 75.0 mm that
+    the document quotes were measured outside the project and are not rechecked here."""
+    for case, wn in COLUMNS:
+        wrong = run(
+            case,
+            kind,
+            wn,
+            **{"massive.length_law": plant_law, "controller.model.length_law": controller_law},
+        )
+        figure = documented_told()[plant_law, kind, controller_law, case, wn]
+        assert_documented(wrong.max_tracking_error, figure)
+        if plant_law == "exact" and case == "paper-case2":
+            assert wrong.max_tracking_error > pid_error(case, wn, plant_law)
+
+
+def test_inverting_the_other_length_law_misses_by_about_T2_over_EA():
+    """docs/control.md's "about T²/EA per cable" at 2000 N, worked through the laws
+    (``cdpr.cable.commanded_length``) for a straight cable of any chord: the controller wants
+    the length that carries T, L = l/(1 + T/EA), and commands what gives it under the law it
+    is told; the plant sets the length of that command under its own. And the paper's law's
+    extra "≈ 100 N at 4000 N" (T²/EA = 106 N, to the hundred)."""
+    from cdpr.cable import commanded_length
+
+    EA, chord, T = cdpr.load("paper-case1").cables.EA, 20.0, 2000.0
+    wanted = commanded_length(T, chord, EA, "exact")
+    command = {"paper": EA * (1 - wanted / chord), "exact": EA * (chord / wanted - 1)}  # told
+    carried = {
+        plant_law: EA * (chord / commanded_length(command[told], chord, EA, plant_law) - 1)
+        for plant_law, told in (("exact", "paper"), ("paper", "exact"))
+    }
+    less, more = T - carried["exact"], carried["paper"] - T
+    assert less == pytest.approx(T**2 / (EA + T), rel=1e-9)
+    assert more == pytest.approx(T**2 / (EA - T), rel=1e-9)
+    assert (
+        f"misses by about T²/EA per cable ({T**2 / EA:.1f} N at 2000 N: the cable carries "
+        f"T²/(EA + T) = {less:.1f} N less on an exact-law plant, T²/(EA − T) = {more:.1f} N more "
+        "on a paper-law one)" in flat_text(CONTROL_MD)
     )
-    assert wrong.max_tracking_error > 50e-3
+    extra = 4000.0**2 / EA
+    assert f"(≈ {round(extra, -2):.0f} N more at 4000 N)" in flat_text(CONTROL_MD)
 
 
 @pytest.mark.parametrize("quantity", ["EA", "rhoA"])
@@ -132,8 +199,31 @@ def test_the_compiled_steps_equal_their_readable_faces(kind, case, law):
     fast, slow = cdpr.simulate(s, "massive"), cdpr.simulate(s, "massive", engine="python")
     assert (fast.metadata["engine"], slow.metadata["engine"]) == ("compiled", "python")
     assert fast.metadata["controller"] == kind
-    # measured at most 6.6e-13 (a velocity), tensions 4.2e-10 N, poses 7.3e-14 m
-    assert_same_run(fast, slow, 5e-12, pose_tol=5e-13)
+    # round-off, measured over the six runs at most 6.6e-13 (a velocity), tensions 4.2e-10 N,
+    # poses 7.3e-14 m: bounds 3.0, 2.4 and 2.7 times that, as docs/control.md states them
+    assert_same_run(fast, slow, SAME_ARRAYS, pose_tol=SAME_POSES)
+    assert worst_tension_difference(fast, slow) <= SAME_TENSIONS
+    poses, arrays, tensions = (e_notation(b) for b in (SAME_POSES, SAME_ARRAYS, SAME_TENSIONS))
+    assert (
+        f"poses to {poses} m, every recorded array to {arrays} in SI units and the tensions to "
+        f"{tensions} N" in flat_text(CONTROL_MD)
+    )
+
+
+SAME_POSES, SAME_ARRAYS, SAME_TENSIONS = 2e-13, 2e-12, 1e-9
+"""The compiled and readable steps' runs agree: poses [m], every array [SI], tensions [N]."""
+
+
+def e_notation(value: float, decimals: int = 0) -> str:
+    """A figure in e-notation as the document prints it: 1e-9, 2.9e-7 (not 1e-09)."""
+    mantissa, _, exponent = f"{value:.{decimals}e}".partition("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def worst_tension_difference(a, b) -> float:
+    """The largest difference between two runs' recorded tensions [N]."""
+    names = ("tensions_commanded", "tensions_end", "tensions_min", "tensions_max")
+    return max(np.abs(getattr(a, n) - getattr(b, n)).max(initial=0.0) for n in names)
 
 
 def test_the_compensated_controller_without_terms_is_the_pid():
@@ -141,19 +231,30 @@ def test_the_compensated_controller_without_terms_is_the_pid():
     none = cdpr.simulate(
         s.override({"controller.kind": "compensated", "controller.terms": []}), "massive"
     )
-    # measured at most 4.8e-11 (a velocity), tensions 3.2e-8 N, poses 1.0e-12 m: the two
-    # controllers form the same demand in another order of operations
-    assert_same_run(none, cdpr.simulate(s, "massive"), 5e-10, pose_tol=1e-11)
+    pid = cdpr.simulate(s, "massive")
+    # round-off: the two controllers form the same demand in another order of operations;
+    # measured at most 4.8e-11 (a velocity), tensions 3.2e-8 N, poses 1.03e-12 m: bounds 3.1,
+    # 3.1 and 2.9 times that (the poses' as docs/control.md states it)
+    poses = 3e-12
+    assert_same_run(none, pid, 1.5e-10, pose_tol=poses)
+    assert worst_tension_difference(none, pid) <= 1e-7
+    stated = f"(the same run: poses to {e_notation(poses)} m, a bound about 3"
+    assert stated in flat_text(CONTROL_MD)
 
 
 def test_on_massless_cables_the_midpoint_term_alone_removes_the_hold_error():
     """The PID holds its force over the tick; evaluated for the middle of the tick the same
-    demand tracks 0.023 mm instead of 3.9 mm on the massless plant (case 1, ωn = 3)."""
+    demand tracks 0.023 mm instead of 3.9 mm on the massless plant (case 1, ωn = 3): the
+    figure as docs/control.md prints it (measured 0.02286 mm)."""
     pid = run("paper-case1", "pid", 3.0, plant="massless")
     mid = run(
         "paper-case1", "compensated", 3.0, plant="massless", **{"controller.terms": ["midpoint"]}
     )
-    assert mid.max_tracking_error <= 0.05e-3 < 0.1 * pid.max_tracking_error
+    assert mid.max_tracking_error < 0.1 * pid.max_tracking_error
+    mm = 1e3 * mid.max_tracking_error
+    assert f"the compensated controller tracks massless cables to {mm:.3f} mm" in flat_text(
+        CONTROL_MD
+    )
 
 
 def toward_massless(case, k):
@@ -254,8 +355,10 @@ def test_the_six_cable_robots_figures():
 
 def test_the_static_end_force_model_is_the_plants_equilibrium():
     """The compensated controller's end force (static consistent end force with the
-    linearised sag) at the start equilibrium's lengths and tensions: within 1e-6 of the
-    plant's own exact statics (measured 2.9e-7 in case 1, 1.8e-8 in case 2)."""
+    linearised sag) at the start equilibrium's lengths and tensions against the plant's own
+    exact statics, relative to the largest end force: docs/control.md's figures as printed
+    (measured 2.854e-7 in case 1, 1.791e-8 in case 2: the linearisation, not round-off)."""
+    gaps = []
     for case in ("paper-case1", "paper-case2"):
         s = cdpr.load(case)
         plant = cdpr.make_plant(s, "massive")
@@ -270,7 +373,12 @@ def test_the_static_end_force_model_is_the_plants_equilibrium():
         )
         force = P / L[:, None] + Q + R * L[:, None]
         exact = -eq.end_forces  # the force on the cable end
-        assert np.abs(force - exact).max() <= 1e-6 * np.abs(exact).max()
+        gaps.append(np.abs(force - exact).max() / np.abs(exact).max())
+    assert (
+        f"this model is within {e_notation(gaps[0], 1)} (case 1) and {e_notation(gaps[1], 1)} "
+        "(case 2) of the plant's "
+        "exact statics" in flat_text(CONTROL_MD)
+    )
 
 
 def test_the_consistent_end_force_is_affine_in_one_over_length():

@@ -1,14 +1,15 @@
 """The figures docs/control.md and the README quote from `cdpr reproduce` (the session's
-reproduction, the README's command as written): the bandwidth scan, the ablation of the
-compensated controller's terms and the wrong cable model. Each figure is computed from the
-reproduction's ``results.json`` and formatted with the digits the text gives it; the text must
-then contain it, so the tolerance is half a unit of the quoted last digit."""
+reproduction, the README's command as written): the accuracy table, the bandwidth scan, the
+ablation of the compensated controller's terms and the wrong cable model. Each figure is
+computed from the reproduction's ``results.json`` and formatted with the digits the text gives
+it; the text must then contain it, so the tolerance is half a unit of the quoted last digit."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
-from helpers import REPRODUCTION, flat_text, rounded_down
+from helpers import REPRODUCTION, as_printed, flat_text, rounded_down, table_cells
 
 import cdpr
 
@@ -27,6 +28,12 @@ def data(reproduction):
 def reproduced_mm(data, group: str, case: str, plant: str = "massive", **changes) -> float:
     """The max tracking error [mm] of the one run of ``group`` and ``case`` on ``plant`` whose
     overrides hold ``changes`` (keys with "." written as "__")."""
+    return 1e3 * reproduced(data, group, case, plant, **changes)["max_tracking_error"]
+
+
+def reproduced(data, group: str, case: str, plant: str = "massive", **changes) -> dict:
+    """The summary of the one run of ``group`` and ``case`` on ``plant`` whose overrides hold
+    ``changes`` (keys with "." written as "__")."""
     wanted = {k.replace("__", "."): v for k, v in changes.items()}
     (run,) = [
         r
@@ -36,7 +43,7 @@ def reproduced_mm(data, group: str, case: str, plant: str = "massive", **changes
         and r["plant"] == plant
         and all(same(r["overrides"].get(k), v) for k, v in wanted.items())
     ]
-    return 1e3 * run["summary"]["max_tracking_error"]
+    return run["summary"]
 
 
 def same(stored, wanted) -> bool:
@@ -67,6 +74,58 @@ def test_both_compensating_controllers_beat_the_massless_pid_at_every_scanned_ba
                     data, "kind", case, controller__kind=kind, controller__natural_frequency=wn
                 )
                 assert ours < massless_pid, (case, wn, kind, ours, massless_pid)
+
+
+ACCURACY_COLUMNS = [("paper-case1", 3.0), ("paper-case1", 10.0), ("paper-case2", 3.0),
+                    ("paper-case2", 10.0)]  # fmt: skip
+ACCURACY_ROWS = {  # the accuracy table's rows: their runs in the reproduction
+    "`pid`": ("bandwidth", "massive", {}),
+    "`pid`, massless cables": ("bandwidth", "massless", {}),
+    "`compensated` (target)": ("kind", "massive", {"controller__kind": "compensated"}),
+    "`model-based` (target)": ("kind", "massive", {"controller__kind": "model-based"}),
+}
+ACCURACY_CELL = re.compile(
+    r"(?P<mm>[\d.]+) mm(?: \((?P<ticks>\d+) infeasible ticks\))?(?P<none>, no infeasible tick)?"
+    r"(?: \(≤ (?P<target>[\d.]+)\))?"
+)
+
+
+def test_the_accuracy_table(data):
+    """docs/control.md's accuracy table (the paper's law, the default massive plant, the
+    revolution and 1 s hold, as `cdpr reproduce` runs them): each figure as printed, the
+    infeasible ticks the PID's cell names, no infeasible tick for the compensating
+    controllers and each under the target its cell prints (the targets themselves:
+    tests/test_control.py); and the PID paragraph's figures in case 1 at ωn = 3."""
+    assert data["settings"]["modes"] == 8 and data["settings"]["hold"] == 1.0
+    cells = {}
+    for line in (ROOT / "docs" / "control.md").read_text().splitlines():
+        row = table_cells(line)
+        if len(row) == 5 and row[0] in ACCURACY_ROWS:
+            cells[row[0]] = row[1:]
+    assert set(cells) == set(ACCURACY_ROWS), sorted(cells)
+    for label, (group, plant, changes) in ACCURACY_ROWS.items():
+        for (case, wn), cell in zip(ACCURACY_COLUMNS, cells[label], strict=True):
+            summary = reproduced(
+                data, group, case, plant, controller__natural_frequency=wn, **changes
+            )
+            found = ACCURACY_CELL.fullmatch(cell)
+            assert found, (label, cell)
+            mm = 1e3 * summary["max_tracking_error"]
+            assert as_printed(mm, found["mm"]), (label, case, wn, mm, cell)
+            if found["ticks"]:
+                assert summary["infeasible_ticks"] == int(found["ticks"]), (label, case, wn)
+            if label.endswith("(target)"):
+                assert summary["infeasible_ticks"] == 0 and mm <= float(found["target"])
+            else:
+                assert not found["target"] and not found["none"], cell
+    massless = reproduced_mm(
+        data, "bandwidth", "paper-case1", "massless", controller__natural_frequency=3.0
+    )
+    massive = reproduced_mm(data, "bandwidth", "paper-case1", controller__natural_frequency=3.0)
+    assert (
+        f"in case 1 at ωn = 3 rad/s the error grows from {massless:.1f} mm (massless cables) to "
+        f"{massive:.0f} mm" in flat_text(ROOT / "docs" / "control.md")
+    )
 
 
 def test_the_ablation_of_the_compensated_controllers_terms(data):

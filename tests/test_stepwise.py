@@ -1,15 +1,19 @@
 """The step-wise faces of controllers and plants, driven from outside cdpr: the same run as the
 engines, and a one-line error for each misuse."""
 
+import importlib.util
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import flat_text
 
 import cdpr
 from cdpr.cable import commanded_length
 
 KINDS = ["pid", "compensated", "model-based"]
+ROOT = Path(__file__).parents[1]
 
 
 def short(kind: str, **changes) -> cdpr.Scenario:
@@ -233,3 +237,50 @@ def test_the_inversion_commands_the_tension_whose_length_is_the_one_wanted(law):
         command = limits.command(lengths, chord)
         assert np.all((command >= 500.0 - 1e-9) & (command <= 4000.0 + 1e-9))
         np.testing.assert_allclose(commanded_length(command, chord, EA, law), lengths, rtol=1e-14)
+
+
+def default_gains() -> cdpr.Scenario:
+    """Case 1 at ωn = 10 rad/s, as examples/external_plant.py runs it."""
+    return cdpr.load("paper-case1").override({"controller.natural_frequency": 10.0})
+
+
+def test_winches_that_hold_a_length_over_the_tick_cost_the_pid_what_the_docs_say():
+    """docs/control.md on examples/external_plant.py (case 1, ωn = 10): cdpr's massless run
+    (measured 1.3238 mm; that the example's force-controlled winches give it to 1e-9 m is
+    tests/test_examples.py's) and the example's length-controlled winches (measured
+    83.331 mm), each as printed. About 1.5 s."""
+    path = ROOT / "examples" / "external_plant.py"
+    spec = importlib.util.spec_from_file_location("external_plant", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    scenario = default_gains()
+    massless = 1e3 * cdpr.simulate(scenario, "massless").max_tracking_error
+    held = 1e3 * example.track(scenario, "length")
+    assert (
+        f"reproduces cdpr's massless run to 1e-9 m (case 1 at ωn = 10: {massless:.3f} mm); with "
+        "winches that set an unstretched length per tick and hold it the PID misses by "
+        f"{held:.1f} mm" in flat_text(ROOT / "docs" / "control.md")
+    )
+
+
+def test_cdprs_massive_plant_with_its_lengths_held_over_the_tick():
+    """docs/control.md's "(cdpr's massive plant with lengths held over the tick: 83.8 mm":
+    the PID and the massive plant driven step by step, the plant's commanded lengths
+    (``commanded_lengths``) set at the start of each tick and held (``advance_lengths``), the
+    error taken at each tick as cdpr's loops take it (measured 83.784 mm, as
+    tests/test_massive_dynamics.py's plant of held lengths gives it). About 1.7 s."""
+    scenario = default_gains()
+    controller = cdpr.make_controller(scenario)
+    controller.reset()
+    plant = cdpr.make_plant(scenario, "massive")
+    trajectory = scenario.make_trajectory()
+    state = plant.initial_state(trajectory(0.0)[0])
+    dt = scenario.controller.sample_time
+    worst = 0.0
+    for k in range(int(np.ceil(scenario.duration / dt - 1e-9)) + 1):
+        pose, velocity = plant.pose_velocity(state)
+        worst = max(worst, float(np.linalg.norm(trajectory(k * dt)[0][:2] - pose[:2])))
+        forces = controller.step(k * dt, pose, velocity).forces
+        state = plant.advance_lengths(state, plant.commanded_lengths(state, forces))
+    text = flat_text(ROOT / "docs" / "control.md")
+    assert f"(cdpr's massive plant with lengths held over the tick: {1e3 * worst:.1f} mm" in text
