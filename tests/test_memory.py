@@ -178,3 +178,46 @@ def test_a_run_takes_no_more_than_its_estimate(plant, changes, tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     growth, estimate = map(int, done.stdout.split()[-2:])
     assert estimate / 3 < growth <= estimate, (growth, estimate)
+
+
+def test_the_reliability_notes_figures_that_follow_from_the_code():
+    """docs/reliability.md's figures that the code fixes (its measured peaks and times are
+    records of the commands it names): the 1 mm grid of case 1 and its size, the orientation
+    count, the worker bound, the map estimates of the three measured maps (1 KiB a pose plus
+    256 MiB), the vector-cell limit, the facet normals of 64 planar cables, the 3 MiB of
+    case 1's recorded ticks, and case 2's check of 2 971 ticks."""
+    import math
+    import re
+
+    import numpy as np
+    from helpers import DOCS, flat_text
+
+    from cdpr.plots.workspace import VECTOR_CELLS
+    from cdpr.workers import WORKERS_PER_CORE
+    from cdpr.workspace.feasibility import _normals
+    from cdpr.workspace.grid import MAP_BYTES, MAX_POSES, POSE_BYTES, plan_grid
+
+    spaced = lambda n: f"{n:,}".replace(",", " ")  # noqa: E731
+    text = flat_text(DOCS / "reliability.md")
+    case1, case2 = cdpr.load("paper-case1"), cdpr.load("paper-case2")
+    with pytest.raises(ValueError) as refused:  # the 1 mm grid of case 1, refused
+        plan_grid(case1.make_robot(), 0.001, np.array([0.0]))
+    said = str(refused.value).split(": ", 1)[1].removesuffix(" (or a smaller region)")
+    assert f"(`--step = 0.001: {said}`)" in text
+    total, y, z = (int(n.replace(" ", "")) for n in re.findall(r"[\d ]*\d", said)[:3])
+    assert total == y * z and f"more than the {spaced(MAX_POSES)} a map may have" in said
+    done = invoke("workspace", "paper-case1", "--orientation=0:0.1:182", "--no-frequencies")
+    assert done.exit_code == 2 and "between 1 and 181" in done.output
+    assert "within (−π/2, π/2), at most 181;" in text
+    assert f"a whole number from 1 to {WORKERS_PER_CORE} × this machine's cores" in text
+    estimates = [(n * POSE_BYTES + MAP_BYTES) / 2**20 for n in (151_081, 602_361, 938_125)]
+    told = f"against estimates of {estimates[0]:.0f} MiB, {estimates[1]:.0f} MiB and "
+    assert told + f"{estimates[2] / 1024:.1f} GiB" in text
+    assert f"Maps of more than {spaced(VECTOR_CELLS)} cells" in text
+    W = np.random.default_rng(0).normal(size=(3, 64))
+    assert f"{spaced(_normals(W)[0].shape[-2])} facet normals × 64 cables" in text
+    ticks = math.ceil(case1.duration / case1.controller.sample_time) + 1
+    recorded = 5 * ticks * (8 * (10 + 4 * 4) + 1 + 4)  # five copies of every tick's numbers
+    assert f"the {recorded / 2**20:.0f} MiB of ticks blamed" in text
+    steps = math.ceil(case2.duration / case2.controller.sample_time) + 1
+    assert f"(paper case 2 with 64 anchors and attachments, {spaced(steps)} ticks)" in text
