@@ -22,11 +22,11 @@ ROBOTS = sorted(GALLERY.glob("*.toml"))
 MAPS = {
     "three-cables-suspended": (0.25, None),
     "six-cables": (0.2, 50.0),
-    "eight-cables": (0.2, 50.0),
+    "eight-cables": (0.2, 20.0),
 }
 """Each robot's map step [m], as its README section says it was made, and the band of
-massless margins [N] where sag may change the verdict (sag moves the six- and eight-cable
-robots' margins by up to 23 N). None: the rig's sagging areas are left to its map (sag moves
+massless margins [N] where sag may change the verdict, twice what sag moves them there
+(measured 23 N on the six-cable robot, 7 N on the eight-cable one). None: the rig's sagging areas are left to its map (sag moves
 its margins by up to 102 N, and a band wide enough holds 2 000 poses, 30 s of statics)."""
 
 
