@@ -64,11 +64,13 @@ def test_icf_can_miss_a_feasible_point_for_redundancy_one():
     """
     rng = np.random.default_rng(7)
     feasible_count = missed = 0
-    for _ in range(20000):
-        W = rng.normal(size=(3, 4))
-        w = rng.normal(size=3) * 3000
+    Ws, ws = [], []
+    for _ in range(20000):  # drawn in the order the loop of one wrench at a time drew them
+        Ws.append(rng.normal(size=(3, 4)))
+        ws.append(rng.normal(size=3) * 3000)
+    _, optimum_feasible = bounded_optimum_redundancy_one(np.array(Ws), np.array(ws), F_MIN, F_MAX)
+    for W, w, feasible in zip(Ws, ws, optimum_feasible, strict=True):
         icf = improved_closed_form(W, w, F_MIN, F_MAX)
-        _, feasible = bounded_optimum_redundancy_one(W, w, F_MIN, F_MAX)
         assert not (icf.feasible and not feasible)
         feasible_count += feasible
         missed += feasible and not icf.feasible
