@@ -26,8 +26,9 @@ MAPS = {
 }
 """Each robot's map step [m], as its README section says it was made, and the band of
 massless margins [N] where sag may change the verdict, twice what sag moves them there
-(measured 23 N on the six-cable robot, 7 N on the eight-cable one). None: the rig's sagging areas are left to its map (sag moves
-its margins by up to 102 N, and a band wide enough holds 2 000 poses, 30 s of statics)."""
+(measured 23 N on the six-cable robot, 7 N on the eight-cable one). None: the rig's sagging
+areas are left to its map (sag moves its margins by up to 102 N, and a band wide enough
+holds 2 000 poses, 30 s of statics)."""
 
 
 def test_the_gallery_has_its_three_robots_and_their_figures():
