@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import DOCS, flat_text, table_cells
 from massive_helpers import model_for, random_state
 
 import cdpr
@@ -189,3 +190,18 @@ def test_the_documented_spectrum_of_case_2_is_the_plants():
     whole = f"{notes['omega_max'] / FREQUENCY_MARGIN:,.0f}".replace(",", " ")
     text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
     assert f"(case 2, m = 8: {remainder:.0f} rad/s, against {whole} rad/s for the whole" in text
+
+
+def test_the_energy_sentence_quotes_the_energy_table():
+    """docs/model.md's "2.6e-5 against 5.4e-8" (ETD at one step per tick against RK4 at its
+    automatic 4 substeps, case 2's free vibration over 1 s) is its energy table's pair, which
+    tests/test_validation_tables.py computes afresh: three free vibrations of 1 s are too
+    long to run here again."""
+    header = "| scheme | steps per tick | largest relative energy drift |"
+    lines = (DOCS / "model.md").read_text().split(header, 1)[1].splitlines()[2:5]
+    drift = {tuple(cells[:2]): float(cells[2]) for cells in map(table_cells, lines)}
+    etd, rk4 = (f"{drift[key]:.1e}".replace("e-0", "e-") for key in (("etdrk4", "1"), ("rk4", "4")))
+    assert (
+        f"as well as RK4 at its automatic step ({etd} against {rk4} in case 2's free vibration "
+        "over 1 s, the energy table below)"
+    ) in flat_text(DOCS / "model.md")

@@ -29,7 +29,9 @@ def irvine_symmetric_roots(lambda2, count):
 
 def test_small_oscillations_have_the_frequencies_of_a_taut_cable():
     """Cable of 20 m at 500 N, ends fixed, m = 16: axial kπ√(EA/ρA)/L; transverse kπ c/l with
-    c = √(H l / (ρA L)), the symmetric ones shifted by sag (Irvine–Caughey)."""
+    c = √(H l / (ρA L)), the symmetric ones shifted by sag (Irvine–Caughey): docs/model.md's
+    λ² = 0.081 and the shift of mode 1, +0.33 % (the reference's +0.331 %, the model's
+    +0.332 %), to their printed digits."""
     span, tension, m = np.array([20.0, 0.0]), 500.0, 16
     model = model_for(modes=m)
     length, q, st = cable_for_tension(model, span, tension)
@@ -51,8 +53,10 @@ def test_small_oscillations_have_the_frequencies_of_a_taut_cable():
     # the figures are far better than 1 %: record how much
     assert np.abs(measured_axial / expected_axial - 1).max() < 1e-4
     assert np.abs(measured_transverse / expected_transverse - 1).max() < 1e-4
-    # and the sag shift of the first mode (+0.3 %) is resolved
-    assert measured_transverse[0] > 1.002 * np.pi * c / chord
+    # and the sag shift of the first mode is resolved, to the digits the document prints
+    shift = 100 * (b1 / np.pi - 1)  # [%]
+    assert f"(λ² = {lambda2:.3f} here, shifting mode 1 by +{shift:.2f} %)" in flat_text(MODEL_MD)
+    assert as_printed(100 * (measured_transverse[0] / (np.pi * c / chord) - 1), f"{shift:.2f}")
 
 
 def free_vibration_energy(end_force, modes, substeps="auto"):
@@ -295,34 +299,52 @@ def test_prescribed_tensions_open_loop():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
-@pytest.mark.parametrize("modes", [2, 8])
-@pytest.mark.parametrize("end_force", ["consistent", "paper"])
-def test_step_frequency_bounds_the_whole_plants_spectrum(case, modes, end_force):
-    """The per-cable estimate (times its margin) is above the largest |λ| of the whole plant's
-    Jacobian, and close to it (within the 1 % margin)."""
-    s = cdpr.load(case).override({"massive.modes": modes, "massive.end_force": end_force})
-    plant = cdpr.make_plant(s, "massive")
-    plant.initial_state(s.make_trajectory()(0.0)[0])
-    eq = plant.start
-    whole = np.abs(np.linalg.eigvals(plant.jacobian(eq.state, eq.unstretched_lengths))).max()
-    estimate = plant.highest_frequency(eq)
-    assert whole <= estimate <= 1.01 * whole
+def test_step_frequency_bounds_the_whole_plants_spectrum():
+    """The per-cable estimate (times its 1 % margin for the coupling to the EE) is above the
+    largest |λ| of the whole plant's Jacobian in both paper cases, m = 2 and 8, both end
+    forces; the coupling adds at most docs/model.md's 0.2 % to the per-cable estimate
+    (rounded up from the measured 0.166 %, case 1 at m = 2)."""
+    from cdpr.plants.massive import FREQUENCY_MARGIN
+
+    added = []
+    for case in ("paper-case1", "paper-case2"):
+        for modes in (2, 8):
+            for end_force in ("consistent", "paper"):
+                changes = {"massive.modes": modes, "massive.end_force": end_force}
+                s = cdpr.load(case).override(changes)
+                plant = cdpr.make_plant(s, "massive")
+                plant.initial_state(s.make_trajectory()(0.0)[0])
+                eq = plant.start
+                jacobian = plant.jacobian(eq.state, eq.unstretched_lengths)
+                whole = np.abs(np.linalg.eigvals(jacobian)).max()
+                estimate = plant.highest_frequency(eq)
+                assert whole <= estimate <= FREQUENCY_MARGIN * whole, (case, modes, end_force)
+                added.append(100 * (whole * FREQUENCY_MARGIN / estimate - 1))  # [%]
+    assert FREQUENCY_MARGIN == 1.01
+    assert (
+        f"times {FREQUENCY_MARGIN} for the coupling to the EE (which adds at most "
+        f"{rounded_up(max(added), 1)} % in the paper's cases"
+    ) in flat_text(MODEL_MD)
 
 
 @pytest.mark.parametrize(
     ("case", "stable", "diverges_at"),
-    [("paper-case1", 8, (2.90, 3.00)), ("paper-case2", 2, (0.005, 0.05))],
+    [
+        ("paper-case1", 8, "the run diverges, case 1 at t = {:.2f} s, case 2"),
+        ("paper-case2", 2, "case 2 at {:.3f} s (tested)"),
+    ],
 )
 def test_one_rk4_step_per_1_ms_tick_holds_the_papers_modes_up_to_its_limit(
     case, stable, diverges_at
 ):
     """docs/model.md's departure: the paper's solver (RK4, one 1 ms step per tick) holds case 1
-    up to m = 8 and case 2 up to m = 2; one mode more and the whole run diverges (case 1 at
-    t = 2.96 s, case 2 at 0.011 s, measured). The plant's spectrum says the same against
-    RK4's stability interval on the imaginary axis, |ω h| ≤ 2√2 (the scheme's, not cdpr's)."""
+    up to m = 8 and case 2 up to m = 2 (ω h = 2.73 in both); one mode more and the whole run
+    diverges (case 1 at t = 2.96 s, case 2 at 0.011 s; measured 2.9570 and 0.0110 s), each
+    figure to its printed digits. The plant's spectrum says the same against RK4's stability
+    interval on the imaginary axis, |ω h| ≤ 2√2 (the scheme's, not cdpr's)."""
     import warnings
 
+    text = flat_text(MODEL_MD)
     for modes in (stable, stable + 1):
         s = cdpr.load(case).override(
             {"massive.modes": modes, "massive.integrator": "rk4", "simulation.substeps": 1}
@@ -331,6 +353,10 @@ def test_one_rk4_step_per_1_ms_tick_holds_the_papers_modes_up_to_its_limit(
         plant.initial_state(s.make_trajectory()(0.0)[0])
         omega_h = plant.integration.notes["omega_step"]
         assert (omega_h <= 2 * np.sqrt(2)) == (modes == stable), (modes, omega_h)
+        if modes == stable:
+            assert f"up to m = 2 (ω h = {omega_h:.2f}, within 2√2)" in text
+            if case == "paper-case1":  # the energy table's automatic step at m = 8
+                assert f"up to m = 8, where ω h reaches {omega_h:.2f}, near its limit" in text
         with warnings.catch_warnings():  # the unstable step's own warning
             warnings.filterwarnings("ignore", ".*exceeds RK4's stability limit")
             if modes == stable:
@@ -339,7 +365,7 @@ def test_one_rk4_step_per_1_ms_tick_holds_the_papers_modes_up_to_its_limit(
             with pytest.raises(cdpr.SimulationError, match="runaway in RK4") as info:
                 cdpr.simulate(s, "massive")
         t = float(re.search(r"at t = ([\d.]+) s", str(info.value)).group(1))
-        assert diverges_at[0] < t < diverges_at[1]
+        assert diverges_at.format(t) in text
 
 
 def test_cable_damping_drags_on_the_closed_loop_as_the_departures_table_says():

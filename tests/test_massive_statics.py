@@ -2,13 +2,59 @@
 
 import numpy as np
 import pytest
+from helpers import DOCS, flat_text
 from massive_helpers import model_for
 
 import cdpr
 from cdpr.cable import catenary, unstretched_length
+from cdpr.plants import equilibrium, massive_reference
 from cdpr.plants.equilibrium import solve_cable, static_equilibrium
+from cdpr.plants.massive_model import CableInput
 
 MODES = [2, 4, 8, 16]
+MODEL_MD = DOCS / "model.md"
+LIGHT = {"EA": 150360.0 * 100, "rhoA": 4.19e-2 / 100}
+"""Light, stiff cables (EA × 100, ρA / 100): near the massless limit."""
+
+
+def newton_calls(monkeypatch) -> list[tuple[str, int, float]]:
+    """Every Newton solve the equilibrium runs from now on, recorded as (what it solves, its
+    steps, the error it stopped at): one evaluation of the statics per step (a halved step
+    would count once more; none is halved in the paper's cases)."""
+    calls, newton = [], equilibrium._newton
+
+    def counted(evaluate, x, stop, what, floor=0.0):
+        evaluations = [0]
+
+        def once(y):
+            evaluations[0] += 1
+            return evaluate(y)
+
+        solved = newton(once, x, stop, what, floor)
+        calls.append((what, evaluations[0] - 1, evaluate(solved)[2]))
+        return solved
+
+    monkeypatch.setattr(equilibrium, "_newton", counted)
+    return calls
+
+
+def start_equilibrium(case, consistent=True, **cable):
+    """The model (m = 8) and static equilibrium at the start pose of ``case``."""
+    scenario = cdpr.load(case)
+    model = model_for(scenario.make_robot(), modes=8, consistent=consistent, **cable)
+    pose = scenario.make_trajectory()(0.0)[0]
+    return model, pose, static_equilibrium(model, pose, 500.0, 4000.0)
+
+
+def direct_difference(model, q0, bend, lengths, excess):
+    """``axial_force`` with the strain as the direct difference |∂p/∂σ|/L − 1 (what the
+    cancellation-free form replaced)."""
+    slope = q0[:, None, :] + bend
+    stretch = np.linalg.norm(slope, axis=-1)
+    tension = model.cable.EA * (stretch / lengths[:, None] - 1.0)
+    if model.tension_only:
+        tension = np.maximum(tension, 0.0)
+    return tension, tension[..., None] * slope / stretch[..., None]
 
 
 def single_cable(span, tension, consistent, modes):
@@ -50,13 +96,23 @@ def test_end_tension_and_sag_converge_to_the_catenary(consistent, span):
 
 @pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
 @pytest.mark.parametrize("consistent", [True, False])
-def test_robot_equilibrium_is_static_and_matches_the_catenary(case, consistent):
-    scenario = cdpr.load(case)
-    robot = scenario.make_robot()
-    model = model_for(robot, modes=8, consistent=consistent)
-    pose = scenario.make_trajectory()(0.0)[0]
-    eq = static_equilibrium(model, pose, 500.0, 4000.0)
-    assert eq.residual < 1e-10  # measured 1.2e-11 to 3.3e-11 m/s² (docs/model.md, Round-off)
+def test_robot_equilibrium_is_static_and_matches_the_catenary(case, consistent, monkeypatch):
+    """The start equilibrium (m = 8): its residual below docs/model.md's 5e-11 m/s² (Round-off;
+    measured 1.2e-11 to 3.3e-11), where the strain as the direct difference |∂p/∂σ|/L − 1
+    leaves above 2e-10 m/s² at the same state (the NumPy reference's accelerations; measured
+    2.9e-10 to 1.2e-9); the EE balanced, each cable a catenary, the tensions near the ICF's."""
+    model, pose, eq = start_equilibrium(case, consistent)
+    robot = model.robot
+    assert eq.residual < 5e-11
+    with monkeypatch.context() as patch:
+        patch.setattr(massive_reference, "axial_force", direct_difference)
+        lengths = eq.unstretched_lengths
+        direct = massive_reference.rhs_reference(model, eq.state, lengths, CableInput.LENGTH)
+    assert np.abs(direct[3:]).max() > 2e-10
+    assert (
+        "at the paper's start equilibria (m = 8) it leaves a residual below 5e-11 m/s², where "
+        "the direct difference |∂p/∂σ|/L − 1 leaves above 2e-10 m/s²"
+    ) in flat_text(MODEL_MD)
     # EE balance: the cables carry the weight, no net moment (measured at most 1.9e-11 N)
     r = robot.attachment_vectors(pose)
     net = eq.end_forces.sum(axis=0) - np.array([0.0, robot.mass * 9.81])
@@ -80,22 +136,52 @@ def test_robot_equilibrium_is_static_and_matches_the_catenary(case, consistent):
 
 
 @pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
-def test_light_stiff_cables_reach_their_equilibrium(case):
+def test_light_stiff_cables_reach_their_equilibrium(case, monkeypatch):
     """EA × 100 and ρA / 100 (near the massless limit): round-off in the axial force stalls
-    Newton 1e4 times higher than for the paper's cables; the equilibrium is still the
-    catenary's (measured 1.1e-8 and 2.3e-8; residuals 7.0e-10 and 2.9e-9 m/s²)."""
-    scenario = cdpr.load(case)
-    robot = scenario.make_robot()
-    EA, rhoA = 150360.0 * 100, 4.19e-2 / 100
-    model = model_for(robot, modes=8, EA=EA, rhoA=rhoA)
-    pose = scenario.make_trajectory()(0.0)[0]
-    eq = static_equilibrium(model, pose, 500.0, 4000.0)
+    Newton 1e4 times higher than for the paper's cables (the largest error its last solves
+    stop at, to the order of magnitude docs/model.md prints: measured 7.0e3 in case 1, 1.1e4
+    in case 2); the equilibrium is still the catenary's, to docs/model.md's 5e-8 (measured
+    2.0e-8 and 2.9e-8; residuals 7.0e-10 and 2.9e-9 m/s²)."""
+    calls = newton_calls(monkeypatch)
+    robot = cdpr.load(case).make_robot()
+    start_equilibrium(case)
+    paper = max(error for _, _, error in calls[-robot.n_cables :])
+    model, pose, eq = start_equilibrium(case, **LIGHT)
+    light = max(error for _, _, error in calls[-robot.n_cables :])
+    text = flat_text(MODEL_MD)
+    assert f"stall 1e{round(np.log10(light / paper))} times higher than the paper's" in text
     assert eq.residual < 1e-8
     chords = model.chords(pose)
+    worst, bound = 0.0, 5e-8
     for i in range(robot.n_cables):
-        cat = catenary(chords[i], eq.unstretched_lengths[i], EA, rhoA, 9.81)
+        cat = catenary(chords[i], eq.unstretched_lengths[i], LIGHT["EA"], LIGHT["rhoA"], 9.81)
         error = np.linalg.norm(-eq.end_forces[i] - np.array(cat.end_force)) / cat.end_tension
-        assert error < 1e-7
+        worst = max(worst, error)
+    assert worst < bound
+    assert f"equilibrium matches the catenary to {bound:.0e}, a test".replace("e-0", "e-") in text
+
+
+def test_newton_takes_the_documented_steps(monkeypatch):
+    """docs/model.md's count of Newton steps at the paper's start equilibria (m = 8, both end
+    forces): 1-4 per cable and solve, 2.3-2.6 on average (measured 2.30, 2.40, 2.58, 2.58),
+    each cable solved 5-6 times while the end-force directions settle (from a taut string
+    first, then from its last shape)."""
+    steps, means, solves = [], [], []
+    calls = newton_calls(monkeypatch)
+    for case in ("paper-case1", "paper-case2"):
+        for consistent in (True, False):
+            calls.clear()
+            model, _, _ = start_equilibrium(case, consistent)
+            counts = [count for what, count, _ in calls if what.startswith("the cable at")]
+            assert len(counts) == len(calls) and len(counts) % model.n == 0
+            steps += counts
+            means.append(np.mean(counts))
+            solves.append(len(counts) // model.n)
+    assert (
+        f"{min(steps)}–{max(steps)} Newton steps per cable and solve ({min(means):.1f}–"
+        f"{max(means):.1f} on average in the paper's cases, each cable solved {min(solves)}–"
+        f"{max(solves)} times while the end-force directions settle)"
+    ) in flat_text(MODEL_MD)
 
 
 def test_more_quadrature_points_do_not_change_the_closed_loop():

@@ -2,12 +2,14 @@
 
 import numpy as np
 import pytest
-from helpers import mirrored, permuted
+from helpers import DOCS, flat_text, mirrored, permuted
 
 import cdpr
 from cdpr.integrate import rk4
 from cdpr.kernels.massless import massless_rhs
 from cdpr.plants.massless import MasslessPlant, rhs_reference
+
+MODEL_MD = DOCS / "model.md"
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +57,8 @@ def test_rk4_is_fourth_order_on_uniform_circular_motion():
         exact = radius * np.array([np.cos(omega * duration), np.sin(omega * duration)])
         errors.append(np.linalg.norm(state[:2] - exact))
     slope = np.polyfit(np.log(duration / np.array(steps)), np.log(errors), 1)[0]
-    assert slope == pytest.approx(4.0, abs=0.1)
+    # docs/model.md's "RK4 order 4.1", to its printed digit (measured 4.09)
+    assert f"RK4 order {slope:.1f} on a closed-form circular motion" in flat_text(MODEL_MD)
 
 
 @pytest.fixture(scope="module")
@@ -64,13 +67,15 @@ def case1_result():
 
 
 def test_case1_massless_tracks_as_documented_and_within_the_limits(case1_result):
-    """docs/model.md: \"max error 1.32 mm with tensions 894–3141 N\" (to their last digit)."""
+    """docs/model.md: \"max error 1.32 mm with tensions 894–3141 N\" (to their last digit:
+    measured 1.3238 mm, 893.99 and 3140.90 N)."""
     r = case1_result
     assert r.status == "ok"
-    assert abs(r.max_tracking_error - 1.32e-3) <= 0.01e-3
+    tensions = r.tensions_commanded
     assert (
-        abs(r.tensions_commanded.min() - 894) <= 1 and abs(r.tensions_commanded.max() - 3141) <= 1
-    )
+        f"`paper-case1` massless max error {1e3 * r.max_tracking_error:.2f} mm with tensions "
+        f"{tensions.min():.0f}–{tensions.max():.0f} N"
+    ) in flat_text(MODEL_MD)
     assert r.tensions_commanded.min() >= 500.0 - 1e-9
     assert r.tensions_commanded.max() <= 4000.0 + 1e-9
     assert r.infeasible_ticks == 0

@@ -3,6 +3,7 @@ orientation error): its compiled step against its NumPy face, and its closed loo
 massless plant against the linear recursion the PID designs."""
 
 import numpy as np
+from helpers import DOCS, flat_text, rounded_up
 from scipy.spatial.transform import Rotation
 from spatial_helpers import spatial_robot
 
@@ -32,9 +33,10 @@ def test_a_spatial_robot_regulates_to_a_pose_as_the_pid_designs():
     """The 8-cable robot released 2.7 cm and 0.02 rad off its target pose (ωn = 5 rad/s,
     ζ = 1, tensions in [10, 1000] N): every tick feasible; the compiled step gives the NumPy
     face's forces to 1e-9 N and its integral to 1e-15; over 3 s the position error follows
-    the designed recursion within 0.5 % of its start and the rotation vector within 1 %
-    (measured 0.28 % and 0.58 %: the tensions held over a tick while W turns, and the
-    rotation vector's rate is −ω only to first order)."""
+    the designed recursion within 0.28 % of its start and the rotation vector within 0.58 %,
+    docs/model.md's figures rounded up from the measured 0.278 % and 0.580 % (the tensions
+    held over a tick while W turns, and the rotation vector's rate is −ω only to first
+    order)."""
     robot = spatial_robot()
     target = np.r_[0.1, -0.05, 0.05, Rotation.from_rotvec([0.02, -0.01, 0.03]).as_quat()]
     turned = Rotation.from_rotvec([0.01, 0.015, -0.01]) * Rotation.from_quat(target[3:])
@@ -57,8 +59,11 @@ def test_a_spatial_robot_regulates_to_a_pose_as_the_pid_designs():
     np.testing.assert_allclose(state[:6], pid.integral, rtol=0, atol=1e-15)
     errors = np.array(errors)
     deviation = np.abs(errors - designed_errors(errors[0], 3000)).max(axis=0)
-    assert np.all(deviation[:3] < 0.005 * np.abs(errors[0, :3])), deviation[:3]
-    assert np.all(deviation[3:] < 0.01 * np.abs(errors[0, 3:])), deviation[3:]
+    share = 100 * deviation / np.abs(errors[0])  # [%] of each axis's start
+    position, rotation = rounded_up(share[:3].max(), 2), rounded_up(share[3:].max(), 2)
+    assert (
+        f"within {position} % (position) and {rotation} % (rotation vector) of its start over 3 s"
+    ) in flat_text(DOCS / "model.md")
     assert np.abs(errors[-1]).max() < 0.1 * np.abs(errors[0]).max()
 
 

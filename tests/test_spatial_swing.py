@@ -5,7 +5,10 @@ central differences of the readable structure matrix; M: the readable mass matri
 centre of mass off P) moves in that mode alone, at that frequency, and a mode of negative
 stiffness grows as cosh(λ t)."""
 
+import math
+
 import numpy as np
+from helpers import DOCS, flat_text
 from scipy.linalg import eig
 from scipy.spatial.transform import Rotation
 
@@ -60,26 +63,46 @@ def released(robot, tensions, vector, seconds) -> tuple[np.ndarray, np.ndarray]:
     return np.arange(len(states)) * 1e-3, np.array(states)
 
 
+def rounded_up_figure(value: float) -> str:
+    """``value`` > 0 rounded up to two significant digits, as docs/model.md prints a bound
+    ("3.5e-7")."""
+    exponent = math.floor(math.log10(value))
+    mantissa = math.ceil(value / 10**exponent * 10 - 1e-9) / 10
+    if mantissa >= 10:
+        mantissa, exponent = mantissa / 10, exponent + 1
+    return f"{mantissa:.1f}e{exponent}"
+
+
 def test_each_mode_of_a_suspended_robot_swings_at_its_linearised_frequency():
-    """Held by the least-norm tensions that balance its weight (330-393 N, all six ω² > 0),
-    each mode's coordinate follows cos(ω t) over two periods within 1e-6 of its amplitude
-    (measured 3.5e-7: RK4's error at 1 ms and the motion's nonlinearity) and the other
-    modes stay below 1e-5 of it."""
+    """Held by the least-norm tensions that balance its weight (330-393 N, all six ω² > 0,
+    ω = 1.15 to 2.84 rad/s), each mode's coordinate follows cos(ω t) over two periods within
+    3.5e-7 of its amplitude (docs/model.md's figure, rounded up from the measured 3.47e-7:
+    RK4's error at 1 ms and the motion's nonlinearity) and the other modes stay below 1e-5
+    of it (measured 8.3e-6); the document's figures to their printed digits."""
     robot = COGIRO.make_robot()
     weight = robot.pattern.gravity_wrench(robot.body, REST, 9.81)
     tensions = np.linalg.pinv(robot.structure_matrix(REST)) @ -weight
-    assert tensions.min() > 300
     squares, vectors = modes(robot, tensions)
     assert squares.min() > 0
     left = np.linalg.inv(vectors)
+    own_worst = 0.0
     for k in range(6):
         omega = np.sqrt(squares[k])
         t, states = released(robot, tensions, vectors[:, k], 2 * 2 * np.pi / omega)
         coordinates = offsets(states) @ left.T
         own = coordinates[:, k] / coordinates[0, k]
-        assert np.abs(own - np.cos(omega * t)).max() < 1e-6, k
+        own_worst = max(own_worst, np.abs(own - np.cos(omega * t)).max())
         others = np.delete(coordinates, k, axis=1) / coordinates[0, k]
         assert np.abs(others).max() < 1e-5, k
+    omega = np.sqrt(squares)
+    assert (
+        f"by the least-norm tensions that balance its weight ({tensions.min():.0f}–"
+        f"{tensions.max():.0f} N)"
+    ) in flat_text(DOCS / "model.md")
+    assert (
+        f"follows cos ωt within {rounded_up_figure(own_worst)} of its amplitude over two "
+        f"periods (ω = {omega.min():.2f} to {omega.max():.2f} rad/s), the other modes below 1e-5"
+    ) in flat_text(DOCS / "model.md")
 
 
 def test_pretension_can_make_a_mode_unstable_and_it_grows_as_linearised():

@@ -2,22 +2,36 @@
 
 import numpy as np
 import pytest
+from helpers import DOCS, flat_text
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import cdpr
 from cdpr import CirclePath, DoubleS, LinePath, Trajectory
 
 ROUND_OFF = 1e-9
 
 
 def test_paper_durations_for_one_revolution():
-    case1 = DoubleS(2 * np.pi * 2.5, 12.0, 27.0, 122.0)
-    case2 = DoubleS(2 * np.pi * 0.625, 3.0, 6.9, 30.6)
-    assert case1.duration == pytest.approx(1.9748, abs=5e-5)
-    assert case2.duration == pytest.approx(1.9693, abs=5e-5)
+    """docs/model.md's double-S durations of one revolution, 1.97475 s (case 1) and 1.96927 s
+    (case 2), to their printed digits (the paper: 1.975 s), and case 1's unlimited centripetal
+    acceleration ṡ² κ, 57.6 m/s² (v_max²/R: the law reaches v_max)."""
+    paper = [cdpr.load(case).make_trajectory().law for case in ("paper-case1", "paper-case2")]
+    case1, case2 = paper
+    limits = [(law.distance, law.v_max, law.a_max, law.j_max) for law in paper]
+    assert limits == [(2 * np.pi * 2.5, 12.0, 27.0, 122.0), (2 * np.pi * 0.625, 3.0, 6.9, 30.6)]
+    text = flat_text(DOCS / "model.md")
+    assert (
+        f"double-S durations {case1.duration:.5f} s (case 1) and {case2.duration:.5f} s "
+        "(case 2) for one revolution (paper: 1.975 s)"
+    ) in text
     # both reach v_max and a_max
     assert case1.peak_velocity == pytest.approx(12.0, rel=1e-12)
     assert case1.peak_acceleration == pytest.approx(27.0, rel=1e-12)
+    trajectory = cdpr.load("paper-case1").make_trajectory()
+    _, rate, _ = trajectory(np.linspace(0.0, case1.duration, 20001))
+    centripetal = (np.linalg.norm(rate[:, :2], axis=1) ** 2 / trajectory.path.radius).max()
+    assert f"is not limited ({centripetal:.1f} m/s² in case 1)" in text
 
 
 laws = st.builds(
