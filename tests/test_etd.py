@@ -205,3 +205,29 @@ def test_the_energy_sentence_quotes_the_energy_table():
         f"as well as RK4 at its automatic step ({etd} against {rk4} in case 2's free vibration "
         "over 1 s, the energy table below)"
     ) in flat_text(DOCS / "model.md")
+
+
+def test_the_automatic_choice_is_the_one_docs_model_md_gives():
+    """The scheme and steps per tick `auto` takes, and the RK4 substeps it weighed, for both
+    paper cases at 8 and 16 modes (three ticks of each), as docs/model.md's sentence says."""
+    from helpers import DOCS, flat_text
+
+    def choice(case, modes):
+        s = cdpr.load(case).override({"massive.modes": modes, "simulation.duration": 0.003})
+        info = cdpr.simulate(s, "massive").metadata["integration"]
+        return info["scheme"], info["substeps"], info["notes"]["rk4_substeps"]
+
+    def told(case, modes):
+        scheme, steps, rk4 = choice(case, modes)
+        if scheme == "rk4":
+            return f"runs {steps} RK4 substep" + ("s" if steps > 1 else "")
+        return f"one ETD step instead of {rk4} RK4 substeps" if steps == 1 else f"{steps} ETD steps"
+
+    assert choice("paper-case2", 16)[:2] == ("etdrk4", 1)
+    text = flat_text(DOCS / "model.md")
+    sentence = (
+        f"case 1 at m = 8 {told('paper-case1', 8)}, at m = 16 {told('paper-case1', 16)}; "
+        f"case 2 at m = 8 {told('paper-case2', 8)}, at m = 16 one instead of "
+        f"{choice('paper-case2', 16)[2]}."
+    )
+    assert sentence in text, sentence

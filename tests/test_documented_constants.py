@@ -1,0 +1,123 @@
+"""The limits, defaults and thresholds the docs state are the code's: each sentence below is
+built from the constant it quotes and must stand in its document (the behaviour behind each
+constant is tested where the constant is used)."""
+
+import math
+
+import pytest
+from annotated_types import Le
+from helpers import DOCS, flat_text
+
+from cdpr.controllers.options import ControllerModel
+from cdpr.diagnosis import GROWTH, SUDDEN
+from cdpr.kernels.distribution import SINGULAR
+from cdpr.kernels.etd import SERIES
+from cdpr.plants.equilibrium import NEWTON_TOLERANCE
+from cdpr.plants.massive import (
+    DAMPING_STEP,
+    DEFAULT_OMEGA_STEP,
+    ETD_ACCURACY,
+    ETD_COST,
+    MAX_SUBSTEPS,
+)
+from cdpr.plants.massive_options import MAX_QUADRATURE, MassiveOptions
+from cdpr.plausibility import (
+    CABLE_WEIGHT_RATIO,
+    CSV_FLOAT_BYTES,
+    NETCDF_HEADER_BYTES,
+    SAG_SHARE,
+    SIZE_RATIO,
+    UNITS,
+)
+from cdpr.preflight import ERROR_ADVICE, RESONANCE
+from cdpr.scenario.schema import MAX_CABLES, MAX_TICKS, MAX_WAYPOINTS, SimulationSection
+from cdpr.waypoints import HULL_TOLERANCE, WaypointPath
+from cdpr.workspace import BATCH
+from cdpr.workspace.grid import MODES_KEPT, POINTS_ACROSS, SHORTEST_CHORD
+from cdpr.workspace.sag import BALANCE, MARGIN_SETTLED
+
+WORDS = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
+
+
+def power(x: float) -> str:
+    """A power of ten as the docs write it: 1e-6, 1e8."""
+    return f"{x:.0e}".replace("e-0", "e-").replace("e+0", "e").replace("e+", "e")
+
+
+def default(section, name: str):
+    return section.model_fields[name].default
+
+
+def most(section, name: str) -> float:
+    """The upper bound of a scenario key (its Field's ``le``, also inside a union)."""
+    field = section.model_fields[name]
+    marks = list(field.metadata)
+    for inner in getattr(field.annotation, "__args__", ()):  # Annotated[int, Field] | None
+        for mark in getattr(inner, "__metadata__", ()):
+            marks += [mark, *getattr(mark, "metadata", ())]
+    (bound,) = {m.le for m in marks if isinstance(m, Le)}
+    return bound
+
+
+def spaced(n: int) -> str:
+    """A whole number as the docs print it: 10 000."""
+    return f"{n:,}".replace(",", " ")
+
+
+SENTENCES = [
+    # docs/workspace.md
+    ("workspace.md", "iteration stops when the margin changes by less than "
+     f"{power(MARGIN_SETTLED)} f_max"),
+    ("workspace.md", f"the final statics balance the EE's weight to {power(BALANCE)} f_max"),
+    ("workspace.md", f"5 × 10^k m with at least {POINTS_ACROSS} poses"),
+    ("workspace.md", f"a cable is shorter than {100 * SHORTEST_CHORD:g} % of the frame's span"),
+    ("workspace.md", f"Batches of {BATCH} poses run on worker processes"),
+    ("workspace.md", f"the stored lowest {WORDS[MODES_KEPT - 1]} coupled"),
+    ("workspace.md", f"8 bytes a number and a {NETCDF_HEADER_BYTES // 1024} KiB header; "
+     f"{CSV_FLOAT_BYTES} characters a number of the CSV"),
+    ("workspace.md", f"beyond {100 * SAG_SHARE:g} % of its length (the longest cable"),
+    ("workspace.md", f"weighing more than {CABLE_WEIGHT_RATIO:g} times the EE"),
+    ("workspace.md", f"span more than {SIZE_RATIO:g} times (or less than 1/{SIZE_RATIO:g} of)"),
+    ("workspace.md", f"over 10 m, beyond {UNITS[0][0]:g}), centimetres beyond {UNITS[1][0]:g}"),
+    ("workspace.md", f"above {1e3 * ERROR_ADVICE:g} mm it is advice"),
+    ("workspace.md", f"advice beyond {power(HULL_TOLERANCE)} of the waypoints' extent"),
+    ("workspace.md", f"a mode below {RESONANCE:g} ωn is advice"),
+    ("workspace.md", f"(from a {'tenth' if GROWTH == 10 else GROWTH} of its final value)"),
+    ("workspace.md", f"the error grew over more than {1e3 * SUDDEN:g} ms"),
+    # docs/model.md
+    ("model.md", f"counts as singular when det ≤ {power(SINGULAR)} (tr/3)³"),
+    ("model.md", f"counts as singular when det ≤ {power(SINGULAR)} (tr/6)⁶"),
+    ("model.md", f"below {power(WaypointPath.TABLE_ERROR)} of the parameter range, at most "
+     f"{WaypointPath.TABLE_MAX_INTERVALS})"),
+    ("model.md", f"more than {power(HULL_TOLERANCE)} of its points' extent outside their hull"),
+    ("model.md", "Gauss–Legendre with Q points (default 2m + 4)"),
+    ("model.md", f"stops at a modal residual of {power(NEWTON_TOLERANCE)} m/s²"),
+    ("model.md", f"the plant uses |ω_max h| ≤ {DEFAULT_OMEGA_STEP:g} and (c/ρA) h ≤ "
+     f"{DAMPING_STEP:g}"),
+    ("model.md", f"(Taylor series for |ωh| < {SERIES:g})"),
+    ("model.md", f"ETD uses |ω_res h| ≤ {ETD_ACCURACY:g} for accuracy"),
+    ("model.md", f"costs 1.5–2 RK4 steps; {ETD_COST:g} is used"),
+    ("model.md", f"`massive.strain_limit` (default {default(MassiveOptions, 'strain_limit'):g})"),
+    # docs/control.md and the README
+    ("control.md", f"`modes`, default {default(ControllerModel, 'modes')} against the plant's "
+     f"{default(MassiveOptions, 'modes')})"),
+    ("../README.md", f"`massive.modes`, default {default(MassiveOptions, 'modes')})"),
+    # docs/reliability.md
+    ("reliability.md", f"(`modes` ≤ {most(MassiveOptions, 'modes')}, `quadrature_points` ≤ "
+     f"{MAX_QUADRATURE}, `shape_points` ≤ {most(SimulationSection, 'shape_points')}, cables ≤ "
+     f"{MAX_CABLES}, waypoints ≤ {MAX_WAYPOINTS}, ticks ≤ 10^{round(math.log10(MAX_TICKS))}, "
+     f"`substeps` ≤ {spaced(MAX_SUBSTEPS)})".replace("10^7", "10⁷")),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("document", "sentence"), SENTENCES, ids=lambda v: v[:40])
+def test_the_document_quotes_the_codes_constant(document, sentence):
+    assert sentence in flat_text(DOCS / document), sentence
+
+
+def test_the_bounds_the_reliability_notes_quote_are_the_schemas():
+    """Two of its bounds are written in the schema's fields and again as the plant's
+    constants: they are the same."""
+    assert most(SimulationSection, "substeps") == MAX_SUBSTEPS
+    assert MAX_TICKS == 10**7
+    assert most(MassiveOptions, "quadrature_points") == MAX_QUADRATURE
