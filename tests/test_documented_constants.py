@@ -12,6 +12,12 @@ from cdpr.controllers.options import ControllerModel
 from cdpr.diagnosis import GROWTH, SUDDEN
 from cdpr.kernels.distribution import SINGULAR
 from cdpr.kernels.etd import SERIES
+from cdpr.memory import (
+    CHECK_CABLE_BYTES,
+    CHECK_TICK_BYTES,
+    FIXED_BYTES,
+    TEMPORARY_BYTES,
+)
 from cdpr.plants.equilibrium import NEWTON_TOLERANCE
 from cdpr.plants.massive import (
     DAMPING_STEP,
@@ -30,7 +36,10 @@ from cdpr.plausibility import (
     UNITS,
 )
 from cdpr.preflight import ERROR_ADVICE, RESONANCE
+from cdpr.results import CSV_EXPANSION, SIDECAR_BYTES
+from cdpr.scenario.files import SCENARIO_BYTES
 from cdpr.scenario.schema import MAX_CABLES, MAX_TICKS, MAX_WAYPOINTS, SimulationSection
+from cdpr.sweep.store import MARKER_BYTES, ROW_BYTES
 from cdpr.waypoints import HULL_TOLERANCE, WaypointPath
 from cdpr.workspace import BATCH
 from cdpr.workspace.grid import MODES_KEPT, POINTS_ACROSS, SHORTEST_CHORD
@@ -57,6 +66,11 @@ def most(section, name: str) -> float:
             marks += [mark, *getattr(mark, "metadata", ())]
     (bound,) = {m.le for m in marks if isinstance(m, Le)}
     return bound
+
+
+def mib(n: int) -> str:
+    """A size in whole MiB as the docs print it: 64 MiB."""
+    return f"{n // 2**20} MiB"
 
 
 def spaced(n: int) -> str:
@@ -103,6 +117,13 @@ SENTENCES = [
      f"{default(MassiveOptions, 'modes')})"),
     ("../README.md", f"`massive.modes`, default {default(MassiveOptions, 'modes')})"),
     # docs/reliability.md
+    ("reliability.md", f"a scenario file {mib(SCENARIO_BYTES)}, a result's metadata "
+     f"{mib(SIDECAR_BYTES)}, a CSV result what fits in free memory at {CSV_EXPANSION}× its "
+     f"size, a sweep's description {mib(MARKER_BYTES)}, its journal 2 × "
+     f"{ROW_BYTES // 2**10} KiB per point and plant"),
+    ("reliability.md", f"{CHECK_TICK_BYTES} B a tick plus {CHECK_CABLE_BYTES} B a tick and "
+     f"cable, {mib(TEMPORARY_BYTES)} for the tension margin's blocks and the fixed "
+     f"{mib(FIXED_BYTES)}"),
     ("reliability.md", f"(`modes` ≤ {most(MassiveOptions, 'modes')}, `quadrature_points` ≤ "
      f"{MAX_QUADRATURE}, `shape_points` ≤ {most(SimulationSection, 'shape_points')}, cables ≤ "
      f"{MAX_CABLES}, waypoints ≤ {MAX_WAYPOINTS}, ticks ≤ 10^{round(math.log10(MAX_TICKS))}, "
@@ -121,3 +142,26 @@ def test_the_bounds_the_reliability_notes_quote_are_the_schemas():
     assert most(SimulationSection, "substeps") == MAX_SUBSTEPS
     assert MAX_TICKS == 10**7
     assert most(MassiveOptions, "quadrature_points") == MAX_QUADRATURE
+
+
+def test_figures_one_document_repeats_from_a_checked_table_are_the_tables():
+    """docs/model.md repeats docs/control.md's PID rows (case 1, both length laws; the table
+    is checked against live runs by tests/test_control.py) and its own energy table's row of
+    8 RK4 substeps (checked by tests/test_validation_tables.py); and T²/EA at 4000 N."""
+    from helpers import table_cells
+
+    control = (DOCS / "control.md").read_text().splitlines()
+    model_text = (DOCS / "model.md").read_text()
+
+    def row(lines, start):
+        return table_cells(next(line for line in lines if line.startswith(start)))
+
+    paper, exact = (row(control, f"| {law} | `pid` |") for law in ("paper", "exact"))
+    told = (
+        f"Case 1, massive: {paper[2].removesuffix(' mm')} → {exact[2]} at ωn = 3, "
+        f"{paper[3].removesuffix(' mm')} → {exact[3]} at ωn = 10"
+    )
+    assert told in model_text, told
+    eight = [float(v) for v in row(model_text.splitlines(), "| consistent | 8 per tick |")[2:]]
+    assert max(eight) < 2e-9 and "8 RK4 substeps take it below 2e-9" in flat_text(DOCS / "model.md")
+    assert f"≈ T²/EA ≈ {round(4000.0**2 / 150360.0, -2):.0f} N at 4000 N" in model_text
