@@ -183,3 +183,32 @@ def test_the_map_figures_each_section_quotes(robot, step, band):
         ).groups()
         value = lowest_at(scenario, step, float(y), float(z), name)
         assert f"{value:.{len(hertz.partition('.')[2])}f}" == hertz, (name, value)
+
+
+def test_each_section_describes_its_robot_as_its_file_is():
+    """The robots' descriptions in examples/gallery/README.md (and docs/control.md's of the
+    six-cable one) from their scenario files: cables, masts, span, mass, frame, path."""
+    rig = cdpr.load(GALLERY / "three-cables-suspended.toml")
+    anchors = rig.make_robot().anchors
+    told = section("three-cables-suspended")
+    masts = sorted({f"{z:g}" for z in anchors[:, 1]})
+    assert (
+        f"(EA = {rig.cables.EA / 1e6:g} MN, {rig.cables.rhoA:g} kg/m) from masts {masts[0]} m "
+        f"and {masts[1]} m tall on a {np.ptp(anchors[:, 0]):g} m span hold a "
+        f"{rig.robot.mass:g} kg rig" in told
+    )
+    assert rig.robot.suspended and f"through the middle mast, y = {anchors[1, 0]:g} m" in told
+    assert f"(the {rig.trajectory.radius:g} m circle)" in told
+    assert f"(ωn = {rig.controller.natural_frequency:g} rad/s)" in told
+    for robot in ("six-cables", "eight-cables"):
+        frame = np.ptp(cdpr.load(GALLERY / f"{robot}.toml").make_robot().anchors, axis=0)
+        assert f"{frame[0]:g} × {frame[1]:g} m frame" in section(robot)
+    eight = cdpr.load(GALLERY / "eight-cables.toml")
+    assert f"stiffens the {eight.robot.mass:g} kg EE" in section("eight-cables")
+    six = cdpr.load(GALLERY / "six-cables.toml")
+    frame = np.ptp(six.make_robot().anchors, axis=0)
+    control = flat_text(GALLERY.parents[1] / "docs" / "control.md")
+    assert (
+        f"{frame[0]:g} × {frame[1]:g} m, a {six.trajectory.radius:g} m circle, "
+        "`examples/gallery/six-cables.toml`" in control
+    )
