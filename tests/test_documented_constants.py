@@ -44,6 +44,7 @@ from cdpr.waypoints import HULL_TOLERANCE, WaypointPath
 from cdpr.workspace import BATCH
 from cdpr.workspace.grid import MODES_KEPT, POINTS_ACROSS, SHORTEST_CHORD
 from cdpr.workspace.sag import BALANCE, MARGIN_SETTLED
+from cdpr.workspace.spatial import CLEARANCE
 
 WORDS = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 
@@ -112,7 +113,8 @@ SENTENCES = [
     ("model.md", f"ETD uses |ω_res h| ≤ {ETD_ACCURACY:g} for accuracy"),
     ("model.md", f"costs 1.5–2 RK4 steps; {ETD_COST:g} is used"),
     ("model.md", f"`massive.strain_limit` (default {default(MassiveOptions, 'strain_limit'):g})"),
-    # docs/control.md and the README
+    # docs/control.md, the tutorial and the README
+    ("tutorial.md", f"where two cables come within {100 * CLEARANCE:g} cm of each other"),
     ("control.md", f"`modes`, default {default(ControllerModel, 'modes')} against the plant's "
      f"{default(MassiveOptions, 'modes')})"),
     ("../README.md", f"`massive.modes`, default {default(MassiveOptions, 'modes')})"),

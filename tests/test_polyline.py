@@ -78,6 +78,7 @@ def test_the_tutorials_square_loop_stays_in_its_square_and_the_spline_does_not()
     assert overshoot == pytest.approx(12 / 7, rel=1e-6)
     spline = WaypointPath(SQUARE, True, "spline")
     _, position, *_ = sampled(spline)
+    spline_position = position
     assert position[:, 1].max() - 8.0 == pytest.approx(12 / 7, rel=1e-6)
     assert not inside_square(position, SQUARE, 0.1)
     polyline = WaypointPath(SQUARE, True)
@@ -88,6 +89,10 @@ def test_the_tutorials_square_loop_stays_in_its_square_and_the_spline_does_not()
     assert "leaves their convex hull by 1.71 m at (y, z) = (12, 9.714) m" in advice
     text = flat_text(Path(__file__).parents[1] / "docs" / "model.md")  # scipy's spline's reach
     assert f"reaches z = 8 + 12/7 m and y = {reference[:, 0].max():.1f} m" in text
+    tutorial = flat_text(Path(__file__).parents[1] / "docs" / "tutorial.md")
+    top, right = spline_position[:, 1].max(), spline_position[:, 0].max()
+    reach = f"it reaches z = {top:.2f} m and y = {right:.1f} m, {top - 8.0:.1f} m above"
+    assert reach + " the rectangle" in tutorial
 
 
 def test_a_shape_preserving_spline_still_leaves_the_hull():
@@ -126,7 +131,11 @@ def test_the_corners_radius_of_curvature_is_the_one_asked_for(radius, expected):
     assert 1 / curvature.max() == pytest.approx(expected, rel=1e-4)
     d = 1.5 * expected * np.sin(np.pi / 4) / np.cos(np.pi / 4) ** 2  # the blend's length
     inside = np.linalg.norm(position - SQUARE[1], axis=1).min()
-    assert inside == pytest.approx(3 / 8 * d * np.sin(np.pi / 4), rel=1e-6)  # tutorial: 0.53
+    assert inside == pytest.approx(3 / 8 * d * np.sin(np.pi / 4), rel=1e-6)
+    if radius is None:  # the tutorial's square loop
+        tutorial = flat_text(Path(__file__).parents[1] / "docs" / "tutorial.md")
+        told = f"here {d:g} m of each side, a radius of {expected:.2f} m, passing "
+        assert told + f"{inside:.2f} m inside the corner" in tutorial
     assert jumps[1] == pytest.approx(jumps[0] / 2, rel=0.05)
     assert jumps[1] < 0.01 * curvature.max()  # an arc's would be all of it
 

@@ -60,3 +60,39 @@ def test_a_python_block_runs_and_does_what_its_comments_say(code, tmp_path, monk
 def test_a_toml_block_is_a_valid_scenario(text):
     scenario = cdpr.scenario.from_toml(text, "README.md")
     assert scenario.name
+
+
+def test_the_toml_blocks_optional_sections_show_the_defaults():
+    """The README's scenario block sets every key of its optional [controller],
+    [controller.model] and [massive] sections, and the simulation's shape keys, to its default
+    (the natural frequency to the 10 rad/s an unset one means): a copy changes nothing by
+    keeping them."""
+    import tomllib
+
+    from cdpr.controllers.options import DEFAULT_NATURAL_FREQUENCY
+
+    (text,) = [block for block in blocks("toml") if "[controller.model]" in block]
+    written = tomllib.loads(text)
+    keys = [
+        f"{section}.{key}"
+        for section in ("controller", "massive")
+        for key, value in written[section].items()
+        if not isinstance(value, dict)
+    ]
+    keys += [f"controller.model.{key}" for key in written["controller"]["model"]]
+    keys += ["simulation.shape_points", "simulation.shape_every"]
+    scenario = cdpr.scenario.from_toml(text)
+    defaults = scenario.override({}, unset=keys).to_dict()
+    shown = scenario.to_dict()
+
+    def value(tree, key):
+        for part in key.split("."):
+            tree = tree.get(part) if isinstance(tree, dict) else None
+        return tree
+
+    for key in keys:
+        expected = value(defaults, key)
+        if key == "controller.natural_frequency":
+            assert expected in (None, {}) and value(shown, key) == DEFAULT_NATURAL_FREQUENCY
+            continue
+        assert value(shown, key) == expected, key

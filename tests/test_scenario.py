@@ -258,3 +258,13 @@ def test_the_docs_describe_the_built_in_spatial_robots_as_their_files_are():
     assert f"(the suspended CoGiRo, {cables_mass})" in tutorial
     words = ("one", "two", "three", "four", "five", "six", "seven")
     assert f"its workspace, sliced at {words[LEVELS - 1]} heights" in readme
+
+
+def test_a_name_of_80_characters_is_a_label_and_81_are_not():
+    """docs/scenario.md: "a label of 1 to 80 letters, digits, ..." (both ends of the range)."""
+    case = cdpr.load("paper-case1")
+    assert case.override({"name": "a" * 80}).name == "a" * 80
+    assert case.override({"name": "7"}).name == "7"
+    for bad in ("a" * 81, ""):
+        with pytest.raises(ScenarioError, match="a label of 1 to 80"):
+            case.override({"name": bad})

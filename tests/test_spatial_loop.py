@@ -38,9 +38,10 @@ def test_the_built_in_spatial_robots_track_their_references(runs, name, position
     r = runs[name]
     assert r.status == "ok" and r.infeasible_ticks == 0
     assert 0 < r.max_tracking_error < position
-    quoted = {"cogiro": "2 m circle to 0.03 mm", "ipanema3": "turning circle to 0.09 mm"}[name]
-    assert quoted in " ".join(README.read_text().split())  # as the README says
-    assert f"{1e3 * r.max_tracking_error:.2f}" == quoted.split(" to ")[1].split()[0]
+    error = f"{1e3 * r.max_tracking_error:.2f} mm"
+    radius = cdpr.load(name).trajectory.radius
+    quoted = {"cogiro": f"{radius:g} m circle to {error}", "ipanema3": f"turning circle to {error}"}
+    assert quoted[name] in " ".join(README.read_text().split())  # as the README says
     assert np.degrees(r.orientation_error.max()) < angle
     assert r.tracking_error[-1] < 0.5 * position
     # docs/model.md's table row, to its printed digits
