@@ -323,3 +323,15 @@ def test_the_checks_time_is_estimated_by_what_numbas_cache_holds(
     if kind == "pid":
         line = plausibility.check_plan(cdpr.load("paper-case1"))
         assert line.endswith(f"about {seconds:.0f} s"), line
+
+
+def test_the_csv_bound_holds_case_1s_longest_number(tmp_path):
+    """docs/workspace.md: the CSV's 25 characters a number bound the longest number of case 1's
+    massless result (each cell counted; the separators are the bound's slack)."""
+    result = cdpr.simulate(cdpr.load("paper-case1"), "massless")
+    path = result.to_csv(tmp_path / "case1.csv")
+    lines = path.read_text().splitlines()[1:]
+    longest = max(len(cell) for line in lines for cell in line.split(","))
+    assert longest <= plausibility.CSV_FLOAT_BYTES
+    told = f"longest numbers took {longest} in the paper's case 1 on the massless plant"
+    assert told in flat_text(DOCS / "workspace.md")

@@ -304,16 +304,24 @@ def test_a_singular_pose_allows_only_wrenches_in_the_plane_of_w():
 
 
 @pytest.mark.parametrize("pose", [(20.0, 5.0), (8.0, 3.0), (34.0, 7.5), (20.0, 1.5)])
-def test_the_sagging_statics_are_irvines_catenary(pose):
+def test_the_sagging_statics_are_irvines_catenary(pose, monkeypatch):
     """At the best equilibrium the sagging-cable statics (16 modes) give every cable's EE-end
     and winch-end tension within 1e-6 of the elastic catenary of the same unstretched length
     (measured ≤ 2.5e-7), and balance the EE's weight to 1e-10 N (measured ≤ 1.5e-11 N; the
-    optimum is unique at these poses), as docs/workspace.md says."""
+    optimum is unique at these poses) after two linearisations (of at most 8), as
+    docs/workspace.md says."""
+    from cdpr.workspace import sag as module
+
     scenario = cdpr.load("paper-case1")
     model = _statics_model(scenario, 16)
     pose = np.array([*pose, 0.0])
+    margins = []  # every exact margin taken: the massless start, then one a linearisation
+    monkeypatch.setattr(
+        module, "tension_margin", lambda *a, **k: margins.append(1) or tension_margin(*a, **k)
+    )
     sag = sagging_margin(model, pose, [0.0, 20 * G, 0.0], 500.0, 4000.0)
     assert sag.converged and sag.feasible and sag.residual < 1e-10
+    assert len(margins) - 1 == 2 and module.ITERATIONS == 8  # docs/workspace.md
     chords = model.chords(pose)
     for i in range(4):
         exact = catenary(chords[i], sag.lengths[i], 150360.0, 4.19e-2, G)
@@ -336,6 +344,10 @@ def test_the_prose_beside_the_frequency_tables_is_theirs_and_8_modes_suffice():
     low, high = sorted(100 * abs(float(v)) for v in (first, third))
     assert f"at λ² = {lambda2} (sag {100 * float(sag):.0f} % of the span)" in text
     assert f"differ by {low:.1f}–{high:.1f} %" in text
+    cross = from_toml(CROSS)  # the Irvine–Caughey table's robot, its first cable horizontal
+    chord = cross.make_robot().chord_lengths(np.array([10.0, 5.0, 0.0]))[0]
+    told = f"a horizontal {chord:.2f} m cable, {cross.massive.modes} modes"
+    assert told in text, told
     limit = table_cells(next(line for line in lines if line.startswith("| paper-case1 | 0.0419 |")))
     translation, _, rotation = (100 * abs(float(v)) for v in limit[3].split(", "))
     assert f"by {translation:.1f} % (translation) and {rotation:.1f} % (rotation)" in text
