@@ -168,7 +168,7 @@ def test_the_map_figures_each_section_quotes(robot, step, band):
     cell, told = step**2, section(robot)
     count = f"{len(poses):,}".replace(",", " ")
     assert f"{massless.sum() * cell:.0f} m² feasible with massless cables, " in told
-    assert f"m² with sagging ones (" in told and f"{step:g} m grid, {count} poses" in told
+    assert "m² with sagging ones (" in told and f"{step:g} m grid, {count} poses" in told
     if band is not None:
         sagging, _ = sagging_feasible(scenario, poses, margin, band)
         assert f"cables, {sagging.sum() * cell:.0f} m² with sagging ones" in told
