@@ -55,6 +55,22 @@ def assert_documented_row(document: str, cells: list[str]) -> None:
     assert row in lines, f"docs/{document} does not hold this row as computed now:\n{row}"
 
 
+def e_notation(value: float, decimals: int = 0) -> str:
+    """A figure in e-notation as the docs write it: 1e-9, 2.9e-7, 1e8 (not 1e-09, 1e+08)."""
+    mantissa, _, exponent = f"{value:.{decimals}e}".partition("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def spaced(n: int) -> str:
+    """A whole number as the docs write it, thousands apart: 10 000."""
+    return f"{n:,}".replace(",", " ")
+
+
+def in_words(n: int) -> str:
+    """A count from one to ten as the docs write it in prose."""
+    return ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")[n - 1]
+
+
 def table_cells(line: str) -> list[str]:
     """The cells of one row of a Markdown table ("| a | b |" → ["a", "b"]), stripped."""
     return [cell.strip() for cell in line.strip().strip("|").split("|")]

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import as_printed, assert_same_run, flat_text, table_cells
+from helpers import as_printed, assert_same_run, e_notation, flat_text, table_cells
 from massive_helpers import model_for, random_state
 
 import cdpr
@@ -200,7 +200,7 @@ def test_the_compiled_steps_equal_their_readable_faces(kind, case, law):
     assert (fast.metadata["engine"], slow.metadata["engine"]) == ("compiled", "python")
     assert fast.metadata["controller"] == kind
     # round-off, measured over the six runs at most 6.6e-13 (a velocity), tensions 4.2e-10 N,
-    # poses 7.3e-14 m: bounds 3.0, 2.4 and 2.7 times that, as docs/control.md states them
+    # poses 7.3e-14 m: bounds 15, 24 and 14 times that, as docs/control.md states them
     assert_same_run(fast, slow, SAME_ARRAYS, pose_tol=SAME_POSES)
     assert worst_tension_difference(fast, slow) <= SAME_TENSIONS
     poses, arrays, tensions = (e_notation(b) for b in (SAME_POSES, SAME_ARRAYS, SAME_TENSIONS))
@@ -210,14 +210,8 @@ def test_the_compiled_steps_equal_their_readable_faces(kind, case, law):
     )
 
 
-SAME_POSES, SAME_ARRAYS, SAME_TENSIONS = 2e-13, 2e-12, 1e-9
+SAME_POSES, SAME_ARRAYS, SAME_TENSIONS = 1e-12, 1e-11, 1e-8
 """The compiled and readable steps' runs agree: poses [m], every array [SI], tensions [N]."""
-
-
-def e_notation(value: float, decimals: int = 0) -> str:
-    """A figure in e-notation as the document prints it: 1e-9, 2.9e-7 (not 1e-09)."""
-    mantissa, _, exponent = f"{value:.{decimals}e}".partition("e")
-    return f"{mantissa}e{int(exponent)}"
 
 
 def worst_tension_difference(a, b) -> float:
@@ -233,12 +227,12 @@ def test_the_compensated_controller_without_terms_is_the_pid():
     )
     pid = cdpr.simulate(s, "massive")
     # round-off: the two controllers form the same demand in another order of operations;
-    # measured at most 4.8e-11 (a velocity), tensions 3.2e-8 N, poses 1.03e-12 m: bounds 3.1,
-    # 3.1 and 2.9 times that (the poses' as docs/control.md states it)
-    poses = 3e-12
-    assert_same_run(none, pid, 1.5e-10, pose_tol=poses)
-    assert worst_tension_difference(none, pid) <= 1e-7
-    stated = f"(the same run: poses to {e_notation(poses)} m, a bound about 3"
+    # measured at most 4.8e-11 (a velocity), tensions 3.2e-8 N, poses 1.03e-12 m: bounds about
+    # 10 times that (the poses' as docs/control.md states it)
+    poses = 1e-11
+    assert_same_run(none, pid, 5e-10, pose_tol=poses)
+    assert worst_tension_difference(none, pid) <= 3e-7
+    stated = f"(the same run: poses to {e_notation(poses)} m, a bound about 10"
     assert stated in flat_text(CONTROL_MD)
 
 

@@ -6,7 +6,7 @@ import math
 
 import pytest
 from annotated_types import Le
-from helpers import DOCS, flat_text
+from helpers import DOCS, e_notation, flat_text, in_words, spaced
 
 from cdpr.controllers.options import ControllerModel
 from cdpr.diagnosis import GROWTH, SUDDEN
@@ -46,13 +46,6 @@ from cdpr.workspace.grid import MODES_KEPT, POINTS_ACROSS, SHORTEST_CHORD
 from cdpr.workspace.sag import BALANCE, MARGIN_SETTLED
 from cdpr.workspace.spatial import CLEARANCE
 
-WORDS = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
-
-
-def power(x: float) -> str:
-    """A power of ten as the docs write it: 1e-6, 1e8."""
-    return f"{x:.0e}".replace("e-0", "e-").replace("e+0", "e").replace("e+", "e")
-
 
 def default(section, name: str):
     return section.model_fields[name].default
@@ -74,20 +67,15 @@ def mib(n: int) -> str:
     return f"{n // 2**20} MiB"
 
 
-def spaced(n: int) -> str:
-    """A whole number as the docs print it: 10 000."""
-    return f"{n:,}".replace(",", " ")
-
-
 SENTENCES = [
     # docs/workspace.md
     ("workspace.md", "iteration stops when the margin changes by less than "
-     f"{power(MARGIN_SETTLED)} f_max"),
-    ("workspace.md", f"the final statics balance the EE's weight to {power(BALANCE)} f_max"),
+     f"{e_notation(MARGIN_SETTLED)} f_max"),
+    ("workspace.md", f"the final statics balance the EE's weight to {e_notation(BALANCE)} f_max"),
     ("workspace.md", f"5 × 10^k m with at least {POINTS_ACROSS} poses"),
     ("workspace.md", f"a cable is shorter than {100 * SHORTEST_CHORD:g} % of the frame's span"),
     ("workspace.md", f"Batches of {BATCH} poses run on worker processes"),
-    ("workspace.md", f"the stored lowest {WORDS[MODES_KEPT - 1]} coupled"),
+    ("workspace.md", f"the stored lowest {in_words(MODES_KEPT)} coupled"),
     ("workspace.md", f"8 bytes a number and a {NETCDF_HEADER_BYTES // 1024} KiB header; "
      f"{CSV_FLOAT_BYTES} characters a number of the CSV"),
     ("workspace.md", f"beyond {100 * SAG_SHARE:g} % of its length (the longest cable"),
@@ -95,18 +83,18 @@ SENTENCES = [
     ("workspace.md", f"span more than {SIZE_RATIO:g} times (or less than 1/{SIZE_RATIO:g} of)"),
     ("workspace.md", f"over 10 m, beyond {UNITS[0][0]:g}), centimetres beyond {UNITS[1][0]:g}"),
     ("workspace.md", f"above {1e3 * ERROR_ADVICE:g} mm it is advice"),
-    ("workspace.md", f"advice beyond {power(HULL_TOLERANCE)} of the waypoints' extent"),
+    ("workspace.md", f"advice beyond {e_notation(HULL_TOLERANCE)} of the waypoints' extent"),
     ("workspace.md", f"a mode below {RESONANCE:g} ωn is advice"),
     ("workspace.md", f"(from a {'tenth' if GROWTH == 10 else GROWTH} of its final value)"),
     ("workspace.md", f"the error grew over more than {1e3 * SUDDEN:g} ms"),
     # docs/model.md
-    ("model.md", f"counts as singular when det ≤ {power(SINGULAR)} (tr/3)³"),
-    ("model.md", f"counts as singular when det ≤ {power(SINGULAR)} (tr/6)⁶"),
-    ("model.md", f"below {power(WaypointPath.TABLE_ERROR)} of the parameter range, at most "
+    ("model.md", f"counts as singular when det ≤ {e_notation(SINGULAR)} (tr/3)³"),
+    ("model.md", f"counts as singular when det ≤ {e_notation(SINGULAR)} (tr/6)⁶"),
+    ("model.md", f"below {e_notation(WaypointPath.TABLE_ERROR)} of the parameter range, at most "
      f"{WaypointPath.TABLE_MAX_INTERVALS})"),
-    ("model.md", f"more than {power(HULL_TOLERANCE)} of its points' extent outside their hull"),
+    ("model.md", f"more than {e_notation(HULL_TOLERANCE)} of its points' extent outside"),
     ("model.md", "Gauss–Legendre with Q points (default 2m + 4)"),
-    ("model.md", f"stops at a modal residual of {power(NEWTON_TOLERANCE)} m/s²"),
+    ("model.md", f"stops at a modal residual of {e_notation(NEWTON_TOLERANCE)} m/s²"),
     ("model.md", f"the plant uses |ω_max h| ≤ {DEFAULT_OMEGA_STEP:g} and (c/ρA) h ≤ "
      f"{DAMPING_STEP:g}"),
     ("model.md", f"(Taylor series for |ωh| < {SERIES:g})"),

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import DOCS, flat_text, table_cells
+from helpers import DOCS, e_notation, flat_text, spaced, table_cells
 from massive_helpers import model_for, random_state
 
 import cdpr
@@ -108,7 +108,7 @@ def test_etd_converges_at_fourth_order():
     assert np.polyfit(np.log([2, 4, 8]), np.log(path), 1)[0] < -3.5
     assert np.polyfit(np.log([2, 4, 8]), np.log(tensions), 1)[0] < -3.5
     text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
-    quoted = ", ".join(f"{e:.1e}".replace("e-0", "e-") for e in tensions)
+    quoted = ", ".join(e_notation(e, 1) for e in tensions)
     assert f"(case 2: tension errors {quoted} N at 2, 4, 8 steps per tick)" in text
 
 
@@ -187,7 +187,7 @@ def test_the_documented_spectrum_of_case_2_is_the_plants():
     plant.initial_state(s.make_trajectory()(0.0)[0])
     notes = plant.integration.notes
     remainder = notes["omega_remainder"] / FREQUENCY_MARGIN
-    whole = f"{notes['omega_max'] / FREQUENCY_MARGIN:,.0f}".replace(",", " ")
+    whole = spaced(round(notes["omega_max"] / FREQUENCY_MARGIN))
     text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
     assert f"(case 2, m = 8: {remainder:.0f} rad/s, against {whole} rad/s for the whole" in text
 
@@ -200,7 +200,7 @@ def test_the_energy_sentence_quotes_the_energy_table():
     header = "| scheme | steps per tick | largest relative energy drift |"
     lines = (DOCS / "model.md").read_text().split(header, 1)[1].splitlines()[2:5]
     drift = {tuple(cells[:2]): float(cells[2]) for cells in map(table_cells, lines)}
-    etd, rk4 = (f"{drift[key]:.1e}".replace("e-0", "e-") for key in (("etdrk4", "1"), ("rk4", "4")))
+    etd, rk4 = (e_notation(drift[key], 1) for key in (("etdrk4", "1"), ("rk4", "4")))
     assert (
         f"as well as RK4 at its automatic step ({etd} against {rk4} in case 2's free vibration "
         "over 1 s, the energy table below)"

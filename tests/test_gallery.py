@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import flat_text
+from helpers import flat_text, spaced
 from test_workspace_table import lowest_at, massless_map, sagging_feasible
 
 import cdpr
@@ -166,7 +166,7 @@ def test_the_map_figures_each_section_quotes(robot, step, band):
     scenario, poses, margin = massless_map(GALLERY / f"{robot}.toml", step)
     massless = margin >= 0
     cell, told = step**2, section(robot)
-    count = f"{len(poses):,}".replace(",", " ")
+    count = spaced(len(poses))
     assert f"{massless.sum() * cell:.0f} m² feasible with massless cables, " in told
     assert "m² with sagging ones (" in told and f"{step:g} m grid, {count} poses" in told
     if band is not None:

@@ -329,19 +329,18 @@ def test_step_frequency_bounds_the_whole_plants_spectrum():
 
 @pytest.mark.parametrize(
     ("case", "stable", "diverges_at"),
-    [
-        ("paper-case1", 8, "the run diverges, case 1 at t = {:.2f} s, case 2"),
-        ("paper-case2", 2, "case 2 at {:.3f} s (tested)"),
-    ],
+    [("paper-case1", 8, None), ("paper-case2", 2, "case 2 diverges at {:.3f} s;")],
 )
 def test_one_rk4_step_per_1_ms_tick_holds_the_papers_modes_up_to_its_limit(
     case, stable, diverges_at
 ):
     """docs/model.md's departure: the paper's solver (RK4, one 1 ms step per tick) holds case 1
     up to m = 8 and case 2 up to m = 2 (ω h = 2.73 in both); one mode more and the whole run
-    diverges (case 1 at t = 2.96 s, case 2 at 0.011 s; measured 2.9570 and 0.0110 s), each
-    figure to its printed digits. The plant's spectrum says the same against RK4's stability
-    interval on the imaginary axis, |ω h| ≤ 2√2 (the scheme's, not cdpr's)."""
+    leaves RK4's stability interval on the imaginary axis, |ω h| ≤ 2√2 (the scheme's, not
+    cdpr's), as the plant's spectrum says: case 2 diverges at 0.011 s (measured 0.0110 s, to
+    its printed digits). Case 1's mode is just beyond the interval and grows so slowly that
+    round-off decides whether its 3 s run diverges (at 2.957 s here, not at all after a 1e-9 m
+    offset of the start): only its step is asserted."""
     import warnings
 
     text = flat_text(MODEL_MD)
@@ -361,6 +360,8 @@ def test_one_rk4_step_per_1_ms_tick_holds_the_papers_modes_up_to_its_limit(
             warnings.filterwarnings("ignore", ".*exceeds RK4's stability limit")
             if modes == stable:
                 assert cdpr.simulate(s, "massive").status == "ok"
+                continue
+            if diverges_at is None:
                 continue
             with pytest.raises(cdpr.SimulationError, match="runaway in RK4") as info:
                 cdpr.simulate(s, "massive")

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from helpers import DOCS, flat_text
+from helpers import DOCS, e_notation, flat_text
 from massive_helpers import model_for
 
 import cdpr
@@ -158,7 +158,7 @@ def test_light_stiff_cables_reach_their_equilibrium(case, monkeypatch):
         error = np.linalg.norm(-eq.end_forces[i] - np.array(cat.end_force)) / cat.end_tension
         worst = max(worst, error)
     assert worst < bound
-    assert f"equilibrium matches the catenary to {bound:.0e}, a test".replace("e-0", "e-") in text
+    assert f"equilibrium matches the catenary to {e_notation(bound)}, a test" in text
 
 
 def test_newton_takes_the_documented_steps(monkeypatch):

@@ -190,14 +190,13 @@ def test_the_reliability_notes_figures_that_follow_from_the_code():
     import re
 
     import numpy as np
-    from helpers import DOCS, flat_text
+    from helpers import DOCS, flat_text, spaced
 
     from cdpr.plots.workspace import VECTOR_CELLS
     from cdpr.workers import WORKERS_PER_CORE
     from cdpr.workspace.feasibility import _normals
     from cdpr.workspace.grid import MAP_BYTES, MAX_POSES, POSE_BYTES, plan_grid
 
-    spaced = lambda n: f"{n:,}".replace(",", " ")  # noqa: E731
     text = flat_text(DOCS / "reliability.md")
     case1, case2 = cdpr.load("paper-case1"), cdpr.load("paper-case2")
     with pytest.raises(ValueError) as refused:  # the 1 mm grid of case 1, refused

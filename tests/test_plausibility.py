@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 import pytest
-from helpers import DOCS, flat_text, invoke
+from helpers import DOCS, flat_text, in_words, invoke, spaced
 
 import cdpr
 from cdpr import memory, plausibility
@@ -121,16 +121,13 @@ def test_the_documented_thresholds_and_the_facades_check_stride(facade_mm):
     text = flat_text(DOCS / "workspace.md")
     assert f"where the condition number passes {SINGULAR_CONDITION:.0e}".replace("e+0", "e") in text
     assert f"above {CONDITION_ADVICE:.0f} it is reported as advice" in text
-    assert (
-        f"the check has at most {plausibility.PYTHON_FACE_TICKS:,} ticks".replace(",", " ") in text
-    )
-    words = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine")
-    assert f"At {words[FREQUENCY_POSES - 1]} poses along the path" in text
+    assert f"the check has at most {spaced(plausibility.PYTHON_FACE_TICKS)} ticks" in text
+    assert f"At {in_words(FREQUENCY_POSES)} poses along the path" in text
     scenario = cdpr.load(facade_mm)
     steps = math.ceil(scenario.duration / scenario.controller.sample_time)  # ticks after t = 0
     ticks, stride = steps + 1, -(-steps // plausibility.CHECK_TICKS)
     assert plausibility.check_stride(scenario) == stride
-    assert f"{ticks:,} ticks, checks one tick in {stride},".replace(",", " ", 2) in text
+    assert f"{spaced(ticks)} ticks, checks one tick in {stride}," in text
 
 
 def test_a_run_warns_of_the_same_slips_before_it_starts(facade_mm, tmp_path, monkeypatch):

@@ -233,7 +233,7 @@ def test_the_docs_describe_the_built_in_spatial_robots_as_their_files_are():
     pattern, cables, mass, path and tension limits: each figure from the built-in file (the
     circles lie in the default horizontal plane; IPAnema 3 turns in yaw by its end
     orientation), and the map's default slices."""
-    from helpers import DOCS, flat_text
+    from helpers import DOCS, flat_text, in_words
 
     from cdpr.orientation import DEFAULT_ANGLES
     from cdpr.workspace.spatial import LEVELS
@@ -256,8 +256,7 @@ def test_the_docs_describe_the_built_in_spatial_robots_as_their_files_are():
     cables_mass, _ = described["cogiro"]
     assert f"a spatial robot: CoGiRo, {cables_mass}" in readme
     assert f"(the suspended CoGiRo, {cables_mass})" in tutorial
-    words = ("one", "two", "three", "four", "five", "six", "seven")
-    assert f"its workspace, sliced at {words[LEVELS - 1]} heights" in readme
+    assert f"its workspace, sliced at {in_words(LEVELS)} heights" in readme
 
 
 def test_a_name_of_80_characters_is_a_label_and_81_are_not():

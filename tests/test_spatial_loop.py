@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import e_notation
 from scipy.spatial.transform import Rotation
 
 import cdpr
@@ -106,20 +107,20 @@ def test_a_mirror_symmetric_robot_moving_in_its_symmetry_plane_stays_in_it():
     """Anchors, attachments, centre of mass and inertia symmetric under x → −x, the path a
     circle in the plane x = 0 and the orientation turning about x only: by symmetry x, the
     rotation about y and z (and their rates) stay zero to round-off, below docs/model.md's
-    1e-16 m, 1e-15 rad and 1e-14 m/s and rad/s (round-off's digits move with the compiled
+    1e-15 m, 1e-14 rad and 1e-13 m/s and rad/s (round-off's digits move with the compiled
     code's order of operations: measured 0 here, 3e-17 m, 1.9e-16 rad and 2.1e-15 m/s and
     rad/s on an earlier build; the Python loop 1.4e-17 m, 8.5e-17 rad, 1.3e-15 rad/s); the
     motion itself is not small (circle 0.8 m, roll 10°)."""
     r = cdpr.simulate(from_toml(MIRRORED, "mirrored"), "massless")
     assert r.status == "ok" and r.infeasible_ticks == 0
     rotvec = Rotation.from_quat(r.pose[:, 3:7]).as_rotvec()
-    position, angle, rate = 1e-16, 1e-15, 1e-14
+    position, angle, rate = 1e-15, 1e-14, 1e-13  # some 50 times what was ever measured
     assert np.abs(r.pose[:, 0]).max() < position
     assert np.abs(rotvec[:, 1:]).max() < angle
     assert np.abs(r.velocity[:, [0, 4, 5]]).max() < rate
     assert (
-        f"their rates at zero to round-off: below {position:.0e} m, {angle:.0e} rad and "
-        f"{rate:.0e} m/s and rad/s"
+        f"their rates at zero to round-off: below {e_notation(position)} m, "
+        f"{e_notation(angle)} rad and {e_notation(rate)} m/s and rad/s"
     ) in " ".join(MODEL.read_text().split())
     assert np.ptp(r.pose[:, 1]) > 1.5 and np.degrees(rotvec[:, 0].max()) > 9.9
     assert r.max_tracking_error < 1e-3
@@ -192,9 +193,9 @@ def test_the_massive_plant_on_a_spatial_robot_says_it_is_planar_only():
 def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
     """CoGiRo's closed loop over 0.25 s: from the recorded start, each tick's commanded
     tensions held over the tick in SciPy's DOP853 (rtol 1e-12) of the readable Newton–Euler
-    (``rhs_reference``) give the recorded state of the next tick within 1e-15 (m, -, m/s,
+    (``rhs_reference``) give the recorded state of the next tick within 1e-14 (m, -, m/s,
     rad/s; measured 3.6e-16), and carried on from its own state over every tick, the
-    recorded path within 1e-13 (measured 4.2e-14, 6e-14 on an earlier build): the compiled
+    recorded path within 1e-12 (measured 4.2e-14, 6e-14 on an earlier build): the compiled
     loop's plant is an independent integrator's rigid body. The bounds are docs/model.md's
     (round-off: its digits move with the order of operations)."""
     from scipy.integrate import solve_ivp
@@ -220,9 +221,10 @@ def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
         state = tick(state)
         state[3:7] /= np.linalg.norm(state[3:7])
         worst_path = max(worst_path, np.abs(state - recorded[k + 1]).max())
-    step_bound, path_bound = 1e-15, 1e-13
+    step_bound, path_bound = 1e-14, 1e-12  # round-off: measured 3.6e-16 and 6e-14
     assert worst_step < step_bound and worst_path < path_bound
-    quoted = f"below {step_bound:.0e} a tick and {path_bound:.0e} over 0.25 s of CoGiRo's circle"
+    tick, path = e_notation(step_bound), e_notation(path_bound)
+    quoted = f"below {tick} a tick and {path} over 0.25 s of CoGiRo's circle"
     assert quoted in " ".join(MODEL.read_text().split())
     assert np.ptp(r.pose[:, :3], axis=0).max() > 0.02  # it moved 2.6 cm
 
