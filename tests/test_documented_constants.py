@@ -126,6 +126,12 @@ def test_the_document_quotes_the_codes_constant(document, sentence):
     assert sentence in flat_text(DOCS / document), sentence
 
 
+def test_the_gauss_points_default_is_2m_plus_4():
+    """docs/model.md's "(default 2m + 4)" is the rule the options apply."""
+    for modes in (1, 8, 30):
+        assert MassiveOptions(modes=modes).quadrature == 2 * modes + 4
+
+
 def test_the_bounds_the_reliability_notes_quote_are_the_schemas():
     """Two of its bounds are written in the schema's fields and again as the plant's
     constants: they are the same."""

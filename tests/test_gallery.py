@@ -25,7 +25,7 @@ MAPS = {
     "eight-cables": (0.2, 20.0),
 }
 """Each robot's map step [m], as its README section says it was made, and the band of
-massless margins [N] where sag may change the verdict, twice what sag moves them there
+massless margins [N] where sag may change the verdict, at least twice what sag moves them there
 (measured 23 N on the six-cable robot, 7 N on the eight-cable one). None: the rig's sagging
 areas are left to its map (sag moves its margins by up to 102 N, and a band wide enough
 holds 2 000 poses, 30 s of statics)."""

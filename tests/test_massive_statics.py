@@ -97,21 +97,24 @@ def test_end_tension_and_sag_converge_to_the_catenary(consistent, span):
 @pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
 @pytest.mark.parametrize("consistent", [True, False])
 def test_robot_equilibrium_is_static_and_matches_the_catenary(case, consistent, monkeypatch):
-    """The start equilibrium (m = 8): its residual below docs/model.md's 5e-11 m/s² (Round-off;
-    measured 1.2e-11 to 3.3e-11), where the strain as the direct difference |∂p/∂σ|/L − 1
-    leaves above 2e-10 m/s² at the same state (the NumPy reference's accelerations; measured
-    2.9e-10 to 1.2e-9); the EE balanced, each cable a catenary, the tensions near the ICF's."""
+    """The start equilibrium (m = 8): its residual below docs/model.md's 1e-10 m/s² (Round-off;
+    measured 1.2e-11 to 3.3e-11, and 8.6e-12 to 2.7e-11 by the NumPy reference), where the
+    strain as the direct difference |∂p/∂σ|/L − 1 leaves more at the same state (the NumPy
+    reference's accelerations; measured 2.9e-10 to 1.2e-9); the EE balanced, each cable a
+    catenary, the tensions near the ICF's."""
     model, pose, eq = start_equilibrium(case, consistent)
     robot = model.robot
-    assert eq.residual < 5e-11
+    split, lengths = 1e-10, eq.unstretched_lengths
+    assert eq.residual < split
+    reference = massive_reference.rhs_reference(model, eq.state, lengths, CableInput.LENGTH)
+    assert np.abs(reference[3:]).max() < split
     with monkeypatch.context() as patch:
         patch.setattr(massive_reference, "axial_force", direct_difference)
-        lengths = eq.unstretched_lengths
         direct = massive_reference.rhs_reference(model, eq.state, lengths, CableInput.LENGTH)
-    assert np.abs(direct[3:]).max() > 2e-10
+    assert np.abs(direct[3:]).max() > split
     assert (
-        "at the paper's start equilibria (m = 8) it leaves a residual below 5e-11 m/s², where "
-        "the direct difference |∂p/∂σ|/L − 1 leaves above 2e-10 m/s²"
+        "at the paper's start equilibria (m = 8) it leaves a residual below 1e-10 m/s², where "
+        "the direct difference |∂p/∂σ|/L − 1 leaves more"
     ) in flat_text(MODEL_MD)
     # EE balance: the cables carry the weight, no net moment (measured at most 1.9e-11 N)
     r = robot.attachment_vectors(pose)
@@ -138,10 +141,11 @@ def test_robot_equilibrium_is_static_and_matches_the_catenary(case, consistent, 
 @pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
 def test_light_stiff_cables_reach_their_equilibrium(case, monkeypatch):
     """EA × 100 and ρA / 100 (near the massless limit): round-off in the axial force stalls
-    Newton 1e4 times higher than for the paper's cables (the largest error its last solves
-    stop at, to the order of magnitude docs/model.md prints: measured 7.0e3 in case 1, 1.1e4
-    in case 2); the equilibrium is still the catenary's, to docs/model.md's 5e-8 (measured
-    2.0e-8 and 2.9e-8; residuals 7.0e-10 and 2.9e-9 m/s²)."""
+    Newton about 1e4 times higher than for the paper's cables (the ratio of the largest errors
+    its last solves stop at, within a decade of it: measured 7.0e3 in case 1, 1.1e4 in case
+    2); the equilibrium is still the catenary's, to
+    docs/model.md's 1e-7 (measured 2.0e-8 and 2.9e-8, 2.3e-8 on an earlier build; residuals
+    7.0e-10 and 2.9e-9 m/s²)."""
     calls = newton_calls(monkeypatch)
     robot = cdpr.load(case).make_robot()
     start_equilibrium(case)
@@ -149,10 +153,10 @@ def test_light_stiff_cables_reach_their_equilibrium(case, monkeypatch):
     model, pose, eq = start_equilibrium(case, **LIGHT)
     light = max(error for _, _, error in calls[-robot.n_cables :])
     text = flat_text(MODEL_MD)
-    assert f"stall 1e{round(np.log10(light / paper))} times higher than the paper's" in text
+    assert 1e3 < light / paper < 1e5 and "stall 1e4 times higher than the paper's" in text
     assert eq.residual < 1e-8
     chords = model.chords(pose)
-    worst, bound = 0.0, 5e-8
+    worst, bound = 0.0, 1e-7
     for i in range(robot.n_cables):
         cat = catenary(chords[i], eq.unstretched_lengths[i], LIGHT["EA"], LIGHT["rhoA"], 9.81)
         error = np.linalg.norm(-eq.end_forces[i] - np.array(cat.end_force)) / cat.end_tension

@@ -195,7 +195,7 @@ def test_the_reliability_notes_figures_that_follow_from_the_code():
     from cdpr.plots.workspace import VECTOR_CELLS
     from cdpr.workers import WORKERS_PER_CORE
     from cdpr.workspace.feasibility import _normals
-    from cdpr.workspace.grid import MAP_BYTES, MAX_POSES, POSE_BYTES, plan_grid
+    from cdpr.workspace.grid import MAX_POSES, GridPlan, plan_grid
 
     text = flat_text(DOCS / "reliability.md")
     case1, case2 = cdpr.load("paper-case1"), cdpr.load("paper-case2")
@@ -209,7 +209,8 @@ def test_the_reliability_notes_figures_that_follow_from_the_code():
     assert done.exit_code == 2 and "between 1 and 181" in done.output
     assert "within (−π/2, π/2), at most 181;" in text
     assert f"a whole number from 1 to {WORKERS_PER_CORE} × this machine's cores" in text
-    estimates = [(n * POSE_BYTES + MAP_BYTES) / 2**20 for n in (151_081, 602_361, 938_125)]
+    plans = [GridPlan(((0.0, 1.0), (0.0, 1.0)), 1.0, np.zeros(1), (n, 1)) for n in MEASURED_MAPS]
+    estimates = [plan.memory / 2**20 for plan in plans]  # the map's own estimate
     told = f"against estimates of {estimates[0]:.0f} MiB, {estimates[1]:.0f} MiB and "
     assert told + f"{estimates[2] / 1024:.1f} GiB" in text
     assert f"Maps of more than {spaced(VECTOR_CELLS)} cells" in text
@@ -220,3 +221,7 @@ def test_the_reliability_notes_figures_that_follow_from_the_code():
     assert f"the {recorded / 2**20:.0f} MiB of ticks blamed" in text
     steps = math.ceil(case2.duration / case2.controller.sample_time) + 1
     assert f"(paper case 2 with 64 anchors and attachments, {spaced(steps)} ticks)" in text
+
+
+MEASURED_MAPS = (151_081, 602_361, 938_125)
+"""The poses of the three maps whose traced peaks docs/reliability.md records."""

@@ -138,7 +138,7 @@ def test_the_prose_after_the_table_is_the_tables():
         change.append(abs(sagging - massless) / massless)
         moved.append(sum(float(v) for v in only) / massless)
     assert f"Sag changes the feasible area by at most {rounded_up(100 * max(change), 1)} %" in text
-    assert f"of the region are at most {rounded_up(100 * max(moved), 1)} % of it" in text
+    assert f"of the region is at most {rounded_up(100 * max(moved), 1)} % of it" in text
 
 
 FREQUENCY_ROWS = {
