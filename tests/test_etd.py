@@ -223,11 +223,11 @@ def test_the_automatic_choice_is_the_one_docs_model_md_gives():
             return f"runs {steps} RK4 substep" + ("s" if steps > 1 else "")
         return f"one ETD step instead of {rk4} RK4 substeps" if steps == 1 else f"{steps} ETD steps"
 
-    assert choice("paper-case2", 16)[:2] == ("etdrk4", 1)
+    case2_16 = choice("paper-case2", 16)
+    assert case2_16[:2] == ("etdrk4", 1)
     text = flat_text(DOCS / "model.md")
     sentence = (
         f"case 1 at m = 8 {told('paper-case1', 8)}, at m = 16 {told('paper-case1', 16)}; "
-        f"case 2 at m = 8 {told('paper-case2', 8)}, at m = 16 one instead of "
-        f"{choice('paper-case2', 16)[2]}."
+        f"case 2 at m = 8 {told('paper-case2', 8)}, at m = 16 one instead of {case2_16[2]}."
     )
     assert sentence in text, sentence
