@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 import pytest
-from helpers import DOCS, flat_text, in_words, invoke, spaced
+from helpers import DOCS, e_notation, flat_text, in_words, invoke, spaced
 
 import cdpr
 from cdpr import memory, plausibility
@@ -116,10 +116,11 @@ def test_the_documented_thresholds_and_the_facades_check_stride(facade_mm):
     """docs/workspace.md's thresholds are the code's, and the facade robot's check replays
     one tick in ceil(steps / 50 000), its ticks one at t = 0 and one per 1 ms step after it
     until the end of its duration."""
-    from cdpr.preflight import CONDITION_ADVICE, FREQUENCY_POSES, SINGULAR_CONDITION
+    from cdpr.preflight import CONDITION_ADVICE, FREQUENCY_POSES
+    from cdpr.robot import SINGULAR_CONDITION
 
     text = flat_text(DOCS / "workspace.md")
-    assert f"where the condition number passes {SINGULAR_CONDITION:.0e}".replace("e+0", "e") in text
+    assert f"where the condition number passes {e_notation(SINGULAR_CONDITION)}" in text
     assert f"above {CONDITION_ADVICE:.0f} it is reported as advice" in text
     assert f"the check has at most {spaced(plausibility.PYTHON_FACE_TICKS)} ticks" in text
     assert f"At {in_words(FREQUENCY_POSES)} poses along the path" in text

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .robot import condition_number
+from .robot import SINGULAR_CONDITION, condition_number
 
 GROWTH = 10.0
 """The error growth reported: the time the tracking error took to grow this much before the
@@ -71,7 +71,7 @@ def _cables(event) -> str:
 
 def _singular_crossings(system, result) -> list[float]:
     """Times where the recorded reference crosses a singular W (det W changes sign for three
-    cables; the condition number passes 1e8 otherwise)."""
+    cables; the condition number passes ``SINGULAR_CONDITION`` otherwise)."""
     robot = system.robot
     if not len(result.t):
         return []
@@ -79,7 +79,7 @@ def _singular_crossings(system, result) -> list[float]:
     if robot.n_cables == 3:
         sign = np.sign(np.linalg.det(W))
         return [float(result.t[k + 1]) for k in np.flatnonzero(sign[1:] != sign[:-1])]
-    singular = condition_number(robot, W) > 1e8
+    singular = condition_number(robot, W) > SINGULAR_CONDITION
     return [float(result.t[k + 1]) for k in np.flatnonzero(singular[1:] & ~singular[:-1])]
 
 

@@ -33,8 +33,6 @@ import numpy as np
 
 CONDITION_ADVICE = 20.0
 """Condition number of W above which the tensions amplify wrench errors enough to mention [-]."""
-SINGULAR_CONDITION = 1e8
-"""Condition number of W that counts as singular when W is not square [-]."""
 RESONANCE = 3.0
 """A natural frequency below RESONANCE × the controller's bandwidth is reported [-]: the
 rule of thumb that keeps a flexible mode out of a loop's crossover."""
@@ -210,7 +208,7 @@ def inverted_law(scenario) -> str:
 
 
 def _geometry(report, scenario, robot, W, times) -> None:
-    from .robot import condition_number
+    from .robot import SINGULAR_CONDITION, condition_number
 
     condition = condition_number(robot, W)
     worst = int(np.argmax(condition))

@@ -174,6 +174,11 @@ class Robot:
         )  # fmt: skip
 
 
+SINGULAR_CONDITION = 1e8
+"""Condition number of W (``condition_number``) that counts as singular when W is not
+square [-] (a square W is singular where its determinant changes sign)."""
+
+
 def condition_number(robot: Robot, W: np.ndarray) -> np.ndarray:
     """σ_max/σ_min of structure matrices W (..., DOF, n) with the moment rows divided by the
     EE's radius of gyration √(J/M) (in space J the mean principal moment, trace(I)/3), so
