@@ -71,6 +71,16 @@ def in_words(n: int) -> str:
     return ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")[n - 1]
 
 
+def rounded_up_figure(value: float) -> str:
+    """``value`` > 0 rounded up to two significant digits, as docs/model.md prints a bound
+    ("3.5e-7")."""
+    exponent = math.floor(math.log10(value))
+    mantissa = math.ceil(value / 10**exponent * 10 - 1e-9) / 10
+    if mantissa >= 10:
+        mantissa, exponent = mantissa / 10, exponent + 1
+    return f"{mantissa:.1f}e{exponent}"
+
+
 def table_cells(line: str) -> list[str]:
     """The cells of one row of a Markdown table ("| a | b |" → ["a", "b"]), stripped."""
     return [cell.strip() for cell in line.strip().strip("|").split("|")]

@@ -9,7 +9,7 @@ from PIL import Image
 
 import cdpr
 from cdpr.plots import animation
-from cdpr.plots.style import colors, styled
+from cdpr.plots.style import colors
 
 
 @pytest.fixture(scope="module")
@@ -45,8 +45,7 @@ def test_each_frame_is_the_figure_drawn_afresh(run, request, tmp_path, monkeypat
         return [image if keep is None else keep(image) for image in images]
 
     monkeypatch.setattr(animation, "blitted_frames", against_full_draws)
-    with styled():
-        animation.animate(request.getfixturevalue(run), tmp_path / "run.gif")
+    animation.animate(request.getfixturevalue(run), tmp_path / "run.gif")
     assert len(compared) >= 4
 
 
@@ -89,7 +88,7 @@ def test_the_gif_is_its_drawn_frames_in_one_palette(spatial_run, tmp_path):
         made.append(image)
         return original(self, image)
 
-    with pytest.MonkeyPatch.context() as patch, styled():
+    with pytest.MonkeyPatch.context() as patch:
         patch.setattr(animation.Lookup, "indexed", keep)
         gif = animation.animate(spatial_run, tmp_path / "run.gif")
     with Image.open(gif) as read:
@@ -110,8 +109,7 @@ def test_a_long_run_is_drawn_at_fewer_frames_per_second(spatial_run, tmp_path, m
     """Past ``MOST_FRAMES`` frames the GIF keeps one shape in more, and still plays in real
     time: 41 shapes at most 10 frames take every fifth (0, 5, ..., 40: 9), each 100 ms."""
     monkeypatch.setattr(animation, "MOST_FRAMES", 10)
-    with styled():
-        gif = animation.animate(spatial_run, tmp_path / "run.gif")
+    gif = animation.animate(spatial_run, tmp_path / "run.gif")
     with Image.open(gif) as read:
         assert read.n_frames == 9 and read.info["duration"] == 100
 

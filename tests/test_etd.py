@@ -1,7 +1,5 @@
 """The exponential integrator (ETDRK4) of the massive plant: kernel, accuracy, order, choice."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from helpers import DOCS, e_notation, flat_text, spaced, table_cells
@@ -107,7 +105,7 @@ def test_etd_converges_at_fourth_order():
     tensions = [np.abs(runs[k].tensions_end - reference.tensions_end).max() for k in (2, 4, 8)]
     assert np.polyfit(np.log([2, 4, 8]), np.log(path), 1)[0] < -3.5
     assert np.polyfit(np.log([2, 4, 8]), np.log(tensions), 1)[0] < -3.5
-    text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
+    text = flat_text(DOCS / "model.md")
     quoted = ", ".join(e_notation(e, 1) for e in tensions)
     assert f"(case 2: tension errors {quoted} N at 2, 4, 8 steps per tick)" in text
 
@@ -188,7 +186,7 @@ def test_the_documented_spectrum_of_case_2_is_the_plants():
     notes = plant.integration.notes
     remainder = notes["omega_remainder"] / FREQUENCY_MARGIN
     whole = spaced(round(notes["omega_max"] / FREQUENCY_MARGIN))
-    text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
+    text = flat_text(DOCS / "model.md")
     assert f"(case 2, m = 8: {remainder:.0f} rad/s, against {whole} rad/s for the whole" in text
 
 
@@ -210,7 +208,6 @@ def test_the_energy_sentence_quotes_the_energy_table():
 def test_the_automatic_choice_is_the_one_docs_model_md_gives():
     """The scheme and steps per tick `auto` takes, and the RK4 substeps it weighed, for both
     paper cases at 8 and 16 modes (three ticks of each), as docs/model.md's sentence says."""
-    from helpers import DOCS, flat_text
 
     def choice(case, modes):
         s = cdpr.load(case).override({"massive.modes": modes, "simulation.duration": 0.003})

@@ -6,7 +6,7 @@ import stat
 from pathlib import Path
 
 import pytest
-from helpers import invoke
+from helpers import flat_text, invoke
 
 import cdpr
 
@@ -484,8 +484,8 @@ def test_the_documented_connection_timeout_and_dashboard_are_the_codes():
     from cdpr.sweep.cluster import DASHBOARD
 
     root = Path(__file__).parents[1]
-    readme = " ".join((root / "README.md").read_text().split())
-    reliability = " ".join((root / "docs" / "reliability.md").read_text().split())
+    readme = flat_text(root / "README.md")
+    reliability = flat_text(root / "docs" / "reliability.md")
     seconds, most = f"{CONNECT_SECONDS:g}", f"{MAX_CONNECT_SECONDS:g}"
     assert (seconds, most, DASHBOARD) == ("10", "3600", "127.0.0.1:8787")
     assert f"how long it waits for the scheduler, {seconds} s by default" in readme

@@ -6,7 +6,7 @@ import sys
 import textwrap
 
 import pytest
-from helpers import invoke
+from helpers import DOCS, flat_text, invoke, spaced
 
 import cdpr
 from cdpr import memory
@@ -190,7 +190,6 @@ def test_the_reliability_notes_figures_that_follow_from_the_code():
     import re
 
     import numpy as np
-    from helpers import DOCS, flat_text, spaced
 
     from cdpr.plots.workspace import VECTOR_CELLS
     from cdpr.workers import WORKERS_PER_CORE

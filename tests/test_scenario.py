@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import DOCS, flat_text, in_words
 
 import cdpr
 from cdpr.scenario import ScenarioError, from_toml, parse_assignment
@@ -233,7 +234,6 @@ def test_the_docs_describe_the_built_in_spatial_robots_as_their_files_are():
     pattern, cables, mass, path and tension limits: each figure from the built-in file (the
     circles lie in the default horizontal plane; IPAnema 3 turns in yaw by its end
     orientation), and the map's default slices."""
-    from helpers import DOCS, flat_text, in_words
 
     from cdpr.orientation import DEFAULT_ANGLES
     from cdpr.workspace.spatial import LEVELS

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import e_notation
+from helpers import e_notation, flat_text
 from scipy.spatial.transform import Rotation
 
 import cdpr
@@ -42,7 +42,7 @@ def test_the_built_in_spatial_robots_track_their_references(runs, name, position
     error = f"{1e3 * r.max_tracking_error:.2f} mm"
     radius = cdpr.load(name).trajectory.radius
     quoted = {"cogiro": f"{radius:g} m circle to {error}", "ipanema3": f"turning circle to {error}"}
-    assert quoted[name] in " ".join(README.read_text().split())  # as the README says
+    assert quoted[name] in flat_text(README)  # as the README says
     assert np.degrees(r.orientation_error.max()) < angle
     assert r.tracking_error[-1] < 0.5 * position
     # docs/model.md's table row, to its printed digits
@@ -53,7 +53,7 @@ def test_the_built_in_spatial_robots_track_their_references(runs, name, position
         f"{np.degrees(r.orientation_error.max()):.{digits}f}° | "
         f"{tensions.min():.0f}–{tensions.max():.0f} N in"
     )
-    assert row in " ".join(MODEL.read_text().split()), row
+    assert row in flat_text(MODEL), row
 
 
 @pytest.mark.parametrize("name", ["cogiro", "ipanema3"])
@@ -121,7 +121,7 @@ def test_a_mirror_symmetric_robot_moving_in_its_symmetry_plane_stays_in_it():
     assert (
         f"their rates at zero to round-off: below {e_notation(position)} m, "
         f"{e_notation(angle)} rad and {e_notation(rate)} m/s and rad/s"
-    ) in " ".join(MODEL.read_text().split())
+    ) in flat_text(MODEL)
     assert np.ptp(r.pose[:, 1]) > 1.5 and np.degrees(rotvec[:, 0].max()) > 9.9
     assert r.max_tracking_error < 1e-3
 
@@ -225,7 +225,7 @@ def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
     assert worst_step < step_bound and worst_path < path_bound
     tick, path = e_notation(step_bound), e_notation(path_bound)
     quoted = f"below {tick} a tick and {path} over 0.25 s of CoGiRo's circle"
-    assert quoted in " ".join(MODEL.read_text().split())
+    assert quoted in flat_text(MODEL)
     assert np.ptp(r.pose[:, :3], axis=0).max() > 0.02  # it moved 2.6 cm
 
 

@@ -5,10 +5,8 @@ central differences of the readable structure matrix; M: the readable mass matri
 centre of mass off P) moves in that mode alone, at that frequency, and a mode of negative
 stiffness grows as cosh(λ t)."""
 
-import math
-
 import numpy as np
-from helpers import DOCS, flat_text
+from helpers import DOCS, flat_text, rounded_up_figure
 from scipy.linalg import eig
 from scipy.spatial.transform import Rotation
 
@@ -61,16 +59,6 @@ def released(robot, tensions, vector, seconds) -> tuple[np.ndarray, np.ndarray]:
         state = plant.advance(state, tensions)
         states.append(state)
     return np.arange(len(states)) * 1e-3, np.array(states)
-
-
-def rounded_up_figure(value: float) -> str:
-    """``value`` > 0 rounded up to two significant digits, as docs/model.md prints a bound
-    ("3.5e-7")."""
-    exponent = math.floor(math.log10(value))
-    mantissa = math.ceil(value / 10**exponent * 10 - 1e-9) / 10
-    if mantissa >= 10:
-        mantissa, exponent = mantissa / 10, exponent + 1
-    return f"{mantissa:.1f}e{exponent}"
 
 
 def test_each_mode_of_a_suspended_robot_swings_at_its_linearised_frequency():

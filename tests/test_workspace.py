@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import DOCS, assert_documented_row, below, flat_text
+from helpers import DOCS, assert_documented_row, below, flat_text, rounded_up, table_cells
 from scipy.linalg import eigh
 from scipy.optimize import linprog
 from test_massive_dynamics import irvine_symmetric_roots
@@ -164,7 +164,7 @@ def test_the_6dof_margin_is_the_linear_programs_on_random_spatial_robots():
         worst = max(worst, counts[2])
     assert disagreements == 0 and feasible == 54  # both outcomes are well represented
     assert worst < 1e-9  # 4 times the measured 2.5e-10 N (HiGHS's own round-off)
-    text = " ".join((Path(__file__).parents[1] / "docs" / "model.md").read_text().split())
+    text = flat_text(DOCS / "model.md")
     assert f"HiGHS everywhere ({feasible} feasible) and its margin to {worst:.1e} N" in text
 
 
@@ -335,7 +335,6 @@ def test_the_prose_beside_the_frequency_tables_is_theirs_and_8_modes_suffice():
     the heaviest cable (ρA = 1 kg/m, λ² = 171) 8 and 16 modes differ by at most 0.2 % in the
     cable's three lowest frequencies, the symmetric ones by 3e-4 (measured 2.0e-3, 1.5e-4 and
     3.0e-4), as the prose says."""
-    from helpers import rounded_up, table_cells
 
     lines = (DOCS / "workspace.md").read_text().splitlines()
     heaviest = table_cells(next(line for line in lines if line.startswith("| 1 | ")))

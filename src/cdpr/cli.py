@@ -9,7 +9,6 @@ could not be written (a full disk: the files written before it stay valid), 130 
 from __future__ import annotations
 
 import math
-import os
 import signal
 import sys
 import threading
@@ -36,6 +35,7 @@ from .sweep.cluster import DASHBOARD
 from .sweep.summary import METRICS as METRIC_NAMES
 from .usertext import shown
 from .workers import check_workers
+from .workers import resolved as resolved_workers
 
 EXIT_OK, EXIT_NOT_SOUND, EXIT_BAD_INPUT, EXIT_SIMULATION_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 EXIT_TERMINATED = 128 + signal.SIGTERM
@@ -768,14 +768,12 @@ def write_animations(results: dict, target: Path, exaggeration: float | None) ->
     """Each run's animation as PLANT-animation.gif in ``target``; a run too short to animate
     is said in one line."""
     from .plots.animation import animate
-    from .plots.style import styled
 
-    with styled():
-        for name, result in results.items():
-            try:
-                animate(result, target / f"{name}-animation.gif", exaggeration=exaggeration)
-            except ValueError as exc:
-                labelled(err, f"{name}:", "yellow", f"no animation: {exc}")
+    for name, result in results.items():
+        try:
+            animate(result, target / f"{name}-animation.gif", exaggeration=exaggeration)
+        except ValueError as exc:
+            labelled(err, f"{name}:", "yellow", f"no animation: {exc}")
 
 
 def check_fits(scenario, alternative: str = "") -> None:
@@ -956,7 +954,7 @@ def sweep(
     if dry_run:
         from .sweep.estimate import estimate
 
-        threads = workers or os.cpu_count() or 1
+        threads = resolved_workers(workers)
         for line in estimate(spec, threads, keep_series).lines():
             out.print(line, highlight=False)
         out.print(f"would write: {target}", highlight=False, soft_wrap=True)

@@ -239,20 +239,21 @@ class WaypointPath:
         """Arc length S(u) from the start [m]: the table's, summed interval by interval, and
         16-point Gauss–Legendre from the table node at or below u (a blend's |p'| may dip to
         cos of half its turn, where one rule over a whole piece was out by up to 2 cm)."""
-        nodes, arcs, _ = self.table
-        u = np.asarray(u, dtype=float)
-        node = np.clip(np.searchsorted(nodes, u, side="right") - 1, 0, len(nodes) - 2)
-        return arcs[node] + self._arc_from(nodes[node], u)
+        return self._arc_at(np.asarray(u, dtype=float))
+
+    def _arc_at(self, u: np.ndarray, nodes=_NODES, weights=_WEIGHTS) -> np.ndarray:
+        """``arc_length`` at u with a Gauss–Legendre rule of ``nodes``, ``weights`` from the
+        table node at or below u [m]."""
+        table_nodes, arcs, _ = self.table
+        node = np.clip(np.searchsorted(table_nodes, u, side="right") - 1, 0, len(arcs) - 2)
+        return arcs[node] + self._arc_from(table_nodes[node], u, nodes, weights)
 
     def parameter(self, s: np.ndarray) -> np.ndarray:
         """Curve parameter u at arc length s [m]: the table's guess and one Newton step."""
-        nodes, arcs, table = self.table
+        table = self.table[2]
         s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
         guess = np.clip(table(s), 0.0, self.knots[-1])
-        node = np.clip(np.searchsorted(nodes, guess, side="right") - 1, 0, len(nodes) - 2)
-        arc = arcs[node] + self._arc_from(
-            nodes[node], guess, self._LOCAL_NODES, self._LOCAL_WEIGHTS
-        )
+        arc = self._arc_at(guess, self._LOCAL_NODES, self._LOCAL_WEIGHTS)
         return np.clip(guess - (arc - s) / self._speed(guess), 0.0, self.knots[-1])
 
     @property

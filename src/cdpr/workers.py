@@ -24,6 +24,11 @@ WORKERS_PER_CORE = 4
 bound, so more only cost memory (each worker process loads numpy, scipy and the kernels)."""
 
 
+def resolved(workers: int | None) -> int:
+    """The workers to use: ``workers``, or one per core where it is None (the default) [-]."""
+    return workers or os.cpu_count() or 1
+
+
 def max_workers() -> int:
     """The most workers a pool may have on this machine: ``WORKERS_PER_CORE`` per core."""
     return WORKERS_PER_CORE * (os.cpu_count() or 1)

@@ -12,8 +12,16 @@ from pathlib import Path
 import numpy as np
 
 from ..geometry import pattern_by_dimension
-from .spatial import NAMES, VIEWS, view_limits
-from .style import colors, exaggerate, figure, plant_style, visible_exaggeration
+from .spatial import NAMES, VIEWS
+from .style import (
+    colors,
+    exaggerate,
+    figure,
+    plant_style,
+    styled,
+    view_limits,
+    visible_exaggeration,
+)
 
 PLANE_VIEW = (("", 0, 1),)
 """The one view of a planar robot: (title, horizontal axis, vertical axis) of (y, z)."""
@@ -34,6 +42,7 @@ APART = 6
 """Difference [levels of 255] in some channel that two colours of a palette exceed."""
 
 
+@styled()  # the project's figure style, as every plotting entry point draws in
 def animate(
     result,
     target: str | Path,

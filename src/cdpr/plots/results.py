@@ -21,6 +21,7 @@ from .style import (
     sag_below_chord,
     save,
     styled,
+    view_limits,
     visible_exaggeration,
 )
 
@@ -238,7 +239,7 @@ def draw_shapes(result, frames, sags, label: str = "", exaggeration: float | Non
         ends = shapes[:, -1, :]
         top.fill(ends[:, 0], ends[:, 1], color="0.3", alpha=0.6)
         top.plot(anchors[:, 0], anchors[:, 1], "ks", ms=3)
-        frame_limits(top, anchors)
+        view_limits(top, anchors)
         scaled = f"sag ×{exaggeration:g}" if exaggeration != 1 else "true to scale"
         top.set_title(f"{label}t = {result.shape_time[k]:.2f} s", fontsize=8)
         top.set_xlabel(f"y [m]; {scaled}", fontsize=7)
@@ -248,16 +249,6 @@ def draw_shapes(result, frames, sags, label: str = "", exaggeration: float | Non
         bottom.set_xlabel("along the cable, anchor → EE [-]", fontsize=7)
     frames[0].set_ylabel("z [m]")
     sags[0].set_ylabel("sag below the chord [mm]")
-
-
-def frame_limits(ax, anchors: np.ndarray) -> None:
-    """Equal axes that span the anchors with a 5 % margin [m] (no empty bands above and
-    below a wide frame)."""
-    low, high = anchors.min(axis=0), anchors.max(axis=0)
-    pad = 0.05 * (high - low).max()
-    ax.set_xlim(low[0] - pad, high[0] + pad)
-    ax.set_ylim(low[1] - pad, high[1] + pad)
-    ax.set_aspect("equal", adjustable="box")
 
 
 def cable_key(

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .style import colors, plant_style
+from .style import colors, plant_style, view_limits
 
 VIEWS = (("top view", 0, 1), ("front view", 0, 2), ("side view", 1, 2))
 """The orthographic views: (title, horizontal axis, vertical axis), axes x = 0, y = 1, z = 2."""
@@ -48,15 +48,6 @@ def plot_paths_3d(results: Mapping, fig, own) -> None:
         ax.set_title(title, fontsize=8)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
-
-
-def view_limits(ax, points: np.ndarray, h: int, v: int) -> None:
-    """Equal axes spanning ``points`` (k, d) [m] in the view's two axes with a 5 % margin."""
-    low, high = points.min(axis=0)[[h, v]], points.max(axis=0)[[h, v]]
-    pad = 0.05 * (high - low).max()
-    ax.set_xlim(low[0] - pad, high[0] + pad)
-    ax.set_ylim(low[1] - pad, high[1] + pad)
-    ax.set_aspect("equal", adjustable="box")
 
 
 def plot_orientation_errors(results: Mapping, ax, own) -> None:

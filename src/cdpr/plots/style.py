@@ -44,6 +44,16 @@ def figure(**kwargs):
     return fig
 
 
+def view_limits(ax, points: np.ndarray, h: int = 0, v: int = 1) -> None:
+    """Equal axes spanning ``points`` (k, d) [m] in the view's two axes (columns h and v) with
+    a 5 % margin (no empty bands above and below a wide frame)."""
+    low, high = points.min(axis=0)[[h, v]], points.max(axis=0)[[h, v]]
+    pad = 0.05 * (high - low).max()
+    ax.set_xlim(low[0] - pad, high[0] + pad)
+    ax.set_ylim(low[1] - pad, high[1] + pad)
+    ax.set_aspect("equal", adjustable="box")
+
+
 def colors(n: int) -> np.ndarray:
     """n colours of the tab10 cycle, one per cable."""
     import matplotlib

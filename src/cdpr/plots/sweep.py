@@ -144,7 +144,7 @@ def _heat_map(result, out_dir, metric, formats):
     plants = result.spec.plants
     fig = figure(figsize=(4.6 * len(plants), 3.8), layout="constrained")
     panels = fig.subplots(1, len(plants), squeeze=False)
-    for k, (ax, plant) in enumerate(zip(panels[0], plants, strict=True)):
+    for ax, plant in zip(panels[0], plants, strict=True):
         grid = factor * result.values(metric, plant).reshape(len(first.values), len(second.values))
         image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
         ax.grid(False)  # cells, not a plot: the style's grid would cross them
@@ -159,9 +159,8 @@ def _heat_map(result, out_dir, metric, formats):
             fontsize=7,
         )
         ax.set_xlabel(axis_label(second.key))
-        if k == 0:  # the panels share their rows
-            ax.set_ylabel(axis_label(first.key))
         ax.set_title(plant_style(plant)["label"], fontsize=9)
         fig.colorbar(image, ax=ax, label=f"{title} [{unit}]")
+    panels[0, 0].set_ylabel(axis_label(first.key))  # the panels share their rows
     fig.suptitle(f"{result.spec.scenario.name}: {title}", fontsize=9)
     return save(fig, out_dir / f"sweep-{metric}", formats)

@@ -8,7 +8,6 @@ Every number of the reproduction report comes from a ``cdpr.simulate`` call list
 from __future__ import annotations
 
 import itertools
-import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -18,7 +17,7 @@ import numpy as np
 from ..controllers.options import TERMS
 from ..results import Result
 from ..scenario import Scenario, load
-from ..workers import process_pool
+from ..workers import process_pool, resolved
 
 CASES = ("paper-case1", "paper-case2")
 PLANTS = ("massless", "massive")
@@ -258,7 +257,7 @@ def reproduce(
     """Run every simulation of the reproduction, in ``workers`` processes (default: all cores)."""
     settings = settings or Settings()
     runs = plan(settings)
-    workers = workers or os.cpu_count() or 1
+    workers = resolved(workers)
     out = Reproduction(settings)
     if workers == 1:
         outcomes = map(execute, runs)

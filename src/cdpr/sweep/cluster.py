@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import os
+from ..workers import resolved
 
 DASHBOARD = "127.0.0.1:8787"
 """Where the in-process cluster's dashboard listens (Dask's usual port, on loopback)."""
@@ -16,7 +16,7 @@ def threaded_cluster(workers: int | None = None):
 
     return LocalCluster(
         n_workers=1,
-        threads_per_worker=workers or os.cpu_count() or 1,
+        threads_per_worker=resolved(workers),
         processes=False,
         dashboard_address=DASHBOARD,
         worker_dashboard_address="127.0.0.1:0",

@@ -12,7 +12,6 @@ sweep directory, as each point finishes.
 from __future__ import annotations
 
 import itertools
-import os
 import time
 import warnings
 from collections.abc import Callable, Iterator, Sequence
@@ -23,6 +22,7 @@ from typing import Any
 
 from ..plants import DEFAULT_COMPARISON
 from ..scenario import Scenario, from_toml
+from ..workers import resolved
 from .grammar import Axis, Point, SweepSpec, make_spec
 from .result import SweepResult
 from .store import SweepStore, make_row
@@ -158,7 +158,7 @@ def _on_threads(spec, todo, workers, keep, started) -> Iterator[tuple[Point, dic
     """Each point a task on a pool of threads, yielded as they finish (``started()`` is
     called once the first are submitted); on an interrupt the points not started are
     cancelled and the running ones are awaited (no thread is killed)."""
-    count = workers or os.cpu_count() or 1
+    count = resolved(workers)
     pool = ThreadPoolExecutor(max_workers=count, thread_name_prefix="cdpr-sweep")
     pending = set()
     try:

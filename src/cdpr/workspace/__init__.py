@@ -9,13 +9,13 @@ worker processes of this machine (or a Dask cluster's, or in this process with
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from ..workers import resolved
 from .feasibility import Margin, tension_margin
 from .grid import STATICS_MODES, Grid, evaluate_poses, make_grid
 from .result import WorkspaceResult
@@ -82,7 +82,7 @@ def evaluated(
     batch runs in this process (a worker would add only its start-up, 1-3 s)."""
     batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
     if client is None:
-        workers = min(workers or os.cpu_count() or 1, len(batches))
+        workers = min(resolved(workers), len(batches))
     if client is None and workers == 1:
         parts, done = [], 0
         for batch in batches:
