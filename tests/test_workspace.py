@@ -148,7 +148,7 @@ def random_spatial_robot(rng, n):
 def test_the_6dof_margin_is_the_linear_programs_on_random_spatial_robots():
     """300 poses of 60 random spatial robots with 6 to 9 cables, random wrenches: feasibility
     agrees everywhere with HiGHS (54 of them feasible, as docs/model.md says) and the margin
-    to 1e-9 N (measured 2.5e-10 N); the tensions at the margin hold the wrench within the
+    to 1e-9 N (measured 8.7e-11 N); the tensions at the margin hold the wrench within the
     shrunk limits."""
     rng = np.random.default_rng(11)
     disagreements, feasible, worst = 0, 0, 0.0
@@ -163,9 +163,29 @@ def test_the_6dof_margin_is_the_linear_programs_on_random_spatial_robots():
         disagreements, feasible = disagreements + counts[0], feasible + counts[1]
         worst = max(worst, counts[2])
     assert disagreements == 0 and feasible == 54  # both outcomes are well represented
-    assert worst < 1e-9  # 4 times the measured 2.5e-10 N (HiGHS's own round-off)
+    assert worst < 1e-9  # 11 times the measured 8.7e-11 N (HiGHS's own round-off)
     text = flat_text(DOCS / "model.md")
     assert f"HiGHS everywhere ({feasible} feasible) and its margin to {worst:.1e} N" in text
+
+
+def test_the_facet_normals_are_the_svds_null_vectors_and_none_where_the_span_is_flat():
+    """The hyperplane normals of 5 vectors in 6-D (from QR) against the SVD's last right
+    singular vector, up to sign, on 2000 random sets: to 1e-13 (measured 1.3e-14);
+    a set with a repeated vector, or one vector in the span of two others, has none."""
+    from cdpr.workspace.feasibility import _null_vectors
+
+    rng = np.random.default_rng(5)
+    spans = rng.normal(size=(2000, 5, 6)) * rng.uniform(0.01, 100.0, (2000, 1, 1))
+    scale = np.linalg.norm(spans, axis=-1).max(axis=-1)
+    ours = _null_vectors(spans, scale)
+    reference = np.linalg.svd(spans)[2][:, -1, :]
+    sign = np.sign(np.sum(ours * reference, axis=-1))[:, None]
+    assert np.abs(ours - sign * reference).max() < 1e-13
+    flat = spans[:3].copy()
+    flat[0, 4] = flat[0, 1]
+    flat[1, 3] = 0.3 * flat[1, 0] - 2.0 * flat[1, 2]
+    flat[2, 2] = 0.0
+    assert not _null_vectors(flat, scale[:3]).any()
 
 
 def test_the_6dof_margin_at_a_singular_pose_holds_only_the_wrenches_it_can():

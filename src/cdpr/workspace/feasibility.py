@@ -77,11 +77,15 @@ def _normals(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _null_vectors(spans: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """The unit normal (..., K, d) of the hyperplane each (..., K, d − 1, d) set of vectors
-    spans (the last right singular vector); zero where they span less than a hyperplane
-    (their smallest singular value below ``PARALLEL`` × ``scale`` (..., K))."""
-    _, sigma, vt = np.linalg.svd(spans)
-    usable = sigma[..., -1] > PARALLEL * scale
-    return np.where(usable[..., None], vt[..., -1, :], 0.0)
+    spans (the last column of Q in the complete QR factorisation of their d × (d − 1) matrix,
+    orthogonal to its columns); zero where they span less than a hyperplane (a diagonal entry
+    of R below ``PARALLEL`` × ``scale`` (..., K): the part of a vector out of the span of the
+    ones before it). Householder QR is about a third of the SVD's time on these small
+    matrices, and its normal is the SVD's to round-off (tests)."""
+    q, r = np.linalg.qr(np.swapaxes(spans, -1, -2), mode="complete")
+    height = np.abs(np.diagonal(r, axis1=-2, axis2=-1)).min(axis=-1)
+    usable = height > PARALLEL * scale
+    return np.where(usable[..., None], q[..., :, -1], 0.0)
 
 
 def _normals_any(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
