@@ -9,16 +9,20 @@ with the motion, at rest, under the same bounds on rate, acceleration and jerk.
 
 Orientations are given readably (``from_angles``): roll-pitch-yaw (extrinsic x, y, z: the EE
 turned by roll about the fixed x axis, then pitch about y, then yaw about z) in degrees or
-radians, or a rotation vector [rad]; scipy's ``Rotation`` does the algebra.
+radians, or a rotation vector [rad]; scipy's ``Rotation`` does the algebra (imported where
+it is used: it costs ~0.4 s, and ``import cdpr`` need not pay it).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 CONVENTIONS = ("rpy_deg", "rpy", "rotvec")
 """How an orientation may be written: roll-pitch-yaw [deg] or [rad], a rotation vector [rad]."""
@@ -31,6 +35,8 @@ IDENTITY = (0.0, 0.0, 0.0, 1.0)
 def from_angles(convention: str, values) -> np.ndarray:
     """The unit quaternion (x, y, z, w) of an orientation written as ``convention``
     (``CONVENTIONS``) with three ``values``; a ValueError naming what is allowed else."""
+    from scipy.spatial.transform import Rotation
+
     values = np.asarray(values, dtype=float)
     if convention not in CONVENTIONS:
         raise ValueError(f"orientation {convention!r}: not one of {', '.join(CONVENTIONS)}")
@@ -43,6 +49,8 @@ def from_angles(convention: str, values) -> np.ndarray:
 
 def rpy_deg(quaternion) -> np.ndarray:
     """Roll, pitch, yaw [deg] (extrinsic x, y, z) of unit quaternions (..., 4)."""
+    from scipy.spatial.transform import Rotation
+
     return Rotation.from_quat(np.reshape(quaternion, (-1, 4))).as_euler("xyz", degrees=True)
 
 
@@ -56,11 +64,15 @@ class Turn:
 
     @cached_property
     def _start(self) -> Rotation:
+        from scipy.spatial.transform import Rotation
+
         return Rotation.from_quat(self.start)
 
     @cached_property
     def rotation_vector(self) -> np.ndarray:
         """φ k (3,) [rad]: the rotation vector of R_1 R_0ᵀ, the shorter way."""
+        from scipy.spatial.transform import Rotation
+
         return (Rotation.from_quat(self.end) * self._start.inv()).as_rotvec()
 
     @property

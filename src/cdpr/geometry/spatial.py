@@ -16,14 +16,14 @@ Newton–Euler about P:
 (a P's acceleration, α = ω̇), i.e. M(pose) (a, α) + b(pose, rate) with
 M = [m 1, −m [c_w]×; m [c_w]×, I_P] and b = (m ω × (ω × c_w), ω × I_P ω).
 
-The readable face of rotations is scipy's ``Rotation``; the compiled face
+The readable face of rotations is scipy's ``Rotation`` (imported where it is used: it costs
+~0.4 s, and ``import cdpr`` need not pay it); the compiled face
 (``cdpr.kernels.spatial``) spells the same quaternion algebra out, as numba needs.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 NAME = "spatial"
 DOF = 6
@@ -36,6 +36,8 @@ POSE_SIZE = 7
 
 def rotation(pose: np.ndarray) -> np.ndarray:
     """R (3, 3) of the pose's quaternion [-]."""
+    from scipy.spatial.transform import Rotation
+
     return Rotation.from_quat(pose[3:7]).as_matrix()
 
 
@@ -137,6 +139,8 @@ def inertial_wrenches(body, poses, rates, accelerations, gravity: float) -> np.n
     (k, 6) [N, N·m]: F = m (a + α × c + ω × (ω × c)) + m g e_z and
     M_P = I_P α + ω × (I_P ω) + m c × a − c × (−m g e_z), the Newton–Euler of the module
     docstring, vectorised."""
+    from scipy.spatial.transform import Rotation
+
     m = body.mass
     R = Rotation.from_quat(np.asarray(poses)[:, 3:7]).as_matrix()
     c = R @ np.asarray(body.com, dtype=float)
@@ -155,6 +159,8 @@ def inertial_wrenches(body, poses, rates, accelerations, gravity: float) -> np.n
 def pose_error(target: np.ndarray, pose: np.ndarray) -> np.ndarray:
     """(p_d − p, the rotation vector of R_d Rᵀ) (6,) [m, rad]: the rotation, in the fixed
     frame, that takes the pose's orientation to the target's."""
+    from scipy.spatial.transform import Rotation
+
     turn = Rotation.from_quat(target[3:7]) * Rotation.from_quat(pose[3:7]).inv()
     return np.concatenate([np.asarray(target[:3], dtype=float) - pose[:3], turn.as_rotvec()])
 
@@ -177,6 +183,8 @@ def normalised(pose: np.ndarray) -> np.ndarray:
 def displaced(pose: np.ndarray, offset: np.ndarray) -> np.ndarray:
     """The pose moved by ``offset`` (δp, δφ) [m, rad]: P by δp, the EE turned by the rotation
     vector δφ in the fixed frame."""
+    from scipy.spatial.transform import Rotation
+
     turned = Rotation.from_rotvec(offset[3:6]) * Rotation.from_quat(pose[3:7])
     return np.concatenate([np.asarray(pose[:3], dtype=float) + offset[:3], turned.as_quat()])
 
