@@ -5,7 +5,9 @@ A pattern alone knows the number of degrees of freedom. Each module gives:
 - ``NAME``, ``DOF`` (the size of a rate, a wrench and a pose error), ``DIMENSION`` (the
   coordinates of a point), ``POSE_SIZE``;
 - ``rotation(pose)``, ``attachment_vectors(pose, attachments)``,
-  ``structure_matrix(pose, anchors, attachments)`` (DOF, n);
+  ``structure_matrix(pose, anchors, attachments)`` (DOF, n), ``force_wrenches(r, forces)``
+  (DOF, n: the wrenches of forces at points of the EE), ``cable_planes(chords)`` (the
+  vertical plane each sagging cable hangs in);
 - the rigid body: ``mass_matrix(body, pose)``, ``bias_wrench(body, pose, rate)``,
   ``gravity_wrench(body, pose, gravity)``, ``accelerations(body, pose, rate, wrench,
   gravity)`` (Newton–Euler) and its inverse ``inertial_wrench(body, pose, rate,

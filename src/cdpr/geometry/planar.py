@@ -51,6 +51,20 @@ def structure_matrix(pose: np.ndarray, anchors: np.ndarray, attachments: np.ndar
     return np.vstack([u.T, cross(r, u)])
 
 
+def force_wrenches(r: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """(3, n): column i is the wrench (F_i; r_i × F_i) about the pose's point of the force
+    F_i (n, 2) [N] applied at r_i (n, 2) [m] from it."""
+    return np.vstack([forces.T, cross(r, forces)])
+
+
+def cable_planes(chords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The vertical plane each cable hangs in, for its chord (n, 2) [m] from the winch exit
+    to the attachment point: in the plane, the plane itself. Returns the chords in their
+    planes (n, 2) (horizontal, vertical) [m] and the planes' axes (n, 2, 2) (rows: the
+    horizontal and the vertical axis, in the fixed frame)."""
+    return chords, np.broadcast_to(np.eye(2), (len(chords), 2, 2))
+
+
 def mass_matrix(body, pose: np.ndarray) -> np.ndarray:
     """M (3, 3) of the body's kinetic energy ½ ṗᵀ M ṗ: diag(m, m, J) [kg, kg·m²]."""
     return np.diag([body.mass, body.mass, float(body.inertia)])

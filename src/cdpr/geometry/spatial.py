@@ -68,6 +68,29 @@ def structure_matrix(pose: np.ndarray, anchors: np.ndarray, attachments: np.ndar
     return np.vstack([u.T, np.cross(r, u).T])
 
 
+def force_wrenches(r: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """(6, n): column i is the wrench (F_i; r_i × F_i) about P of the force F_i (n, 3) [N]
+    applied at r_i (n, 3) [m] from it."""
+    return np.vstack([forces.T, np.cross(r, forces).T])
+
+
+def cable_planes(chords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The vertical plane each cable hangs in, for its chord c (n, 3) [m] from the winch
+    exit to the attachment point: a cable at rest under gravity lies in the vertical plane
+    through its chord (its elastic catenary, Irvine), spanned by e_h = (c_x, c_y, 0)/h,
+    h = |(c_x, c_y)|, and e_z (a vertical chord: e_h = e_x, any horizontal axis would do).
+    Returns the chords in their planes (n, 2) (h, c_z) [m] and the planes' axes (n, 2, 3)
+    (rows e_h and e_z)."""
+    chords = np.asarray(chords, dtype=float)
+    h = np.hypot(chords[:, 0], chords[:, 1])
+    across = np.zeros((len(chords), 3))
+    across[:, 0] = 1.0
+    level = h > 0.0
+    across[level, :2] = chords[level, :2] / h[level, None]
+    axes = np.stack([across, np.broadcast_to([0.0, 0.0, 1.0], across.shape)], axis=1)
+    return np.column_stack([h, chords[:, 2]]), axes
+
+
 def _inertia_about_p(body, R: np.ndarray):
     """(c_w, I_P): the centre of mass from P and the inertia about P, fixed frame."""
     c = R @ np.asarray(body.com, dtype=float)

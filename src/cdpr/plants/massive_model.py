@@ -97,7 +97,9 @@ class MassiveModel:
             anchors=r.anchors,
             attachments=r.attachments,
             mass=float(r.mass),
-            inertia=float(r.inertia),
+            # a spatial robot's tensor: no plant kernel takes it yet (the cable statics,
+            # which the spatial sag margin uses, read the cable's entries alone)
+            inertia=float(r.inertia) if np.ndim(r.inertia) == 0 else np.nan,
             gravity=float(self.gravity),
             EA=float(c.EA),
             rhoA=float(c.rhoA),

@@ -10,6 +10,11 @@ EE-end force of each cable is linearised about the current tensions, F_i(τ') �
 the linearised problem gives the next tensions. At the fixed point the statics are exact:
 the returned equilibrium balances the wrench to ``residual`` and its margin is
 min_i(τ_i − f_min, f_max − t_i) of the solved cables.
+
+Any motion pattern: each cable at rest hangs in the vertical plane through its chord (the
+pattern's ``cable_planes``; in the plane, the plane itself), where the plant's planar Galerkin
+statics solve it (Irvine's elastic catenary, exactly); its forces are turned back into the
+fixed frame, and the wrench and its linearisation are the pattern's (``force_wrenches``).
 """
 
 from __future__ import annotations
@@ -18,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.planar import cross
 from ..plants.equilibrium import EquilibriumError, cable_response
 from ..plants.massive_model import MassiveModel
 from .feasibility import tension_margin
@@ -43,7 +47,8 @@ class SagMargin:
     margin [N]: min_i(τ_i − f_min, f_max − t_i), ≥ 0 when feasible (NaN: no statics; when
     not converged, the last linearisation's margin, an estimate).
     tensions [N] (n,): EE-end tensions τ_i; anchor_tensions [N] (n,): winch-end t_i.
-    lengths [m] (n,), modes [m] (n, m, 2): the cables' unstretched lengths and shapes.
+    lengths [m] (n,), modes [m] (n, m, 2): the cables' unstretched lengths and shapes (in
+    each cable's vertical plane: horizontal, vertical).
     residual [N]: largest error of the wrench balance of the solved statics.
     converged: the iteration settled with a balanced equilibrium (residual ≤ BALANCE f_max);
     otherwise the margin is the last iterate's, an estimate."""
@@ -69,13 +74,14 @@ def sagging_margin(
     f_max: float,
     start: np.ndarray | None = None,
 ) -> SagMargin:
-    """``SagMargin`` of the wrench [N, N, N·m] the cables must supply at ``pose``, from the
-    tensions ``start`` [N] (default: the massless cables' best ones)."""
+    """``SagMargin`` of the wrench [N, N·m] (DOF,) the cables must supply at ``pose``, from
+    the tensions ``start`` [N] (default: the massless cables' best ones)."""
     robot = model.robot
+    pattern = robot.pattern
     pose = np.asarray(pose, dtype=float)
     wrench = np.asarray(wrench, dtype=float)
-    chords = model.chords(pose)
     r = robot.attachment_vectors(pose)
+    chords, axes = pattern.cable_planes(pose[: pattern.DIMENSION] + r - robot.anchors)
     if start is None:
         start = tension_margin(robot.structure_matrix(pose), wrench, f_min, f_max).tensions
     floor = 0.5 * max(f_min, 0.01 * f_max)  # below it the sag, not the limits, decides
@@ -88,12 +94,12 @@ def sagging_margin(
         if cables is None:
             return _no_statics(model)
         warm = [(c.modes, c.length) for c in cables]
-        force = np.array([c.end_force for c in cables])
-        slope = np.array([c.d_end_force for c in cables])
+        force = _in_space(axes, [c.end_force for c in cables])
+        slope = _in_space(axes, [c.d_end_force for c in cables])
         anchor = np.array([c.anchor_tension for c in cables])
         kappa = np.array([c.d_anchor_tension for c in cables])
-        generators = -np.vstack([slope.T, cross(r, slope)])  # the EE feels −F
-        base = -np.concatenate([force.sum(axis=0), [cross(r, force).sum()]])
+        generators = -pattern.force_wrenches(r, slope)  # the EE feels −F
+        base = -pattern.force_wrenches(r, force).sum(axis=1)
         linear = tension_margin(
             generators,
             wrench - base + generators @ tau,
@@ -118,8 +124,8 @@ def sagging_margin(
     cables = _respond(model, chords, np.maximum(tau, floor), warm)
     if cables is None:
         return _no_statics(model)
-    force = np.array([c.end_force for c in cables])
-    supplied = -np.concatenate([force.sum(axis=0), [cross(r, force).sum()]])
+    force = _in_space(axes, [c.end_force for c in cables])
+    supplied = -pattern.force_wrenches(r, force).sum(axis=1)
     tensions = np.linalg.norm(force, axis=1)
     anchor = np.array([c.anchor_tension for c in cables])
     margin = float(min((tensions - f_min).min(), (f_max - anchor).min()))
@@ -136,6 +142,11 @@ def sagging_margin(
         residual,
         bool(converged),
     )
+
+
+def _in_space(axes: np.ndarray, in_plane) -> np.ndarray:
+    """Vectors (n, 2) given in the cables' vertical planes, in the fixed frame (n, d)."""
+    return np.einsum("ni,nid->nd", np.asarray(in_plane), axes)
 
 
 def _respond(model, chords, tau, warm):

@@ -5,8 +5,8 @@ At each pose, for the static wrench the cables must supply (the weight at the ce
 w = (0, 0, m g, c × (0, 0, m g))): the exact tension margin in 6-D (``feasibility``), whether
 W is singular, its condition number (``robot.condition_number``), and whether two cables
 interfere: their straight segments closer than ``CLEARANCE`` (two cables sharing an anchor or
-an attachment point are not compared). Sagging cables in space are not built yet: the
-planar maps' massive statics and natural frequencies have no spatial counterpart here.
+an attachment point are not compared). The sag margin works in space (``sag``), but these
+maps do not take it yet, nor the planar maps' natural frequencies.
 
 The dataset has dims (orientation, z, y, x); ``orientation`` holds the EE's orientations as
 roll, pitch, yaw [deg].
