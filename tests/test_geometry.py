@@ -237,6 +237,44 @@ def test_the_planar_pattern_is_the_spatial_one_in_the_plane_x_0():
         np.testing.assert_allclose(e3[plane], e2, atol=1e-12)
 
 
+@pytest.mark.parametrize("geometry", [planar, spatial])
+def test_the_wrenches_of_forces_at_points_are_newtons_and_eulers(geometry):
+    """``force_wrenches``: column i is (F_i, r_i × F_i), against a loop over the cables with
+    numpy's cross product (to 1e-12)."""
+    n, d = 8, geometry.DIMENSION
+    r, forces = RNG.normal(size=(n, d)), RNG.normal(scale=100.0, size=(n, d))
+    ours = geometry.force_wrenches(r, forces)
+    for i in range(n):
+        if d == 2:  # the plane's moment about x (numpy's cross of 2-vectors is deprecated)
+            moment = [r[i, 0] * forces[i, 1] - r[i, 1] * forces[i, 0]]
+        else:
+            moment = np.cross(r[i], forces[i])
+        np.testing.assert_allclose(ours[:, i], np.concatenate([forces[i], moment]), atol=1e-12)
+
+
+def test_each_cable_hangs_in_the_vertical_plane_through_its_chord():
+    """``cable_planes``: in space the axes are e_h (horizontal, along the chord's horizontal
+    part) and e_z, orthonormal, and the in-plane chord (h, c_z) rebuilds the chord (to
+    1e-12); a vertical chord takes e_x and h = 0; in the plane, the chords and axes are the
+    plane's own. A chord in the plane x = 0 of space has the planar chord's |c_y| and c_z."""
+    chords = RNG.normal(scale=5.0, size=(20, 3))
+    chords[0] = [0.0, 0.0, -4.0]
+    in_plane, axes = spatial.cable_planes(chords)
+    assert in_plane.shape == (20, 2) and axes.shape == (20, 2, 3)
+    np.testing.assert_allclose(np.einsum("ni,nid->nd", in_plane, axes), chords, atol=1e-12)
+    np.testing.assert_allclose(np.einsum("nid,njd->nij", axes, axes), np.broadcast_to(
+        np.eye(2), (20, 2, 2)), atol=1e-12)  # fmt: skip
+    assert np.all(axes[:, 0, 2] == 0.0) and np.all(axes[:, 1] == [0.0, 0.0, 1.0])
+    assert np.all(in_plane[:, 0] >= 0.0)
+    np.testing.assert_array_equal(in_plane[0], [0.0, -4.0])
+    np.testing.assert_array_equal(axes[0, 0], [1.0, 0.0, 0.0])
+    flat = chords[:, 1:]
+    same, eye = planar.cable_planes(flat)
+    assert same is flat and np.array_equal(eye, np.broadcast_to(np.eye(2), (20, 2, 2)))
+    in_x0, _ = spatial.cable_planes(np.column_stack([np.zeros(20), flat]))
+    np.testing.assert_allclose(in_x0, np.column_stack([np.abs(flat[:, 0]), flat[:, 1]]))
+
+
 def test_a_centre_of_mass_off_p_couples_force_and_moment():
     """At rest, a force through P holds the weight of a body whose centre of mass is 0.3 m
     along y from P (m = 2 kg, I_c,xx = 0.1 kg·m²): gravity's moment about P, c × m g =

@@ -141,6 +141,23 @@ def test_a_run_imports_neither_xarray_nor_dask(tmp_path):
     assert (tmp_path / "o" / "massless.nc").is_file()
 
 
+def test_importing_cdpr_imports_no_scipy_module_it_does_not_need():
+    """``import cdpr`` alone loads none of scipy's spatial, linear algebra or optimisation
+    modules (scipy.spatial took 0.3-0.5 s of every process's start): each is imported where
+    it is used."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, cdpr\n"
+        "print(sorted(m for m in ('scipy.spatial', 'scipy.linalg', 'scipy.optimize') "
+        "if m in sys.modules))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
+
+
 def test_csv_round_trip_keeps_the_time_series(result, tmp_path):
     back = Result.load(result.to_csv(tmp_path / "r.csv"))
     np.testing.assert_array_equal(back.pose, result.pose)

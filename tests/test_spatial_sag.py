@@ -1,11 +1,13 @@
 """Sagging cables in space: each cable at rest hangs in the vertical plane through its chord
 as Irvine's elastic catenary. The spatial sag margin's equilibria against that catenary,
-solved here in each cable's own plane and turned into space independently of the code, and
-the margin's massless-cable limit (the exact 6-D margin)."""
+solved here in each cable's own plane and turned into space independently of the code
+(scipy's rotations, this file's own vertical planes), and the margin's massless-cable limit
+(the exact 6-D margin)."""
 
 import numpy as np
 import pytest
 from helpers import DOCS, e_notation, flat_text
+from scipy.spatial.transform import Rotation
 
 import cdpr
 from cdpr.cable import catenary
@@ -13,16 +15,24 @@ from cdpr.workspace import tension_margin
 from cdpr.workspace.grid import _statics_model
 from cdpr.workspace.sag import sagging_margin
 
-G = 9.81
-POSITIONS = ([0.0, 0.0, 2.0], [-4.0, 2.5, 3.5], [4.5, -3.0, 1.0])
-"""CoGiRo's EE at the centre, off to a corner high up, and low near another (level)."""
+POSES = (
+    ([0.0, 0.0, 2.0], [0.0, 0.0, 0.0]),
+    ([-4.0, 2.5, 3.5], [0.0, 0.0, 0.0]),
+    ([4.5, -3.0, 1.0], [0.0, 0.0, 0.0]),
+    ([1.5, 1.0, 2.5], [4.0, -3.0, 10.0]),
+)
+"""CoGiRo's EE (position [m], roll-pitch-yaw [deg]): level at the centre, off to a corner
+high up and low near another; turned, off the centre."""
 
 
-def weight_wrench(robot, pose) -> np.ndarray:
+def pose_of(position, rpy_deg) -> np.ndarray:
+    quaternion = Rotation.from_euler("xyz", rpy_deg, degrees=True).as_quat()
+    return np.concatenate([position, quaternion])
+
+
+def weight_wrench(robot, pose, gravity) -> np.ndarray:
     """What the cables must supply: the EE's weight at its centre of mass [N, N·m]."""
-    from scipy.spatial.transform import Rotation
-
-    force = np.array([0.0, 0.0, robot.mass * G])
+    force = np.array([0.0, 0.0, robot.mass * gravity])
     com = Rotation.from_quat(pose[3:]).apply(np.array(robot.com))
     return np.concatenate([force, np.cross(com, force)])
 
@@ -31,13 +41,13 @@ def catenary_gap(scenario, robot, sag, pose):
     """The largest relative gap of the solved cables' EE-end and winch-end tensions from the
     elastic catenaries of their unstretched lengths in their vertical planes, and the wrench
     [N, N·m] those catenaries' own end forces, turned into space here, apply to the EE."""
-    c = scenario.cables
-    r = robot.attachments  # the EE level: its frame along the fixed one
+    c, gravity = scenario.cables, scenario.simulation.gravity
+    r = Rotation.from_quat(pose[3:]).apply(np.array(robot.attachments))
     chords = pose[:3] + r - robot.anchors
     supplied, worst = np.zeros(6), 0.0
     for i in range(robot.n_cables):
         h = np.hypot(chords[i, 0], chords[i, 1])
-        exact = catenary((h, chords[i, 2]), sag.lengths[i], c.EA, c.rhoA, G)
+        exact = catenary((h, chords[i, 2]), sag.lengths[i], c.EA, c.rhoA, gravity)
         worst = max(
             worst,
             abs(sag.tensions[i] / exact.end_tension - 1),
@@ -51,15 +61,15 @@ def catenary_gap(scenario, robot, sag, pose):
 
 @pytest.fixture(scope="module")
 def against_irvine():
-    """At each of ``POSITIONS``, for 16 and 48 modes: the sag margin's equilibrium, its gap
-    from the catenaries and the wrench they apply (``catenary_gap``), and the weight."""
+    """At each of ``POSES``, for 16 and 48 modes: the sag margin's equilibrium, its gap from
+    the catenaries and the wrench they apply (``catenary_gap``), and the weight."""
     scenario = cdpr.load("cogiro")
     robot = scenario.make_robot()
     f_min, f_max = scenario.cables.f_min, scenario.cables.f_max
     out = []
-    for position in POSITIONS:
-        pose = np.array([*position, 0.0, 0.0, 0.0, 1.0])
-        wrench = weight_wrench(robot, pose)
+    for position, rpy in POSES:
+        pose = pose_of(position, rpy)
+        wrench = weight_wrench(robot, pose, scenario.simulation.gravity)
         for modes in (16, 48):
             model = _statics_model(scenario, robot, modes)
             sag = sagging_margin(model, pose, wrench, f_min, f_max)
@@ -68,10 +78,10 @@ def against_irvine():
 
 
 def test_each_cable_is_irvines_catenary_in_its_vertical_plane(against_irvine):
-    """CoGiRo (8 steel cables of 0.064 kg/m over spans of ~15 m) holding its EE level at
-    three poses: with 48 modes every cable's EE-end and winch-end tension is within 1e-6 of
-    the elastic catenary of its unstretched length in the vertical plane through its chord
-    (measured 5.1e-7, at the low pose), and those catenaries' own end forces, turned into
+    """CoGiRo (8 steel cables of 0.064 kg/m over spans of ~15 m) holding its EE at four
+    poses: with 48 modes every cable's EE-end and winch-end tension is within 1e-6
+    (relative) of the elastic catenary of its unstretched length in the vertical plane
+    through its chord (measured 5.1e-7), and those catenaries' own end forces, turned into
     space here, balance the EE's weight to 1e-6 of f_max (5 mN; measured 0.2 mN); the solved
     statics balance it to 1e-9 of f_max. The gap falls as the modes' third power: from 16 to
     48 modes by 20-35 times at each pose (27 measured). docs/model.md quotes these."""
@@ -86,32 +96,34 @@ def test_each_cable_is_irvines_catenary_in_its_vertical_plane(against_irvine):
     assert gaps < 1e-6 and balance < 1e-6 * f_max and all(20 < x < 35 for x in falls)
     text = flat_text(DOCS / "model.md")
     assert f"the slackest cable at each carries {min(slackest):.0f}–{max(slackest):.0f} N" in text
-    assert f"within {e_notation(gaps, 1)} of the catenary" in text
+    phrase = "from the catenary of its unstretched length is within"
+    assert f"{phrase} {e_notation(gaps, 1)}" in text
     assert f"weight to {1e3 * balance:.1f} mN" in text
     assert f"third power ({np.median(falls):.0f} times" in text
     assert f"at 16 modes it is up to {e_notation(max(r[2] for r in coarse), 1)}" in text
 
 
 def test_with_light_cables_the_sagging_margin_is_the_massless_one():
-    """Cables 10⁴ times lighter: the sag margin agrees with the exact 6-D massless margin to
-    0.01 N (measured 1.1 mN); CoGiRo's own cables differ from it by up to 11 N at these poses
-    (their sag turns the cables' EE ends toward the vertical: more margin)."""
+    """Cables 10⁴ times lighter (8 modes): the sag margin is the exact 6-D massless margin
+    to 0.01 N (measured 1.1 mN); CoGiRo's own cables give more margin at every pose, up to
+    11 N (their sag turns the cables' EE ends toward the vertical)."""
     scenario = cdpr.load("cogiro")
-    light = scenario.override({"cables.rhoA": 0.064e-4})
+    light = scenario.override({"cables.rhoA": scenario.cables.rhoA * 1e-4})
     robot = scenario.make_robot()
     f_min, f_max = scenario.cables.f_min, scenario.cables.f_max
-    gaps = []
+    gravity = scenario.simulation.gravity
+    more = []
     for case in (light, scenario):
         model = _statics_model(case, robot, 8)
-        gap = 0.0
-        for position in POSITIONS:
-            pose = np.array([*position, 0.0, 0.0, 0.0, 1.0])
-            wrench = weight_wrench(robot, pose)
+        differences = []
+        for position, rpy in POSES:
+            pose = pose_of(position, rpy)
+            wrench = weight_wrench(robot, pose, gravity)
             massless = tension_margin(robot.structure_matrix(pose), wrench, f_min, f_max)
             sag = sagging_margin(model, pose, wrench, f_min, f_max)
-            gap = max(gap, abs(sag.margin - float(massless.margin)))
-        gaps.append(gap)
-    assert gaps[0] < 0.01 and gaps[1] > 5.0
+            differences.append(sag.margin - float(massless.margin))
+        more.append(np.array(differences))
+    assert np.abs(more[0]).max() < 0.01 and more[1].min() > 1.0
     text = flat_text(DOCS / "model.md")
-    assert f"massless margin to {1e3 * gaps[0]:.1f} mN" in text
-    assert f"cables give up to {gaps[1]:.0f} N more margin" in text
+    assert f"massless margin to {1e3 * np.abs(more[0]).max():.1f} mN (8 modes)" in text
+    assert f"more margin than massless ones at every pose, up to {more[1].max():.0f} N" in text

@@ -170,8 +170,9 @@ def test_the_6dof_margin_is_the_linear_programs_on_random_spatial_robots():
 
 def test_the_facet_normals_are_the_svds_null_vectors_and_none_where_the_span_is_flat():
     """The hyperplane normals of 5 vectors in 6-D (from QR) against the SVD's last right
-    singular vector, up to sign, on 2000 random sets: to 1e-13 (measured 1.3e-14);
-    a set with a repeated vector, or one vector in the span of two others, has none."""
+    singular vector, up to sign, on 2000 random sets: to 1e-13 (measured 1.3e-14); a set
+    with a repeated vector, a vector in the span of two before it or a zero vector has none;
+    a rank-4 set whose first two vectors nearly coincide may have one, orthogonal to it."""
     from cdpr.workspace.feasibility import _null_vectors
 
     rng = np.random.default_rng(5)
@@ -179,13 +180,21 @@ def test_the_facet_normals_are_the_svds_null_vectors_and_none_where_the_span_is_
     scale = np.linalg.norm(spans, axis=-1).max(axis=-1)
     ours = _null_vectors(spans, scale)
     reference = np.linalg.svd(spans)[2][:, -1, :]
-    sign = np.sign(np.sum(ours * reference, axis=-1))[:, None]
-    assert np.abs(ours - sign * reference).max() < 1e-13
+    alike = np.sum(ours * reference, axis=-1)
+    assert np.abs(np.abs(alike) - 1.0).max() < 1e-13  # a unit normal for every set
+    assert np.abs(ours - np.sign(alike)[:, None] * reference).max() < 1e-13
     flat = spans[:3].copy()
-    flat[0, 4] = flat[0, 1]
-    flat[1, 3] = 0.3 * flat[1, 0] - 2.0 * flat[1, 2]
-    flat[2, 2] = 0.0
+    flat[0, 4] = flat[0, 1]  # a repeated vector
+    flat[1, 3] = 0.3 * flat[1, 0] - 2.0 * flat[1, 2]  # one in the span of two before it
+    flat[2, 2] = 0.0  # a zero vector
     assert not _null_vectors(flat, scale[:3]).any()
+    # earlier vectors nearly dependent, the set exactly of rank 4: what QR still gives is
+    # orthogonal to every vector of the set (so it bounds the margin as any direction does)
+    odd = spans[3:4].copy()
+    odd[0, 1] = odd[0, 0] + 4.5e-7 * spans[4, 0]
+    odd[0, 3] = 0.5 * odd[0, 0] - odd[0, 2]
+    normal = _null_vectors(odd, scale[3:4])[0]
+    assert np.abs(odd[0] @ normal).max() < 1e-12 * scale[3]
 
 
 def test_the_6dof_margin_at_a_singular_pose_holds_only_the_wrenches_it_can():

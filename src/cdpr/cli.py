@@ -1149,8 +1149,8 @@ def workspace(
         raise fail(str(exc)) from None
     target = output_folder(out_dir or default_folder(resolved.name, "workspace"))
     if spatial:
-        labelled(err, "note:", "yellow", "no sagging-cable statics or natural frequencies: "
-                 "massive cables are planar only so far")  # fmt: skip
+        labelled(err, "note:", "yellow", "no sagging-cable margin or natural frequencies: "
+                 "spatial maps take massless cables only so far")  # fmt: skip
     bar = ProgressBar(f"{resolved.name} · workspace")
     try:
         with ExitStack() as stack:

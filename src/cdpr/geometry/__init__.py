@@ -18,7 +18,8 @@ A pattern alone knows the number of degrees of freedom. Each module gives:
   ``rest_pose(position)``.
 
 These are the readable (NumPy) faces; ``cdpr.kernels`` holds the compiled ones and the tests
-hold each pair to agree. Adding a pattern is a module here and a line in ``PATTERNS``.
+hold each pair to agree (``force_wrenches`` and ``cable_planes``, which only the sag margin
+uses, have no compiled face yet). Adding a pattern is a module here and a line in ``PATTERNS``.
 """
 
 from __future__ import annotations

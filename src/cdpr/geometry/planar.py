@@ -48,19 +48,19 @@ def structure_matrix(pose: np.ndarray, anchors: np.ndarray, attachments: np.ndar
     r = attachment_vectors(pose, attachments)
     d = anchors - pose[:2] - r
     u = d / np.linalg.norm(d, axis=1)[:, None]
-    return np.vstack([u.T, cross(r, u)])
+    return force_wrenches(r, u)
 
 
 def force_wrenches(r: np.ndarray, forces: np.ndarray) -> np.ndarray:
-    """(3, n): column i is the wrench (F_i; r_i × F_i) about the pose's point of the force
-    F_i (n, 2) [N] applied at r_i (n, 2) [m] from it."""
+    """(3, n) [N, N, N·m]: column i is the wrench (F_i; r_i × F_i) about the pose's point of
+    the force F_i (n, 2) [N] applied at r_i (n, 2) [m] from it."""
     return np.vstack([forces.T, cross(r, forces)])
 
 
 def cable_planes(chords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The vertical plane each cable hangs in, for its chord (n, 2) [m] from the winch exit
     to the attachment point: in the plane, the plane itself. Returns the chords in their
-    planes (n, 2) (horizontal, vertical) [m] and the planes' axes (n, 2, 2) (rows: the
+    planes (n, 2) (horizontal, vertical) [m] and the planes' axes (n, 2, 2) [-] (rows: the
     horizontal and the vertical axis, in the fixed frame)."""
     return chords, np.broadcast_to(np.eye(2), (len(chords), 2, 2))
 

@@ -65,12 +65,12 @@ def structure_matrix(pose: np.ndarray, anchors: np.ndarray, attachments: np.ndar
     r = attachment_vectors(pose, attachments)
     d = anchors - pose[:3] - r
     u = d / np.linalg.norm(d, axis=1)[:, None]
-    return np.vstack([u.T, np.cross(r, u).T])
+    return force_wrenches(r, u)
 
 
 def force_wrenches(r: np.ndarray, forces: np.ndarray) -> np.ndarray:
-    """(6, n): column i is the wrench (F_i; r_i × F_i) about P of the force F_i (n, 3) [N]
-    applied at r_i (n, 3) [m] from it."""
+    """(6, n) [N, N·m]: column i is the wrench (F_i; r_i × F_i) about P of the force F_i
+    (n, 3) [N] applied at r_i (n, 3) [m] from it."""
     return np.vstack([forces.T, np.cross(r, forces).T])
 
 
@@ -79,7 +79,7 @@ def cable_planes(chords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     exit to the attachment point: a cable at rest under gravity lies in the vertical plane
     through its chord (its elastic catenary, Irvine), spanned by e_h = (c_x, c_y, 0)/h,
     h = |(c_x, c_y)|, and e_z (a vertical chord: e_h = e_x, any horizontal axis would do).
-    Returns the chords in their planes (n, 2) (h, c_z) [m] and the planes' axes (n, 2, 3)
+    Returns the chords in their planes (n, 2) (h, c_z) [m] and the planes' axes (n, 2, 3) [-]
     (rows e_h and e_z)."""
     chords = np.asarray(chords, dtype=float)
     h = np.hypot(chords[:, 0], chords[:, 1])

@@ -21,10 +21,10 @@ from .status import Status
 class MassiveParams(NamedTuple):
     """Robot, cables and Galerkin tables of the massive plant (``MassiveModel.kernel_params``)."""
 
-    anchors: np.ndarray  # (n, 2) [m]
-    attachments: np.ndarray  # (n, 2) [m], EE frame
+    anchors: np.ndarray  # (n, 2) [m]; (n, 3) for a spatial robot's cable statics
+    attachments: np.ndarray  # (n, 2) [m], EE frame; (n, 3) likewise
     mass: float  # [kg]
-    inertia: float  # [kg·m²]
+    inertia: float  # [kg·m²]; nan for a spatial robot (no plant kernel takes one yet)
     gravity: float  # [m/s²]
     EA: float  # [N]
     rhoA: float  # [kg/m]

@@ -67,8 +67,9 @@ class MassiveModel:
         return np.concatenate([pose, rate, np.ravel(q), np.ravel(qdot)]).astype(float)
 
     def chords(self, pose: np.ndarray) -> np.ndarray:
-        """q_{i,0} = p + r_i − x_i for every cable [m], shape (n, 2)."""
-        return pose[:2] + self.robot.attachment_vectors(pose) - self.robot.anchors
+        """q_{i,0} = p + r_i − x_i for every cable [m], shape (n, DIMENSION)."""
+        r = self.robot
+        return pose[: r.pattern.DIMENSION] + r.attachment_vectors(pose) - r.anchors
 
     def lengths(self, pose: np.ndarray, u: np.ndarray, kind: CableInput) -> np.ndarray:
         """Unstretched lengths L_i [m] for the input u under its law:

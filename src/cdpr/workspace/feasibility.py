@@ -6,7 +6,7 @@ d = 3 planar, 6 spatial), m = (lower + upper)/2 and h = (upper − lower)/2. A w
 Z exactly when, for every direction c, |c·(w − W m)| ≤ Σ_k |c·g_k| h_k; it suffices to take
 the facet normals, which are the normals of the hyperplanes spanned by d − 1 generators: for
 a 3-D zonotope the cross products g_i × g_j of pairs, in 6-D the null vectors of the C(n, 5)
-quintuples (by SVD). Shrinking every
+quintuples (by QR). Shrinking every
 cable's interval by s (lower + s ≤ T ≤ upper − s) shrinks each h_k by s, so the largest such s
 (the tension margin; negative: the limits must widen by −s) is in closed form,
 
@@ -31,7 +31,8 @@ import numpy as np
 from ..memory import TEMPORARY_BYTES
 
 PARALLEL = 1e-12
-"""|g_i × g_j| below PARALLEL |g_i||g_j|: the pair spans no facet [-]."""
+"""|g_i × g_j| below PARALLEL |g_i||g_j| (3-D), or a diagonal entry of the generators' QR
+below PARALLEL max |g_i| (6-D): they span no facet [-]."""
 
 
 @dataclass(frozen=True)
@@ -77,11 +78,13 @@ def _normals(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _null_vectors(spans: np.ndarray, scale: np.ndarray) -> np.ndarray:
     """The unit normal (..., K, d) of the hyperplane each (..., K, d − 1, d) set of vectors
-    spans (the last column of Q in the complete QR factorisation of their d × (d − 1) matrix,
-    orthogonal to its columns); zero where they span less than a hyperplane (a diagonal entry
-    of R below ``PARALLEL`` × ``scale`` (..., K): the part of a vector out of the span of the
-    ones before it). Householder QR is about a third of the SVD's time on these small
-    matrices, and its normal is the SVD's to round-off (tests)."""
+    spans: the last column of Q in the complete (Householder) QR factorisation of their
+    d × (d − 1) matrix, orthogonal to its columns: the SVD's last right singular vector to
+    round-off (a test), and cheaper to compute. Zero where a vector lies within ``PARALLEL``
+    × ``scale`` (..., K) of the span of those before it (a diagonal entry of R). A set whose
+    earlier vectors are themselves nearly dependent can still give a vector (unpivoted QR
+    does not reveal every rank deficiency): it is orthogonal to the whole set, and like any
+    direction it bounds the margin from above, so it cannot lower the margin."""
     q, r = np.linalg.qr(np.swapaxes(spans, -1, -2), mode="complete")
     height = np.abs(np.diagonal(r, axis1=-2, axis2=-1)).min(axis=-1)
     usable = height > PARALLEL * scale

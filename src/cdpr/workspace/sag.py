@@ -13,8 +13,9 @@ min_i(τ_i − f_min, f_max − t_i) of the solved cables.
 
 Any motion pattern: each cable at rest hangs in the vertical plane through its chord (the
 pattern's ``cable_planes``; in the plane, the plane itself), where the plant's planar Galerkin
-statics solve it (Irvine's elastic catenary, exactly); its forces are turned back into the
-fixed frame, and the wrench and its linearisation are the pattern's (``force_wrenches``).
+statics solve it (Irvine's elastic catenary, to the modes' truncation); its forces are turned
+back into the fixed frame, and the wrench and its linearisation are the pattern's
+(``force_wrenches``).
 """
 
 from __future__ import annotations
@@ -81,7 +82,7 @@ def sagging_margin(
     pose = np.asarray(pose, dtype=float)
     wrench = np.asarray(wrench, dtype=float)
     r = robot.attachment_vectors(pose)
-    chords, axes = pattern.cable_planes(pose[: pattern.DIMENSION] + r - robot.anchors)
+    chords, axes = pattern.cable_planes(model.chords(pose))
     if start is None:
         start = tension_margin(robot.structure_matrix(pose), wrench, f_min, f_max).tensions
     floor = 0.5 * max(f_min, 0.01 * f_max)  # below it the sag, not the limits, decides
