@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers import flat_text, spaced
-from test_workspace_table import lowest_at, massless_map, sagging_feasible
+from map_checks import lowest_at, massless_map, sagging_feasible
 
 import cdpr
 from cdpr.controllers.options import DEFAULT_NATURAL_FREQUENCY

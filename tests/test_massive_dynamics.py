@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from helpers import as_printed, flat_text, mirrored, permuted, rounded_up, table_cells
 from massive_helpers import model_for
-from scipy.optimize import brentq
+from references import irvine_symmetric_roots
 
 import cdpr
 from cdpr.integrate import rk4
@@ -16,15 +16,6 @@ from cdpr.plants.massive_model import CableInput
 from cdpr.plants.massive_reference import rhs_reference
 
 EA, RHOA, G = 150360.0, 4.19e-2, 9.81
-
-
-def irvine_symmetric_roots(lambda2, count):
-    """Roots β of tan(β/2) = β/2 − (4/λ²)(β/2)³ (in-plane symmetric modes of a sagging cable)."""
-    f = lambda b: np.tan(b / 2) - b / 2 + 4 / lambda2 * (b / 2) ** 3  # noqa: E731
-    return [
-        brentq(f, (2 * k + 1) * np.pi * (1 + 1e-12), (2 * k + 3) * np.pi * (1 - 1e-12))
-        for k in range(count)
-    ]
 
 
 def test_small_oscillations_have_the_frequencies_of_a_taut_cable():

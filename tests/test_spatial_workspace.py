@@ -4,7 +4,7 @@ the grid checked before it is built, and the map's file."""
 
 import numpy as np
 import pytest
-from test_workspace import lp_margin
+from references import lp_margin
 
 import cdpr
 from cdpr.sections import FieldProblem

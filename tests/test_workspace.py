@@ -7,9 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers import DOCS, assert_documented_row, below, flat_text, rounded_up, table_cells
+from references import irvine_symmetric_roots, lp_margin
 from scipy.linalg import eigh
-from scipy.optimize import linprog
-from test_massive_dynamics import irvine_symmetric_roots
 
 import cdpr
 from cdpr.cable import catenary
@@ -44,29 +43,6 @@ v_max = 1.0
 a_max = 1.0
 j_max = 1.0
 """
-
-
-def lp_margin(W, w, lower, upper, alpha=1.0, beta=1.0):
-    """max s subject to W T = w, lower + α s ≤ T ≤ upper − β s, by scipy's HiGHS."""
-    n = W.shape[1]
-    alpha, beta = np.broadcast_to(alpha, n), np.broadcast_to(beta, n)
-    cost = np.zeros(n + 1)
-    cost[-1] = -1.0
-    bounds_matrix = np.vstack(
-        [np.hstack([-np.eye(n), alpha[:, None]]), np.hstack([np.eye(n), beta[:, None]])]
-    )
-    limits = np.concatenate([-np.broadcast_to(lower, n), np.broadcast_to(upper, n)])
-    solved = linprog(
-        cost,
-        A_ub=bounds_matrix,
-        b_ub=limits,
-        A_eq=np.hstack([W, np.zeros((W.shape[0], 1))]),
-        b_eq=w,
-        bounds=[(None, None)] * (n + 1),
-        method="highs",
-    )
-    assert solved.status == 0, solved.message
-    return -solved.fun
 
 
 def random_robot(rng, n):

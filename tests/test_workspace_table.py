@@ -18,12 +18,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers import flat_text, rounded_up, table_cells
+from map_checks import lowest_at, massless_map, sagging_feasible
 
 import cdpr
-from cdpr.workspace.grid import STATICS_MODES, evaluate_poses, make_grid, massless_margin
+from cdpr.workspace.grid import STATICS_MODES, evaluate_poses
 
 WORKSPACE_MD = Path(__file__).parents[1] / "docs" / "workspace.md"
-BAND = 50.0  # [N]
 MAPS = [("paper-case1", 0.25, 0), ("paper-case2", 0.05, 1)]
 
 
@@ -38,53 +38,6 @@ def documented_table() -> dict[str, tuple[str, str]]:
         label, one, two = table_cells(line)
         rows[label] = (one, two)
     return rows
-
-
-def massless_map(case, step: float):
-    """The map's grid, its poses and the massless tension margin at each [N] (NaN where a
-    cable is too short to evaluate, or W singular: no pose there is feasible, as in the map);
-    ``case`` a name or a scenario file."""
-    scenario = cdpr.load(case)
-    robot = scenario.make_robot()
-    poses = make_grid(robot, step, 0.0).poses()
-    _, reach, _, massless = massless_margin(scenario, robot, poses)
-    return scenario, poses, np.where(reach & ~massless.singular, massless.margin, np.nan)
-
-
-def sagging_feasible(scenario, poses, margin, width: float = BAND):
-    """(feasible with sagging cables at each pose, the largest change sag makes to the margin
-    in the band [N]): the massless verdict, evaluated afresh within ``width`` [N] of zero,
-    after checking that 100 poses beyond the band keep their sign (and move by less than
-    ``width``)."""
-    band = np.abs(margin) < width
-    sag = evaluate_poses(scenario, poses[band], STATICS_MODES, False)["margin_massive"]
-    change = np.nanmax(np.abs(sag - margin[band]), initial=0.0)
-    assert change < width / 2  # the band holds every change twice over
-    outside = np.flatnonzero(np.isfinite(margin) & ~band)  # and 100 poses beyond it keep
-    picked = np.random.default_rng(0).choice(outside, 100, replace=False)  # their sign
-    far = evaluate_poses(scenario, poses[picked], STATICS_MODES, False)["margin_massive"]
-    assert np.all((far >= 0) == (margin[picked] >= 0))
-    assert np.abs(far - margin[picked]).max() < width
-    sagging = margin >= 0
-    sagging[band] = sag >= 0
-    return sagging, change
-
-
-def lowest_at(scenario, step: float, y: float, z: float, name: str) -> float:
-    """The map's ``name`` frequency [Hz] at (y, z) [m] (θ = 0), asserting that it is feasible
-    with sagging cables and no higher than at its feasible neighbours on the grid."""
-    poses = make_grid(scenario.make_robot(), step, 0.0).poses()
-    near = (np.abs(poses[:, 0] - y) < 1.01 * step) & (np.abs(poses[:, 1] - z) < 1.01 * step)
-    found = evaluate_poses(scenario, poses[near], STATICS_MODES, True)
-    values = found[name][:, 0] if name == "frequencies" else found[name]
-    feasible = found["margin_massive"] >= 0
-    (at,) = np.flatnonzero(
-        np.isclose(poses[near][:, 0], y, rtol=0, atol=1e-9 * step)
-        & np.isclose(poses[near][:, 1], z, rtol=0, atol=1e-9 * step)
-    )
-    assert feasible[at], (name, y, z)
-    assert values[at] <= values[feasible].min(), (name, values[feasible])
-    return float(values[at])
 
 
 @pytest.mark.parametrize(("case", "step", "column"), MAPS)
