@@ -14,7 +14,8 @@ sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
 
 from helpers import below, table  # noqa: E402
 from massive_helpers import model_for  # noqa: E402
-from test_massive_dynamics import free_vibration_energy, irvine_symmetric_roots  # noqa: E402
+from references import irvine_symmetric_roots  # noqa: E402
+from test_massive_dynamics import free_vibration_energy  # noqa: E402
 
 import cdpr  # noqa: E402
 from cdpr.cable import catenary, unstretched_length  # noqa: E402

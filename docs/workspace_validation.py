@@ -14,7 +14,7 @@ sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
 sys.path.insert(0, str(Path(__file__).parent))
 
 from helpers import below, table  # noqa: E402
-from test_massive_dynamics import irvine_symmetric_roots  # noqa: E402
+from references import irvine_symmetric_roots  # noqa: E402
 from test_preflight import estimate_and_run  # noqa: E402
 from test_workspace import (  # noqa: E402
     CROSS,
