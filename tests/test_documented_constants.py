@@ -41,10 +41,11 @@ from cdpr.scenario.files import SCENARIO_BYTES
 from cdpr.scenario.schema import MAX_CABLES, MAX_TICKS, MAX_WAYPOINTS, SimulationSection
 from cdpr.sweep.store import MARKER_BYTES, ROW_BYTES
 from cdpr.waypoints import HULL_TOLERANCE, WaypointPath
-from cdpr.workspace import BATCH
+from cdpr.workspace import BATCH, POOL_PAYS, POSE_SECONDS
 from cdpr.workspace.grid import MODES_KEPT, POINTS_ACROSS, SHORTEST_CHORD
 from cdpr.workspace.sag import BALANCE, MARGIN_SETTLED
 from cdpr.workspace.spatial import CLEARANCE
+from cdpr.workspace.spatial import POSE_SECONDS as SPATIAL_POSE_SECONDS
 
 
 def default(section, name: str):
@@ -75,6 +76,9 @@ SENTENCES = [
     ("workspace.md", f"5 × 10^k m with at least {POINTS_ACROSS} poses"),
     ("workspace.md", f"a cable is shorter than {100 * SHORTEST_CHORD:g} % of the frame's span"),
     ("workspace.md", f"Batches of {BATCH} poses run on worker processes"),
+    ("workspace.md", f"estimated work is below {POOL_PAYS:g} s ({1e3 * POSE_SECONDS[True]:g} ms "
+     f"a planar pose with frequencies, {1e3 * POSE_SECONDS[False]:g} ms without, "
+     f"{1e3 * SPATIAL_POSE_SECONDS:g} ms a spatial one"),
     ("workspace.md", f"the stored lowest {in_words(MODES_KEPT)} coupled"),
     ("workspace.md", f"8 bytes a number and a {NETCDF_HEADER_BYTES // 1024} KiB header; "
      f"{CSV_FLOAT_BYTES} characters a number of the CSV"),

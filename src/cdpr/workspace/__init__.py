@@ -32,6 +32,16 @@ __all__ = [
 
 BATCH = 64
 """Poses per task on the cluster [-]."""
+POOL_PAYS = 5.0
+"""Estimated work [s] of a map below which its default local workers are this process alone:
+two spawned workers each take 1-3 s to start (imports, kernels), so a pool of two gains only
+on work well beyond twice that (measured: a 351-pose planar map with frequencies, 8.4 s of
+work, ran in 5.0 s on two workers; a 12 810-pose spatial map, 4.3 s of work, took 5.1 s on
+two and 4.3 s here; measured once, on 2 cores). An explicit ``workers`` is used as given."""
+POSE_SECONDS = {True: 0.02, False: 0.01}
+"""Work of a planar map's pose in this process, with and without its natural frequencies
+[s] (measured 18-24 ms with, sag statics alone about half; a rough, machine-dependent
+estimate: it decides only whether a pool pays)."""
 
 Progress = Callable[[int, int], None]  # poses done, total
 
@@ -64,8 +74,9 @@ def workspace(
         return evaluate_poses(scenario, batch, statics_modes, frequencies)
 
     values = evaluated(
-        scenario, grid.poses(), local, client, workers, progress, statics_modes, frequencies
-    )
+        scenario, grid.poses(), local, client, workers, progress, statics_modes, frequencies,
+        pose_seconds=POSE_SECONDS[bool(frequencies)],
+    )  # fmt: skip
     return WorkspaceResult.assemble(
         scenario, grid, values, grid.step, statics_modes, time.perf_counter() - started
     )
@@ -73,14 +84,18 @@ def workspace(
 
 def evaluated(
     scenario, poses, local, client, workers, progress,
-    statics_modes=None, frequencies=None, remote=None,
+    statics_modes=None, frequencies=None, remote=None, pose_seconds=0.0,
 ) -> dict:  # fmt: skip
     """What a map stores at each of ``poses``, concatenated over batches of ``BATCH``:
     ``local(batch)`` on each in this process (``workers`` 1, no ``client``), else
     ``remote(toml, batch, statics_modes, frequencies)`` on workers (``_on_workers``;
     default: the planar map's). Local workers are no more than the batches: a map of one
-    batch runs in this process (a worker would add only its start-up, 1-3 s)."""
+    batch runs in this process (a worker would add only its start-up, 1-3 s), and so does
+    one whose estimated work, ``pose_seconds`` [s] a pose, is below ``POOL_PAYS`` where
+    ``workers`` is left to its default (None)."""
     batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
+    if client is None and workers is None and len(poses) * pose_seconds < POOL_PAYS:
+        workers = 1
     if client is None:
         workers = min(resolved(workers), len(batches))
     if client is None and workers == 1:

@@ -27,6 +27,9 @@ CLEARANCE = 0.01
 margin (CoGiRo's are 4 mm)."""
 LEVELS = 5
 """Heights mapped by default, evenly inside the frame's vertical extent [-]."""
+POSE_SECONDS = 0.001
+"""Work of a spatial (massless) map's pose in this process [s] (measured 0.3-0.9 ms; it
+decides only whether a pool pays: ``workspace.POOL_PAYS``)."""
 SPATIAL_POSE_BYTES = 512
 """Memory of one pose of a spatial map [B]: its 6 stored quantities in the parts, the
 dataset, the writer and the figures (an upper bound of the planar map's measured share)."""
@@ -218,8 +221,9 @@ def spatial_workspace(
         return evaluate_spatial_poses(scenario, batch)
 
     values = evaluated(
-        scenario, grid.poses(), local, client, workers, progress, remote=_evaluate_toml
-    )
+        scenario, grid.poses(), local, client, workers, progress, remote=_evaluate_toml,
+        pose_seconds=POSE_SECONDS,
+    )  # fmt: skip
     values["feasible_massless"] = (values["margin_massless"] >= 0) & ~values["singular"]
     values["interference"] = values["cable_distance"] < CLEARANCE
     dims = ("orientation", "z", "y", "x")
