@@ -634,49 +634,49 @@ def test_a_map_on_a_separate_scheduler_is_the_map_made_here(tmp_path):
         np.testing.assert_allclose(there[name].values, here[name].values, rtol=1e-12, atol=0)
 
 
+@pytest.fixture
+def pools(monkeypatch) -> list:
+    """The sizes of the local pools a map starts, its batches run on threads of this
+    process instead."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import cdpr.workers
+
+    started = []
+
+    def threads(count):
+        started.append(count)
+        return ThreadPoolExecutor(count)
+
+    monkeypatch.setattr(cdpr.workers, "process_pool", threads)
+    return started
+
+
 @pytest.mark.parametrize(
     ("step", "workers", "pool"), [(1.0, None, None), (0.5, 3, 2), (0.5, 8, 2), (0.5, None, None)]
 )
-def test_a_map_starts_no_more_local_workers_than_it_has_batches(monkeypatch, step, workers, pool):
+def test_a_map_starts_no_more_local_workers_than_it_has_batches(pools, step, workers, pool):
     """Case 2's frame at 1 m is 18 poses inside it (2 × 9), one batch of 64: it runs in this
     process, however many cores; at 0.5 m, 76 poses (4 × 19) in two batches take a pool of
     two, however many workers are asked for (a worker more would cost only its start-up).
     Left to the default, those 76 poses (0.76 s of estimated work) run in this process too:
     below ``POOL_PAYS`` a pool costs more than it saves."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    import cdpr.workers
     from cdpr.workspace import POOL_PAYS, POSE_SECONDS
 
-    pools = []
-
-    def threads(count):  # the batches on threads of this process, counted
-        pools.append(count)
-        return ThreadPoolExecutor(count)
-
-    monkeypatch.setattr(cdpr.workers, "process_pool", threads)
     result = cdpr.workspace(cdpr.load("paper-case2"), step=step, frequencies=False, workers=workers)
     assert result.dataset.feasible_massless.size == (18 if step == 1.0 else 76)
     assert pools == ([] if pool is None else [pool])
     assert 76 * POSE_SECONDS[False] < POOL_PAYS
 
 
-def test_a_map_whose_estimate_is_large_takes_a_pool_of_one_worker_a_core(monkeypatch):
+def test_a_map_whose_estimate_is_large_takes_a_pool_of_one_worker_a_core(pools, monkeypatch):
     """With the estimated work a pose raised so that case 2's 76 poses at 0.5 m exceed
     ``POOL_PAYS``, the default map takes a pool (two batches: two workers)."""
     import sys
-    from concurrent.futures import ThreadPoolExecutor
 
     import cdpr.workers
 
     module = sys.modules["cdpr.workspace"]  # the package (cdpr.workspace is its function)
-    pools = []
-
-    def threads(count):
-        pools.append(count)
-        return ThreadPoolExecutor(count)
-
-    monkeypatch.setattr(cdpr.workers, "process_pool", threads)
     monkeypatch.setattr(module, "POSE_SECONDS", {True: 1.0, False: 1.0})
     monkeypatch.setattr(cdpr.workers.os, "cpu_count", lambda: 2)
     cdpr.workspace(cdpr.load("paper-case2"), step=0.5, frequencies=False)
