@@ -84,7 +84,7 @@ def workspace(
 
 def evaluated(
     scenario, poses, local, client, workers, progress,
-    statics_modes=None, frequencies=None, remote=None, pose_seconds=0.0,
+    statics_modes=None, frequencies=None, remote=None, *, pose_seconds: float,
 ) -> dict:  # fmt: skip
     """What a map stores at each of ``poses``, concatenated over batches of ``BATCH``:
     ``local(batch)`` on each in this process (``workers`` 1, no ``client``), else
@@ -94,9 +94,9 @@ def evaluated(
     one whose estimated work, ``pose_seconds`` [s] a pose, is below ``POOL_PAYS`` where
     ``workers`` is left to its default (None)."""
     batches = [poses[k : k + BATCH] for k in range(0, len(poses), BATCH)]
-    if client is None and workers is None and len(poses) * pose_seconds < POOL_PAYS:
-        workers = 1
     if client is None:
+        if workers is None and len(poses) * pose_seconds < POOL_PAYS:
+            workers = 1
         workers = min(resolved(workers), len(batches))
     if client is None and workers == 1:
         parts, done = [], 0
