@@ -7,7 +7,8 @@ A pattern alone knows the number of degrees of freedom. Each module gives:
 - ``rotation(pose)``, ``attachment_vectors(pose, attachments)``,
   ``structure_matrix(pose, anchors, attachments)`` (DOF, n), ``force_wrenches(r, forces)``
   (DOF, n: the wrenches of forces at points of the EE), ``cable_planes(chords)`` (the
-  vertical plane each sagging cable hangs in);
+  vertical plane each sagging cable hangs in), ``point_velocities(r, rate)`` and
+  ``point_accelerations(r, rate, acceleration)`` (of the EE's points at r);
 - the rigid body: ``mass_matrix(body, pose)``, ``bias_wrench(body, pose, rate)``,
   ``gravity_wrench(body, pose, gravity)``, ``accelerations(body, pose, rate, wrench,
   gravity)`` (Newton–Euler) and its inverse ``inertial_wrench(body, pose, rate,
@@ -18,8 +19,9 @@ A pattern alone knows the number of degrees of freedom. Each module gives:
   ``rest_pose(position)``.
 
 These are the readable (NumPy) faces; ``cdpr.kernels`` holds the compiled ones and the tests
-hold each pair to agree (``force_wrenches`` and ``cable_planes``, which only the sag margin
-uses, have no compiled face yet). Adding a pattern is a module here and a line in ``PATTERNS``.
+hold each pair to agree (``force_wrenches``, ``cable_planes`` and the points' velocities and
+accelerations, which only the sag margin and the massive plant's readable face use, have no
+compiled face yet). Adding a pattern is a module here and a line in ``PATTERNS``.
 """
 
 from __future__ import annotations

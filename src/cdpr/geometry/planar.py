@@ -65,6 +65,18 @@ def cable_planes(chords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return chords, np.broadcast_to(np.eye(2), (len(chords), 2, 2))
 
 
+def point_velocities(r: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """v + θ̇ E r_i (n, 2) [m/s]: the velocities of the EE's points at r (n, 2) [m] from the
+    pose's point."""
+    return rate[:2] + rate[2] * perp(r)
+
+
+def point_accelerations(r: np.ndarray, rate: np.ndarray, acceleration: np.ndarray):
+    """a + θ̈ E r_i − θ̇² r_i (n, 2) [m/s²]: the accelerations of the EE's points at r (n, 2)
+    [m] for the rate and its derivative ``acceleration``."""
+    return acceleration[:2] + acceleration[2] * perp(r) - rate[2] ** 2 * r
+
+
 def mass_matrix(body, pose: np.ndarray) -> np.ndarray:
     """M (3, 3) of the body's kinetic energy ½ ṗᵀ M ṗ: diag(m, m, J) [kg, kg·m²]."""
     return np.diag([body.mass, body.mass, float(body.inertia)])

@@ -91,6 +91,18 @@ def cable_planes(chords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.column_stack([h, chords[:, 2]]), axes
 
 
+def point_velocities(r: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """v + ω × r_i (n, 3) [m/s]: the velocities of the EE's points at r (n, 3) [m] from P."""
+    return rate[:3] + np.cross(rate[3:6], r)
+
+
+def point_accelerations(r: np.ndarray, rate: np.ndarray, acceleration: np.ndarray):
+    """a + α × r_i + ω × (ω × r_i) (n, 3) [m/s²]: the accelerations of the EE's points at
+    r (n, 3) [m] from P for the rate (v, ω) and its derivative ``acceleration`` (a, α)."""
+    omega = rate[3:6]
+    return acceleration[:3] + np.cross(acceleration[3:6], r) + np.cross(omega, np.cross(omega, r))
+
+
 def _inertia_about_p(body, R: np.ndarray):
     """(c_w, I_P): the centre of mass from P and the inertia about P, fixed frame."""
     c = R @ np.asarray(body.com, dtype=float)

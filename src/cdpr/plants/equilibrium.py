@@ -18,7 +18,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ..distribution import improved_closed_form
-from ..geometry.planar import cross
+from ..geometry import planar
 from .massive_model import CableInput, MassiveModel
 
 MEMO_SIZE = 32
@@ -282,14 +282,14 @@ def static_equilibrium(
     shape_points: int = 21,
     near: np.ndarray | None = None,
 ) -> Equilibrium:
-    """Equilibrium at ``pose`` [m, m, rad] with end tensions nearest the static ICF forces
-    (or nearest the tensions ``near`` [N], when given)."""
-    from ..kernels.massive import make_rhs_work, massive_rhs
-    from ..kernels.protocol import new_failure
-
+    """Equilibrium at ``pose`` (the robot's pattern's) with end tensions nearest the static
+    ICF forces (or nearest the tensions ``near`` [N], when given). Each cable is solved in the
+    vertical plane through its chord (``cable_planes``: in the plane, the plane itself), where
+    a cable at rest lies, and turned into the fixed frame."""
     robot = model.robot
+    pattern = robot.pattern
     pose = np.asarray(pose, dtype=float)
-    wrench = np.array([0.0, robot.mass * model.gravity, 0.0])
+    wrench = -pattern.gravity_wrench(robot.body, pose, model.gravity)  # the cables carry it
     if near is None:
         target = improved_closed_form(robot.structure_matrix(pose), wrench, f_min, f_max)
         if not target.feasible:
@@ -300,22 +300,23 @@ def static_equilibrium(
         near = target.forces
     near = np.asarray(near, dtype=float)
     q0 = model.chords(pose)
+    in_plane, axes = pattern.cable_planes(q0)
     r = robot.attachment_vectors(pose)
     tau = near.copy()
     lengths = np.zeros(model.n)
-    modes = np.zeros((model.n, model.m, 2))
+    modes = np.zeros((model.n, model.m, 2))  # in each cable's plane
     ends = np.zeros((model.n, 2))
     warm = [None] * model.n
     for _ in range(100):
         for i in range(model.n):
             prior = warm[i]
             lengths[i], modes[i], st = cable_for_tension(
-                model, q0[i], tau[i], *(prior if prior else (None, None))
+                model, in_plane[i], tau[i], *(prior if prior else (None, None))
             )
             warm[i] = (modes[i].copy(), lengths[i])
             ends[i] = st.end_force
-        direction = -ends / np.linalg.norm(ends, axis=1)[:, None]  # force on the EE, unit
-        W = np.vstack([direction.T, cross(r, direction)])
+        direction = -in_space(axes, ends)  # force on the EE
+        W = pattern.force_wrenches(r, direction / np.linalg.norm(direction, axis=1)[:, None])
         try:
             new = near + W.T @ np.linalg.solve(W @ W.T, wrench - W @ near)
         except np.linalg.LinAlgError:
@@ -335,25 +336,13 @@ def static_equilibrium(
     else:
         raise EquilibriumError("the end-force directions did not settle")
     for i in range(model.n):
-        lengths[i], modes[i], st = cable_for_tension(model, q0[i], tau[i], modes[i], lengths[i])
-        ends[i] = st.end_force
-    state = model.join(pose, np.zeros(3), modes, np.zeros_like(modes))
-    out = np.empty_like(state)
-    forces, lowest = np.empty((model.n, 2)), np.empty(model.n)
-    slack = np.empty(model.n, dtype=bool)
-    work = make_rhs_work(model.n, model.m, model.basis.quadrature)
-    massive_rhs(
-        state,
-        lengths,
-        int(CableInput.LENGTH),
-        model.params,
-        out,
-        forces,
-        lowest,
-        slack,
-        work,
-        new_failure(),
-    )
+        lengths[i], modes[i], st = cable_for_tension(
+            model, in_plane[i], tau[i], modes[i], lengths[i]
+        )
+    modes = np.einsum("nki,nid->nkd", modes, axes)
+    rate = np.zeros(pattern.DOF)
+    state = model.join(pose, rate, modes, np.zeros_like(modes))
+    out, forces = _accelerations(model, state, lengths)
     sigma = np.linspace(0.0, 1.0, shape_points)
     shapes = np.array(
         [robot.anchors[i] + model.basis.shape(q0[i], modes[i], sigma) for i in range(model.n)]
@@ -365,9 +354,36 @@ def static_equilibrium(
         tensions=np.linalg.norm(forces, axis=1),
         modes=modes.copy(),
         shapes=shapes,
-        residual=float(np.abs(out[3:]).max()),
+        residual=float(np.abs(out[pattern.POSE_SIZE :]).max()),
         state=state,
     )
+
+
+def in_space(axes: np.ndarray, in_plane) -> np.ndarray:
+    """Vectors (n, 2) given in the cables' vertical planes (their axes (n, 2, d), rows e_h and
+    e_z: ``cable_planes``), in the fixed frame (n, d)."""
+    return np.einsum("ni,nid->nd", np.asarray(in_plane), axes)
+
+
+def _accelerations(model: MassiveModel, state: np.ndarray, lengths: np.ndarray):
+    """(ẏ, F): the state's derivative and the forces on the cables' ends [N] (n, d) for held
+    unstretched lengths, by the compiled kernel in the plane and the readable face in space
+    (which has no compiled kernel yet)."""
+    if model.robot.pattern is not planar:
+        from .massive_reference import accelerations
+
+        return accelerations(model, state, lengths, CableInput.LENGTH)
+    from ..kernels.massive import make_rhs_work, massive_rhs
+    from ..kernels.protocol import new_failure
+
+    out = np.empty_like(state)
+    forces, lowest = np.empty((model.n, 2)), np.empty(model.n)
+    slack = np.empty(model.n, dtype=bool)
+    work = make_rhs_work(model.n, model.m, model.basis.quadrature)
+    failure = new_failure()
+    massive_rhs(state, lengths, int(CableInput.LENGTH), model.params, out, forces, lowest, slack,
+                work, failure)  # fmt: skip
+    return out, forces
 
 
 _memo: OrderedDict[bytes, Equilibrium] = OrderedDict()

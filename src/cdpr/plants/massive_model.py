@@ -1,7 +1,9 @@
 """Parameters and state layout of the massive-cable plant (shared by kernel and reference).
 
-State y = (p_y, p_z, θ, ṗ_y, ṗ_z, θ̇, q, q̇) with q the modal coordinates q_{i,k} of every
-cable, stored as (n, m, 2) arrays flattened in C order.
+State y = (pose, rate, q, q̇) with the pose and rate of the robot's motion pattern (planar:
+(p_y, p_z, θ) and (ṗ_y, ṗ_z, θ̇); spatial: (p, quaternion) and (v, ω)) and q the modal
+coordinates q_{i,k} of every cable, vectors of the pattern's points, stored as (n, m, d)
+arrays (d = 2 or 3) flattened in C order.
 """
 
 from __future__ import annotations
@@ -54,14 +56,23 @@ class MassiveModel:
         return self.basis.modes
 
     @property
+    def dimension(self) -> int:
+        """Coordinates of a point, and of a cable's modal vector q_{i,k} (2 or 3)."""
+        return self.robot.pattern.DIMENSION
+
+    @property
     def state_size(self) -> int:
-        return 6 + 4 * self.n * self.m
+        pattern = self.robot.pattern
+        return pattern.POSE_SIZE + pattern.DOF + 2 * self.dimension * self.n * self.m
 
     def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Views (pose, pose rate, q, q̇) of a state; q and q̇ have shape (n, m, 2)."""
-        k = 2 * self.n * self.m
-        shape = (self.n, self.m, 2)
-        return y[:3], y[3:6], y[6 : 6 + k].reshape(shape), y[6 + k :].reshape(shape)
+        """Views (pose, pose rate, q, q̇) of a state; q and q̇ have shape (n, m, d). A state's
+        derivative splits alike, its first part the pose's derivative."""
+        pattern = self.robot.pattern
+        p, e = pattern.POSE_SIZE, pattern.POSE_SIZE + pattern.DOF
+        k = self.dimension * self.n * self.m
+        shape = (self.n, self.m, self.dimension)
+        return y[:p], y[p:e], y[e : e + k].reshape(shape), y[e + k :].reshape(shape)
 
     def join(self, pose, rate, q, qdot) -> np.ndarray:
         return np.concatenate([pose, rate, np.ravel(q), np.ravel(qdot)]).astype(float)

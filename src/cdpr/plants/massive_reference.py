@@ -1,13 +1,18 @@
 """Readable NumPy right-hand side of the massive-cable plant: the reference for the kernel.
 
-Per cable i, with p'(σ) = q₀ + Σ_k kπ cos(kπσ) q_k, ν = |p'|/L, N = EA (ν − 1), n = N p'/|p'|:
+Written once for every motion pattern (planar: points (y, z), spatial: (x, y, z)); e_z is the
+last axis, up. Per cable i, with p'(σ) = q₀ + Σ_k kπ cos(kπσ) q_k, ν = |p'|/L,
+N = EA (ν − 1), n = N p'/|p'|:
   modal:  q̈_k = 2 (A_k − b_k q̈₀),
           A_k = −(kπ/(ρA L)) ∫ n cos(kπσ) dσ − g g_k e_z − (c/ρA)(b_k q̇₀ + q̇_k/2)
-  EE:     M p̈ = −Σ F_i − M g e_z,  J θ̈ = −Σ r_i × F_i
+  EE:     M(pose) a + b(pose, rate) = w_g − Σ_i (F_i; r_i × F_i)   (Newton–Euler about P)
   paper:       F_i = n_i(1)
   consistent:  F_i = μ_i q̈₀ + G_i,  μ_i = ρA L (1/3 − 2 Σ b_k²),
                G_i = ∫ n dσ + 2 ρA L Σ b_k A_k + ρA L g e_z / 2 + c L (q̇₀/3 + Σ b_k q̇_k)
-with q̈₀ = p̈ + θ̈ E r_i − θ̇² r_i. See docs/model.md for the derivation.
+with q̈₀ the acceleration of the attachment point, a + α × r_i + ω × (ω × r_i) (planar:
+p̈ + θ̈ E r_i − θ̇² r_i). The end masses μ_i ride on the EE as point masses at its
+attachment points: they add Σ μ_i J_iᵀ J_i to M (J_i the point's velocity Jacobian) and
+their velocity terms to b. See docs/model.md for the derivation.
 """
 
 from __future__ import annotations
@@ -16,7 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.planar import cross, perp
 from .massive_model import CableInput, MassiveModel
 
 
@@ -26,9 +30,9 @@ class CableForces:
 
     lengths: np.ndarray  # L_i [m]
     tension: np.ndarray  # N at the quadrature points [N], (n, Q)
-    integral: np.ndarray  # ∫ n dσ [N], (n, 2)
-    modal: np.ndarray  # ∫ n cos(kπσ) dσ [N], (n, m, 2)
-    end: np.ndarray  # n(1) of the truncated series [N], (n, 2)
+    integral: np.ndarray  # ∫ n dσ [N], (n, d)
+    modal: np.ndarray  # ∫ n cos(kπσ) dσ [N], (n, m, d)
+    end: np.ndarray  # n(1) of the truncated series [N], (n, d)
 
 
 def cable_forces(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput):
@@ -38,7 +42,7 @@ def cable_forces(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableI
     lengths = model.lengths(pose, u, kind)
     excess = model.excess(pose, u, kind)
     q0 = model.chords(pose)
-    # p'(σ_q) − q₀ for every cable: (n, Q, 2)
+    # p'(σ_q) − q₀ for every cable: (n, Q, d)
     bend = np.einsum("k,kq,nkc->nqc", b.k_pi, b.cos_table, q)
     tension, n_vec = axial_force(model, q0, bend, lengths, excess)
     integral = np.einsum("q,nqc->nc", b.weights, n_vec)
@@ -49,7 +53,7 @@ def cable_forces(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableI
 
 
 def axial_force(model: MassiveModel, q0, bend, lengths, excess):
-    """Tension N [N] and force vector n [N] where p' = q₀ + bend, bend (n, Q, 2).
+    """Tension N [N] and force vector n [N] where p' = q₀ + bend, bend (n, Q, d).
 
     The strain (|p'| − L)/L is formed as [(|p'| − |q₀|) + (|q₀| − L)] / L, with
     |p'| − |q₀| = (2 q₀·d + |d|²)/(|p'| + |q₀|), to avoid cancelling two nearly equal lengths.
@@ -69,22 +73,43 @@ def rhs_reference(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: Cable
     return accelerations(model, y, u, kind)[0]
 
 
+def up(model: MassiveModel) -> np.ndarray:
+    """e_z (d,): the unit vector up, the last axis of the robot's points."""
+    e_z = np.zeros(model.dimension)
+    e_z[-1] = 1.0
+    return e_z
+
+
+def points_mass_matrix(pattern, r: np.ndarray, masses: np.ndarray) -> np.ndarray:
+    """Σ μ_i J_iᵀ J_i (DOF, DOF): the mass matrix of point masses μ_i [kg] carried at r_i
+    (n, d) [m] from the pose's point, J_i the Jacobian of the point's velocity."""
+    jacobians = np.stack([pattern.point_velocities(r, e) for e in np.eye(pattern.DOF)], axis=-1)
+    return np.einsum("n,nda,ndb->ab", masses, jacobians, jacobians)
+
+
+def modal_forces(model: MassiveModel, forces: CableForces, q0dot, qdot) -> np.ndarray:
+    """A_k (n, m, d) [m/s²]: the modal accelerations q̈_k = 2 A_k of cables whose EE ends do
+    not accelerate, for their forces, end velocities q̇₀ (n, d) and modal rates (n, m, d)."""
+    b, cab = model.basis, model.cable
+    return (
+        -(b.k_pi[None, :, None] / (cab.rhoA * forces.lengths[:, None, None])) * forces.modal
+        - model.gravity * b.g[None, :, None] * up(model)
+        - (cab.damping / cab.rhoA) * (b.b[None, :, None] * q0dot[:, None, :] + qdot / 2)
+    )
+
+
 def accelerations(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput):
-    """(ẏ, F) with F (n, 2) the force on the cable end, so that the EE feels −F_i [N]."""
+    """(ẏ, F) with F (n, d) the force on the cable end, so that the EE feels −F_i [N]."""
     pose, rate, _, qdot = model.split(y)
     b, cab, g = model.basis, model.cable, model.gravity
     robot = model.robot
+    pattern, body = robot.pattern, robot.body
     forces = cable_forces(model, y, u, kind)
     L = forces.lengths
     r = robot.attachment_vectors(pose)
-    q0dot = rate[:2] + rate[2] * perp(r)
-    e_z = np.array([0.0, 1.0])
-
-    A = (
-        -(b.k_pi[None, :, None] / (cab.rhoA * L[:, None, None])) * forces.modal
-        - g * b.g[None, :, None] * e_z
-        - (cab.damping / cab.rhoA) * (b.b[None, :, None] * q0dot[:, None, :] + qdot / 2)
-    )
+    q0dot = pattern.point_velocities(r, rate)
+    e_z = up(model)
+    A = modal_forces(model, forces, q0dot, qdot)
     if model.consistent:
         mu = cab.rhoA * L * b.end_mass_fraction
         G = (
@@ -97,24 +122,20 @@ def accelerations(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: Cable
         mu = np.zeros(model.n)
         G = forces.end
 
-    # (M + Σμ) p̈ + (Σ μ E r) θ̈ = −M g e_z − Σ G + θ̇² Σ μ r
-    # (Σ μ E r)·p̈ + (J + Σ μ |r|²) θ̈ = −Σ r × G
-    er = perp(r)
-    matrix = np.zeros((3, 3))
-    matrix[:2, :2] = (robot.mass + mu.sum()) * np.eye(2)
-    matrix[:2, 2] = matrix[2, :2] = (mu[:, None] * er).sum(axis=0)
-    matrix[2, 2] = robot.inertia + (mu * (r**2).sum(axis=1)).sum()
-    rhs = np.concatenate(
-        [
-            -robot.mass * g * e_z - G.sum(axis=0) + rate[2] ** 2 * (mu[:, None] * r).sum(axis=0),
-            [-cross(r, G).sum()],
-        ]
+    # (M + Σ μ JᵀJ) a = w_g − b − Σ (G_i + μ_i c_i; r_i × (G_i + μ_i c_i)), with c_i the
+    # attachment points' acceleration at a = 0 (their velocity terms)
+    turning = pattern.point_accelerations(r, rate, np.zeros(pattern.DOF))
+    matrix = pattern.mass_matrix(body, pose) + points_mass_matrix(pattern, r, mu)
+    total = (
+        pattern.gravity_wrench(body, pose, g)
+        - pattern.bias_wrench(body, pose, rate)
+        - pattern.force_wrenches(r, G + mu[:, None] * turning).sum(axis=1)
     )
-    acc = np.linalg.solve(matrix, rhs)
-    q0ddot = acc[:2] + acc[2] * er - rate[2] ** 2 * r
+    acc = np.linalg.solve(matrix, total)
+    q0ddot = pattern.point_accelerations(r, rate, acc)
     qddot = 2 * (A - b.b[None, :, None] * q0ddot[:, None, :])
     F = mu[:, None] * q0ddot + G
-    return model.join(rate, acc, qdot, qddot), F
+    return model.join(pattern.pose_derivative(pose, rate), acc, qdot, qddot), F
 
 
 def energy(model: MassiveModel, y: np.ndarray, lengths: np.ndarray) -> dict[str, float]:
@@ -125,9 +146,10 @@ def energy(model: MassiveModel, y: np.ndarray, lengths: np.ndarray) -> dict[str,
     """
     pose, rate, q, qdot = model.split(y)
     b, cab, robot, g = model.basis, model.cable, model.robot, model.gravity
+    pattern, top = robot.pattern, model.dimension - 1
     r = robot.attachment_vectors(pose)
     q0 = model.chords(pose)
-    q0dot = rate[:2] + rate[2] * perp(r)
+    q0dot = pattern.point_velocities(r, rate)
     rho_l = cab.rhoA * lengths
     cable_kinetic = (
         0.5
@@ -138,15 +160,16 @@ def energy(model: MassiveModel, y: np.ndarray, lengths: np.ndarray) -> dict[str,
             + (qdot**2).sum(axis=(1, 2)) / 2
         )
     )
-    kinetic = 0.5 * robot.mass * rate[:2] @ rate[:2] + 0.5 * robot.inertia * rate[2] ** 2
+    kinetic = 0.5 * rate @ pattern.mass_matrix(robot.body, pose) @ rate
     slope = q0[:, None, :] + np.einsum("k,kq,nkc->nqc", b.k_pi, b.cos_table, q)
     strain = np.linalg.norm(slope, axis=-1) / lengths[:, None] - 1.0
     if model.tension_only:
         strain = np.maximum(strain, 0.0)
     elastic = 0.5 * cab.EA * lengths * (b.weights * strain**2).sum(axis=1)
-    base = robot.anchors[:, 1].min()
-    mean_height = robot.anchors[:, 1] + q0[:, 1] / 2 + q[:, :, 1] @ b.g
-    gravity = robot.mass * g * (pose[1] - base) + (rho_l * g * (mean_height - base)).sum()
+    base = robot.anchors[:, top].min()
+    mean_height = robot.anchors[:, top] + q0[:, top] / 2 + q[:, :, top] @ b.g
+    centre = pose[top] + (pattern.rotation(pose) @ robot.com)[top]  # the EE's centre of mass
+    gravity = robot.mass * g * (centre - base) + (rho_l * g * (mean_height - base)).sum()
     return {
         "kinetic": float(kinetic + cable_kinetic.sum()),
         "elastic": float(elastic.sum()),
@@ -154,24 +177,38 @@ def energy(model: MassiveModel, y: np.ndarray, lengths: np.ndarray) -> dict[str,
     }
 
 
+def chord_axes(chords: np.ndarray) -> np.ndarray:
+    """(n, d, d): for each chord c (n, d) the unit t̂ = c/|c| and normals completing it to an
+    orthonormal frame (rows). In the plane the normal is E t̂; in space any two do (both
+    transverse directions oscillate alike): e_i × t̂ normalised and t̂ × that, e_i the axis
+    least aligned with t̂."""
+    along = chords / np.linalg.norm(chords, axis=1)[:, None]
+    if along.shape[1] == 2:
+        return np.stack([along, np.stack([-along[:, 1], along[:, 0]], axis=1)], axis=1)
+    helper = np.eye(3)[np.argmin(np.abs(along), axis=1)]
+    first = np.cross(helper, along)
+    first /= np.linalg.norm(first, axis=1)[:, None]
+    return np.stack([along, first, np.cross(along, first)], axis=1)
+
+
 def modal_oscillators(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput):
     """The stiff linear part Λ of the plant, frozen at state y.
 
-    Returns (axes, omega): axes (n, 2, 2) holds for each cable the chord direction t̂ and its
-    normal n̂; omega (n, m, 2) the frequencies [rad/s] of the modes along them: axial
+    Returns (axes, omega): axes (n, d, d) holds for each cable the chord direction t̂ and its
+    normals (``chord_axes``); omega (n, m, d) the frequencies [rad/s] of the modes along
+    them: axial
     kπ √(EA/ρA) / L and transverse kπ √(N / (ρA L l)), with L the unstretched length, l the
     chord and N = EA (l − L)/L the tension of the straight cable (0 when slack)."""
-    pose = y[:3]
+    pose = model.split(y)[0]
     chords = model.chords(pose)
     chord = np.linalg.norm(chords, axis=1)
-    along = chords / chord[:, None]
-    axes = np.stack([along, np.stack([-along[:, 1], along[:, 0]], axis=1)], axis=1)
+    axes = chord_axes(chords)
     lengths = model.lengths(pose, u, kind)
     tension = np.maximum(model.cable.EA * model.excess(pose, u, kind) / lengths, 0.0)
     k_pi = model.basis.k_pi[None, :]
     axial = k_pi * np.sqrt(model.cable.EA / model.cable.rhoA) / lengths[:, None]
     transverse = k_pi * np.sqrt(tension / (model.cable.rhoA * lengths * chord))[:, None]
-    return axes, np.stack([axial, transverse], axis=-1)
+    return axes, np.stack([axial] + [transverse] * (model.dimension - 1), axis=-1)
 
 
 def _components(model: MassiveModel, axes, y):
@@ -180,7 +217,8 @@ def _components(model: MassiveModel, axes, y):
 
 
 def modal_linear(model: MassiveModel, axes, omega, y: np.ndarray) -> np.ndarray:
-    """Λ y: q̇ for the modal positions, −ω² (component) along each axis for the velocities."""
+    """Λ y: q̇ for the modal positions, −ω² (component) along each axis for the velocities
+    (zero for the EE's pose and rate)."""
     out = np.zeros_like(y)
     _, _, dq, dqdot = model.split(out)
     q, qdot, position, _ = _components(model, axes, y)
@@ -228,8 +266,11 @@ def etd_coefficients(omega: np.ndarray, h: float):
 
 def etd_step(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput, h: float):
     """One ETDRK4 step of h [s]: the modal oscillators frozen at y exactly, the rest (the
-    end-effector, coupling, sag, nonlinearity, damping, gravity) to fourth order."""
+    end-effector, coupling, sag, nonlinearity, damping, gravity) to fourth order; a spatial
+    pose's quaternion is normalised after the step."""
     axes, omega = modal_oscillators(model, y, u, kind)
+    pattern = model.robot.pattern
+    rigid = pattern.POSE_SIZE + pattern.DOF
     e, e2, q, f1, f2, f3 = etd_coefficients(omega, h)
 
     def remainder(state):
@@ -246,7 +287,7 @@ def etd_step(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput
         new_rate = alpha * rate - beta * omega**2 * position
         q_ += np.einsum("nkd,ndc->nkc", new_position - position, axes)
         qdot_ += np.einsum("nkd,ndc->nkc", new_rate - rate, axes)
-        out[:6] = limit * vector[:6]
+        out[:rigid] = limit * vector[:rigid]
         return out
 
     n_n = remainder(y)
@@ -256,7 +297,9 @@ def etd_step(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput
     n_b = remainder(b)
     c = op(e2, 1.0, a) + op(q, h / 2, 2 * n_b - n_n)
     n_c = remainder(c)
-    return op(e, 1.0, y) + op(f1, h / 6, n_n) + 2 * op(f2, h / 6, n_a + n_b) + op(f3, h / 6, n_c)
+    out = op(e, 1.0, y) + op(f1, h / 6, n_n) + 2 * op(f2, h / 6, n_a + n_b) + op(f3, h / 6, n_c)
+    out[: pattern.POSE_SIZE] = pattern.normalised(out[: pattern.POSE_SIZE])
+    return out
 
 
 def end_force_parts(model: MassiveModel, y: np.ndarray):
@@ -268,12 +311,12 @@ def end_force_parts(model: MassiveModel, y: np.ndarray):
         Q_i = −EA [∫ t̂ dσ − 2 Σ_k b_k kπ ∫ t̂ cos(kπσ) dσ]
         R_i = ρA g e_z (1/2 − 2 Σ_k b_k g_k) + c (q̇₀/3 + Σ b_k q̇_k) − 2c (Σ b_k² q̇₀ + Σ b_k q̇_k/2)
 
-    and F_i = μ_i q̈₀ + G_i with μ_i = ρA L (1/3 − 2 Σ b_k²). Returns (P, Q, R), each (n, 2)."""
+    and F_i = μ_i q̈₀ + G_i with μ_i = ρA L (1/3 − 2 Σ b_k²). Returns (P, Q, R), each (n, d)."""
     pose, rate, q, qdot = model.split(y)
     b, cab, g = model.basis, model.cable, model.gravity
     q0 = model.chords(pose)
     r = model.robot.attachment_vectors(pose)
-    q0dot = rate[:2] + rate[2] * perp(r)
+    q0dot = model.robot.pattern.point_velocities(r, rate)
     slope = q0[:, None, :] + np.einsum("k,kq,nkc->nqc", b.k_pi, b.cos_table, q)
     unit = slope / np.linalg.norm(slope, axis=-1)[..., None]
     weighted_cos = b.weights[None, :] * b.cos_table
@@ -288,7 +331,7 @@ def end_force_parts(model: MassiveModel, y: np.ndarray):
     Q = -cab.EA * project(unit)
     weight = cab.rhoA * g * (0.5 - 2 * np.sum(b.b * b.g))
     R = np.zeros_like(q0)
-    R[:, 1] = weight
+    R[:, -1] = weight
     modal_rate = np.einsum("k,nkc->nc", b.b, qdot)
     R += cab.damping * (q0dot / 3 + modal_rate) - 2 * cab.damping * (
         np.sum(b.b**2) * q0dot + modal_rate / 2

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..plants.equilibrium import EquilibriumError, cable_response
+from ..plants.equilibrium import EquilibriumError, cable_response, in_space
 from ..plants.massive_model import MassiveModel
 from .feasibility import tension_margin
 
@@ -95,8 +95,8 @@ def sagging_margin(
         if cables is None:
             return _no_statics(model)
         warm = [(c.modes, c.length) for c in cables]
-        force = _in_space(axes, [c.end_force for c in cables])
-        slope = _in_space(axes, [c.d_end_force for c in cables])
+        force = in_space(axes, [c.end_force for c in cables])
+        slope = in_space(axes, [c.d_end_force for c in cables])
         anchor = np.array([c.anchor_tension for c in cables])
         kappa = np.array([c.d_anchor_tension for c in cables])
         generators = -pattern.force_wrenches(r, slope)  # the EE feels −F
@@ -125,7 +125,7 @@ def sagging_margin(
     cables = _respond(model, chords, np.maximum(tau, floor), warm)
     if cables is None:
         return _no_statics(model)
-    force = _in_space(axes, [c.end_force for c in cables])
+    force = in_space(axes, [c.end_force for c in cables])
     supplied = -pattern.force_wrenches(r, force).sum(axis=1)
     tensions = np.linalg.norm(force, axis=1)
     anchor = np.array([c.anchor_tension for c in cables])
@@ -143,11 +143,6 @@ def sagging_margin(
         residual,
         bool(converged),
     )
-
-
-def _in_space(axes: np.ndarray, in_plane) -> np.ndarray:
-    """Vectors (n, 2) given in the cables' vertical planes, in the fixed frame (n, d)."""
-    return np.einsum("ni,nid->nd", np.asarray(in_plane), axes)
 
 
 def _respond(model, chords, tau, warm):
