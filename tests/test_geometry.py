@@ -323,3 +323,29 @@ def test_the_inertial_wrench_of_many_rows_is_each_rows_own(name):
     for k in range(20):
         one = geometry.inertial_wrench(body, poses[k], rates[k], accelerations[k], 9.81)
         np.testing.assert_allclose(many[k], one, rtol=0, atol=1e-12 * np.abs(one).max())
+
+
+@pytest.mark.parametrize("name", PATTERNS)
+def test_the_points_velocities_and_accelerations_are_the_derivatives_of_their_positions(name):
+    """Moving the pose by (v t + a t²/2, ω t + α t²/2) (``displaced``: the rotation vector in
+    the fixed frame), the EE's points at r move with the pattern's ``point_velocities`` and
+    ``point_accelerations`` at t = 0: central differences of their positions, 1e-7."""
+    geometry = pattern(name)
+    rng = np.random.default_rng(5)
+    _, attachments = random_robot(geometry)
+    for _ in range(5):
+        pose = random_pose(geometry)
+        rate, acceleration = rng.normal(size=geometry.DOF), rng.normal(size=geometry.DOF)
+        r = geometry.attachment_vectors(pose, attachments)
+
+        def points(t, pose=pose, rate=rate, acceleration=acceleration):
+            moved = geometry.displaced(pose, rate * t + acceleration * t**2 / 2)
+            return moved[: geometry.DIMENSION] + geometry.attachment_vectors(moved, attachments)
+
+        h = 1e-4
+        velocity = (points(h) - points(-h)) / (2 * h)
+        accel = (points(h) - 2 * points(0.0) + points(-h)) / h**2
+        np.testing.assert_allclose(geometry.point_velocities(r, rate), velocity, atol=1e-7)
+        np.testing.assert_allclose(
+            geometry.point_accelerations(r, rate, acceleration), accel, atol=1e-6
+        )

@@ -15,6 +15,7 @@ from references import irvine_symmetric_roots
 from scipy.spatial.transform import Rotation
 
 import cdpr
+from cdpr import integrate
 from cdpr.cable import CableProperties, catenary
 from cdpr.kernels.massive import make_rhs_work, massive_rhs
 from cdpr.kernels.protocol import new_failure
@@ -26,7 +27,7 @@ from cdpr.plants.massive_reference import (
     cable_forces,
     energy,
     etd_step,
-    modal_forces,
+    modal_accelerations,
     rhs_reference,
 )
 from cdpr.robot import Robot
@@ -171,7 +172,9 @@ def test_a_cable_swings_out_of_its_plane_as_a_taut_string_and_in_it_as_irvines()
         q_now[0] = flat.reshape(m, 3)
         y = model.join(pose, np.zeros(6), q_now, np.zeros_like(q_now))
         forces = cable_forces(model, y, lengths, CableInput.LENGTH)
-        return 2 * modal_forces(model, forces, np.zeros((model.n, 3)), np.zeros_like(q_now))[0]
+        return (
+            2 * modal_accelerations(model, forces, np.zeros((model.n, 3)), np.zeros_like(q_now))[0]
+        )
 
     x0 = q[0].ravel()
     assert np.abs(modal(x0)).max() < 1e-9  # at rest
@@ -249,20 +252,16 @@ def test_the_spatial_equilibrium_hangs_every_cable_as_irvines_catenary(position,
     )
 
 
-def rk4(f, y, h):
-    k1 = f(y)
-    k2 = f(y + h / 2 * k1)
-    k3 = f(y + h / 2 * k2)
-    k4 = f(y + h * k3)
-    return y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+def rk4(f, y, h, steps=1):
+    return integrate.rk4(lambda _, state: f(state), y, 0.0, h, steps)
 
 
 def test_energy_is_conserved_in_space_without_damping():
     """CoGiRo with cables ten times heavier (4 modes, bilateral, no damping), lengths held,
     released from its equilibrium with the EE pushed (0.36 m/s, 2.1 rad/s about a tilted
     axis): 0.02 s of fine RK4 (h = 40 µs) keeps kinetic + elastic + gravitational energy to
-    1e-10 of the kinetic energy given (measured 9e-14). Leaving out the end masses'
-    centripetal terms breaks it by 4e-5."""
+    1e-12 of the kinetic energy given (measured 9e-14). Leaving out the end masses'
+    centripetal terms breaks it by 4.5e-5, the body's velocity terms by 1.1e-3."""
     robot = COGIRO.make_robot()
     heavy = COGIRO.cables.model_copy(update={"rhoA": 10 * COGIRO.cables.rhoA})
     model = model_of(robot, heavy, modes=4, tension_only=False)
@@ -282,14 +281,15 @@ def test_energy_is_conserved_in_space_without_damping():
     for _ in range(500):
         y = rk4(f, y, 4e-5)
         drift = max(drift, abs(total(y) - start))
-    assert drift < 1e-10 * given, drift / given
+    assert drift < 1e-12 * given, drift / given
 
 
 def test_the_etd_step_in_space_converges_to_fine_rk4():
     """One ETDRK4 step of 1 ms (the modal oscillators exact) against 100 RK4 steps, CoGiRo
     with 8 modes leaving its equilibrium with the EE pushed: they agree to 1e-3 of the
-    state's change over the step, and halving the step cuts the gap by about 2⁴ (at least
-    10×; a step's own error falls as h⁵)."""
+    state's change over the step (measured 4.7e-4), halving the step cuts the gap at least
+    10× (measured 12×: fourth order), and the quaternion leaves the step of unit length
+    (from one 1 % too long)."""
     robot = COGIRO.make_robot()
     model = model_of(robot, COGIRO.cables, modes=8)
     pose = pose_of([0.5, -0.3, 2.0], [2.0, -1.0, 5.0])
@@ -300,10 +300,34 @@ def test_the_etd_step_in_space_converges_to_fine_rk4():
     f = lambda state: rhs_reference(model, state, lengths, CableInput.LENGTH)  # noqa: E731
     gaps = []
     for h in (1e-3, 5e-4):
-        fine = y.copy()
-        for _ in range(100):
-            fine = rk4(f, fine, h / 100)
+        fine = rk4(f, y, h / 100, 100)
         gaps.append(np.abs(etd_step(model, y, lengths, CableInput.LENGTH, h) - fine).max())
         if h == 1e-3:
             assert gaps[0] < 1e-3 * np.abs(fine - y).max()
     assert gaps[0] > 10 * gaps[1], gaps
+    long = y.copy()
+    long[3:7] *= 1.01
+    stepped = etd_step(model, long, lengths, CableInput.LENGTH, 1e-3)
+    assert abs(np.linalg.norm(stepped[3:7]) - 1) < 1e-15
+
+
+def test_a_slack_cables_modes_move_through_the_etd_step_as_through_fine_rk4():
+    """CoGiRo's first cable 1 % too long (its transverse frequency zero) with its modes
+    moving (0.05 m/s): over an ETDRK4 step of 0.1 ms its modes move as over 100 RK4 steps,
+    to 1e-3 of their motion (measured 1e-4; before Im f/ω took its limit at ω = 0 they stood
+    still across the chord, 22 % short)."""
+    robot = COGIRO.make_robot()
+    model = model_of(robot, COGIRO.cables, modes=4)
+    pose = pose_of([0.5, -0.3, 2.0], [2.0, -1.0, 5.0])
+    eq = static_equilibrium(model, pose, COGIRO.cables.f_min, COGIRO.cables.f_max)
+    y = eq.state.copy()
+    lengths = eq.unstretched_lengths.copy()
+    lengths[0] *= 1.01
+    model.split(y)[3][0] = 0.05
+    f = lambda state: rhs_reference(model, state, lengths, CableInput.LENGTH)  # noqa: E731
+    fine = rk4(f, y, 1e-6, 100)
+    stepped = etd_step(model, y, lengths, CableInput.LENGTH, 1e-4)
+    start = model.split(y)[2][0]
+    motion = np.abs(model.split(fine)[2][0] - start).max()
+    gap = np.abs(model.split(stepped)[2][0] - model.split(fine)[2][0]).max()
+    assert gap < 1e-3 * motion, gap / motion

@@ -71,7 +71,7 @@ def point_velocities(r: np.ndarray, rate: np.ndarray) -> np.ndarray:
     return rate[:2] + rate[2] * perp(r)
 
 
-def point_accelerations(r: np.ndarray, rate: np.ndarray, acceleration: np.ndarray):
+def point_accelerations(r: np.ndarray, rate: np.ndarray, acceleration: np.ndarray) -> np.ndarray:
     """a + θ̈ E r_i − θ̇² r_i (n, 2) [m/s²]: the accelerations of the EE's points at r (n, 2)
     [m] for the rate and its derivative ``acceleration``."""
     return acceleration[:2] + acceleration[2] * perp(r) - rate[2] ** 2 * r

@@ -96,7 +96,7 @@ def point_velocities(r: np.ndarray, rate: np.ndarray) -> np.ndarray:
     return rate[:3] + np.cross(rate[3:6], r)
 
 
-def point_accelerations(r: np.ndarray, rate: np.ndarray, acceleration: np.ndarray):
+def point_accelerations(r: np.ndarray, rate: np.ndarray, acceleration: np.ndarray) -> np.ndarray:
     """a + α × r_i + ω × (ω × r_i) (n, 3) [m/s²]: the accelerations of the EE's points at
     r (n, 3) [m] from P for the rate (v, ω) and its derivative ``acceleration`` (a, α)."""
     omega = rate[3:6]

@@ -2,7 +2,8 @@
 
 Per cable, the modal statics A_k(q) = 0 and the end-tension condition |F| = τ are solved
 together for the modes q and the unstretched length L by Newton's method with the analytic
-derivatives of the compiled statics kernel, from a taut-string start. The n − 3 free tensions
+derivatives of the compiled statics kernel, from a taut-string start, in the vertical plane
+through the cable's chord (in space; in the plane, the plane itself). The n − DOF free tensions
 are chosen as close as possible to the force distribution of the static wrench:
 τ = τ* + W_eff⁺ (w − W_eff τ*), with W_eff built from the actual end-force directions,
 iterated until the directions stop changing. (Irvine's catenary is not used here: it is the
@@ -46,9 +47,10 @@ class CableStatics:
 class Equilibrium:
     """A static equilibrium of the massive plant at ``pose``.
 
-    unstretched_lengths [m] (n,); end_forces [N] (n, 2): force of each cable on the EE;
-    tensions [N] (n,): their magnitudes; modes [m] (n, m, 2); shapes [m] (n, points, 2) in the
-    fixed frame; residual [SI]: largest acceleration of the state (m/s², rad/s²).
+    unstretched_lengths [m] (n,); end_forces [N] (n, d): force of each cable on the EE;
+    tensions [N] (n,): their magnitudes; modes [m] (n, m, d); shapes [m] (n, points, d) in the
+    fixed frame (d the pattern's point coordinates); residual [SI]: largest acceleration of
+    the state (m/s², rad/s²).
     """
 
     pose: np.ndarray

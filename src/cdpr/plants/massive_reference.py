@@ -81,13 +81,14 @@ def up(model: MassiveModel) -> np.ndarray:
 
 
 def points_mass_matrix(pattern, r: np.ndarray, masses: np.ndarray) -> np.ndarray:
-    """Σ μ_i J_iᵀ J_i (DOF, DOF): the mass matrix of point masses μ_i [kg] carried at r_i
-    (n, d) [m] from the pose's point, J_i the Jacobian of the point's velocity."""
+    """Σ μ_i J_iᵀ J_i (DOF, DOF) [kg, kg·m, kg·m²]: the mass matrix of point masses μ_i [kg]
+    carried at r_i (n, d) [m] from the pose's point, J_i the Jacobian of the point's
+    velocity."""
     jacobians = np.stack([pattern.point_velocities(r, e) for e in np.eye(pattern.DOF)], axis=-1)
     return np.einsum("n,nda,ndb->ab", masses, jacobians, jacobians)
 
 
-def modal_forces(model: MassiveModel, forces: CableForces, q0dot, qdot) -> np.ndarray:
+def modal_accelerations(model: MassiveModel, forces: CableForces, q0dot, qdot) -> np.ndarray:
     """A_k (n, m, d) [m/s²]: the modal accelerations q̈_k = 2 A_k of cables whose EE ends do
     not accelerate, for their forces, end velocities q̇₀ (n, d) and modal rates (n, m, d)."""
     b, cab = model.basis, model.cable
@@ -109,7 +110,7 @@ def accelerations(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: Cable
     r = robot.attachment_vectors(pose)
     q0dot = pattern.point_velocities(r, rate)
     e_z = up(model)
-    A = modal_forces(model, forces, q0dot, qdot)
+    A = modal_accelerations(model, forces, q0dot, qdot)
     if model.consistent:
         mu = cab.rhoA * L * b.end_mass_fraction
         G = (
@@ -178,7 +179,7 @@ def energy(model: MassiveModel, y: np.ndarray, lengths: np.ndarray) -> dict[str,
 
 
 def chord_axes(chords: np.ndarray) -> np.ndarray:
-    """(n, d, d): for each chord c (n, d) the unit t̂ = c/|c| and normals completing it to an
+    """(n, d, d) [-]: for each chord c (n, d) the unit t̂ = c/|c| and normals completing it to an
     orthonormal frame (rows). In the plane the normal is E t̂; in space any two do (both
     transverse directions oscillate alike): e_i × t̂ normalised and t̂ × that, e_i the axis
     least aligned with t̂."""
@@ -271,18 +272,25 @@ def etd_step(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput
     axes, omega = modal_oscillators(model, y, u, kind)
     pattern = model.robot.pattern
     rigid = pattern.POSE_SIZE + pattern.DOF
-    e, e2, q, f1, f2, f3 = etd_coefficients(omega, h)
+    coefficients = etd_coefficients(omega, h)
+    # Im f/ω at ω = 0 (a slack cable's transverse modes) is its limit, f'(0) h: taken at
+    # z = 1e-6 i, where the series branch gives it to 1e-12
+    tiny = 1e-6 / h
+    slopes = [c.imag / tiny for c in etd_coefficients(np.full_like(omega, tiny), h)]
+    e, e2, q, f1, f2, f3 = (
+        (c.real, np.where(omega > 0, c.imag / np.where(omega > 0, omega, 1.0), slope))
+        for c, slope in zip(coefficients, slopes, strict=True)
+    )
 
     def remainder(state):
         return rhs_reference(model, state, u, kind) - modal_linear(model, axes, omega, state)
 
     def op(coef, limit, vector):
-        """f(A) on the modal pairs (f(A) = Re f I + Im f/ω A); the EE, where Λ = 0, gets the
-        limit of f at z = 0."""
+        """f(A) on the modal pairs (f(A) = Re f I + Im f/ω A; coef = (Re f, Im f/ω)); the EE,
+        where Λ = 0, gets the limit of f at z = 0."""
         out = np.array(vector, dtype=float)
         q_, qdot_, position, rate = _components(model, axes, out)
-        alpha = coef.real
-        beta = np.where(omega > 0, coef.imag / np.where(omega > 0, omega, 1.0), 0.0)
+        alpha, beta = coef
         new_position = alpha * position + beta * rate
         new_rate = alpha * rate - beta * omega**2 * position
         q_ += np.einsum("nkd,ndc->nkc", new_position - position, axes)
