@@ -4,6 +4,9 @@ import numpy as np
 
 import cdpr
 from cdpr.cable import CableProperties
+from cdpr.kernels.massive import make_rhs_work, massive_rhs
+from cdpr.kernels.protocol import new_failure
+from cdpr.kernels.status import Status
 from cdpr.plants.galerkin import GalerkinBasis
 from cdpr.plants.massive_model import MassiveModel
 
@@ -37,3 +40,17 @@ def random_state(model, rng, spread=0.01):
             rng.normal(size=2 * n * m) * 0.1,
         ]
     )
+
+
+def planar_kernel(model, y, u, kind):
+    """The planar compiled right-hand side at y: (ẏ, end forces (n, 2) [N], (lowest, highest
+    tension) (n, 2) [N], slack (n,)); it must report no failure."""
+    n, m = model.n, model.m
+    out, forces = np.empty_like(y), np.empty((n, 2))
+    lowest, slack = np.empty(n), np.empty(n, dtype=bool)
+    work = make_rhs_work(n, m, model.basis.quadrature)
+    status = massive_rhs(
+        y, u, int(kind), model.params, out, forces, lowest, slack, work, new_failure()
+    )
+    assert status == Status.OK
+    return out, forces, np.column_stack([lowest, work.ends[:, 5]]), slack

@@ -20,3 +20,10 @@ def spatial_robot() -> Robot:
         BOX, ATTACHMENTS, 10.0, axes @ np.diag([1.0, 1.2, 1.5]) @ axes.T,
         com=np.array([0.01, -0.02, 0.03]),
     )  # fmt: skip
+
+
+def pose_of(position, rpy_deg) -> np.ndarray:
+    """The spatial pose at ``position`` [m] turned by roll-pitch-yaw ``rpy_deg`` [deg]
+    (extrinsic x, y, z), by scipy's rotations."""
+    quaternion = Rotation.from_euler("xyz", rpy_deg, degrees=True).as_quat()
+    return np.concatenate([position, quaternion])

@@ -2,28 +2,15 @@
 
 import numpy as np
 import pytest
-from massive_helpers import model_for, random_state
+from massive_helpers import model_for, planar_kernel, random_state
 
 from cdpr.integrate import rk4
-from cdpr.kernels.massive import make_rhs_work, massive_rhs
 from cdpr.kernels.massive_rk4 import make_step_work, massive_step
 from cdpr.kernels.protocol import new_failure, new_outputs
 from cdpr.kernels.status import Status
 from cdpr.plants.equilibrium import cable_statics
 from cdpr.plants.massive_model import CableInput
 from cdpr.plants.massive_reference import accelerations, rhs_reference
-
-
-def kernel(model, y, u, kind):
-    n, m = model.n, model.m
-    out, forces = np.empty_like(y), np.empty((n, 2))
-    lowest, slack = np.empty(n), np.empty(n, dtype=bool)
-    work = make_rhs_work(n, m, model.basis.quadrature)
-    status = massive_rhs(
-        y, u, int(kind), model.params, out, forces, lowest, slack, work, new_failure()
-    )
-    assert status == Status.OK
-    return out, forces, np.column_stack([lowest, work.ends[:, 5]]), slack
 
 
 @pytest.mark.parametrize("consistent", [True, False])
@@ -43,7 +30,7 @@ def test_kernel_agrees_with_reference(consistent, tension_only, kind):
             else model.lengths(y[:3], tensions, CableInput.TENSION_EXACT)
         )
         ref, ref_forces = accelerations(model, y, u, kind)
-        out, forces, lowest, slack = kernel(model, y, u, kind)
+        out, forces, lowest, slack = planar_kernel(model, y, u, kind)
         assert np.abs(out - ref).max() <= 1e-13 * np.abs(ref).max()
         assert np.abs(forces - ref_forces).max() <= 1e-14 * np.abs(ref_forces).max()
 
@@ -56,7 +43,7 @@ def test_kernel_reports_tension_range_and_slack(tension_only):
     rng = np.random.default_rng(5)
     y = random_state(model, rng, spread=0.05)
     u = rng.uniform(500, 4000, size=model.n)
-    _, _, tensions, slack = kernel(model, y, u, CableInput.TENSION_PAPER)
+    _, _, tensions, slack = planar_kernel(model, y, u, CableInput.TENSION_PAPER)
     tension = cable_forces(model, y, u, CableInput.TENSION_PAPER).tension  # clamped if tension-only
     np.testing.assert_allclose(tensions[:, 0], tension.min(axis=1), rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(tensions[:, 1], tension.max(axis=1), rtol=1e-12, atol=1e-9)

@@ -10,15 +10,14 @@ and the conservation of energy without damping.
 
 import numpy as np
 import pytest
-from massive_helpers import random_state
+from massive_helpers import planar_kernel, random_state
 from references import irvine_symmetric_roots
 from scipy.spatial.transform import Rotation
+from spatial_helpers import pose_of
 
 import cdpr
 from cdpr import integrate
 from cdpr.cable import CableProperties, catenary
-from cdpr.kernels.massive import make_rhs_work, massive_rhs
-from cdpr.kernels.protocol import new_failure
 from cdpr.plants.equilibrium import cable_for_tension, static_equilibrium
 from cdpr.plants.galerkin import GalerkinBasis
 from cdpr.plants.massive_model import CableInput, MassiveModel
@@ -41,11 +40,6 @@ def model_of(robot, cables, modes=8, damping=0.0, tension_only=True, consistent=
     return MassiveModel(robot, cable, GalerkinBasis.build(modes), G, tension_only, consistent)
 
 
-def pose_of(position, rpy_deg) -> np.ndarray:
-    quaternion = Rotation.from_euler("xyz", rpy_deg, degrees=True).as_quat()
-    return np.concatenate([position, quaternion])
-
-
 def embedded(robot: Robot) -> Robot:
     """The planar robot in the plane x = 0 of space, turning about x (its other moments
     chosen freely: nothing turns about y or z)."""
@@ -58,16 +52,6 @@ def embedded(robot: Robot) -> Robot:
         np.diag([J, 0.7 * J, 0.6 * J]),
         robot.suspended,
     )
-
-
-def planar_kernel_rhs(model, y, lengths):
-    out = np.empty_like(y)
-    forces, lowest = np.empty((model.n, 2)), np.empty(model.n)
-    slack = np.empty(model.n, dtype=bool)
-    work = make_rhs_work(model.n, model.m, model.basis.quadrature)
-    massive_rhs(y, lengths, int(CableInput.LENGTH), model.params, out, forces, lowest, slack,
-                work, new_failure())  # fmt: skip
-    return out, forces
 
 
 @pytest.mark.parametrize("consistent", [True, False])
@@ -84,7 +68,7 @@ def test_a_robot_in_a_vertical_plane_of_space_moves_as_the_planar_plant(consiste
         y = random_state(flat, rng)
         pose, rate, q, qdot = flat.split(y)
         lengths = 0.999 * np.linalg.norm(flat.chords(pose), axis=1)
-        expected, expected_forces = planar_kernel_rhs(flat, y, lengths)
+        expected, expected_forces, _, _ = planar_kernel(flat, y, lengths, CableInput.LENGTH)
         _, acc, _, qddot = flat.split(expected)
 
         turn = Rotation.from_rotvec([pose[2], 0.0, 0.0]).as_quat()

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from helpers import DOCS, e_notation, flat_text
 from scipy.spatial.transform import Rotation
+from spatial_helpers import pose_of
 
 import cdpr
 from cdpr.cable import catenary
@@ -23,11 +24,6 @@ POSES = (
 )
 """CoGiRo's EE (position [m], roll-pitch-yaw [deg]): level at the centre, off to a corner
 high up and low near another; turned, off the centre."""
-
-
-def pose_of(position, rpy_deg) -> np.ndarray:
-    quaternion = Rotation.from_euler("xyz", rpy_deg, degrees=True).as_quat()
-    return np.concatenate([position, quaternion])
 
 
 def weight_wrench(robot, pose, gravity) -> np.ndarray:

@@ -7,7 +7,8 @@ A pattern alone knows the number of degrees of freedom. Each module gives:
 - ``rotation(pose)``, ``attachment_vectors(pose, attachments)``,
   ``structure_matrix(pose, anchors, attachments)`` (DOF, n), ``force_wrenches(r, forces)``
   (DOF, n: the wrenches of forces at points of the EE), ``cable_planes(chords)`` (the
-  vertical plane each sagging cable hangs in), ``point_velocities(r, rate)`` and
+  vertical plane each sagging cable hangs in; ``in_space`` here turns vectors in those
+  planes back into the fixed frame), ``point_velocities(r, rate)`` and
   ``point_accelerations(r, rate, acceleration)`` (of the EE's points at r);
 - the rigid body: ``mass_matrix(body, pose)``, ``bias_wrench(body, pose, rate)``,
   ``gravity_wrench(body, pose, gravity)``, ``accelerations(body, pose, rate, wrench,
@@ -73,3 +74,9 @@ def pattern_by_dimension(size: int) -> ModuleType:
     raise ValueError(
         f"points with {size} coordinates: no motion pattern has them (allowed: {sizes})"
     )
+
+
+def in_space(axes: np.ndarray, in_plane) -> np.ndarray:
+    """Vectors (n, 2) given in the cables' vertical planes (their axes (n, 2, d), rows e_h and
+    e_z: a pattern's ``cable_planes``), in the fixed frame (n, d)."""
+    return np.einsum("ni,nid->nd", np.asarray(in_plane), axes)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ..distribution import improved_closed_form
-from ..geometry import planar
+from ..geometry import in_space, planar
 from .massive_model import CableInput, MassiveModel
 
 MEMO_SIZE = 32
@@ -359,12 +359,6 @@ def static_equilibrium(
         residual=float(np.abs(out[pattern.POSE_SIZE :]).max()),
         state=state,
     )
-
-
-def in_space(axes: np.ndarray, in_plane) -> np.ndarray:
-    """Vectors (n, 2) given in the cables' vertical planes (their axes (n, 2, d), rows e_h and
-    e_z: ``cable_planes``), in the fixed frame (n, d)."""
-    return np.einsum("ni,nid->nd", np.asarray(in_plane), axes)
 
 
 def _accelerations(model: MassiveModel, state: np.ndarray, lengths: np.ndarray):

@@ -276,7 +276,7 @@ def etd_step(model: MassiveModel, y: np.ndarray, u: np.ndarray, kind: CableInput
     # Im f/ω at ω = 0 (a slack cable's transverse modes) is its limit, f'(0) h: taken at
     # z = 1e-6 i, where the series branch gives it to 1e-12
     tiny = 1e-6 / h
-    slopes = [c.imag / tiny for c in etd_coefficients(np.full_like(omega, tiny), h)]
+    slopes = [c.imag / tiny for c in etd_coefficients(np.array(tiny), h)]
     e, e2, q, f1, f2, f3 = (
         (c.real, np.where(omega > 0, c.imag / np.where(omega > 0, omega, 1.0), slope))
         for c, slope in zip(coefficients, slopes, strict=True)

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..plants.equilibrium import EquilibriumError, cable_response, in_space
+from ..geometry import in_space
+from ..plants.equilibrium import EquilibriumError, cable_response
 from ..plants.massive_model import MassiveModel
 from .feasibility import tension_margin
 
