@@ -47,12 +47,33 @@ def below(value: float, bound: float) -> str:
     return f"< {bound:.0e}" if value < bound else f"{value:.1e}"
 
 
-def assert_documented_row(document: str, cells: list[str]) -> None:
+def assert_documented_row(document: str, cells: list[str], rtol: float = 0.0) -> None:
     """docs/``document`` holds this table row as computed now (a row of a table whose other
-    rows other tests compute)."""
+    rows other tests compute): word for word, or, with ``rtol`` > 0, its numbers within that
+    relative difference [-] (for digits that move with the compiled code's last bits, which
+    differ between processors) and the rest word for word."""
     row = markdown_row(cells)
     lines = (DOCS / document).read_text().splitlines()
+    if rtol > 0.0:
+        rows = [line.strip("|").split("|") for line in lines if line.startswith("|")]
+        if any(_cells_near([c.strip() for c in r], cells, rtol) for r in rows):
+            return
     assert row in lines, f"docs/{document} does not hold this row as computed now:\n{row}"
+
+
+def _cells_near(shown: list[str], computed: list[str], rtol: float) -> bool:
+    if len(shown) != len(computed):
+        return False
+    for a, b in zip(shown, computed, strict=True):
+        try:
+            x, y = float(a), float(b)
+        except ValueError:
+            if a != b:
+                return False
+        else:
+            if not math.isclose(x, y, rel_tol=rtol):
+                return False
+    return True
 
 
 def e_notation(value: float, decimals: int = 0) -> str:

@@ -345,14 +345,15 @@ def test_a_spline_out_of_the_frame_is_told_its_overshoot():
 def test_a_result_stored_before_the_polyline_reruns_the_path_it_ran():
     """tests/data/square-loop-spline-0.1.0.nc: 0.3 s of the tutorial's loop on the massless
     plant, written by cdpr before waypoints had an interpolation (its scenario has no such
-    key). Rerun from the file, the reference is the stored one to the last bit; the polyline
-    would have run another."""
+    key). Rerun from the file, the reference is the stored one to the last bit, and the pose
+    to round-off (1e-12 m: the compiled loop's last bits differ between processors, measured
+    4e-17 m); the polyline would have run another."""
     stored = cdpr.Result.load(Path(__file__).parent / "data" / "square-loop-spline-0.1.0.nc")
     assert "interpolation" not in stored.metadata["scenario"]
     scenario, plant, notes = stored.stored_run("old.nc")
     assert len(notes) == 1 and "always joined by a cubic spline" in notes[0]
     rerun = cdpr.simulate(scenario, plant)
     np.testing.assert_array_equal(rerun.reference, stored.reference)
-    np.testing.assert_array_equal(rerun.pose, stored.pose)
+    np.testing.assert_allclose(rerun.pose, stored.pose, rtol=0.0, atol=1e-12)
     polyline = cdpr.simulate(scenario.override({"trajectory.interpolation": None}), plant)
     assert np.abs(polyline.reference - stored.reference).max() > 1e-5

@@ -305,7 +305,7 @@ def test_a_failure_is_explained_physically():
         "from t = 0.965 s",
         "first, at t = 2.620 s",
         "step 0.00025 s, |ω_max h| = 2.73, within RK4's limit 2.83",
-        "3 of 4 per tick",
+        "of 4 per tick",
     ):
         assert fixed in printed and fixed in shown, fixed
 

@@ -507,6 +507,10 @@ SPECTRUM_DIFFERENCE = 1e-5
 """The bound on a spectrum peak's relative difference from its mode [-]: measured 1.2e-7 to
 6.1e-6, figures below the 20 s window's resolution (a few 1e-6 of a frequency) whose digits
 move with the last bits of the run."""
+DOCUMENTED_DIGITS = 3e-6
+"""The relative difference [-] up to which docs/workspace.md's peaks and modes (printed to 7
+digits) are the computed ones: their last digit moves with the processor the compiled code
+runs on (a mode moved by 1e-6 of itself between two processors)."""
 
 
 @pytest.mark.parametrize("case", ["paper-case1", "paper-case2"])
@@ -515,7 +519,7 @@ def test_the_coupled_modes_are_the_free_vibration_spectrum(case):
     ``SPECTRUM_DIFFERENCE``; docs/workspace.md's rows for the case are these."""
     for cells in free_vibration_spectrum(case):
         assert cells[4] == f"< {SPECTRUM_DIFFERENCE:.0e}"
-        assert_documented_row("workspace.md", cells)
+        assert_documented_row("workspace.md", cells, DOCUMENTED_DIGITS)
 
 
 def test_the_map_of_case_2_is_one_dataset_with_units():
