@@ -18,23 +18,18 @@ LIGHT = {"EA": 150360.0 * 100, "rhoA": 4.19e-2 / 100}
 
 
 def newton_calls(monkeypatch) -> list[tuple[str, int, float]]:
-    """Every Newton solve the equilibrium runs from now on, recorded as (what it solves, its
-    steps, the error it stopped at): one evaluation of the statics per step (a halved step
-    would count once more; none is halved in the paper's cases)."""
-    calls, newton = [], equilibrium._newton
+    """Every Newton solve of a cable at a given tension the equilibrium runs from now on (the
+    compiled ones), recorded as (what it solves, its steps, the error it stopped at): one
+    evaluation of the statics per step (a halved step would count once more; none is halved
+    in the paper's cases)."""
+    calls, solve = [], equilibrium._solve_for_tension
 
-    def counted(evaluate, x, stop, what, floor=0.0):
-        evaluations = [0]
-
-        def once(y):
-            evaluations[0] += 1
-            return evaluate(y)
-
-        solved = newton(once, x, stop, what, floor)
-        calls.append((what, evaluations[0] - 1, evaluate(solved)[2]))
+    def counted(kernel, q0, tension, x, params):
+        solved = solve(kernel, q0, tension, x, params)
+        calls.append((f"the cable at {tension:.6g} N", solved[1] - 1, solved[2]))
         return solved
 
-    monkeypatch.setattr(equilibrium, "_newton", counted)
+    monkeypatch.setattr(equilibrium, "_solve_for_tension", counted)
     return calls
 
 
@@ -196,3 +191,41 @@ def test_more_quadrature_points_do_not_change_the_closed_loop():
     # measured 7.1e-13 m and 6.9e-7 N (docs/model.md: "changes by 1e-12 m")
     assert abs(runs[0].max_tracking_error - runs[1].max_tracking_error) < 5e-12
     assert np.abs(runs[0].tensions_end - runs[1].tensions_end).max() < 5e-6
+
+
+FIELDS = ("length", "modes", "end_force", "d_end_force", "anchor_tension", "d_anchor_tension")
+"""The fields of a ``CableResponse``."""
+
+
+@pytest.mark.parametrize("modes", [4, 16])
+def test_the_compiled_cable_response_is_the_readable_one(modes):
+    """The compiled solve of a cable at a given tension (Newton's method and the derivatives
+    of the solved statics) against the readable one, on cables steep and flat, light and
+    heavy (10× ρA), from the taut string and warm: every field to 1e-12 relative (measured
+    ≤ 1.7e-13; the two solve their linear systems in different orders of operations)."""
+    robot = cdpr.load("paper-case1").make_robot()
+    for rhoA in (4.19e-2, 4.19e-1):
+        model = model_for(robot, modes=modes, consistent=True, rhoA=rhoA)
+        for chord, tension in (((3.0, -2.0), 500.0), ((-6.0, 1.0), 900.0), ((0.5, -4.0), 1500.0)):
+            q0 = np.array(chord)
+            readable = equilibrium.cable_response(model, q0, tension)
+            warm = (readable.modes * 1.01, readable.length * (1 + 1e-4))
+            for start in ((None, None), warm):
+                compiled = equilibrium.compiled_cable_response(model, q0, tension, *start)
+                for field in FIELDS:
+                    a = np.asarray(getattr(readable, field))
+                    b = np.asarray(getattr(compiled, field))
+                    assert np.abs(a - b).max() <= 1e-12 * np.abs(a).max(), (field, start)
+
+
+def test_a_compiled_cable_too_heavy_for_its_tension_is_the_readable_error():
+    """A cable far too heavy for its end tension (1 N on a 10 m span, ρA × 1000): the compiled
+    and readable solves end in the same EquilibriumError, naming the cable's tension."""
+    robot = cdpr.load("paper-case1").make_robot()
+    model = model_for(robot, modes=4, consistent=True, rhoA=41.9)
+    q0 = np.array([10.0, 0.0])
+    with pytest.raises(equilibrium.EquilibriumError) as readable:
+        equilibrium.cable_response(model, q0, 1.0)
+    with pytest.raises(equilibrium.EquilibriumError) as compiled:
+        equilibrium.compiled_cable_response(model, q0, 1.0)
+    assert str(compiled.value) == str(readable.value) and "the cable at 1 N" in str(readable.value)

@@ -9,6 +9,13 @@ and unstretched length L, with the cable at rest:
 and their derivatives with respect to q and L, using the tangent stiffness
 dn/dp' = (EA/L) t tᵀ + (N/|p'|)(I − t tᵀ) and dn/dL = −(EA |p'|/L²) t (zero where slack).
 Parameters: ``cdpr.kernels.massive.MassiveParams``.
+
+``cable_response`` solves a cable at rest for a given end tension by Newton's method on
+(q, L) and gives the derivatives of the solved statics with the tension (reference: the
+readable ``cdpr.plants.equilibrium.cable_response``, whose Newton's method with step halving
+it follows step for step). Its linear solves are Gaussian elimination with partial pivoting
+written here: numba's ``np.linalg.solve`` raises on a singular matrix, and kernels return a
+status instead.
 """
 
 import numpy as np
@@ -117,3 +124,166 @@ def cable_statics(q0, q, length, params, residual, jacobian, d_length, force, d_
             d_force[1, 2 * j + 1] = kpi_end[j] * kzz
         d_force[0, size] = dly
         d_force[1, size] = dlz
+
+
+SOLVED = 0
+"""``cable_response``: the statics converged (or stalled at round-off)."""
+SINGULAR = 1
+"""``cable_response``: the Newton matrix is singular (a slack cable)."""
+DIVERGED = 2
+"""``cable_response``: a Newton step is not finite."""
+UNCONVERGED = 3
+"""``cable_response``: no convergence in ``NEWTON_STEPS`` steps."""
+NEWTON_STEPS = 60
+"""Most Newton steps of one solve [-]."""
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def solve_linear(a, b, x, lu) -> bool:
+    """x = a⁻¹ b by Gaussian elimination with partial pivoting on the copy ``lu``; False
+    where a pivot is exactly zero (LAPACK's test for a singular matrix)."""
+    n = b.shape[0]
+    for i in range(n):
+        x[i] = b[i]
+        for j in range(n):
+            lu[i, j] = a[i, j]
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(lu[i, k]) > abs(lu[p, k]):
+                p = i
+        if lu[p, k] == 0.0:
+            return False
+        if p != k:
+            for j in range(n):
+                lu[k, j], lu[p, j] = lu[p, j], lu[k, j]
+            x[k], x[p] = x[p], x[k]
+        for i in range(k + 1, n):
+            f = lu[i, k] / lu[k, k]
+            if f != 0.0:
+                for j in range(k + 1, n):
+                    lu[i, j] -= f * lu[k, j]
+                x[i] -= f * x[k]
+    for k in range(n - 1, -1, -1):
+        total = x[k]
+        for j in range(k + 1, n):
+            total -= lu[k, j] * x[j]
+        x[k] = total / lu[k, k]
+    return True
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def _tension_system(q0, tension, x, weight, params, residual, jacobian, d_length, force,
+                    d_force, r, full):  # fmt: skip
+    """The Newton system of a cable at end tension ``tension`` [N] at x = (q, L): fills
+    r = (A, weight (|F| − tension)) and its Jacobian ``full``; returns max |r| (NaN if any)."""
+    size = residual.shape[0]
+    m = size // 2
+    cable_statics(q0, x[:size].reshape((m, 2)), x[size], params, residual, jacobian, d_length,
+                  force, d_force)  # fmt: skip
+    magnitude = np.sqrt(force[0] * force[0] + force[1] * force[1])
+    ey, ez = force[0] / magnitude, force[1] / magnitude
+    error = 0.0
+    for a in range(size):
+        r[a] = residual[a]
+        for b in range(size):
+            full[a, b] = jacobian[a, b]
+        full[a, size] = d_length[a]
+    r[size] = weight * (magnitude - tension)
+    for b in range(size + 1):
+        full[size, b] = weight * (ey * d_force[0, b] + ez * d_force[1, b])
+    for a in range(size + 1):
+        v = abs(r[a])
+        if not v <= error:  # a NaN stays
+            error = v
+    return error
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def cable_response(q0, tension, x, params, stop):
+    """The cable with end vector q₀ (2,) [m] at rest with end tension ``tension`` [N], from
+    x = (q (2m,) [m], L [m]) (updated in place to the solution). Newton's method stops at
+    max |r| ≤ ``stop``, or, near round-off (≤ max(1e6 stop, ε EA kπ_m/(ρA L))), where a full
+    step no longer halves it; the tension row is weighed by kπ_1/(ρA L) of the start.
+    Returns (status, evaluations of the statics, final max |r|, F_y, F_z [N], dF_y/dτ,
+    dF_z/dτ [-], anchor tension |F − ρA L g e_z| [N], its derivative [-])."""
+    size = x.shape[0] - 1
+    m = size // 2
+    EA, rhoA, gravity = params.EA, params.rhoA, params.gravity
+    residual, d_length = np.empty(size), np.empty(size)
+    jacobian = np.empty((size, size))
+    force, d_force = np.empty(2), np.empty((2, size + 1))
+    r, r_trial = np.empty(size + 1), np.empty(size + 1)
+    full, full_trial = np.empty((size + 1, size + 1)), np.empty((size + 1, size + 1))
+    step, trial, lu = np.empty(size + 1), np.empty(size + 1), np.empty((size + 1, size + 1))
+    nan = np.nan
+    weight = params.k_pi[0] / (rhoA * x[size])
+    floor = np.finfo(np.float64).eps * EA * params.k_pi[m - 1] / (rhoA * x[size])
+    stalled = max(1e6 * stop, floor)
+    error = _tension_system(q0, tension, x, weight, params, residual, jacobian, d_length,
+                            force, d_force, r, full)  # fmt: skip
+    evaluations = 1
+    status = UNCONVERGED
+    for _ in range(NEWTON_STEPS):
+        if error <= stop:
+            status = SOLVED
+            break
+        if not solve_linear(full, r, step, lu):
+            return SINGULAR, evaluations, error, nan, nan, nan, nan, nan, nan
+        if not np.all(np.isfinite(step)):
+            return DIVERGED, evaluations, error, nan, nan, nan, nan, nan, nan
+        factor = 1.0  # a full step, halved while it does not lower the error
+        while True:
+            for a in range(size + 1):
+                trial[a] = x[a] - factor * step[a]
+            t_error = _tension_system(q0, tension, trial, weight, params, residual, jacobian,
+                                      d_length, force, d_force, r_trial, full_trial)  # fmt: skip
+            evaluations += 1
+            if factor == 1.0:
+                if not t_error > 0.5 * error:
+                    break
+                if error <= stalled:  # stalled at round-off
+                    break
+                factor = 0.5
+            else:
+                factor /= 2
+            if not (t_error >= error and factor > 1e-3):
+                break
+        if factor == 1.0 and t_error > 0.5 * error:  # stalled: the better of x and the step
+            if t_error < error:
+                x[:] = trial
+            status = SOLVED
+            break
+        x[:] = trial
+        r, r_trial = r_trial, r
+        full, full_trial = full_trial, full
+        error = t_error
+    if status != SOLVED:
+        return status, evaluations, error, nan, nan, nan, nan, nan, nan
+    # the derivatives of the solved statics: the Newton system unweighed, d|F|/dτ = 1
+    _tension_system(q0, tension, x, 1.0, params, residual, jacobian, d_length, force, d_force,
+                    r_trial, full)  # fmt: skip
+    for a in range(size + 1):
+        r_trial[a] = 0.0
+    r_trial[size] = 1.0
+    if not solve_linear(full, r_trial, step, lu):
+        return SINGULAR, evaluations, error, nan, nan, nan, nan, nan, nan
+    dfy, dfz = 0.0, 0.0
+    for b in range(size + 1):
+        dfy += d_force[0, b] * step[b]
+        dfz += d_force[1, b] * step[b]
+    weight_length = rhoA * gravity
+    ay, az = force[0], force[1] - weight_length * x[size]
+    day, daz = dfy, dfz - weight_length * step[size]
+    anchor = np.sqrt(ay * ay + az * az)
+    return (
+        SOLVED,
+        evaluations,
+        error,
+        force[0],
+        force[1],
+        dfy,
+        dfz,
+        anchor,
+        (ay * day + az * daz) / anchor,
+    )

@@ -129,20 +129,19 @@ def _newton(evaluate, x, stop, what, floor=0.0):
 
     Stops at error ≤ stop, or when near round-off (error ≤ max(1e6 stop, floor), floor the
     round-off level of the residual) a full step no longer halves the error."""
+    from ..kernels import statics
+
     stalled = max(1e6 * stop, floor)
     residual, jacobian, error = evaluate(x)
-    for _ in range(60):
+    for _ in range(statics.NEWTON_STEPS):
         if error <= stop:
             return x
         try:
             step = np.linalg.solve(jacobian, residual)
         except np.linalg.LinAlgError:
-            raise EquilibriumError(
-                f"{what} has no static shape the solver can reach (singular stiffness: the "
-                f"cable is slack, e.g. too heavy for its tension; residual {error:.3g})"
-            ) from None
+            raise _newton_failure(statics.SINGULAR, what, error) from None
         if not np.all(np.isfinite(step)):
-            raise EquilibriumError(f"{what}: the static solver diverged") from None
+            raise _newton_failure(statics.DIVERGED, what, error)
         trial = x - step
         t_residual, t_jacobian, t_error = evaluate(trial)
         if t_error > 0.5 * error:
@@ -154,7 +153,22 @@ def _newton(evaluate, x, stop, what, floor=0.0):
                 t_residual, t_jacobian, t_error = evaluate(trial)
                 factor /= 2
         x, residual, jacobian, error = trial, t_residual, t_jacobian, t_error
-    raise EquilibriumError(f"{what} did not converge (residual {error:.3g})")
+    raise _newton_failure(statics.UNCONVERGED, what, error)
+
+
+def _newton_failure(status: int, what: str, error: float) -> EquilibriumError:
+    """The error of a Newton solve of the statics that failed with ``status``
+    (``cdpr.kernels.statics``), ``error`` its last max |residual|."""
+    from ..kernels import statics
+
+    if status == statics.SINGULAR:
+        return EquilibriumError(
+            f"{what} has no static shape the solver can reach (singular stiffness: the "
+            f"cable is slack, e.g. too heavy for its tension; residual {error:.3g})"
+        )
+    if status == statics.DIVERGED:
+        return EquilibriumError(f"{what}: the static solver diverged")
+    return EquilibriumError(f"{what} did not converge (residual {error:.3g})")
 
 
 def _statics_result(model, q0, q, length) -> CableStatics:
@@ -248,11 +262,39 @@ class CableResponse:
     d_anchor_tension: float
 
 
+def compiled_cable_response(
+    model: MassiveModel, q0: np.ndarray, tension: float, q=None, length=None
+) -> CableResponse:
+    """``cable_response`` by the compiled kernel (``cdpr.kernels.statics.cable_response``,
+    the same Newton's method step for step): what the equilibria and the maps use."""
+    from ..kernels.statics import SOLVED
+    from ..kernels.statics import cable_response as kernel
+
+    if length is None or q is None:
+        length, q = taut_string_guess(model, q0, tension)
+    x = np.append(np.asarray(q, dtype=float).ravel(), float(length))
+    status, _, error, *solved = _solve_for_tension(
+        kernel, np.array(q0, dtype=float), float(tension), x, model.params
+    )
+    if status != SOLVED:
+        raise _newton_failure(status, f"the cable at {tension:.6g} N", error)
+    fy, fz, dfy, dfz, anchor, d_anchor = solved
+    return CableResponse(
+        float(x[-1]), x[:-1].reshape(-1, 2), np.array([fy, fz]), np.array([dfy, dfz]),
+        anchor, d_anchor,
+    )  # fmt: skip
+
+
+def _solve_for_tension(kernel, q0, tension, x, params):
+    """One compiled solve (a seam where the tests count its statics evaluations)."""
+    return kernel(q0, tension, x, params, NEWTON_TOLERANCE)
+
+
 def cable_response(model: MassiveModel, q0: np.ndarray, tension: float, q=None, length=None):
     """``CableResponse`` of the cable with end vector q₀ [m] at end tension ``tension`` [N]
     (warm start from modes q and length L when given). The derivatives are those of the
     solved statics, dx/dτ = −J⁻¹ ∂r/∂τ with the Newton system r(q, L, τ) of
-    ``cable_for_tension``."""
+    ``cable_for_tension``. The readable face of ``compiled_cable_response``."""
     length, q, _ = cable_for_tension(model, q0, tension, q, length)
     size = 2 * model.m
     _, jacobian, d_length, force, d_force = compiled_statics(model, q0, q, length)
@@ -312,11 +354,12 @@ def static_equilibrium(
     for _ in range(100):
         for i in range(model.n):
             prior = warm[i]
-            lengths[i], modes[i], st = cable_for_tension(
+            cable = compiled_cable_response(
                 model, in_plane[i], tau[i], *(prior if prior else (None, None))
             )
+            lengths[i], modes[i] = cable.length, cable.modes
             warm[i] = (modes[i].copy(), lengths[i])
-            ends[i] = st.end_force
+            ends[i] = cable.end_force
         direction = -in_space(axes, ends)  # force on the EE
         W = pattern.force_wrenches(r, direction / np.linalg.norm(direction, axis=1)[:, None])
         try:
@@ -338,9 +381,8 @@ def static_equilibrium(
     else:
         raise EquilibriumError("the end-force directions did not settle")
     for i in range(model.n):
-        lengths[i], modes[i], st = cable_for_tension(
-            model, in_plane[i], tau[i], modes[i], lengths[i]
-        )
+        cable = compiled_cable_response(model, in_plane[i], tau[i], modes[i], lengths[i])
+        lengths[i], modes[i] = cable.length, cable.modes
     modes = np.einsum("nki,nid->nkd", modes, axes)
     rate = np.zeros(pattern.DOF)
     state = model.join(pose, rate, modes, np.zeros_like(modes))

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import in_space
-from ..plants.equilibrium import EquilibriumError, cable_response
+from ..plants.equilibrium import EquilibriumError, compiled_cable_response
 from ..plants.massive_model import MassiveModel
 from .feasibility import tension_margin
 
@@ -148,7 +148,10 @@ def sagging_margin(
 
 def _respond(model, chords, tau, warm):
     try:
-        return [cable_response(model, chords[i], float(tau[i]), *warm[i]) for i in range(model.n)]
+        return [
+            compiled_cable_response(model, chords[i], float(tau[i]), *warm[i])
+            for i in range(model.n)
+        ]
     except EquilibriumError:
         return None
 
