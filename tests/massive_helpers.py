@@ -54,3 +54,22 @@ def planar_kernel(model, y, u, kind):
     )
     assert status == Status.OK
     return out, forces, np.column_stack([lowest, work.ends[:, 5]]), slack
+
+
+def spatial_kernel(model, y, u, kind):
+    """The spatial compiled right-hand side at y: (ẏ, end forces (n, 3) [N], (lowest,
+    highest tension) (n, 2) [N], slack (n,)); it must report no failure."""
+    from cdpr.kernels.massive_spatial import make_spatial_rhs_work, spatial_massive_rhs
+
+    n, m = model.n, model.m
+    robot = model.robot
+    out, forces = np.empty_like(y), np.empty((n, 3))
+    lowest, slack = np.empty(n), np.empty(n, dtype=bool)
+    work = make_spatial_rhs_work(n, m, model.basis.quadrature)
+    status = spatial_massive_rhs(
+        y, np.asarray(u, dtype=float), int(kind), model.params,
+        np.asarray(robot.inertia, dtype=float), np.asarray(robot.com, dtype=float),
+        out, forces, lowest, slack, work, new_failure(),
+    )  # fmt: skip
+    assert status == Status.OK
+    return out, forces, np.column_stack([lowest, work.ends[:, 7]]), slack

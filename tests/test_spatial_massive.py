@@ -10,7 +10,7 @@ and the conservation of energy without damping.
 
 import numpy as np
 import pytest
-from massive_helpers import planar_kernel, random_state
+from massive_helpers import planar_kernel, random_state, spatial_kernel
 from references import irvine_symmetric_roots
 from scipy.spatial.transform import Rotation
 from spatial_helpers import pose_of
@@ -315,3 +315,36 @@ def test_a_slack_cables_modes_move_through_the_etd_step_as_through_fine_rk4():
     motion = np.abs(model.split(fine)[2][0] - start).max()
     gap = np.abs(model.split(stepped)[2][0] - model.split(fine)[2][0]).max()
     assert gap < 1e-3 * motion, gap / motion
+
+
+@pytest.mark.parametrize("case", ["cogiro", "ipanema3"])
+def test_the_compiled_spatial_right_hand_side_is_the_readable_one(case):
+    """The compiled right-hand side of the massive plant in space against its readable face
+    at random bent, moving states (turned EE, a centre of mass off P on IPAnema 3's full
+    tensor), both end-force formulations, with damping, under each input law: the derivative
+    to 1e-12 of its scale, the end forces and tensions to 1e-12 of theirs."""
+    scenario = cdpr.load(case)
+    robot = scenario.make_robot()
+    if case == "ipanema3":  # a centre of mass off P and a full tensor
+        turn = Rotation.from_euler("xyz", [20.0, -30.0, 40.0], degrees=True).as_matrix()
+        inertia = turn @ np.array(robot.inertia) @ turn.T
+        robot = Robot(robot.anchors, robot.attachments, robot.mass, inertia, robot.suspended,
+                      np.array([0.02, -0.03, 0.05]))  # fmt: skip
+    rng = np.random.default_rng(11)
+    home = scenario.make_trajectory()(0.0)[0]
+    for consistent in (True, False):
+        model = model_of(robot, scenario.cables, damping=2.0, consistent=consistent)
+        for kind in CableInput:
+            pose = pose_of(home[:3] + rng.uniform(-0.1, 0.1, 3), rng.uniform(-6, 6, 3))
+            y = random_spatial_state(model, rng, pose)
+            chords = np.linalg.norm(model.chords(pose), axis=1)
+            u = 0.999 * chords if kind is CableInput.LENGTH else rng.uniform(300, 900, model.n)
+            want, want_forces = accelerations(model, y, u, kind)
+            got, forces, tensions, _ = spatial_kernel(model, y, u, kind)
+            scale = np.abs(want).max()
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale)
+            np.testing.assert_allclose(forces, want_forces, rtol=0,
+                                       atol=1e-12 * np.abs(want_forces).max())  # fmt: skip
+            tension = cable_forces(model, y, u, kind).tension
+            np.testing.assert_allclose(tensions, np.column_stack([tension.min(1), tension.max(1)]),
+                                       rtol=0, atol=1e-12 * tension.max())  # fmt: skip

@@ -13,14 +13,13 @@ Parameters: ``cdpr.kernels.massive.MassiveParams``.
 ``cable_response`` solves a cable at rest for a given end tension by Newton's method on
 (q, L) and gives the derivatives of the solved statics with the tension (reference: the
 readable ``cdpr.plants.equilibrium.cable_response``, whose Newton's method with step halving
-it follows step for step). Its linear solves are Gaussian elimination with partial pivoting
-written here: numba's ``np.linalg.solve`` raises on a singular matrix, and kernels return a
-status instead.
+it follows step for step), its linear solves ``cdpr.kernels.linear.solve_linear``.
 """
 
 import numpy as np
 from numba import njit
 
+from .linear import solve_linear
 from .options import FAST
 
 
@@ -136,40 +135,6 @@ UNCONVERGED = 3
 """``cable_response``: no convergence in ``NEWTON_STEPS`` steps."""
 NEWTON_STEPS = 60
 """Most Newton steps of one solve [-]."""
-
-
-@njit(cache=True, fastmath=FAST, error_model="numpy")
-def solve_linear(a, b, x, lu) -> bool:
-    """x = a⁻¹ b by Gaussian elimination with partial pivoting on the copy ``lu``; False
-    where a pivot is exactly zero (LAPACK's test for a singular matrix)."""
-    n = b.shape[0]
-    for i in range(n):
-        x[i] = b[i]
-        for j in range(n):
-            lu[i, j] = a[i, j]
-    for k in range(n):
-        p = k
-        for i in range(k + 1, n):
-            if abs(lu[i, k]) > abs(lu[p, k]):
-                p = i
-        if lu[p, k] == 0.0:
-            return False
-        if p != k:
-            for j in range(n):
-                lu[k, j], lu[p, j] = lu[p, j], lu[k, j]
-            x[k], x[p] = x[p], x[k]
-        for i in range(k + 1, n):
-            f = lu[i, k] / lu[k, k]
-            if f != 0.0:
-                for j in range(k + 1, n):
-                    lu[i, j] -= f * lu[k, j]
-                x[i] -= f * x[k]
-    for k in range(n - 1, -1, -1):
-        total = x[k]
-        for j in range(k + 1, n):
-            total -= lu[k, j] * x[j]
-        x[k] = total / lu[k, k]
-    return True
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
