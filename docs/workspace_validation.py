@@ -28,7 +28,7 @@ import cdpr  # noqa: E402
 from cdpr.cable import catenary  # noqa: E402
 from cdpr.scenario import from_toml  # noqa: E402
 from cdpr.workspace.frequencies import natural_modes  # noqa: E402
-from cdpr.workspace.grid import _statics_model  # noqa: E402
+from cdpr.workspace.grid import statics_model  # noqa: E402
 from cdpr.workspace.sag import sagging_margin  # noqa: E402
 
 G = 9.81
@@ -47,7 +47,7 @@ def sagging() -> str:
     scenario = cdpr.load("paper-case1")
     rows = []
     for modes in (8, 16, 32):
-        model = _statics_model(scenario, scenario.make_robot(), modes)
+        model = statics_model(scenario, scenario.make_robot(), modes)
         ee = winch = residual = 0.0
         for pose in ([20.0, 5.0], [8.0, 3.0], [34.0, 7.5], [20.0, 1.5], [3.0, 8.0]):
             pose = np.array([*pose, 0.0])

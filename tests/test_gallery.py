@@ -14,7 +14,7 @@ import cdpr
 from cdpr.controllers.options import DEFAULT_NATURAL_FREQUENCY
 from cdpr.preflight import check
 from cdpr.scenario import ScenarioError
-from cdpr.workspace.grid import STATICS_MODES, _statics_model
+from cdpr.workspace.grid import STATICS_MODES, statics_model
 from cdpr.workspace.sag import sagging_margin
 
 GALLERY = Path(__file__).parents[1] / "examples" / "gallery"
@@ -111,7 +111,7 @@ def test_the_steel_rig_needs_commands_below_f_min_as_its_readme_says():
     carries = np.linalg.norm(plant.start.end_forces[1])
     told = f"the middle rope carries {carries:.0f} N at the start pose for a command of "
     assert told + f"{needed[0, 1]:.0f} N" in workspace
-    model = _statics_model(rig, rig.make_robot(), STATICS_MODES)  # the map's statics
+    model = statics_model(rig, rig.make_robot(), STATICS_MODES)  # the map's statics
     weight = [0.0, rig.robot.mass * rig.simulation.gravity, 0.0]
     margins = [
         sagging_margin(model, rig.make_trajectory()(t)[0], weight, 100.0, 20000.0).margin

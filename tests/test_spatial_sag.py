@@ -13,7 +13,7 @@ from spatial_helpers import pose_of
 import cdpr
 from cdpr.cable import catenary
 from cdpr.workspace import tension_margin
-from cdpr.workspace.grid import _statics_model
+from cdpr.workspace.grid import statics_model
 from cdpr.workspace.sag import sagging_margin
 
 POSES = (
@@ -67,7 +67,7 @@ def against_irvine():
         pose = pose_of(position, rpy)
         wrench = weight_wrench(robot, pose, scenario.simulation.gravity)
         for modes in (16, 48):
-            model = _statics_model(scenario, robot, modes)
+            model = statics_model(scenario, robot, modes)
             sag = sagging_margin(model, pose, wrench, f_min, f_max)
             out.append((modes, sag, *catenary_gap(scenario, robot, sag, pose), wrench))
     return out
@@ -110,7 +110,7 @@ def test_with_light_cables_the_sagging_margin_is_the_massless_one():
     gravity = scenario.simulation.gravity
     more = []
     for case in (light, scenario):
-        model = _statics_model(case, robot, 8)
+        model = statics_model(case, robot, 8)
         differences = []
         for position, rpy in POSES:
             pose = pose_of(position, rpy)

@@ -4,6 +4,7 @@ the grid checked before it is built, and the map's file."""
 
 import numpy as np
 import pytest
+from helpers import DOCS, assert_documented_row, flat_text
 from references import lp_margin
 
 import cdpr
@@ -108,3 +109,82 @@ def test_a_spatial_map_survives_its_file(tmp_path, cogiro_map):
         np.testing.assert_array_equal(back.dataset[name].values, cogiro_map.dataset[name].values)
     assert back.summary()["area"] == cogiro_map.summary()["area"]
     assert cogiro_map.summary()["area"][0] > 50  # CoGiRo holds its platform over most of it
+
+
+def test_with_light_cables_the_maps_sagging_margin_is_the_linear_programs():
+    """Cables 10⁴ times lighter: at every pose of a map (two levels, two orientations) the
+    sagging cables' margin is HiGHS's massless one to 0.01 N (measured 2.8 mN), and the
+    usable region is the massless one."""
+    from scipy.spatial.transform import Rotation
+
+    scenario = cdpr.load("cogiro")
+    light = scenario.override({"cables.rhoA": scenario.cables.rhoA * 1e-4})
+    result = spatial_workspace(light, step=2.0, levels=[1.5, 4.0], rpy_deg=[[0, 0, 0], [5, 0, 10]])
+    ds = result.dataset
+    robot = scenario.make_robot()
+    weight = np.array([0.0, 0.0, robot.mass * 9.81])
+    checked = 0
+    for o, rpy in enumerate(ds.rpy_deg.values):
+        q = Rotation.from_euler("xyz", rpy, degrees=True)
+        wrench = np.concatenate([weight, np.cross(q.apply(np.array(robot.com)), weight)])
+        for z in ds.z.values:
+            for y in ds.y.values:
+                for x in ds.x.values:
+                    W = robot.structure_matrix(np.concatenate([[x, y, z], q.as_quat()]))
+                    expected = lp_margin(W, wrench, 100.0, 5000.0)
+                    got = float(ds.margin_massive.sel(orientation=o, z=z, y=y, x=x))
+                    assert got == pytest.approx(expected, abs=0.01)
+                    checked += 1
+    assert checked > 100 and bool(ds.massive_converged.all())
+    np.testing.assert_array_equal(result.area(), result.area(massless=True))
+
+
+def test_the_maps_sagging_margin_is_the_cables_statics_and_decides_the_usable_region(
+    cogiro_map,
+):
+    """CoGiRo's own cables: at poses of the map the sagging margin and tensions are those of
+    ``sagging_margin`` for the weight at the centre of mass (to 1e-9 N: the same solve), the
+    statics converged wherever the massless cables are feasible, the EE-end tensions within
+    the limits where feasible, and the usable region is where the sagging cables are
+    feasible for every orientation."""
+    from scipy.spatial.transform import Rotation
+
+    from cdpr.workspace.grid import STATICS_MODES, statics_model
+    from cdpr.workspace.sag import sagging_margin
+
+    ds = cogiro_map.dataset
+    scenario = cdpr.load("cogiro")
+    robot = scenario.make_robot()
+    model = statics_model(scenario, robot, STATICS_MODES)
+    weight = np.array([0.0, 0.0, robot.mass * 9.81])
+    for o, rpy in enumerate(ds.rpy_deg.values):
+        q = Rotation.from_euler("xyz", rpy, degrees=True)
+        wrench = np.concatenate([weight, np.cross(q.apply(np.array(robot.com)), weight)])
+        for x, y in ((0.0, 0.0), (-4.0, 3.0), (5.0, -2.0)):
+            pose = np.concatenate([[x, y, 3.0], q.as_quat()])
+            sag = sagging_margin(model, pose, wrench, 100.0, 5000.0)
+            at = ds.sel(orientation=o, z=3.0, y=y, x=x)
+            assert float(at.margin_massive) == pytest.approx(sag.margin, abs=1e-9)
+            assert float(at.tension_winch_max) == pytest.approx(sag.anchor_tensions.max(), abs=1e-9)
+    feasible = ds.feasible_massive.values
+    # converged wherever the massless cables are feasible (at an infeasible pose the
+    # tensions may reach the floor: the margin is then the last linearisation's estimate)
+    assert bool(ds.massive_converged.where(ds.feasible_massless, True).all())
+    assert (ds.tension_ee_min.values[feasible] >= 100.0).all()
+    assert (ds.tension_winch_max.values[feasible] <= 5000.0).all()
+    usable = (ds.feasible_massive & ~ds.interference).all("orientation")
+    np.testing.assert_array_equal(cogiro_map.usable.values, usable.values)
+
+
+def test_the_documented_map_of_cogiro_is_the_map_made_now():
+    """docs/workspace.md's table of CoGiRo's map at its defaults (step 1 m, five levels):
+    every level's usable area with sagging and with massless cables, as computed now."""
+    result = spatial_workspace(cdpr.load("cogiro"), step=1.0)
+    summary = result.summary()
+    assert summary["poses"] == 585 and "(`cdpr workspace cogiro --step 1`, 585 poses" in (
+        flat_text(DOCS / "workspace.md")
+    )
+    for z, sagging, massless in zip(
+        summary["levels"], summary["area"], summary["area_massless"], strict=True
+    ):
+        assert_documented_row("workspace.md", [f"{z:g} m", f"{sagging:g} m²", f"{massless:g} m²"])

@@ -387,9 +387,9 @@ def test_the_sagging_margin_tends_to_the_massless_one():
 
 
 def _statics_model(scenario, modes):
-    from cdpr.workspace.grid import _statics_model
+    from cdpr.workspace.grid import statics_model
 
-    return _statics_model(scenario, scenario.make_robot(), modes)
+    return statics_model(scenario, scenario.make_robot(), modes)
 
 
 @pytest.mark.parametrize(

@@ -1149,8 +1149,8 @@ def workspace(
         raise fail(str(exc)) from None
     target = output_folder(out_dir or default_folder(resolved.name, "workspace"))
     if spatial:
-        labelled(err, "note:", "yellow", "no sagging-cable margin or natural frequencies: "
-                 "spatial maps take massless cables only so far")  # fmt: skip
+        labelled(err, "note:", "yellow", "no natural frequencies: spatial maps give the "
+                 "sagging cables' statics, not their dynamics, so far")  # fmt: skip
     bar = ProgressBar(f"{resolved.name} · workspace")
     try:
         with ExitStack() as stack:
@@ -1219,15 +1219,20 @@ def spatial_table(result, name: str) -> Table:
     """The summary of a spatial map (``workspace.spatial.SpatialMap.summary``)."""
     summary = result.summary()
     table = Table(
-        title=f"{name}: spatial workspace, {summary['poses']} poses", title_justify="left"
+        title=f"{name}: spatial workspace, {summary['poses']} poses, sagging cables "
+        "(massless in brackets)",
+        title_justify="left",
     )
     table.add_column("quantity")
     table.add_column("value", justify="right")
     table.add_column("where (x, y, z)")
-    for z, area in zip(summary["levels"], summary["area"], strict=True):
-        table.add_row(f"usable area at z = {z:g} m [m²]", f"{area:.3g}", "")
+    for z, area, massless in zip(
+        summary["levels"], summary["area"], summary["area_massless"], strict=True
+    ):
+        table.add_row(f"usable area at z = {z:g} m [m²]", f"{area:.3g} ({massless:.3g})", "")
     for key, label in (
-        ("margin_massless", "smallest tension margin where feasible [N]"),
+        ("margin_massive", "smallest tension margin where feasible [N]"),
+        ("margin_massless", "the same, massless cables [N]"),
         ("cable_distance", "closest two cables [m]"),
     ):
         at = summary[f"{key}_at"]

@@ -60,8 +60,9 @@ def plot_orientation_errors(results: Mapping, ax, own) -> None:
 
 
 def plot_spatial_workspace(result, robot, out_dir, formats=("png",), path=None) -> list:
-    """A spatial map's levels side by side, seen from above: the smallest tension margin
-    over the orientations where every one is feasible (colour), the poses infeasible
+    """A spatial map's levels side by side, seen from above: the smallest tension margin of
+    the sagging cables over the orientations where every one is feasible (colour), the
+    poses infeasible
     (white), interfering (red ×) or singular (black dot); the anchors and, where given, the
     path's positions within half a level spacing."""
     from matplotlib.lines import Line2D
@@ -72,7 +73,7 @@ def plot_spatial_workspace(result, robot, out_dir, formats=("png",), path=None) 
     ds = result.dataset
     levels = ds.z.values
     spacing = np.diff(levels).min() if levels.size > 1 else np.inf
-    margin = ds.margin_massless.where(ds.feasible_massless.all("orientation"))
+    margin = ds.margin_massive.where(ds.feasible_massive.all("orientation"))
     margin = margin.min("orientation").values
     high = np.nanmax(margin) if np.isfinite(margin).any() else 1.0
     clash = ds.interference.any("orientation").values
@@ -97,7 +98,7 @@ def plot_spatial_workspace(result, robot, out_dir, formats=("png",), path=None) 
             ax.set_title(f"z = {levels[k]:g} m: usable {area[k]:.3g} m²", fontsize=8)
             ax.set_xlabel("x [m]")
         axes[0].set_ylabel("y [m]")
-        fig.colorbar(mesh, ax=list(axes), label="tension margin, massless cables [N]", aspect=15)
+        fig.colorbar(mesh, ax=list(axes), label="tension margin, sagging cables [N]", aspect=15)
         handles = [
             Line2D([], [], ls="none", marker="s", color="k", ms=3, label="anchors"),
             Line2D(
@@ -109,7 +110,7 @@ def plot_spatial_workspace(result, robot, out_dir, formats=("png",), path=None) 
         fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=7, frameon=False)
         rpy = "; ".join(", ".join(f"{a:g}" for a in row) for row in ds.rpy_deg.values)
         fig.suptitle(
-            f"{ds.attrs['title']}: static wrench feasible within [{ds.attrs['f_min']:g}, "
+            f"{ds.attrs['title']}: sagging cables hold the EE within [{ds.attrs['f_min']:g}, "
             f"{ds.attrs['f_max']:g}] N for every orientation (roll, pitch, yaw: {rpy} deg)",
             fontsize=9,
         )

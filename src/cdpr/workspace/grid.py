@@ -241,22 +241,18 @@ def evaluate_poses(scenario, poses: np.ndarray, statics_modes: int, frequencies:
         "margin_massless": np.where(reach, massless.margin, np.nan),
         "singular": massless.singular & reach,
         "condition": np.where(reach, condition_number(robot, W), np.nan),
-        "margin_massive": np.full(count, np.nan),
-        "massive_converged": np.zeros(count, dtype=bool),
-        "massive_residual": np.full(count, np.nan),
-        "tension_ee_min": np.full(count, np.nan),
-        "tension_winch_max": np.full(count, np.nan),
+        **sag_arrays(count),
         "frequencies": np.full((count, MODES_KEPT), np.nan),
         "ee_share": np.full((count, MODES_KEPT), np.nan),
         "ee_frequency": np.full(count, np.nan),
         "cable_frequency": np.full(count, np.nan),
     }
-    statics = _statics_model(scenario, robot, statics_modes)
+    statics = statics_model(scenario, robot, statics_modes)
     plant = make_plant(scenario, "massive", robot=robot) if frequencies else None
     for k, pose in enumerate(poses):
         if not reach[k]:
             continue
-        sag = _massive_cables(out, k, statics, pose, wrench, f_min, f_max, massless.tensions[k])
+        sag = store_sag_margin(out, k, statics, pose, wrench, f_min, f_max, massless.tensions[k])
         if plant is not None and np.isfinite(massless.margin[k]):
             _modes(out, k, plant, pose, sag.tensions if sag.feasible else None)
     return out
@@ -281,7 +277,21 @@ def massless_margin(scenario, robot, poses: np.ndarray):
     return wrench, reach, W, margin
 
 
-def _statics_model(scenario, robot, modes):
+def sag_arrays(count: int) -> dict:
+    """The arrays a map keeps of the sagging cables' statics at ``count`` poses, unset (NaN,
+    not converged): ``store_sag_margin`` fills them."""
+    return {
+        "margin_massive": np.full(count, np.nan),
+        "massive_converged": np.zeros(count, dtype=bool),
+        "massive_residual": np.full(count, np.nan),
+        "tension_ee_min": np.full(count, np.nan),
+        "tension_winch_max": np.full(count, np.nan),
+    }
+
+
+def statics_model(scenario, robot, modes):
+    """The massive model of the maps' statics: the scenario's cables, ``modes`` sine modes,
+    the consistent end force."""
     from ..cable import CableProperties
     from ..plants.galerkin import GalerkinBasis
     from ..plants.massive_model import MassiveModel
@@ -297,7 +307,9 @@ def _statics_model(scenario, robot, modes):
     )
 
 
-def _massive_cables(out, k, model, pose, wrench, f_min, f_max, start) -> None:
+def store_sag_margin(out, k, model, pose, wrench, f_min, f_max, start):
+    """The sagging cables' margin at ``pose`` (``sag.sagging_margin`` from the massless
+    tensions ``start``) into pose k of the ``sag_arrays`` in ``out``; returns it."""
     from .sag import sagging_margin
 
     sag = sagging_margin(model, pose, wrench, f_min, f_max, start)

@@ -1,12 +1,15 @@
-"""Workspace maps of a spatial robot (massless cables): horizontal slices of EE positions at
-given heights, for one or more orientations.
+"""Workspace maps of a spatial robot: horizontal slices of EE positions at given heights, for
+one or more orientations.
 
 At each pose, for the static wrench the cables must supply (the weight at the centre of mass:
-w = (0, 0, m g, c × (0, 0, m g))): the exact tension margin in 6-D (``feasibility``), whether
-W is singular, its condition number (``robot.condition_number``), and whether two cables
-interfere: their straight segments closer than ``CLEARANCE`` (two cables sharing an anchor or
-an attachment point are not compared). The sag margin works in space (``sag``), but these
-maps do not take it yet, nor the planar maps' natural frequencies.
+w = (0, 0, m g, c × (0, 0, m g))): the exact tension margin in 6-D with massless cables
+(``feasibility``) and with sagging ones (``sag``: each cable Irvine's elastic catenary in its
+vertical plane, to the statics' ``STATICS_MODES`` modes; EE-end tensions ≥ f_min, winch-end
+≤ f_max), whether W is singular, its condition number (``robot.condition_number``), and
+whether two cables interfere: their straight segments closer than ``CLEARANCE`` (two cables
+sharing an anchor or an attachment point are not compared). A pose is usable where the
+sagging cables hold the EE within the limits and no two cables interfere. The planar maps'
+natural frequencies are not computed in space yet.
 
 The dataset has dims (orientation, z, y, x); ``orientation`` holds the EE's orientations as
 roll, pitch, yaw [deg].
@@ -20,16 +23,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .grid import MAP_BYTES, MAX_POSES, SHORTEST_CHORD, default_step
+from .grid import (
+    MAP_BYTES,
+    MAX_POSES,
+    SHORTEST_CHORD,
+    STATICS_MODES,
+    default_step,
+    sag_arrays,
+    statics_model,
+    store_sag_margin,
+)
 
 CLEARANCE = 0.01
 """Two cables closer than this are reported as interfering [m]: a cable's diameter and a
 margin (CoGiRo's are 4 mm)."""
 LEVELS = 5
 """Heights mapped by default, evenly inside the frame's vertical extent [-]."""
-POSE_SECONDS = 0.001
-"""Work of a spatial (massless) map's pose in this process [s] (measured 0.3-0.9 ms; it
-decides only whether a pool pays: ``workspace.POOL_PAYS``)."""
+POSE_SECONDS = 0.01
+"""Work of a spatial map's pose in this process [s] (measured 7 ms on IPAnema 3, 8 ms on
+CoGiRo, nearly all the sagging cables' statics; it decides only whether a pool pays:
+``workspace.POOL_PAYS``)."""
 SPATIAL_POSE_BYTES = 512
 """Memory of one pose of a spatial map [B]: its 6 stored quantities in the parts, the
 dataset, the writer and the figures (an upper bound of the planar map's measured share)."""
@@ -175,20 +188,32 @@ def evaluate_spatial_poses(scenario, poses: np.ndarray) -> dict:
     com = Rotation.from_quat(poses[:, 3:7]).apply(np.array(robot.com))  # c_w (k, 3)
     force = np.array([0.0, 0.0, weight])
     wrench = np.column_stack([np.broadcast_to(force, (len(poses), 3)), np.cross(com, force)])
-    margin = tension_margin(W, wrench, scenario.cables.f_min, scenario.cables.f_max)
-    return {
+    f_min, f_max = scenario.cables.f_min, scenario.cables.f_max
+    margin = tension_margin(W, wrench, f_min, f_max)
+    out = {
         "reachable": reach,
         "margin_massless": np.where(reach, margin.margin, np.nan),
         "singular": margin.singular & reach,
         "condition": np.where(reach, condition_number(robot, W), np.nan),
         "cable_distance": np.where(reach, closest_cables(robot, poses), np.nan),
+        **sag_arrays(len(poses)),
     }
+    statics = statics_model(scenario, robot, STATICS_MODES)
+    for k in np.flatnonzero(reach):
+        store_sag_margin(out, k, statics, poses[k], wrench[k], f_min, f_max, margin.tensions[k])
+    return out
 
 
 VARIABLES = {
     "reachable": ("every cable longer than 1 % of the frame's span (evaluated)", "1"),
     "margin_massless": ("tension margin with massless cables", "N"),
     "feasible_massless": ("static wrench feasible with massless cables, W regular", "1"),
+    "margin_massive": ("tension margin with sagging cables", "N"),
+    "feasible_massive": ("static equilibrium within limits, sagging cables, W regular", "1"),
+    "massive_converged": ("sagging-cable statics converged", "1"),
+    "massive_residual": ("wrench residual of the sagging-cable statics", "N"),
+    "tension_ee_min": ("smallest EE-end tension, sagging cables", "N"),
+    "tension_winch_max": ("largest winch-end tension, sagging cables", "N"),
     "singular": ("structure matrix singular", "1"),
     "condition": ("condition number of W (moment rows / radius of gyration)", "1"),
     "cable_distance": ("smallest distance between two cables", "m"),
@@ -225,6 +250,9 @@ def spatial_workspace(
         pose_seconds=POSE_SECONDS,
     )  # fmt: skip
     values["feasible_massless"] = (values["margin_massless"] >= 0) & ~values["singular"]
+    values["feasible_massive"] = (
+        (values["margin_massive"] >= 0) & values["massive_converged"] & ~values["singular"]
+    )
     values["interference"] = values["cable_distance"] < CLEARANCE
     dims = ("orientation", "z", "y", "x")
     data = {
@@ -276,13 +304,21 @@ class SpatialMap:
 
     @property
     def usable(self):
-        """Poses wrench-feasible and free of interference for every orientation (z, y, x)."""
+        """Poses feasible with sagging cables and free of interference for every orientation
+        (z, y, x)."""
         ds = self.dataset
-        return (ds.feasible_massless & ~ds.interference).all("orientation")
+        return (ds.feasible_massive & ~ds.interference).all("orientation")
 
-    def area(self):
-        """The usable area at each level [m²] (z,)."""
-        return self.usable.sum(("y", "x")).values * float(self.dataset.attrs["step"]) ** 2
+    def area(self, massless: bool = False):
+        """The usable area at each level [m²] (z,); ``massless``: where the massless cables
+        are feasible instead of the sagging ones (interference excluded alike)."""
+        ds = self.dataset
+        usable = (
+            (ds.feasible_massless & ~ds.interference).all("orientation")
+            if massless
+            else (self.usable)
+        )
+        return usable.sum(("y", "x")).values * float(ds.attrs["step"]) ** 2
 
     def summary(self) -> dict:
         """The usable area per level [m²], the poses singular or interfering, the smallest
@@ -292,12 +328,14 @@ class SpatialMap:
             "poses": int(ds.margin_massless.size),
             "levels": [float(z) for z in ds.z.values],
             "area": [float(a) for a in self.area()],
+            "area_massless": [float(a) for a in self.area(massless=True)],
             "singular_poses": int(ds.singular.sum()),
             "interfering_poses": int(ds.interference.sum()),
             "wall_time": self.wall_time,
         }
         for name, where in (
             ("margin_massless", ds.feasible_massless),
+            ("margin_massive", ds.feasible_massive),
             ("cable_distance", ds.reachable),
         ):
             values = ds[name].where(where)
