@@ -192,11 +192,8 @@ def one_mutated_scenario(data):
                 tmp,
             ],
         )
-        assert ran.exit_code in (0, 2, 3), (ran.exit_code, ran.stderr, ran.exception)
-        if ran.exit_code == 2:  # a spatial robot on the massive plant, planar only so far
-            one_line_error(ran, ("simulates planar robots only so far",))
-            OUTCOMES["plant refused"] += 1
-            return
+        # validated above, and every plant simulates every robot: it runs or fails (3)
+        assert ran.exit_code in (0, 3), (ran.exit_code, ran.stderr, ran.exception)
         result = cdpr.Result.load(Path(tmp) / f"{plant}.nc")
         if ran.exit_code == 3:
             one_line_error(ran, ("t = ", "cannot start"))

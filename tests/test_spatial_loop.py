@@ -160,6 +160,7 @@ def test_a_spatial_result_survives_its_files(tmp_path, runs):
     ("changes", "key", "says"),
     [
         ({"controller.kind": "compensated"}, "controller.kind", "planar only so far"),
+        ({"massive.integrator": "etdrk4"}, "massive.integrator", "ETDRK4 is planar only so far"),
         ({"trajectory.center": [0.0, 2.0]}, "trajectory.center", "robot's points are [x, y, z]"),
         ({"trajectory.orientation": 0.3}, "trajectory.orientation", "three numbers"),
         ({"controller.kp": [100.0, 100.0, 100.0]}, "controller.kp", "6 for this robot"),
@@ -183,11 +184,6 @@ def test_planar_scenarios_refuse_spatial_keys():
     ):
         with pytest.raises(ScenarioError, match=says):
             cdpr.load("paper-case1").override(changes)
-
-
-def test_the_massive_plant_on_a_spatial_robot_says_it_is_planar_only():
-    with pytest.raises(ValueError, match="simulates planar robots only so far"):
-        cdpr.simulate(cdpr.load("cogiro").override(SHORT), "massive")
 
 
 def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
@@ -230,13 +226,10 @@ def test_the_closed_loop_is_scipys_rigid_body_under_the_commanded_tensions():
 
 
 def test_a_spatial_sweep_compares_the_plants_that_simulate_it():
-    """The default comparison group on a spatial robot is its massless plant; the massive
-    plant named on its own is refused in one line."""
-    from cdpr.sweep.grammar import SweepError, make_spec
+    """The default comparison group on a spatial robot is both plants, as on a planar one."""
+    from cdpr.sweep.grammar import make_spec
 
-    base = cdpr.load("cogiro")
     vary = {"controller.natural_frequency": [5.0, 10.0]}
-    assert make_spec(base, vary).plants == ("massless",)
-    with pytest.raises(SweepError, match="simulates planar robots only so far"):
-        make_spec(base, vary, "massive")
-    assert make_spec(cdpr.load("paper-case1"), vary).plants == ("massless", "massive")
+    for case in ("cogiro", "paper-case1"):
+        assert make_spec(cdpr.load(case), vary).plants == ("massless", "massive")
+    assert make_spec(cdpr.load("cogiro"), vary, "massive").plants == ("massive",)

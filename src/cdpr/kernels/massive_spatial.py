@@ -12,6 +12,10 @@ State: pose (x, y, z, q_x, q_y, q_z, q_w), rate (v, ω) in the fixed frame, q (n
 q̇ (n, m, 3). Parameters: ``cdpr.kernels.massive.MassiveParams`` with (n, 3) anchors and
 attachments, and the body's inertia tensor (3, 3) [kg·m²] in the EE frame about its centre
 of mass and the centre of mass (3,) [m] from P, as arguments of their own.
+
+The plant face (``cdpr.kernels.protocol``: ``rk4_tick``, ``evaluate``, ``shapes``) on
+``SpatialMassiveTick`` and ``SpatialMassiveWork``: a tick by classical RK4 substeps, the
+quaternion normalised after each (ETDRK4 is planar only so far).
 """
 
 from typing import NamedTuple
@@ -20,10 +24,18 @@ import numpy as np
 from numba import njit
 
 from .linear import solve_linear
-from .massive import length_law
-from .options import FAST
-from .spatial import DOF, POSE_SIZE, _matrix, _turned, inertial_wrench, pose_derivative
-from .status import Status
+from .massive import MassiveParams, length_law
+from .options import FAST, NO_REFCOUNTS
+from .spatial import (
+    DOF,
+    POSE_SIZE,
+    _matrix,
+    _turned,
+    inertial_wrench,
+    normalise,
+    pose_derivative,
+)
+from .status import Scheme, Status
 
 D = 3
 """Coordinates of a point and of a modal vector."""
@@ -274,3 +286,149 @@ def spatial_massive_rhs(y, u, kind, params, inertia, com, out, forces, min_tensi
         forces[i, 1] = mu * dd1 + ends[i, 1]
         forces[i, 2] = mu * dd2 + ends[i, 2]
     return Status.OK
+
+
+class SpatialMassiveTick(NamedTuple):
+    """How the massive plant integrates one controller tick on a spatial robot (the fields of
+    ``cdpr.kernels.massive_plant.MassiveTick`` and the body's inertia and centre of mass)."""
+
+    model: MassiveParams
+    inertia: np.ndarray  # (3, 3) [kg·m²], EE frame, about the centre of mass
+    com: np.ndarray  # (3,) [m], the centre of mass from P, EE frame
+    law: int  # what the input means: a CableInput
+    tick: float  # controller sample time [s]
+    use_etd: bool  # always False: ETDRK4 is planar only so far
+    steps: int  # RK4 substeps per tick [-]
+    rk4_steps: int  # the same [-]
+
+
+class SpatialStepWork(NamedTuple):
+    """Scratch of the spatial massive plant's RK4: stages and the right-hand side's outputs."""
+
+    stages: np.ndarray  # k1…k4 and the stage state (5, state size)
+    forces: np.ndarray  # F_i on the cable ends [N] (n, 3)
+    lowest: np.ndarray  # smallest tension along each cable [N] (n,)
+    slack: np.ndarray  # some point of the cable slack (n,) bool
+    rhs: SpatialRhsWork
+
+
+class SpatialMassiveWork(NamedTuple):
+    """Scratch of the spatial massive plant face, and its counter of ETD's RK4 ticks (zero:
+    the same field as the planar plant's)."""
+
+    step: SpatialStepWork
+    fallbacks: np.ndarray  # (1,) int64
+    sigma: np.ndarray  # σ of the sampled cable points (P,)
+    sines: np.ndarray  # sin(kπσ_p) (P, m)
+
+
+def make_spatial_massive_work(params: SpatialMassiveTick, size: int, sigma) -> SpatialMassiveWork:
+    """Fresh scratch for a state of ``size`` entries and shapes at σ."""
+    model = params.model
+    n, m, nq = model.anchors.shape[0], model.k_pi.shape[0], model.weights.shape[0]
+    sigma = np.ascontiguousarray(sigma, dtype=float)
+    step = SpatialStepWork(
+        np.empty((5, size)), np.empty((n, D)), np.empty(n), np.empty(n, dtype=np.bool_),
+        make_spatial_rhs_work(n, m, nq),
+    )  # fmt: skip
+    return SpatialMassiveWork(
+        step,
+        np.zeros(1, dtype=np.int64),
+        sigma,
+        np.ascontiguousarray(np.sin(np.outer(sigma, model.k_pi))),
+    )
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def _stage(params, y, u, law, work, out, failure):
+    """One right-hand side into ``out`` with the step work's outputs."""
+    return spatial_massive_rhs(
+        y, u, law, params.model, params.inertia, params.com, out, work.forces, work.lowest,
+        work.slack, work.rhs, failure,
+    )  # fmt: skip
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _keep(work, outputs):
+    """The stage just evaluated into ``outputs`` (``Outputs``), marked ready."""
+    forces = work.forces
+    for i in range(forces.shape[0]):
+        outputs.end[i] = np.sqrt(forces[i, 0] ** 2 + forces[i, 1] ** 2 + forces[i, 2] ** 2)
+        outputs.lowest[i] = work.lowest[i]
+        outputs.highest[i] = work.rhs.ends[i, 7]
+        outputs.slack[i] = work.slack[i]
+    outputs.ready[0] = True
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def rk4_tick(params, y, u, work, outputs, failure):
+    """One tick in place by ``params.steps`` RK4 substeps with the input u held, the
+    quaternion normalised after each; the outputs of the first stage kept in ``outputs``."""
+    step_work = work.step
+    stages = step_work.stages
+    trial = stages[4]
+    size = y.shape[0]
+    steps = params.steps
+    h = params.tick / steps
+    outputs.ready[0] = False
+    for step in range(steps):
+        failure.substep[0] = step
+        failure.scheme[0] = Scheme.RK4
+        for stage in range(4):
+            source = y
+            if stage > 0:
+                fraction = 1.0 if stage == 3 else 0.5
+                previous = stages[stage - 1]
+                for j in range(size):
+                    trial[j] = y[j] + fraction * h * previous[j]
+                source = trial
+            status = _stage(params, source, u, params.law, step_work, stages[stage], failure)
+            if status != Status.OK:
+                return status
+            if step == 0 and stage == 0:
+                _keep(step_work, outputs)
+        finite = True
+        for j in range(size):
+            y[j] += h / 6.0 * (stages[0, j] + 2.0 * stages[1, j] + 2.0 * stages[2, j]
+                               + stages[3, j])  # fmt: skip
+            finite &= np.isfinite(y[j])
+        if not finite:
+            failure.cable[0] = -1
+            return Status.STATE_NOT_FINITE
+        normalise(y)
+    return Status.OK
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def evaluate(params, y, u, work, outputs, failure):
+    """Outputs at y under the input u, without stepping (failure.substep = −1)."""
+    failure.substep[0] = -1
+    step_work = work.step
+    status = _stage(params, y, u, params.law, step_work, step_work.stages[0], failure)
+    if status != Status.OK:
+        return status
+    _keep(step_work, outputs)
+    return Status.OK
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
+def shapes(params, y, work, out):
+    """Cable shapes anchor → EE at ``work.sigma`` into out (n, P, 3) [m]."""
+    model = params.model
+    anchors, attachments, sigma, sines = model.anchors, model.attachments, work.sigma, work.sines
+    m = sines.shape[1]
+    R = _matrix(y)
+    for i in range(anchors.shape[0]):
+        r0, r1, r2 = _turned(R, attachments[i, 0], attachments[i, 1], attachments[i, 2])
+        q0 = (y[0] + r0 - anchors[i, 0], y[1] + r1 - anchors[i, 1], y[2] + r2 - anchors[i, 2])
+        base = POSE_SIZE + DOF + D * m * i
+        for p in range(sigma.shape[0]):
+            for a in range(D):
+                point = anchors[i, a] + sigma[p] * q0[a]
+                for k in range(m):
+                    point += sines[p, k] * y[base + D * k + a]
+                out[i, p, a] = point
+
+
+# No marker (``protocol.direct``): the loop calls these three through first-class pointers,
+# as the planar massive plant's (a tick costs tens of microseconds).

@@ -181,7 +181,6 @@ register(
     MassiveOptions,
     label=MassivePlant.label,
     color=MassivePlant.color,
-    patterns=("planar",),
 )
 register_group("both", ("massless", "massive"))
 

@@ -14,9 +14,11 @@ import threading
 import numpy as np
 
 from ..cable import CableProperties, check_length_law
+from ..geometry import planar
 from ..integrate import RK4_STABILITY_LIMIT
 from ..kernels import massive as kernel
 from ..kernels import massive_plant as face
+from ..kernels import massive_spatial as spatial_face
 from ..kernels.protocol import PlantFace, new_failure, new_outputs
 from ..kernels.status import Scheme, Status
 from ..robot import GRAVITY, Robot
@@ -112,6 +114,11 @@ class MassivePlant:
             raise ValueError(f"end_force = {end_force!r}: choose 'paper' or 'consistent'")
         if integrator not in ("auto", "rk4", "etdrk4"):
             raise ValueError(f"integrator = {integrator!r}: choose 'auto', 'rk4' or 'etdrk4'")
+        if integrator == "etdrk4" and robot.pattern is not planar:
+            raise ValueError(
+                "integrator = 'etdrk4': ETDRK4 is planar only so far; a spatial robot's massive "
+                "plant integrates by RK4 (choose 'auto' or 'rk4')"
+            )
         self.scheme = integrator
         if not 0 < omega_step < RK4_STABILITY_LIMIT:
             raise ValueError(
@@ -141,19 +148,32 @@ class MassivePlant:
         self.tick = self._tick("rk4", substeps or 1, substeps or 1)
         self._work = self._new_work(np.linspace(0.0, 1.0, 2))
 
-    def _tick(self, scheme: str, steps: int, rk4_steps: int) -> face.MassiveTick:
-        return face.MassiveTick(
-            self.model.params,
-            int(self.kind),
-            float(self.sample_time),
-            scheme == "etdrk4",
-            int(steps),
-            int(rk4_steps),
-        )
+    @property
+    def _planar(self) -> bool:
+        return self.model.robot.pattern is planar
 
-    def _new_work(self, sigma: np.ndarray) -> face.MassiveWork:
-        work = face.make_massive_work(self.tick, self.model.state_size, sigma)
+    def _tick(self, scheme: str, steps: int, rk4_steps: int):
+        """The tick's settings: a ``MassiveTick``, or on a spatial robot a
+        ``SpatialMassiveTick`` (RK4 only)."""
+        settings = (int(self.kind), float(self.sample_time), scheme == "etdrk4", int(steps),
+                    int(rk4_steps))  # fmt: skip
+        if self._planar:
+            return face.MassiveTick(self.model.params, *settings)
+        body = self.model.robot.body
+        inertia = np.ascontiguousarray(body.inertia, dtype=float)
+        com = np.ascontiguousarray(body.com, dtype=float)
+        return spatial_face.SpatialMassiveTick(self.model.params, inertia, com, *settings)
+
+    def _new_work(self, sigma: np.ndarray):
+        make = face.make_massive_work if self._planar else spatial_face.make_spatial_massive_work
+        work = make(self.tick, self.model.state_size, sigma)
         return work._replace(fallbacks=self._fallbacks)
+
+    def _kernels(self, tick) -> tuple:
+        """(advance, evaluate, shapes) of the compiled face for ``tick``'s scheme."""
+        if self._planar:
+            return face.advance_kernel(tick), face.evaluate, face.shapes
+        return spatial_face.rk4_tick, spatial_face.evaluate, spatial_face.shapes
 
     # -- set-up ---------------------------------------------------------------------------
     def equilibrium(self, pose: np.ndarray, shape_points: int = 21) -> Equilibrium:
@@ -182,7 +202,7 @@ class MassivePlant:
             int(np.ceil(ts * slow * factor / ETD_ACCURACY)),
             int(np.ceil(ts * damping / DAMPING_STEP)),
         )
-        scheme = self.scheme
+        scheme = self.scheme if self._planar else "rk4"  # ETDRK4: planar only so far
         if scheme == "auto":
             fixed = self._substeps is not None
             scheme = "etdrk4" if not fixed and ETD_COST * etd_steps < rk4_steps else "rk4"
@@ -231,22 +251,27 @@ class MassivePlant:
         from .equilibrium import compiled_statics
         from .massive_reference import modal_oscillators
 
-        axes, omega = modal_oscillators(
-            self.model, eq.state, eq.unstretched_lengths, CableInput.LENGTH
-        )
-        chords = self.model.chords(eq.pose)
+        chords, planes = self.model.robot.pattern.cable_planes(self.model.chords(eq.pose))
+        if self._planar:
+            axes, omega = modal_oscillators(
+                self.model, eq.state, eq.unstretched_lengths, CableInput.LENGTH
+            )
         highest = remainder = 0.0
         for i in range(self.model.n):
-            statics = compiled_statics(
-                self.model, chords[i], eq.modes[i], eq.unstretched_lengths[i]
-            )
+            # a cable at rest lies in its vertical plane: its modes there, (m, 2)
+            in_plane = eq.modes[i] @ planes[i].T
+            statics = compiled_statics(self.model, chords[i], in_plane, eq.unstretched_lengths[i])
             stiffness = -2.0 * statics[1]
+            highest = max(highest, _largest_frequency(stiffness))
+            if not self._planar:  # out of its plane a cable swings as a taut string, below its
+                continue  # in-plane modes; and no ETD remainder in space
             frozen = sum(
                 np.kron(np.diag(omega[i, :, d] ** 2), np.outer(axes[i, d], axes[i, d]))
                 for d in range(2)
             )
-            highest = max(highest, _largest_frequency(stiffness))
             remainder = max(remainder, _largest_frequency(stiffness - frozen))
+        if not self._planar:
+            remainder = highest
         return FREQUENCY_MARGIN * highest, FREQUENCY_MARGIN * remainder
 
     @property
@@ -258,6 +283,8 @@ class MassivePlant:
 
     def jacobian(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """∂ẏ/∂y with the unstretched lengths held, by central differences [SI]."""
+        if not self._planar:
+            raise PlantError("the massive plant is linearised on planar robots only so far")
         out = np.empty((state.size, state.size))
         status = kernel.jacobian(  # writable copies: one signature for every caller
             np.array(state, dtype=float),
@@ -287,6 +314,16 @@ class MassivePlant:
         step = self._work.step
         out = np.empty_like(state)
         self._failure.substep[0] = -1  # not in a step
+        if not self._planar:
+            tick = self.tick
+            status = spatial_face.spatial_massive_rhs(
+                state, u, int(kind), self.model.params, tick.inertia, tick.com, out,
+                step.forces, step.lowest, step.slack, step.rhs, self._failure,
+            )  # fmt: skip
+            if status != Status.OK:
+                raise self.failure(status, self._failure)
+            tensions = np.column_stack([step.lowest, step.rhs.ends[:, 7]])
+            return out, step.forces.copy(), tensions, step.slack.copy()
         status = kernel.massive_rhs(
             state,
             u,
@@ -366,7 +403,8 @@ class MassivePlant:
         with the input u held (tensions under the plant's length law)."""
         new = np.array(state, dtype=float)
         u = kernel_array(u)
-        status = face.advance_kernel(tick)(tick, new, u, self._work, self._scratch, self._failure)
+        advance = self._kernels(tick)[0]
+        status = advance(tick, new, u, self._work, self._scratch, self._failure)
         if status != Status.OK:
             raise self.failure(status, self._failure)
         return new
@@ -387,8 +425,7 @@ class MassivePlant:
         return self.tick, self._new_work(sigma), new_outputs(self.model.n), new_failure()
 
     def compiled(self, sigma: np.ndarray) -> PlantFace:
-        kernels = (face.advance_kernel(self.tick), face.evaluate, face.shapes)
-        return compiled_face(kernels, *self.face_arguments(sigma), "massive")
+        return compiled_face(self._kernels(self.tick), *self.face_arguments(sigma), "massive")
 
     @property
     def fallback_ticks(self) -> int:
@@ -451,14 +488,18 @@ class MassivePlant:
         state, tensions = checked_step(
             "massive", state, self.model.state_size, tensions, self.model.n
         )
-        return self.model.lengths(state[:3], tensions, self.kind)
+        return self.model.lengths(self._pose(state), tensions, self.kind)
 
     def advance_lengths(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """One tick with the unstretched lengths [m] held (direct dynamics, no controller)."""
         return self._advance(state, lengths, CableInput.LENGTH)
 
+    def _pose(self, state: np.ndarray) -> np.ndarray:
+        return state[: self.model.robot.pattern.POSE_SIZE]
+
     def pose_velocity(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return state[:3].copy(), state[3:6].copy()
+        pose, rate, _, _ = self.model.split(np.asarray(state))
+        return pose.copy(), rate.copy()
 
     def _outputs(self, state, u, kind) -> PlantOutputs:
         _, forces, tensions, slack = self._evaluate(state, u, kind)
@@ -474,7 +515,7 @@ class MassivePlant:
 
     def tensions_for_lengths(self, state: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """Tension a straight cable of length L would carry at the current chord [N]."""
-        chord = np.linalg.norm(self.model.chords(state[:3]), axis=1)
+        chord = np.linalg.norm(self.model.chords(self._pose(state)), axis=1)
         return self.model.cable.EA * (chord / lengths - 1)
 
     def cable_shapes(self, state: np.ndarray, points: int) -> np.ndarray:

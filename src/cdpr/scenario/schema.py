@@ -524,6 +524,15 @@ class ScenarioBase(Section):
         refused = controller_pattern_problem(c.kind, self.pattern.NAME)
         if refused is not None:
             problems.append(FieldProblem("controller.kind", c.kind, refused))
+        if self.dof != 3 and self.massive.integrator == "etdrk4":
+            problems.append(
+                FieldProblem(
+                    "massive.integrator",
+                    "etdrk4",
+                    "ETDRK4 is planar only so far; a spatial robot's massive plant integrates "
+                    "by RK4 ('auto' or 'rk4')",
+                )  # fmt: skip
+            )
         return problems
 
     @model_validator(mode="after")
