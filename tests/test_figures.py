@@ -409,3 +409,43 @@ def test_singular_poses_are_drawn_only_where_they_bound_a_feasible_region():
     expected = np.zeros((8, 8), dtype=bool)
     expected[0:6, 4] = True  # beside the block: z 0–4, and z 5 diagonal to z 4
     np.testing.assert_array_equal(drawn, expected)
+
+
+def test_the_sag_below_a_chord_in_space_is_along_its_downward_normal():
+    """A cable whose midpoint hangs d below a level chord sags d there; on a chord rising at
+    30° a vertical offset d sags d cos 30° (its part normal to the chord in the vertical
+    plane), one across the plane nothing; a straight cable nothing; a vertical chord's sag
+    is along −x."""
+    from cdpr.plots.style import sag_below_chord
+
+    sigma = np.linspace(0.0, 1.0, 11)[:, None]
+    d = 0.05
+    bump = np.sin(np.pi * sigma)  # (11, 1)
+    level = np.array([3.0, 4.0, 0.0]) * sigma
+    rising = np.array([np.cos(np.pi / 6), 0.0, np.sin(np.pi / 6)]) * 10 * sigma
+    vertical = np.array([0.0, 0.0, 5.0]) * sigma
+    shapes = np.array(
+        [
+            level - d * bump * [0, 0, 1],
+            rising - d * bump * [0, 0, 1],
+            rising + d * bump * [0, 1, 0],
+            rising,
+            vertical - d * bump * [1, 0, 0],
+        ]
+    )
+    sag = sag_below_chord(shapes)
+    np.testing.assert_allclose(sag[0], d * bump[:, 0], atol=1e-15)
+    np.testing.assert_allclose(sag[1], d * np.cos(np.pi / 6) * bump[:, 0], atol=1e-15)
+    np.testing.assert_allclose(sag[2:4], 0.0, atol=1e-15)
+    np.testing.assert_allclose(sag[4], d * bump[:, 0], atol=1e-15)
+
+
+def test_a_spatial_run_on_massive_cables_draws_its_cables_as_they_hang(tmp_path):
+    """CoGiRo for 0.2 s on both plants: the comparison includes the cable-shape figure (the
+    massive run's, three views and the sag below each chord)."""
+    from cdpr.plots import plot_comparison
+
+    scenario = cdpr.load("cogiro").override({"simulation.duration": 0.2})
+    runs = {plant: cdpr.simulate(scenario, plant) for plant in ("massless", "massive")}
+    files = plot_comparison(runs, tmp_path)
+    assert tmp_path / "comparison-shapes.png" in files

@@ -78,9 +78,8 @@ def reports_end_tensions(result) -> bool:
 
 
 def sags(result) -> bool:
-    """Whether the recorded cable shapes leave their chords (cables with mass; planar only
-    so far)."""
-    if not len(result.shape_time) or result.shapes.shape[-1] != 2:
+    """Whether the recorded cable shapes leave their chords (cables with mass)."""
+    if not len(result.shape_time):
         return False
     return bool(np.abs(exaggerate(result.shapes[0], 0.0) - result.shapes[0]).max() > 1e-9)
 
@@ -296,7 +295,11 @@ def plot_cable_shapes(
     exaggeration: float | None = None,
 ) -> list[Path]:
     """Cable shapes at a few instants, their sag ×``exaggeration`` (default: enough to see
-    it), and each cable's sag below its chord."""
+    it), and each cable's sag below its chord (a spatial robot's: ``spatial_cable_shapes``)."""
+    if result.shapes.shape[-1] == 3:
+        from .spatial import plot_spatial_cable_shapes
+
+        return plot_spatial_cable_shapes(result, out_dir, formats, prefix, exaggeration)
     with styled():
         fig = figure(figsize=(3.2 * instants, 4.4))
         axes = fig.subplots(2, instants, squeeze=False, height_ratios=(0.8, 1))

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .style import colors, plant_style, view_limits
+from .style import colors, exaggerate, plant_style, sag_below_chord, view_limits
 
 VIEWS = (("top view", 0, 1), ("front view", 0, 2), ("side view", 1, 2))
 """The orthographic views: (title, horizontal axis, vertical axis), axes x = 0, y = 1, z = 2."""
@@ -165,3 +165,58 @@ def plot_usable_volume(result, robot, out_dir, formats=("png",), path=None) -> l
         fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=7, frameon=False)
         ax.set_title(f"{ds.attrs['title']}: where every orientation is usable", fontsize=9)
         return save(fig, Path(out_dir) / "workspace-volume", formats)
+
+
+def plot_spatial_cable_shapes(
+    result, out_dir, formats=("png",), prefix: str = "", exaggeration: float | None = None
+) -> list[Path]:
+    """A spatial robot's cables as they hang at the recorded instant of the largest sag, in
+    the three orthographic views, their sag ×``exaggeration`` (default: enough to see it);
+    below, each cable's sag below its chord (in its vertical plane) along it, at that
+    instant and at the first."""
+    from .results import cable_key
+    from .style import figure, save, styled, visible_exaggeration
+
+    shapes = result.shapes
+    sags = np.array([sag_below_chord(s) for s in shapes])  # (instants, n, points)
+    k = int(np.argmax(np.abs(sags).max(axis=(1, 2))))
+    anchors = result.anchors
+    if exaggeration is None:
+        exaggeration = visible_exaggeration(shapes[k : k + 1], anchors)
+    palette = colors(len(anchors))
+    drawn = exaggerate(shapes[k], exaggeration)
+    scaled = f"sag ×{exaggeration:g}" if exaggeration != 1 else "true to scale"
+    sigma = np.linspace(0.0, 1.0, shapes.shape[2])
+    with styled():
+        fig = figure(figsize=(11, 6.4))
+        grid = fig.add_gridspec(2, 3, height_ratios=(1.2, 1))
+        for column, (title, h, v) in enumerate(VIEWS):
+            ax = fig.add_subplot(grid[0, column])
+            for i, cable in enumerate(drawn):
+                ax.plot(cable[:, h], cable[:, v], lw=1.0, color=palette[i])
+            ends = shapes[k][:, -1, :]
+            ax.plot(ends[:, h], ends[:, v], ".", color="0.3", ms=3)
+            ax.plot(anchors[:, h], anchors[:, v], "ks", ms=3)
+            view_limits(ax, np.vstack([anchors, drawn.reshape(-1, 3)]), h, v)
+            ax.set_xlabel(f"{NAMES[h]} [m]")
+            ax.set_ylabel(f"{NAMES[v]} [m]")
+            ax.set_title(f"{title}, {scaled}", fontsize=8)
+        ax = fig.add_subplot(grid[1, :])
+        for i in range(len(anchors)):
+            ax.plot(sigma, 1e3 * sags[k, i], lw=1.2, color=palette[i])
+            if k != 0:
+                ax.plot(sigma, 1e3 * sags[0, i], lw=0.8, ls=":", color=palette[i])
+        ax.set_xlabel("along the cable, anchor → EE [-]")
+        ax.set_ylabel("sag below the chord [mm]")
+        when = f"t = {result.shape_time[k]:.2f} s"
+        if k != 0:
+            when += f" (dotted: t = {result.shape_time[0]:.2f} s)"
+        ax.set_title(f"in each cable's vertical plane, {when}", fontsize=8)
+        fig.suptitle(
+            f"{result.name}: cable shapes at {when.split(' (')[0]}, "
+            f"{result.plant_style.get('label')}",
+            fontsize=9,
+        )
+        fig.tight_layout(rect=(0, 0.08, 1, 1))
+        cable_key(fig, anchors)
+        return save(fig, Path(out_dir) / f"{prefix}shapes", formats)

@@ -146,13 +146,23 @@ def visible_exaggeration(shapes: np.ndarray, anchors: np.ndarray) -> float:
 
 def sag_below_chord(shapes: np.ndarray) -> np.ndarray:
     """Each sampled point's distance below its cable's chord [m], (n, points): the component
-    of its offset from the chord along the chord's downward normal (for a vertical chord,
-    the normal to its right seen from the anchor)."""
+    of its offset from the chord along the chord's downward normal in its vertical plane
+    (shapes (n, points, d), the last coordinate up; for a vertical chord, in the plane the
+    normal to its right seen from the anchor, in space the normal along −x)."""
     start, end = shapes[:, :1, :], shapes[:, -1:, :]
     chord = end - start
     unit = chord / np.maximum(np.linalg.norm(chord, axis=-1, keepdims=True), 1e-300)
-    normal = np.concatenate([unit[..., 1:], -unit[..., :1]], axis=-1)  # unit turned −90°
-    normal = np.where(normal[..., 1:] > 0, -normal, normal)  # pointing down
+    if shapes.shape[-1] == 2:
+        normal = np.concatenate([unit[..., 1:], -unit[..., :1]], axis=-1)  # unit turned −90°
+        normal = np.where(normal[..., 1:] > 0, -normal, normal)  # pointing down
+    else:  # −e_z without its part along the chord
+        down = np.zeros_like(unit)
+        down[..., -1] = -1.0
+        normal = down - np.sum(down * unit, axis=-1, keepdims=True) * unit
+        size = np.linalg.norm(normal, axis=-1, keepdims=True)
+        vertical = size < 1e-12
+        normal = np.where(vertical, np.eye(unit.shape[-1])[0] * -1.0, normal / np.maximum(
+            size, 1e-300))  # fmt: skip
     return np.sum((shapes - start) * normal, axis=-1)
 
 
