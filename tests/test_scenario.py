@@ -256,7 +256,7 @@ def test_the_docs_describe_the_built_in_spatial_robots_as_their_files_are():
     cables_mass, _ = described["cogiro"]
     assert f"a spatial robot: CoGiRo, {cables_mass}" in readme
     assert f"(the suspended CoGiRo, {cables_mass})" in tutorial
-    assert f"its workspace, sliced at {in_words(LEVELS)} heights" in readme
+    assert f"its workspace with sagging cables, at {in_words(LEVELS)} heights" in readme
 
 
 def test_a_name_of_80_characters_is_a_label_and_81_are_not():
