@@ -63,7 +63,7 @@ def make_spatial_rhs_work(n: int, m: int, nq: int) -> SpatialRhsWork:
     )  # fmt: skip
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def spatial_massive_rhs(y, u, kind, params, inertia, com, out, forces, min_tension, slack,
                         work, failure):  # fmt: skip
     """Write ẏ into out. forces (n, 3) receives F_i (the EE feels −F_i), min_tension (n,)
