@@ -86,13 +86,18 @@ def test_the_numbers_the_tutorial_quotes(walked, result, quoted):
 
 @pytest.mark.slow
 def test_what_the_tutorial_says_of_the_spatial_robot(walked):
-    """Section 8: the tracking and orientation errors it quotes, the 20° turn, and the map's
-    clearance."""
-    result = cdpr.Result.load(walked / "cdpr-out" / "hall-camera" / "massless.nc")
+    """Section 8: the tracking and orientation errors it quotes on both plants, the 20° turn,
+    the cable-shape figure and the map's clearance."""
+    folder = walked / "cdpr-out" / "hall-camera"
+    result = cdpr.Result.load(folder / "massless.nc")
+    massive = cdpr.Result.load(folder / "massive.nc")
     text = flat_text(TUTORIAL)
     assert "circle to 0.16 mm and the orientation to 0.05° while the platform turns its 20°" in text
     assert round(1e3 * result.max_tracking_error, 2) == 0.16
     assert round(float(np.degrees(result.orientation_error.max())), 2) == 0.05
+    error, angle = 1e3 * massive.max_tracking_error, np.degrees(massive.orientation_error.max())
+    assert f"out of it) to {error:.1f} mm and {angle:.1f}°." in text
+    assert (folder / "comparison-shapes.png").is_file()
     from cdpr.orientation import rpy_deg
 
     assert rpy_deg(result.pose[-1, 3:])[0, 2] == pytest.approx(20.0, abs=0.05)
