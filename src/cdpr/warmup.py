@@ -36,7 +36,7 @@ from pathlib import Path
 from .kernels.cache import cache_folder
 
 STAGES = (
-    (("etdrk4", "spatial"), ("rk4", "controllers")),
+    (("etdrk4", "spatial"), ("rk4", "controllers", "spatial-massive")),
     (("plant", "rest", "check"), ("model-based",)),
 )
 """The warm-up's parts, in stages of two processes run side by side (each process runs its
@@ -44,7 +44,9 @@ parts in turn); a stage starts when the one before has cached what it needs. Sta
 massive plant's two integrators apart (ETDRK4's tick, then a spatial robot's run and check, in
 one process; RK4's, then the controllers on the massless plant, in the other): numba links a
 callee it finds cached instead of compiling it, and a tick of either scheme compiled in one
-process took ~21 s.
+process took ~21 s; then a spatial robot on the massive plant (its own RK4 tick, the loop for
+it, the cable statics that ETDRK4's part has cached by then: 25 s alone on an empty cache)
+beside the spatial massless part.
 Stage 2: the massive plant's run (with the PID), the rest (the compensated controller on the
 massive plant, the Python loop) and the pre-flight check (its replays of the model-based
 step and of another controller, its natural modes); beside them the model-based
@@ -134,6 +136,11 @@ def _run_part(part: str) -> None:
                 simulate(spatial, "massless", engine=engine)
             check(spatial)
             _stamp(["pid"], ["massless"], "spatial")
+        elif part == "spatial-massive":  # the massive plant's spatial face and its loop
+            spatial = load("ipanema3").override(SHORT)
+            for engine in ("compiled", "python"):
+                simulate(spatial, "massive", engine=engine)
+            _stamp(["pid"], ["massive"], "spatial")
         elif part == "check":  # it inverts the plant's model by the model-based step and
             # replays the scenario's own controller: both replays, and the natural modes
             check(load("paper-case2").override(SHORT | {"controller.kind": "compensated"}))
