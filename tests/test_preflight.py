@@ -702,3 +702,37 @@ def test_a_first_check_of_a_scenario_that_stops_on_infeasible_ticks_reports_them
     kinds = [f.kind for f in first.findings]
     assert "infeasible-massive" in kinds and kinds == [f.kind for f in compiled.findings]
     assert first.table == compiled.table
+
+
+def test_a_spatial_robots_check_solves_its_sagging_cables_along_the_path():
+    """CoGiRo's check: with cables 10⁴ times lighter the sagging cables' margin at its 40
+    poses is HiGHS's massless margin of the motion's wrench there, to the digits printed;
+    with cables
+    20 times heavier (1.28 kg/m) and f_max = 650 N the massless cables hold the motion
+    (margin 158.6 N) but the winches would carry the cables' weight beyond f_max: a problem
+    naming the limits and the first time."""
+    from references import lp_margin
+
+    from cdpr.preflight import SAGGING_POSES, needed_wrench
+    from cdpr.system import build
+
+    scenario = cdpr.load("cogiro")
+    light = scenario.override({"cables.rhoA": scenario.cables.rhoA * 1e-4})
+    report = check(light, frequencies=False)
+    row = next(r for r in report.table if r[0] == "smallest tension margin, sagging cables [N]")
+    system = build(light, "massless")
+    times = np.arange(system.recording.ticks + 1) * system.recording.sample_time
+    reference = system.trajectory.sample(times)
+    wrench = needed_wrench(system.robot, reference, light.simulation.gravity)
+    picks = np.unique(np.linspace(0, len(times) - 1, SAGGING_POSES).round().astype(int))
+    expected = min(
+        lp_margin(system.robot.structure_matrix(reference[k, 0]), wrench[k], 100.0, 5000.0)
+        for k in picks
+    )
+    assert row[1] == f"{expected:.4g}"  # as printed: 0.05 N here
+    assert not [f for f in report.findings if "sagging" in f.kind]
+    heavy = scenario.override({"cables.rhoA": scenario.cables.rhoA * 20, "cables.f_max": 650.0})
+    report = check(heavy, frequencies=False)
+    (found,) = [f for f in report.findings if f.kind == "infeasible-sagging"]
+    assert found.problem and found.value < 0 and "outside [100, 650] N from t = " in found.message
+    assert not [f for f in report.findings if f.kind == "infeasible-massless"]

@@ -18,8 +18,9 @@ Along the reference, at every controller tick of the run:
 - at poses along the path, the lowest natural frequencies of the massive plant (the EE on its
   quasi-static cables and the cables with the EE held) against the controller's bandwidth.
 
-The massive rows (the cables' strain, their commands, the modes) are planar only so far: a
-spatial robot's check says so in its table.
+On a spatial robot the massive rows are the sagging cables' quasi-static margin along the
+path (``SAGGING_POSES`` poses); the commands the massive plant needs, the cables' strain and
+the modes are planar only so far, and its table says so.
 
 A finding is a problem (the plan is not sound: ``cdpr check`` exits 1) or advice; each names
 the controller it judges.
@@ -125,10 +126,11 @@ def check(scenario, frequencies: bool = True) -> Preflight:
         _stiffness(report, scenario)
         _length_law(report, scenario)
     _massless(report, scenario, W, wrench, times, system.limits)
-    if not planar:  # the massive plant is planar only so far
+    if not planar:  # the massive plant's inversion is planar only so far
         report.table.append(
             ("commands the motion needs, massive cables [N]", "not computed", SPATIAL_MASSIVE)
         )
+        _sagging(report, scenario, robot, poses, wrench, times, system.limits)
     elif "stiffness" in {f.kind for f in report.findings}:  # the massive model does not hold
         report.table.append(("commands the motion needs, massive cables [N]", "not computed", ""))
     else:
@@ -139,13 +141,16 @@ def check(scenario, frequencies: bool = True) -> Preflight:
     return report
 
 
-SPATIAL_MASSIVE = "massive cables are planar only so far"
+SPATIAL_MASSIVE = "the massive plant's inversion is planar only so far"
+"""Why a spatial robot's check has no row of the commands the massive plant needs."""
+SAGGING_POSES = 40
+"""Poses along the path (evenly in time) where a spatial robot's check solves the sagging
+cables' statics for the motion's wrench [-]: 8 ms each on CoGiRo."""
 SINGULAR_MEANING = {
     "planar": "the cable lines meet in a point: no tensions can resist a moment about it",
     "spatial": "the cables' wrenches span less than space: some wrench no tensions can make",
 }
 """What a singular structure matrix means, by motion pattern."""
-"""Why a spatial robot's check has no massive-cable rows."""
 
 
 def needed_wrench(robot, reference: np.ndarray, gravity: float) -> np.ndarray:
@@ -297,6 +302,65 @@ def _massless(report, scenario, W, wrench, times, limits) -> None:
             value=float(margin.margin[worst]),
         )
     )
+
+
+def _sagging(report, scenario, robot, poses, wrench, times, limits) -> None:
+    """A spatial robot's cables as they sag, quasi-statically: at ``SAGGING_POSES`` poses
+    along the path, the exact margin of the wrench the motion needs with each cable hanging
+    as Irvine's elastic catenary in its vertical plane (``workspace.sag``: EE-end tensions
+    ≥ f_min, winch-end ≤ f_max; the cables' own dynamics left out)."""
+    from .workspace.grid import STATICS_MODES, statics_model
+    from .workspace.sag import sagging_margin
+
+    model = statics_model(scenario, robot, STATICS_MODES)
+    picks = np.unique(np.linspace(0, len(times) - 1, SAGGING_POSES).round().astype(int))
+    margins = np.array(
+        [
+            sagging_margin(model, poses[k], wrench[k], limits.f_min, limits.f_max).margin
+            for k in picks
+        ]
+    )
+    solved = np.isfinite(margins)
+    if not solved.all():
+        first = int(np.argmax(~solved))
+        report.findings.append(
+            Finding(
+                "no-sagging-statics",
+                True,
+                f"the sagging cables have no static equilibrium for the motion's wrench at "
+                f"{int((~solved).sum())} of {picks.size} poses checked, from t = "
+                f"{times[picks[first]]:.3f} s: cables too heavy for the tensions they must carry "
+                "(cables.rhoA, cables.f_min)?",
+                float(times[picks[first]]),
+            )
+        )
+    if not solved.any():
+        report.table.append(("smallest tension margin, sagging cables [N]", "no statics", ""))
+        return
+    worst = int(np.nanargmin(margins))
+    report.table.append(
+        (
+            "smallest tension margin, sagging cables [N]",
+            f"{margins[worst]:.4g}",
+            f"t = {times[picks[worst]]:.3f} s ({picks.size} poses, cables at rest)",
+        )
+    )
+    short = solved & (margins < 0)
+    if short.any():
+        first = int(np.argmax(short))
+        report.findings.append(
+            Finding(
+                "infeasible-sagging",
+                True,
+                f"with the cables sagging as they hang, the motion's wrench needs tensions "
+                f"outside [{limits.f_min:g}, {limits.f_max:g}] N from t = "
+                f"{times[picks[first]]:.3f} s ({int(short.sum())} of {picks.size} poses "
+                f"checked): at t = {times[picks[worst]]:.3f} s the best tensions miss the "
+                f"limits by {-margins[worst]:.0f} N",
+                float(times[picks[first]]),
+                value=float(margins[worst]),
+            )
+        )
 
 
 def _massive(report, scenario, W, wrench, times) -> None:
