@@ -48,6 +48,27 @@ def keep_first_stage(work, outputs):
     outputs.ready[0] = True
 
 
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def stage_state(y, stages, stage, h, out):
+    """The state where RK4's ``stage`` (1–3) evaluates, y + c h k_(stage−1), into out
+    (c = ½, ½, 1)."""
+    fraction = 1.0 if stage == 3 else 0.5
+    previous = stages[stage - 1]
+    for j in range(y.shape[0]):
+        out[j] = y[j] + fraction * h * previous[j]
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def combine(y, stages, h) -> bool:
+    """y += h/6 (k1 + 2 k2 + 2 k3 + k4) in place; whether every entry stays finite."""
+    k1, k2, k3, k4 = stages[0], stages[1], stages[2], stages[3]
+    finite = True
+    for j in range(y.shape[0]):
+        y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        finite &= np.isfinite(y[j])
+    return finite
+
+
 @njit(cache=True, fastmath=FAST, error_model="numpy", **NO_REFCOUNTS)
 def massive_step(y, u, kind, h, steps, params, failure, work, outputs, record):
     """Classical RK4 in place over ``steps`` steps of h [s] with the input u held; returns a
@@ -59,7 +80,6 @@ def massive_step(y, u, kind, h, steps, params, failure, work, outputs, record):
     stages = work.stages
     tmp = stages[4]
     forces, lowest, slack, rhs = work.forces, work.lowest, work.slack, work.rhs
-    size = y.shape[0]
     if record:
         outputs.ready[0] = False
     for step in range(steps):
@@ -68,10 +88,7 @@ def massive_step(y, u, kind, h, steps, params, failure, work, outputs, record):
         for stage in range(4):
             source = y
             if stage > 0:
-                fraction = 1.0 if stage == 3 else 0.5
-                previous = stages[stage - 1]
-                for j in range(size):
-                    tmp[j] = y[j] + fraction * h * previous[j]
+                stage_state(y, stages, stage, h, tmp)
                 source = tmp
             status = massive_rhs(
                 source, u, kind, params, stages[stage], forces, lowest, slack, rhs, failure
@@ -80,12 +97,7 @@ def massive_step(y, u, kind, h, steps, params, failure, work, outputs, record):
                 return status
             if record and step == 0 and stage == 0:
                 keep_first_stage(work, outputs)
-        k1, k2, k3, k4 = stages[0], stages[1], stages[2], stages[3]
-        finite = True
-        for j in range(size):
-            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-            finite &= np.isfinite(y[j])
-        if not finite:
+        if not combine(y, stages, h):
             failure.cable[0] = -1
             return Status.STATE_NOT_FINITE
     return Status.OK

@@ -25,6 +25,7 @@ from numba import njit
 
 from .linear import solve_linear
 from .massive import MassiveParams, length_law
+from .massive_rk4 import combine, stage_state
 from .options import FAST, NO_REFCOUNTS
 from .spatial import (
     DOF,
@@ -367,7 +368,6 @@ def rk4_tick(params, y, u, work, outputs, failure):
     step_work = work.step
     stages = step_work.stages
     trial = stages[4]
-    size = y.shape[0]
     steps = params.steps
     h = params.tick / steps
     outputs.ready[0] = False
@@ -377,22 +377,14 @@ def rk4_tick(params, y, u, work, outputs, failure):
         for stage in range(4):
             source = y
             if stage > 0:
-                fraction = 1.0 if stage == 3 else 0.5
-                previous = stages[stage - 1]
-                for j in range(size):
-                    trial[j] = y[j] + fraction * h * previous[j]
+                stage_state(y, stages, stage, h, trial)
                 source = trial
             status = _stage(params, source, u, params.law, step_work, stages[stage], failure)
             if status != Status.OK:
                 return status
             if step == 0 and stage == 0:
                 _keep(step_work, outputs)
-        finite = True
-        for j in range(size):
-            y[j] += h / 6.0 * (stages[0, j] + 2.0 * stages[1, j] + 2.0 * stages[2, j]
-                               + stages[3, j])  # fmt: skip
-            finite &= np.isfinite(y[j])
-        if not finite:
+        if not combine(y, stages, h):
             failure.cable[0] = -1
             return Status.STATE_NOT_FINITE
         normalise(y)

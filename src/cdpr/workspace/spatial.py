@@ -33,6 +33,7 @@ from .grid import (
     statics_model,
     store_sag_margin,
 )
+from .result import VARIABLES as MAP_VARIABLES
 
 CLEARANCE = 0.01
 """Two cables closer than this are reported as interfering [m]: a cable's diameter and a
@@ -208,12 +209,7 @@ VARIABLES = {
     "reachable": ("every cable longer than 1 % of the frame's span (evaluated)", "1"),
     "margin_massless": ("tension margin with massless cables", "N"),
     "feasible_massless": ("static wrench feasible with massless cables, W regular", "1"),
-    "margin_massive": ("tension margin with sagging cables", "N"),
-    "feasible_massive": ("static equilibrium within limits, sagging cables, W regular", "1"),
-    "massive_converged": ("sagging-cable statics converged", "1"),
-    "massive_residual": ("wrench residual of the sagging-cable statics", "N"),
-    "tension_ee_min": ("smallest EE-end tension, sagging cables", "N"),
-    "tension_winch_max": ("largest winch-end tension, sagging cables", "N"),
+    **{name: MAP_VARIABLES[name] for name in (*sag_arrays(0), "feasible_massive")},
     "singular": ("structure matrix singular", "1"),
     "condition": ("condition number of W (moment rows / radius of gyration)", "1"),
     "cable_distance": ("smallest distance between two cables", "m"),
