@@ -45,8 +45,10 @@ class PlantError(RuntimeError):
 class Plant(Protocol):
     """A plant: a state vector that advances over a controller tick with cable forces held.
 
-    State layout shared by all plants: ``state[:3]`` is the pose (y, z, θ) [m, m, rad],
-    ``state[3:6]`` the pose rate [m/s, m/s, rad/s]; the rest is the plant's own.
+    State layout shared by all plants: the robot's motion pattern's pose (``POSE_SIZE``
+    entries: planar (y, z, θ) [m, m, rad], spatial (x, y, z, q_x, q_y, q_z, q_w)), then its
+    rate (``DOF`` entries: planar [m/s, m/s, rad/s], spatial (v, ω) in the fixed frame); the
+    rest is the plant's own.
     ``label`` and ``color`` are how figures show it. The Python loop uses the methods below;
     the compiled loop uses ``compiled`` (the face of ``cdpr.kernels.protocol``). Required:
     ``name``, ``integration``, ``initial_state``, ``advance``, ``pose_velocity``, ``outputs``,
@@ -60,14 +62,14 @@ class Plant(Protocol):
     integration: IntegrationInfo
 
     def initial_state(self, pose: np.ndarray) -> np.ndarray:
-        """State at rest at ``pose`` [m, m, rad] (a static equilibrium where that applies);
+        """State at rest at ``pose`` (the pattern's; a static equilibrium where that applies);
         resets the plant's per-run counters."""
 
     def advance(self, state: np.ndarray, tensions: np.ndarray) -> np.ndarray:
         """State after one controller tick with the cable forces ``tensions`` [N] held."""
 
     def pose_velocity(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """End-effector pose [m, m, rad] and pose rate [m/s, m/s, rad/s]."""
+        """End-effector pose and pose rate (the pattern's, as in the state)."""
 
     def outputs(self, state: np.ndarray, tensions: np.ndarray) -> PlantOutputs:
         """Cable tensions and slack at ``state`` under the held ``tensions`` [N]."""

@@ -177,7 +177,7 @@ class MassivePlant:
 
     # -- set-up ---------------------------------------------------------------------------
     def equilibrium(self, pose: np.ndarray, shape_points: int = 21) -> Equilibrium:
-        """Static equilibrium at ``pose`` [m, m, rad], tensions nearest the static ICF forces
+        """Static equilibrium at ``pose`` (the pattern's), tensions nearest the static ICF forces
         (remembered: read-only arrays)."""
         return memoised_equilibrium(self.model, pose, self.f_min, self.f_max, shape_points)
 
