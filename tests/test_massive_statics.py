@@ -201,11 +201,12 @@ FIELDS = ("length", "modes", "end_force", "d_end_force", "anchor_tension", "d_an
 def test_the_compiled_cable_response_is_the_readable_one(modes):
     """The compiled solve of a cable at a given tension (Newton's method and the derivatives
     of the solved statics) against the readable one, on cables steep and flat, light and
-    heavy (10× ρA), from the taut string and warm: every field to 1e-12 relative (measured
-    ≤ 1.7e-13; the two solve their linear systems in different orders of operations)."""
+    heavy (10× ρA), both end forces, from the taut string and warm: every field to 1e-12
+    relative (measured ≤ 1.7e-13; the two solve their linear systems in different orders of
+    operations, and may stop one evaluation apart at the stopping test's threshold)."""
     robot = cdpr.load("paper-case1").make_robot()
-    for rhoA in (4.19e-2, 4.19e-1):
-        model = model_for(robot, modes=modes, consistent=True, rhoA=rhoA)
+    for rhoA, consistent in ((4.19e-2, True), (4.19e-1, True), (4.19e-2, False)):
+        model = model_for(robot, modes=modes, consistent=consistent, rhoA=rhoA)
         for chord, tension in (((3.0, -2.0), 500.0), ((-6.0, 1.0), 900.0), ((0.5, -4.0), 1500.0)):
             q0 = np.array(chord)
             readable = equilibrium.cable_response(model, q0, tension)

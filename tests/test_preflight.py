@@ -710,7 +710,7 @@ def test_a_spatial_robots_check_solves_its_sagging_cables_along_the_path():
     with cables
     20 times heavier (1.28 kg/m) and f_max = 650 N the massless cables hold the motion
     (margin 158.6 N) but the winches would carry the cables' weight beyond f_max: a problem
-    naming the limits and the first time."""
+    naming the limits and the first time; 150 times heavier they have no statics at all."""
     from references import lp_margin
 
     from cdpr.preflight import SAGGING_POSES, needed_wrench
@@ -729,10 +729,16 @@ def test_a_spatial_robots_check_solves_its_sagging_cables_along_the_path():
         lp_margin(system.robot.structure_matrix(reference[k, 0]), wrench[k], 100.0, 5000.0)
         for k in picks
     )
-    assert row[1] == f"{expected:.4g}"  # as printed: 0.05 N here
+    assert row[1] == f"{expected:.4g}"  # as printed (158.9 N): to 0.05 N
     assert not [f for f in report.findings if "sagging" in f.kind]
     heavy = scenario.override({"cables.rhoA": scenario.cables.rhoA * 20, "cables.f_max": 650.0})
     report = check(heavy, frequencies=False)
     (found,) = [f for f in report.findings if f.kind == "infeasible-sagging"]
     assert found.problem and found.value < 0 and "outside [100, 650] N from t = " in found.message
     assert not [f for f in report.findings if f.kind == "infeasible-massless"]
+    # 150 times heavier (9.6 kg/m): no settled statics at any pose, a problem and no figure
+    heavier = scenario.override({"cables.rhoA": scenario.cables.rhoA * 150})
+    report = check(heavier, frequencies=False)
+    (found,) = [f for f in report.findings if f.kind == "no-sagging-statics"]
+    assert found.problem and f"at {SAGGING_POSES} of {SAGGING_POSES} poses" in found.message
+    assert ("smallest tension margin, sagging cables [N]", "no statics", "") in report.table

@@ -10,7 +10,7 @@ from massive_helpers import spatial_kernel
 import cdpr
 from cdpr.plants.massive import FREQUENCY_MARGIN
 from cdpr.plants.massive_model import CableInput
-from cdpr.plants.massive_reference import rhs_reference
+from cdpr.plants.massive_reference import accelerations, cable_forces, rhs_reference
 
 COGIRO = cdpr.load("cogiro")
 
@@ -33,7 +33,7 @@ def test_a_tick_is_classical_rk4_of_the_readable_face(case):
     """A controller tick of the compiled plant (its automatic RK4 substeps, the quaternion
     normalised after each) from a moving, bent state under commanded tensions is as many
     RK4 steps of the readable right-hand side, to 1e-12 of the state's scale (measured
-    ≤ 1e-15); its outputs are those of the tick's start."""
+    ≤ 1e-15); the outputs it keeps are the readable face's at the tick's start (1e-12)."""
     scenario = cdpr.load(case)
     plant, y = started(scenario)
     steps = plant.tick.steps
@@ -55,9 +55,12 @@ def test_a_tick_is_classical_rk4_of_the_readable_face(case):
     got = plant.advance(y, tensions)
     scale = np.abs(want).max()
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale)
-    out = plant.outputs(y, tensions)
-    forces = spatial_kernel(model, y, tensions, plant.kind)[1]
-    np.testing.assert_allclose(out.end_tensions, np.linalg.norm(forces, axis=1), rtol=1e-14)
+    kept = plant._scratch  # the outputs the compiled tick kept at its start
+    forces = accelerations(model, y, tensions, plant.kind)[1]
+    np.testing.assert_allclose(kept.end, np.linalg.norm(forces, axis=1), rtol=1e-12)
+    tension = cable_forces(model, y, tensions, plant.kind).tension
+    np.testing.assert_allclose(kept.lowest, tension.min(axis=1), rtol=1e-12)
+    np.testing.assert_allclose(kept.highest, tension.max(axis=1), rtol=1e-12)
 
 
 @pytest.mark.parametrize("case", ["cogiro", "ipanema3"])
@@ -113,7 +116,7 @@ def test_energy_is_conserved_by_the_compiled_plant_in_space():
 def test_light_cables_recover_the_massless_plant_in_space():
     """CoGiRo's circle for 1 s with cables 1000 times lighter (2 modes): under the exact
     length law the massive plant's path is the massless plant's to 0.01 mm (measured
-    0.0022 mm), under the paper's law further (its own error: 0.036 mm)."""
+    0.0022 mm), under the paper's law further but within 0.1 mm (its own error: 0.036 mm)."""
     scenario = COGIRO.override({"simulation.duration": 1.0})
     massless = cdpr.simulate(scenario, "massless")
     off = {}
@@ -129,13 +132,15 @@ def test_light_cables_recover_the_massless_plant_in_space():
 
 def test_the_compiled_loop_and_the_python_loop_agree_in_space():
     """1 s of CoGiRo's circle on massive cables: the compiled loop and the Python loop give
-    the same path to 1e-12 m (measured 6e-17 m) and end tensions to 1e-9 N."""
+    the same path to 1e-12 m (measured 6e-17 m), end tensions to 1e-9 N and cable shapes
+    (the compiled shapes kernel against the readable ones) to 1e-12 m (measured 3.6e-15 m)."""
     scenario = COGIRO.override({"simulation.duration": 1.0})
     compiled = cdpr.simulate(scenario, "massive")
     python = cdpr.simulate(scenario, "massive", engine="python")
     np.testing.assert_allclose(compiled.pose, python.pose, rtol=0, atol=1e-12)
     np.testing.assert_allclose(compiled.tensions_end, python.tensions_end, rtol=0, atol=1e-9)
     assert compiled.shapes.shape[-1] == 3
+    np.testing.assert_allclose(compiled.shapes, python.shapes, rtol=0, atol=1e-12)
 
 
 def test_the_plant_itself_refuses_etdrk4_on_a_spatial_robot():

@@ -188,3 +188,15 @@ def test_the_documented_map_of_cogiro_is_the_map_made_now():
         summary["levels"], summary["area"], summary["area_massless"], strict=True
     ):
         assert_documented_row("workspace.md", [f"{z:g} m", f"{sagging:g} m²", f"{massless:g} m²"])
+
+
+def test_a_spatial_map_of_the_layout_before_sagging_cables_is_refused_clearly(tmp_path):
+    """A map written before the sagging cables' variables (format 1) is refused on loading
+    with the format expected, not read into a map that lacks them."""
+    import xarray as xr
+
+    old = tmp_path / "old.nc"
+    xr.Dataset({"margin_massless": ("x", np.zeros(2))}, attrs={"format": "cdpr-spatial-workspace-1"}
+               ).to_netcdf(old, engine="h5netcdf")  # fmt: skip
+    with pytest.raises(ValueError, match="cdpr-spatial-workspace-2 expected"):
+        SpatialMap.load(old)

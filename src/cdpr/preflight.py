@@ -314,30 +314,29 @@ def _sagging(report, scenario, robot, poses, wrench, times, limits) -> None:
 
     model = statics_model(scenario, robot, STATICS_MODES)
     picks = np.unique(np.linspace(0, len(times) - 1, SAGGING_POSES).round().astype(int))
-    margins = np.array(
-        [
-            sagging_margin(model, poses[k], wrench[k], limits.f_min, limits.f_max).margin
-            for k in picks
-        ]
-    )
-    solved = np.isfinite(margins)
-    if not solved.all():
-        first = int(np.argmax(~solved))
+    solved = [sagging_margin(model, poses[k], wrench[k], limits.f_min, limits.f_max) for k in picks]
+    margins = np.array([sag.margin for sag in solved])
+    # an iteration that did not settle gives an estimate: below zero it counts as short (the
+    # tensions reached their floor), at or above zero as no statics, as the maps count it
+    settled = np.array([sag.converged for sag in solved])
+    unsolved = ~np.isfinite(margins) | (~settled & ~(margins < 0))
+    if unsolved.any():
+        first = int(np.argmax(unsolved))
         report.findings.append(
             Finding(
                 "no-sagging-statics",
                 True,
-                f"the sagging cables have no static equilibrium for the motion's wrench at "
-                f"{int((~solved).sum())} of {picks.size} poses checked, from t = "
+                f"the sagging cables have no settled static equilibrium for the motion's "
+                f"wrench at {int(unsolved.sum())} of {picks.size} poses checked, from t = "
                 f"{times[picks[first]]:.3f} s: cables too heavy for the tensions they must carry "
                 "(cables.rhoA, cables.f_min)?",
                 float(times[picks[first]]),
             )
         )
-    if not solved.any():
+    if unsolved.all():
         report.table.append(("smallest tension margin, sagging cables [N]", "no statics", ""))
         return
-    worst = int(np.nanargmin(margins))
+    worst = int(np.nanargmin(np.where(unsolved, np.nan, margins)))
     report.table.append(
         (
             "smallest tension margin, sagging cables [N]",
@@ -345,7 +344,7 @@ def _sagging(report, scenario, robot, poses, wrench, times, limits) -> None:
             f"t = {times[picks[worst]]:.3f} s ({picks.size} poses, cables at rest)",
         )
     )
-    short = solved & (margins < 0)
+    short = ~unsolved & (margins < 0)
     if short.any():
         first = int(np.argmax(short))
         report.findings.append(
@@ -356,7 +355,7 @@ def _sagging(report, scenario, robot, poses, wrench, times, limits) -> None:
                 f"outside [{limits.f_min:g}, {limits.f_max:g}] N from t = "
                 f"{times[picks[first]]:.3f} s ({int(short.sum())} of {picks.size} poses "
                 f"checked): at t = {times[picks[worst]]:.3f} s the best tensions miss the "
-                f"limits by {-margins[worst]:.0f} N",
+                f"limits by {-margins[worst]:.3g} N",
                 float(times[picks[first]]),
                 value=float(margins[worst]),
             )

@@ -1,4 +1,5 @@
-"""Compiled statics of one cable with its derivatives (for the start equilibrium).
+"""Compiled statics of one cable with its derivatives (the start equilibrium, the sag margins
+of the maps and the check).
 
 Reference: ``cdpr.plants.equilibrium.cable_statics`` (NumPy). For end vector q₀, modes q (m, 2)
 and unstretched length L, with the cable at rest:
@@ -13,7 +14,9 @@ Parameters: ``cdpr.kernels.massive.MassiveParams``.
 ``cable_response`` solves a cable at rest for a given end tension by Newton's method on
 (q, L) and gives the derivatives of the solved statics with the tension (reference: the
 readable ``cdpr.plants.equilibrium.cable_response``, whose Newton's method with step halving
-it follows step for step), its linear solves ``cdpr.kernels.linear.solve_linear``.
+it follows step for step up to round-off: where the error is at the stopping test's
+threshold the two may take one evaluation more or less, and agree to ~1e-13), its linear
+solves ``cdpr.kernels.linear.solve_linear``.
 """
 
 import numpy as np
@@ -159,8 +162,9 @@ def _tension_system(q0, tension, x, weight, params, residual, jacobian, d_length
         full[size, b] = weight * (ey * d_force[0, b] + ez * d_force[1, b])
     for a in range(size + 1):
         v = abs(r[a])
-        if not v <= error:  # a NaN stays
-            error = v
+        if v != v:  # NaN: as NumPy's max, whatever follows
+            return v
+        error = max(error, v)
     return error
 
 

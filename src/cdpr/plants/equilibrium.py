@@ -302,7 +302,12 @@ def cable_response(model: MassiveModel, q0: np.ndarray, tension: float, q=None, 
     full = np.zeros((size + 1, size + 1))
     full[:size, :size], full[:size, size] = jacobian, d_length
     full[size] = (force / magnitude) @ d_force
-    dx = np.linalg.solve(full, np.eye(size + 1)[size])  # the tension row: d|F|/dτ = 1
+    try:
+        dx = np.linalg.solve(full, np.eye(size + 1)[size])  # the tension row: d|F|/dτ = 1
+    except np.linalg.LinAlgError:
+        from ..kernels.statics import SINGULAR
+
+        raise _newton_failure(SINGULAR, f"the cable at {tension:.6g} N", 0.0) from None
     d_force_dt = d_force @ dx
     weight = model.cable.rhoA * model.gravity
     anchor = force - np.array([0.0, weight * length])
@@ -405,22 +410,27 @@ def static_equilibrium(
 
 def _accelerations(model: MassiveModel, state: np.ndarray, lengths: np.ndarray):
     """(ẏ, F): the state's derivative and the forces on the cables' ends [N] (n, d) for held
-    unstretched lengths, by the compiled kernel in the plane and the readable face in space
-    (which has no compiled kernel yet)."""
-    if model.robot.pattern is not planar:
-        from .massive_reference import accelerations
-
-        return accelerations(model, state, lengths, CableInput.LENGTH)
-    from ..kernels.massive import make_rhs_work, massive_rhs
+    unstretched lengths, by the pattern's compiled kernel."""
     from ..kernels.protocol import new_failure
 
     out = np.empty_like(state)
-    forces, lowest = np.empty((model.n, 2)), np.empty(model.n)
-    slack = np.empty(model.n, dtype=bool)
+    forces = np.empty((model.n, model.dimension))
+    lowest, slack = np.empty(model.n), np.empty(model.n, dtype=bool)
+    failure, kind = new_failure(), int(CableInput.LENGTH)
+    if model.robot.pattern is not planar:
+        from ..kernels.massive_spatial import make_spatial_rhs_work, spatial_massive_rhs
+
+        body = model.robot.body
+        work = make_spatial_rhs_work(model.n, model.m, model.basis.quadrature)
+        spatial_massive_rhs(
+            state, lengths, kind, model.params, np.asarray(body.inertia, dtype=float),
+            np.asarray(body.com, dtype=float), out, forces, lowest, slack, work, failure,
+        )  # fmt: skip
+        return out, forces
+    from ..kernels.massive import make_rhs_work, massive_rhs
+
     work = make_rhs_work(model.n, model.m, model.basis.quadrature)
-    failure = new_failure()
-    massive_rhs(state, lengths, int(CableInput.LENGTH), model.params, out, forces, lowest, slack,
-                work, failure)  # fmt: skip
+    massive_rhs(state, lengths, kind, model.params, out, forces, lowest, slack, work, failure)
     return out, forces
 
 

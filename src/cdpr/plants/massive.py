@@ -4,7 +4,8 @@ Per tick the controller's forces T set the unstretched lengths through the lengt
 evaluated at every integrator stage from the current chord (the controller holds T, not L).
 The plant integrates a tick with RK4 substeps or ETDRK4 steps, chosen with their count from
 the frequencies of the linearised plant at the start equilibrium, scaled to the shortest
-chord the reference path reaches. Its compiled face is ``cdpr.kernels.massive_plant``.
+chord the reference path reaches (on a spatial robot RK4 only). Its compiled faces are
+``cdpr.kernels.massive_plant`` (planar) and ``cdpr.kernels.massive_spatial``.
 """
 
 from __future__ import annotations

@@ -116,7 +116,7 @@ def plant_style(result, label: str = "") -> dict:
 
 
 def exaggerate(shapes: np.ndarray, factor: float) -> np.ndarray:
-    """Scale each cable's deviation from its chord by ``factor`` [-]; shapes (n, points, 2)."""
+    """Scale each cable's deviation from its chord by ``factor`` [-]; shapes (n, points, d)."""
     if factor == 1:
         return shapes
     start, end = shapes[:, :1, :], shapes[:, -1:, :]
@@ -131,7 +131,7 @@ VISIBLE_SAG = 0.04
 
 def visible_exaggeration(shapes: np.ndarray, anchors: np.ndarray) -> float:
     """A round factor (1, 2, 5, 10, 20, …) [-] that draws the largest sag below the chord in
-    ``shapes`` (..., n, points, 2) [m] at about ``VISIBLE_SAG`` of the frame spanned by
+    ``shapes`` (..., n, points, d) [m] at about ``VISIBLE_SAG`` of the frame spanned by
     ``anchors`` [m]; 1 when it shows true to scale."""
     sag = np.abs(sag_below_chord(shapes.reshape(-1, *shapes.shape[-2:])))
     largest = float(sag.max()) if sag.size else 0.0

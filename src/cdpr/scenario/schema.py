@@ -524,7 +524,7 @@ class ScenarioBase(Section):
         refused = controller_pattern_problem(c.kind, self.pattern.NAME)
         if refused is not None:
             problems.append(FieldProblem("controller.kind", c.kind, refused))
-        if self.dof != 3 and self.massive.integrator == "etdrk4":
+        if self.pattern.NAME != "planar" and self.massive.integrator == "etdrk4":
             problems.append(
                 FieldProblem(
                     "massive.integrator",

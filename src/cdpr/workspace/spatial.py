@@ -286,7 +286,7 @@ def _evaluate_toml(toml: str, poses: np.ndarray, *_):
     return evaluate_spatial_poses(from_toml(toml), poses)
 
 
-FORMAT = "cdpr-spatial-workspace-1"
+FORMAT = "cdpr-spatial-workspace-2"
 """Layout of the spatial workspace file; loading refuses another."""
 
 
