@@ -13,6 +13,7 @@ import numpy as np
 
 from .spatial import plot_orientation_errors, plot_paths_3d
 from .style import (
+    cable_key,
     colors,
     exaggerate,
     figure,
@@ -248,42 +249,6 @@ def draw_shapes(result, frames, sags, label: str = "", exaggeration: float | Non
         bottom.set_xlabel("along the cable, anchor → EE [-]", fontsize=7)
     frames[0].set_ylabel("z [m]")
     sags[0].set_ylabel("sag below the chord [mm]")
-
-
-def cable_key(
-    fig,
-    anchors: np.ndarray,
-    labels: Sequence[str] | None = None,
-    styles: Sequence = (),
-    fontsize: float = 7,
-) -> None:
-    """A legend below the figure from cable number to colour and anchor position (or the
-    given labels), then ``styles``: legend handles (``tension_styles``) or (line style,
-    meaning) pairs drawn in black."""
-    from matplotlib.lines import Line2D
-
-    palette = colors(len(anchors))
-    labels = labels or [
-        f"cable {i + 1}: anchor ({', '.join(f'{c:g}' for c in anchor)}) m"
-        for i, anchor in enumerate(anchors)
-    ]
-    handles = [
-        Line2D([], [], color=palette[i], lw=1.5, label=text) for i, text in enumerate(labels)
-    ]
-    handles += [
-        Line2D([], [], color="k", lw=1.0, ls=style[0], label=style[1])
-        if isinstance(style, tuple)
-        else style
-        for style in styles
-    ]
-    fig.legend(
-        handles=handles,
-        loc="lower center",
-        ncol=min(len(handles), 4),
-        fontsize=fontsize,
-        frameon=False,
-        bbox_to_anchor=(0.5, -0.02),
-    )
 
 
 def plot_cable_shapes(

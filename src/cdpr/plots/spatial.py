@@ -174,8 +174,7 @@ def plot_spatial_cable_shapes(
     the three orthographic views, their sag ×``exaggeration`` (default: enough to see it);
     below, each cable's sag below its chord (in its vertical plane) along it, at that
     instant and at the first."""
-    from .results import cable_key
-    from .style import figure, save, styled, visible_exaggeration
+    from .style import cable_key, figure, save, styled, visible_exaggeration
 
     shapes = result.shapes
     sags = np.array([sag_below_chord(s) for s in shapes])  # (instants, n, points)

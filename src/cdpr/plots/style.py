@@ -175,3 +175,39 @@ def plain_ticks(ax, values) -> None:
     ax.xaxis.set_minor_locator(NullLocator())
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.tick_params(axis="x", labelsize=7, rotation=0 if len(list(values)) <= 8 else 45)
+
+
+def cable_key(
+    fig,
+    anchors: np.ndarray,
+    labels: Sequence[str] | None = None,
+    styles: Sequence = (),
+    fontsize: float = 7,
+) -> None:
+    """A legend below the figure from cable number to colour and anchor position (or the
+    given labels), then ``styles``: legend handles (``tension_styles``) or (line style,
+    meaning) pairs drawn in black."""
+    from matplotlib.lines import Line2D
+
+    palette = colors(len(anchors))
+    labels = labels or [
+        f"cable {i + 1}: anchor ({', '.join(f'{c:g}' for c in anchor)}) m"
+        for i, anchor in enumerate(anchors)
+    ]
+    handles = [
+        Line2D([], [], color=palette[i], lw=1.5, label=text) for i, text in enumerate(labels)
+    ]
+    handles += [
+        Line2D([], [], color="k", lw=1.0, ls=style[0], label=style[1])
+        if isinstance(style, tuple)
+        else style
+        for style in styles
+    ]
+    fig.legend(
+        handles=handles,
+        loc="lower center",
+        ncol=min(len(handles), 4),
+        fontsize=fontsize,
+        frameon=False,
+        bbox_to_anchor=(0.5, -0.02),
+    )
