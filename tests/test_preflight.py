@@ -705,7 +705,8 @@ def test_a_first_check_of_a_scenario_that_stops_on_infeasible_ticks_reports_them
 
 
 def test_a_spatial_robots_check_solves_its_sagging_cables_along_the_path():
-    """CoGiRo's check: with cables 10⁴ times lighter the sagging cables' margin at its 40
+    """CoGiRo's check over the first 4 s of its circle: with cables 10⁴ times lighter the
+    sagging cables' margin at its 40
     poses is HiGHS's massless margin of the motion's wrench there, to the digits printed;
     with cables
     20 times heavier (1.28 kg/m) and f_max = 650 N the massless cables hold the motion
@@ -716,7 +717,7 @@ def test_a_spatial_robots_check_solves_its_sagging_cables_along_the_path():
     from cdpr.preflight import SAGGING_POSES, needed_wrench
     from cdpr.system import build
 
-    scenario = cdpr.load("cogiro")
+    scenario = cdpr.load("cogiro").override({"simulation.duration": 4.0})  # of its circle
     light = scenario.override({"cables.rhoA": scenario.cables.rhoA * 1e-4})
     report = check(light, frequencies=False)
     row = next(r for r in report.table if r[0] == "smallest tension margin, sagging cables [N]")

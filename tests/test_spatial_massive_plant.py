@@ -5,7 +5,6 @@ loop."""
 
 import numpy as np
 import pytest
-from massive_helpers import spatial_kernel
 
 import cdpr
 from cdpr.plants.massive import FREQUENCY_MARGIN
@@ -67,7 +66,7 @@ def test_a_tick_is_classical_rk4_of_the_readable_face(case):
 def test_the_automatic_step_bounds_the_whole_plants_spectrum(case):
     """The per-cable estimate of the highest frequency (each cable's in-plane statics at
     rest, times its 1 % margin for the coupling) is above the largest |λ| of the whole
-    spatial plant's Jacobian (central differences of the compiled right-hand side; both
+    spatial plant's Jacobian (central differences of its compiled right-hand side; both
     transverse fields, the EE's six) at the start, m = 4 and 8, and within the margin of it
     (the coupling adds at most 0.024 %: IPAnema 3 at m = 4)."""
     for modes in (4, 8):
@@ -80,10 +79,8 @@ def test_the_automatic_step_bounds_the_whole_plants_spectrum(case):
             up, down = y.copy(), y.copy()
             up[j] += step
             down[j] -= step
-            jacobian[:, j] = (
-                spatial_kernel(plant.model, up, lengths, CableInput.LENGTH)[0]
-                - spatial_kernel(plant.model, down, lengths, CableInput.LENGTH)[0]
-            ) / (2 * step)
+            rise = plant.rhs(up, lengths, CableInput.LENGTH)
+            jacobian[:, j] = (rise - plant.rhs(down, lengths, CableInput.LENGTH)) / (2 * step)
         whole = np.abs(np.linalg.eigvals(jacobian)).max()
         estimate = plant.highest_frequency(plant.start)
         assert whole <= estimate <= FREQUENCY_MARGIN * whole, (case, modes, whole, estimate)
