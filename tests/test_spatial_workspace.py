@@ -149,8 +149,9 @@ def test_the_maps_sagging_margin_is_the_cables_statics_and_decides_the_usable_re
     feasible for every orientation."""
     from scipy.spatial.transform import Rotation
 
-    from cdpr.workspace.grid import STATICS_MODES, statics_model
+    from cdpr.workspace.grid import statics_model
     from cdpr.workspace.sag import sagging_margin
+    from cdpr.workspace.spatial import STATICS_MODES
 
     ds = cogiro_map.dataset
     scenario = cdpr.load("cogiro")
@@ -200,3 +201,22 @@ def test_a_spatial_map_of_the_layout_before_sagging_cables_is_refused_clearly(tm
                ).to_netcdf(old, engine="h5netcdf")  # fmt: skip
     with pytest.raises(ValueError, match="cdpr-spatial-workspace-2 expected"):
         SpatialMap.load(old)
+
+
+def test_a_spatial_maps_eight_modes_give_sixteens_margins():
+    """The spatial maps' statics take 8 modes (``spatial.STATICS_MODES``): on a coarse map of
+    CoGiRo (two levels, a turned orientation) every pose's sagging margin is the one at 16
+    modes to 1e-4 N (measured 4.4e-6 N on the full map) and the same poses are feasible."""
+    from cdpr.workspace import spatial
+
+    maps = {}
+    for modes in (spatial.STATICS_MODES, 16):
+        with pytest.MonkeyPatch.context() as patch:
+            patch.setattr(spatial, "STATICS_MODES", modes)
+            maps[modes] = spatial_workspace(cdpr.load("cogiro"), step=2.0, levels=[1.2, 3.5],
+                                            rpy_deg=[[0, 0, 0], [4, -3, 10]]).dataset  # fmt: skip
+    eight, sixteen = maps[8], maps[16]
+    assert spatial.STATICS_MODES == 8
+    gap = np.abs(eight.margin_massive - sixteen.margin_massive).max()
+    assert float(gap) < 1e-4
+    np.testing.assert_array_equal(eight.feasible_massive.values, sixteen.feasible_massive.values)

@@ -145,7 +145,7 @@ SPATIAL_MASSIVE = "the massive plant's inversion is planar only so far"
 """Why a spatial robot's check has no row of the commands the massive plant needs."""
 SAGGING_POSES = 40
 """Poses along the path (evenly in time) where a spatial robot's check solves the sagging
-cables' statics for the motion's wrench [-]: 8 ms each on CoGiRo."""
+cables' statics for the motion's wrench [-]: about 3 ms each on CoGiRo."""
 SINGULAR_MEANING = {
     "planar": "the cable lines meet in a point: no tensions can resist a moment about it",
     "spatial": "the cables' wrenches span less than space: some wrench no tensions can make",
@@ -309,8 +309,9 @@ def _sagging(report, scenario, robot, poses, wrench, times, limits) -> None:
     along the path, the exact margin of the wrench the motion needs with each cable hanging
     as Irvine's elastic catenary in its vertical plane (``workspace.sag``: EE-end tensions
     ≥ f_min, winch-end ≤ f_max; the cables' own dynamics left out)."""
-    from .workspace.grid import STATICS_MODES, statics_model
+    from .workspace.grid import statics_model
     from .workspace.sag import sagging_margin
+    from .workspace.spatial import STATICS_MODES
 
     model = statics_model(scenario, robot, STATICS_MODES)
     picks = np.unique(np.linspace(0, len(times) - 1, SAGGING_POSES).round().astype(int))

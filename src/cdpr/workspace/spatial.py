@@ -4,7 +4,7 @@ one or more orientations.
 At each pose, for the static wrench the cables must supply (the weight at the centre of mass:
 w = (0, 0, m g, c × (0, 0, m g))): the exact tension margin in 6-D with massless cables
 (``feasibility``) and with sagging ones (``sag``: each cable Irvine's elastic catenary in its
-vertical plane, to the statics' ``STATICS_MODES`` modes; EE-end tensions ≥ f_min, winch-end
+vertical plane, to ``STATICS_MODES`` modes; EE-end tensions ≥ f_min, winch-end
 ≤ f_max), whether W is singular, its condition number (``robot.condition_number``), and
 whether two cables interfere: their straight segments closer than ``CLEARANCE`` (two cables
 sharing an anchor or an attachment point are not compared). A pose is usable where the
@@ -27,7 +27,6 @@ from .grid import (
     MAP_BYTES,
     MAX_POSES,
     SHORTEST_CHORD,
-    STATICS_MODES,
     default_step,
     sag_arrays,
     statics_model,
@@ -40,10 +39,13 @@ CLEARANCE = 0.01
 margin (CoGiRo's are 4 mm)."""
 LEVELS = 5
 """Heights mapped by default, evenly inside the frame's vertical extent [-]."""
-POSE_SECONDS = 0.01
-"""Work of a spatial map's pose in this process [s] (measured 7 ms on IPAnema 3, 8 ms on
-CoGiRo, nearly all the sagging cables' statics; it decides only whether a pool pays:
-``workspace.POOL_PAYS``)."""
+STATICS_MODES = 8
+"""Sine modes of the sagging cables' statics in a spatial map and check [-]: on CoGiRo's map
+(step 1 m) their margins are 16 modes' to 4.4e-6 N, in a third of the time (the planar maps
+keep ``grid.STATICS_MODES``, 16, for their documented tables)."""
+POSE_SECONDS = 0.003
+"""Work of a spatial map's pose in this process [s] (measured 2.6 ms on CoGiRo, most of it the
+sagging cables' statics; it decides only whether a pool pays: ``workspace.POOL_PAYS``)."""
 SPATIAL_POSE_BYTES = 512
 """Memory of one pose of a spatial map [B]: its 6 stored quantities in the parts, the
 dataset, the writer and the figures (an upper bound of the planar map's measured share)."""
