@@ -35,3 +35,15 @@ def irvine_symmetric_roots(lambda2, count):
         brentq(f, (2 * k + 1) * np.pi * (1 + 1e-12), (2 * k + 3) * np.pi * (1 - 1e-12))
         for k in range(count)
     ]
+
+
+def spectrum_peaks(signal, dt):
+    """Frequencies [Hz] of the local maxima of a Hann-windowed, zero-padded spectrum, with a
+    parabolic fit of the log amplitude, and their amplitudes."""
+    x = (signal - signal.mean()) * np.hanning(signal.size)
+    pad = 16 * signal.size
+    amplitude = np.abs(np.fft.rfft(x, pad))
+    df = 1.0 / (pad * dt)
+    top = np.where((amplitude[1:-1] > amplitude[:-2]) & (amplitude[1:-1] > amplitude[2:]))[0] + 1
+    a, b, c = (np.log(amplitude[top + k]) for k in (-1, 0, 1))
+    return (top + 0.5 * (a - c) / (a - 2 * b + c)) * df, amplitude[top]

@@ -172,3 +172,40 @@ def test_the_documented_closed_loop_errors_on_massive_cables_in_space():
         f"circle to {c_massless:.2f} mm and IPAnema 3 its turning circle to {i_massless:.2f} mm "
         f"on massless cables, and to {c_massive:.1f} mm and {i_massive:.1f} mm on their massive"
     ) in readme
+
+
+def test_the_spatial_modes_are_the_free_vibration_spectrum():
+    """CoGiRo's massive plant linearised at its start (``natural_modes``: positions (p, φ, q),
+    the pose turned by a small rotation vector) against 20 s of its free vibration, lengths
+    held, released 0.02 mm and 0.02 mrad off rest (at 2 mm CoGiRo's light, slack-ish cables
+    are already nonlinear: the linear motion is 0.6 % off in 0.2 s, at 0.02 mm 2.4e-5): the
+    strongest peak of each of the EE's six
+    coordinates is a mode of the linearisation to 2e-4 (measured 2.3e-6 to 8.2e-5: within the
+    20 s window the peaks of neighbouring modes, 4.28 and 4.47 Hz, pull on each other), the
+    stiffness symmetric to 1e-6 (measured 5.7e-8), six EE modes and 3 m cable modes each."""
+    from references import spectrum_peaks
+    from scipy.spatial.transform import Rotation
+
+    from cdpr.workspace.frequencies import natural_modes
+
+    plant, y = started(COGIRO.override({"cables.damping": 0.0}))
+    modes = natural_modes(plant, plant.start)
+    assert modes.asymmetry < 1e-6
+    lengths = plant.start.unstretched_lengths
+    rest = Rotation.from_quat(y[3:7])
+    y[:3] += 2e-5
+    y[3:7] = (Rotation.from_rotvec(np.full(3, 2e-5 / np.sqrt(3))) * rest).as_quat()
+    ticks, dt = 20000, COGIRO.controller.sample_time
+    record = np.empty((ticks, 6))
+    for k in range(ticks):
+        y = plant.advance_lengths(y, lengths)
+        record[k, :3] = y[:3]
+        record[k, 3:] = (Rotation.from_quat(y[3:7]) * rest.inv()).as_rotvec()
+    worst = 0.0
+    for column in record.T:
+        peaks, amplitude = spectrum_peaks(column, dt)
+        strongest = peaks[np.argmax(amplitude)]
+        nearest = modes.frequencies[np.argmin(np.abs(modes.frequencies - strongest))]
+        worst = max(worst, abs(strongest / nearest - 1))
+    assert worst < 2e-4, worst
+    assert modes.ee_frequencies.size == 6 and modes.cable_frequencies.shape == (8, 3 * 8)

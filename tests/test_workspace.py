@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers import DOCS, assert_documented_row, below, flat_text, rounded_up, table_cells
-from references import irvine_symmetric_roots, lp_margin
+from references import irvine_symmetric_roots, lp_margin, spectrum_peaks
 from scipy.linalg import eigh
 
 import cdpr
@@ -463,18 +463,6 @@ def test_with_light_cables_the_ees_modes_are_those_of_straight_elastic_cables(ca
         np.testing.assert_allclose(ours, reference, rtol=tolerance)
         if rhoA > 1e-3:
             assert np.all(ours < reference)  # cable mass and sag only lower them
-
-
-def spectrum_peaks(signal, dt):
-    """Frequencies [Hz] of the local maxima of a Hann-windowed, zero-padded spectrum, with a
-    parabolic fit of the log amplitude, and their amplitudes."""
-    x = (signal - signal.mean()) * np.hanning(signal.size)
-    pad = 16 * signal.size
-    amplitude = np.abs(np.fft.rfft(x, pad))
-    df = 1.0 / (pad * dt)
-    top = np.where((amplitude[1:-1] > amplitude[:-2]) & (amplitude[1:-1] > amplitude[2:]))[0] + 1
-    a, b, c = (np.log(amplitude[top + k]) for k in (-1, 0, 1))
-    return (top + 0.5 * (a - c) / (a - 2 * b + c)) * df, amplitude[top]
 
 
 def free_vibration_spectrum(case: str) -> list[list[str]]:

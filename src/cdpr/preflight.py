@@ -19,8 +19,8 @@ Along the reference, at every controller tick of the run:
   quasi-static cables and the cables with the EE held) against the controller's bandwidth.
 
 On a spatial robot the massive rows are the sagging cables' quasi-static margin along the
-path (``SAGGING_POSES`` poses); the commands the massive plant needs, the cables' strain and
-the modes are planar only so far, and its table says so.
+path (``SAGGING_POSES`` poses) and the natural frequencies; the commands the massive plant
+needs and the cables' strain are planar only so far, and its table says so.
 
 A finding is a problem (the plan is not sound: ``cdpr check`` exits 1) or advice; each names
 the controller it judges.
@@ -136,7 +136,7 @@ def check(scenario, frequencies: bool = True) -> Preflight:
     else:
         _massive(report, scenario, W, wrench, times)
     _path_hull(report, system.trajectory.path, poses, times)
-    if frequencies and planar:
+    if frequencies:
         _frequencies(report, scenario, poses, times)
     return report
 
