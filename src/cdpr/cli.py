@@ -1149,8 +1149,8 @@ def workspace(
         raise fail(str(exc)) from None
     target = output_folder(out_dir or default_folder(resolved.name, "workspace"))
     if spatial:
-        labelled(err, "note:", "yellow", "no natural frequencies: spatial maps give the "
-                 "sagging cables' statics, not their dynamics, so far")  # fmt: skip
+        labelled(err, "note:", "yellow", "no natural frequencies in a spatial map so far "
+                 "(cdpr check gives them along the path)")  # fmt: skip
     bar = ProgressBar(f"{resolved.name} · workspace")
     try:
         with ExitStack() as stack:

@@ -100,7 +100,8 @@ def position_jacobian(plant, eq: Equilibrium) -> np.ndarray:
     def accelerations(x):
         y = base.copy()
         y[:3] = x[:3]
-        y[3:7] = (Rotation.from_rotvec(x[3:6]) * turn).as_quat()
+        if x[3:6].any():  # only the rotation's own columns turn the pose
+            y[3:7] = (Rotation.from_rotvec(x[3:6]) * turn).as_quat()
         y[modes] = x[6:]
         out = plant.rhs(y, lengths, CableInput.LENGTH)
         return np.concatenate([out[p : p + dof], out[modes.stop :]])

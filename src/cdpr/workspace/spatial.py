@@ -8,8 +8,9 @@ vertical plane, to ``STATICS_MODES`` modes; EE-end tensions ≥ f_min, winch-end
 ≤ f_max), whether W is singular, its condition number (``robot.condition_number``), and
 whether two cables interfere: their straight segments closer than ``CLEARANCE`` (two cables
 sharing an anchor or an attachment point are not compared). A pose is usable where the
-sagging cables hold the EE within the limits and no two cables interfere. The planar maps'
-natural frequencies are not computed in space yet.
+sagging cables hold the EE within the limits and no two cables interfere. The natural
+frequencies, which ``workspace.frequencies`` gives in space too (70 ms a pose on CoGiRo),
+are not mapped yet: ``cdpr check`` reports them along the path.
 
 The dataset has dims (orientation, z, y, x); ``orientation`` holds the EE's orientations as
 roll, pitch, yaw [deg].
