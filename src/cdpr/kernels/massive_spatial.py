@@ -241,23 +241,13 @@ def spatial_massive_rhs(y, u, kind, params, inertia, com, out, forces, min_tensi
         total[5] -= r0 * f1 - r1 * f0
         # μ JᵀJ with J = [I, −[r]×]: [[μ I, −μ [r]×], [μ [r]×, μ (|r|² I − r rᵀ)]]
         rr = r0 * r0 + r1 * r1 + r2 * r2
+        rv = (r0, r1, r2)
+        cross = ((0.0, -r2, r1), (r2, 0.0, -r0), (-r1, r0, 0.0))  # [r]×
         for a in range(3):
             matrix[a, a] += mu
-        matrix[0, 4] += mu * r2
-        matrix[0, 5] -= mu * r1
-        matrix[1, 3] -= mu * r2
-        matrix[1, 5] += mu * r0
-        matrix[2, 3] += mu * r1
-        matrix[2, 4] -= mu * r0
-        matrix[4, 0] += mu * r2
-        matrix[5, 0] -= mu * r1
-        matrix[3, 1] -= mu * r2
-        matrix[5, 1] += mu * r0
-        matrix[3, 2] += mu * r1
-        matrix[4, 2] -= mu * r0
-        rv = (r0, r1, r2)
-        for a in range(3):
             for c in range(3):
+                matrix[a, 3 + c] -= mu * cross[a][c]
+                matrix[3 + a, c] += mu * cross[a][c]
                 matrix[3 + a, 3 + c] += mu * ((rr if a == c else 0.0) - rv[a] * rv[c])
     if not solve_linear(matrix, total, acc, work.lu):
         failure.cable[0] = -1

@@ -19,7 +19,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from ..distribution import improved_closed_form
-from ..geometry import in_space, planar
+from ..geometry import in_space
 from .massive_model import CableInput, MassiveModel
 
 MEMO_SIZE = 32
@@ -416,21 +416,8 @@ def _accelerations(model: MassiveModel, state: np.ndarray, lengths: np.ndarray):
     out = np.empty_like(state)
     forces = np.empty((model.n, model.dimension))
     lowest, slack = np.empty(model.n), np.empty(model.n, dtype=bool)
-    failure, kind = new_failure(), int(CableInput.LENGTH)
-    if model.robot.pattern is not planar:
-        from ..kernels.massive_spatial import make_spatial_rhs_work, spatial_massive_rhs
-
-        body = model.robot.body
-        work = make_spatial_rhs_work(model.n, model.m, model.basis.quadrature)
-        spatial_massive_rhs(
-            state, lengths, kind, model.params, np.asarray(body.inertia, dtype=float),
-            np.asarray(body.com, dtype=float), out, forces, lowest, slack, work, failure,
-        )  # fmt: skip
-        return out, forces
-    from ..kernels.massive import make_rhs_work, massive_rhs
-
-    work = make_rhs_work(model.n, model.m, model.basis.quadrature)
-    massive_rhs(state, lengths, kind, model.params, out, forces, lowest, slack, work, failure)
+    model.compiled_rhs(state, lengths, CableInput.LENGTH, out, forces, lowest, slack,
+                       model.rhs_work(), new_failure())  # fmt: skip
     return out, forces
 
 

@@ -315,31 +315,12 @@ class MassivePlant:
         step = self._work.step
         out = np.empty_like(state)
         self._failure.substep[0] = -1  # not in a step
-        if not self._planar:
-            tick = self.tick
-            status = spatial_face.spatial_massive_rhs(
-                state, u, int(kind), self.model.params, tick.inertia, tick.com, out,
-                step.forces, step.lowest, step.slack, step.rhs, self._failure,
-            )  # fmt: skip
-            if status != Status.OK:
-                raise self.failure(status, self._failure)
-            tensions = np.column_stack([step.lowest, step.rhs.ends[:, 7]])
-            return out, step.forces.copy(), tensions, step.slack.copy()
-        status = kernel.massive_rhs(
-            state,
-            u,
-            int(kind),
-            self.model.params,
-            out,
-            step.forces,
-            step.lowest,
-            step.slack,
-            step.rhs,
-            self._failure,
+        status, highest = self.model.compiled_rhs(
+            state, u, kind, out, step.forces, step.lowest, step.slack, step.rhs, self._failure
         )
         if status != Status.OK:
             raise self.failure(status, self._failure)
-        tensions = np.column_stack([step.lowest, step.rhs.ends[:, 5]])
+        tensions = np.column_stack([step.lowest, highest])
         return out, step.forces.copy(), tensions, step.slack.copy()
 
     def rhs(self, state: np.ndarray, u: np.ndarray, kind: CableInput | None = None):

@@ -101,6 +101,34 @@ class MassiveModel:
             return chord * u / self.cable.EA
         return self.lengths(pose, u, kind) * u / self.cable.EA
 
+    def rhs_work(self):
+        """Scratch of ``compiled_rhs`` for this model's motion pattern."""
+        if self.dimension == 2:
+            from ..kernels.massive import make_rhs_work as make
+        else:
+            from ..kernels.massive_spatial import make_spatial_rhs_work as make
+        return make(self.n, self.m, self.basis.quadrature)
+
+    def compiled_rhs(self, state, u, kind, out, forces, lowest, slack, work, failure):
+        """The pattern's compiled right-hand side at ``state`` under the input u (``kind``) into
+        out, with the forces on the cables' ends (n, d) [N], the smallest tension along each
+        cable (n,) [N] and whether it is slack (n,); work from ``rhs_work``. Returns (status,
+        the largest tension along each cable (n,) [N])."""
+        if self.dimension == 2:
+            from ..kernels.massive import massive_rhs
+
+            status = massive_rhs(state, u, int(kind), self.params, out, forces, lowest, slack,
+                                 work, failure)  # fmt: skip
+            return status, work.ends[:, 5]
+        from ..kernels.massive_spatial import spatial_massive_rhs
+
+        body = self.robot.body
+        status = spatial_massive_rhs(
+            state, u, int(kind), self.params, np.asarray(body.inertia, dtype=float),
+            np.asarray(body.com, dtype=float), out, forces, lowest, slack, work, failure,
+        )  # fmt: skip
+        return status, work.ends[:, 7]
+
     @cached_property
     def params(self) -> MassiveParams:
         """The parameters of the compiled kernels (``cdpr.kernels.massive.MassiveParams``)."""

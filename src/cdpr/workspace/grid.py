@@ -277,15 +277,18 @@ def massless_margin(scenario, robot, poses: np.ndarray):
     return wrench, reach, W, margin
 
 
+SAG_VARIABLES = (
+    "margin_massive", "massive_converged", "massive_residual", "tension_ee_min",
+    "tension_winch_max",
+)  # fmt: skip
+"""What a map keeps of the sagging cables' statics at each pose (``store_sag_margin``)."""
+
+
 def sag_arrays(count: int) -> dict:
-    """The arrays a map keeps of the sagging cables' statics at ``count`` poses, unset (NaN,
-    not converged): ``store_sag_margin`` fills them."""
+    """The ``SAG_VARIABLES`` at ``count`` poses, unset (NaN; not converged)."""
     return {
-        "margin_massive": np.full(count, np.nan),
-        "massive_converged": np.zeros(count, dtype=bool),
-        "massive_residual": np.full(count, np.nan),
-        "tension_ee_min": np.full(count, np.nan),
-        "tension_winch_max": np.full(count, np.nan),
+        name: np.zeros(count, dtype=bool) if name == "massive_converged" else np.full(count, np.nan)
+        for name in SAG_VARIABLES
     }
 
 

@@ -27,6 +27,7 @@ import numpy as np
 from .grid import (
     MAP_BYTES,
     MAX_POSES,
+    SAG_VARIABLES,
     SHORTEST_CHORD,
     default_step,
     sag_arrays,
@@ -212,7 +213,7 @@ VARIABLES = {
     "reachable": ("every cable longer than 1 % of the frame's span (evaluated)", "1"),
     "margin_massless": ("tension margin with massless cables", "N"),
     "feasible_massless": ("static wrench feasible with massless cables, W regular", "1"),
-    **{name: MAP_VARIABLES[name] for name in (*sag_arrays(0), "feasible_massive")},
+    **{name: MAP_VARIABLES[name] for name in (*SAG_VARIABLES, "feasible_massive")},
     "singular": ("structure matrix singular", "1"),
     "condition": ("condition number of W (moment rows / radius of gyration)", "1"),
     "cable_distance": ("smallest distance between two cables", "m"),
